@@ -1,0 +1,1 @@
+"""rlviz benchmarks: each case is timed against its baseline side by side, in one run."""

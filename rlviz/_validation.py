@@ -1,0 +1,177 @@
+"""Argument checks shared by every rlviz module.
+
+Each check raises a ``ValueError`` or ``TypeError`` whose message names the
+argument and says what was expected, so that bad input never reaches numpy and
+comes back as a bare traceback or a silent NaN.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+__all__ = [
+    "as_finite_array",
+    "check_probability",
+    "check_positive",
+    "check_positive_int",
+    "check_rng",
+    "check_same_shape",
+]
+
+
+def as_finite_array(x, name: str, *, ndim_min: int = 0, ndim_max: int | None = None,
+                    dtype=float) -> np.ndarray:
+    """Return ``x`` as a float array, raising if it is not numeric or not finite.
+
+    Parameters
+    ----------
+    x : array_like
+        The value to check.
+    name : str
+        The argument's name, used in the error message.
+    ndim_min, ndim_max : int
+        Allowed number of dimensions (inclusive).
+    dtype : numpy dtype
+        The dtype of the returned array.
+
+    Examples
+    --------
+    >>> as_finite_array([1, 2], "rewards")
+    array([1., 2.])
+    >>> as_finite_array([1, float("nan")], "rewards")
+    Traceback (most recent call last):
+        ...
+    ValueError: rewards must be finite (no NaN or infinity); found 1 non-finite value(s)
+    """
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{name} must be an array of numbers, not {type(x).__name__}")
+    try:
+        arr = np.asarray(x, dtype=dtype)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of numbers ({exc})") from None
+    if arr.ndim < ndim_min or (ndim_max is not None and arr.ndim > ndim_max):
+        if ndim_max is None:
+            want = f"at least {ndim_min}"
+        elif ndim_max == ndim_min:
+            want = f"exactly {ndim_min}"
+        else:
+            want = f"{ndim_min} to {ndim_max}"
+        raise ValueError(f"{name} must have {want} dimension(s); got shape {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        raise ValueError(
+            f"{name} must be finite (no NaN or infinity); found {int(bad.sum())} non-finite value(s)"
+        )
+    return arr
+
+
+def _as_real_scalar(x, name: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.floating, np.integer)):
+        if isinstance(x, np.ndarray) and x.ndim == 0 and np.issubdtype(x.dtype, np.number):
+            x = x.item()
+        else:
+            raise TypeError(f"{name} must be a real number, not {type(x).__name__}")
+    value = float(x)
+    if not np.isfinite(value):
+        raise ValueError(f"{name} must be finite; got {value}")
+    return value
+
+
+def check_probability(x, name: str, *, open_low: bool = False, open_high: bool = False) -> float:
+    """Check that a scalar lies in [0, 1] (bounds optionally open) and return it as float.
+
+    Examples
+    --------
+    >>> check_probability(0.9, "gamma")
+    0.9
+    >>> check_probability(1.5, "gamma")
+    Traceback (most recent call last):
+        ...
+    ValueError: gamma must lie in [0, 1]; got 1.5
+    """
+    value = _as_real_scalar(x, name)
+    lo_ok = value > 0 if open_low else value >= 0
+    hi_ok = value < 1 if open_high else value <= 1
+    if not (lo_ok and hi_ok):
+        interval = ("(" if open_low else "[") + "0, 1" + (")" if open_high else "]")
+        raise ValueError(f"{name} must lie in {interval}; got {value}")
+    return value
+
+
+def check_positive(x, name: str) -> float:
+    """Check that a scalar is finite and > 0 and return it as float.
+
+    Examples
+    --------
+    >>> check_positive(0.4, "alpha")
+    0.4
+    >>> check_positive(0, "alpha")
+    Traceback (most recent call last):
+        ...
+    ValueError: alpha must be > 0; got 0.0
+    """
+    value = _as_real_scalar(x, name)
+    if value <= 0:
+        raise ValueError(f"{name} must be > 0; got {value}")
+    return value
+
+
+def check_positive_int(x, name: str, *, minimum: int = 1) -> int:
+    """Check that ``x`` is an integer >= ``minimum`` and return it as int.
+
+    Examples
+    --------
+    >>> check_positive_int(3, "n")
+    3
+    >>> check_positive_int(0, "n")
+    Traceback (most recent call last):
+        ...
+    ValueError: n must be an integer >= 1; got 0
+    """
+    if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
+        if isinstance(x, float) and np.isinf(x) and x > 0:
+            raise TypeError(f"{name} must be an integer; use a value >= the episode length for infinity")
+        raise TypeError(f"{name} must be an integer, not {type(x).__name__}")
+    value = int(x)
+    if value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}; got {value}")
+    return value
+
+
+def check_rng(rng, name: str = "rng") -> np.random.Generator:
+    """Check that ``rng`` is a ``numpy.random.Generator``.
+
+    The global numpy random state is never used in rlviz: randomness enters
+    through an explicit generator, so that a seed fixes every number.
+
+    Examples
+    --------
+    >>> check_rng(np.random.default_rng(0))  # doctest: +ELLIPSIS
+    Generator(PCG64) at 0x...
+    >>> check_rng(0)
+    Traceback (most recent call last):
+        ...
+    TypeError: rng must be a numpy.random.Generator (e.g. np.random.default_rng(0)), not int
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(
+            f"{name} must be a numpy.random.Generator (e.g. np.random.default_rng(0)), "
+            f"not {type(rng).__name__}"
+        )
+    return rng
+
+
+def check_same_shape(a: np.ndarray, a_name: str, b: np.ndarray, b_name: str) -> None:
+    """Raise a ``ValueError`` naming both arguments if their shapes differ.
+
+    Examples
+    --------
+    >>> check_same_shape(np.zeros(3), "rewards", np.zeros(4), "values")
+    Traceback (most recent call last):
+        ...
+    ValueError: rewards and values must have the same shape; got (3,) and (4,)
+    """
+    if a.shape != b.shape:
+        raise ValueError(f"{a_name} and {b_name} must have the same shape; got {a.shape} and {b.shape}")

@@ -1,0 +1,1 @@
+"""Rerun streams: one module per area; the shared recording helpers are in _recording."""

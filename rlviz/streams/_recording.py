@@ -1,0 +1,198 @@
+"""Shared Rerun plumbing: recordings written to ``.rrd`` files and shown inline.
+
+Every Rerun stream in rlviz is written as a *logging function* ``log(rec)``
+that sends its data to an explicit ``rr.RecordingStream``.  The helpers here
+give that function a stream with the right sink:
+
+- :func:`save_recording` writes an ``.rrd`` file (atomically: to a temporary
+  file first, renamed at the end, so an interrupted run never leaves half a
+  file), with a default layout (blueprint) saved in it;
+- :func:`show_recording` opens the viewer inline in a notebook;
+- :func:`read_recording` reads a file back (for tests and checks).
+
+A viewer replaces its stream's file sink, so a file and a viewer never share a
+stream: calling both helpers with the same logging function logs twice, once
+to each, which is cheap because rlviz logs whole traces with ``send_columns``.
+
+The viewer's web assets.  By default ``rerun_notebook`` loads them from the
+internet, which fails offline.  :func:`configure_viewer_assets` picks
+``serve-local`` (assets served from the installed wheel on localhost: works
+offline whenever the browser runs on the same host, as with a local JupyterLab
+or CI) unless it runs on Binder, where the browser is remote and the default
+online assets are the ones that work.  A value the user set in
+``RERUN_NOTEBOOK_ASSET`` always wins.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import uuid
+from collections import defaultdict
+from pathlib import Path
+from typing import Callable
+
+__all__ = [
+    "configure_viewer_assets",
+    "new_recording",
+    "read_recording",
+    "save_recording",
+    "show_recording",
+]
+
+#: Namespace for deterministic recording ids (a uuid5 of the application id).
+_RECORDING_NAMESPACE = uuid.UUID("6b1d2c3e-8f4a-4e5b-9c7d-0a1b2c3d4e5f")
+
+
+def _on_binder() -> bool:
+    return any(key in os.environ for key in ("BINDER_SERVICE_HOST", "BINDER_LAUNCH_HOST", "BINDER_REPO_URL"))
+
+
+def configure_viewer_assets() -> str:
+    """Choose where the inline viewer loads its web assets from; return the mode.
+
+    Must run before ``rerun_notebook`` is first imported (its asset mode is read
+    at import); :func:`show_recording` calls it for you.
+
+    Returns
+    -------
+    str
+        The value of ``RERUN_NOTEBOOK_ASSET`` now in force: the user's own value
+        if set, ``"serve-local"`` on a local machine, or ``"online"`` on Binder
+        (the variable is then left unset, so the viewer's default applies).
+
+    Examples
+    --------
+    >>> import os
+    >>> os.environ["RERUN_NOTEBOOK_ASSET"] = "inline"
+    >>> configure_viewer_assets()
+    'inline'
+    >>> del os.environ["RERUN_NOTEBOOK_ASSET"]
+    """
+    if "RERUN_NOTEBOOK_ASSET" in os.environ:
+        return os.environ["RERUN_NOTEBOOK_ASSET"]
+    if _on_binder():
+        return "online"
+    os.environ["RERUN_NOTEBOOK_ASSET"] = "serve-local"
+    return "serve-local"
+
+
+def new_recording(application_id: str, *, recording_id: str | None = None):
+    """Create a ``rr.RecordingStream`` that is not the global default.
+
+    Parameters
+    ----------
+    application_id : str
+        The application the recording belongs to (shown in the viewer).
+    recording_id : str, optional
+        Defaults to a uuid derived from ``application_id``, so that the same run
+        writes the same recording id.
+
+    Returns
+    -------
+    rerun.RecordingStream
+    """
+    import rerun as rr
+
+    if not isinstance(application_id, str) or not application_id:
+        raise TypeError("application_id must be a non-empty string")
+    if recording_id is None:
+        recording_id = str(uuid.uuid5(_RECORDING_NAMESPACE, application_id))
+    return rr.RecordingStream(application_id, recording_id=recording_id)
+
+
+def save_recording(log: Callable, path, *, application_id: str, blueprint=None,
+                   recording_id: str | None = None) -> Path:
+    """Run ``log(rec)`` on a fresh stream saved to ``path`` (an ``.rrd`` file).
+
+    Parameters
+    ----------
+    log : callable
+        ``log(rec)`` sends the data to the stream ``rec``.
+    path : str or Path
+        Where to write; the parent folder must exist.  Written atomically.
+    application_id : str
+        The recording's application id.
+    blueprint : rerun.blueprint.Blueprint, optional
+        The default layout saved in the file.
+    recording_id : str, optional
+        See :func:`new_recording`.
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
+    path = Path(path)
+    if path.suffix != ".rrd":
+        raise ValueError(f"path must end in .rrd; got {str(path)!r}")
+    if not path.parent.is_dir():
+        raise ValueError(f"path's folder {str(path.parent)!r} does not exist")
+    if path.is_dir():
+        raise ValueError(f"path {str(path)!r} is a folder, not a file")
+    rec = new_recording(application_id, recording_id=recording_id)
+    fd, tmp_name = tempfile.mkstemp(suffix=".rrd.part", dir=path.parent)
+    os.close(fd)
+    try:
+        rec.save(tmp_name, default_blueprint=blueprint)
+        log(rec)
+        rec.flush()
+        rec.disconnect()
+        os.chmod(tmp_name, 0o644)  # mkstemp creates 0600; a saved recording is for sharing
+        os.replace(tmp_name, path)
+    except BaseException:
+        rec.disconnect()
+        Path(tmp_name).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def show_recording(log: Callable, *, application_id: str, blueprint=None,
+                   width: int | None = None, height: int = 480,
+                   recording_id: str | None = None):
+    """Open the Rerun viewer inline in a notebook and run ``log(rec)`` into it.
+
+    The viewer's assets come from the installed package when offline (see
+    :func:`configure_viewer_assets`).  Its output holds a random id: mark the
+    notebook cell ``# NBVAL_IGNORE_OUTPUT``.
+
+    Returns
+    -------
+    rerun.notebook.Viewer
+        The viewer widget, already displayed.
+    """
+    configure_viewer_assets()
+    from IPython.display import display
+    from rerun.notebook import Viewer
+
+    rec = new_recording(application_id, recording_id=recording_id)
+    viewer = Viewer(recording=rec, blueprint=blueprint, width=width, height=height)
+    display(viewer)
+    log(rec)
+    rec.flush()
+    return viewer
+
+
+def read_recording(path) -> dict[str, list]:
+    """Read an ``.rrd`` file back: its chunks as Arrow record batches by entity path.
+
+    Parameters
+    ----------
+    path : str or Path
+        An ``.rrd`` file written by :func:`save_recording`.
+
+    Returns
+    -------
+    dict
+        ``{entity_path: [pyarrow.RecordBatch, ...]}`` for the recording's data
+        (the blueprint's own entities are left out).
+    """
+    from rerun.chunk import RrdReader
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"path {str(path)!r} is not a file")
+    batches: dict[str, list] = defaultdict(list)
+    for chunk in RrdReader(path).stream().to_chunks():
+        batches[str(chunk.entity_path)].append(chunk.to_record_batch())
+    return dict(batches)
