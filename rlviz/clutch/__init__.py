@@ -1,0 +1,44 @@
+"""The wet clutch of the paper: signal, filling-phase model, reward, landscape, environment.
+
+One concept per module: :mod:`~rlviz.clutch.signal` (the open-loop current),
+:mod:`~rlviz.clutch.dynamics` (the reconstructed filling-phase model and its
+integrations), :mod:`~rlviz.clutch.reward` (the paper's reward and return),
+:mod:`~rlviz.clutch.landscape` (R over the (a, d) square) and
+:mod:`~rlviz.clutch.env` (the Gymnasium environment, imported on demand).
+"""
+
+from rlviz.clutch.dynamics import (
+    CLUTCH,
+    ClutchConstants,
+    EngagementTraces,
+    simulate_engagement_reference,
+    simulate_engagements,
+    simulate_engagements_stepwise,
+)
+from rlviz.clutch.landscape import RewardLandscape, reward_landscape
+from rlviz.clutch.reward import engagement_return, engagement_reward
+from rlviz.clutch.signal import check_clutch_params, clutch_signal, signal_shape
+
+__all__ = [
+    "CLUTCH",
+    "ClutchConstants",
+    "EngagementTraces",
+    "RewardLandscape",
+    "check_clutch_params",
+    "clutch_signal",
+    "engagement_return",
+    "engagement_reward",
+    "reward_landscape",
+    "signal_shape",
+    "simulate_engagement_reference",
+    "simulate_engagements",
+    "simulate_engagements_stepwise",
+]
+
+
+def _register_gymnasium_env() -> None:
+    """Register ``rlviz/WetClutch-v0`` (the class is imported only by ``gymnasium.make``)."""
+    from gymnasium.envs.registration import register, registry
+
+    if "rlviz/WetClutch-v0" not in registry:
+        register(id="rlviz/WetClutch-v0", entry_point="rlviz.clutch.env:WetClutchEnv")

@@ -1,0 +1,109 @@
+"""The reward of one engagement: smooth (low piston velocity) yet early.
+
+From the paper (Section IV, "Reward"): at engagement the reward is
+``r = c / (v + c)`` with ``v`` the piston velocity and ``c = 1e-3`` (m/s here),
+and the return of the single-stage episode discounts it by the engagement time,
+``R = gamma ** t_e * r``.  A clutch that never engages earns 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rlviz._validation import as_finite_array, check_positive, check_probability, check_same_shape
+
+__all__ = ["engagement_reward", "engagement_return"]
+
+
+def engagement_reward(v, *, c: float = 1e-3) -> np.ndarray:
+    """The reward at engagement, ``r = c / (v + c)``: 1 as v -> 0, 1/2 at v = c, 0 as v -> inf.
+
+    Parameters
+    ----------
+    v : array_like
+        Piston velocity at engagement (m/s), >= 0.
+    c : float, keyword-only
+        The velocity scale (m/s); the paper uses 1e-3.
+
+    Returns
+    -------
+    ndarray
+        ``r`` with the shape of ``v``, in (0, 1].
+
+    Notes
+    -----
+    Gagliolo et al., Section IV ("Reward"):
+
+    .. math:: r = \\frac{c}{v + c}
+
+    Examples
+    --------
+    >>> engagement_reward([0.0, 1e-3, 9e-3])
+    array([1. , 0.5, 0.1])
+    """
+    v_arr = as_finite_array(v, "v")
+    c = check_positive(c, "c")
+    if (v_arr < 0).any():
+        raise ValueError(f"v must be >= 0 (the piston's speed at engagement, m/s); got min {v_arr.min():g}")
+    return c / (v_arr + c)
+
+
+def engagement_return(t_e, v, *, gamma: float, c: float = 1e-3) -> np.ndarray:
+    """The return of one engagement, ``R = gamma ** t_e * c / (v + c)``; 0 if it never engages.
+
+    Parameters
+    ----------
+    t_e : array_like
+        Engagement time (s), >= 0; ``inf`` marks "never engages".
+    v : array_like
+        Piston velocity at engagement (m/s), >= 0, same shape as ``t_e``
+        (its value is ignored where ``t_e`` is infinite).
+    gamma : float, keyword-only
+        Discount per second, in [0, 1]; the paper's experiments use 0.5.
+    c : float, keyword-only
+        Velocity scale of the reward (m/s), 1e-3 in the paper.
+
+    Returns
+    -------
+    ndarray
+        ``R`` with the shape of ``t_e``, in [0, 1].
+
+    Notes
+    -----
+    Gagliolo et al., Section IV: the reward :math:`r = c/(v + c)` is given at
+    the engagement time :math:`t`, so the return is
+
+    .. math:: R = \\gamma^{t} \\frac{c}{v + c}.
+
+    A low gamma favours early engagements; a high gamma gives more weight to
+    smoothness (a low velocity).
+
+    Examples
+    --------
+    >>> engagement_return([1.0, 2.0, np.inf], [1e-3, 0.0, 0.0], gamma=0.5)
+    array([0.25, 0.25, 0.  ])
+    """
+    t_arr = _as_float_array(t_e, "t_e")
+    v_arr = _as_float_array(v, "v")
+    check_same_shape(t_arr, "t_e", v_arr, "v")
+    gamma = check_probability(gamma, "gamma")
+    if np.isnan(t_arr).any() or (t_arr < 0).any():
+        raise ValueError("t_e must be >= 0 seconds, or inf where the clutch never engages; "
+                         "found NaN or a negative value")
+    engaged = np.isfinite(t_arr)
+    if not np.isfinite(v_arr[engaged]).all():
+        raise ValueError("v must be finite wherever t_e is finite (the velocity at engagement, m/s)")
+    v_used = np.where(engaged, v_arr, 0.0)
+    r = engagement_reward(v_used, c=c)
+    with np.errstate(under="ignore"):
+        discount = np.power(gamma, np.where(engaged, t_arr, 0.0))
+    return np.where(engaged, discount * r, 0.0)
+
+
+def _as_float_array(x, name: str) -> np.ndarray:
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{name} must be an array of numbers, not {type(x).__name__}")
+    try:
+        return np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of numbers ({exc})") from None

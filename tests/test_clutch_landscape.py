@@ -1,0 +1,75 @@
+"""The (a, d) return landscape: its cliff, its ridge, and how gamma moves the optimum."""
+
+import numpy as np
+import pytest
+
+from rlviz import engagement_return, reward_landscape, simulate_engagements
+
+
+@pytest.fixture(scope="module")
+def land():
+    return reward_landscape(gamma=0.5, n_grid=201)
+
+
+def test_shapes_and_axes(land):
+    assert land.a.shape == land.d.shape == (201,)
+    for arr in (land.returns, land.engaged, land.engagement_time, land.velocity):
+        assert arr.shape == (201, 201)
+    assert land.engaged.dtype == bool
+
+
+def test_cells_are_the_simulated_engagements(land):
+    row, col = 37, 150  # returns[row, col] is at (a[col], d[row])
+    t_e, v = simulate_engagements([land.a[col], land.d[row]])
+    assert land.engagement_time[row, col] == pytest.approx(t_e[0], abs=1e-10)
+    assert land.returns[row, col] == pytest.approx(engagement_return(t_e, v, gamma=0.5)[0], abs=1e-10)
+
+
+def test_about_a_quarter_never_engages_short_pulse_low_hold(land):
+    assert 0.18 < land.no_engagement_fraction < 0.32
+    assert not land.engaged[0, 0]  # no pulse, lowest hold
+    assert land.engaged[:, -1].all() and land.engaged[-1, :].all()  # long pulse or high hold
+    np.testing.assert_array_equal(land.returns[~land.engaged], 0.0)
+
+
+def test_a_long_pulse_slams_into_the_plates(land):
+    assert (land.velocity[:, -1] > 3e-3).all()
+    assert land.returns[:, -1].max() < 0.25
+
+
+def test_ridge_top_is_at_the_cliff_edge_near_a_09_d_005(land):
+    a, d, best = land.best
+    assert 0.8 <= a <= 0.95 and d <= 0.15
+    assert 0.55 <= best <= 0.65
+    row, col = land.best_index
+    assert not land.engaged[max(row - 3, 0):row, col].all() or not land.engaged[row, max(col - 3, 0):col].all()
+
+
+def test_ridge_runs_diagonally_from_long_pulse_low_hold_to_shorter_pulse_higher_hold(land):
+    # the best a for each hold level decreases as the hold level rises
+    best_a = land.a[np.argmax(land.returns, axis=1)]
+    low, high = best_a[land.d < 0.2].mean(), best_a[(land.d > 0.5) & (land.d < 0.8)].mean()
+    assert high < low - 0.1
+
+
+def test_larger_gamma_moves_the_optimum_to_smoother_later_engagements():
+    early = reward_landscape(gamma=0.3)
+    late = reward_landscape(gamma=0.9)
+    (r0, c0), (r1, c1) = early.best_index, late.best_index
+    assert late.velocity[r1, c1] < early.velocity[r0, c0]
+    assert late.engagement_time[r1, c1] > early.engagement_time[r0, c0]
+
+
+def test_cached_arrays_are_read_only(land):
+    with pytest.raises(ValueError):
+        land.engagement_time[0, 0] = 1.0
+
+
+def test_rejects_bad_gamma():
+    with pytest.raises(ValueError, match=r"gamma must lie in \[0, 1\]"):
+        reward_landscape(gamma=-0.1)
+
+
+def test_rejects_bad_grid():
+    with pytest.raises(ValueError, match="n_grid must be an integer >= 2"):
+        reward_landscape(n_grid=1)
