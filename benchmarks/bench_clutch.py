@@ -10,7 +10,7 @@
 - "slider": one engagement with traces plus the redraw of the lesson's figure
   (the :class:`rlviz.apps.clutch.EngagementExplorer` update path, Agg), budget 30 ms.
 - "landscape": the 201 x 201 (a, d) landscape from scratch (cache cleared), budget 2 s.
-- "small batch": 25 engagements (one epoch of the paper's 25 runs), budget 2 ms.
+- "small batch": 25 engagements (one epoch of the 25 runs of Gagliolo et al.), budget 2 ms.
 """
 
 from __future__ import annotations

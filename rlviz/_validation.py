@@ -12,6 +12,7 @@ import numbers
 import numpy as np
 
 __all__ = [
+    "as_numeric_array",
     "as_finite_array",
     "check_probability",
     "check_positive",
@@ -19,6 +20,30 @@ __all__ = [
     "check_rng",
     "check_same_shape",
 ]
+
+
+def as_numeric_array(x, name: str, *, dtype=float) -> np.ndarray:
+    """Return ``x`` as an array of ``dtype``, raising ``TypeError`` if it is not numeric.
+
+    Unlike :func:`as_finite_array` it lets NaN and infinity through, for
+    arguments where ``inf`` means something (e.g. "never") or whose finiteness
+    is checked later, all at once.
+
+    Examples
+    --------
+    >>> as_numeric_array([1, float("inf")], "t_e")
+    array([ 1., inf])
+    >>> as_numeric_array("1.0", "t_e")
+    Traceback (most recent call last):
+        ...
+    TypeError: t_e must be an array of numbers, not str
+    """
+    if isinstance(x, (str, bytes)):
+        raise TypeError(f"{name} must be an array of numbers, not {type(x).__name__}")
+    try:
+        return np.asarray(x, dtype=dtype)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of numbers ({exc})") from None
 
 
 def as_finite_array(x, name: str, *, ndim_min: int = 0, ndim_max: int | None = None,
@@ -45,12 +70,7 @@ def as_finite_array(x, name: str, *, ndim_min: int = 0, ndim_max: int | None = N
         ...
     ValueError: rewards must be finite (no NaN or infinity); found 1 non-finite value(s)
     """
-    if isinstance(x, (str, bytes)):
-        raise TypeError(f"{name} must be an array of numbers, not {type(x).__name__}")
-    try:
-        arr = np.asarray(x, dtype=dtype)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of numbers ({exc})") from None
+    arr = as_numeric_array(x, name, dtype=dtype)
     if arr.ndim < ndim_min or (ndim_max is not None and arr.ndim > ndim_max):
         if ndim_max is None:
             want = f"at least {ndim_min}"

@@ -143,9 +143,7 @@ class FiniteMDP:
             raise ValueError("rewards must be 0 at terminal states (an episode ends on entering one)")
         tr = None
         if self.transition_rewards is not None:
-            tr = as_finite_array(self.transition_rewards, "transition_rewards", ndim_min=3, ndim_max=3)
-            if tr.shape != p.shape:
-                raise ValueError(f"transition_rewards must have shape {p.shape}; got {tr.shape}")
+            tr = _transition_rewards(self.transition_rewards, p.shape)
             expected = (p * tr).sum(axis=-1)
             if not np.allclose(expected, r, rtol=0, atol=1e-9):
                 raise ValueError("rewards must equal the expectation of transition_rewards under transitions")
@@ -177,9 +175,7 @@ class FiniteMDP:
                [0.]])
         """
         p = as_finite_array(transitions, "transitions", ndim_min=3, ndim_max=3)
-        tr = as_finite_array(transition_rewards, "transition_rewards", ndim_min=3, ndim_max=3)
-        if tr.shape != p.shape:
-            raise ValueError(f"transition_rewards must have shape {p.shape}; got {tr.shape}")
+        tr = _transition_rewards(transition_rewards, p.shape)
         return cls(p, (p * tr).sum(axis=-1), initial_distribution, transition_rewards=tr, **kwargs)
 
     @property
@@ -191,6 +187,13 @@ class FiniteMDP:
     def n_actions(self) -> int:
         """Number of actions A."""
         return self.transitions.shape[1]
+
+
+def _transition_rewards(transition_rewards, shape: tuple) -> np.ndarray:
+    tr = as_finite_array(transition_rewards, "transition_rewards", ndim_min=3, ndim_max=3)
+    if tr.shape != shape:
+        raise ValueError(f"transition_rewards must have shape {shape}; got {tr.shape}")
+    return tr
 
 
 def _names(names, n: int, prefix: str, arg: str) -> tuple[str, ...]:
@@ -237,15 +240,41 @@ def _policy_matrices(mdp: FiniteMDP, pi: np.ndarray) -> tuple[np.ndarray, np.nda
     return p_pi, r_pi
 
 
-def _reaches_terminal(p_pi: np.ndarray, terminal: np.ndarray) -> np.ndarray:
-    """Which states reach a terminal state with positive probability (graph search)."""
-    reach = terminal.copy()
-    edges = p_pi > 0
+def _closure(edges: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """The states reachable from ``start`` along ``edges[s, s2]`` (graph search)."""
+    reach = start.copy()
     while True:
-        new = reach | (edges & reach[None, :]).any(axis=1)
+        new = reach | (edges & reach[:, None]).any(axis=0)
         if (new == reach).all():
             return reach
         reach = new
+
+
+def _policy_chain(mdp, policy, gamma):
+    """Checked ``(mdp, gamma)`` and the policy's chain: ``P_pi`` and ``r_pi``."""
+    mdp = _check_mdp(mdp)
+    pi = check_policy(policy, mdp)
+    gamma = check_probability(gamma, "gamma")
+    return (mdp, gamma) + _policy_matrices(mdp, pi)
+
+
+def _require_termination(p_pi: np.ndarray, mdp: FiniteMDP, states: np.ndarray, which: str, what: str) -> None:
+    """With gamma = 1, raise unless each of ``states`` reaches a terminal state with positive probability."""
+    stuck = states & ~_closure((p_pi > 0).T, mdp.terminal)
+    if stuck.any():
+        raise ValueError(
+            f"gamma = 1 needs {which} to reach a terminal state under the policy; "
+            f"state(s) {np.flatnonzero(stuck).tolist()} never do ({what} would be infinite)"
+        )
+
+
+def _solve_live(p_pi: np.ndarray, live: np.ndarray, gamma: float, rhs: np.ndarray, *,
+                transpose: bool = False) -> np.ndarray:
+    """``(I - gamma P_live) x = rhs`` (or its transpose) over the ``live`` states; 0 elsewhere."""
+    system = np.eye(int(live.sum())) - gamma * p_pi[np.ix_(live, live)]
+    x = np.zeros(live.size)
+    x[live] = np.linalg.solve(system.T if transpose else system, rhs[live])
+    return x
 
 
 def state_values(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
@@ -268,8 +297,9 @@ def state_values(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
 
     Notes
     -----
-    The lecture defines the value as the expected sum of future rewards under
-    :math:`\pi` (seed 003, "Value function & Q function"),
+    The CS224R (2025) Lecture 4 summary, *Actor-Critic Methods* ("the
+    lecture" below), defines the value as the expected sum of future rewards
+    under :math:`\pi` (section "Value function & Q function"),
 
     .. math:: V^\pi(s_t) = E_\pi\Big[\sum_{t'=t}^{T} \gamma^{t'-t} r(s_{t'}, a_{t'}) \,\Big|\, s_t\Big],
 
@@ -294,25 +324,13 @@ def state_values(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
     >>> state_values(mdp, [[1.0], [1.0]], gamma=0.5)
     array([1.33333333, 0.        ])
     """
-    mdp = _check_mdp(mdp)
-    pi = check_policy(policy, mdp)
-    gamma = check_probability(gamma, "gamma")
-    p_pi, r_pi = _policy_matrices(mdp, pi)
+    mdp, gamma, p_pi, r_pi = _policy_chain(mdp, policy, gamma)
     live = ~mdp.terminal
-    values = np.zeros(mdp.n_states)
     if not live.any():
-        return values
+        return np.zeros(mdp.n_states)
     if gamma == 1.0:
-        stuck = live & ~_reaches_terminal(p_pi, mdp.terminal)
-        if stuck.any():
-            raise ValueError(
-                "gamma = 1 needs every non-terminal state to reach a terminal state under the policy; "
-                f"state(s) {np.flatnonzero(stuck).tolist()} never do (their values would be infinite)"
-            )
-    p_live = p_pi[np.ix_(live, live)]
-    system = np.eye(int(live.sum())) - gamma * p_live
-    values[live] = np.linalg.solve(system, r_pi[live])
-    return values
+        _require_termination(p_pi, mdp, live, "every non-terminal state", "their values")
+    return _solve_live(p_pi, live, gamma, r_pi)
 
 
 def action_values(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
@@ -331,7 +349,7 @@ def action_values(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
 
     Notes
     -----
-    The lecture's decomposition (seed 003, "How to estimate the value of a
+    The lecture's decomposition (the lecture, "How to estimate the value of a
     policy"; Sutton & Barto, eq. 3.13 with 4.6):
 
     .. math:: Q^\pi(s_t, a_t) = r(s_t, a_t) + \gamma\, E_{s_{t+1} \sim p(\cdot|s_t, a_t)}\big[V^\pi(s_{t+1})\big],
@@ -346,8 +364,10 @@ def action_values(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
     array([[1. , 0.9],
            [0. , 0. ]])
     """
-    values = state_values(mdp, policy, gamma=gamma)
-    gamma = float(gamma)
+    return _q_from_v(mdp, state_values(mdp, policy, gamma=gamma), float(gamma))
+
+
+def _q_from_v(mdp: FiniteMDP, values: np.ndarray, gamma: float) -> np.ndarray:
     q = mdp.rewards + gamma * mdp.transitions @ values
     q[mdp.terminal] = 0.0
     return q
@@ -370,7 +390,7 @@ def advantage_values(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
 
     Notes
     -----
-    Seed 003, "Value function & Q function":
+    The lecture, "Value function & Q function":
 
     .. math:: A^\pi(s, a) = Q^\pi(s, a) - V^\pi(s).
 
@@ -382,9 +402,8 @@ def advantage_values(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
     array([[ 0. , -0.1],
            [ 0. ,  0. ]])
     """
-    q = action_values(mdp, policy, gamma=gamma)
     v = state_values(mdp, policy, gamma=gamma)
-    return q - v[:, None]
+    return _q_from_v(mdp, v, float(gamma)) - v[:, None]
 
 
 def discounted_visitation(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray:
@@ -421,33 +440,16 @@ def discounted_visitation(mdp: FiniteMDP, policy, *, gamma: float) -> np.ndarray
     >>> discounted_visitation(mdp, [[1.0], [1.0]], gamma=1.0)
     array([2., 0.])
     """
-    mdp = _check_mdp(mdp)
-    pi = check_policy(policy, mdp)
-    gamma = check_probability(gamma, "gamma")
-    p_pi, _ = _policy_matrices(mdp, pi)
+    mdp, gamma, p_pi, _ = _policy_chain(mdp, policy, gamma)
     live = ~mdp.terminal
-    visits = np.zeros(mdp.n_states)
     if not live.any():
-        return visits
+        return np.zeros(mdp.n_states)
     if gamma == 1.0:
-        reachable = mdp.initial_distribution > 0
-        while True:  # states reachable from the start
-            new = reachable | ((p_pi > 0) & reachable[:, None]).any(axis=0)
-            if (new == reachable).all():
-                break
-            reachable = new
-        stuck = reachable & live & ~_reaches_terminal(p_pi, mdp.terminal)
-        if stuck.any():
-            raise ValueError(
-                "gamma = 1 needs every state reachable from the start to reach a terminal state; "
-                f"state(s) {np.flatnonzero(stuck).tolist()} never do (visits would be infinite)"
-            )
+        reachable = _closure(p_pi > 0, mdp.initial_distribution > 0)
+        _require_termination(p_pi, mdp, reachable & live, "every state reachable from the start", "visits")
         # Unreachable recurrent states get no visits; drop them so the solve is regular.
         live = live & reachable
-    p_live = p_pi[np.ix_(live, live)]
-    system = np.eye(int(live.sum())) - gamma * p_live
-    visits[live] = np.linalg.solve(system.T, mdp.initial_distribution[live])
-    return visits
+    return _solve_live(p_pi, live, gamma, mdp.initial_distribution, transpose=True)
 
 
 class Episode(NamedTuple):

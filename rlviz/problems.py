@@ -1,5 +1,7 @@
 r"""The toy problems of the lecture, as finite MDPs or fixed datasets.
 
+The lecture is the CS224R (2025) Lecture 4 summary, *Actor-Critic Methods*.
+
 * :func:`random_walk_mdp` -- Sutton & Barto's random-walk chain (Example 6.2,
   19 states in their Figure 7.2), the standard test bed for prediction.
 * :func:`instrument_mdp` -- the lecture's "learning to play an instrument"
@@ -18,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive_int, check_probability, check_rng
-from rlviz.mdp import FiniteMDP, check_policy, sample_episodes, state_values
+from rlviz.mdp import FiniteMDP, _check_mdp, check_policy, sample_episodes, state_values
 
 __all__ = [
     "random_walk_mdp",
@@ -148,7 +150,7 @@ def instrument_mdp(*, days: int = 30, learn_probability: float = 0.1) -> FiniteM
 
     Notes
     -----
-    The lecture (seed 003, Figure 2) gives the story, not the numbers; this is a
+    The lecture (its Figure 2) gives the story, not the numbers; this is a
     reconstruction.  Its sparse reward is 1 if you can play within a month and 0
     otherwise, paid on the day you first can.  Lying on the beach and watching TV
     (not music tutorials) leave you where you were, a day later; practising makes
@@ -278,7 +280,7 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
 
     Notes
     -----
-    The lecture's "probability of death" (seed 003, Figure 7): read
+    The lecture's "probability of death" (its Figure 7): read
     :math:`\gamma` as the chance that the game goes on,
 
     .. math:: P'(s' \mid s, a) = \gamma P(s' \mid s, a), \qquad
@@ -304,8 +306,7 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
     ...             state_values(mdp, policy, gamma=0.9))
     True
     """
-    if not isinstance(mdp, FiniteMDP):
-        raise TypeError(f"mdp must be a FiniteMDP, not {type(mdp).__name__}")
+    mdp = _check_mdp(mdp)
     gamma = check_probability(gamma, "gamma")
     n, a = mdp.n_states, mdp.n_actions
     live = np.flatnonzero(~mdp.terminal)
@@ -329,6 +330,12 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
         action_names=mdp.action_names,
         transition_rewards=transition_rewards,
     )
+
+
+def _with_death_row(policy: np.ndarray) -> np.ndarray:
+    """A policy of :func:`death_state_mdp`'s MDP: ``policy`` plus a (never used) uniform row for death."""
+    policy = np.asarray(policy, dtype=float)
+    return np.vstack([policy, np.full((1, policy.shape[1]), 1.0 / policy.shape[1])])
 
 
 def effective_horizon(*, gamma: float) -> float:
@@ -380,7 +387,7 @@ def near_far_mdp(*, distance: int = 4, near_reward: float = 1.0, far_reward: flo
     Notes
     -----
     A reconstruction to make the lecture's point that "changing :math:`\gamma`
-    effectively results in changing the MDP itself" visible (seed 003,
+    effectively results in changing the MDP itself" visible (the lecture,
     "Relation with discount factors").  Always taking earns ``near_reward``
     each step; always walking earns ``far_reward`` every ``distance + 1``
     steps.  From home,
@@ -475,14 +482,12 @@ def sample_death_state_returns(mdp: FiniteMDP, policy, *, gamma: float, n_episod
     >>> sample.discounted_value, round(float(sample.returns.mean()), 1), round(float(sample.lifetimes.mean()), 1)
     (2.0, 2.0, 2.0)
     """
-    if not isinstance(mdp, FiniteMDP):
-        raise TypeError(f"mdp must be a FiniteMDP, not {type(mdp).__name__}")
+    mdp = _check_mdp(mdp)
     policy = check_policy(policy, mdp)
     gamma = check_probability(gamma, "gamma", open_high=True)
     rng = check_rng(rng)
     dead = death_state_mdp(mdp, gamma=gamma)
-    dead_policy = np.vstack([policy, np.full((1, mdp.n_actions), 1.0 / mdp.n_actions)])
-    episodes = sample_episodes(dead, dead_policy, n_episodes=n_episodes, rng=rng, max_steps=max_steps)
+    episodes = sample_episodes(dead, _with_death_row(policy), n_episodes=n_episodes, rng=rng, max_steps=max_steps)
     returns = np.array([e.rewards.sum() for e in episodes])
     lifetimes = np.array([e.rewards.size for e in episodes])
     value = float(mdp.initial_distribution @ state_values(mdp, policy, gamma=gamma))

@@ -1,8 +1,9 @@
 r"""Returns and targets: the labels a critic is trained on.
 
-The lecture on actor-critic foundations ("Monte Carlo Estimation", "Bootstrapping", "N-step
-Returns") builds a dataset of pairs ``(s_t, y_t)`` and fits a value function to
-it by least squares.  This module computes the targets ``y_t``:
+The CS224R (2025) Lecture 4 summary, *Actor-Critic Methods* (sections "Monte
+Carlo Estimation", "Bootstrapping", "N-step Returns"; "the lecture" below)
+builds a dataset of pairs ``(s_t, y_t)`` and fits a value function to it by
+least squares.  This module computes the targets ``y_t``:
 
 * :func:`discounted_returns` -- the Monte Carlo target, the reward-to-go;
 * :func:`td_errors` -- :math:`\delta_t = r_t + \gamma V(s_{t+1}) - V(s_t)`, the
@@ -40,7 +41,6 @@ a rollout cut at its end is truncated there.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import lfilter
 
 from rlviz._validation import as_finite_array, check_positive_int, check_probability, check_same_shape
 
@@ -66,6 +66,10 @@ def _reverse_discounted_cumsum(x: np.ndarray, discount: float) -> np.ndarray:
     result is a fresh array (a reversed view of ``lfilter``'s output, which
     nothing else references), so the caller's input is never aliased.
     """
+    # Imported here, not at the top: scipy.signal pulls in scipy.stats and
+    # would triple the time of `import rlviz` for lessons that never need it.
+    from scipy.signal import lfilter
+
     return lfilter([1.0], [1.0, -discount], x[::-1], axis=0)[::-1]
 
 
@@ -282,6 +286,22 @@ def _with_truncation_bootstrap(rewards: np.ndarray, next_state: np.ndarray, gamm
     return x
 
 
+def _checked_rollout(rewards, values, gamma, terminated, truncated):
+    """The checks every function with ``values`` starts with: arrays, discount, episode ends."""
+    rewards = _as_rewards(rewards)
+    values = _as_like_rewards(values, "values", rewards)
+    gamma = check_probability(gamma, "gamma")
+    return rewards, values, gamma, _Episodes(rewards, terminated, truncated)
+
+
+def _td_errors(rewards: np.ndarray, values: np.ndarray, next_state: np.ndarray, gamma: float,
+               episodes: _Episodes) -> np.ndarray:
+    """``r_t + gamma V(s_{t+1}) - V(s_t)``, no bootstrap after a termination."""
+    deltas = _one_step_targets(rewards, next_state, gamma, episodes)
+    deltas -= values
+    return deltas
+
+
 # ----------------------------------------------------------------------------
 # Public functions
 # ----------------------------------------------------------------------------
@@ -386,14 +406,9 @@ def td_errors(rewards, values, *, gamma, terminated=None, truncated=None, next_v
     >>> td_errors([0.0, 1.0], [0.5, 0.8], gamma=1.0)
     array([0.3, 0.2])
     """
-    rewards = _as_rewards(rewards)
-    values = _as_like_rewards(values, "values", rewards)
-    gamma = check_probability(gamma, "gamma")
-    episodes = _Episodes(rewards, terminated, truncated)
+    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
     next_state = _next_state_values(values, next_values, rewards, episodes)
-    deltas = _one_step_targets(rewards, next_state, gamma, episodes)
-    deltas -= values
-    return deltas
+    return _td_errors(rewards, values, next_state, gamma, episodes)
 
 
 def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None, next_values=None):
@@ -448,11 +463,8 @@ def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None
     >>> n_step_returns(rewards, values, gamma=1.0, n=4)    # the Monte Carlo return
     array([10.,  9.,  7.,  4.])
     """
-    rewards = _as_rewards(rewards)
-    values = _as_like_rewards(values, "values", rewards)
-    gamma = check_probability(gamma, "gamma")
+    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
     n = check_positive_int(n, "n")
-    episodes = _Episodes(rewards, terminated, truncated)
     n_steps = rewards.shape[0]
     discount_n = gamma ** n
 
@@ -533,11 +545,8 @@ def lambda_returns(rewards, values, *, gamma, lambda_, terminated=None, truncate
     >>> lambda_returns([0.0, 0.0, 1.0], [0.5, 0.5, 0.5], gamma=1.0, lambda_=0.5)
     array([0.625, 0.75 , 1.   ])
     """
-    rewards = _as_rewards(rewards)
-    values = _as_like_rewards(values, "values", rewards)
-    gamma = check_probability(gamma, "gamma")
+    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
     lambda_ = check_probability(lambda_, "lambda_")
-    episodes = _Episodes(rewards, terminated, truncated)
     next_state = _next_state_values(values, next_values, rewards, episodes)
     # V(s_{t+1}) enters step t's term with weight 1 - lambda inside an episode,
     # 1 where it is truncated (the recursion is cut: the rest is all bootstrap)
@@ -589,13 +598,9 @@ def gae_advantages(rewards, values, *, gamma, lambda_, terminated=None, truncate
     >>> gae_advantages([0.0, 0.0, 1.0], [0.5, 0.5, 0.5], gamma=1.0, lambda_=0.5)
     array([0.125, 0.25 , 0.5  ])
     """
-    rewards = _as_rewards(rewards)
-    values = _as_like_rewards(values, "values", rewards)
-    gamma = check_probability(gamma, "gamma")
+    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
     lambda_ = check_probability(lambda_, "lambda_")
-    episodes = _Episodes(rewards, terminated, truncated)
     next_state = _next_state_values(values, next_values, rewards, episodes)
-    deltas = _one_step_targets(rewards, next_state, gamma, episodes)
-    deltas -= values
+    deltas = _td_errors(rewards, values, next_state, gamma, episodes)
     advantages, _ = _segmented_discounted_sum(deltas, gamma * lambda_, episodes.ends)
     return advantages

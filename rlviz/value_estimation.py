@@ -1,7 +1,8 @@
 r"""Estimating a policy's values from sampled episodes.
 
-The lecture (seed 003, "Monte Carlo Estimation" and "Bootstrapping") fits a
-value function in two steps:
+The CS224R (2025) Lecture 4 summary, *Actor-Critic Methods* ("the lecture"
+below; sections "Monte Carlo Estimation" and "Bootstrapping"), fits a value
+function in two steps:
 
 1. *aggregate a dataset* of pairs :math:`(s_{i,t}, y_{i,t})` from the sampled
    episodes, with a Monte Carlo target (the reward-to-go), a bootstrapped
@@ -43,13 +44,14 @@ import numpy as np
 
 from rlviz._validation import (
     as_finite_array,
+    as_numeric_array,
     check_positive_int,
     check_probability,
     check_rng,
     check_same_shape,
 )
 from rlviz.mdp import Episode, FiniteMDP, sample_episodes, state_values
-from rlviz.returns import discounted_returns, n_step_returns
+from rlviz.returns import n_step_returns
 
 __all__ = [
     "monte_carlo_dataset",
@@ -105,12 +107,6 @@ class _Steps:
         terminated = t >= self.lengths[None, :] - 1
         return rewards, terminated
 
-    def head(self, n_episodes: int) -> "_Steps":
-        """The first ``n_episodes`` episodes."""
-        n_steps = int(self.lengths[:n_episodes].sum())
-        return _Steps(self.states[:n_steps], self.rewards[:n_steps], self.lengths[:n_episodes],
-                      self.truncated[:n_episodes], self.final_states[:n_episodes])
-
     def unpad(self, x: np.ndarray) -> np.ndarray:
         t = np.arange(x.shape[0])[:, None]
         return x.T[(t < self.lengths[None, :]).T]
@@ -150,12 +146,7 @@ def _as_steps(episodes, n_states: int, name: str = "episodes") -> _Steps:
             raise ValueError(f"{where} states must be 1-D; got shape {states.shape}")
         if states.size and states.dtype.kind not in "iu":
             raise TypeError(f"{where} states must be integer state indices; got dtype {states.dtype}")
-        if isinstance(rewards, (str, bytes)):
-            raise TypeError(f"{where} rewards must be an array of numbers, not {type(rewards).__name__}")
-        try:
-            rewards = np.asarray(rewards, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise TypeError(f"{where} rewards must be an array of numbers ({exc})") from None
+        rewards = as_numeric_array(rewards, f"{where} rewards")   # finiteness: checked once, below
         if rewards.ndim != 1:
             raise ValueError(f"{where} rewards must be 1-D; got shape {rewards.shape}")
         if states.shape != rewards.shape:
@@ -259,7 +250,7 @@ def monte_carlo_dataset(episodes, n_states: int, *, gamma: float) -> tuple[np.nd
 
     Notes
     -----
-    Seed 003, "Monte Carlo Estimation", step 1 ("aggregate dataset"):
+    The lecture, "Monte Carlo Estimation", step 1 ("aggregate dataset"):
 
     .. math:: y_{i,t} = \sum_{t'=t}^{T} \gamma^{t'-t} r(s_{i,t'}, a_{i,t'})
 
@@ -278,9 +269,7 @@ def monte_carlo_dataset(episodes, n_states: int, *, gamma: float) -> tuple[np.nd
             f"episodes[{int(np.flatnonzero(steps.truncated)[0])}] is truncated: a Monte Carlo target "
             "needs the episode's full return; drop it or use a bootstrapped estimator"
         )
-    rewards, terminated = steps.padded()
-    returns = discounted_returns(rewards, gamma=gamma, terminated=terminated)
-    return steps.states.copy(), steps.unpad(returns)
+    return steps.states.copy(), _n_step_parts(steps, gamma=gamma, n=None).partial
 
 
 def bootstrapped_dataset(episodes, values, *, gamma: float, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
@@ -302,7 +291,7 @@ def bootstrapped_dataset(episodes, values, *, gamma: float, n: int = 1) -> tuple
 
     Notes
     -----
-    Seed 003, "Bootstrapping" and "N-step Returns" (Sutton & Barto, eq. 7.1):
+    The lecture, "Bootstrapping" and "N-step Returns" (Sutton & Barto, eq. 7.1):
 
     .. math:: y_{i,t} = r(s_{i,t}, a_{i,t}) + \gamma \hat V_\phi(s_{i,t+1}), \qquad
               y_{i,t} = \sum_{t'=t}^{t+n-1} \gamma^{t'-t} r(s_{i,t'}, a_{i,t'}) + \gamma^n \hat V_\phi(s_{i,t+n}),
@@ -351,9 +340,32 @@ def fit_tabular_values(states, targets, n_states: int) -> np.ndarray:
     targets = as_finite_array(targets, "targets", ndim_min=1, ndim_max=1)
     if targets.shape != states.shape:
         raise ValueError(f"states and targets must have the same length; got {states.size} and {targets.size}")
+    return _tabular_means(states, targets, np.zeros(n_states))
+
+
+def _tabular_means(states: np.ndarray, targets: np.ndarray, unvisited: np.ndarray) -> np.ndarray:
+    """Mean target of each state; ``unvisited[s]`` where state ``s`` has no target."""
+    n_states = unvisited.size
     counts = np.bincount(states, minlength=n_states)
     sums = np.bincount(states, weights=targets, minlength=n_states)
-    return np.divide(sums, counts, out=np.zeros(n_states), where=counts > 0)
+    return np.divide(sums, counts, out=unvisited.astype(float, copy=True), where=counts > 0)
+
+
+def _iterate_fits(fit, start: np.ndarray, *, tol: float, max_iterations) -> np.ndarray:
+    """Repeat ``estimate = fit(estimate)`` until no entry moves by ``tol`` or more.
+
+    The lecture's loop for bootstrapped targets: they depend on the estimate,
+    so the fit is redone until they stop changing.
+    """
+    max_iterations = check_positive_int(max_iterations, "max_iterations")
+    estimate = start
+    for _ in range(max_iterations):
+        new_estimate = fit(estimate)
+        if np.max(np.abs(new_estimate - estimate)) < tol:
+            return new_estimate
+        estimate = new_estimate
+    raise ValueError(f"the refit did not converge in max_iterations={max_iterations} fits "
+                     "(the bootstrapped targets keep changing)")
 
 
 def fit_linear_weights(inputs, targets) -> np.ndarray:
@@ -417,7 +429,7 @@ def batch_monte_carlo_values(episodes, n_states: int, *, gamma: float) -> np.nda
 
     Notes
     -----
-    Seed 003, "Monte Carlo Estimation": the dataset of
+    The lecture, "Monte Carlo Estimation": the dataset of
     :func:`monte_carlo_dataset` fitted by
     :math:`\mathcal{L}(\phi) = \tfrac12 \sum_i \lVert \hat V_\phi(s_i) - y_i \rVert^2`
     (:func:`fit_tabular_values`).  Unbiased for every visited state, but with
@@ -515,16 +527,9 @@ def _tabular_fixed_point(parts: _Targets, n_states: int, *, method: str, tol: fl
         values = _check_initial(initial_values, n_states)
         if n_refits is not None:
             for _ in range(check_positive_int(n_refits, "n_refits")):
-                values = _refit_tabular(parts, values, n_states)
+                values = _refit_tabular(parts, values)
             return values
-        max_iterations = check_positive_int(max_iterations, "max_iterations")
-        for _ in range(max_iterations):
-            new_values = _refit_tabular(parts, values, n_states)
-            if np.max(np.abs(new_values - values)) < tol:
-                return new_values
-            values = new_values
-        raise ValueError(f"the refit did not converge in max_iterations={max_iterations} fits "
-                         "(the bootstrapped targets keep changing)")
+        return _iterate_fits(lambda v: _refit_tabular(parts, v), values, tol=tol, max_iterations=max_iterations)
     counts = np.bincount(parts.states, minlength=n_states).astype(float)
     visited = counts > 0
     mean_partial = np.bincount(parts.states, weights=parts.partial, minlength=n_states)
@@ -544,16 +549,13 @@ def _tabular_fixed_point(parts: _Targets, n_states: int, *, method: str, tol: fl
     return values
 
 
-def _refit_tabular(parts: _Targets, values: np.ndarray, n_states: int) -> np.ndarray:
+def _refit_tabular(parts: _Targets, values: np.ndarray) -> np.ndarray:
     """One round of the lecture's loop: targets from the current estimate, then the least-squares fit.
 
     Same numbers as ``fit_tabular_values(*bootstrapped_dataset(...))`` without
     re-checking the episodes every round.  States with no data keep their value.
     """
-    targets = parts.partial + parts.discount * values[parts.boot]
-    counts = np.bincount(parts.states, minlength=n_states)
-    sums = np.bincount(parts.states, weights=targets, minlength=n_states)
-    return np.where(counts > 0, sums / np.maximum(counts, 1), values)
+    return _tabular_means(parts.states, parts.partial + parts.discount * values[parts.boot], values)
 
 
 def batch_td_values(episodes, n_states: int, *, gamma: float, method: str = "solve",
@@ -576,7 +578,7 @@ def batch_td_values(episodes, n_states: int, *, gamma: float, method: str = "sol
 
     Notes
     -----
-    Seed 003, "Bootstrapping": the dataset of targets
+    The lecture, "Bootstrapping": the dataset of targets
     :math:`y_{i,t} = r(s_{i,t}, a_{i,t}) + \hat V_\phi(s_{i,t+1})` (here with
     :math:`\gamma`), fitted with
     :math:`\mathcal{L}(\phi) = \tfrac12 \sum_i \lVert \hat V_\phi(s_i) - y_i \rVert^2`
@@ -679,7 +681,7 @@ def batch_monte_carlo_weights(episodes, features, *, gamma: float) -> np.ndarray
 
     Notes
     -----
-    Seed 003, "Monte Carlo Estimation", with a linear model in place of the
+    The lecture, "Monte Carlo Estimation", with a linear model in place of the
     network: the least-squares solution that gradient Monte Carlo (Sutton &
     Barto, section 9.3) approaches on a fixed batch.
 
@@ -742,16 +744,8 @@ def batch_n_step_weights(episodes, features, *, gamma: float, n: int, method: st
     inputs = features[parts.states]
     bootstrap = parts.discount[:, None] * features[parts.boot]
     if method == "refit":
-        max_iterations = check_positive_int(max_iterations, "max_iterations")
-        weights = np.zeros(features.shape[1])
-        for _ in range(max_iterations):
-            targets = parts.partial + bootstrap @ weights
-            new_weights = fit_linear_weights(inputs, targets)
-            if np.max(np.abs(new_weights - weights)) < tol:
-                return new_weights
-            weights = new_weights
-        raise ValueError(f"the refit did not converge in max_iterations={max_iterations} fits "
-                         "(the bootstrapped targets keep changing)")
+        return _iterate_fits(lambda w: fit_linear_weights(inputs, parts.partial + bootstrap @ w),
+                             np.zeros(features.shape[1]), tol=tol, max_iterations=max_iterations)
     system = inputs.T @ (inputs - bootstrap)
     return np.linalg.lstsq(system, inputs.T @ parts.partial, rcond=None)[0]
 
@@ -762,7 +756,7 @@ def batch_td_weights(episodes, features, *, gamma: float, method: str = "solve",
 
     Notes
     -----
-    Targets :math:`y_i = r_i + \gamma \phi(s_{i+1})^\top w` (seed 003,
+    Targets :math:`y_i = r_i + \gamma \phi(s_{i+1})^\top w` (the lecture,
     "Bootstrapping"), refitted until they settle; the limit is LSTD(0)
     (Sutton & Barto, section 9.8).
 
@@ -1179,7 +1173,7 @@ def random_walk_batch_study(*, n_episodes, n_seeds: int, rng: np.random.Generato
     -----
     The experiment of Sutton & Barto's section 6.3 (batch updating), measured
     as bias and variance over datasets (:func:`bias_variance`) to test the
-    lecture's claim (seed 003, "Monte Carlo Estimation vs. Bootstrapping"):
+    lecture's claim (the lecture, "Monte Carlo Estimation vs. Bootstrapping"):
     Monte Carlo is unbiased with high variance, bootstrapping lowers the
     variance and takes on the bias of the estimates it bootstraps from.
 
@@ -1206,7 +1200,8 @@ def random_walk_batch_study(*, n_episodes, n_seeds: int, rng: np.random.Generato
     visited = np.zeros(monte_carlo.shape, dtype=bool)
     td_early = np.empty((len(refits),) + monte_carlo.shape)
     chain = slice(1, n_states + 1)
-    fixed_point = dict(tol=1e-10, max_iterations=1, initial_values=None)
+    # Neither "solve" nor a fixed number of refits reads tol or max_iterations.
+    fixed_point = dict(tol=0.0, max_iterations=1, initial_values=None)
     for k in range(n_seeds):
         # Checked once per dataset; the calls below then skip the per-call checks
         # of the public functions (same numbers, tested against them).
@@ -1217,12 +1212,11 @@ def random_walk_batch_study(*, n_episodes, n_seeds: int, rng: np.random.Generato
         td_all = _n_step_parts(dataset, gamma=1.0, n=1)
         for m, size in enumerate(sizes.tolist()):
             n_steps = int(dataset.lengths[:size].sum())
-            steps = dataset.head(size)
             mc_parts, td_parts = mc_all.head(n_steps), td_all.head(n_steps)
             monte_carlo[m, k] = fit_tabular_values(mc_parts.states, mc_parts.partial, mdp.n_states)[chain]
             td[m, k] = _tabular_fixed_point(td_parts, mdp.n_states, method="solve", n_refits=None,
                                             **fixed_point)[chain]
-            visited[m, k, np.unique(steps.states) - 1] = True
+            visited[m, k, np.unique(mc_parts.states) - 1] = True
             for j, n_fits in enumerate(refits):
                 td_early[j, m, k] = _tabular_fixed_point(td_parts, mdp.n_states, method="refit",
                                                          n_refits=n_fits, **fixed_point)[chain]

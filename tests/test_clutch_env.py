@@ -79,6 +79,13 @@ def test_rejects_an_action_of_the_wrong_shape():
         env.step(np.array([0.5, 0.5, 0.5, 0.5]))
 
 
+def test_rejects_a_non_numeric_action():
+    env = WetClutchEnv(n_params=2)
+    env.reset(seed=0)
+    with pytest.raises(TypeError, match="action must be an array of numbers"):
+        env.step(["fast", "slow"])
+
+
 def test_rejects_nan_action():
     env = WetClutchEnv(n_params=4)
     env.reset(seed=0)

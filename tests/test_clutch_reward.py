@@ -1,4 +1,4 @@
-"""The paper's reward r = c / (v + c) and return R = gamma^t_e r."""
+"""The reward r = c / (v + c) and return R = gamma^t_e r of Gagliolo et al., Section IV."""
 
 import numpy as np
 import pytest

@@ -333,6 +333,19 @@ def test_undiscounted_values_of_a_never_ending_policy_are_rejected():
         state_values(mdp, policy, gamma=1.0)
 
 
+def test_undiscounted_visits_of_a_never_ending_policy_are_rejected():
+    mdp, policy = random_mdp(0, 3, 2)  # no terminal states: every state is visited forever
+    with pytest.raises(ValueError, match="gamma = 1 needs every state reachable from the start"):
+        discounted_visitation(mdp, policy, gamma=1.0)
+
+
+def test_undiscounted_visits_ignore_unreachable_recurrent_states():
+    # State 0 starts and terminates into 1; state 2 loops forever but is never reached.
+    mdp = FiniteMDP([[[0.0, 1.0, 0.0]], [[0.0, 1.0, 0.0]], [[0.0, 0.0, 1.0]]], [[1.0], [0.0], [0.0]],
+                    [1.0, 0.0, 0.0], terminal=[False, True, False])
+    np.testing.assert_allclose(discounted_visitation(mdp, np.ones((3, 1)), gamma=1.0), [1.0, 0.0, 0.0])
+
+
 def test_sampling_needs_a_generator():
     with pytest.raises(TypeError, match="rng must be a numpy.random.Generator"):
         sample_episodes(simple_mdp(), np.ones((2, 1)), n_episodes=1, rng=0)

@@ -1,4 +1,4 @@
-"""The shared Rerun helpers: a file written atomically and read back, the viewer's asset mode."""
+"""The shared Rerun recording functions: a file written atomically and read back, the viewer's asset mode."""
 
 import numpy as np
 import pytest

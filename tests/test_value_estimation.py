@@ -91,7 +91,7 @@ def random_walk_episodes(n_episodes, seed, n_states=5):
 
 
 # ----------------------------------------------------------------------------
-# The lecture's Figure 5
+# Figure 5 of the CS224R (2025) Lecture 4 summary, Actor-Critic Methods
 # ----------------------------------------------------------------------------
 
 def test_figure_5_monte_carlo_gives_pink_minus_one():
@@ -441,6 +441,12 @@ def test_non_converging_refit_is_reported():
     loop = Episode(np.array([0]), np.array([0]), np.array([1.0]), False, True, 0)
     with pytest.raises(ValueError, match="did not converge"):
         batch_td_values([loop], 1, gamma=1.0, method="refit", max_iterations=50)
+
+
+def test_non_converging_linear_refit_is_reported():
+    loop = Episode(np.array([0]), np.array([0]), np.array([1.0]), False, True, 0)
+    with pytest.raises(ValueError, match="did not converge"):
+        batch_td_weights([loop], np.ones((1, 1)), gamma=1.0, method="refit", max_iterations=50)
 
 
 def test_singular_fixed_point_is_reported():

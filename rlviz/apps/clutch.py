@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from rlviz._validation import check_probability
+from rlviz.apps._canvas import canvas_widget
 from rlviz.clutch.dynamics import simulate_engagements
 from rlviz.clutch.landscape import reward_landscape
 from rlviz.clutch.reward import engagement_return, engagement_reward
@@ -26,16 +27,6 @@ __all__ = ["EngagementExplorer", "LandscapeExplorer"]
 
 # Trace spacing of the live figure (s): 1200 points over 3 s, finer than its pixels.
 _TRACE_DT = 2.5e-3
-
-
-def _canvas_widget(fig: plt.Figure) -> widgets.Widget:
-    # With %matplotlib widget the canvas is an ipympl widget; under a
-    # non-interactive backend (tests, scripts) there is nothing to embed.
-    canvas = fig.canvas
-    if isinstance(canvas, widgets.DOMWidget):
-        canvas.header_visible = False
-        return canvas
-    return widgets.Output()
 
 
 class _Blitter:
@@ -81,7 +72,7 @@ class _Blitter:
 
 
 class EngagementExplorer:
-    """One engagement of the clutch, driven by hand: the paper's Figure 6, live.
+    """One engagement of the clutch, driven by hand: Figure 6 of Gagliolo et al., live.
 
     Parameters
     ----------
@@ -146,7 +137,7 @@ class EngagementExplorer:
             self.readout,
         ])
         self.controls = controls
-        self.canvas = _canvas_widget(fig)
+        self.canvas = canvas_widget(fig)
         self.widget = widgets.VBox([controls, self.canvas])
         self._last = None
         self._show(t_e, v)
@@ -271,7 +262,7 @@ class LandscapeExplorer:
         self.readout = widgets.HTML()
         self._syncing = False
         self.slider.observe(self._on_change, names="value")
-        self.canvas = _canvas_widget(fig)
+        self.canvas = canvas_widget(fig)
         self.widget = widgets.VBox([widgets.HBox([self.slider, self.readout]), self.canvas])
         self._show(land)
 

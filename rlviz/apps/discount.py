@@ -13,21 +13,12 @@ import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
 
+from rlviz.apps._canvas import canvas_widget
 from rlviz.mdp import state_values
 from rlviz.plots.discount import plot_discount_as_death, update_discount_as_death
 from rlviz.problems import effective_horizon, near_far_mdp, sample_death_state_returns
 
 __all__ = ["DiscountAsDeathApp", "near_far_policies"]
-
-
-def _canvas_widget(fig: plt.Figure) -> widgets.Widget:
-    # With %matplotlib widget the canvas is an ipympl widget; under a
-    # non-interactive backend (tests, scripts) there is nothing to embed.
-    canvas = fig.canvas
-    if isinstance(canvas, widgets.DOMWidget):
-        canvas.header_visible = False
-        return canvas
-    return widgets.Output()
 
 
 def near_far_policies(mdp) -> dict:
@@ -85,7 +76,7 @@ class DiscountAsDeathApp:
         self.slider.observe(lambda change: self.update(gamma=change["new"]), names="value")
         self.readout = widgets.HTML()
         self.controls = widgets.HBox([self.slider, self.readout])
-        self.widget = widgets.VBox([self.controls, _canvas_widget(fig)])
+        self.widget = widgets.VBox([self.controls, canvas_widget(fig)])
         self._numbers(gamma, self._last_samples)
 
     def _sample(self, gamma: float) -> dict:

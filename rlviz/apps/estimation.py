@@ -12,20 +12,11 @@ import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
 
+from rlviz.apps._canvas import canvas_widget
 from rlviz.plots.estimation import plot_bias_variance, update_bias_variance
 from rlviz.value_estimation import BatchStudy
 
 __all__ = ["BiasVarianceApp"]
-
-
-def _canvas_widget(fig: plt.Figure) -> widgets.Widget:
-    # With %matplotlib widget the canvas is an ipympl widget; under a
-    # non-interactive backend (tests, scripts) there is nothing to embed.
-    canvas = fig.canvas
-    if isinstance(canvas, widgets.DOMWidget):
-        canvas.header_visible = False
-        return canvas
-    return widgets.Output()
 
 
 class BiasVarianceApp:
@@ -77,7 +68,7 @@ class BiasVarianceApp:
                                               continuous_update=True, layout=widgets.Layout(width="50%"))
         self.slider.observe(lambda change: self.update(n_episodes=change["new"]), names="value")
         self.controls = widgets.HBox([self.slider])
-        self.widget = widgets.VBox([self.controls, _canvas_widget(fig)])
+        self.widget = widgets.VBox([self.controls, canvas_widget(fig)])
 
     def update(self, n_episodes: int) -> dict:
         """Show the datasets of ``n_episodes`` episodes; returns the two spreads shown."""

@@ -18,6 +18,7 @@ import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
 
+from rlviz.apps._canvas import canvas_widget
 from rlviz.plots.n_step import (
     draw_n_step_target,
     draw_target_histogram,
@@ -29,16 +30,6 @@ __all__ = ["NStepTargetApp", "TargetDistributionApp", "INFINITY"]
 
 INFINITY = math.inf
 """The last stop of the n slider: n = infinity, the Monte Carlo target."""
-
-
-def _canvas_widget(fig: plt.Figure) -> widgets.Widget:
-    # With %matplotlib widget the canvas is an ipympl widget; under a
-    # non-interactive backend (tests, scripts) there is nothing to embed.
-    canvas = fig.canvas
-    if isinstance(canvas, widgets.DOMWidget):
-        canvas.header_visible = False
-        return canvas
-    return widgets.Output()
 
 
 class NStepTargetApp:
@@ -98,7 +89,7 @@ class NStepTargetApp:
         self.n_slider.observe(self._on_slider, names="value")
         self.t_slider.observe(self._on_slider, names="value")
         self.controls = widgets.HBox([self.n_slider, self.t_slider])
-        self.canvas = _canvas_widget(fig)
+        self.canvas = canvas_widget(fig)
         self.widget = widgets.VBox([self.controls, self.canvas])
 
     @staticmethod
@@ -173,7 +164,7 @@ class TargetDistributionApp:
                                                 layout=widgets.Layout(width="60%"))
         self.n_slider.observe(lambda change: self.update(change["new"]), names="value")
         self.controls = widgets.HBox([self.n_slider])
-        self.canvas = _canvas_widget(self.fig)
+        self.canvas = canvas_widget(self.fig)
         self.widget = widgets.VBox([self.controls, self.canvas])
 
     def update(self, n_label) -> dict:

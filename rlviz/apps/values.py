@@ -10,6 +10,7 @@ from __future__ import annotations
 import ipywidgets as widgets
 import matplotlib.pyplot as plt
 
+from rlviz.apps._canvas import canvas_widget
 from rlviz.mdp import action_values, state_values
 from rlviz.plots.values import plot_value_bars, update_value_bars
 from rlviz.problems import instrument_mdp, instrument_policy
@@ -17,21 +18,12 @@ from rlviz.problems import instrument_mdp, instrument_policy
 __all__ = ["ValueQAdvantageApp"]
 
 
-def _canvas_widget(fig: plt.Figure) -> widgets.Widget:
-    # With %matplotlib widget the canvas is an ipympl widget; under a
-    # non-interactive backend (tests, scripts) there is nothing to embed.
-    canvas = fig.canvas
-    if isinstance(canvas, widgets.DOMWidget):
-        canvas.header_visible = False
-        return canvas
-    return widgets.Output()
-
-
 class ValueQAdvantageApp:
     r"""Bars of :math:`Q^\pi(s_0, a)`, :math:`V^\pi(s_0)` and :math:`A^\pi(s_0, a)` on day 0.
 
     The policy practises with probability ``practise`` each day and otherwise
-    lies on the beach (the lecture's :math:`\pi(a_1|s) = 1` is ``practise = 0``).
+    lies on the beach (the always-beach policy :math:`\pi(a_1|s) = 1` of the CS224R
+    (2025) Lecture 4 summary, *Actor-Critic Methods*, is ``practise = 0``).
 
     Parameters
     ----------
@@ -75,7 +67,7 @@ class ValueQAdvantageApp:
         self.readout = widgets.HTML()
         self._set_readout(v, q, a)
         self.controls = widgets.HBox([self.slider, self.readout])
-        self.widget = widgets.VBox([self.controls, _canvas_widget(fig)])
+        self.widget = widgets.VBox([self.controls, canvas_widget(fig)])
 
     def _compute(self, practise: float):
         policy = instrument_policy(practise=practise, days=self.days)

@@ -1,5 +1,8 @@
 """The wet clutch of the paper: signal, filling-phase model, reward, landscape, environment.
 
+The paper is Gagliolo et al., "Policy search reinforcement learning for
+automatic wet clutch engagement".
+
 One concept per module: :mod:`~rlviz.clutch.signal` (the open-loop current),
 :mod:`~rlviz.clutch.dynamics` (the reconstructed filling-phase model and its
 integrations), :mod:`~rlviz.clutch.reward` (the paper's reward and return),

@@ -1,7 +1,8 @@
 """The filling phase of the wet clutch: valve pressure, piston, engagement.
 
-The paper optimises its signal on a model of the filling phase that it does not
-publish.  rlviz uses a reconstruction (documented in the lesson and in
+The clutch paper (Gagliolo et al., "Policy search reinforcement learning for
+automatic wet clutch engagement") optimises its signal on a model of the
+filling phase that it does not publish.  rlviz uses a reconstruction (documented in the lesson and in
 :data:`CLUTCH`): the chamber pressure follows the valve current with a first-order
 lag, and an overdamped piston is pushed by the pressure against a preloaded
 return spring until it touches the plates at the end of its stroke.
@@ -27,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rlviz._validation import check_positive, check_positive_int
-from rlviz.clutch.signal import check_clutch_params, clutch_signal, signal_shape
+from rlviz.clutch.signal import _shape_of, check_clutch_params, clutch_signal
 
 __all__ = [
     "ClutchConstants",
@@ -152,7 +153,7 @@ class _Segments(NamedTuple):
 
 
 def _segments(full: np.ndarray, k: ClutchConstants = CLUTCH) -> _Segments:
-    shape = signal_shape(full)
+    shape = _shape_of(full)
     n = full.shape[0]
     pulse = shape.pulse_s
     ramp = shape.ramp_s  # ramps under 0.1 microsecond are already 0 (a jump)
@@ -636,7 +637,7 @@ def simulate_engagement_reference(params, *, dt: float = 1e-3, return_traces: bo
         raise ValueError(f"params must be one parameter vector of length 4 or 2; got shape {np.shape(params)}")
     dt = check_positive(dt, "dt")
     k = CLUTCH
-    shape = signal_shape(full)
+    shape = _shape_of(full)
     pulse, ramp = float(shape.pulse_s[0]), float(shape.ramp_s[0])
     u_c, u_d = float(shape.ramp_start[0]), float(shape.hold[0])
     decay = math.exp(-dt / k.tau_p)
@@ -718,7 +719,7 @@ def simulate_engagements_stepwise(params, *, dt: float = 1e-5, chunk_elements: i
     dt = check_positive(dt, "dt")
     chunk_elements = check_positive_int(chunk_elements, "chunk_elements", minimum=16)
     k = CLUTCH
-    shape = signal_shape(full)
+    shape = _shape_of(full)
     n_vec = full.shape[0]
     n_steps = int(round(k.horizon / dt))
     decay = math.exp(-dt / k.tau_p)

@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rlviz._validation import check_positive, check_probability
+from rlviz._validation import as_numeric_array, check_positive, check_probability
 from rlviz.clutch.dynamics import CLUTCH, simulate_engagements
 from rlviz.clutch.reward import engagement_return, engagement_reward
 from rlviz.clutch.signal import check_clutch_params
@@ -113,7 +113,7 @@ class WetClutchEnv(gym.Env):
         return 0, {}
 
     def step(self, action):
-        action = np.asarray(action, dtype=float)
+        action = as_numeric_array(action, "action")
         if action.shape != (self.n_params,):
             raise ValueError(f"action must have shape ({self.n_params},) (the signal's parameters); got {action.shape}")
         params, _ = check_clutch_params(action, "action")

@@ -1,7 +1,8 @@
 """The return landscape R(a, d) of the two-parameter signal.
 
-In the paper's experiments only ``a`` (pulse length) and ``d`` (hold level) are
-free.  Evaluating the return on a grid over the unit square shows what the
+In the experiments of the clutch paper (Gagliolo et al., "Policy search
+reinforcement learning for automatic wet clutch engagement") only ``a`` (pulse
+length) and ``d`` (hold level) are free.  Evaluating the return on a grid over the unit square shows what the
 learners face: a diagonal ridge of good engagements that runs along a cliff,
 the edge of the region where the piston never reaches the plates.
 """

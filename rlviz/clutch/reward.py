@@ -1,6 +1,7 @@
 """The reward of one engagement: smooth (low piston velocity) yet early.
 
-From the paper (Section IV, "Reward"): at engagement the reward is
+From the clutch paper (Gagliolo et al., "Policy search reinforcement learning
+for automatic wet clutch engagement", Section IV, "Reward"): at engagement the reward is
 ``r = c / (v + c)`` with ``v`` the piston velocity and ``c = 1e-3`` (m/s here),
 and the return of the single-stage episode discounts it by the engagement time,
 ``R = gamma ** t_e * r``.  A clutch that never engages earns 0.
@@ -10,7 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_probability, check_same_shape
+from rlviz._validation import (
+    as_finite_array,
+    as_numeric_array,
+    check_positive,
+    check_probability,
+    check_same_shape,
+)
 
 __all__ = ["engagement_reward", "engagement_return"]
 
@@ -83,8 +90,8 @@ def engagement_return(t_e, v, *, gamma: float, c: float = 1e-3) -> np.ndarray:
     >>> engagement_return([1.0, 2.0, np.inf], [1e-3, 0.0, 0.0], gamma=0.5)
     array([0.25, 0.25, 0.  ])
     """
-    t_arr = _as_float_array(t_e, "t_e")
-    v_arr = _as_float_array(v, "v")
+    t_arr = as_numeric_array(t_e, "t_e")       # inf marks "never engages"
+    v_arr = as_numeric_array(v, "v")
     check_same_shape(t_arr, "t_e", v_arr, "v")
     gamma = check_probability(gamma, "gamma")
     if np.isnan(t_arr).any() or (t_arr < 0).any():
@@ -98,12 +105,3 @@ def engagement_return(t_e, v, *, gamma: float, c: float = 1e-3) -> np.ndarray:
     with np.errstate(under="ignore"):
         discount = np.power(gamma, np.where(engaged, t_arr, 0.0))
     return np.where(engaged, discount * r, 0.0)
-
-
-def _as_float_array(x, name: str) -> np.ndarray:
-    if isinstance(x, (str, bytes)):
-        raise TypeError(f"{name} must be an array of numbers, not {type(x).__name__}")
-    try:
-        return np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of numbers ({exc})") from None

@@ -152,7 +152,11 @@ def signal_shape(params) -> SignalShape:
     >>> [round(float(x[0]), 3) for x in shape]
     [0.2, 0.5, 0.3, 0.3]
     """
-    full, _ = check_clutch_params(params)
+    return _shape_of(check_clutch_params(params)[0])
+
+
+def _shape_of(full: np.ndarray) -> SignalShape:
+    """:func:`signal_shape` of already checked (N, 4) parameters."""
     a, b, c, d = full.T
     return SignalShape(
         pulse_s=PULSE_MAX_S * a,
@@ -200,8 +204,8 @@ def clutch_signal(params, t) -> np.ndarray:
     >>> clutch_signal([[0.5, 0.25], [1.0, 1.0]], 0.3)
     array([0.2, 1. ])
     """
-    shape = signal_shape(params)
-    _, single = check_clutch_params(params)
+    full, single = check_clutch_params(params)
+    shape = _shape_of(full)
     t_arr = as_finite_array(t, "t", ndim_max=1)
     if (t_arr < 0).any():
         raise ValueError(f"t must be >= 0 (seconds since the start of the engagement); got min {t_arr.min():g}")

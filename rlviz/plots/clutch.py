@@ -96,6 +96,15 @@ def draw_engagement_traces(traces: EngagementTraces, t_e, v, *, index: int = 0, 
     Returns
     -------
     TraceArtists
+
+    Examples
+    --------
+    >>> from rlviz import simulate_engagements
+    >>> t_e, v, traces = simulate_engagements([0.5, 0.5, 0.5, 0.5], return_traces=True)
+    >>> artists = draw_engagement_traces(traces, t_e, v)
+    >>> round(float(artists.markers[0].get_xdata()[0]), 3)     # the engagement, s
+    1.189
+    >>> plt.close(artists.fig)
     """
     if fig is None:
         fig = plt.figure(figsize=(7.5, 6.5))
@@ -124,7 +133,19 @@ def draw_engagement_traces(traces: EngagementTraces, t_e, v, *, index: int = 0, 
 
 def update_engagement_traces(artists: TraceArtists, traces: EngagementTraces, t_e, v, *, index: int = 0,
                              gamma: float = 0.5) -> None:
-    """Move the artists of :func:`draw_engagement_traces` to another engagement (no redraw)."""
+    """Move the artists of :func:`draw_engagement_traces` to another engagement (no redraw).
+
+    Examples
+    --------
+    >>> from rlviz import simulate_engagements
+    >>> t_e, v, traces = simulate_engagements([[0.5, 0.5, 0.5, 0.5], [0.0, 0.0, 0.0, 0.0]],
+    ...                                       return_traces=True)
+    >>> artists = draw_engagement_traces(traces, t_e, v)
+    >>> update_engagement_traces(artists, traces, t_e, v, index=1)
+    >>> artists.caption.get_text()
+    'never engages within 3 s: R = 0'
+    >>> plt.close(artists.fig)
+    """
     for name, _, scale, _ in _PANELS:
         line = artists.lines[name]
         line.set_data(traces.time, getattr(traces, name)[:, index] * scale)
@@ -149,6 +170,13 @@ def draw_reward_shape(*, c: float = 1e-3, v_max: float | None = None, ax: plt.Ax
     Returns
     -------
     Axes, Line2D
+
+    Examples
+    --------
+    >>> ax, line = draw_reward_shape()
+    >>> float(line.get_ydata()[0]), float(line.get_ydata()[-1].round(3))    # v = 0 and v = 10 c
+    (1.0, 0.091)
+    >>> plt.close(ax.figure)
     """
     if ax is None:
         _, ax = plt.subplots(figsize=(5.5, 3.4))
@@ -213,6 +241,14 @@ def draw_reward_landscape(landscape: RewardLandscape, *, ax: plt.Axes | None = N
     Returns
     -------
     LandscapeArtists
+
+    Examples
+    --------
+    >>> from rlviz import reward_landscape
+    >>> artists = draw_reward_landscape(reward_landscape(gamma=0.5, n_grid=21))
+    >>> artists.image.get_array().shape, int(artists.image.get_array().mask.sum())   # cells never engaging
+    ((21, 21), 117)
+    >>> plt.close(artists.ax.figure)
     """
     if ax is None:
         _, ax = plt.subplots(figsize=(5.6, 4.6))
@@ -252,6 +288,15 @@ def update_reward_landscape(artists: LandscapeArtists, landscape: RewardLandscap
 
     The no-engagement region does not depend on gamma, so only the colours, the
     optimum and the title move.
+
+    Examples
+    --------
+    >>> from rlviz import reward_landscape
+    >>> artists = draw_reward_landscape(reward_landscape(gamma=0.5, n_grid=21))
+    >>> update_reward_landscape(artists, reward_landscape(gamma=0.9, n_grid=21))
+    >>> artists.title.get_text().startswith("R(a, d), gamma = 0.9")
+    True
+    >>> plt.close(artists.ax.figure)
     """
     artists.image.set_data(np.ma.masked_where(~landscape.engaged, landscape.returns))
     if rescale:

@@ -21,8 +21,8 @@ import dataclasses
 import matplotlib.pyplot as plt
 import numpy as np
 
-from rlviz.mdp import FiniteMDP, state_values
-from rlviz.problems import death_state_mdp, effective_horizon
+from rlviz.mdp import FiniteMDP, _check_mdp, _policy_matrices, check_policy, state_values
+from rlviz.problems import _with_death_row, death_state_mdp, effective_horizon
 
 __all__ = ["DiscountFigure", "plot_discount_as_death", "update_discount_as_death", "policy_transition_matrix"]
 
@@ -38,7 +38,8 @@ def policy_transition_matrix(mdp: FiniteMDP, policy) -> np.ndarray:
     >>> policy_transition_matrix(random_walk_mdp(1), np.ones((3, 1)))[1]
     array([0.5, 0. , 0.5])
     """
-    return np.einsum("sa,sat->st", np.asarray(policy, dtype=float), mdp.transitions)
+    mdp = _check_mdp(mdp)
+    return _policy_matrices(mdp, check_policy(policy, mdp))[0]
 
 
 @dataclasses.dataclass
@@ -62,10 +63,6 @@ class DiscountFigure:
     mean_line: object
     horizon_line: object
     life_text: object
-
-
-def _augmented_policy(policy: np.ndarray) -> np.ndarray:
-    return np.vstack([policy, np.full((1, policy.shape[1]), 1.0 / policy.shape[1])])
 
 
 def _survival(lifetimes: np.ndarray, k_max: int):
@@ -118,7 +115,7 @@ def plot_discount_as_death(mdp: FiniteMDP, policies: dict, samples: dict, *, gam
     ax_matrix, ax_values, ax_life = fig.subplots(1, 3, gridspec_kw={"width_ratios": [1.0, 1.1, 1.1]})
 
     dead = death_state_mdp(mdp, gamma=gamma)
-    matrix = policy_transition_matrix(dead, _augmented_policy(policies[matrix_policy]))
+    matrix = policy_transition_matrix(dead, _with_death_row(policies[matrix_policy]))
     image = ax_matrix.imshow(matrix, cmap="Blues", vmin=0, vmax=1)
     names = dead.state_names
     ax_matrix.set_xticks(range(len(names)), names, rotation=45, ha="right", fontsize=8)
@@ -180,7 +177,7 @@ def update_discount_as_death(figure: DiscountFigure, samples: dict, *, gamma: fl
     0.1
     """
     dead = death_state_mdp(figure.mdp, gamma=gamma)
-    matrix = policy_transition_matrix(dead, _augmented_policy(figure.policies[figure.matrix_policy]))
+    matrix = policy_transition_matrix(dead, _with_death_row(figure.policies[figure.matrix_policy]))
     figure.image.set_data(matrix)
     for i, row in enumerate(figure.cell_texts):
         for j, text in enumerate(row):

@@ -1,7 +1,8 @@
 """Monte Carlo against bootstrapping: the two-trajectory estimates and bias/variance over datasets.
 
 * :func:`plot_two_trajectory_estimates` -- grouped bars of the batch MC and
-  batch TD estimates of the lecture's Figure 5.
+  batch TD estimates of Figure 5 of the CS224R (2025) Lecture 4 summary,
+  *Actor-Critic Methods*.
 * :func:`plot_bias_variance` -- bias squared, variance and mean squared error against the
   number of episodes, with histograms of one state's estimates over datasets
   at a chosen size; :func:`update_bias_variance` moves the chosen size.

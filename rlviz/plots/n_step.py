@@ -41,7 +41,8 @@ __all__ = [
 ]
 
 INCLUDED = "tab:orange"      # rewards that enter the target
-BOOTSTRAP = "tab:purple"     # the bootstrap value (the lecture's purple line in its Figure 6)
+BOOTSTRAP = "tab:purple"     # the bootstrap value (purple as in Figure 6 of the CS224R (2025)
+                             # Lecture 4 summary, Actor-Critic Methods)
 EXCLUDED = "0.75"
 
 

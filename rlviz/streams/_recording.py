@@ -1,7 +1,7 @@
 """Shared Rerun plumbing: recordings written to ``.rrd`` files and shown inline.
 
 Every Rerun stream in rlviz is written as a *logging function* ``log(rec)``
-that sends its data to an explicit ``rr.RecordingStream``.  The helpers here
+that sends its data to an explicit ``rr.RecordingStream``.  The functions here
 give that function a stream with the right sink:
 
 - :func:`save_recording` writes an ``.rrd`` file (atomically: to a temporary
@@ -11,7 +11,7 @@ give that function a stream with the right sink:
 - :func:`read_recording` reads a file back (for tests and checks).
 
 A viewer replaces its stream's file sink, so a file and a viewer never share a
-stream: calling both helpers with the same logging function logs twice, once
+stream: calling both functions with the same logging function logs twice, once
 to each, which is cheap because rlviz logs whole traces with ``send_columns``.
 
 The viewer's web assets.  By default ``rerun_notebook`` loads them from the
