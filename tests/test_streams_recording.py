@@ -1,5 +1,9 @@
 """The shared Rerun recording functions: a file written atomically and read back, the viewer's asset mode."""
 
+import os
+import urllib.error
+import urllib.request
+
 import numpy as np
 import pytest
 
@@ -45,16 +49,42 @@ def test_asset_mode_is_local_offline_and_online_on_binder(monkeypatch):
     monkeypatch.delenv("RERUN_NOTEBOOK_ASSET", raising=False)
     for key in ("BINDER_SERVICE_HOST", "BINDER_LAUNCH_HOST", "BINDER_REPO_URL"):
         monkeypatch.delenv(key, raising=False)
-    assert _recording.configure_viewer_assets() == "serve-local"
+    assert _recording.configure_viewer_assets() == "local"
+    url = os.environ["RERUN_NOTEBOOK_ASSET"]
+    assert url.startswith("http://127.0.0.1:") and url.endswith("/widget.js")
+    # Calling again keeps the same server.
+    assert _recording.configure_viewer_assets() == "local"
+    assert os.environ["RERUN_NOTEBOOK_ASSET"] == url
     monkeypatch.delenv("RERUN_NOTEBOOK_ASSET")
     monkeypatch.setenv("BINDER_SERVICE_HOST", "10.0.0.1")
     assert _recording.configure_viewer_assets() == "online"
-    assert "RERUN_NOTEBOOK_ASSET" not in __import__("os").environ
+    assert "RERUN_NOTEBOOK_ASSET" not in os.environ
+
+
+def test_local_asset_server_serves_the_installed_viewer(monkeypatch):
+    monkeypatch.delenv("RERUN_NOTEBOOK_ASSET", raising=False)
+    for key in ("BINDER_SERVICE_HOST", "BINDER_LAUNCH_HOST", "BINDER_REPO_URL"):
+        monkeypatch.delenv(key, raising=False)
+    _recording.configure_viewer_assets()
+    url = os.environ["RERUN_NOTEBOOK_ASSET"]
+    static = _recording._viewer_static_dir()
+    with urllib.request.urlopen(url, timeout=10) as response:
+        assert response.headers["Access-Control-Allow-Origin"] == "*"
+        assert response.headers["Content-Type"] == "text/javascript"
+        assert response.read() == (static / "widget.js").read_bytes()
+    wasm_url = url.replace("widget.js", "re_viewer_bg.wasm")
+    request = urllib.request.Request(wasm_url, method="HEAD")
+    with urllib.request.urlopen(request, timeout=10) as response:
+        assert response.headers["Content-Type"] == "application/wasm"
+        assert int(response.headers["Content-Length"]) == (static / "re_viewer_bg.wasm").stat().st_size
+    with pytest.raises(urllib.error.HTTPError):
+        urllib.request.urlopen(url.replace("widget.js", "secret.txt"), timeout=10)
 
 
 def test_user_choice_of_asset_mode_wins(monkeypatch):
     monkeypatch.setenv("RERUN_NOTEBOOK_ASSET", "inline")
-    assert _recording.configure_viewer_assets() == "inline"
+    assert _recording.configure_viewer_assets() == "user"
+    assert os.environ["RERUN_NOTEBOOK_ASSET"] == "inline"
 
 
 def test_recording_ids_are_deterministic():

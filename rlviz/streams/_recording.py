@@ -15,18 +15,26 @@ stream: calling both functions with the same logging function logs twice, once
 to each, which is cheap because rlviz logs whole traces with ``send_columns``.
 
 The viewer's web assets.  By default ``rerun_notebook`` loads them from the
-internet, which fails offline.  :func:`configure_viewer_assets` picks
-``serve-local`` (assets served from the installed wheel on localhost: works
-offline whenever the browser runs on the same host, as with a local JupyterLab
-or CI) unless it runs on Binder, where the browser is remote and the default
-online assets are the ones that work.  A value the user set in
-``RERUN_NOTEBOOK_ASSET`` always wins.
+internet, which fails offline.  Its own offline mode (``serve-local``) gzips
+the 67 MB WebAssembly viewer in memory at every kernel start, which costs
+10-15 s on a small machine.  :func:`configure_viewer_assets` therefore starts
+a small asset server of rlviz's own, bound to 127.0.0.1 on a free port, that
+serves the installed wheel's ``widget.js`` and ``re_viewer_bg.wasm`` as they
+are (no compression: they travel over the loopback), and points
+``RERUN_NOTEBOOK_ASSET`` at it.  This works offline whenever the browser runs
+on the same host (a local JupyterLab, Voila, CI).  On Binder the browser is
+remote, so the viewer's default online assets are left in force.  A value the
+user set in ``RERUN_NOTEBOOK_ASSET`` always wins.
 """
 
 from __future__ import annotations
 
+import http.server
+import importlib.util
 import os
+import shutil
 import tempfile
+import threading
 import uuid
 from collections import defaultdict
 from pathlib import Path
@@ -48,6 +56,68 @@ def _on_binder() -> bool:
     return any(key in os.environ for key in ("BINDER_SERVICE_HOST", "BINDER_LAUNCH_HOST", "BINDER_REPO_URL"))
 
 
+class _AssetHandler(http.server.BaseHTTPRequestHandler):
+    """Serves the two files the notebook viewer loads, with CORS headers.
+
+    The widget is an ES module imported from another origin than Jupyter's,
+    so the browser needs ``Access-Control-Allow-Origin``.
+    """
+
+    static_dir: Path = Path()
+    _types = {"widget.js": "text/javascript", "re_viewer_bg.wasm": "application/wasm"}
+
+    def _send_headers(self) -> Path | None:
+        name = self.path.split("?", 1)[0].lstrip("/")
+        if name not in self._types:
+            self.send_error(404, "not a viewer asset")
+            return None
+        path = self.static_dir / name
+        self.send_response(200)
+        self.send_header("Access-Control-Allow-Origin", "*")
+        self.send_header("Access-Control-Allow-Methods", "GET,HEAD,OPTIONS")
+        self.send_header("Access-Control-Allow-Headers", "*")
+        self.send_header("Content-Type", self._types[name])
+        self.send_header("Content-Length", str(path.stat().st_size))
+        self.end_headers()
+        return path
+
+    def do_HEAD(self) -> None:  # noqa: N802 (the http.server API)
+        self._send_headers()
+
+    def do_GET(self) -> None:  # noqa: N802
+        path = self._send_headers()
+        if path is not None:
+            with path.open("rb") as stream:
+                shutil.copyfileobj(stream, self.wfile, length=1 << 20)
+
+    def log_message(self, format, *args) -> None:  # noqa: A002 (the http.server API)
+        return  # the notebook's output is not a server log
+
+
+_asset_server: http.server.ThreadingHTTPServer | None = None
+
+
+def _viewer_static_dir() -> Path:
+    # Found without importing rerun_notebook: importing it fixes the asset mode.
+    spec = importlib.util.find_spec("rerun_notebook")
+    if spec is None or not spec.submodule_search_locations:
+        raise ModuleNotFoundError("rerun_notebook is not installed: install rerun-sdk[notebook]")
+    return Path(list(spec.submodule_search_locations)[0]) / "static"
+
+
+def _start_asset_server() -> str:
+    """Start (once per process) the loopback asset server; return the widget's URL."""
+    global _asset_server
+    if _asset_server is None:
+        handler = type("ViewerAssetHandler", (_AssetHandler,), {"static_dir": _viewer_static_dir()})
+        server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+        server.daemon_threads = True
+        threading.Thread(target=server.serve_forever, name="rlviz-viewer-assets", daemon=True).start()
+        _asset_server = server
+    host, port = _asset_server.server_address[:2]
+    return f"http://{host}:{port}/widget.js"
+
+
 def configure_viewer_assets() -> str:
     """Choose where the inline viewer loads its web assets from; return the mode.
 
@@ -57,24 +127,27 @@ def configure_viewer_assets() -> str:
     Returns
     -------
     str
-        The value of ``RERUN_NOTEBOOK_ASSET`` now in force: the user's own value
-        if set, ``"serve-local"`` on a local machine, or ``"online"`` on Binder
-        (the variable is then left unset, so the viewer's default applies).
+        ``"user"`` if ``RERUN_NOTEBOOK_ASSET`` was already set (it is left as
+        it is), ``"online"`` on Binder (left unset: the viewer's default online
+        assets), otherwise ``"local"``: rlviz's loopback asset server is started
+        and ``RERUN_NOTEBOOK_ASSET`` points at its ``widget.js``.
 
     Examples
     --------
     >>> import os
     >>> os.environ["RERUN_NOTEBOOK_ASSET"] = "inline"
     >>> configure_viewer_assets()
-    'inline'
+    'user'
     >>> del os.environ["RERUN_NOTEBOOK_ASSET"]
     """
     if "RERUN_NOTEBOOK_ASSET" in os.environ:
-        return os.environ["RERUN_NOTEBOOK_ASSET"]
+        if _asset_server is not None and os.environ["RERUN_NOTEBOOK_ASSET"] == _start_asset_server():
+            return "local"
+        return "user"
     if _on_binder():
         return "online"
-    os.environ["RERUN_NOTEBOOK_ASSET"] = "serve-local"
-    return "serve-local"
+    os.environ["RERUN_NOTEBOOK_ASSET"] = _start_asset_server()
+    return "local"
 
 
 def new_recording(application_id: str, *, recording_id: str | None = None):
