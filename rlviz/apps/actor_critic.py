@@ -1,0 +1,164 @@
+"""A Step button through batch actor-critic's five steps, one at a time.
+
+Each press calls :meth:`rlviz.actor_critic.BatchActorCritic.advance` and shows
+what that step produced (:func:`rlviz.plots.actor_critic.update_actor_critic_steps`);
+a text panel lists the numbers.  Reset starts again from the initial policy
+and seed; the critic can be changed there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rlviz.actor_critic import CRITICS, BatchActorCritic, StepRecord
+from rlviz.mdp import FiniteMDP
+from rlviz.plots.actor_critic import draw_actor_critic_steps, update_actor_critic_steps
+
+def _canvas_widget(fig):
+    """The figure's canvas when it is a widget (ipympl); otherwise an empty placeholder.
+
+    Outside a notebook (tests, scripts) matplotlib's canvas is not a widget;
+    the app still works there and its figure can be saved or inspected.
+    """
+    import ipywidgets as widgets
+
+    if not isinstance(fig.canvas, widgets.DOMWidget):
+        return widgets.Output()
+    fig.canvas.header_visible = False  # ipympl's "Figure 1" title bar says nothing here
+    return fig.canvas
+
+
+__all__ = ["ActorCriticStepper", "describe_step"]
+
+
+def describe_step(record: StepRecord, mdp: FiniteMDP) -> str:
+    """A short plain-text account of the quantities one step produced.
+
+    Examples
+    --------
+    >>> from rlviz.walk_forward import walk_forward_mdp
+    >>> record = StepRecord(0, 2, "2. fit the critic V", {"values": np.array([0.5, 1.0, 0, 0])})
+    >>> print(describe_step(record, walk_forward_mdp(2)))
+    2. fit the critic V
+    V̂: 0 steps 0.500, 1 step 1.000
+    """
+    q = record.quantities
+    live = np.flatnonzero(~mdp.terminal)
+    lines = [record.name]
+    if "episodes" in q:
+        episodes = q["episodes"]
+        reached = sum(bool(mdp.terminal[e.final_state]) and e.rewards.sum() > 0 for e in episodes)
+        lengths = [len(e.states) for e in episodes]
+        lines.append(f"{len(episodes)} episodes, {sum(lengths)} steps; {reached} earned a reward")
+    if "values" in q:
+        lines.append("V̂: " + ", ".join(f"{mdp.state_names[s]} {q['values'][s]:.3f}" for s in live))
+    if "advantages" in q:
+        flat = np.concatenate(q["advantages"])
+        lines.append(f"Â over {flat.size} steps: {int((flat > 0).sum())} > 0, {int((flat < 0).sum())} < 0, "
+                     f"range [{flat.min():+.3f}, {flat.max():+.3f}]")
+    if "gradient" in q:
+        g = q["gradient"]
+        lines.append("∂J/∂θ[s, " + mdp.action_names[0] + "]: "
+                     + ", ".join(f"{mdp.state_names[s]} {g[s, 0]:+.3f}" for s in live))
+    if "objective" in q:
+        lines.append(f"J(θ) after the step: {q['objective']:.4f}")
+    return "\n".join(lines)
+
+
+class ActorCriticStepper:
+    """The Step-button app.
+
+    Parameters
+    ----------
+    mdp : FiniteMDP
+    theta : (S, A) array_like, optional
+        Initial logits (default all zeros: the uniform policy).
+    critic : {"monte_carlo", "bootstrapped", "n_step"}
+    gamma, alpha, n_episodes, n
+        As in :class:`rlviz.actor_critic.BatchActorCritic`.
+    seed : int
+        Seed of the generator (Reset restarts it).
+    state_rows : (S,) array_like, optional
+        Heights of the states in the batch panel (see
+        :func:`rlviz.plots.actor_critic.draw_actor_critic_steps`).
+
+    Attributes
+    ----------
+    widget : ipywidgets.VBox
+    learner : BatchActorCritic
+    records : list of StepRecord
+        Every step performed since the last reset.
+    """
+
+    def __init__(self, mdp: FiniteMDP, theta=None, *, critic: str = "bootstrapped", gamma: float = 1.0,
+                 alpha: float = 5.0, n_episodes: int = 10, n: int = 3, seed: int = 0, state_rows=None):
+        import ipywidgets as widgets
+        import matplotlib.pyplot as plt
+
+        self.mdp = mdp
+        self.theta0 = np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else np.array(theta, dtype=float)
+        self.options = dict(gamma=gamma, alpha=alpha, n_episodes=n_episodes, n=n)
+        self.seed = int(seed)
+        self.critic = critic
+        self.state_rows = state_rows
+        self.learner = self._new_learner(critic)
+        self.records: list = []
+        with plt.ioff():
+            fig = plt.figure(figsize=(10, 6.2), layout="constrained")
+            self.artists = draw_actor_critic_steps(mdp, self.theta0, gamma=gamma, state_rows=state_rows, fig=fig)
+        self.step_button = widgets.Button(description="Step", button_style="primary", icon="step-forward")
+        self.iteration_button = widgets.Button(description="Finish iteration")
+        self.reset_button = widgets.Button(description="Reset")
+        self.critic_choice = widgets.Dropdown(options=list(CRITICS), value=critic, description="critic")
+        self.text = widgets.HTML()
+        self.step_button.on_click(lambda _: self.step())
+        self.iteration_button.on_click(lambda _: self.finish_iteration())
+        self.reset_button.on_click(lambda _: self.reset(critic=self.critic_choice.value))
+        controls = widgets.HBox([self.step_button, self.iteration_button, self.reset_button, self.critic_choice])
+        self.widget = widgets.VBox([controls, _canvas_widget(fig), self.text])
+        self._show_text("Press Step to perform 1. sample a batch.")
+
+    def _new_learner(self, critic: str) -> BatchActorCritic:
+        return BatchActorCritic(self.mdp, self.theta0, critic=critic, rng=np.random.default_rng(self.seed),
+                                **self.options)
+
+    @property
+    def fig(self):
+        return self.artists.fig
+
+    def _show_text(self, text: str) -> None:
+        self.text.value = "<pre style='font-size: 11px'>" + text + "</pre>"
+
+    def step(self) -> StepRecord:
+        """Perform the next of the five steps and show its quantities."""
+        record = self.learner.advance()
+        self.records.append(record)
+        update_actor_critic_steps(self.artists, record, self.learner)
+        self._show_text(describe_step(record, self.mdp))
+        self.artists.fig.canvas.draw_idle()
+        return record
+
+    def finish_iteration(self) -> list:
+        """Step until the current pass through the five steps is complete."""
+        done = [self.step()]
+        while self.learner.next_step != 1:
+            done.append(self.step())
+        return done
+
+    def reset(self, *, critic: str | None = None) -> None:
+        """Start again from the initial policy and seed (optionally with another critic)."""
+        if critic is not None:
+            self.learner = self._new_learner(critic)
+            self.critic = critic
+        else:
+            self.learner = self._new_learner(self.critic)
+        self.records = []
+        import matplotlib.pyplot as plt
+
+        fig = self.artists.fig
+        fig.clear()
+        with plt.ioff():
+            self.artists = draw_actor_critic_steps(self.mdp, self.theta0, gamma=self.options["gamma"],
+                                                   state_rows=self.state_rows, fig=fig)
+        self._show_text("Press Step to perform 1. sample a batch.")
+        fig.canvas.draw_idle()
