@@ -1,0 +1,279 @@
+"""Watch a clutch learner learn: Play and Step over the epochs of a recorded run.
+
+The run is computed once (:func:`rlviz.run_experiment` with a snapshot at every
+epoch shown); moving the epoch slider only moves the figure's artists
+(:mod:`rlviz.plots.learners`): the draw of that epoch, the density it came
+from and the density after its update on one parameter, the joint density on
+the (a, d) landscape, and the return so far.  A ``widgets.Play`` is jslinked
+to the slider, so the animation runs in the browser at the Play's interval.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rlviz._validation import check_positive_int
+from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice,
+                                  draw_return_curve, update_distribution_on_landscape,
+                                  update_distribution_slice, update_return_curve)
+
+__all__ = ["LearnerPlayer", "SpreadingRateExplorer"]
+
+
+class _Blitter:
+    """Redraw only the artists that move (matplotlib's blitting), on Agg and ipympl canvases.
+
+    A full draw of the player's figure is mostly text (ticks, labels,
+    legends); between frames only a few lines, markers and one image change.
+    After each full draw the figure without the moving artists is kept as a
+    background; a frame restores it, draws the moving artists on top and
+    blits.  Any full draw (first display, a resize, a rescaled axis) takes a
+    new background.
+    """
+
+    def __init__(self, canvas, artists):
+        self.canvas = canvas
+        self.artists = [artist for artist in artists if artist is not None]
+        for artist in self.artists:
+            artist.set_animated(True)
+        self.background = None
+        canvas.mpl_connect("draw_event", self._on_draw)
+
+    def _on_draw(self, event) -> None:
+        self.background = self.canvas.copy_from_bbox(self.canvas.figure.bbox)
+        self._draw_moving()
+
+    def _draw_moving(self) -> None:
+        for artist in self.artists:
+            self.canvas.figure.draw_artist(artist)
+
+    def frame(self, *, full: bool = False) -> None:
+        if full or self.background is None:
+            self.canvas.draw_idle()
+            return
+        self.canvas.restore_region(self.background)
+        self._draw_moving()
+        self.canvas.blit(self.canvas.figure.bbox)
+
+
+def _canvas_widget(fig):
+    """The figure's canvas when it is a widget (ipympl); otherwise an empty placeholder."""
+    import ipywidgets as widgets
+
+    return fig.canvas if isinstance(fig.canvas, widgets.DOMWidget) else widgets.Output()
+
+
+class LearnerPlayer:
+    """Play / Step through a recorded training run of one learner.
+
+    Parameters
+    ----------
+    history : TrainingHistory or ExperimentResult
+        Two parameters, with snapshots at every epoch from 0 to ``n_shown``.
+    landscape : RewardLandscape, optional
+        Drawn under the joint density (:func:`rlviz.reward_landscape`); without
+        it the joint panel is left out.
+    run : int
+        Which run to show.
+    param : int
+        Which parameter's slice to show (0 = a, 1 = d).
+    n_shown : int, optional
+        Number of epochs the slider covers (default: every epoch with the
+        snapshots it needs).
+    interval_ms : int
+        The Play button's interval between frames.
+    title : str, optional
+        The figure's title.
+    pairs : bool
+        Draw PGPE's symmetric pairs on the landscape (see
+        :func:`rlviz.plots.learners.draw_distribution_on_landscape`).
+
+    Attributes
+    ----------
+    widget : ipywidgets.VBox
+        The controls and the figure; display it in a notebook.
+    epoch : int
+        The epoch shown.
+    """
+
+    def __init__(self, history, landscape=None, *, run: int = 0, param: int = 0, n_shown: int | None = None,
+                 interval_ms: int = 60, title: str | None = None, pairs: bool = False):
+        import ipywidgets as widgets
+        import matplotlib.pyplot as plt
+
+        from rlviz.plots.learners import landscape_background
+
+        covered = np.intersect1d(history.snapshot_epochs, history.snapshot_epochs - 1)
+        consecutive = covered[covered == np.arange(covered.size)]
+        if consecutive.size == 0:
+            raise ValueError("history needs snapshots at epochs 0, 1, 2, ...: run the experiment with "
+                             "snapshot_epochs=range(n + 1)")
+        limit = int(consecutive[-1]) + 1
+        self.n_shown = limit if n_shown is None else min(check_positive_int(n_shown, "n_shown"), limit)
+        if not 0 <= run < history.params.shape[1]:
+            raise ValueError(f"run must be in [0, {history.params.shape[1] - 1}]; got {run}")
+        self.history, self.run, self.param = history, int(run), int(param)
+        self.epoch = 0
+        n_panels = 3 if landscape is not None else 2
+        with plt.ioff():
+            self.fig, axes = plt.subplots(1, n_panels, figsize=(5.0 * n_panels, 4.2),
+                                          gridspec_kw={"width_ratios": [1, 1.15, 1][:n_panels]})
+        self.slice = draw_distribution_slice(history, 0, run=run, param=param, ax=axes[0])
+        self.joint = None
+        if landscape is not None:
+            # The landscape is drawn once, off screen; each frame blends the density into
+            # that picture, so the panel redraws as one image.
+            self.joint = draw_distribution_on_landscape(history, 0, run=run, ax=axes[1], pairs=pairs,
+                                                        background=landscape_background(landscape),
+                                                        caption=False)
+        self.curve = draw_return_curve(history.returns[: self.n_shown, run:run + 1], ax=axes[-1],
+                                       window=10, epoch=0)
+        axes[-1].set_title("this run's return", fontsize=9)
+        # One legend for the whole figure, below the panels: inside an axes a legend
+        # would be painted over by the moving artists and cost a redraw every frame.
+        from matplotlib.legend import Legend
+
+        handles = []
+        for ax in axes:
+            for legend in [child for child in ax.get_children() if isinstance(child, Legend)]:
+                handles += legend.legend_handles
+                labels = [text.get_text() for text in legend.get_texts()]
+                for handle, label in zip(legend.legend_handles[-len(labels):], labels):
+                    handle.set_label(label)
+                legend.remove()
+        self.fig.legend(handles=handles, labels=[h.get_label() for h in handles], loc="lower center",
+                        ncol=min(len(handles), 8), fontsize=8, frameon=False)
+        if title:
+            self.fig.suptitle(title, fontsize=11)
+        self.fig.tight_layout(rect=(0, 0.08, 1, 1))
+
+        moving = [self.slice.before, self.slice.after, self.slice.action, self.slice.title,
+                  self.curve.marker]
+        if self.joint is not None:
+            moving += [self.joint.density, self.joint.trail, self.joint.pair, self.joint.partner,
+                       self.joint.sample, self.joint.center, self.joint.title]
+        self._blitter = _Blitter(self.fig.canvas, moving)
+        self.slider = widgets.IntSlider(value=0, min=0, max=self.n_shown - 1, description="epoch",
+                                        continuous_update=True, layout=widgets.Layout(width="420px"))
+        self.play = widgets.Play(value=0, min=0, max=self.n_shown - 1, interval=int(interval_ms),
+                                 description="Play")
+        widgets.jslink((self.play, "value"), (self.slider, "value"))
+        self.step_button = widgets.Button(description="Step", tooltip="one epoch: draw, evaluate, update")
+        self.slider.observe(self._on_slider, names="value")
+        self.step_button.on_click(lambda _: self.step())
+        self.widget = widgets.VBox([widgets.HBox([self.play, self.step_button, self.slider]),
+                                    _canvas_widget(self.fig)])
+
+    def _on_slider(self, change) -> None:
+        if change["new"] != self.epoch:  # not the echo of update() moving the slider
+            self.update(epoch=change["new"])
+
+    def update(self, *, epoch: int) -> None:
+        """Show ``epoch``: move every artist and ask for a redraw."""
+        epoch = int(epoch)
+        if not 0 <= epoch < self.n_shown:
+            raise ValueError(f"epoch must be in [0, {self.n_shown - 1}]; got {epoch}")
+        self.epoch = epoch  # set first: moving the slider below then echoes back as a no-op
+        ylim = self.slice.ax.get_ylim()
+        update_distribution_slice(self.slice, self.history, epoch, run=self.run, param=self.param)
+        if self.joint is not None:
+            update_distribution_on_landscape(self.joint, self.history, epoch, run=self.run)
+        update_return_curve(self.curve, epoch)
+        if self.slider.value != epoch:
+            self.slider.value = epoch  # keeps the controls in step when called from code
+        # A rescaled density axis needs its ticks redrawn: a full draw; otherwise blit.
+        self._blitter.frame(full=self.slice.ax.get_ylim() != ylim)
+
+    def step(self) -> None:
+        """Advance one epoch (wraps to 0 at the end)."""
+        self.update(epoch=(self.epoch + 1) % self.n_shown)
+
+
+class SpreadingRateExplorer:
+    """A spreading-rate slider for continuous action reinforcement learning automata.
+
+    For each spreading rate :math:`\\lambda` on the slider a short run of the
+    automata on the clutch is computed once, on first use (then cached); the
+    slider moves both marginal densities at the run's end and its return
+    curve to that :math:`\\lambda`.
+
+    Parameters
+    ----------
+    lambdas : sequence of float
+        The slider's spreading rates (each > 0).
+    n_epochs, n_runs, seed, gamma
+        The runs' settings (as in :func:`rlviz.run_experiment`).
+
+    Attributes
+    ----------
+    widget : ipywidgets.VBox
+    results : dict
+        The run of each spreading rate computed so far.
+    """
+
+    def __init__(self, lambdas=(0.01, 0.02, 0.05, 0.1, 0.2), *, n_epochs: int = 600, n_runs: int = 5,
+                 seed: int = 0, gamma: float = 0.5, index: int = 1):
+        import ipywidgets as widgets
+        import matplotlib.pyplot as plt
+
+        from rlviz._validation import check_positive
+
+        self.lambdas = [check_positive(value, "lambdas") for value in lambdas]
+        if not self.lambdas:
+            raise ValueError("lambdas must hold at least one spreading rate")
+        self.n_epochs, self.n_runs, self.seed, self.gamma = int(n_epochs), int(n_runs), seed, gamma
+        self.results: dict = {}
+        with plt.ioff():
+            self.fig, (self.ax_density, self.ax_curve) = plt.subplots(1, 2, figsize=(10, 3.9))
+        grid = np.linspace(0.0, 1.0, 201)
+        (self.line_a,) = self.ax_density.plot(grid, grid * 0, lw=2, label="a (pulse length)")
+        (self.line_d,) = self.ax_density.plot(grid, grid * 0, lw=2, label="d (hold level)")
+        self.ax_density.set_xlim(0, 1)
+        self.ax_density.set_xlabel("parameter value")
+        self.ax_density.set_ylabel("density")
+        self.ax_density.set_title("run 0's automata after the last epoch", fontsize=9)
+        self.ax_density.legend(fontsize=8, loc="upper left")
+        (self.median,) = self.ax_curve.plot([], [], color="tab:purple", lw=1.8)
+        self.ax_curve.set_xlim(0, self.n_epochs)
+        self.ax_curve.set_ylim(0, 0.65)
+        self.ax_curve.set_xlabel("epoch")
+        self.ax_curve.set_ylabel(f"return (median of {self.n_runs} runs)")
+        self.ax_curve.set_title("trailing mean of 20 epochs", fontsize=9)
+        self.title = self.fig.suptitle("", fontsize=10)
+        self.fig.tight_layout()
+        self.fig.subplots_adjust(top=0.78)  # room for the two-line title
+        self.slider = widgets.SelectionSlider(options=[(f"{v:g}", i) for i, v in enumerate(self.lambdas)],
+                                              value=min(index, len(self.lambdas) - 1),
+                                              description="lambda", continuous_update=False)
+        self.slider.observe(lambda change: self.update(index=change["new"]), names="value")
+        self.widget = widgets.VBox([self.slider, _canvas_widget(self.fig)])
+        self.update(index=self.slider.value)
+
+    def result(self, index: int):
+        """The run at the ``index``-th spreading rate (computed on first use)."""
+        from rlviz.learners import run_experiment
+
+        if index not in self.results:
+            self.results[index] = run_experiment(
+                "carla", n_runs=self.n_runs, n_epochs=self.n_epochs, gamma=self.gamma, seed=self.seed,
+                snapshot_epochs=[0, self.n_epochs], lambda_=self.lambdas[index])
+        return self.results[index]
+
+    def update(self, *, index: int) -> None:
+        """Show the spreading rate ``lambdas[index]``."""
+        if not 0 <= index < len(self.lambdas):
+            raise ValueError(f"index must be in [0, {len(self.lambdas) - 1}]; got {index}")
+        result = self.result(index)
+        final = result.densities[-1, 0]
+        self.line_a.set_ydata(final[0])
+        self.line_d.set_ydata(final[1])
+        self.ax_density.set_ylim(0, 1.05 * float(final.max()))
+        window = 20
+        cumulative = np.cumsum(result.returns, axis=0)
+        padded = np.vstack([np.zeros((window, self.n_runs)), cumulative])
+        trailing = (cumulative - padded[:-window]) / np.minimum(np.arange(1, self.n_epochs + 1), window)[:, None]
+        self.median.set_data(np.arange(self.n_epochs), np.median(trailing, axis=1))
+        last = result.returns[-50:].mean()
+        self.title.set_text(f"continuous action reinforcement learning automata (CARLA)\nspreading rate "
+                            f"lambda = {self.lambdas[index]:g}: mean return of the last 50 epochs {last:.3f}")
+        self.fig.canvas.draw_idle()

@@ -1,0 +1,50 @@
+"""The clutch learners: direct policy search over the signal's parameters (the clutch paper, section III).
+
+One module per learner, all sharing :class:`rlviz.learners.base.Learner`'s
+``sample()`` / ``update(returns)`` loop; :func:`run_experiment` runs any of
+them on the clutch model.
+"""
+
+from rlviz.learners.base import Learner, RunStreams
+from rlviz.learners.experiment import (
+    LEARNERS,
+    ExperimentResult,
+    TrainingHistory,
+    clutch_objective,
+    make_learner,
+    run_experiment,
+    train,
+)
+from rlviz.learners.exploration import action_noise_signals, parameter_noise_signals, signal_roughness
+from rlviz.learners.carla import CARLA, carla_reinforcement, carla_sample, carla_update
+from rlviz.learners.gaussian_pg import GaussianPG, gaussian_log_likelihood_gradient, gaussian_pg_step
+from rlviz.learners.multimodal_pgpe import MultimodalPGPE, mixture_pgpe_step, mixture_responsibilities
+from rlviz.learners.pgpe import PGPE, pgpe_normalised_returns, pgpe_symmetric_step
+
+__all__ = [
+    "LEARNERS",
+    "CARLA",
+    "ExperimentResult",
+    "TrainingHistory",
+    "clutch_objective",
+    "make_learner",
+    "run_experiment",
+    "train",
+    "GaussianPG",
+    "Learner",
+    "MultimodalPGPE",
+    "PGPE",
+    "RunStreams",
+    "action_noise_signals",
+    "carla_reinforcement",
+    "carla_sample",
+    "carla_update",
+    "gaussian_log_likelihood_gradient",
+    "gaussian_pg_step",
+    "mixture_pgpe_step",
+    "parameter_noise_signals",
+    "mixture_responsibilities",
+    "pgpe_normalised_returns",
+    "pgpe_symmetric_step",
+    "signal_roughness",
+]

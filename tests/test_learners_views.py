@@ -1,0 +1,185 @@
+"""The learners' plots, the Play/Step app and the Rerun stream of training runs."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import rlviz  # noqa: E402
+from rlviz.apps.learners import LearnerPlayer  # noqa: E402
+from rlviz.plots import learners as plots  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def history():
+    return rlviz.run_experiment("pgpe", n_runs=2, n_epochs=40, snapshot_epochs=range(41), seed=0)
+
+
+@pytest.fixture(scope="module")
+def landscape():
+    return rlviz.reward_landscape(gamma=0.5, n_grid=41)
+
+
+def test_slice_shows_the_densities_before_and_after(history):
+    artists = plots.draw_distribution_slice(history, 5, param=1)
+    assert np.array_equal(artists.before.get_ydata(), history.densities[5, 0, 1])
+    assert np.array_equal(artists.after.get_ydata(), history.densities[6, 0, 1])
+    assert artists.action.get_xdata()[0] == history.params[5, 0, 1]
+    plots.update_distribution_slice(artists, history, 9, param=1)
+    assert np.array_equal(artists.after.get_ydata(), history.densities[10, 0, 1])
+    assert artists.title.get_text().startswith("epoch 9:")
+    plt.close("all")
+
+
+def test_joint_overlay_follows_the_epoch(history, landscape):
+    from rlviz.plots.clutch import draw_reward_landscape
+
+    ax = draw_reward_landscape(landscape, colorbar=False).ax
+    artists = plots.draw_distribution_on_landscape(history, 3, ax=ax)
+    first = artists.density.get_array().copy()
+    plots.update_distribution_on_landscape(artists, history, 30)
+    assert not np.array_equal(first, artists.density.get_array())
+    assert tuple(artists.sample.get_xydata()[0]) == tuple(history.params[30, 0])
+    assert len(artists.trail.get_xdata()) == 30
+    plt.close("all")
+
+
+def test_epoch_without_snapshots_raises():
+    sparse = rlviz.run_experiment("pg", n_runs=1, n_epochs=10, snapshot_epochs=[0, 10])
+    with pytest.raises(ValueError, match="needs snapshots at epochs 3 and 4"):
+        plots.draw_distribution_slice(sparse, 3)
+
+
+def test_return_curve_marker_moves(history):
+    artists = plots.draw_return_curve(history.returns, epoch=3)
+    plots.update_return_curve(artists, 17)
+    assert artists.marker.get_xdata()[0] == 17
+    plt.close("all")
+
+
+def test_player_update_and_step_move_the_artists(history, landscape):
+    player = LearnerPlayer(history, landscape)
+    assert player.n_shown == 40
+    before = player.slice.after.get_ydata().copy()
+    player.update(epoch=12)
+    assert player.slider.value == 12
+    assert not np.array_equal(before, player.slice.after.get_ydata())
+    player.step()
+    assert player.epoch == 13 and player.slider.value == 13
+    player.slider.value = 20  # what the Play button does through the jslink
+    assert player.epoch == 20
+    assert player.slice.title.get_text().startswith("epoch 20:")
+    with pytest.raises(ValueError, match="epoch must be in"):
+        player.update(epoch=40)
+    plt.close("all")
+
+
+def test_player_needs_consecutive_snapshots():
+    sparse = rlviz.run_experiment("pg", n_runs=1, n_epochs=10, snapshot_epochs=[0, 10])
+    with pytest.raises(ValueError, match="snapshots at epochs 0, 1, 2"):
+        LearnerPlayer(sparse)
+
+
+def test_training_recording_holds_every_learner(tmp_path):
+    from rlviz.streams._recording import read_recording
+    from rlviz.streams.training import save_training_recording
+
+    results = {name: rlviz.run_experiment(name, n_runs=2, n_epochs=20, snapshot_epochs=[0, 10, 20])
+               for name in ("pg", "pgpe", "carla")}
+    path = save_training_recording(tmp_path / "training.rrd", results)
+    entities = read_recording(path)
+    for name in results:
+        for suffix in ("return", "engagement_time_s", "velocity_mm_per_s", "params/a", "params/d",
+                       "density/a", "density/d"):
+            assert f"/{name}/{suffix}" in entities, (name, suffix)
+
+
+def test_training_recording_rejects_bad_results(tmp_path):
+    from rlviz.streams.training import save_training_recording
+
+    with pytest.raises(TypeError, match="results must be a non-empty dict"):
+        save_training_recording(tmp_path / "x.rrd", {})
+    with pytest.raises(TypeError, match="must be an ExperimentResult"):
+        save_training_recording(tmp_path / "x.rrd", {"pg": object()})
+
+
+def test_spreading_rate_slider_switches_runs():
+    from rlviz.apps.learners import SpreadingRateExplorer
+
+    explorer = SpreadingRateExplorer((0.02, 0.2), n_epochs=30, n_runs=2, index=0)
+    narrow = explorer.line_a.get_ydata().copy()
+    explorer.slider.value = 1
+    assert set(explorer.results) == {0, 1}
+    assert not np.array_equal(narrow, explorer.line_a.get_ydata())
+    assert "lambda = 0.2" in explorer.title.get_text()
+    assert np.array_equal(explorer.line_a.get_ydata(), explorer.results[1].densities[-1, 0, 0])
+    with pytest.raises(ValueError, match="lambdas must be > 0"):
+        SpreadingRateExplorer((0.0,))
+    plt.close("all")
+
+
+def test_parameter_exploration_gives_smoother_signals_than_action_noise():
+    from rlviz.learners import action_noise_signals, parameter_noise_signals, signal_roughness
+
+    t = np.linspace(0, 1.5, 301)
+    rng = np.random.default_rng(0)
+    noisy = action_noise_signals([0.6, 0.4], t, sigma=0.05, rng=rng, n_draws=20)
+    smooth = parameter_noise_signals([0.6, 0.4], t, sigma=0.05, rng=rng, n_draws=20)
+    assert noisy.shape == smooth.shape == (301, 20)
+    assert ((noisy >= 0.1) & (noisy <= 1)).all() and ((smooth >= 0.1) & (smooth <= 1)).all()
+    # The parametric signal only jumps once (end of the pulse); the noisy one jumps every step.
+    assert signal_roughness(smooth).max() < 0.2 * signal_roughness(noisy).min()
+    # Each parameter-noise signal is exactly the clutch signal of some parameters.
+    assert np.allclose(smooth[0], 1.0)
+
+
+def test_exploration_bad_input():
+    from rlviz.learners import action_noise_signals, signal_roughness
+
+    with pytest.raises(ValueError, match="sigma must be > 0"):
+        action_noise_signals([0.5, 0.5], [0.0, 0.1], sigma=0.0, rng=np.random.default_rng(0))
+    with pytest.raises(TypeError, match="rng must be a numpy.random.Generator"):
+        action_noise_signals([0.5, 0.5], [0.0, 0.1], sigma=0.1, rng=0)
+    with pytest.raises(ValueError, match="at least 2 time steps"):
+        signal_roughness(np.zeros((1, 3)))
+
+
+def test_symmetric_pair_is_drawn_through_the_mean(history, landscape):
+    ax = plt.subplots()[1]
+    artists = plots.draw_distribution_on_landscape(history, 6, ax=ax, pairs=True)
+    plus, minus = history.params[6, 0], history.params[7, 0]
+    assert np.allclose(artists.partner.get_xydata()[0], minus)
+    mean = history.states[6]["mean"][0]
+    if ((plus > 0) & (plus < 1) & (minus > 0) & (minus < 1)).all():
+        assert np.allclose((plus + minus) / 2, mean)
+    plots.update_distribution_on_landscape(artists, history, 7)
+    assert np.allclose(artists.partner.get_xydata()[0], plus)
+    plt.close("all")
+
+
+def test_exploration_signals_plot():
+    from rlviz.learners import action_noise_signals, parameter_noise_signals
+
+    t = np.linspace(0, 1, 101)
+    rng = np.random.default_rng(1)
+    axes = plots.draw_exploration_signals(t, action_noise_signals([0.5, 0.5], t, sigma=0.05, rng=rng, n_draws=4),
+                                          parameter_noise_signals([0.5, 0.5], t, sigma=0.05, rng=rng, n_draws=4))
+    assert len(axes[0].lines) == 3 and len(axes[1].lines) == 3
+    plt.close("all")
+
+
+def test_player_frames_are_blitted_and_change_the_pixels(history, landscape):
+    player = LearnerPlayer(history, landscape, pairs=True)
+    player.fig.canvas.draw()  # the first full draw keeps the background
+    assert player._blitter.background is not None
+    before = np.asarray(player.fig.canvas.buffer_rgba()).copy()
+    player.update(epoch=8)
+    after = np.asarray(player.fig.canvas.buffer_rgba()).copy()
+    assert (before != after).any()
+    # The blitted frame equals a full draw of the same epoch.
+    player.fig.canvas.draw()
+    assert np.array_equal(after, np.asarray(player.fig.canvas.buffer_rgba()))
+    plt.close("all")
