@@ -1,8 +1,12 @@
-"""The gradient-variance lab's live update: regroup the pool, move the artists, redraw.
+"""The gradient-variance lab's live update: look up the batch size's statistics, move the artists, redraw.
 
 Budget cases (the lab's slider and toggle must feel live: under 100 ms for a
-recompute plus a redraw), measured on matplotlib's Agg canvas, whose
-``draw_idle`` draws at once, so each call includes a full render of the figure.
+recompute plus a redraw), measured on matplotlib's Agg canvas.  The lab
+computes every batch size's statistics when it is built, so an update is a
+lookup, the artists' new data, and a redraw of the moving artists over the
+figure's kept background (the same work an ipympl canvas does before sending
+the image); a stale background (none yet, a resize) costs one full draw, which
+Agg's ``draw_idle`` performs at once.
 """
 
 from __future__ import annotations
@@ -50,7 +54,7 @@ def cases() -> list[Case]:
         state["lab"].update(baseline=next(state["baselines"]))
 
     return [
-        Case("variance lab: batch-size slider (regroup 20 000 episodes + redraw)", slider, budget_s=0.1,
+        Case("variance lab: batch-size slider (20 000 episodes; new frame + redraw)", slider, budget_s=0.1,
              setup=setup, rounds=15),
         Case("variance lab: baseline toggle (redraw)", toggle, budget_s=0.1, setup=setup, rounds=15),
     ]

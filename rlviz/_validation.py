@@ -17,6 +17,8 @@ __all__ = [
     "check_probability",
     "check_positive",
     "check_positive_int",
+    "check_real",
+    "check_nonnegative",
     "check_rng",
     "check_same_shape",
 ]
@@ -135,6 +137,39 @@ def check_positive(x, name: str) -> float:
     value = _as_real_scalar(x, name)
     if value <= 0:
         raise ValueError(f"{name} must be > 0; got {value}")
+    return value
+
+
+def check_real(x, name: str) -> float:
+    """Check that ``x`` is a finite real scalar and return it as float.
+
+    Examples
+    --------
+    >>> check_real(-0.5, "baseline")
+    -0.5
+    >>> check_real("0.5", "baseline")
+    Traceback (most recent call last):
+        ...
+    TypeError: baseline must be a real number, not str
+    """
+    return _as_real_scalar(x, name)
+
+
+def check_nonnegative(x, name: str) -> float:
+    """Check that a scalar is finite and >= 0 and return it as float.
+
+    Examples
+    --------
+    >>> check_nonnegative(0.0, "effort")
+    0.0
+    >>> check_nonnegative(-0.1, "effort")
+    Traceback (most recent call last):
+        ...
+    ValueError: effort must be >= 0; got -0.1
+    """
+    value = _as_real_scalar(x, name)
+    if value < 0:
+        raise ValueError(f"{name} must be >= 0; got {value}")
     return value
 
 

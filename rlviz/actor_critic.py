@@ -1,6 +1,7 @@
-r"""Batch actor-critic in the lecture's five steps, and REINFORCE to compare it with.
+r"""Batch actor-critic in five steps, and REINFORCE to compare it with.
 
-The lecture's summary (seed 003, "Summary") defines the algorithm as
+The CS224R (2025) Lecture 4 summary, Actor-Critic Methods, in its section
+"Summary", defines the algorithm as
 
 1. sample a batch :math:`\{(s_{t,i}, a_{t,i}, r_{t,i})\}` from the current policy
    :math:`\pi_\theta` (:func:`sample_batch`);
@@ -33,18 +34,30 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from rlviz._validation import check_positive, check_positive_int, check_probability, check_rng
-from rlviz.mdp import FiniteMDP, sample_episodes
+from rlviz._validation import (
+    as_finite_array,
+    check_positive,
+    check_positive_int,
+    check_probability,
+    check_real,
+    check_rng,
+    check_same_shape,
+)
+from rlviz.mdp import FiniteMDP, _check_mdp, sample_episodes
 from rlviz.policies import softmax_probabilities
 from rlviz.policy_gradient import (
-    _as_values,
+    _check_mdp_theta,
+    _discounts,
+    _per_episode_gradients,
+    _prepare,
     _td_weights,
+    _weights_grid,
     constant_baseline_gradient,
     policy_objective,
-    score_weighted_gradient,
     stack_episodes,
     total_return_gradient,
 )
+from rlviz.returns import discounted_returns
 from rlviz.value_estimation import batch_monte_carlo_values, batch_n_step_values, batch_td_values
 
 __all__ = [
@@ -75,12 +88,6 @@ STEP_NAMES = (
     "4. policy gradient",
     "5. ascent step",
 )
-
-
-def _check_mdp(mdp) -> FiniteMDP:
-    if not isinstance(mdp, FiniteMDP):
-        raise TypeError(f"mdp must be a FiniteMDP, not {type(mdp).__name__}")
-    return mdp
 
 
 def _check_critic(critic) -> str:
@@ -115,8 +122,7 @@ def sample_batch(mdp: FiniteMDP, theta, *, n_episodes: int, rng: np.random.Gener
     >>> len(batch), all(e.terminated for e in batch)
     (4, True)
     """
-    mdp = _check_mdp(mdp)
-    pi = softmax_probabilities(theta)
+    pi = softmax_probabilities(_check_mdp_theta(mdp, theta))
     return sample_episodes(mdp, pi, n_episodes=n_episodes, rng=rng, max_steps=max_steps)
 
 
@@ -142,7 +148,7 @@ def fit_critic(episodes: Sequence, n_states: int, *, critic: str, gamma: float, 
 
     Notes
     -----
-    Seed 003, "Monte Carlo Estimation", "Bootstrapping" and "N-step returns":
+    The lecture, "Monte Carlo Estimation", "Bootstrapping" and "N-step Returns":
     the dataset :math:`\{(s_{i,t}, y_{i,t})\}` fitted by
     :math:`\mathcal{L}(\phi) = \tfrac12 \sum_i \lVert \hat V_\phi(s_i) - y_i \rVert^2`
     (:mod:`rlviz.value_estimation`).
@@ -156,8 +162,7 @@ def fit_critic(episodes: Sequence, n_states: int, *, critic: str, gamma: float, 
     array([0.5, 0.5, 1. , 0. , 0. ])
     """
     critic = _check_critic(critic)
-    if len(episodes) == 0:
-        raise ValueError("episodes must hold at least one episode; got an empty batch")
+    # rlviz.value_estimation checks the batch (at least one episode, finite rewards, states in range).
     if critic == "monte_carlo":
         return batch_monte_carlo_values(episodes, n_states, gamma=gamma)
     if critic == "bootstrapped":
@@ -183,7 +188,7 @@ def critic_advantages(episodes: Sequence, values, *, gamma: float) -> list:
 
     Notes
     -----
-    Seed 003, summary step 3 (the TD error of "Bootstrapping"):
+    The lecture, "Summary", step 3 (the TD error of "Bootstrapping"):
 
     .. math:: \hat A^{\pi}(s_t, a_t) = r(s_t, a_t) + \gamma \hat V^\pi_\phi(s_{t+1}) - \hat V^\pi_\phi(s_t)
 
@@ -194,12 +199,9 @@ def critic_advantages(episodes: Sequence, values, *, gamma: float) -> list:
     >>> critic_advantages([won], [0.25, 0.5, 0.0], gamma=1.0)
     [array([0.25, 0.5 ])]
     """
-    values = np.asarray(values)
-    if values.ndim != 1:
-        raise ValueError(f"values must have shape (n_states,); got {values.shape}")
+    values = as_finite_array(values, "values", ndim_min=1, ndim_max=1)
     gamma = check_probability(gamma, "gamma")
     batch = stack_episodes(episodes, values.shape[0], None)
-    values = _as_values(values, values.shape[0])
     grid = _td_weights(batch, values, gamma)
     return [grid[: batch.lengths[i], i].copy() for i in range(batch.n_episodes)]
 
@@ -222,7 +224,7 @@ def actor_gradient(episodes: Sequence, theta, advantages: Sequence, *, gamma: fl
 
     Notes
     -----
-    Seed 003, summary step 4, averaged over the batch and with the discount of
+    The lecture, "Summary", step 4, averaged over the batch and with the discount of
     the discounted objective (see the module docstring):
 
     .. math:: \nabla_\theta J(\theta) \approx \frac1N \sum_{i} \sum_t \gamma^t
@@ -236,9 +238,9 @@ def actor_gradient(episodes: Sequence, theta, advantages: Sequence, *, gamma: fl
     array([[ 0.25, -0.25],
            [ 0.  ,  0.  ]])
     """
-    gamma = check_probability(gamma, "gamma")
-    discounted = [gamma ** np.arange(len(a)) * np.asarray(a, dtype=float) for a in advantages]
-    return score_weighted_gradient(episodes, theta, discounted)
+    theta, gamma, batch, pi = _prepare(episodes, theta, gamma)
+    weights = _discounts(batch, gamma) * _weights_grid(batch, advantages, "advantages")
+    return _per_episode_gradients(batch, pi, weights).mean(axis=0)
 
 
 def ascent_step(theta, gradient, *, alpha: float) -> np.ndarray:
@@ -260,12 +262,9 @@ def ascent_step(theta, gradient, *, alpha: float) -> np.ndarray:
     ValueError: alpha must be > 0; got 0.0
     """
     alpha = check_positive(alpha, "alpha")
-    theta = np.asarray(theta, dtype=float)
-    gradient = np.asarray(gradient, dtype=float)
-    if theta.shape != gradient.shape:
-        raise ValueError(f"theta and gradient must have the same shape; got {theta.shape} and {gradient.shape}")
-    if not np.all(np.isfinite(gradient)):
-        raise ValueError("gradient must be finite (no NaN or infinity)")
+    theta = as_finite_array(theta, "theta")
+    gradient = as_finite_array(gradient, "gradient")
+    check_same_shape(theta, "theta", gradient, "gradient")
     return theta + alpha * gradient
 
 
@@ -324,11 +323,7 @@ class BatchActorCritic:
     def __init__(self, mdp: FiniteMDP, theta, *, critic: str, gamma: float, alpha: float,
                  n_episodes: int, rng: np.random.Generator, n: int = 3):
         self.mdp = _check_mdp(mdp)
-        self.theta = np.array(theta, dtype=float, copy=True)
-        softmax_probabilities(self.theta)  # validates theta
-        if self.theta.shape != (mdp.n_states, mdp.n_actions):
-            raise ValueError(f"theta must have shape (S, A) = {(mdp.n_states, mdp.n_actions)}; "
-                             f"got {self.theta.shape}")
+        self.theta = _check_mdp_theta(mdp, theta).copy()
         self.critic = _check_critic(critic)
         self.gamma = check_probability(gamma, "gamma")
         self.alpha = check_positive(alpha, "alpha")
@@ -401,9 +396,7 @@ class LearningCurve(NamedTuple):
 
 def _train(mdp, theta, gradient_of, *, gamma, alpha, n_episodes, n_iterations, rng):
     mdp = _check_mdp(mdp)
-    theta = np.array(theta if theta is not None else np.zeros((mdp.n_states, mdp.n_actions)), dtype=float)
-    if theta.shape != (mdp.n_states, mdp.n_actions):
-        raise ValueError(f"theta must have shape (S, A) = {(mdp.n_states, mdp.n_actions)}; got {theta.shape}")
+    theta = _check_mdp_theta(mdp, np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else theta)
     gamma = check_probability(gamma, "gamma")
     alpha = check_positive(alpha, "alpha")
     n_episodes = check_positive_int(n_episodes, "n_episodes")
@@ -413,8 +406,8 @@ def _train(mdp, theta, gradient_of, *, gamma, alpha, n_episodes, n_iterations, r
     batch_returns = []
     for _ in range(n_iterations):
         episodes = sample_batch(mdp, theta, n_episodes=n_episodes, rng=rng)
-        discount = gamma ** np.arange(max(len(e.rewards) for e in episodes))
-        batch_returns.append(np.mean([discount[: len(e.rewards)] @ e.rewards for e in episodes]))
+        rewards = stack_episodes(episodes, mdp.n_states, mdp.n_actions).rewards
+        batch_returns.append(discounted_returns(rewards, gamma=gamma)[0].mean())
         theta = ascent_step(theta, gradient_of(episodes, theta), alpha=alpha)
         objective.append(policy_objective(mdp, theta, gamma=gamma))
     episodes_seen = n_episodes * np.arange(n_iterations + 1)
@@ -545,7 +538,7 @@ def learning_curves(mdp: FiniteMDP, *, seeds: Sequence[int], gamma: float, alpha
     for name in methods:
         if name not in METHODS:
             raise ValueError(f"methods must be among {list(METHODS)}; got {name!r}")
-    seeds = [int(s) for s in seeds]
+    seeds = [check_positive_int(s, "seeds", minimum=0) for s in seeds]
     if not seeds:
         raise ValueError("seeds must hold at least one seed")
     curves = {}
@@ -583,8 +576,9 @@ def episodes_to_reach(objective, episodes, *, target: float) -> float:
     >>> episodes_to_reach([0.1, 0.2], [0, 10], target=0.6)
     inf
     """
-    objective = np.asarray(objective, dtype=float)
-    episodes = np.asarray(episodes, dtype=float)
+    objective = as_finite_array(objective, "objective")
+    episodes = as_finite_array(episodes, "episodes")
+    target = check_real(target, "target")
     if objective.shape != episodes.shape or objective.ndim != 1:
         raise ValueError(f"objective and episodes must be 1-d of one length; got {objective.shape} "
                          f"and {episodes.shape}")
@@ -629,7 +623,7 @@ def fitted_critic_estimates(mdp: FiniteMDP, theta, *, critic: str, gamma: float,
     ...                         batch_size=4, n_batches=3, rng=np.random.default_rng(0)).shape
     (3, 4, 2)
     """
-    mdp = _check_mdp(mdp)
+    theta = _check_mdp_theta(mdp, theta)
     critic = _check_critic(critic)
     batch_size = check_positive_int(batch_size, "batch_size")
     n_batches = check_positive_int(n_batches, "n_batches")

@@ -4,7 +4,9 @@ A policy gradient needs three things of a policy: its probabilities (to act),
 its log-probability of an action, and the *score function*, the gradient of
 that log-probability with respect to the parameters,
 :math:`\\nabla_\\theta \\log \\pi_\\theta(a \\mid s)`, which is the red factor of
-the lecture's policy-gradient estimator.
+the policy-gradient estimator in the CS224R (2025) Lecture 4 summary,
+Actor-Critic Methods (section "What is dissatisfying about policy
+gradients?").
 
 Two families are here, each as pure functions of the parameters:
 
@@ -227,6 +229,17 @@ def _as_weights_features(weights, features) -> tuple[np.ndarray, np.ndarray]:
     return weights, features
 
 
+def _gaussian_residuals(weights, features, actions, sigma) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(a - w^T phi(s), features, sigma)``, with every argument checked."""
+    weights, features = _as_weights_features(weights, features)
+    sigma = check_positive(sigma, "sigma")
+    actions = as_finite_array(actions, "actions")
+    mean = features @ weights
+    if actions.shape != mean.shape:
+        raise ValueError(f"actions must have shape {mean.shape} (one per feature row); got {actions.shape}")
+    return actions - mean, features, sigma
+
+
 def linear_gaussian_mean(weights, features) -> np.ndarray:
     """Mean action :math:`\\mu(s) = w^\\top \\phi(s)` of the linear-Gaussian policy.
 
@@ -277,13 +290,8 @@ def linear_gaussian_log_prob(weights, features, actions, *, sigma: float) -> np.
     >>> np.round(linear_gaussian_log_prob([0.0], [[1.0]], [0.0], sigma=1.0), 4)
     array([-0.9189])
     """
-    weights, features = _as_weights_features(weights, features)
-    sigma = check_positive(sigma, "sigma")
-    actions = as_finite_array(actions, "actions")
-    mean = features @ weights
-    if actions.shape != mean.shape:
-        raise ValueError(f"actions must have shape {mean.shape} (one per feature row); got {actions.shape}")
-    return -0.5 * ((actions - mean) / sigma) ** 2 - np.log(sigma) - 0.5 * np.log(2.0 * np.pi)
+    residuals, _, sigma = _gaussian_residuals(weights, features, actions, sigma)
+    return -0.5 * (residuals / sigma) ** 2 - np.log(sigma) - 0.5 * np.log(2.0 * np.pi)
 
 
 def linear_gaussian_score(weights, features, actions, *, sigma: float) -> np.ndarray:
@@ -314,13 +322,8 @@ def linear_gaussian_score(weights, features, actions, *, sigma: float) -> np.nda
     >>> linear_gaussian_score([0.0, 0.0], [[1.0, 2.0]], [0.5], sigma=0.5)
     array([[2., 4.]])
     """
-    weights, features = _as_weights_features(weights, features)
-    sigma = check_positive(sigma, "sigma")
-    actions = as_finite_array(actions, "actions")
-    mean = features @ weights
-    if actions.shape != mean.shape:
-        raise ValueError(f"actions must have shape {mean.shape} (one per feature row); got {actions.shape}")
-    return ((actions - mean) / sigma**2)[..., None] * features
+    residuals, features, sigma = _gaussian_residuals(weights, features, actions, sigma)
+    return (residuals / sigma**2)[..., None] * features
 
 
 def sample_linear_gaussian_actions(weights, features, *, sigma: float,

@@ -1,7 +1,8 @@
 r"""Policy-gradient estimators for a tabular softmax policy, and the exact gradient.
 
-Every estimator here has the form of the lecture's (seed 003, "What is
-dissatisfying about policy gradients?" and "Improving Policy Gradient")
+Every estimator here has the form of the one in the CS224R (2025) Lecture 4
+summary, Actor-Critic Methods (sections "What is dissatisfying about policy
+gradients?" and "Improving Policy Gradient")
 
 .. math::
 
@@ -55,7 +56,7 @@ from typing import NamedTuple, Sequence
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive_int, check_probability
-from rlviz.mdp import FiniteMDP, action_values, discounted_visitation, state_values
+from rlviz.mdp import FiniteMDP, _check_mdp, action_values, discounted_visitation, state_values
 from rlviz.policies import _as_theta, check_states_actions, softmax_probabilities
 from rlviz.returns import discounted_returns, gae_advantages, n_step_returns, td_errors
 
@@ -126,8 +127,9 @@ def _episode_fields(episode, i: int):
             f"episodes[{i}] must be an Episode (states, actions, rewards, terminated, truncated, "
             f"final_state) as returned by sample_episodes; got {type(episode).__name__}"
         ) from None
-    if terminated and truncated:
-        raise ValueError(f"episodes[{i}] cannot be both terminated and truncated")
+    if terminated == truncated:
+        raise ValueError(f"episodes[{i}] must be either terminated or truncated (exactly one); "
+                         f"got terminated={terminated}, truncated={truncated}")
     return states, actions, rewards, terminated, truncated, final_state
 
 
@@ -190,7 +192,8 @@ def stack_episodes(episodes: Sequence, n_states: int, n_actions: int | None) -> 
     flat_rewards = as_finite_array(np.concatenate([np.asarray(f[2], dtype=float).ravel() for f in fields]),
                                    "rewards")
     if n_actions is None:
-        n_actions = int(max(np.max(flat_actions, initial=0), 0)) + 1 if flat_actions.size else 1
+        # Any non-negative index is an action; the check below still refuses negative ones.
+        n_actions = max(int(np.max(flat_actions)), 0) + 1
     flat_states, flat_actions = check_states_actions(np.zeros((n_states, n_actions)), flat_states, flat_actions)
     states = np.zeros((t_max, n_episodes), dtype=int)
     actions = np.zeros((t_max, n_episodes), dtype=int)
@@ -254,10 +257,15 @@ def _as_values(values, n_states: int) -> np.ndarray:
     return values
 
 
+def _values_on_grid(batch: EpisodeBatch, values: np.ndarray) -> np.ndarray:
+    """``V(s_t)`` on the padded grid (0 on the padding)."""
+    return np.where(batch.mask, values[batch.states], 0.0)
+
+
 def _value_arrays(batch: EpisodeBatch, values: np.ndarray):
     """``V(s_t)``, ``V(s_{t+1})`` and end flags on the padded grid, for the critic targets."""
-    t_max, n_episodes = batch.states.shape
-    v_t = np.where(batch.mask, values[batch.states], 0.0)
+    n_episodes = batch.n_episodes
+    v_t = _values_on_grid(batch, values)
     last = batch.lengths - 1
     columns = np.arange(n_episodes)
     v_next = np.zeros_like(v_t)
@@ -296,21 +304,28 @@ def score_weighted_gradient(episodes: Sequence, theta, weights) -> np.ndarray:
     """
     theta = _as_theta(theta)
     batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
+    grid = _weights_grid(batch, weights, "weights")
+    return _per_episode_gradients(batch, softmax_probabilities(theta), grid).mean(axis=0)
+
+
+def _weights_grid(batch: EpisodeBatch, weights, name: str) -> np.ndarray:
+    """Per-step weights (one array per episode, or a ``(T_max, N)`` grid) on the padded grid."""
     if isinstance(weights, np.ndarray) and weights.ndim == 2:
-        grid = as_finite_array(weights, "weights")
+        grid = as_finite_array(weights, name)
         if grid.shape != batch.states.shape:
-            raise ValueError(f"weights must have shape (T_max, N) = {batch.states.shape}; got {grid.shape}")
-    else:
-        if len(weights) != batch.n_episodes:
-            raise ValueError(f"weights must hold one array per episode ({batch.n_episodes}); got {len(weights)}")
-        grid = np.zeros(batch.states.shape)
-        for i, w in enumerate(weights):
-            w = as_finite_array(w, f"weights[{i}]", ndim_min=1, ndim_max=1)
-            if w.shape != (batch.lengths[i],):
-                raise ValueError(f"weights[{i}] must have the episode's length {batch.lengths[i]}; got {w.shape}")
-            grid[: batch.lengths[i], i] = w
-    pi = softmax_probabilities(theta)
-    return _per_episode_gradients(batch, pi, grid).mean(axis=0)
+            raise ValueError(f"{name} must have shape (T_max, N) = {batch.states.shape}; got {grid.shape}")
+        return grid  # padding steps are masked out by _per_episode_gradients
+    if isinstance(weights, (str, bytes)) or not hasattr(weights, "__len__"):
+        raise TypeError(f"{name} must be a sequence of arrays, one per episode, not {type(weights).__name__}")
+    if len(weights) != batch.n_episodes:
+        raise ValueError(f"{name} must hold one array per episode ({batch.n_episodes}); got {len(weights)}")
+    grid = np.zeros(batch.states.shape)
+    for i, w in enumerate(weights):
+        w = as_finite_array(w, f"{name}[{i}]", ndim_min=1, ndim_max=1)
+        if w.shape != (batch.lengths[i],):
+            raise ValueError(f"{name}[{i}] must have the episode's length {batch.lengths[i]}; got {w.shape}")
+        grid[: batch.lengths[i], i] = w
+    return grid
 
 
 def total_return_gradient(episodes: Sequence, theta, *, gamma: float) -> np.ndarray:
@@ -336,8 +351,8 @@ def total_return_gradient(episodes: Sequence, theta, *, gamma: float) -> np.ndar
         \hat g = \frac1N \sum_i \Big(\sum_t \nabla_\theta \log \pi_\theta(a_{i,t}|s_{i,t})\Big)
                  \sum_{t'} \gamma^{t'} r_{i,t'}
 
-    (Williams 1992; seed 003's first estimator with the sum over all rewards
-    and :math:`b = 0`.)  Every action is credited with rewards that came before
+    (Williams 1992; the lecture's first estimator, "What is dissatisfying about
+    policy gradients?", with the sum over all rewards and :math:`b = 0`.)  Every action is credited with rewards that came before
     it too, which adds variance and no signal.
 
     Examples
@@ -373,7 +388,8 @@ def reward_to_go_gradient(episodes: Sequence, theta, *, gamma: float) -> np.ndar
         \hat g = \frac1N \sum_i \sum_t \nabla_\theta \log \pi_\theta(a_{i,t}|s_{i,t})
                  \sum_{t' \ge t} \gamma^{t'} r_{i,t'}
 
-    (seed 003, the estimator with :math:`\sum_{t'=t}^T` and :math:`b = 0`).  An
+    (the lecture, "What is dissatisfying about policy gradients?": the estimator
+    with :math:`\sum_{t'=t}^T` and :math:`b = 0`).  An
     action cannot change the past, so dropping earlier rewards removes noise
     and keeps the expectation.
 
@@ -417,7 +433,8 @@ def constant_baseline_gradient(episodes: Sequence, theta, *, gamma: float,
                  \gamma^t \Big(G_{i,t} - b_{-i}\Big), \qquad
         b_{-i} = \frac{1}{N-1} \sum_{j \ne i} G_{j,0}
 
-    (seed 003's estimator with a baseline :math:`b`; the leave-one-out average
+    (the lecture's estimator with a baseline :math:`b`, "What is dissatisfying
+    about policy gradients?"; the leave-one-out average
     is a choice made here: the plain batch average correlates :math:`b` with
     each episode's own return and biases the estimate by :math:`O(1/N)`.)
 
@@ -472,7 +489,7 @@ def value_baseline_gradient(episodes: Sequence, theta, values, *, gamma: float) 
         \hat g = \frac1N \sum_i \sum_t \nabla_\theta \log \pi_\theta(a_{i,t}|s_{i,t})\,
                  \gamma^t \big(G_{i,t} - V(s_{i,t})\big)
 
-    (seed 003, "Improving Policy Gradient": the baseline :math:`b` replaced by
+    (the lecture, "Improving Policy Gradient": the baseline :math:`b` replaced by
     :math:`V(s_t)`; with the exact :math:`V^\pi` the weight is a single-sample
     estimate of :math:`A^\pi(s_t, a_t)`.)
 
@@ -486,8 +503,7 @@ def value_baseline_gradient(episodes: Sequence, theta, values, *, gamma: float) 
     """
     theta, gamma, batch, pi = _prepare(episodes, theta, gamma)
     values = _as_values(values, theta.shape[0])
-    v_t = np.where(batch.mask, values[batch.states], 0.0)
-    weights = _discounts(batch, gamma) * (_reward_to_go(batch, gamma) - v_t)
+    weights = _discounts(batch, gamma) * (_reward_to_go(batch, gamma) - _values_on_grid(batch, values))
     return _per_episode_gradients(batch, pi, weights).mean(axis=0)
 
 
@@ -528,7 +544,7 @@ def td_advantage_gradient(episodes: Sequence, theta, values, *, gamma: float) ->
 
     Notes
     -----
-    Seed 003, summary, steps 3 and 4:
+    The lecture, "Summary", steps 3 and 4:
 
     .. math::
 
@@ -572,7 +588,7 @@ def n_step_advantage_gradient(episodes: Sequence, theta, values, *, gamma: float
 
     Notes
     -----
-    Seed 003, "N-step returns":
+    The lecture, "N-step Returns":
 
     .. math::
 
@@ -619,7 +635,7 @@ def gae_advantage_gradient(episodes: Sequence, theta, values, *, gamma: float, l
 
         \hat A^{\mathrm{GAE}}_t = \sum_{l \ge 0} (\gamma\lambda)^l \delta_{t+l}
 
-    (Schulman et al. 2016, eq. 16; not in the seed, which stops at n-step
+    (Schulman et al. 2016, eq. 16; not in the lecture, which stops at n-step
     returns: GAE averages all of them.)
 
     Examples
@@ -640,9 +656,9 @@ def gae_advantage_gradient(episodes: Sequence, theta, values, *, gamma: float, l
 # --------------------------------------------------------------------------- the exact gradient
 
 
-def _check_mdp_theta(mdp, theta):
-    if not isinstance(mdp, FiniteMDP):
-        raise TypeError(f"mdp must be a FiniteMDP, not {type(mdp).__name__}")
+def _check_mdp_theta(mdp, theta) -> np.ndarray:
+    """``theta`` as a float array of shape ``(mdp.n_states, mdp.n_actions)``."""
+    mdp = _check_mdp(mdp)
     theta = _as_theta(theta)
     if theta.shape != (mdp.n_states, mdp.n_actions):
         raise ValueError(f"theta must have shape (S, A) = {(mdp.n_states, mdp.n_actions)}; got {theta.shape}")
@@ -798,7 +814,7 @@ def gradient_pool(episodes: Sequence, theta, values, *, gamma: float, n: int = 2
     lambda_ = check_probability(lambda_, "lambda_")
     discounts = _discounts(batch, gamma)
     rtg = _reward_to_go(batch, gamma)
-    v_t = np.where(batch.mask, values[batch.states], 0.0)
+    v_t = _values_on_grid(batch, values)
     per_episode = {
         TOTAL_RETURN: _per_episode_gradients(batch, pi, np.broadcast_to(rtg[0], rtg.shape)),
         REWARD_TO_GO: _per_episode_gradients(batch, pi, discounts * rtg),

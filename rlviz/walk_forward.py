@@ -1,10 +1,11 @@
-r"""The walk-forward task: a sparse-reward finite MDP for the lecture's walking robot.
+r"""The walk-forward task: a sparse-reward finite MDP for a robot learning to walk.
 
-The lecture (seed 003, "What is dissatisfying about policy gradients?") tells
-of a simulated humanoid learning to walk: early on it mostly falls, sometimes
-it manages a step forward before falling, and since a fall earns nothing the
-policy gradient lowers the probability of *every* action in that trajectory,
-the good step included.  This module builds that story as a small MDP whose
+The CS224R (2025) Lecture 4 summary, Actor-Critic Methods (section "What is
+dissatisfying about policy gradients?"), tells of a simulated humanoid
+learning to walk: early on it mostly falls, sometimes it manages a step
+forward before falling, and since a fall earns nothing the policy gradient
+lowers the probability of *every* action in that trajectory, the good step
+included.  This module builds that story as a small MDP whose
 exact values are known, so the effect can be measured rather than described.
 
 Spec sheet
@@ -39,9 +40,16 @@ The reward depends on where a move lands (a step that falls earns nothing), so
 the MDP carries transition rewards :math:`r(s, a, s')`; its expected reward is
 :math:`r(s, a) = \sum_{s'} P(s' \mid s, a)\, r(s, a, s')`.
 
-With the uniform policy (``theta = 0``) and the defaults, an episode reaches
-the goal with probability :math:`((p_{step} + p_{lunge}) / 2)^{n}`, about 11 %
-for ``n = 5``: most early episodes fall before the goal, as the lecture says.
+With the uniform policy (``theta = 0``) an episode that stands at position
+:math:`k` reaches the goal with probability
+
+.. math::
+
+    P_k = \tfrac12\, p_{step}\, P_{k+1} + \tfrac12\, p_{lunge}\, P_{\min(k+2,\, n)},
+    \qquad P_n = 1,
+
+which with the defaults is :math:`P_0 \approx 0.19` for ``n = 5``: most early
+episodes fall before the goal, as the lecture says.
 """
 
 from __future__ import annotations
@@ -50,11 +58,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import _as_real_scalar, check_positive, check_positive_int, check_probability
+from rlviz._validation import check_nonnegative, check_positive, check_positive_int, check_probability, check_real
 from rlviz.mdp import FiniteMDP, state_values
 from rlviz.policies import softmax_probabilities
-from rlviz.policy_gradient import _value_arrays, score_weighted_gradient, stack_episodes
-from rlviz.returns import discounted_returns, td_errors
+from rlviz.policy_gradient import _check_mdp_theta, _td_weights, score_weighted_gradient, stack_episodes
+from rlviz.returns import discounted_returns
 
 __all__ = [
     "STEP",
@@ -141,12 +149,8 @@ def walk_forward_mdp(n_positions: int = 5, *, p_step: float = 0.85, p_lunge: flo
     if not p_lunge < p_step**2:
         raise ValueError(f"p_lunge must be below p_step ** 2 so that 'step' is the good action; "
                          f"got p_lunge={p_lunge}, p_step={p_step}")
-    effort = _as_real_scalar(effort, "effort")
-    if effort < 0:
-        raise ValueError(f"effort must be >= 0 (a cost); got {effort}")
-    progress = _as_real_scalar(progress, "progress")
-    if progress < 0:
-        raise ValueError(f"progress must be >= 0; got {progress}")
+    effort = check_nonnegative(effort, "effort")
+    progress = check_nonnegative(progress, "progress")
 
     goal, fallen = n_positions, n_positions + 1
     n_states = n_positions + 2
@@ -234,7 +238,7 @@ def credit_assignment(mdp: FiniteMDP, episode, theta, *, gamma: float, alpha: fl
     of :math:`\Psi_t` when each state is visited once (as here, where positions
     only increase).  A failed episode has :math:`G = 0`: REINFORCE leaves it
     without effect, the baseline pushes *every* action in it down, the good
-    steps included (seed 003, "What is dissatisfying about policy
+    steps included (the lecture, "What is dissatisfying about policy
     gradients?"), and the advantage credits the steps that moved forward,
     :math:`\delta_t = \gamma V(s_{t+1}) - V(s_t) > 0`, blaming only the move
     that fell, :math:`\delta_t = -V(s_t)`.
@@ -250,26 +254,18 @@ def credit_assignment(mdp: FiniteMDP, episode, theta, *, gamma: float, alpha: fl
     >>> result.probability_change["REINFORCE"].tolist()
     [0.0, 0.0]
     """
-    if not isinstance(mdp, FiniteMDP):
-        raise TypeError(f"mdp must be a FiniteMDP, not {type(mdp).__name__}")
-    theta = np.asarray(theta, dtype=float)
+    theta = _check_mdp_theta(mdp, theta)
     pi = softmax_probabilities(theta)
-    if theta.shape != (mdp.n_states, mdp.n_actions):
-        raise ValueError(f"theta must have shape (S, A) = {(mdp.n_states, mdp.n_actions)}; got {theta.shape}")
     gamma = check_probability(gamma, "gamma")
     alpha = check_positive(alpha, "alpha")
     batch = stack_episodes([episode], mdp.n_states, mdp.n_actions)
     values = state_values(mdp, pi, gamma=gamma)
-    b = float(mdp.initial_distribution @ values) if baseline is None else _as_real_scalar(baseline, "baseline")
-    length = int(batch.lengths[0])
-    rewards = batch.rewards[:, 0]
-    discount = gamma ** np.arange(length)
-    reward_to_go = discounted_returns(rewards, gamma=gamma)
-    v_t, v_next, terminated, truncated = _value_arrays(batch, values)
-    delta = td_errors(batch.rewards, v_t, gamma=gamma, terminated=terminated, truncated=truncated,
-                      next_values=v_next)[:, 0]
+    b = float(mdp.initial_distribution @ values) if baseline is None else check_real(baseline, "baseline")
+    discount = gamma ** np.arange(int(batch.lengths[0]))
+    reward_to_go = discounted_returns(batch.rewards[:, 0], gamma=gamma)
+    delta = _td_weights(batch, values, gamma)[:, 0]
     weights = {
-        "REINFORCE": np.full(length, reward_to_go[0]),
+        "REINFORCE": np.full(discount.shape, reward_to_go[0]),
         "REINFORCE − baseline": discount * (reward_to_go - b),
         "advantage": discount * delta,
     }

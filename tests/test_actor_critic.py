@@ -150,7 +150,7 @@ def test_zero_learning_rate_is_refused_by_the_ascent_step():
 
 
 def test_fitting_a_critic_to_no_episodes_is_refused():
-    with pytest.raises(ValueError, match="episodes must hold at least one episode"):
+    with pytest.raises(ValueError, match="episodes must contain at least one episode"):
         fit_critic([], 3, critic="monte_carlo", gamma=1.0)
 
 
@@ -165,5 +165,67 @@ def test_unknown_method_is_refused(mdp):
         learning_curves(mdp, seeds=[0], gamma=1.0, alpha=1.0, n_episodes=2, n_iterations=1, methods=["PPO"])
 
 
-def test_all_critics_are_listed():
-    assert CRITICS == ("monte_carlo", "bootstrapped", "n_step")
+@pytest.mark.parametrize("critic", CRITICS)
+def test_every_listed_critic_fits_and_trains(mdp, critic):
+    episodes = sample_batch(mdp, np.zeros((7, 2)), n_episodes=20, rng=np.random.default_rng(6))
+    values = fit_critic(episodes, 7, critic=critic, gamma=1.0)
+    assert values.shape == (7,) and np.all((values >= 0) & (values <= 1))  # rewards are 0 or 1
+    np.testing.assert_array_equal(values[5:], 0.0)                           # terminal states
+    curve = train_actor_critic(mdp, critic=critic, gamma=1.0, alpha=8.0, n_episodes=10, n_iterations=10,
+                               rng=np.random.default_rng(6))
+    assert curve.objective.shape == (11,) and curve.objective[-1] > curve.objective[0]
+
+
+def test_the_batch_returns_are_the_mean_discounted_returns(mdp):
+    curve = train_reinforce(mdp, baseline=False, gamma=0.9, alpha=1.0, n_episodes=6, n_iterations=2,
+                            rng=np.random.default_rng(8))
+    rng = np.random.default_rng(8)
+    first = sample_batch(mdp, np.zeros((7, 2)), n_episodes=6, rng=rng)
+    expected = np.mean([sum(0.9**t * r for t, r in enumerate(e.rewards)) for e in first])
+    assert curve.batch_returns[0] == pytest.approx(expected, abs=1e-12)
+
+
+def test_advantages_of_the_wrong_length_are_refused(mdp):
+    won = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 1.0]), True, False, 2)
+    with pytest.raises(ValueError, match=r"advantages\[0\] must have the episode's length 2"):
+        actor_gradient([won], np.zeros((3, 2)), [np.array([0.5])], gamma=1.0)
+
+
+def test_actions_outside_the_action_space_are_refused_by_the_actor():
+    bad = Episode(np.array([0]), np.array([2]), np.array([1.0]), True, False, 1)
+    with pytest.raises(ValueError, match="actions must be action indices in 0..1"):
+        actor_gradient([bad], np.zeros((2, 2)), [np.array([0.5])], gamma=1.0)
+
+
+def test_non_finite_rewards_are_refused_by_the_critic_and_the_advantages():
+    bad = Episode(np.array([0]), np.array([0]), np.array([np.nan]), True, False, 1)
+    with pytest.raises(ValueError, match="rewards must be finite"):
+        fit_critic([bad], 2, critic="bootstrapped", gamma=1.0)
+    with pytest.raises(ValueError, match="rewards must be finite"):
+        critic_advantages([bad], [0.0, 0.0], gamma=1.0)
+
+
+def test_a_batch_with_no_episodes_is_refused_by_the_advantages():
+    with pytest.raises(ValueError, match="episodes must hold at least one episode"):
+        critic_advantages([], [0.0, 0.0], gamma=1.0)
+
+
+def test_stepper_refuses_a_zero_learning_rate(mdp):
+    with pytest.raises(ValueError, match="alpha must be > 0"):
+        BatchActorCritic(mdp, np.zeros((7, 2)), critic="monte_carlo", gamma=1.0, alpha=0.0, n_episodes=2,
+                         rng=np.random.default_rng(0))
+
+
+def test_sampling_refuses_logits_of_the_wrong_shape(mdp):
+    with pytest.raises(ValueError, match=r"theta must have shape \(S, A\) = \(7, 2\)"):
+        sample_batch(mdp, np.zeros((6, 2)), n_episodes=2, rng=np.random.default_rng(0))
+
+
+def test_seeds_must_be_integers(mdp):
+    with pytest.raises(TypeError, match="seeds must be an integer"):
+        learning_curves(mdp, seeds=[0.5], gamma=1.0, alpha=1.0, n_episodes=2, n_iterations=1)
+
+
+def test_episodes_to_reach_refuses_a_target_that_is_not_a_number():
+    with pytest.raises(TypeError, match="target must be a real number"):
+        episodes_to_reach([0.0, 1.0], [0, 5], target="half")

@@ -59,6 +59,53 @@ def test_the_toggle_switches_the_selected_estimator(lab):
     assert sorted(outlined)[:-1] == [0.0] * (len(outlined) - 1)
 
 
+def test_a_blitted_update_draws_what_a_full_redraw_draws(lab):
+    canvas = lab.fig.canvas
+    lab.update(batch_size=3, baseline="none")
+    canvas.draw()                                   # a full draw keeps the background
+    assert lab.artists.background is not None
+    lab.update(batch_size=7, baseline="V(s_t)")     # restores it and draws the moving artists only
+    blitted = np.asarray(canvas.buffer_rgba()).copy()
+    canvas.draw()
+    np.testing.assert_array_equal(blitted, np.asarray(canvas.buffer_rgba()))
+
+
+def test_a_saved_figure_shows_the_moving_artists(lab, tmp_path):
+    import matplotlib.image as mpimg
+
+    lab.update(batch_size=5, baseline="advantage (TD)")
+    lab.fig.canvas.draw()
+    shown = np.asarray(lab.fig.canvas.buffer_rgba()).copy()
+    lab.fig.savefig(tmp_path / "lab.png", dpi=lab.fig.dpi)
+    saved = (mpimg.imread(tmp_path / "lab.png") * 255).round().astype(np.uint8)
+    lab.fig.canvas.restore_region(lab.artists.background)
+    background = np.asarray(lab.fig.canvas.buffer_rgba()).copy()
+    # A saved file draws every artist in z-order (the screen draws the moving ones last),
+    # so a few pixels where they meet the axes' spines and ticks may differ; nothing else.
+    assert np.mean(np.any(saved != shown, axis=-1)) < 0.005
+    assert np.mean(np.any(saved != background, axis=-1)) > 0.05
+    # The next update after saving still draws correctly.
+    lab.update(batch_size=6)
+    blitted = np.asarray(lab.fig.canvas.buffer_rgba()).copy()
+    lab.fig.canvas.draw()
+    np.testing.assert_array_equal(blitted, np.asarray(lab.fig.canvas.buffer_rgba()))
+
+
+def test_the_precomputed_frames_match_the_estimates(lab):
+    from rlviz.plots.policy_gradient import variance_lab_frame
+
+    lab.update(batch_size=9)
+    frame = variance_lab_frame(lab.estimates, lab.exact, component=lab.component, edges=lab.artists.edges)
+    for name, density in frame.densities.items():
+        np.testing.assert_array_equal(lab.frames[9].densities[name], density)
+        assert lab.frames[9].variances[name] == frame.variances[name]
+
+
+def test_the_lab_refuses_a_batch_size_beyond_the_slider(lab):
+    with pytest.raises(ValueError, match="batch_size must be at most max_batch_size"):
+        lab.update(batch_size=lab.slider.max + 1)
+
+
 def test_the_lab_refuses_an_unknown_baseline(lab):
     with pytest.raises(ValueError, match="baseline must be one of"):
         lab.update(baseline="median")

@@ -188,6 +188,14 @@ def test_exact_gradient_matches_finite_differences_of_the_objective(gamma):
         np.testing.assert_allclose(exact, numeric, atol=1e-7)
 
 
+def test_the_objective_is_the_mean_discounted_return_of_sampled_episodes():
+    # J(theta) = sum_s mu(s) V(s): the expectation of sum_t gamma^t r_t from the start.
+    mdp, theta, _, episodes = lab_setup(n_episodes=20000, seed=5)
+    g0 = np.array([reward_to_go(e, 0, GAMMA) for e in episodes])
+    objective = policy_objective(mdp, theta, gamma=GAMMA)
+    assert abs(g0.mean() - objective) < 3 * g0.std() / np.sqrt(g0.size)
+
+
 # --- bias and variance on the lab's MDP -------------------------------------------------
 
 
@@ -308,3 +316,26 @@ def test_batch_size_larger_than_the_pool_is_refused():
     pool = gradient_pool(episodes, theta, values, gamma=GAMMA)
     with pytest.raises(ValueError, match="batch_size must be at most"):
         batch_estimates(pool, batch_size=11)
+
+
+def test_an_episode_neither_terminated_nor_truncated_is_refused():
+    unfinished = Episode(np.array([0]), np.array([0]), np.array([1.0]), False, False, 1)
+    with pytest.raises(ValueError, match=r"episodes\[0\] must be either terminated or truncated"):
+        reward_to_go_gradient([unfinished], np.zeros((2, 2)), gamma=1.0)
+
+
+def test_weights_of_the_wrong_length_are_refused():
+    episode = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 1.0]), True, False, 2)
+    with pytest.raises(ValueError, match=r"weights\[0\] must have the episode's length 2"):
+        score_weighted_gradient([episode], np.zeros((3, 2)), [[1.0]])
+
+
+def test_weights_that_are_not_a_sequence_are_refused():
+    episode = Episode(np.array([0]), np.array([0]), np.array([1.0]), True, False, 1)
+    with pytest.raises(TypeError, match="weights must be a sequence of arrays"):
+        score_weighted_gradient([episode], np.zeros((2, 2)), 1.0)
+
+
+def test_exact_gradient_refuses_logits_of_the_wrong_shape():
+    with pytest.raises(ValueError, match=r"theta must have shape \(S, A\)"):
+        exact_policy_gradient(walk_forward_mdp(2), np.zeros((3, 2)), gamma=1.0)

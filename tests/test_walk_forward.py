@@ -1,4 +1,5 @@
-"""The walk-forward task: its structure, and the lecture's point about failed episodes."""
+"""The walk-forward task: its structure, and the point that the CS224R (2025) Lecture 4 summary, Actor-Critic Methods
+makes about failed episodes ("What is dissatisfying about policy gradients?")."""
 
 import numpy as np
 import pytest
@@ -33,6 +34,20 @@ def test_the_reward_is_sparse_and_earned_only_at_the_goal():
     success = np.mean([e.final_state == 4 for e in episodes])
     assert success < 0.5  # most early episodes fall before the goal
     assert success == pytest.approx(policy_objective(mdp, np.zeros((6, 2)), gamma=1.0), abs=0.025)
+
+
+@pytest.mark.parametrize("n_positions", [1, 2, 5])
+def test_uniform_success_probability_follows_the_recursion(n_positions):
+    # P_k = 1/2 p_step P_{k+1} + 1/2 p_lunge P_{min(k+2, n)}, P_n = 1 (the module docstring).
+    p_step, p_lunge = 0.85, 0.45
+    success = np.ones(n_positions + 1)
+    for k in range(n_positions - 1, -1, -1):
+        success[k] = 0.5 * p_step * success[k + 1] + 0.5 * p_lunge * success[min(k + 2, n_positions)]
+    mdp = walk_forward_mdp(n_positions)
+    theta = np.zeros((mdp.n_states, mdp.n_actions))
+    assert policy_objective(mdp, theta, gamma=1.0) == pytest.approx(success[0], abs=1e-12)
+    if n_positions == 5:
+        assert success[0] == pytest.approx(0.19, abs=0.005)
 
 
 def test_effort_and_progress_spread_rewards_along_the_way():
@@ -123,3 +138,22 @@ def test_credit_assignment_needs_a_positive_step_size():
     e = Episode(np.array([0]), np.array([STEP]), np.array([0.0]), True, False, 4)
     with pytest.raises(ValueError, match="alpha must be > 0"):
         credit_assignment(mdp, e, np.zeros((5, 2)), gamma=1.0, alpha=0.0)
+
+
+def test_progress_must_not_be_negative():
+    with pytest.raises(ValueError, match="progress must be >= 0"):
+        walk_forward_mdp(3, progress=-0.25)
+
+
+def test_credit_assignment_refuses_a_baseline_that_is_not_a_number():
+    mdp = walk_forward_mdp(3)
+    e = Episode(np.array([0]), np.array([STEP]), np.array([0.0]), True, False, 4)
+    with pytest.raises(TypeError, match="baseline must be a real number"):
+        credit_assignment(mdp, e, np.zeros((5, 2)), gamma=1.0, alpha=1.0, baseline="average")
+
+
+def test_credit_assignment_refuses_logits_of_the_wrong_shape():
+    mdp = walk_forward_mdp(3)
+    e = Episode(np.array([0]), np.array([STEP]), np.array([0.0]), True, False, 4)
+    with pytest.raises(ValueError, match=r"theta must have shape \(S, A\) = \(5, 2\)"):
+        credit_assignment(mdp, e, np.zeros((4, 2)), gamma=1.0, alpha=1.0)

@@ -10,23 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz._validation import check_positive_int
 from rlviz.actor_critic import CRITICS, BatchActorCritic, StepRecord
-from rlviz.mdp import FiniteMDP
+from rlviz.apps._canvas import canvas_widget
+from rlviz.mdp import FiniteMDP, _check_mdp
 from rlviz.plots.actor_critic import draw_actor_critic_steps, update_actor_critic_steps
-
-def _canvas_widget(fig):
-    """The figure's canvas when it is a widget (ipympl); otherwise an empty placeholder.
-
-    Outside a notebook (tests, scripts) matplotlib's canvas is not a widget;
-    the app still works there and its figure can be saved or inspected.
-    """
-    import ipywidgets as widgets
-
-    if not isinstance(fig.canvas, widgets.DOMWidget):
-        return widgets.Output()
-    fig.canvas.header_visible = False  # ipympl's "Figure 1" title bar says nothing here
-    return fig.canvas
-
+from rlviz.policy_gradient import _check_mdp_theta
 
 __all__ = ["ActorCriticStepper", "describe_step"]
 
@@ -95,11 +84,10 @@ class ActorCriticStepper:
         import ipywidgets as widgets
         import matplotlib.pyplot as plt
 
-        self.mdp = mdp
-        self.theta0 = np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else np.array(theta, dtype=float)
+        self.mdp = _check_mdp(mdp)
+        self.theta0 = _check_mdp_theta(mdp, np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else theta)
         self.options = dict(gamma=gamma, alpha=alpha, n_episodes=n_episodes, n=n)
-        self.seed = int(seed)
-        self.critic = critic
+        self.seed = check_positive_int(seed, "seed", minimum=0)
         self.state_rows = state_rows
         self.learner = self._new_learner(critic)
         self.records: list = []
@@ -115,12 +103,17 @@ class ActorCriticStepper:
         self.iteration_button.on_click(lambda _: self.finish_iteration())
         self.reset_button.on_click(lambda _: self.reset(critic=self.critic_choice.value))
         controls = widgets.HBox([self.step_button, self.iteration_button, self.reset_button, self.critic_choice])
-        self.widget = widgets.VBox([controls, _canvas_widget(fig), self.text])
+        self.widget = widgets.VBox([controls, canvas_widget(fig), self.text])
         self._show_text("Press Step to perform 1. sample a batch.")
 
     def _new_learner(self, critic: str) -> BatchActorCritic:
         return BatchActorCritic(self.mdp, self.theta0, critic=critic, rng=np.random.default_rng(self.seed),
                                 **self.options)
+
+    @property
+    def critic(self) -> str:
+        """The current learner's critic."""
+        return self.learner.critic
 
     @property
     def fig(self):
@@ -147,14 +140,10 @@ class ActorCriticStepper:
 
     def reset(self, *, critic: str | None = None) -> None:
         """Start again from the initial policy and seed (optionally with another critic)."""
-        if critic is not None:
-            self.learner = self._new_learner(critic)
-            self.critic = critic
-        else:
-            self.learner = self._new_learner(self.critic)
-        self.records = []
         import matplotlib.pyplot as plt
 
+        self.learner = self._new_learner(self.critic if critic is None else critic)
+        self.records = []
         fig = self.artists.fig
         fig.clear()
         with plt.ioff():

@@ -6,7 +6,9 @@ r"""Drawing policy-gradient estimators: their spread around the exact gradient.
   bias (markers with confidence intervals).
 * :func:`draw_variance_lab` / :func:`update_variance_lab` -- the live figure of
   the gradient-variance lab: the selected estimator's histogram against the
-  total-return one, and every estimator's variance at the current batch size.
+  total-return one, and every estimator's variance at the current batch size;
+  :func:`variance_lab_frame` precomputes what one batch size shows, and
+  :func:`redraw_variance_lab` redraws only the artists that move.
 * :func:`draw_credit_assignment` -- what one episode's update does to the
   probability of each action it took, by estimator.
 
@@ -17,6 +19,7 @@ The numbers come from :mod:`rlviz.policy_gradient` and
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -28,9 +31,13 @@ __all__ = [
     "component_label",
     "draw_estimator_histograms",
     "draw_bias_variance",
+    "VarianceLabFrame",
+    "variance_lab_frame",
     "VarianceLabArtists",
     "draw_variance_lab",
     "update_variance_lab",
+    "show_variance_lab_frame",
+    "redraw_variance_lab",
     "SHORT_LABELS",
     "draw_credit_assignment",
 ]
@@ -156,7 +163,7 @@ def draw_bias_variance(results: dict, *, confidence_z: float = 2.58, fig=None):
     ax_var.bar(x, [results[n].total_variance for n in names], color=colors, alpha=0.8)
     ax_var.set_yscale("log")
     ax_var.set_ylabel("total variance of one batch's estimate")
-    ax_var.set_xticks(x, ticks, fontsize=9)
+    ax_var.set_xticks(x, ticks, fontsize=8)
     ax_var.set_title("variance", fontsize=10)
     for i, n in enumerate(names):
         r = results[n]
@@ -165,16 +172,100 @@ def draw_bias_variance(results: dict, *, confidence_z: float = 2.58, fig=None):
         ax_bias.errorbar([i], [r.bias[k]], yerr=[confidence_z * r.standard_error[k]], fmt="D", color=colors[i],
                          ms=5, capsize=4)
     ax_bias.axhline(0.0, color="black", lw=0.8)
-    ax_bias.set_xticks(x, ticks, fontsize=9)
+    ax_bias.set_xticks(x, ticks, fontsize=8)
     ax_bias.set_xlim(-0.5, len(names) - 0.5)
     ax_bias.set_ylabel("bias of the worst component")
     ax_bias.set_title("bias with its 99 % interval (covers 0: unbiased)", fontsize=10)
     return fig
 
 
+#: Short labels of the estimators, for crowded axes.
+SHORT_LABELS = {
+    "total return": "G₀",
+    "reward-to-go": "G_t",
+    "reward-to-go − average return": "G_t − Ḡ",
+    "reward-to-go − V(s_t)": "G_t − V",
+    "advantage: TD error": "δ_t",
+    "advantage: n-step": "n-step",
+    "advantage: GAE": "GAE",
+}
+
+
+
+class VarianceLabFrame(NamedTuple):
+    """What the lab's figure shows for the estimates at one batch size, computed once.
+
+    Attributes
+    ----------
+    densities : dict[str, (bins,) ndarray]
+        Histogram density of the shown component, by estimator.
+    means, stds : dict[str, float]
+        Mean and standard deviation of the shown component over the batches.
+    variances : dict[str, float]
+        Total variance of one batch's estimate (all components), by estimator.
+    bias, half_width : dict[str, float]
+        Bias of the shown component and the half-width of its 99 % interval.
+    """
+
+    densities: dict
+    means: dict
+    stds: dict
+    variances: dict
+    bias: dict
+    half_width: dict
+
+
+def variance_lab_frame(estimates: dict, exact, *, component, edges) -> VarianceLabFrame:
+    """Summarise the estimates at one batch size for the lab's figure.
+
+    Parameters
+    ----------
+    estimates : dict[str, (n_batches, S, A) ndarray]
+        From :func:`rlviz.policy_gradient.batch_estimates`.
+    exact : (S, A) array_like
+    component : tuple (s, a)
+    edges : (bins + 1,) array_like
+        The histogram's bin edges.
+
+    Returns
+    -------
+    VarianceLabFrame
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> frame = variance_lab_frame({"noise": rng.standard_normal((4000, 1, 2))}, np.zeros((1, 2)),
+    ...                            component=(0, 1), edges=np.linspace(-4, 4, 9))
+    >>> round(frame.variances["noise"], 1), round(float(frame.densities["noise"].sum() * 1.0), 2)
+    (2.0, 1.0)
+    """
+    exact = np.asarray(exact, dtype=float)
+    edges = np.asarray(edges, dtype=float)
+    index = (slice(None),) + tuple(component)
+    frame = VarianceLabFrame({}, {}, {}, {}, {}, {})
+    for name, e in estimates.items():
+        e = np.asarray(e, dtype=float)
+        values = e[index]
+        result = gradient_bias_variance(e, exact)
+        frame.densities[name] = _densities(values, edges)
+        frame.means[name] = float(values.mean())
+        frame.stds[name] = float(values.std(ddof=1))
+        frame.variances[name] = result.total_variance
+        frame.bias[name] = float(result.bias[tuple(component)])
+        frame.half_width[name] = 2.58 * float(result.standard_error[tuple(component)])
+    return frame
+
+
 @dataclasses.dataclass
 class VarianceLabArtists:
-    """The live figure of the gradient-variance lab and the artists its updates move."""
+    """The live figure of the gradient-variance lab and the artists its updates move.
+
+    The moving artists are *animated*: a full draw of the figure leaves them
+    out and then draws them over it (:func:`redraw_variance_lab`), keeping a
+    copy of the figure without them (``background``).  An update then
+    restores that copy and draws only the moving artists, so the axes, ticks
+    and labels, which no update changes, are not rendered again.
+    """
 
     fig: plt.Figure
     ax_hist: plt.Axes
@@ -189,6 +280,16 @@ class VarianceLabArtists:
     exact: np.ndarray
     info: plt.Text
     variance_limits: tuple | None = None   # fixed y range of the variance panel, if set
+    exact_line: plt.Line2D | None = None
+    background: object = None              # the figure without the moving artists
+    background_key: tuple | None = None    # what the background was drawn for
+
+    @property
+    def moving(self) -> list:
+        """The artists an update changes, in drawing order."""
+        artists = [self.reference, self.selected, self.exact_line, self.mean_line, self.info, self.ax_hist.title]
+        artists += list(self.bars)
+        return sorted((a for a in artists if a is not None), key=lambda a: a.get_zorder())
 
 
 def _densities(values: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -196,16 +297,41 @@ def _densities(values: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return counts / (len(values) * np.diff(edges))
 
 
-#: Short labels of the estimators, for crowded axes.
-SHORT_LABELS = {
-    "total return": "G₀",
-    "reward-to-go": "G_t",
-    "reward-to-go − average return": "G_t − Ḡ",
-    "reward-to-go − V(s_t)": "G_t − V",
-    "advantage: TD error": "δ_t",
-    "advantage: n-step": "n-step",
-    "advantage: GAE": "GAE",
-}
+def _static_key(artists: VarianceLabArtists) -> tuple:
+    """What the background depends on: the figure's size and resolution and the fixed axis ranges."""
+    fig = artists.fig
+    return (fig.dpi, tuple(fig.bbox.bounds), artists.ax_hist.get_xlim(), artists.ax_var.get_ylim())
+
+
+def _capture_background(artists: VarianceLabArtists, event) -> None:
+    """After a full draw: keep the figure without its moving artists, then draw them over it."""
+    canvas = event.canvas
+    # Skip files being saved (they draw animated artists themselves) and draws that do not
+    # render into the canvas's own buffer (e.g. a layout pass).
+    if canvas.is_saving() or event.renderer is not getattr(canvas, "renderer", None):
+        return
+    artists.background = canvas.copy_from_bbox(artists.fig.bbox)
+    artists.background_key = _static_key(artists)
+    for artist in artists.moving:
+        artist.draw(event.renderer)
+
+
+def redraw_variance_lab(artists: VarianceLabArtists) -> None:
+    """Show the lab's artists after an update: blit them over the kept background if it is still valid.
+
+    A change of size, resolution or axis range (or no full draw yet) asks for
+    a full draw instead (``draw_idle``), which keeps a new background.
+    """
+    canvas = artists.fig.canvas
+    if artists.background is None or artists.background_key != _static_key(artists):
+        artists.background = None
+        canvas.draw_idle()
+        return
+    canvas.restore_region(artists.background)
+    renderer = canvas.get_renderer()
+    for artist in artists.moving:
+        artist.draw(renderer)
+    canvas.blit(artists.fig.bbox)
 
 
 def draw_variance_lab(estimates: dict, exact, *, component, selected: str, edges, label: str | None = None,
@@ -234,8 +360,7 @@ def draw_variance_lab(estimates: dict, exact, *, component, selected: str, edges
     -----
     The figure is kept lean for live updates: no legend box (the title says
     what is drawn; the solid line is the exact gradient, the dashed one the
-    mean of the estimates), short tick labels, no minor ticks: rendering
-    text is what costs most in a redraw.
+    mean of the estimates), short tick labels, no minor ticks.
     """
     from matplotlib.ticker import MaxNLocator, NullLocator
 
@@ -248,12 +373,12 @@ def draw_variance_lab(estimates: dict, exact, *, component, selected: str, edges
     zeros = np.zeros(len(edges) - 1)
     reference = ax_hist.stairs(zeros, edges, fill=True, color=_color(TOTAL_RETURN, 0), alpha=0.35)
     selected_patch = ax_hist.stairs(zeros, edges, fill=True, alpha=0.6)
-    ax_hist.axvline(exact[tuple(component)], color=EXACT, lw=1.5)
+    exact_line = ax_hist.axvline(exact[tuple(component)], color=EXACT, lw=1.5)
     mean_line = ax_hist.axvline(0.0, color=EXACT, lw=1.2, ls="--")
     ax_hist.set_xlim(edges[0], edges[-1])
     ax_hist.set_xlabel(label or component_label(component), fontsize=9)
     ax_hist.set_ylabel("density over batches")
-    ax_hist.set_yticks([])  # densities carry no meaning here; fewer labels also redraw faster
+    ax_hist.set_yticks([])  # densities carry no meaning here
     ax_hist.xaxis.set_major_locator(MaxNLocator(5))
     x = np.arange(len(names))
     bars = ax_var.bar(x, np.ones(len(names)), color=[_color(n, i) for i, n in enumerate(names)], alpha=0.8)
@@ -264,44 +389,44 @@ def draw_variance_lab(estimates: dict, exact, *, component, selected: str, edges
     info = ax_hist.text(0.98, 0.97, "", transform=ax_hist.transAxes, ha="right", va="top", fontsize=8,
                         family="monospace")
     artists = VarianceLabArtists(fig, ax_hist, ax_var, edges, reference, selected_patch, mean_line, bars,
-                                 names, tuple(component), exact, info)
+                                 names, tuple(component), exact, info, exact_line=exact_line)
+    for artist in artists.moving:
+        artist.set_animated(True)
+    fig.canvas.mpl_connect("draw_event", lambda event: _capture_background(artists, event))
     update_variance_lab(artists, estimates, selected=selected)
     return artists
 
 
 def update_variance_lab(artists: VarianceLabArtists, estimates: dict, *, selected: str) -> None:
     """Move the lab's artists to new estimates (a new batch size) or a new selection."""
-    if selected not in estimates:
-        raise ValueError(f"selected must be one of {list(estimates)}; got {selected!r}")
-    index = (slice(None),) + artists.component
-    reference = np.asarray(estimates[TOTAL_RETURN])[index]
-    chosen = np.asarray(estimates[selected])[index]
-    ref_density = _densities(reference, artists.edges)
-    chosen_density = _densities(chosen, artists.edges)
+    frame = variance_lab_frame(estimates, artists.exact, component=artists.component, edges=artists.edges)
+    show_variance_lab_frame(artists, frame, selected=selected)
+
+
+def show_variance_lab_frame(artists: VarianceLabArtists, frame: VarianceLabFrame, *, selected: str) -> None:
+    """Move the lab's artists to a precomputed :class:`VarianceLabFrame` (no statistics computed here)."""
+    if selected not in frame.densities:
+        raise ValueError(f"selected must be one of {list(frame.densities)}; got {selected!r}")
+    ref_density, chosen_density = frame.densities[TOTAL_RETURN], frame.densities[selected]
     artists.reference.set_data(ref_density)
     artists.selected.set_data(chosen_density)
-    i = artists.names.index(selected)
-    artists.selected.set_facecolor(_color(selected, i))
-    artists.selected.set_edgecolor(_color(selected, i))
-    artists.mean_line.set_xdata([chosen.mean(), chosen.mean()])
+    color = _color(selected, artists.names.index(selected))
+    artists.selected.set_facecolor(color)
+    artists.selected.set_edgecolor(color)
+    artists.mean_line.set_xdata([frame.means[selected]] * 2)
+    # Only the data limits move here: the histogram panel has no y ticks, so no label changes.
     artists.ax_hist.set_ylim(0.0, 1.08 * max(ref_density.max(), chosen_density.max(), 1e-9))
-    variances = []
-    for j, name in enumerate(artists.names):
-        v = float(np.asarray(estimates[name]).var(axis=0, ddof=1).sum())
-        variances.append(v)
-        bar = artists.bars[j]
-        bar.set_height(v)
+    for name, bar in zip(artists.names, artists.bars):
+        bar.set_height(frame.variances[name])
         bar.set_edgecolor("black" if name == selected else "none")
         bar.set_linewidth(2.0 if name == selected else 0.0)
-    positive = [v for v in variances if v > 0]
+    positive = [v for v in frame.variances.values() if v > 0]
     if artists.variance_limits is not None:
         artists.ax_var.set_ylim(*artists.variance_limits)
     elif positive:
         artists.ax_var.set_ylim(min(positive) / 2, max(positive) * 2)
-    result = gradient_bias_variance(np.asarray(estimates[selected]), artists.exact)
-    k = artists.component
-    artists.info.set_text(f"bias {result.bias[k]:+.3f} ± {2.58 * result.standard_error[k]:.3f}\n"
-                          f"std {chosen.std(ddof=1):.3f}")
+    artists.info.set_text(f"bias {frame.bias[selected]:+.3f} ± {frame.half_width[selected]:.3f}\n"
+                          f"std {frame.stds[selected]:.3f}")
     artists.ax_hist.set_title(f"{selected} vs total return (grey)", fontsize=9)
 
 

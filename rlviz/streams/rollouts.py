@@ -29,8 +29,8 @@ from typing import Sequence
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_probability
-from rlviz.policy_gradient import _value_arrays, stack_episodes
-from rlviz.returns import discounted_returns, gae_advantages, td_errors
+from rlviz.policy_gradient import _gae_weights, _td_weights, _values_on_grid, stack_episodes
+from rlviz.returns import discounted_returns
 
 __all__ = [
     "APPLICATION_ID",
@@ -81,7 +81,8 @@ def rollout_columns(episodes: Sequence, values, *, gamma: float, lambda_: float 
     Notes
     -----
     :math:`G_t = \sum_{t' \ge t} \gamma^{t'-t} r_{t'}`;
-    :math:`\delta_t = r_t + \gamma V(s_{t+1}) - V(s_t)` (seed 003, "Bootstrapping");
+    :math:`\delta_t = r_t + \gamma V(s_{t+1}) - V(s_t)` (the CS224R (2025) Lecture 4 summary, Actor-Critic Methods,
+    "Bootstrapping");
     :math:`A_t = \sum_{l} (\gamma\lambda)^l \delta_{t+l}` (Schulman et al. 2016).
 
     Examples
@@ -96,16 +97,15 @@ def rollout_columns(episodes: Sequence, values, *, gamma: float, lambda_: float 
     gamma = check_probability(gamma, "gamma")
     lambda_ = check_probability(lambda_, "lambda_")
     batch = stack_episodes(episodes, values.shape[0], None)
-    v_t, v_next, terminated, truncated = _value_arrays(batch, values)
-    flags = dict(terminated=terminated, truncated=truncated, next_values=v_next)
     grids = {
         "state": batch.states.astype(float),
         "action": batch.actions.astype(float),
         "reward": batch.rewards,
+        # Padding rewards are 0, so the discounted sum down each padded column is the reward-to-go.
         "return": discounted_returns(batch.rewards, gamma=gamma),
-        "value": v_t,
-        "td_error": td_errors(batch.rewards, v_t, gamma=gamma, **flags),
-        "advantage": gae_advantages(batch.rewards, v_t, gamma=gamma, lambda_=lambda_, **flags),
+        "value": _values_on_grid(batch, values),
+        "td_error": _td_weights(batch, values, gamma),
+        "advantage": _gae_weights(batch, values, gamma, lambda_),
     }
     # Column-major selection of the real steps: episode after episode.
     mask = batch.mask.T
@@ -241,6 +241,7 @@ def rollout_blueprint(groups: Sequence[str] = ("before", "after"), *, entity: st
 
 
 def _logger(groups: dict, *, gamma, lambda_, curves, episodes, entity, training):
+    """The logging function ``log(rec)`` of the groups and curves, and its default layout."""
     if not isinstance(groups, dict) or not groups:
         raise ValueError("groups must be a non-empty dict {name: (episodes, values)}")
     for name, pair in groups.items():
@@ -256,7 +257,8 @@ def _logger(groups: dict, *, gamma, lambda_, curves, episodes, entity, training)
         if curves is not None:
             log_training_curves(rec, curves, episodes, entity=training)
 
-    return log
+    blueprint = rollout_blueprint(list(groups), entity=entity, training=training if curves is not None else None)
+    return log, blueprint
 
 
 def save_rollout_recording(path, groups: dict, *, gamma: float, lambda_: float = 1.0, curves: dict | None = None,
@@ -282,9 +284,8 @@ def save_rollout_recording(path, groups: dict, *, gamma: float, lambda_: float =
     """
     from rlviz.streams._recording import save_recording
 
-    log = _logger(groups, gamma=gamma, lambda_=lambda_, curves=curves, episodes=episodes, entity=entity,
-                  training=training)
-    blueprint = rollout_blueprint(list(groups), entity=entity, training=training if curves is not None else None)
+    log, blueprint = _logger(groups, gamma=gamma, lambda_=lambda_, curves=curves, episodes=episodes,
+                             entity=entity, training=training)
     return save_recording(log, path, application_id=APPLICATION_ID, blueprint=blueprint)
 
 
@@ -301,7 +302,6 @@ def show_rollout_recording(groups: dict, *, gamma: float, lambda_: float = 1.0, 
     """
     from rlviz.streams._recording import show_recording
 
-    log = _logger(groups, gamma=gamma, lambda_=lambda_, curves=curves, episodes=episodes, entity=entity,
-                  training=training)
-    blueprint = rollout_blueprint(list(groups), entity=entity, training=training if curves is not None else None)
+    log, blueprint = _logger(groups, gamma=gamma, lambda_=lambda_, curves=curves, episodes=episodes,
+                             entity=entity, training=training)
     return show_recording(log, application_id=APPLICATION_ID, blueprint=blueprint, height=height)
