@@ -5,8 +5,13 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.rlviz-installed
 JOBS ?= auto
+# The explorer listens on this address only; pass another to share it, e.g.
+# `make explorer EXPLORER_IP=0.0.0.0` (it keeps its token).
+EXPLORER_IP ?= 127.0.0.1
+EXPLORER_PORT ?= 8866
+SITE_DIR ?= build/site
 
-.PHONY: lab test test-fast bench lessons clean
+.PHONY: lab test test-fast bench lessons clean explorer site test-browser
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 11))' || \
@@ -18,7 +23,7 @@ $(STAMP): pyproject.toml
 
 ## Set up, then open JupyterLab on lessons/ (token authentication, localhost only).
 lab: $(STAMP)
-	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --notebook-dir=lessons
+	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=lessons $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 ## Set up, then run every test: unit, property, doctests and all lessons under nbval.
 test: $(STAMP)
@@ -37,6 +42,18 @@ bench: $(STAMP)
 lessons: $(STAMP)
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 		--ExecutePreprocessor.timeout=600 lessons/[0-9]*.ipynb
+
+## The learner explorer (Voila) at http://127.0.0.1:8866 (with a token), localhost only by default.
+explorer: $(STAMP)
+	$(BIN)/voila apps/explorer.ipynb --Voila.ip=$(EXPLORER_IP) --port=$(EXPLORER_PORT) --token
+
+## A static HTML site of the executed lessons, with self-playing animations, in $(SITE_DIR)/.
+site: $(STAMP)
+	$(BIN)/python -m rlviz.static_site --lessons lessons --out $(SITE_DIR)
+
+## The real-browser tests alone (headless Chromium; `make test` runs them too).
+test-browser: $(STAMP)
+	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile tests/browser
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

@@ -1,0 +1,399 @@
+"""The learner explorer: pick learners and gamma, press Play, watch the distributions move.
+
+One page for visitors who never open a code cell (served by Voila from
+``apps/explorer.ipynb``, started with ``make explorer``).  Each chosen learner
+gets a column: its distribution over the clutch's two signal parameters (a, d)
+drawn over the reward landscape R(a, d) of the chosen gamma, with that epoch's
+sample and every run's centre, and under it the engagement that sample
+produced (valve current and piston position against time).  Below all columns,
+the learners' return curves share one epoch axis, and one Play button drives
+every column on that timeline.
+
+The histories come from :func:`rlviz.run_experiment` (the paper's two-parameter
+problem, learning rate 0.4), computed once per (learner, gamma) and cached, so
+scrubbing back and forth costs only drawing.  All callbacks are plain methods
+(``set_epoch``, ``step``, ``set_gamma``, ``set_learners``, ``set_run``) that a
+test can call without a browser.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from rlviz._validation import check_positive_int, check_probability
+
+__all__ = ["LEARNER_CHOICES", "ExplorerApp", "learner_animation"]
+
+#: The learners offered: name -> (label, hyperparameters given to run_experiment).
+LEARNER_CHOICES: dict[str, tuple[str, dict]] = {
+    "pg": ("Gaussian PG", {}),
+    "pgpe": ("PGPE", {}),
+    "mmpgpe": ("multimodal PGPE (K = 2)", {"n_modes": 2}),
+    "carla": ("CARLA (continuous action RL automata)", {}),
+}
+
+# Colours shared with the reproduction's figures (multimodal PGPE with two modes).
+_COLOUR_KEYS = {"pg": "pg", "pgpe": "pgpe", "mmpgpe": "mmpgpe2", "carla": "carla"}
+_RETURN_WINDOW = 50
+
+
+class ExplorerApp:
+    """Several clutch learners side by side on one epoch timeline.
+
+    Parameters
+    ----------
+    learners : sequence of str, keyword-only
+        The learners shown at first, among ``"pg"``, ``"pgpe"``, ``"mmpgpe"``, ``"carla"``.
+    gamma : float, keyword-only
+        Discount of the return :math:`R = \\gamma^{t_e} c/(v + c)`; one of the slider's
+        values 0.1, 0.2, ..., 0.9.
+    n_runs, n_epochs, seed : int, keyword-only
+        The experiment behind each column (the paper runs 25 x 2000; 10 runs keep
+        the page quick to open).
+    stride : int, keyword-only
+        Epochs per animation frame: distributions are recorded every ``stride`` epochs.
+    n_grid : int, keyword-only
+        Points per axis of the reward landscape.
+    run : int, keyword-only
+        The run whose distribution, sample and engagement are drawn.
+
+    Examples
+    --------
+    >>> app = ExplorerApp(learners=("pgpe",), n_runs=2, n_epochs=40, stride=10, n_grid=21)
+    >>> app.epoch, app.step(), app.epoch
+    (0, None, 10)
+    >>> app.status.value
+    'epoch <b>10</b> of 40'
+    """
+
+    def __init__(self, *, learners: Sequence[str] = ("pgpe", "carla"), gamma: float = 0.5,
+                 n_runs: int = 10, n_epochs: int = 2000, seed: int = 0, stride: int = 10,
+                 n_grid: int = 101, run: int = 0, _offscreen: bool = False):
+        import ipywidgets as widgets
+        import matplotlib.pyplot as plt
+
+        self.n_runs = check_positive_int(n_runs, "n_runs")
+        self.n_epochs = check_positive_int(n_epochs, "n_epochs")
+        self.stride = check_positive_int(stride, "stride")
+        if self.n_epochs % self.stride:
+            raise ValueError(f"n_epochs ({n_epochs}) must be a multiple of stride ({stride})")
+        self.n_grid = check_positive_int(n_grid, "n_grid", minimum=2)
+        self.seed = check_positive_int(seed, "seed", minimum=0)
+        self._gammas = [round(0.1 * k, 1) for k in range(1, 10)]
+        self.gamma = self._check_gamma(gamma)
+        self.learners = self._check_learners(learners)
+        self.run = self._check_run(run)
+        self.epoch = 0
+        self._experiments: dict = {}
+        self._landscapes: dict = {}
+        self._columns: list = []
+        self._returns_panel = None
+        self._updating = False
+        # Off screen (for an animation) the frames are rendered by the animation
+        # writer: drawing again on every epoch would double the cost.
+        self._offscreen = bool(_offscreen)
+
+        # --- controls ---------------------------------------------------------
+        self.learner_buttons = {
+            name: widgets.ToggleButton(value=name in self.learners, description=label,
+                                       tooltip=f"show {label}",
+                                       layout=widgets.Layout(width="auto"))
+            for name, (label, _) in LEARNER_CHOICES.items()
+        }
+        for name, button in self.learner_buttons.items():
+            button.add_class(f"rlviz-learner-{name}")
+            button.observe(self._on_learner_toggle, names="value")
+        self.gamma_slider = widgets.SelectionSlider(options=self._gammas, value=self.gamma,
+                                                    description="gamma", continuous_update=False)
+        self.gamma_slider.observe(lambda change: self.set_gamma(change["new"]), names="value")
+        self.run_slider = widgets.IntSlider(value=self.run, min=0, max=self.n_runs - 1,
+                                            description="run shown", continuous_update=False)
+        self.run_slider.observe(lambda change: self.set_run(change["new"]), names="value")
+        # 4 frames/s: a frame of two columns takes about 200 ms to draw on a small
+        # machine, and a faster Play would queue frames behind the kernel.
+        self.play = widgets.Play(value=0, min=0, max=self.n_epochs, step=self.stride, interval=250,
+                                 description="Play", show_repeat=False)
+        self.play.add_class("rlviz-play")
+        self.epoch_slider = widgets.IntSlider(value=0, min=0, max=self.n_epochs, step=self.stride,
+                                              description="epoch", continuous_update=True,
+                                              layout=widgets.Layout(width="420px"))
+        self.epoch_slider.add_class("rlviz-epoch-slider")
+        # The browser moves the slider with the Play button (no round trip per frame);
+        # the kernel then redraws on each new value.
+        self._play_link = widgets.jslink((self.play, "value"), (self.epoch_slider, "value"))
+        self.epoch_slider.observe(lambda change: self.set_epoch(change["new"]), names="value")
+        self.status = widgets.HTML()
+        self.status.add_class("rlviz-epoch")
+        self.message = widgets.HTML()
+
+        if self._offscreen:
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
+
+            self.figure = Figure(figsize=self._figsize(), dpi=80, layout="constrained")
+            FigureCanvasAgg(self.figure)
+        else:
+            with plt.ioff():
+                # 80 dpi keeps four columns within a laptop's screen and each frame cheap to render.
+                self.figure = plt.figure(figsize=self._figsize(), dpi=80, layout="constrained")
+        canvas = self.figure.canvas
+        for attribute, value in (("header_visible", False), ("toolbar_position", "left")):
+            if hasattr(canvas, attribute):
+                setattr(canvas, attribute, value)
+        self._build()
+
+        intro = widgets.HTML(
+            "<b>Pick one or more learners and a discount gamma, then press Play.</b> Each column shows a"
+            " learner's distribution over the signal's two parameters (a: pulse length, d: hold level)"
+            " on the clutch's reward landscape (the pink cloud: denser where it is more opaque), its"
+            " current sample (X) with the engagement it produces, and the centres of all runs (dots). The return curves below share one timeline.")
+        self.widget = widgets.VBox([
+            intro,
+            widgets.HBox(list(self.learner_buttons.values())),
+            widgets.HBox([self.gamma_slider, self.run_slider]),
+            widgets.HBox([self.play, self.epoch_slider, self.status]),
+            self.message,
+            # Under ``%matplotlib widget`` the canvas is itself a widget; under a
+            # non-interactive backend (tests, scripts) there is nothing live to place.
+            canvas if isinstance(canvas, widgets.DOMWidget) else widgets.Output(),
+        ])
+        self.widget.add_class("rlviz-explorer")
+
+    # --- validation -----------------------------------------------------------
+    def _check_gamma(self, gamma) -> float:
+        gamma = check_probability(gamma, "gamma")
+        rounded = round(gamma, 1)
+        if rounded not in self._gammas or abs(rounded - gamma) > 1e-9:
+            raise ValueError(f"gamma must be one of {self._gammas}; got {gamma}")
+        return rounded
+
+    @staticmethod
+    def _check_learners(learners) -> list[str]:
+        if isinstance(learners, str):
+            learners = [learners]
+        learners = list(learners)
+        if not learners:
+            raise ValueError("learners must name at least one learner")
+        unknown = [name for name in learners if name not in LEARNER_CHOICES]
+        if unknown:
+            raise ValueError(f"learners must be taken from {list(LEARNER_CHOICES)}; got {unknown}")
+        # Keep the menu's order, whatever order they were given in.
+        return [name for name in LEARNER_CHOICES if name in learners]
+
+    def _check_run(self, run) -> int:
+        run = check_positive_int(run, "run", minimum=0)
+        if run >= self.n_runs:
+            raise ValueError(f"run must be in [0, n_runs) = [0, {self.n_runs}); got {run}")
+        return run
+
+    # --- data -----------------------------------------------------------------------
+    def experiment(self, name: str, gamma: float | None = None):
+        """The (cached) :func:`rlviz.run_experiment` result behind a column."""
+        from rlviz.learners import run_experiment
+
+        gamma = self.gamma if gamma is None else gamma
+        key = (name, gamma)
+        if key not in self._experiments:
+            _, hyperparameters = LEARNER_CHOICES[name]
+            self._experiments[key] = run_experiment(
+                name, n_params=2, n_runs=self.n_runs, n_epochs=self.n_epochs, gamma=gamma,
+                seed=self.seed, snapshot_epochs=np.arange(0, self.n_epochs + 1, self.stride),
+                snapshot_grid=np.linspace(0.0, 1.0, 61), **hyperparameters)
+        return self._experiments[key]
+
+    def landscape(self, gamma: float | None = None):
+        """The (cached) reward landscape R(a, d) at ``gamma``."""
+        from rlviz.clutch import reward_landscape
+
+        gamma = self.gamma if gamma is None else gamma
+        if gamma not in self._landscapes:
+            self._landscapes[gamma] = reward_landscape(gamma=gamma, n_grid=self.n_grid)
+        return self._landscapes[gamma]
+
+    def return_curve(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Epochs and the mean over runs of the trailing mean return (window of 50 epochs)."""
+        from rlviz.reproduction.analysis import running_mean
+
+        result = self.experiment(name)
+        smoothed = running_mean(result.returns, window=min(_RETURN_WINDOW, self.n_epochs))
+        return np.arange(self.n_epochs), smoothed.mean(axis=1)
+
+    # --- drawing ----------------------------------------------------------------------
+    def _figsize(self) -> tuple[float, float]:
+        return (0.6 + 3.3 * len(self.learners), 7.6)
+
+    def _suptitle(self) -> str:
+        return f"gamma = {self.gamma}, run {self.run} of {self.n_runs} shown"
+
+    def _build(self) -> None:
+        """Lay the figure out for the chosen learners and gamma (not called on epoch moves)."""
+        from rlviz.clutch import CLUTCH
+        from rlviz.plots.explorer import draw_distribution_panel, draw_engagement_panel, draw_return_panel
+        from rlviz.plots.reproduction import learner_colour
+
+        self.message.value = "<i>computing the learners' runs ...</i>"
+        fig = self.figure
+        fig.clear()
+        fig.set_layout_engine("constrained")
+        fig.set_size_inches(*self._figsize(), forward=True)
+        n = len(self.learners)
+        grid = fig.add_gridspec(3, n, height_ratios=[3.0, 1.5, 1.5])
+        landscape = self.landscape()
+        self._columns = []
+        for column, name in enumerate(self.learners):
+            label, _ = LEARNER_CHOICES[name]
+            self.experiment(name)
+            top = fig.add_subplot(grid[0, column])
+            distribution = draw_distribution_panel(top, landscape, title=label)
+            if column:  # one legend and one d label for the row
+                top.set_ylabel("")
+                if top.get_legend() is not None:
+                    top.get_legend().remove()
+            middle = fig.add_subplot(grid[1, column])
+            engagement = draw_engagement_panel(middle, horizon=CLUTCH.horizon, ylabel=column == 0)
+            self._columns.append((name, distribution, engagement))
+        bottom = fig.add_subplot(grid[2, :])
+        curves = {LEARNER_CHOICES[name][0]: self.return_curve(name) for name in self.learners}
+        colours = {LEARNER_CHOICES[name][0]: learner_colour(_COLOUR_KEYS[name]) for name in self.learners}
+        self._returns_panel = draw_return_panel(bottom, curves, colours=colours)
+        bottom.set_xlim(0, self.n_epochs)
+        fig.suptitle(self._suptitle(), fontsize="medium")
+        self._draw_epoch()
+        # Lay the figure out once, then freeze it: recomputing the constrained layout
+        # on every frame would cost a quarter of each frame's drawing time.
+        fig.canvas.draw()
+        fig.set_layout_engine("none")
+        self.message.value = ""
+
+    def _draw_epoch(self) -> None:
+        """Move every artist to ``self.epoch`` and ask the canvas to redraw."""
+        from rlviz.clutch import CLUTCH, simulate_engagements
+        from rlviz.plots.explorer import update_distribution_panel, update_engagement_panel, update_return_panel
+
+        snapshot = self.epoch // self.stride
+        sample_epoch = min(self.epoch, self.n_epochs - 1)  # the final distribution draws no sample
+        for name, distribution, engagement in self._columns:
+            result = self.experiment(name)
+            marginals = result.densities[snapshot, self.run]
+            joint = marginals[1][:, None] * marginals[0][None, :]
+            step = result.snapshot_grid[1] - result.snapshot_grid[0]
+            extent = (result.snapshot_grid[0] - step / 2, result.snapshot_grid[-1] + step / 2,
+                      result.snapshot_grid[0] - step / 2, result.snapshot_grid[-1] + step / 2)
+            sample = result.params[sample_epoch, self.run]
+            update_distribution_panel(distribution, joint, sample, result.centers[snapshot], extent=extent)
+            engagement_time, velocity, traces = simulate_engagements(sample, return_traces=True)
+            update_engagement_panel(
+                engagement, traces.time, traces.current[:, 0], traces.position[:, 0] / CLUTCH.stroke,
+                engagement_time=float(result.engagement_time[sample_epoch, self.run]),
+                velocity=float(result.velocity[sample_epoch, self.run]),
+                ret=float(result.returns[sample_epoch, self.run]))
+        update_return_panel(self._returns_panel, self.epoch)
+        self.status.value = f"epoch <b>{self.epoch}</b> of {self.n_epochs}"
+        if not self._offscreen:
+            self.figure.canvas.draw_idle()
+
+    # --- callbacks (plain methods, called by the widgets and by tests) -------------------
+    def set_epoch(self, epoch: int) -> None:
+        """Show the distributions after ``epoch`` updates (rounded down to a recorded epoch)."""
+        epoch = check_positive_int(epoch, "epoch", minimum=0)
+        if epoch > self.n_epochs:
+            raise ValueError(f"epoch must be in [0, {self.n_epochs}]; got {epoch}")
+        self.epoch = epoch - epoch % self.stride
+        if self.play.value != self.epoch:
+            self.play.value = self.epoch  # so that Play resumes from here
+        if self.epoch_slider.value != self.epoch:
+            self.epoch_slider.value = self.epoch  # its observer calls back here, and draws
+            return
+        self._draw_epoch()
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` frames (``n * stride`` epochs), stopping at the last epoch: what Play does."""
+        n = check_positive_int(n, "n")
+        self.set_epoch(min(self.n_epochs, self.epoch + n * self.stride))
+
+    def set_gamma(self, gamma: float) -> None:
+        """Switch every column to the landscape and the learners' runs at ``gamma``."""
+        self.gamma = self._check_gamma(gamma)
+        if self.gamma_slider.value != self.gamma:
+            self.gamma_slider.value = self.gamma  # its observer calls back here, and rebuilds
+            return
+        self._build()
+
+    def set_learners(self, learners: Sequence[str]) -> None:
+        """Show these learners, one column each, on the same timeline."""
+        self.learners = self._check_learners(learners)
+        self._updating = True
+        try:
+            for name, button in self.learner_buttons.items():
+                button.value = name in self.learners
+        finally:
+            self._updating = False
+        self._build()
+
+    def set_run(self, run: int) -> None:
+        """Draw the distribution, sample and engagement of run ``run``."""
+        self.run = self._check_run(run)
+        if self.run_slider.value != self.run:
+            self.run_slider.value = self.run  # its observer calls back here, and draws
+            return
+        self.figure.suptitle(self._suptitle(), fontsize="medium")
+        self._draw_epoch()
+
+    def _on_learner_toggle(self, change) -> None:
+        if self._updating:
+            return
+        chosen = [name for name, button in self.learner_buttons.items() if button.value]
+        if not chosen:  # keep at least one column: undo the last toggle
+            change["owner"].value = True
+            return
+        self.set_learners(chosen)
+
+    def _ipython_display_(self):
+        from IPython.display import display
+
+        display(self.widget)
+
+
+def learner_animation(learners: Sequence[str] = ("pgpe",), *, gamma: float = 0.5, n_runs: int = 10,
+                      n_epochs: int = 1000, stride: int = 40, seed: int = 0, run: int = 0,
+                      n_grid: int = 61, interval: float = 150.0, title: str | None = None):
+    """The explorer's figure played over epochs, as an animation that needs no kernel.
+
+    For lessons and the static site: the same columns as :class:`ExplorerApp`
+    (distribution over the landscape, the sample's engagement, return curves),
+    one frame every ``stride`` epochs, rendered by
+    :func:`rlviz.plots.animation.jshtml`.  Put it in a cell whose first line is
+    ``# NBVAL_IGNORE_OUTPUT``.
+
+    Parameters
+    ----------
+    learners, gamma, n_runs, n_epochs, stride, seed, run, n_grid
+        As for :class:`ExplorerApp` (fewer epochs and a coarser landscape by
+        default, so that a lesson stays quick to run).
+    interval : float, keyword-only
+        Milliseconds per frame.
+    title : str, optional
+        Caption above the player.
+
+    Returns
+    -------
+    rlviz.plots.animation.JSAnimation
+
+    Examples
+    --------
+    >>> animation = learner_animation(("carla",), n_runs=2, n_epochs=20, stride=10, n_grid=21)
+    >>> animation
+    <rlviz animation: 3 frames>
+    """
+    from rlviz.plots.animation import jshtml
+
+    app = ExplorerApp(learners=learners, gamma=gamma, n_runs=n_runs, n_epochs=n_epochs, seed=seed,
+                      stride=stride, n_grid=n_grid, run=run, _offscreen=True)
+    if title is None:
+        names = ", ".join(LEARNER_CHOICES[name][0] for name in app.learners)
+        title = f"{names}: the distribution over (a, d) every {stride} epochs, gamma = {app.gamma}"
+    # JPEG: the landscape's smooth colours make PNG frames four times larger.
+    return jshtml(app.figure, app.set_epoch, frames=range(0, app.n_epochs + 1, app.stride),
+                  interval=interval, title=title, frame_format="jpeg")
