@@ -1,0 +1,127 @@
+"""Widgets for the reproduction: every learner's box plots; a gamma slider over the trade-off curve.
+
+``BoxPlotExplorer`` shows the paper's Figures 8 and 9 for any learner of a
+reproduction's summary, chosen from a menu.  ``GammaTradeoffApp`` shows a gamma sweep's trade-off curve (converged
+engagement time against velocity, one point per gamma) beside the four traces
+of the engagement of that gamma's solution.  Moving the slider rings the point
+of the chosen gamma and redraws the traces.  The callback is a plain method
+(``update(label=...)``, ``update(index=...)``), so tests call them directly.
+"""
+
+from __future__ import annotations
+
+import ipywidgets as widgets
+import matplotlib.pyplot as plt
+import numpy as np
+
+from rlviz.clutch.dynamics import simulate_engagements
+from rlviz.plots.clutch import draw_engagement_traces, update_engagement_traces
+from rlviz.plots.reproduction import draw_tradeoff, learner_colour, plot_box_statistics, update_tradeoff
+
+__all__ = ["BoxPlotExplorer", "GammaTradeoffApp"]
+
+
+def _canvas_widget(fig) -> widgets.Widget:
+    # With %matplotlib widget the canvas is an ipympl widget; under a
+    # non-interactive backend (tests, scripts) there is nothing to embed.
+    canvas = fig.canvas
+    if isinstance(canvas, widgets.DOMWidget):
+        canvas.header_visible = False
+        return canvas
+    return widgets.Output()
+
+
+class BoxPlotExplorer:
+    """Figures 8 and 9 for any learner: a menu of learners over the three stacked box plots.
+
+    Parameters
+    ----------
+    summary : ReproductionSummary
+        From :func:`rlviz.reproduction.outputs.read_summary`.
+    titles : mapping of label to str, optional
+        Menu and title names.
+    label : str, optional
+        The learner shown first (default: the first).
+    """
+
+    def __init__(self, summary, *, titles=None, label: str | None = None):
+        self.summary = summary
+        self.titles = dict(titles or {})
+        label = summary.labels[0] if label is None else label
+        with plt.ioff():
+            self.fig, axes = plt.subplots(3, 1, figsize=(7.2, 6.8), sharex=True, layout="constrained")
+        self.axes = list(axes)
+        self.menu = widgets.Dropdown(options=[(self.titles.get(name, name), name) for name in summary.labels],
+                                     value=label, description="learner", layout=widgets.Layout(width="520px"))
+        self.menu.observe(lambda change: self.update(label=change["new"]), names="value")
+        self.label = None
+        self.update(label=label)
+        self.widget = widgets.VBox([self.menu, _canvas_widget(self.fig)])
+
+    def update(self, *, label: str) -> None:
+        """Draw ``label``'s box plots (the axes are cleared: each learner has its own scales)."""
+        if label not in self.summary.labels:
+            raise ValueError(f"label must be one of {self.summary.labels}; got {label!r}")
+        for ax in self.axes:
+            ax.clear()
+        velocity, engagement_time, returns = self.summary.boxes[label]
+        plot_box_statistics(velocity, engagement_time, returns, axes=self.axes, colour=learner_colour(label),
+                            title=f"{self.titles.get(label, label)}: {self.summary.n_runs} runs, boxes of "
+                                  f"{int(returns.stop[0] - returns.start[0])} epochs")
+        self.label = label
+        self.fig.canvas.draw_idle()
+
+
+class GammaTradeoffApp:
+    """A gamma slider moving along the trade-off curve, with that gamma's engagement.
+
+    Parameters
+    ----------
+    curve : GammaTradeoff
+        From :func:`rlviz.reproduction.gamma_sweep.tradeoff_points` or
+        :func:`rlviz.reproduction.gamma_sweep.load_tradeoff`.
+    index : int, optional
+        The gamma shown first (default: the one closest to 0.5).
+
+    Attributes
+    ----------
+    tradeoff : TradeoffArtists
+    traces : TraceArtists
+    slider : ipywidgets.SelectionSlider
+    widget : ipywidgets.Widget
+        The layout to display.
+    """
+
+    def __init__(self, curve, *, index: int | None = None):
+        self.curve = curve
+        gammas = np.asarray(curve.gammas, dtype=float)
+        if index is None:
+            index = int(np.argmin(np.abs(gammas - 0.5)))
+        # Each gamma's solution engaged once, with traces, up front: moving the
+        # slider then only moves artists.
+        self.engagement_time, self.velocity, self.trace_data = simulate_engagements(
+            np.asarray(curve.solutions, dtype=float), return_traces=True)
+        with plt.ioff():
+            tradeoff_fig, ax = plt.subplots(figsize=(5.6, 4.8), layout="constrained")
+            self.tradeoff = draw_tradeoff(gammas, curve.engagement_time, curve.velocity,
+                                          run_engagement_time=curve.run_engagement_time,
+                                          run_velocity=curve.run_velocity, ax=ax, selected=index)
+            self.traces = draw_engagement_traces(self.trace_data, self.engagement_time, self.velocity,
+                                                 index=index, gamma=float(gammas[index]),
+                                                 fig=plt.figure(figsize=(6.4, 5.4)))
+        self.index = index
+        self.slider = widgets.SelectionSlider(options=[(f"{g:g}", i) for i, g in enumerate(gammas)],
+                                              value=index, description="gamma",
+                                              continuous_update=True, layout=widgets.Layout(width="420px"))
+        self.slider.observe(lambda change: self.update(index=change["new"]), names="value")
+        self.widget = widgets.VBox([self.slider, widgets.HBox([_canvas_widget(self.tradeoff.fig),
+                                                               _canvas_widget(self.traces.fig)])])
+
+    def update(self, *, index: int) -> None:
+        """Show the ``index``-th gamma: ring its point and draw its solution's engagement."""
+        update_tradeoff(self.tradeoff, index)
+        update_engagement_traces(self.traces, self.trace_data, self.engagement_time, self.velocity,
+                                 index=index, gamma=float(self.curve.gammas[index]))
+        self.index = index
+        self.tradeoff.fig.canvas.draw_idle()
+        self.traces.fig.canvas.draw_idle()

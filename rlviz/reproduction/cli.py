@@ -1,0 +1,170 @@
+"""The command line: ``python -m rlviz reproduce --out DIR``.
+
+Bad arguments get one line on stderr and exit status 2 (no traceback, no usage
+dump); Ctrl-C stops cleanly with status 130, leaving only finished files, and
+the same command resumes.  Progress goes to stderr, the table and the list of
+files to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["build_parser", "main"]
+
+_DESCRIPTION = """\
+Reproduce the experiments of Gagliolo et al., "Policy search reinforcement
+learning for automatic wet clutch engagement" (section V, Figures 7 to 9) on
+rlviz's reconstruction of the clutch model, and the studies its conclusion
+leaves for later.  With the defaults: every learner (Gaussian PG, PGPE,
+multimodal PGPE with 2 and 3 modes, CARLA) and CMA-ES, 25 runs x 2000 epochs at
+gamma = 0.5 with learning rate 0.4, as in the paper.
+
+Writes into DIR: figures/ (PNG and SVG), runs/ (per-epoch results, npz and
+CSV), table.md, summary.npz and reproduction.rrd (open with `rerun`).  Every
+file is written atomically; a rerun of the same command resumes from the
+finished runs, and the same seed gives the same files (byte for byte; the
+.rrd alone carries ids that Rerun draws itself)."""
+
+_EPILOG = """\
+examples:
+  python -m rlviz reproduce --out results
+  python -m rlviz reproduce --out quick --runs 5 --epochs 300 --learners pgpe mmpgpe
+  python -m rlviz reproduce --out sweep --gamma 0.1 0.2 0.3 0.4 0.5 0.6 0.7 0.8 0.9
+  python -m rlviz reproduce --out four --params 4"""
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line and exit with status 2."""
+
+    def error(self, message):  # noqa: D401 - argparse's hook
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def _gamma(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}") from None
+    if not 0.0 <= value <= 1.0:  # also rejects nan
+        raise argparse.ArgumentTypeError(f"must lie in [0, 1], got {text}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of ``python -m rlviz``."""
+    from rlviz.reproduction.pipeline import LEARNER_CHOICES
+
+    parser = _OneLineParser(prog="python -m rlviz", description="rlviz from the command line.")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_OneLineParser)
+    reproduce = commands.add_parser(
+        "reproduce", help="reproduce the clutch paper's experiments and write figures, tables and data",
+        description=_DESCRIPTION, epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    reproduce.add_argument("--out", required=True, metavar="DIR", type=Path,
+                           help="output folder; created if missing; must not be a file")
+    reproduce.add_argument("--runs", type=_positive_int, default=25, metavar="N",
+                           help="independent runs per learner, each from its own random stream (default: 25, "
+                                "the paper's)")
+    reproduce.add_argument("--epochs", type=_positive_int, default=2000, metavar="N",
+                           help="epochs per run; one epoch is one engagement (default: 2000, the paper's)")
+    reproduce.add_argument("--learners", nargs="+", default=list(LEARNER_CHOICES), metavar="NAME",
+                           help="learners to run, names as in rlviz.run_experiment plus cmaes: pg (Gaussian "
+                                "policy gradient), pgpe, mmpgpe (multimodal PGPE, once per --modes), carla "
+                                "(continuous action reinforcement learning automata), cmaes (CMA-ES, for "
+                                "comparison); separate by spaces or commas (default: all)")
+    reproduce.add_argument("--modes", nargs="+", type=_positive_int, default=[2, 3], metavar="K",
+                           help="numbers of modes of the multimodal PGPE (default: 2 3, the paper's)")
+    reproduce.add_argument("--gamma", nargs="+", type=_gamma, default=[0.5], metavar="G",
+                           help="discount of the return R = gamma^t_e * c/(v + c), in [0, 1]; one value runs "
+                                "the comparison at that gamma; several run it at the paper's 0.5 and sweep the "
+                                "best of the paper's learners over all of them, drawing the trade-off curve "
+                                "(default: 0.5)")
+    reproduce.add_argument("--params", type=int, choices=(2, 4), default=2,
+                           help="2: the paper's two-parameter signal (a, d); 4: also continue the best learner "
+                                "from its converged (a, d), b = 0, c = d, in all four parameters (a, b, c, d), "
+                                "beside the same continuation in two (default: 2)")
+    reproduce.add_argument("--seed", type=_seed, default=0,
+                           help="root seed; the same seed gives the same files (default: 0)")
+    reproduce.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+def _learner_names(values) -> list[str]:
+    names = []
+    for value in values:
+        names += [name.strip().lower() for name in value.split(",") if name.strip()]
+    return names
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    from rlviz.reproduction.pipeline import LEARNER_CHOICES, ReproductionSettings, reproduce
+    from rlviz.reproduction.progress import ProgressBar
+
+    prog = "python -m rlviz reproduce"
+    names = _learner_names(args.learners)
+    unknown = [name for name in names if name not in LEARNER_CHOICES]
+    if unknown or not names:
+        parser.exit(2, f"{prog}: error: unknown learner {', '.join(map(repr, unknown)) or 'list'}; "
+                       f"choose from {', '.join(LEARNER_CHOICES)}\n")
+    if args.out.exists() and not args.out.is_dir():
+        parser.exit(2, f"{prog}: error: --out {str(args.out)!r} is a file, not a folder\n")
+    try:
+        settings = ReproductionSettings(learners=tuple(names), n_modes=tuple(args.modes), n_runs=args.runs,
+                                        n_epochs=args.epochs, gammas=tuple(args.gamma), n_params=args.params,
+                                        seed=args.seed)
+    except (ValueError, TypeError) as exc:
+        parser.exit(2, f"{prog}: error: {exc}\n")
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        parser.exit(2, f"{prog}: error: cannot create --out {str(args.out)!r}: {exc.strerror or exc}\n")
+
+    start = time.perf_counter()
+    bar = ProgressBar(0, stream=sys.stderr, enabled=not args.quiet)
+    try:
+        # After the runs, the figures take a few seconds more: say what is being written.
+        log = None if args.quiet else (lambda line: sys.stderr.write(f"wrote {line}\n"))
+        written = reproduce(args.out, settings, progress=bar, log=log)
+    except KeyboardInterrupt:
+        sys.stderr.write(f"\n{prog}: interrupted; finished runs are saved in {str(args.out)!r}: "
+                         "run the same command again to resume\n")
+        return 130
+    elapsed = time.perf_counter() - start
+    table = args.out / "table.md"
+    if table.is_file():
+        print(table.read_text(encoding="utf-8"))
+    print(f"wrote {len(set(written))} files to {args.out} in {elapsed:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,194 @@
+"""CMA-ES on the clutch's objective: what an engineer would reach for today.
+
+The covariance matrix adaptation evolution strategy (Hansen and Ostermeier
+2001; Hansen 2016, "The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772)
+is the standard black-box optimiser for a handful of continuous parameters.
+Each *generation* it samples :math:`\\lambda` parameter vectors from
+:math:`\\mathcal{N}(m, \\sigma^2 C)`, ranks them by their return, and moves the
+mean towards the best, adapting the step size :math:`\\sigma` and the
+covariance :math:`C` from the path the mean has taken.
+
+Here it runs through the ``cma`` package (Hansen's reference implementation),
+an optional dependency imported only when :func:`run_cmaes` is called.
+
+To compare it with the paper's learners at equal cost, one *epoch* is one
+engagement, as for them: a generation of :math:`\\lambda` candidates is
+:math:`\\lambda` consecutive epochs, and the per-epoch arrays record every
+candidate evaluated, in the order asked.  The search starts where the learners
+start (every parameter 0.5, spread 0.2) and is kept inside :math:`[0, 1]^k` by
+``cma``'s bound transformation.  Its random numbers come from each run's own
+``numpy.random.Generator`` (passed as ``cma``'s ``randn`` option), spawned from
+the seed exactly as the learners spawn theirs, so run ``i`` of CMA-ES and run
+``i`` of a learner share a seed, and numpy's global random state is never used.
+
+The clutch's simulator is deterministic, so CMA-ES sees a noise-free
+objective; its default termination rules would stop a run once the step size
+has collapsed onto the optimum.  They are switched off so that every run spends
+the same number of epochs as the learners; should ``cma`` still stop (a
+numerical limit), the remaining epochs evaluate its final mean.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from typing import Callable
+
+import numpy as np
+
+from rlviz._validation import check_positive, check_positive_int
+
+__all__ = ["CMAESRuns", "import_cma", "run_cmaes"]
+
+
+def import_cma():
+    """Import the optional ``cma`` package, or raise an ``ImportError`` saying how to install it."""
+    try:
+        import cma
+    except ImportError:  # pragma: no cover - exercised only where cma is absent
+        raise ImportError(
+            "CMA-ES needs the optional package 'cma': pip install 'rlviz[test]' "
+            "(or pip install cma)"
+        ) from None
+    return cma
+
+
+@dataclasses.dataclass(frozen=True)
+class CMAESRuns:
+    """Per-epoch history of several CMA-ES runs, shaped like ``run_experiment``'s.
+
+    Attributes
+    ----------
+    params : (n_epochs, n_runs, n_params) ndarray
+        The candidate evaluated at each epoch.
+    engagement_time, velocity, returns : (n_epochs, n_runs) ndarray
+        Its engagement time (s, ``inf`` if none), velocity (m/s) and return.
+    mean : (n_epochs, n_runs, n_params) ndarray
+        The search mean, mapped into [0, 1], when that candidate was asked.
+    sigma : (n_epochs, n_runs) ndarray
+        The overall step size when that candidate was asked.
+    popsize : int
+        Candidates per generation.
+    """
+
+    params: np.ndarray
+    engagement_time: np.ndarray
+    velocity: np.ndarray
+    returns: np.ndarray
+    mean: np.ndarray
+    sigma: np.ndarray
+    popsize: int
+
+
+def _run_streams(seed: int, n_runs: int) -> list[np.random.Generator]:
+    # The learners' scheme: run i's stream comes from SeedSequence(seed) with spawn key (i,).
+    root = np.random.SeedSequence(seed)
+    return [np.random.Generator(np.random.PCG64(np.random.SeedSequence(root.entropy, spawn_key=(i,))))
+            for i in range(n_runs)]
+
+
+def run_cmaes(evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]], *,
+              n_params: int = 2, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
+              x0: float = 0.5, sigma0: float = 0.2, popsize: int | None = None,
+              on_epoch: Callable[[int], None] | None = None) -> CMAESRuns:
+    """Run ``n_runs`` independent CMA-ES searches for ``n_epochs`` evaluations each.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(params)`` with ``params`` of shape ``(N, n_params)`` in [0, 1]
+        returns ``(engagement_time, velocity, returns)``, each of shape ``(N,)``.
+        All runs' candidates of a generation are evaluated in one call.
+    n_params, n_runs, n_epochs, seed : int
+        As for ``run_experiment``; ``n_epochs`` counts evaluations.
+    x0, sigma0 : float
+        Initial mean (every coordinate) and step size.
+    popsize : int, optional
+        Candidates per generation; ``cma``'s default :math:`4 + \\lfloor 3 \\ln k \\rfloor`.
+    on_epoch : callable, optional
+        Called with the number of epochs finished after each generation (for a progress bar).
+
+    Returns
+    -------
+    CMAESRuns
+
+    Notes
+    -----
+    One generation, for candidates :math:`x_i = m + \\sigma y_i`,
+    :math:`y_i \\sim \\mathcal{N}(0, C)`, ranked by return (Hansen 2016, eqs. 38-47):
+
+    .. math::
+        m \\leftarrow m + c_m \\sum_{i=1}^{\\mu} w_i (x_{i:\\lambda} - m)
+
+    with the step size and covariance adapted by cumulative path lengths.
+
+    Examples
+    --------
+    >>> def evaluate(params):             # a smooth bump with its top at (0.8, 0.3)
+    ...     r = np.exp(-20 * ((params - [0.8, 0.3]) ** 2).sum(axis=1))
+    ...     return np.ones(len(r)), np.zeros(len(r)), r
+    >>> runs = run_cmaes(evaluate, n_runs=2, n_epochs=120, seed=0)
+    >>> runs.returns.shape, bool(runs.returns[-6:].min() > 0.99)
+    ((120, 2), True)
+    """
+    n_params = check_positive_int(n_params, "n_params")
+    n_runs = check_positive_int(n_runs, "n_runs")
+    n_epochs = check_positive_int(n_epochs, "n_epochs")
+    seed = check_positive_int(seed, "seed", minimum=0)
+    check_positive(sigma0, "sigma0")
+    if not 0.0 <= float(x0) <= 1.0:
+        raise ValueError(f"x0 must lie in [0, 1]; got {x0}")
+    cma = import_cma()
+    options = {
+        "bounds": [0.0, 1.0], "seed": np.nan, "verbose": -9, "verb_log": 0, "verb_disp": 0,
+        # Spend the whole budget, as the learners do (see the module docstring).
+        "tolfun": 0.0, "tolfunhist": 0.0, "tolx": 0.0, "tolflatfitness": 10**9,
+        "tolstagnation": 10**9, "tolfunrel": 0.0, "maxiter": 10**9,
+    }
+    if popsize is not None:
+        options["popsize"] = check_positive_int(popsize, "popsize", minimum=2)
+    strategies = []
+    for rng in _run_streams(seed, n_runs):
+        run_options = dict(options, randn=lambda *shape, rng=rng: rng.standard_normal(shape))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            strategies.append(cma.CMAEvolutionStrategy(np.full(n_params, float(x0)), float(sigma0),
+                                                       run_options))
+    lam = strategies[0].popsize
+    params = np.empty((n_epochs, n_runs, n_params))
+    means = np.empty((n_epochs, n_runs, n_params))
+    sigmas = np.empty((n_epochs, n_runs))
+    t_e = np.empty((n_epochs, n_runs))
+    v = np.empty((n_epochs, n_runs))
+    returns = np.empty((n_epochs, n_runs))
+    for start in range(0, n_epochs, lam):
+        stop = min(start + lam, n_epochs)
+        asked = np.empty((lam, n_runs, n_params))
+        with warnings.catch_warnings():
+            # cma warns about flat fitness (a generation that never engages) and
+            # about its own numerics; both are handled by its algorithm.
+            warnings.simplefilter("ignore")
+            for j, es in enumerate(strategies):
+                # es.mean lives in cma's unbounded internal coordinates (the bound
+                # transformation folds them into [0, 1]); pheno maps the mean into [0, 1].
+                means[start:stop, j] = es.gp.pheno(es.mean, into_bounds=es.boundary_handler.repair)
+                sigmas[start:stop, j] = es.sigma
+                if es.stop():
+                    asked[:, j] = np.clip(es.result.xfavorite, 0.0, 1.0)
+                else:
+                    asked[:, j] = np.clip(np.asarray(es.ask()), 0.0, 1.0)
+            flat = asked.reshape(lam * n_runs, n_params)
+            te_flat, v_flat, r_flat = (np.asarray(x, dtype=float).reshape(lam, n_runs)
+                                       for x in evaluate(flat))
+            for j, es in enumerate(strategies):
+                if not es.stop():
+                    # cma minimises: rank by the negative return.
+                    es.tell(list(asked[:, j]), list(-r_flat[:, j]))
+        params[start:stop] = asked[: stop - start]
+        t_e[start:stop] = te_flat[: stop - start]
+        v[start:stop] = v_flat[: stop - start]
+        returns[start:stop] = r_flat[: stop - start]
+        if on_epoch is not None:
+            on_epoch(stop)
+    return CMAESRuns(params=params, engagement_time=t_e, velocity=v, returns=returns,
+                     mean=means, sigma=sigmas, popsize=int(lam))

@@ -1,0 +1,193 @@
+"""The effect of gamma on the trade-off between a smooth and a fast engagement.
+
+The return :math:`R = \\gamma^{t_e}\\, c / (v + c)` (the paper's section IV)
+weighs the two objectives through gamma alone: :math:`\\gamma^{t_e}` rewards an
+early engagement, :math:`c/(v + c)` a slow piston.  "A low value favors early
+engagements, while a high value increases the impact of the second term,
+favoring smooth engagements"; the paper's conclusion leaves the study of that
+effect for later.  Here a learner is run at each gamma of a sweep, and its
+converged engagement time is drawn against its converged velocity: the
+*trade-off curve*, one point per gamma.
+
+The converged values of a run are the medians over its last 100 epochs of the
+engagements that happened; the curve's point at a gamma is the median of those
+over runs.  A gamma's *solution*, whose engagement the lesson draws, is the
+final distribution centre of its median run (the run whose mean return over
+the last 100 epochs is the median, the lower middle one for an even count).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from rlviz._validation import check_positive_int, check_probability
+
+__all__ = ["GammaTradeoff", "converged_per_run", "gamma_sweep", "load_tradeoff", "tradeoff_points"]
+
+
+def converged_per_run(engagement_time, velocity, returns, *, last: int = 100):
+    """Each run's converged engagement time, velocity and mean return over its last epochs.
+
+    Parameters
+    ----------
+    engagement_time, velocity, returns : (n_epochs, n_runs) array_like
+    last : int, optional
+        Epochs at the end that count as converged.
+
+    Returns
+    -------
+    engagement_time, velocity, mean_return : (n_runs,) ndarray
+        The medians over the engaged epochs among the last ``last`` (NaN for a run
+        that never engaged there) and the mean return over all of them.
+
+    Examples
+    --------
+    >>> t_e = np.array([[1.0, np.inf], [2.0, np.inf], [3.0, 1.5]])
+    >>> v = np.array([[1e-3, 0.0], [2e-3, 0.0], [3e-3, 1e-3]])
+    >>> r = np.array([[0.2, 0.0], [0.1, 0.0], [0.1, 0.3]])
+    >>> t, vel, mean = converged_per_run(t_e, v, r, last=2)
+    >>> t.tolist(), mean.round(3).tolist()
+    ([2.5, 1.5], [0.1, 0.15])
+    """
+    last = check_positive_int(last, "last")
+    t_e = np.asarray(engagement_time, dtype=float)[-last:]
+    v = np.asarray(velocity, dtype=float)[-last:]
+    r = np.asarray(returns, dtype=float)[-last:]
+    if not (t_e.ndim == 2 and t_e.shape == v.shape == r.shape):
+        raise ValueError(f"engagement_time, velocity and returns must have one shape (n_epochs, n_runs); "
+                         f"got {t_e.shape}, {v.shape} and {r.shape}")
+    engaged = np.isfinite(t_e)
+    count = engaged.sum(axis=0)
+    t_masked = np.where(engaged, t_e, np.nan)
+    v_masked = np.where(engaged, v, np.nan)
+    with np.errstate(all="ignore"):
+        # Columns with no engagement give NaN, which is what they mean here.
+        t_run = np.array([np.nanmedian(t_masked[:, j]) if count[j] else np.nan for j in range(t_e.shape[1])])
+        v_run = np.array([np.nanmedian(v_masked[:, j]) if count[j] else np.nan for j in range(t_e.shape[1])])
+    return t_run, v_run, r.mean(axis=0)
+
+
+@dataclasses.dataclass(frozen=True)
+class GammaTradeoff:
+    """The trade-off curve of a gamma sweep.
+
+    Attributes
+    ----------
+    gammas : (n_gamma,) ndarray
+    engagement_time, velocity, returns : (n_gamma,) ndarray
+        Medians over runs of the converged values (s, m/s, return).
+    run_engagement_time, run_velocity, run_returns : (n_gamma, n_runs) ndarray
+        Each run's converged values.
+    median_run : (n_gamma,) int ndarray
+        The index of the median run at each gamma.
+    solutions : (n_gamma, n_params) ndarray
+        That run's final distribution centre: the gamma's solution.
+    """
+
+    gammas: np.ndarray
+    engagement_time: np.ndarray
+    velocity: np.ndarray
+    returns: np.ndarray
+    run_engagement_time: np.ndarray
+    run_velocity: np.ndarray
+    run_returns: np.ndarray
+    median_run: np.ndarray
+    solutions: np.ndarray
+
+    def as_arrays(self) -> dict:
+        """The fields as a dict of arrays (for saving)."""
+        return {field.name: np.asarray(getattr(self, field.name)) for field in dataclasses.fields(self)}
+
+
+def tradeoff_points(histories: Mapping[float, Mapping[str, np.ndarray]], *, last: int = 100) -> GammaTradeoff:
+    """The trade-off curve from one experiment per gamma.
+
+    Parameters
+    ----------
+    histories : mapping of gamma to mapping
+        Each holds ``engagement_time``, ``velocity``, ``returns`` ``(n_epochs, n_runs)``
+        and ``final_center`` ``(n_runs, n_params)``.
+    last : int, optional
+        See :func:`converged_per_run`.
+
+    Returns
+    -------
+    GammaTradeoff
+        Sorted by gamma.
+
+    Examples
+    --------
+    >>> h = {"engagement_time": np.ones((2, 3)), "velocity": np.full((2, 3), 1e-3),
+    ...      "returns": np.array([[0.1, 0.3, 0.2]] * 2), "final_center": np.eye(3)[:, :2]}
+    >>> curve = tradeoff_points({0.5: h, 0.2: h}, last=2)
+    >>> curve.gammas.tolist(), curve.median_run.tolist()
+    ([0.2, 0.5], [2, 2])
+    """
+    if not histories:
+        raise ValueError("histories must hold at least one gamma")
+    gammas = sorted(check_probability(g, "gamma") for g in histories)
+    by_gamma = {check_probability(g, "gamma"): h for g, h in histories.items()}
+    rows = [converged_per_run(by_gamma[g]["engagement_time"], by_gamma[g]["velocity"], by_gamma[g]["returns"],
+                              last=last) for g in gammas]
+    run_t = np.array([row[0] for row in rows])
+    run_v = np.array([row[1] for row in rows])
+    run_r = np.array([row[2] for row in rows])
+    median_run = np.array([int(np.argsort(r, kind="stable")[(len(r) - 1) // 2]) for r in run_r])
+    solutions = np.array([np.asarray(by_gamma[g]["final_center"])[i] for g, i in zip(gammas, median_run)])
+    with np.errstate(all="ignore"):
+        t_med = np.array([np.nanmedian(t) if np.isfinite(t).any() else np.nan for t in run_t])
+        v_med = np.array([np.nanmedian(v) if np.isfinite(v).any() else np.nan for v in run_v])
+    return GammaTradeoff(gammas=np.array(gammas), engagement_time=t_med, velocity=v_med,
+                         returns=np.median(run_r, axis=1), run_engagement_time=run_t, run_velocity=run_v,
+                         run_returns=run_r, median_run=median_run, solutions=solutions)
+
+
+def gamma_sweep(gammas: Sequence[float], *, learner: str = "pgpe", n_runs: int = 25, n_epochs: int = 2000,
+                seed: int = 0, last: int = 100, **hyperparameters) -> GammaTradeoff:
+    """Run ``learner`` at every gamma (side by side, see :mod:`rlviz.reproduction.lockstep`) and return the curve.
+
+    Parameters
+    ----------
+    gammas : sequence of float
+        Values in [0, 1].
+    learner : str, optional
+        As for ``run_experiment``; ``n_modes`` goes in ``hyperparameters``.
+    n_runs, n_epochs, seed : int, optional
+    last : int, optional
+        See :func:`converged_per_run`.
+    **hyperparameters
+        The learner's keyword arguments.
+
+    Examples
+    --------
+    >>> curve = gamma_sweep([0.3, 0.7], learner="pgpe", n_runs=3, n_epochs=40, last=20)
+    >>> curve.gammas.tolist(), curve.solutions.shape
+    ([0.3, 0.7], (2, 2))
+    """
+    from rlviz.reproduction.lockstep import ExperimentSpec, run_lockstep
+
+    gammas = [check_probability(g, "gamma") for g in gammas]
+    if not gammas:
+        raise ValueError("gammas must hold at least one gamma")
+    specs = [ExperimentSpec(learner, g, hyperparameters=tuple(sorted(hyperparameters.items()))) for g in gammas]
+    runs = run_lockstep(specs, n_runs=n_runs, n_epochs=n_epochs, seed=seed)
+    return tradeoff_points({g: dataclasses.asdict(r) for g, r in zip(gammas, runs)}, last=last)
+
+
+def load_tradeoff(path) -> tuple[GammaTradeoff, dict]:
+    """Read the ``gamma_sweep.npz`` that ``python -m rlviz reproduce --gamma ...`` writes.
+
+    Returns
+    -------
+    curve : GammaTradeoff
+    about : dict
+        ``learner``, ``n_runs``, ``n_epochs`` and ``seed`` of the sweep.
+    """
+    with np.load(path, allow_pickle=False) as archive:
+        fields = {field.name: archive[field.name] for field in dataclasses.fields(GammaTradeoff)}
+        about = {"learner": str(archive["learner"]), "n_runs": int(archive["n_runs"]),
+                 "n_epochs": int(archive["n_epochs"]), "seed": int(archive["seed"])}
+    return GammaTradeoff(**fields), about

@@ -1,0 +1,354 @@
+"""The derived files of a reproduction: figures, tables, summaries and the Rerun recording.
+
+Each ``write_*`` function takes finished pieces (dicts of per-epoch arrays) and
+writes its files atomically with :mod:`rlviz.reproduction.io`, returning the
+paths.  Layout of the output folder::
+
+    runs/<piece>.npz, runs/<piece>.csv     raw per-epoch results, one learner and setting each:
+                                           <learner>_gamma<g>, continued_{2,4}params_<learner>_gamma<g>,
+                                           four_params_cmaes_gamma<g> (see pipeline)
+    runs/landscape_gamma<g>.npz            the reward landscape the figures draw on
+    figures/final_parameters.{png,svg}     Figure 7, one panel per learner
+    figures/boxplots_<learner>.{png,svg}   Figures 8 (mmpgpe2) and 9 (mmpgpe3), and the others'
+    figures/return_comparison.{png,svg}    median and quartiles of return, every learner
+    figures/gamma_tradeoff.{png,svg}       the trade-off curve (with several gammas)
+    figures/four_params.{png,svg}          what the extra parameters buy (with --params 4)
+    table.md                               the comparison table
+    summary.npz                            compact statistics (what lesson 11 loads)
+    gamma_sweep.md, gamma_sweep.npz        the sweep (with several gammas)
+    four_params.md                         the four-parameter study (with --params 4)
+    reproduction.rrd                       a Rerun recording of every run
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from rlviz.reproduction import io as rio
+from rlviz.reproduction.analysis import (box_statistics, quartiles_over_runs, running_mean, summarise_learning,
+                                         summary_table)
+
+__all__ = ["ReproductionSummary", "landscape", "read_summary", "write_comparison", "write_four_params",
+           "write_recording", "write_sweep"]
+
+#: Trailing window of the smoothed median return (the table's learning speed and the comparison figure).
+WINDOW = 50
+#: Epochs per box and the "last epochs" of the final medians: the paper's 100.
+BIN_SIZE = 100
+_LANDSCAPE_GRID = 201
+#: Figure 7 zooms on the ridge and the edge of the no-engagement region (a, then d).
+FIGURE7_LIMITS = ((0.55, 1.0), (0.0, 0.5))
+
+
+def _titles():
+    from rlviz.reproduction.pipeline import TITLES
+
+    return TITLES
+
+
+def landscape(out, gamma: float, *, n_grid: int = _LANDSCAPE_GRID):
+    """The reward landscape at ``gamma``, computed once and kept in ``out/runs``."""
+    from rlviz.clutch import RewardLandscape, reward_landscape
+    from rlviz.reproduction.pipeline import _code_fingerprint
+
+    path = Path(out) / "runs" / f"landscape_gamma{gamma:g}.npz"
+    settings = {"kind": "landscape", "gamma": gamma, "n_grid": n_grid, "format": 1, "code": _code_fingerprint()}
+    arrays = rio.load_piece(path, settings)
+    if arrays is None:
+        computed = reward_landscape(gamma=gamma, n_grid=n_grid)
+        arrays = {name: np.asarray(getattr(computed, name)) for name in
+                  ("a", "d", "returns", "engaged", "engagement_time", "velocity")}
+        rio.save_piece(path, arrays, settings)
+    return RewardLandscape(gamma=gamma, **arrays)
+
+
+def _save(fig, folder: Path, stem: str) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    paths = [rio.save_figure(fig, folder / f"{stem}.{fmt}") for fmt in ("png", "svg")]
+    plt.close(fig)
+    return paths
+
+
+def _bin_size(n_epochs: int) -> int:
+    return min(BIN_SIZE, n_epochs)
+
+
+def write_comparison(out, settings, histories: dict, *, log: Callable[[str], None]) -> list[Path]:
+    """Figures 7 to 9 for every learner, the return comparison, the table and ``summary.npz``."""
+    import matplotlib.pyplot as plt
+
+    from rlviz.plots.reproduction import learner_colour, plot_boxplots, plot_final_parameters, \
+        plot_return_comparison
+
+    out = Path(out)
+    figures = out / "figures"
+    titles = _titles()
+    gamma = settings.comparison_gamma
+    n_epochs = settings.n_epochs
+    bin_size = _bin_size(n_epochs)
+    written = []
+
+    land = landscape(out, gamma)
+    labels = list(histories)
+    ncols = min(3, len(labels))
+    nrows = math.ceil(len(labels) / ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 4.0 * nrows), squeeze=False,
+                             layout="constrained")
+    for ax, label in zip(axes.ravel(), labels):
+        plot_final_parameters(histories[label]["final_center"], land, ax=ax, title=titles[label],
+                              limits=FIGURE7_LIMITS)
+    for ax in axes.ravel()[len(labels):]:
+        ax.set_visible(False)
+    fig.suptitle(f"Final (a, d) of {settings.n_runs} runs after {n_epochs} epochs on the reward "
+                 f"landscape (γ = {gamma:g})")
+    written += _save(fig, figures, "final_parameters")
+    log("figures/final_parameters.{png,svg}")
+
+    for label in labels:
+        h = histories[label]
+        fig = plot_boxplots(h["engagement_time"], h["velocity"], h["returns"], bin_size=bin_size,
+                            colour=learner_colour(label),
+                            title=f"{titles[label]}: {settings.n_runs} runs, boxes of {bin_size} epochs")
+        written += _save(fig, figures, f"boxplots_{label}")
+    log("figures/boxplots_<learner>.{png,svg}")
+
+    from rlviz.reproduction.pipeline import PAPER_LEARNERS
+
+    paper = [label for label in labels if label.rstrip("0123456789") in PAPER_LEARNERS]
+    target, rows = summarise_learning(histories, window=WINDOW, last=bin_size, reference=paper or None)
+    fig = plot_return_comparison({label: h["returns"] for label, h in histories.items()}, window=WINDOW,
+                                 titles=titles, target=target)
+    fig.axes[0].set_title(f"Return of every learner, γ = {gamma:g}: median (line) and quartiles (band) "
+                          f"over {settings.n_runs} runs", fontsize="medium")
+    written += _save(fig, figures, "return_comparison")
+    log("figures/return_comparison.{png,svg}")
+
+    table = summary_table(target, [type(row)(titles[row.label], row.epochs_to_target, row.final) for row in rows],
+                          n_epochs=n_epochs)
+    text = "\n".join([
+        f"# The clutch paper reproduced: every learner at γ = {gamma:g}",
+        "",
+        f"{settings.n_runs} runs x {n_epochs} epochs per learner, seed {settings.seed}, two-parameter signal "
+        "(a, d), learning rate 0.4 (each learner's default).  One epoch is one engagement.",
+        "",
+        table,
+        "",
+        f"*Epochs to 90 %*: the first epoch at which the median over runs of each run's mean return over its "
+        f"last {WINDOW} epochs reaches 90 % of the best such median that any of the paper's learners reached "
+        "(CMA-ES is measured against the same target).  *Final medians*: over "
+        f"the last {bin_size} epochs of all runs; velocity and engagement time over the engagements that "
+        "happened.",
+        "",
+        "Figures: `figures/final_parameters` (the paper's Figure 7 in its multimodal PGPE panels), "
+        "`figures/boxplots_mmpgpe2` (Figure 8), `figures/boxplots_mmpgpe3` (Figure 9), the same for the "
+        "other learners, and `figures/return_comparison`.",
+        "",
+    ])
+    written.append(rio.write_text(out / "table.md", text))
+    log("table.md")
+
+    summary = {"target": np.asarray(target), "labels": np.asarray(labels), "gamma": np.asarray(gamma),
+               "n_runs": np.asarray(settings.n_runs), "n_epochs": np.asarray(n_epochs),
+               "seed": np.asarray(settings.seed), "window": np.asarray(WINDOW)}
+    for label, row in zip(labels, rows):
+        h = histories[label]
+        t_e = np.asarray(h["engagement_time"])
+        engaged = np.isfinite(t_e)
+        summary[f"{label}__final_center"] = h["final_center"]
+        summary[f"{label}__box_velocity_mm"] = box_statistics(h["velocity"] * 1e3, bin_size=bin_size,
+                                                              mask=engaged).as_array()
+        summary[f"{label}__box_engagement_time"] = box_statistics(t_e, bin_size=bin_size, mask=engaged).as_array()
+        summary[f"{label}__box_returns"] = box_statistics(h["returns"], bin_size=bin_size).as_array()
+        summary[f"{label}__return_quartiles"] = np.stack(
+            quartiles_over_runs(running_mean(h["returns"], window=WINDOW))).astype(np.float32)
+        summary[f"{label}__epochs_to_target"] = np.asarray(-1 if row.epochs_to_target is None
+                                                           else row.epochs_to_target)
+        summary[f"{label}__final"] = np.array([row.final.velocity, row.final.engagement_time,
+                                               row.final.returns, row.final.engaged_fraction])
+    written.append(rio.save_arrays(out / "summary.npz", summary))
+    log("summary.npz")
+    return written
+
+
+def write_sweep(out, settings, label: str, histories_by_gamma: dict, *, log: Callable[[str], None]) -> list[Path]:
+    """The trade-off curve of the gamma sweep: figure, table and ``gamma_sweep.npz``."""
+    from rlviz.plots.reproduction import draw_tradeoff
+    from rlviz.reproduction.gamma_sweep import tradeoff_points
+
+    out = Path(out)
+    titles = _titles()
+    last = _bin_size(settings.n_epochs)
+    curve = tradeoff_points(histories_by_gamma, last=last)
+    written = []
+    artists = draw_tradeoff(curve.gammas, curve.engagement_time, curve.velocity,
+                            run_engagement_time=curve.run_engagement_time, run_velocity=curve.run_velocity,
+                            title=f"The γ trade-off (numbers: γ)\n{titles[label]}, {settings.n_runs} runs x "
+                                  f"{settings.n_epochs} epochs per γ")
+    written += _save(artists.fig, out / "figures", "gamma_tradeoff")
+    log("figures/gamma_tradeoff.{png,svg}")
+    lines = [f"# The effect of γ on the trade-off ({titles[label]})", "",
+             f"{settings.n_runs} runs x {settings.n_epochs} epochs per γ, seed {settings.seed}.  Converged values: "
+             f"medians over the last {last} epochs of each run, then over runs.", "",
+             "| γ | median t_e (s) | median v (mm/s) | median over runs of the mean R | median run's solution |",
+             "|---:|---:|---:|---:|---|"]
+    for i, g in enumerate(curve.gammas):
+        solution = ", ".join(f"{x:.3f}" for x in curve.solutions[i])
+        lines.append(f"| {g:g} | {curve.engagement_time[i]:.3f} | {curve.velocity[i] * 1e3:.3f} "
+                     f"| {curve.returns[i]:.3f} | ({solution}) |")
+    written.append(rio.write_text(out / "gamma_sweep.md", "\n".join(lines) + "\n"))
+    arrays = dict(curve.as_arrays(), learner=np.asarray(label), n_runs=np.asarray(settings.n_runs),
+                  n_epochs=np.asarray(settings.n_epochs), seed=np.asarray(settings.seed))
+    written.append(rio.save_arrays(out / "gamma_sweep.npz", arrays))
+    log("gamma_sweep.md, gamma_sweep.npz")
+    return written
+
+
+def write_four_params(out, settings, label: str, start: dict, continued: dict, *,
+                      log: Callable[[str], None]) -> list[Path]:
+    """What the two extra parameters buy: figure and ``four_params.md``.
+
+    ``continued`` holds the two continuations (two, then four parameters) and,
+    when CMA-ES is among the learners, CMA-ES run from scratch in four parameters.
+    """
+    from rlviz.clutch import clutch_signal
+    from rlviz.plots.reproduction import plot_four_params
+    from rlviz.reproduction.analysis import final_medians
+    from rlviz.reproduction.four_params import extra_parameter_gain
+
+    out = Path(out)
+    titles = _titles()
+    histories = list(continued.values())
+    two, four = histories[:2]
+    cmaes4 = histories[2] if len(histories) > 2 else None
+    last = _bin_size(settings.n_epochs)
+    gain = extra_parameter_gain(two, four, last=last)
+    t = np.linspace(0.0, 3.0, 601)
+    variants = {f"{titles[label]}, continued in (a, d)": two, f"{titles[label]}, continued in (a, b, c, d)": four}
+    if cmaes4 is not None:
+        variants["CMA-ES in (a, b, c, d), from scratch"] = cmaes4
+    signals = {}
+    for name, h in variants.items():
+        final_mean = np.asarray(h["returns"])[-last:].mean(axis=0)
+        median_run = int(np.argsort(final_mean, kind="stable")[(len(final_mean) - 1) // 2])
+        signals[name] = (t, clutch_signal(h["final_center"][median_run], t).ravel())
+    fig = plot_four_params({name: h["returns"] for name, h in variants.items()}, signals, window=WINDOW)
+    fig.axes[0].set_xlabel("epoch (after the two-parameter solution, for the continuations)")
+    fig.suptitle(f"What the two extra parameters buy (γ = {settings.comparison_gamma:g})")
+    written = _save(fig, out / "figures", "four_params")
+    b, c = four["final_center"][:, 1], four["final_center"][:, 2]
+    lines = [
+        f"# Four parameters, started from the two-parameter solutions ({titles[label]})", "",
+        f"Each of the {settings.n_runs} runs continues from its converged (a, d) = (a, 0, d, d) for "
+        f"{settings.n_epochs} more epochs, once in (a, d) and once in (a, b, c, d), same seed.", "",
+        "| variant | median R | median t_e (s) | median v (mm/s) | engaged (last bin) |", "|---|---:|---:|---:|---:|",
+    ]
+    for name, h in variants.items():
+        final = final_medians(h["engagement_time"], h["velocity"], h["returns"], last=last)
+        lines.append(f"| {name} | {final.returns:.3f} | {final.engagement_time:.3f} | {final.velocity * 1e3:.3g} "
+                     f"| {100 * final.engaged_fraction:.0f} % |")
+    lines += [
+        "",
+        f"Gain of the two extra parameters for {titles[label]}: {gain.gain:+.3f} in median return; "
+        f"{100 * gain.runs_improved:.0f} % of runs end higher with four.  Its final ramp: median b = "
+        f"{np.median(b):.3f} (a ramp of {np.median(b):.2f} s), median c = {np.median(c):.3f}.",
+    ]
+    if cmaes4 is not None:
+        t_e, v = _simulate(cmaes4["final_center"])
+        R = _return(t_e, v, settings.comparison_gamma)
+        centre = np.median(cmaes4["final_center"], axis=0)
+        lines.append(
+            f"CMA-ES from scratch in four parameters: {int((R > 0).sum())} of {len(R)} final means engage, "
+            f"their R from {R[R > 0].min() if (R > 0).any() else 0:.3f} to {R.max():.3f}; median (a, b, c, d) = "
+            f"({', '.join(f'{x:.3f}' for x in centre)}).")
+    lines.append("")
+    written.append(rio.write_text(out / "four_params.md", "\n".join(lines)))
+    log("figures/four_params.{png,svg}, four_params.md")
+    return written
+
+
+def _simulate(params):
+    from rlviz.clutch import simulate_engagements
+
+    return simulate_engagements(params)
+
+
+def _return(t_e, v, gamma):
+    from rlviz.clutch import engagement_return
+
+    return engagement_return(t_e, v, gamma=gamma)
+
+
+def write_recording(out, settings, histories: dict, *, log: Callable[[str], None]) -> list[Path]:
+    """``reproduction.rrd``: every run of every learner on one epoch timeline."""
+    from rlviz.streams.reproduction import log_reproduction, reproduction_blueprint
+    from rlviz.streams._recording import save_recording
+
+    path = Path(out) / "reproduction.rrd"
+    save_recording(lambda rec: log_reproduction(rec, histories, titles=_titles()), path,
+                   application_id="rlviz_reproduction", blueprint=reproduction_blueprint(list(histories)))
+    log("reproduction.rrd")
+    return [path]
+
+
+@dataclasses.dataclass(frozen=True)
+class ReproductionSummary:
+    """What ``summary.npz`` holds: the comparison's statistics, without the per-epoch arrays.
+
+    Attributes
+    ----------
+    labels : list of str
+        The learners, in order (``pg``, ``pgpe``, ``mmpgpe2``, ...).
+    target : float
+        The table's target return (90 % of the best smoothed median of the paper's learners).
+    gamma : float
+    n_runs, n_epochs, seed, window : int
+    final_center : dict of label to (n_runs, 2) ndarray
+        Figure 7's points.
+    boxes : dict of label to (velocity_mm, engagement_time, returns) BoxStatistics
+        Figures 8 and 9.
+    return_quartiles : dict of label to (3, n_epochs) ndarray
+        Lower quartile, median and upper quartile over runs of the trailing mean return.
+    epochs_to_target : dict of label to int or None
+    final : dict of label to FinalMedians
+    """
+
+    labels: list
+    target: float
+    gamma: float
+    n_runs: int
+    n_epochs: int
+    seed: int
+    window: int
+    final_center: dict
+    boxes: dict
+    return_quartiles: dict
+    epochs_to_target: dict
+    final: dict
+
+
+def read_summary(path) -> ReproductionSummary:
+    """Read the ``summary.npz`` written by :func:`write_comparison`."""
+    from rlviz.reproduction.analysis import BoxStatistics, FinalMedians
+
+    with np.load(path, allow_pickle=False) as archive:
+        labels = [str(label) for label in archive["labels"]]
+        get = {name: archive[name] for name in archive.files}
+    boxes, final, epochs = {}, {}, {}
+    for label in labels:
+        boxes[label] = tuple(BoxStatistics.from_array(get[f"{label}__box_{name}"])
+                             for name in ("velocity_mm", "engagement_time", "returns"))
+        final[label] = FinalMedians(*(float(x) for x in get[f"{label}__final"]))
+        reached = int(get[f"{label}__epochs_to_target"])
+        epochs[label] = None if reached < 0 else reached
+    return ReproductionSummary(
+        labels=labels, target=float(get["target"]), gamma=float(get["gamma"]), n_runs=int(get["n_runs"]),
+        n_epochs=int(get["n_epochs"]), seed=int(get["seed"]), window=int(get["window"]),
+        final_center={label: get[f"{label}__final_center"] for label in labels}, boxes=boxes,
+        return_quartiles={label: get[f"{label}__return_quartiles"].astype(float) for label in labels},
+        epochs_to_target=epochs, final=final)

@@ -1,0 +1,189 @@
+"""The command line ``python -m rlviz reproduce``, run as a user runs it: in a subprocess."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ["--runs", "2", "--epochs", "30", "--learners", "pgpe", "carla", "cmaes", "--quiet"]
+
+
+def _run(*args, timeout=180):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-m", "rlviz", *args], capture_output=True, text=True, cwd=ROOT,
+                          env=env, timeout=timeout)
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_help_explains_every_option():
+    result = _run("reproduce", "--help")
+    assert result.returncode == 0
+    for option in ["--out", "--runs", "--epochs", "--learners", "--gamma", "--params", "--seed", "--modes"]:
+        assert option in result.stdout
+    assert "Gagliolo" in result.stdout and "resumes" in result.stdout
+
+
+def test_no_command_shows_the_commands_and_exits_2():
+    result = _run()
+    assert result.returncode == 2 and "reproduce" in result.stderr
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--learners", "sgd"], "unknown learner 'sgd'"),
+    (["--learners", "pgpe,sgd"], "unknown learner 'sgd'"),
+    (["--epochs", "0"], "--epochs: must be > 0"),
+    (["--epochs", "-5"], "--epochs: must be > 0"),
+    (["--runs", "two"], "--runs: expected a whole number"),
+    (["--gamma", "1.5"], "--gamma: must lie in [0, 1]"),
+    (["--gamma", "0.3", "-0.1"], "--gamma: must lie in [0, 1]"),
+    (["--gamma", "nan"], "--gamma: must lie in [0, 1]"),
+    (["--params", "3"], "--params: invalid choice"),
+    (["--learners", "carla", "--params", "4"], "learners must include one of pg, pgpe, mmpgpe"),
+    (["--seed", "-1"], "--seed: must be >= 0"),
+])
+def test_bad_arguments_give_one_line_and_exit_2(tmp_path, args, message):
+    out = tmp_path / "out"
+    result = _run("reproduce", "--out", str(out), *args)
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and message in result.stderr
+    assert "Traceback" not in result.stderr and result.stdout == ""
+    assert not out.exists()
+
+
+def test_an_output_path_that_is_a_file_exits_2(tmp_path):
+    path = tmp_path / "results"
+    path.write_text("not a folder")
+    result = _run("reproduce", "--out", str(path), *TINY)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert "is a file" in result.stderr and "Traceback" not in result.stderr
+    assert path.read_text() == "not a folder"
+
+
+def test_an_output_path_under_a_file_exits_2(tmp_path):
+    path = tmp_path / "results"
+    path.write_text("not a folder")
+    result = _run("reproduce", "--out", str(path / "inside"), *TINY)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tiny") / "out"
+    result = _run("reproduce", "--out", str(out), *TINY[:-1])  # with the progress bar
+    assert result.returncode == 0, result.stderr
+    return out, result
+
+
+def test_a_run_writes_figures_data_table_and_recording(tiny_run):
+    out, result = tiny_run
+    names = set(_files(out))
+    for stem in ["final_parameters", "return_comparison", "boxplots_pgpe", "boxplots_carla", "boxplots_cmaes"]:
+        assert {f"figures/{stem}.png", f"figures/{stem}.svg"} <= names
+    for piece in ["pgpe_gamma0.5", "carla_gamma0.5", "cmaes_gamma0.5"]:
+        assert {f"runs/{piece}.npz", f"runs/{piece}.csv"} <= names
+    assert {"table.md", "summary.npz", "reproduction.rrd"} <= names
+    assert not [name for name in names if name.endswith(".part")]
+    table = (out / "table.md").read_text()
+    assert "| PGPE (unimodal) |" in table and "| CMA-ES |" in table
+    assert "wrote" in result.stdout and "| learner |" in result.stdout
+    assert "100%" in result.stderr  # the progress bar
+
+
+def test_the_csv_holds_every_epoch_of_every_run(tiny_run):
+    out, _ = tiny_run
+    csv = out / "runs" / "pgpe_gamma0.5.csv"
+    header = csv.read_text().splitlines()[0]
+    assert header == "epoch,run,a,d,engagement_time_s,velocity_m_per_s,return"
+    data = np.genfromtxt(csv, delimiter=",", skip_header=1)
+    assert data.shape == (30 * 2, 7)
+    with np.load(out / "runs" / "pgpe_gamma0.5.npz") as piece:
+        np.testing.assert_allclose(data[:, 6], piece["returns"].ravel(), atol=1e-9)
+
+
+def test_the_recording_holds_every_learner(tiny_run):
+    from rlviz.streams._recording import read_recording
+
+    out, _ = tiny_run
+    entities = read_recording(out / "reproduction.rrd")
+    for label in ["pgpe", "carla", "cmaes"]:
+        assert f"/{label}/return" in entities and f"/median_return/{label}" in entities
+
+
+def test_the_same_seed_gives_the_same_files(tiny_run, tmp_path):
+    out, _ = tiny_run
+    again = tmp_path / "again"
+    assert _run("reproduce", "--out", str(again), *TINY).returncode == 0
+    first, second = _files(out), _files(again)
+    assert first.keys() == second.keys()
+    # The .rrd's chunks carry ids Rerun draws itself; its data are compared below.
+    different = [name for name in first if first[name] != second[name] and not name.endswith(".rrd")]
+    assert different == []
+    from rlviz.streams._recording import read_recording
+
+    def scalars(path):  # entity -> [(epoch, values)], whatever chunks Rerun cut them into
+        series = {}
+        for entity, batches in read_recording(path).items():
+            rows = [(epoch, [None if v != v else v for v in values])  # NaN (no engagement) != NaN
+                    for batch in batches if "Scalars:scalars" in batch.schema.names
+                    for epoch, values in zip(batch.column("epoch").to_pylist(),
+                                             batch.column("Scalars:scalars").to_pylist())]
+            if rows:
+                series[entity] = sorted(rows, key=lambda row: row[0])
+        return series
+
+    assert scalars(out / "reproduction.rrd") == scalars(again / "reproduction.rrd")
+
+
+def test_another_seed_gives_other_runs(tiny_run, tmp_path):
+    out, _ = tiny_run
+    other = tmp_path / "other"
+    assert _run("reproduce", "--out", str(other), *TINY, "--seed", "1").returncode == 0
+    assert (out / "runs" / "pgpe_gamma0.5.npz").read_bytes() != (other / "runs" / "pgpe_gamma0.5.npz").read_bytes()
+
+
+def test_a_rerun_resumes_from_the_finished_runs(tiny_run, tmp_path):
+    out, _ = tiny_run
+    folder = tmp_path / "resumed"
+    assert _run("reproduce", "--out", str(folder), *TINY).returncode == 0
+    runs = folder / "runs"
+    kept = runs / "pgpe_gamma0.5.npz"
+    kept_stamp = kept.stat().st_mtime_ns
+    (runs / "cmaes_gamma0.5.npz").unlink()  # as if stopped before CMA-ES finished
+    (runs / ".table.md.x1y2.part").write_text("left by a killed run")
+    result = _run("reproduce", "--out", str(folder), *TINY[:-1])
+    assert result.returncode == 0
+    assert kept.stat().st_mtime_ns == kept_stamp  # loaded, not recomputed
+    assert "cmaes_gamma0.5" in result.stderr and "pgpe_gamma0.5" not in result.stderr
+    assert not list(folder.rglob("*.part"))
+    first, resumed = _files(out), _files(folder)
+    assert [name for name in first if first[name] != resumed[name] and not name.endswith(".rrd")] == []
+
+
+def test_ctrl_c_leaves_no_half_written_file_and_a_rerun_finishes(tmp_path):
+    out = tmp_path / "interrupted"
+    args = ["reproduce", "--out", str(out), "--runs", "2", "--epochs", "1500", "--learners", "pgpe", "cmaes"]
+    env = dict(os.environ, MPLBACKEND="Agg")
+    process = subprocess.Popen([sys.executable, "-m", "rlviz", *args], cwd=ROOT, env=env, text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first_line = process.stderr.readline()  # the progress bar's first line: the work has started
+    assert "pgpe_gamma0.5" in first_line
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert not list(out.rglob("*.part"))
+    for npz in out.rglob("*.npz"):  # every file there is whole
+        with np.load(npz) as archive:
+            assert archive.files
+    result = _run(*args, "--quiet")
+    assert result.returncode == 0 and (out / "table.md").is_file()

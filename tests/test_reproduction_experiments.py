@@ -1,0 +1,243 @@
+"""Running the experiments: lockstep groups, CMA-ES, the gamma sweep, four parameters."""
+
+import sys
+
+import numpy as np
+import pytest
+
+from rlviz.clutch import engagement_return, simulate_engagements
+from rlviz.learners.experiment import run_experiment
+from rlviz.reproduction.cmaes import import_cma, run_cmaes
+from rlviz.reproduction.four_params import (continue_in_four_params, extra_parameter_gain,
+                                            four_param_start)
+from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep, tradeoff_points
+from rlviz.reproduction.lockstep import ExperimentSpec, make_learners, run_lockstep
+
+
+# -- lockstep -----------------------------------------------------------------
+
+@pytest.mark.parametrize("learner, extra", [("pg", ()), ("pgpe", ()), ("mmpgpe", (("n_modes", 3),)),
+                                            ("carla", ())])
+def test_one_experiment_in_lockstep_is_run_experiment(learner, extra):
+    (runs,) = run_lockstep([ExperimentSpec(learner, 0.5, hyperparameters=extra)], n_runs=4, n_epochs=60, seed=5)
+    reference = run_experiment(learner, n_runs=4, n_epochs=60, seed=5, **dict(extra))
+    np.testing.assert_array_equal(runs.params, reference.params)
+    np.testing.assert_array_equal(runs.returns, reference.returns)
+    np.testing.assert_array_equal(runs.engagement_time, reference.engagement_time)
+    np.testing.assert_array_equal(runs.velocity, reference.velocity)
+    np.testing.assert_array_equal(runs.final_center, reference.final_params)
+
+
+def test_experiments_in_one_group_match_their_separate_runs():
+    # The simulator's root finder stops when every row of a call has converged, so
+    # rows simulated together differ from rows simulated alone in the last bits
+    # only; the learners carry that on without amplifying it in this many epochs.
+    specs = [ExperimentSpec("pgpe", 0.5), ExperimentSpec("carla", 0.3), ExperimentSpec("pg", 0.8)]
+    together = run_lockstep(specs, n_runs=3, n_epochs=150, seed=2)
+    for spec, runs in zip(specs, together):
+        (alone,) = run_lockstep([spec], n_runs=3, n_epochs=150, seed=2)
+        np.testing.assert_allclose(runs.returns, alone.returns, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(runs.params, alone.params, rtol=0, atol=1e-8)
+
+
+def test_lockstep_returns_use_each_experiments_gamma():
+    runs = run_lockstep([ExperimentSpec("pgpe", 0.2), ExperimentSpec("pgpe", 0.9)], n_runs=2, n_epochs=3)
+    for gamma, r in zip((0.2, 0.9), runs):
+        np.testing.assert_array_equal(r.returns, engagement_return(r.engagement_time, r.velocity, gamma=gamma))
+    # Same learner and seed, different gamma: the first epoch applies the same parameters.
+    np.testing.assert_array_equal(runs[0].params[0], runs[1].params[0])
+
+
+def test_lockstep_reports_every_epoch():
+    seen = []
+    run_lockstep([ExperimentSpec("pg", 0.5)], n_runs=2, n_epochs=4, on_epoch=seen.append)
+    assert seen == [1, 2, 3, 4]
+
+
+def test_runs_started_from_their_own_means_sample_around_them():
+    start = np.array([[0.2, 0.8], [0.9, 0.1]])
+    learners = make_learners(ExperimentSpec("pgpe", 0.5, hyperparameters=(("init_sigma", 0.02),),
+                                            init_mean=start), n_runs=2, seed=0)
+    np.testing.assert_allclose(learners.center(), start)
+    assert np.abs(learners.sample() - start).max() < 0.15
+
+
+def test_an_unknown_learner_is_rejected():
+    with pytest.raises(ValueError, match="learner must be one of"):
+        ExperimentSpec("sgd", 0.5)
+
+
+def test_a_gamma_outside_the_unit_interval_is_rejected():
+    with pytest.raises(ValueError, match="gamma"):
+        ExperimentSpec("pgpe", 1.5)
+
+
+def test_three_parameters_are_rejected():
+    with pytest.raises(ValueError, match="n_params"):
+        ExperimentSpec("pgpe", 0.5, n_params=3)
+
+
+def test_start_means_of_the_wrong_shape_are_rejected():
+    with pytest.raises(ValueError, match="init_mean must have shape"):
+        make_learners(ExperimentSpec("pgpe", 0.5, init_mean=np.zeros((3, 2))), n_runs=2, seed=0)
+
+
+def test_carla_cannot_start_from_a_solution():
+    with pytest.raises(ValueError, match="CARLA"):
+        make_learners(ExperimentSpec("carla", 0.5, init_mean=np.zeros((2, 2))), n_runs=2, seed=0)
+
+
+def test_run_lockstep_needs_an_experiment():
+    with pytest.raises(ValueError, match="at least one"):
+        run_lockstep([], n_runs=2, n_epochs=2)
+
+
+# -- CMA-ES -------------------------------------------------------------------
+
+def _bump(params):
+    r = np.exp(-20.0 * ((params - np.array([0.8, 0.3])) ** 2).sum(axis=1))
+    return np.ones(len(r)), np.zeros(len(r)), r
+
+
+def test_cmaes_climbs_a_smooth_bump():
+    runs = run_cmaes(_bump, n_runs=3, n_epochs=300, seed=1)
+    assert runs.returns[:12].mean() < 0.5 < 0.999 < runs.returns[-12:].min()
+    np.testing.assert_allclose(runs.mean[-1], [[0.8, 0.3]] * 3, atol=1e-3)
+
+
+def test_cmaes_counts_every_candidate_as_an_epoch():
+    calls = []
+
+    def evaluate(params):
+        calls.append(len(params))
+        return _bump(params)
+
+    runs = run_cmaes(evaluate, n_runs=2, n_epochs=20, seed=0)
+    assert runs.popsize == 6  # 4 + floor(3 ln 2)
+    assert calls == [12, 12, 12, 12]  # four generations of 6 candidates for 2 runs, last one cut at 20
+    assert runs.returns.shape == (20, 2) and runs.params.shape == (20, 2, 2)
+
+
+def test_cmaes_stays_in_the_unit_square():
+    def far_corner(params):
+        r = (params ** 2).sum(axis=1)  # best outside [0, 1]^2, beyond (1, 1)
+        return np.ones(len(r)), np.zeros(len(r)), r
+
+    runs = run_cmaes(far_corner, n_runs=2, n_epochs=200, seed=0)
+    assert runs.params.min() >= 0.0 and runs.params.max() <= 1.0
+    assert runs.params[-6:].min() > 0.99
+
+
+def test_cmaes_is_deterministic_and_ignores_the_global_random_state():
+    np.random.seed(1)
+    first = run_cmaes(_bump, n_runs=2, n_epochs=60, seed=3)
+    np.random.seed(2)
+    np.random.random(10)
+    second = run_cmaes(_bump, n_runs=2, n_epochs=60, seed=3)
+    np.testing.assert_array_equal(first.params, second.params)
+    other_seed = run_cmaes(_bump, n_runs=2, n_epochs=60, seed=4)
+    assert not np.array_equal(first.params, other_seed.params)
+
+
+def test_cmaes_run_i_does_not_depend_on_how_many_runs_there_are():
+    few = run_cmaes(_bump, n_runs=2, n_epochs=30, seed=0)
+    many = run_cmaes(_bump, n_runs=4, n_epochs=30, seed=0)
+    np.testing.assert_array_equal(few.params, many.params[:, :2])
+
+
+def test_cmaes_learns_the_clutch():
+    def clutch(params):
+        t_e, v = simulate_engagements(params)
+        return t_e, v, engagement_return(t_e, v, gamma=0.5)
+
+    runs = run_cmaes(clutch, n_runs=4, n_epochs=300, seed=0)
+    assert np.median(runs.returns[-60:]) > np.median(runs.returns[:60]) + 0.15
+
+
+def test_cmaes_rejects_a_start_outside_the_square():
+    with pytest.raises(ValueError, match="x0"):
+        run_cmaes(_bump, x0=1.5)
+
+
+def test_cmaes_rejects_a_step_size_of_zero():
+    with pytest.raises(ValueError, match="sigma0"):
+        run_cmaes(_bump, sigma0=0.0)
+
+
+def test_cmaes_rejects_zero_epochs():
+    with pytest.raises(ValueError, match="n_epochs"):
+        run_cmaes(_bump, n_epochs=0)
+
+
+def test_a_missing_cma_package_says_how_to_install_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "cma", None)
+    with pytest.raises(ImportError, match="pip install"):
+        import_cma()
+
+
+# -- the gamma sweep ----------------------------------------------------------
+
+def test_converged_values_per_run_ignore_missed_engagements():
+    t_e = np.array([[5.0, 5.0], [1.0, np.inf], [3.0, np.inf]])
+    v = np.array([[5.0, 5.0], [1e-3, 0.0], [3e-3, 0.0]])
+    r = np.array([[5.0, 5.0], [0.3, 0.0], [0.1, 0.0]])
+    t_run, v_run, mean = converged_per_run(t_e, v, r, last=2)
+    assert t_run[0] == 2.0 and v_run[0] == 2e-3 and np.isnan(t_run[1]) and np.isnan(v_run[1])
+    np.testing.assert_allclose(mean, [0.2, 0.0])
+
+
+def test_the_tradeoff_takes_the_median_runs_solution():
+    returns = np.array([[0.1, 0.5, 0.3, 0.2, 0.4]] * 3)
+    centers = np.arange(10.0).reshape(5, 2) / 10
+    history = {"engagement_time": np.ones((3, 5)), "velocity": np.full((3, 5), 1e-3), "returns": returns,
+               "final_center": centers}
+    curve = tradeoff_points({0.7: history, 0.3: history}, last=3)
+    assert curve.gammas.tolist() == [0.3, 0.7]
+    assert curve.median_run.tolist() == [2, 2]  # returns sorted: 0.1, 0.2, 0.3 (run 2), 0.4, 0.5
+    np.testing.assert_array_equal(curve.solutions, [centers[2], centers[2]])
+    assert curve.returns.tolist() == [0.3, 0.3]
+
+
+def test_a_larger_gamma_gives_a_smoother_later_engagement():
+    # The paper (section IV): a low gamma favours early engagements, a high one smooth ones.
+    curve = gamma_sweep([0.1, 0.9], learner="pgpe", n_runs=5, n_epochs=600, seed=0)
+    assert curve.velocity[1] < curve.velocity[0]
+    assert curve.engagement_time[1] > curve.engagement_time[0]
+
+
+def test_tradeoff_points_need_a_gamma():
+    with pytest.raises(ValueError, match="at least one"):
+        tradeoff_points({})
+
+
+# -- four parameters ----------------------------------------------------------
+
+def test_the_four_parameter_start_is_the_same_engagement():
+    ad = np.array([[0.85, 0.2], [0.5, 0.5], [0.0, 1.0]])
+    start = four_param_start(ad)
+    np.testing.assert_array_equal(start[:, 1], 0.0)
+    np.testing.assert_array_equal(start[:, 2], ad[:, 1])
+    for x, y in zip(simulate_engagements(ad), simulate_engagements(start)):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_four_param_start_rejects_four_parameters():
+    with pytest.raises(ValueError, match="a, d"):
+        four_param_start(np.zeros((2, 4)))
+
+
+def test_both_continuations_start_from_the_solution():
+    start = np.array([[0.85, 0.2], [0.8, 0.25]])
+    two, four = continue_in_four_params(start, learner="pgpe", n_epochs=4, init_sigma=0.01)
+    np.testing.assert_allclose(two.params[0], start, atol=0.05)
+    np.testing.assert_allclose(four.params[0], four_param_start(start), atol=0.05)
+
+
+def test_extra_parameter_gain_compares_the_final_returns():
+    two = {"engagement_time": np.ones((4, 2)), "velocity": np.full((4, 2), 2e-3), "returns": np.full((4, 2), 0.5)}
+    four = dict(two, returns=np.array([[0.5, 0.5], [0.5, 0.5], [0.6, 0.45], [0.6, 0.45]]),
+                velocity=np.full((4, 2), 1e-3))
+    gain = extra_parameter_gain(two, four, last=2)
+    assert gain.returns_2 == 0.5 and gain.returns_4 == pytest.approx(0.525)
+    assert gain.gain == pytest.approx(0.025) and gain.runs_improved == 0.5
+    assert gain.velocity_4 == 1e-3

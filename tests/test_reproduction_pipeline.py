@@ -1,0 +1,118 @@
+"""The reproduction's pieces: computed once, resumed, recomputed whole when a group is incomplete."""
+
+import numpy as np
+import pytest
+
+from rlviz.reproduction import outputs, pipeline
+from rlviz.reproduction.pipeline import ReproductionSettings, load_histories, reproduce
+
+SMALL = dict(learners=("pgpe", "carla", "cmaes"), n_runs=2, n_epochs=20)
+
+
+@pytest.fixture
+def counted(monkeypatch):
+    """Count the lockstep groups and CMA-ES runs computed; skip the (slow) figures and files."""
+    calls = {"lockstep": [], "cmaes": 0}
+    real_lockstep, real_cmaes = pipeline.run_lockstep, pipeline._cmaes_runs
+
+    def lockstep(specs, **kwargs):
+        calls["lockstep"].append([spec.learner for spec in specs])
+        return real_lockstep(specs, **kwargs)
+
+    def cmaes(*args, **kwargs):
+        calls["cmaes"] += 1
+        return real_cmaes(*args, **kwargs)
+
+    monkeypatch.setattr(pipeline, "run_lockstep", lockstep)
+    monkeypatch.setattr(pipeline, "_cmaes_runs", cmaes)
+    for name in ("write_comparison", "write_sweep", "write_four_params", "write_recording"):
+        monkeypatch.setattr(outputs, name, lambda *args, **kwargs: [])
+    return calls
+
+
+def test_a_rerun_computes_nothing(tmp_path, counted):
+    settings = ReproductionSettings(**SMALL)
+    reproduce(tmp_path, settings)
+    assert counted["lockstep"] == [["pgpe", "carla"]] and counted["cmaes"] == 1
+    before = {p.name: p.read_bytes() for p in (tmp_path / "runs").iterdir()}
+    reproduce(tmp_path, settings)
+    assert counted["lockstep"] == [["pgpe", "carla"]] and counted["cmaes"] == 1
+    assert {p.name: p.read_bytes() for p in (tmp_path / "runs").iterdir()} == before
+
+
+def test_an_incomplete_group_is_recomputed_whole_and_gives_the_same_bytes(tmp_path, counted):
+    settings = ReproductionSettings(**SMALL)
+    reproduce(tmp_path, settings)
+    pgpe = (tmp_path / "runs" / "pgpe_gamma0.5.npz").read_bytes()
+    (tmp_path / "runs" / "carla_gamma0.5.npz").unlink()
+    reproduce(tmp_path, settings)
+    assert counted["lockstep"] == [["pgpe", "carla"], ["pgpe", "carla"]] and counted["cmaes"] == 1
+    assert (tmp_path / "runs" / "pgpe_gamma0.5.npz").read_bytes() == pgpe
+
+
+def test_other_settings_recompute(tmp_path, counted):
+    reproduce(tmp_path, ReproductionSettings(**SMALL))
+    reproduce(tmp_path, ReproductionSettings(**dict(SMALL, n_epochs=25)))
+    assert len(counted["lockstep"]) == 2 and counted["cmaes"] == 2
+    with np.load(tmp_path / "runs" / "pgpe_gamma0.5.npz") as piece:
+        assert piece["returns"].shape == (25, 2)
+
+
+def test_load_histories_returns_the_comparison(tmp_path, counted):
+    settings = ReproductionSettings(**SMALL)
+    reproduce(tmp_path, settings)
+    histories = load_histories(tmp_path, settings)
+    assert list(histories) == ["pgpe", "carla", "cmaes"]
+    assert histories["carla"]["returns"].shape == (20, 2)
+    assert load_histories(tmp_path, ReproductionSettings(**dict(SMALL, seed=3))) == {}
+
+
+def test_a_sweep_reuses_the_comparison_at_its_gamma(tmp_path, counted):
+    reproduce(tmp_path, ReproductionSettings(learners=("pgpe",), n_runs=2, n_epochs=20, gammas=(0.3, 0.5)))
+    # The comparison at 0.5 (pgpe alone), then the sweep's remaining gamma.
+    assert counted["lockstep"] == [["pgpe"], ["pgpe"]]
+    assert {p.name for p in (tmp_path / "runs").glob("*.npz")} == {"pgpe_gamma0.5.npz", "pgpe_gamma0.3.npz"}
+
+
+def test_four_parameters_continue_from_the_comparison(tmp_path, counted):
+    reproduce(tmp_path, ReproductionSettings(learners=("pgpe", "carla"), n_runs=2, n_epochs=20, n_params=4))
+    with np.load(tmp_path / "runs" / "continued_4params_pgpe_gamma0.5.npz") as four, \
+            np.load(tmp_path / "runs" / "pgpe_gamma0.5.npz") as start:
+        assert four["params"].shape == (20, 2, 4)
+        a, d = start["final_center"][:, 0], start["final_center"][:, 1]
+        np.testing.assert_allclose(four["params"][0][:, [0, 2, 3]], np.column_stack([a, d, d]), atol=0.1)
+
+
+def test_four_parameters_with_cmaes_add_cmaes_in_four_parameters(tmp_path, counted):
+    reproduce(tmp_path, ReproductionSettings(learners=("pgpe", "cmaes"), n_runs=2, n_epochs=12, n_params=4))
+    assert counted["cmaes"] == 2  # the comparison's, then the four-parameter one
+    with np.load(tmp_path / "runs" / "four_params_cmaes_gamma0.5.npz") as piece:
+        assert piece["params"].shape == (12, 2, 4)
+
+
+def test_an_output_path_that_is_a_file_is_refused(tmp_path):
+    path = tmp_path / "file"
+    path.write_text("x")
+    with pytest.raises(NotADirectoryError, match="is a file"):
+        reproduce(path, ReproductionSettings(**SMALL))
+
+
+@pytest.mark.parametrize("bad, message", [
+    (dict(learners=("sgd",)), "unknown learner"),
+    (dict(learners=()), "at least one learner"),
+    (dict(gammas=(1.2,)), "gamma"),
+    (dict(gammas=()), "at least one gamma"),
+    (dict(n_params=3), "n_params"),
+    (dict(n_runs=0), "n_runs"),
+    (dict(n_epochs=0), "n_epochs"),
+    (dict(n_modes=(0,)), "n_modes"),
+    (dict(learners=("carla",), n_params=4), "learners must include"),
+])
+def test_bad_settings_are_refused(bad, message):
+    with pytest.raises(ValueError, match=message):
+        ReproductionSettings(**bad)
+
+
+def test_labels_name_each_number_of_modes():
+    settings = ReproductionSettings(learners=("pg", "mmpgpe"), n_modes=(2, 3, 2))
+    assert pipeline.learner_labels(settings) == ["pg", "mmpgpe2", "mmpgpe3"]
