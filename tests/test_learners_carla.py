@@ -1,4 +1,7 @@
-"""Continuous action reinforcement learning automata (the paper's eq. 10)."""
+"""Continuous action reinforcement learning automata.
+
+Eq. (10) of Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement".
+"""
 
 import numpy as np
 import pytest
@@ -129,6 +132,17 @@ def test_a_grid_not_equally_spaced_raises():
         carla_update(np.ones(3), [0.0, 0.2, 1.0], 0.5, 1.0)
 
 
+@pytest.mark.parametrize("lambda_", [0.0, -0.05])
+def test_update_with_a_spreading_rate_not_positive_raises(lambda_):
+    with pytest.raises(ValueError, match="lambda_ must be > 0"):
+        carla_update(np.ones(3), np.linspace(0, 1, 3), 0.5, 1.0, lambda_=lambda_)
+
+
+def test_update_on_a_grid_of_one_point_raises():
+    with pytest.raises(ValueError, match="grid must have at least 2 points"):
+        carla_update(np.ones(1), [0.5], 0.5, 1.0)
+
+
 def test_negative_density_raises():
     with pytest.raises(ValueError, match="density must be >= 0"):
         carla_sample(np.array([1.0, -1.0, 1.0]), np.linspace(0, 1, 3), 0.5)
@@ -142,3 +156,32 @@ def test_learns_a_smooth_objective():
         learner.update(1 - np.abs(params - target).sum(axis=1))
     assert np.abs(learner.center - target).max() < 0.05
 
+
+
+def test_the_learners_update_is_carla_update_bit_for_bit():
+    """The learner skips the bell where beta = 0; carla_update computes it everywhere."""
+    learner = CARLA(2, n_runs=8, seed=3, n_grid=101)
+    rng = np.random.default_rng(0)
+    skipped = 0
+    for _ in range(40):
+        before = learner.densities.copy()
+        params = learner.sample()
+        learner.update(rng.random(8))
+        skipped += int((learner.beta == 0).sum())
+        expected = carla_update(before, learner.grid, params, learner.beta[:, None],
+                                alpha=learner.alpha, lambda_=learner.lambda_)
+        assert np.array_equal(learner.densities, expected)
+    assert skipped > 0
+
+
+@pytest.mark.parametrize("n", [1, 2, 5, 6])
+def test_reinforcement_median_is_numpys(n):
+    from rlviz.learners.carla import _median
+
+    memory = np.random.default_rng(n).random((4, n))
+    assert np.array_equal(_median(memory), np.median(memory, axis=1))
+
+
+def test_reinforcement_with_returns_not_one_per_row_of_memory_raises():
+    with pytest.raises(ValueError, match=r"returns must have shape \(n_runs,\) = \(2,\)"):
+        carla_reinforcement([0.1, 0.2, 0.3], np.zeros((2, 4)))

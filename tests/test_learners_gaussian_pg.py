@@ -1,4 +1,7 @@
-"""Gaussian policy gradient: the seed's eq. (7) for a single-stage Gaussian policy."""
+"""Gaussian policy gradient for a single-stage Gaussian policy.
+
+Eq. (7) of Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement".
+"""
 
 import numpy as np
 import pytest
@@ -90,3 +93,10 @@ def test_learns_a_smooth_objective():
         params = learner.sample()
         learner.update(1 - np.abs(params - target).sum(axis=1))
     assert np.abs(learner.mean - target).max() < 0.05
+
+
+def test_step_with_returns_of_the_wrong_shape_raises():
+    with pytest.raises(ValueError, match=r"returns must have shape \(n_runs,\) = \(2,\)"):
+        gaussian_pg_step(np.zeros((2, 1)), np.ones((2, 1)), np.zeros((2, 1)), [0.1, 0.2, 0.3], [0.0, 0.0])
+    with pytest.raises(ValueError, match="mean and action must have the same shape"):
+        gaussian_pg_step(np.zeros((2, 1)), np.ones((2, 1)), np.zeros((2, 2)), [0.1, 0.2], [0.0, 0.0])

@@ -194,6 +194,13 @@ def test_learning_rate_not_positive_raises(learner, alpha):
         make_learner(learner, alpha=alpha)
 
 
+@pytest.mark.parametrize("learner, rate", [("pg", "alpha_sigma"), ("pgpe", "alpha_sigma"),
+                                           ("mmpgpe", "alpha_sigma"), ("mmpgpe", "alpha_weights")])
+def test_other_learning_rates_not_positive_raise(learner, rate):
+    with pytest.raises(ValueError, match=f"{rate} must be > 0"):
+        make_learner(learner, **{rate: 0.0})
+
+
 @pytest.mark.parametrize("modes", [0, -1])
 def test_fewer_than_one_mode_raises(modes):
     with pytest.raises(ValueError, match="n_modes must be an integer >= 1"):

@@ -1,4 +1,7 @@
-"""Multimodal PGPE (the paper's eq. 9): the mixture's gradient, the simplex, and K = 1 = PGPE."""
+"""Multimodal PGPE: the mixture's gradient, the simplex, and K = 1 = PGPE.
+
+Eq. (9) of Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement".
+"""
 
 import numpy as np
 import pytest
@@ -54,7 +57,7 @@ def test_responsibilities_sum_to_one_even_far_from_every_mode():
 
 
 def _history(learner, n_epochs, target=np.array([0.7, 0.35])):
-    params, states = [], []
+    params = []
     for _ in range(n_epochs):
         p = learner.sample()
         params.append(p)
@@ -124,3 +127,10 @@ def test_learns_a_smooth_objective(n_modes):
         params = learner.sample()
         learner.update(1 - np.abs(params - target).sum(axis=1))
     assert np.abs(learner.center - target).max() < 0.05
+
+
+def test_step_with_mismatched_shapes_raises():
+    with pytest.raises(ValueError, match=r"r_t must have shape \(n_runs,\) = \(1,\)"):
+        mixture_pgpe_step([[[0.0]]], [[[0.5]]], [[[0.2]]], [[0.6]], [[0.4]], [0.5, 0.5], [0.2])
+    with pytest.raises(ValueError, match="theta_plus and means"):
+        mixture_pgpe_step([[[0.0]]], [[[0.5]]], [[[0.2]]], [[0.6, 0.1]], [[0.4]], [0.5], [0.2])

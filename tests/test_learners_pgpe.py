@@ -81,3 +81,8 @@ def test_learns_a_smooth_objective():
         params = learner.sample()
         learner.update(1 - np.abs(params - target).sum(axis=1))
     assert np.abs(learner.mean - target).max() < 0.03
+
+
+def test_step_with_normalised_returns_of_the_wrong_shape_raises():
+    with pytest.raises(ValueError, match=r"r_s must have shape \(n_runs,\) = \(1,\)"):
+        pgpe_symmetric_step([[0.5]], [[0.2]], [[0.1]], [0.5], [0.2, 0.1])

@@ -71,7 +71,7 @@ def test_player_update_and_step_move_the_artists(history, landscape):
     assert player.epoch == 13 and player.slider.value == 13
     player.slider.value = 20  # what the Play button does through the jslink
     assert player.epoch == 20
-    assert player.slice.title.get_text().startswith("epoch 20:")
+    assert player.caption.value == plots.epoch_caption(history, 20)
     with pytest.raises(ValueError, match="epoch must be in"):
         player.update(epoch=40)
     plt.close("all")
@@ -118,6 +118,8 @@ def test_spreading_rate_slider_switches_runs():
     assert np.array_equal(explorer.line_a.get_ydata(), explorer.results[1].densities[-1, 0, 0])
     with pytest.raises(ValueError, match="lambdas must be > 0"):
         SpreadingRateExplorer((0.0,))
+    with pytest.raises(ValueError, match=r"index must be in \[0, 1\]; got 2"):
+        SpreadingRateExplorer((0.02, 0.2), index=2)
     plt.close("all")
 
 
@@ -132,8 +134,20 @@ def test_parameter_exploration_gives_smoother_signals_than_action_noise():
     assert ((noisy >= 0.1) & (noisy <= 1)).all() and ((smooth >= 0.1) & (smooth <= 1)).all()
     # The parametric signal only jumps once (end of the pulse); the noisy one jumps every step.
     assert signal_roughness(smooth).max() < 0.2 * signal_roughness(noisy).min()
-    # Each parameter-noise signal is exactly the clutch signal of some parameters.
-    assert np.allclose(smooth[0], 1.0)
+
+
+def test_exploration_signals_are_their_formulas():
+    """u(t; theta) + sigma xi_t, clipped to [0.1, 1]; and u(t; clip(mu + sigma z)), one z per signal."""
+    from rlviz import clutch_signal
+    from rlviz.learners import action_noise_signals, parameter_noise_signals
+
+    t = np.linspace(0, 1.5, 151)
+    noisy = action_noise_signals([0.6, 0.4], t, sigma=0.05, rng=np.random.default_rng(3), n_draws=4)
+    xi = np.random.default_rng(3).standard_normal((t.size, 4))
+    assert np.array_equal(noisy, np.clip(clutch_signal([0.6, 0.4], t)[:, None] + 0.05 * xi, 0.1, 1.0))
+    smooth = parameter_noise_signals([0.6, 0.98], t, sigma=0.05, rng=np.random.default_rng(4), n_draws=4)
+    theta = np.clip([0.6, 0.98] + 0.05 * np.random.default_rng(4).standard_normal((4, 2)), 0, 1)
+    assert np.array_equal(smooth, np.column_stack([clutch_signal(row, t) for row in theta]))
 
 
 def test_exploration_bad_input():
@@ -153,8 +167,8 @@ def test_symmetric_pair_is_drawn_through_the_mean(history, landscape):
     plus, minus = history.params[6, 0], history.params[7, 0]
     assert np.allclose(artists.partner.get_xydata()[0], minus)
     mean = history.states[6]["mean"][0]
-    if ((plus > 0) & (plus < 1) & (minus > 0) & (minus < 1)).all():
-        assert np.allclose((plus + minus) / 2, mean)
+    assert ((plus > 0) & (plus < 1) & (minus > 0) & (minus < 1)).all(), "this pair was not clipped"
+    assert np.allclose((plus + minus) / 2, mean)
     plots.update_distribution_on_landscape(artists, history, 7)
     assert np.allclose(artists.partner.get_xydata()[0], plus)
     plt.close("all")
@@ -183,3 +197,74 @@ def test_player_frames_are_blitted_and_change_the_pixels(history, landscape):
     player.fig.canvas.draw()
     assert np.array_equal(after, np.asarray(player.fig.canvas.buffer_rgba()))
     plt.close("all")
+
+
+def test_blended_frame_is_the_overlay_blended_pixel_by_pixel(history, landscape):
+    background = plots.landscape_background(landscape, size_px=60)
+    artists = plots.draw_distribution_on_landscape(history, 11, ax=plt.subplots()[1], background=background,
+                                                   color="tab:green")
+    frame = artists.density.get_array()
+    assert frame.dtype == np.uint8 and frame.shape == (60, 60, 4)
+    # The reference: the joint density's overlay (_overlay_rgba), read at each pixel's
+    # nearest grid point, blended over the picture with its own alpha.
+    marginals = history.densities[12, 0]
+    overlay = plots._overlay_rgba(marginals[1][:, None] * marginals[0][None, :], "tab:green")
+    centres = (np.arange(60) + 0.5) / 60
+    nearest = np.clip(np.searchsorted(history.snapshot_grid, centres), 0, history.snapshot_grid.size - 1)
+    pixel = overlay[nearest[:, None], nearest[None, :]]
+    alpha = pixel[..., 3:]
+    picture = background[::-1, :, :3].astype(float)
+    expected = picture * (1 - alpha) + 255 * pixel[..., :3] * alpha
+    assert np.abs(frame[..., :3] - expected).max() <= 1.0
+    assert (frame[..., 3] == 255).all()
+    plt.close("all")
+
+
+def test_trailing_mean_is_the_mean_of_the_last_window_epochs():
+    returns = np.random.default_rng(0).random((30, 3))
+    trailing = plots.trailing_mean(returns, 7)
+    for t in range(30):
+        assert np.allclose(trailing[t], returns[max(0, t - 6):t + 1].mean(axis=0))
+    assert np.allclose(plots.trailing_mean(returns, 1), returns)
+
+
+@pytest.mark.parametrize("window", [0, -3])
+def test_trailing_window_below_one_raises(window):
+    with pytest.raises(ValueError, match="window must be an integer >= 1"):
+        plots.draw_return_curve(np.zeros((5, 2)), window=window)
+
+
+def test_return_curve_rejects_non_finite_returns():
+    with pytest.raises(ValueError, match="returns must be finite"):
+        plots.draw_return_curve(np.array([[0.1], [np.nan]]))
+
+
+def test_player_slice_has_a_fixed_title_and_the_caption_moves(history, landscape):
+    player = LearnerPlayer(history, landscape, dpi=72)
+    assert player.fig.dpi == 72
+    assert player.slice.title is None  # the caption is a widget: changing it redraws nothing
+    title = player.slice.ax.get_title()
+    player.update(epoch=5)
+    assert player.slice.ax.get_title() == title
+    assert player.caption.value.startswith("epoch 5: a_0 = (")
+    with pytest.raises(ValueError, match="dpi must be > 0"):
+        LearnerPlayer(history, dpi=0)
+    with pytest.raises(ValueError, match=r"param must be in \[0, 1\]; got 2"):
+        LearnerPlayer(history, param=2)
+    plt.close("all")
+
+
+def test_training_blueprint_names_the_density_views_by_each_learners_title():
+    from rlviz.learners import CARLA
+    from rlviz.streams.training import training_blueprint
+
+    def view_names(container):
+        names = [container.name] if isinstance(getattr(container, "name", None), str) else []
+        for child in getattr(container, "contents", None) or []:
+            names += view_names(child)
+        return names
+
+    blueprint = training_blueprint(["pg", "automata"], titles={"automata": CARLA.title})
+    names = view_names(blueprint.root_container)
+    assert "continuous action reinforcement learning automata (CARLA): density of d" in names
+    assert "pg: density of a" in names

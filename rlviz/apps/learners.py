@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import check_positive_int
+from rlviz._validation import check_positive, check_positive_int
+from rlviz.apps._canvas import canvas_widget
 from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice,
-                                  draw_return_curve, update_distribution_on_landscape,
-                                  update_distribution_slice, update_return_curve)
+                                  draw_return_curve, epoch_caption, trailing_mean,
+                                  update_distribution_on_landscape, update_distribution_slice,
+                                  update_return_curve)
 
 __all__ = ["LearnerPlayer", "SpreadingRateExplorer"]
 
@@ -56,13 +58,6 @@ class _Blitter:
         self.canvas.blit(self.canvas.figure.bbox)
 
 
-def _canvas_widget(fig):
-    """The figure's canvas when it is a widget (ipympl); otherwise an empty placeholder."""
-    import ipywidgets as widgets
-
-    return fig.canvas if isinstance(fig.canvas, widgets.DOMWidget) else widgets.Output()
-
-
 class LearnerPlayer:
     """Play / Step through a recorded training run of one learner.
 
@@ -87,17 +82,25 @@ class LearnerPlayer:
     pairs : bool
         Draw PGPE's symmetric pairs on the landscape (see
         :func:`rlviz.plots.learners.draw_distribution_on_landscape`).
+    dpi : float
+        Resolution of the live figure.  Every frame is rendered and sent to
+        the browser as an image, so fewer pixels mean more frames per second;
+        80 keeps the text sharp and the figure within a notebook's width.
 
     Attributes
     ----------
     widget : ipywidgets.VBox
-        The controls and the figure; display it in a notebook.
+        The controls, the epoch's caption and the figure; display it in a notebook.
+    caption : ipywidgets.Label
+        :func:`rlviz.plots.learners.epoch_caption` of the epoch shown: the
+        browser lays out this text, so changing it every frame costs the
+        figure nothing.
     epoch : int
         The epoch shown.
     """
 
     def __init__(self, history, landscape=None, *, run: int = 0, param: int = 0, n_shown: int | None = None,
-                 interval_ms: int = 60, title: str | None = None, pairs: bool = False):
+                 interval_ms: int = 60, title: str | None = None, pairs: bool = False, dpi: float = 80):
         import ipywidgets as widgets
         import matplotlib.pyplot as plt
 
@@ -112,13 +115,16 @@ class LearnerPlayer:
         self.n_shown = limit if n_shown is None else min(check_positive_int(n_shown, "n_shown"), limit)
         if not 0 <= run < history.params.shape[1]:
             raise ValueError(f"run must be in [0, {history.params.shape[1] - 1}]; got {run}")
+        if not 0 <= param < history.params.shape[2]:
+            raise ValueError(f"param must be in [0, {history.params.shape[2] - 1}]; got {param}")
         self.history, self.run, self.param = history, int(run), int(param)
         self.epoch = 0
         n_panels = 3 if landscape is not None else 2
         with plt.ioff():
             self.fig, axes = plt.subplots(1, n_panels, figsize=(5.0 * n_panels, 4.2),
+                                          dpi=check_positive(dpi, "dpi"),
                                           gridspec_kw={"width_ratios": [1, 1.15, 1][:n_panels]})
-        self.slice = draw_distribution_slice(history, 0, run=run, param=param, ax=axes[0])
+        self.slice = draw_distribution_slice(history, 0, run=run, param=param, ax=axes[0], caption=False)
         self.joint = None
         if landscape is not None:
             # The landscape is drawn once, off screen; each frame blends the density into
@@ -147,11 +153,10 @@ class LearnerPlayer:
             self.fig.suptitle(title, fontsize=11)
         self.fig.tight_layout(rect=(0, 0.08, 1, 1))
 
-        moving = [self.slice.before, self.slice.after, self.slice.action, self.slice.title,
-                  self.curve.marker]
+        moving = [self.slice.before, self.slice.after, self.slice.action, self.curve.marker]
         if self.joint is not None:
             moving += [self.joint.density, self.joint.trail, self.joint.pair, self.joint.partner,
-                       self.joint.sample, self.joint.center, self.joint.title]
+                       self.joint.sample, self.joint.center]
         self._blitter = _Blitter(self.fig.canvas, moving)
         self.slider = widgets.IntSlider(value=0, min=0, max=self.n_shown - 1, description="epoch",
                                         continuous_update=True, layout=widgets.Layout(width="420px"))
@@ -161,8 +166,9 @@ class LearnerPlayer:
         self.step_button = widgets.Button(description="Step", tooltip="one epoch: draw, evaluate, update")
         self.slider.observe(self._on_slider, names="value")
         self.step_button.on_click(lambda _: self.step())
+        self.caption = widgets.Label(value=epoch_caption(history, 0, run=self.run))
         self.widget = widgets.VBox([widgets.HBox([self.play, self.step_button, self.slider]),
-                                    _canvas_widget(self.fig)])
+                                    self.caption, canvas_widget(self.fig)])
 
     def _on_slider(self, change) -> None:
         if change["new"] != self.epoch:  # not the echo of update() moving the slider
@@ -179,6 +185,7 @@ class LearnerPlayer:
         if self.joint is not None:
             update_distribution_on_landscape(self.joint, self.history, epoch, run=self.run)
         update_return_curve(self.curve, epoch)
+        self.caption.value = epoch_caption(self.history, epoch, run=self.run)
         if self.slider.value != epoch:
             self.slider.value = epoch  # keeps the controls in step when called from code
         # A rescaled density axis needs its ticks redrawn: a full draw; otherwise blit.
@@ -203,6 +210,8 @@ class SpreadingRateExplorer:
         The slider's spreading rates (each > 0).
     n_epochs, n_runs, seed, gamma
         The runs' settings (as in :func:`rlviz.run_experiment`).
+    index : int
+        The position of the slider at first (0-based, into ``lambdas``).
 
     Attributes
     ----------
@@ -216,12 +225,14 @@ class SpreadingRateExplorer:
         import ipywidgets as widgets
         import matplotlib.pyplot as plt
 
-        from rlviz._validation import check_positive
-
         self.lambdas = [check_positive(value, "lambdas") for value in lambdas]
         if not self.lambdas:
             raise ValueError("lambdas must hold at least one spreading rate")
-        self.n_epochs, self.n_runs, self.seed, self.gamma = int(n_epochs), int(n_runs), seed, gamma
+        self.n_epochs = check_positive_int(n_epochs, "n_epochs")
+        self.n_runs = check_positive_int(n_runs, "n_runs")
+        self.seed, self.gamma = seed, gamma
+        if not 0 <= index < len(self.lambdas):
+            raise ValueError(f"index must be in [0, {len(self.lambdas) - 1}]; got {index}")
         self.results: dict = {}
         with plt.ioff():
             self.fig, (self.ax_density, self.ax_curve) = plt.subplots(1, 2, figsize=(10, 3.9))
@@ -243,10 +254,10 @@ class SpreadingRateExplorer:
         self.fig.tight_layout()
         self.fig.subplots_adjust(top=0.78)  # room for the two-line title
         self.slider = widgets.SelectionSlider(options=[(f"{v:g}", i) for i, v in enumerate(self.lambdas)],
-                                              value=min(index, len(self.lambdas) - 1),
+                                              value=index,
                                               description="lambda", continuous_update=False)
         self.slider.observe(lambda change: self.update(index=change["new"]), names="value")
-        self.widget = widgets.VBox([self.slider, _canvas_widget(self.fig)])
+        self.widget = widgets.VBox([self.slider, canvas_widget(self.fig)])
         self.update(index=self.slider.value)
 
     def result(self, index: int):
@@ -268,10 +279,7 @@ class SpreadingRateExplorer:
         self.line_a.set_ydata(final[0])
         self.line_d.set_ydata(final[1])
         self.ax_density.set_ylim(0, 1.05 * float(final.max()))
-        window = 20
-        cumulative = np.cumsum(result.returns, axis=0)
-        padded = np.vstack([np.zeros((window, self.n_runs)), cumulative])
-        trailing = (cumulative - padded[:-window]) / np.minimum(np.arange(1, self.n_epochs + 1), window)[:, None]
+        trailing = trailing_mean(result.returns, 20)
         self.median.set_data(np.arange(self.n_epochs), np.median(trailing, axis=1))
         last = result.returns[-50:].mean()
         self.title.set_text(f"continuous action reinforcement learning automata (CARLA)\nspreading rate "

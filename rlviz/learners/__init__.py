@@ -1,4 +1,7 @@
-"""The clutch learners: direct policy search over the signal's parameters (the clutch paper, section III).
+"""The clutch learners: direct policy search over the signal's parameters.
+
+The three methods of section III of Gagliolo et al.,
+"Policy search reinforcement learning for automatic wet clutch engagement" (the clutch paper).
 
 One module per learner, all sharing :class:`rlviz.learners.base.Learner`'s
 ``sample()`` / ``update(returns)`` loop; :func:`run_experiment` runs any of

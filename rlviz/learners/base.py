@@ -1,6 +1,7 @@
 """The interface every clutch learner shares, and the per-run random streams.
 
-The clutch paper (seed ``004``, section III and IV) poses the engagement as a
+The clutch paper (Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement",
+sections III and IV) poses the engagement as a
 *stateless, single-stage* problem: a policy is a probability distribution over
 the signal's parameters in :math:`[0, 1]^k`; one epoch draws one parameter
 vector, runs one engagement and observes one return; the distribution is then
@@ -32,9 +33,16 @@ import numbers
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int
+from rlviz._validation import as_finite_array, check_positive, check_positive_int
 
 __all__ = ["Learner", "RunStreams"]
+
+
+def _check_per_run(values: np.ndarray, name: str, n_runs: int) -> None:
+    """Raise unless ``values`` holds one number per run, shape ``(n_runs,)``."""
+    if values.shape != (n_runs,):
+        raise ValueError(f"{name} must have shape (n_runs,) = ({n_runs},), one value per run; "
+                         f"got shape {values.shape}")
 
 # How many epochs' worth of numbers each run draws at once.  Any value gives the
 # same numbers (see the module docstring); this one only trades memory for the
@@ -208,6 +216,14 @@ class Learner(abc.ABC):
                 f"got shape {returns.shape}"
             )
         return returns
+
+    @staticmethod
+    def _check_sigma_bounds(sigma_min, sigma_max) -> tuple[float, float]:
+        """The bounds a Gaussian learner keeps its sigmas in: both > 0, in order."""
+        sigma_min, sigma_max = check_positive(sigma_min, "sigma_min"), check_positive(sigma_max, "sigma_max")
+        if sigma_max < sigma_min:
+            raise ValueError(f"sigma_max must be >= sigma_min; got {sigma_max} < {sigma_min}")
+        return sigma_min, sigma_max
 
     @staticmethod
     def _check_grid(grid) -> np.ndarray:

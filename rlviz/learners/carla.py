@@ -1,6 +1,7 @@
 """Continuous action reinforcement learning automata (CARLA), Howell et al. 1997.
 
-The seed ``004`` (section III-C, eq. 10) keeps a non-parametric density
+The clutch paper (Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement",
+section III-C, eq. (10)) keeps a non-parametric density
 :math:`f(a)` over each parameter, stored on an equally spaced grid and
 initially uniform.  After each epoch the action taken is reinforced by mixing
 the density with a Gaussian bell of fixed width :math:`\\lambda` (the
@@ -14,7 +15,7 @@ reward, and the result is renormalised:
     \\quad \\forall a \\in \\mathcal{A}                                   \\quad (10)
 
 with :math:`\\gamma_t` the normalising constant.  The amplitude follows
-Rodriguez et al. (2011, the seed's reference [5]): the reward relative to the
+Rodríguez, Grau and Nowé (2011, the clutch paper's reference [5]): the reward relative to the
 rewards remembered,
 
 .. math::
@@ -30,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive, check_positive_int
-from rlviz.learners.base import Learner
+from rlviz.learners.base import Learner, _check_per_run
 
 __all__ = ["CARLA", "carla_reinforcement", "carla_update", "carla_sample"]
 
@@ -58,7 +59,7 @@ def carla_reinforcement(returns, memory):
         \\beta_t = \\min\\left(1, \\max\\left(0,
             \\frac{r_t - r_\\mathrm{med}}{r_\\mathrm{max} - r_\\mathrm{med}}\\right)\\right)
 
-    (Rodriguez, Grau and Nowé 2011, the seed's reference [5]).  A reward at or
+    (Rodríguez, Grau and Nowé 2011, the clutch paper's reference [5]).  A reward at or
     below the median does not reinforce; the best reward remembered gives the
     full bell.
 
@@ -69,12 +70,24 @@ def carla_reinforcement(returns, memory):
     """
     returns = as_finite_array(returns, "returns", ndim_min=1, ndim_max=1)
     memory = as_finite_array(memory, "memory", ndim_min=2, ndim_max=2)
+    _check_per_run(returns, "returns", memory.shape[0])
     return _reinforcement(returns, memory)
+
+
+def _median(memory):
+    # np.median(memory, axis=1) without its generic machinery (most of its cost on
+    # a (25, 100) window): the same partition and the same arithmetic, so the same bits.
+    n = memory.shape[1]
+    half = n // 2
+    if n % 2:
+        return np.partition(memory, half, axis=1)[:, half]
+    middle = np.partition(memory, (half - 1, half), axis=1)
+    return (middle[:, half - 1] + middle[:, half]) / 2
 
 
 def _reinforcement(returns, memory):
     # carla_reinforcement without the checks, for the learner's inner loop.
-    median = np.median(memory, axis=1)
+    median = _median(memory)
     spread = memory.max(axis=1) - median
     beta = np.divide(returns - median, spread, out=np.zeros_like(spread), where=spread > 0)
     return np.clip(beta, 0.0, 1.0)
@@ -88,7 +101,7 @@ def _normalise(density, spacing):
 
 
 def carla_update(density, grid, action, beta, *, alpha=0.4, lambda_=0.02):
-    """One CARLA update of the densities (the seed's eq. 10).
+    """One CARLA update of the densities (the clutch paper's eq. (10)).
 
     Parameters
     ----------
@@ -118,7 +131,7 @@ def carla_update(density, grid, action, beta, *, alpha=0.4, lambda_=0.02):
         f_{t+1}(a) = \\gamma_t \\left[f_t(a) + \\beta_t\\,\\alpha\\,
             e^{-\\frac12\\left(\\frac{a - a_t}{\\lambda}\\right)^2}\\right]
 
-    The seed's eq. (10); :math:`\\gamma_t` renormalises.  The bell is cut at the
+    The clutch paper's eq. (10); :math:`\\gamma_t` renormalises.  The bell is cut at the
     ends of [0, 1]: only the density inside the square is kept.
 
     Examples
@@ -236,7 +249,7 @@ def _check_carla_grid(grid):
 
 
 class CARLA(Learner):
-    """Continuous action reinforcement learning automata (Howell et al. 1997; the seed's eq. 10).
+    """Continuous action reinforcement learning automata (Howell et al. 1997; the clutch paper's eq. (10)).
 
     Each run holds one automaton per parameter: a density on ``n_grid``
     equally spaced points of [0, 1], initially uniform.  Each epoch draws every
@@ -254,7 +267,7 @@ class CARLA(Learner):
         Root seed (each run gets its own stream).
     alpha : float
         The bell's height per unit of reinforcement (the learning rate, 0.4 as in
-        the paper's experiments).
+        the clutch paper's experiments).
     lambda_ : float
         The spreading rate: the bell's standard deviation, in units of the
         parameter's [0, 1] range.
@@ -314,8 +327,16 @@ class CARLA(Learner):
         self._memory[:, self.epoch % self.memory] = returns
         remembered = self._memory[:, : min(self.epoch + 1, self.memory)]
         self.beta = _reinforcement(returns, remembered)
-        self.densities = _update(self.densities, self.grid, params, self.beta[:, None],
-                                 self.alpha, self.lambda_)
+        # Eq. (10) for every run, with the bell computed only where it is added: a run
+        # whose reward is at or below the median (beta = 0, about half of them) adds
+        # 0 * bell = 0 exactly, so skipping its bell changes no bit (a test checks
+        # this against carla_update).
+        reinforced = self.beta > 0
+        densities = self.densities.copy()
+        if reinforced.any():
+            bell = np.exp(-0.5 * ((self.grid - params[reinforced][..., None]) / self.lambda_) ** 2)
+            densities[reinforced] += self.alpha * self.beta[reinforced, None, None] * bell
+        self.densities = _normalise(densities, self.grid[1] - self.grid[0])
 
     def density(self, grid) -> np.ndarray:
         """The automata's densities read on ``grid`` (linear between the stored points; 0 outside [0, 1])."""

@@ -1,6 +1,7 @@
 """Experiments: run a learner for many epochs on the clutch (or any objective) and keep its history.
 
-The clutch paper (seed ``004``, section V) runs each learner 25 times for 2000
+The clutch paper (Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement",
+section V) runs each learner 25 times for 2000
 epochs on the two-parameter signal at gamma = 0.5 and learning rate 0.4, and
 reports per-epoch piston velocity, engagement time and reward.
 :func:`run_experiment` does exactly that on :func:`rlviz.simulate_engagements`

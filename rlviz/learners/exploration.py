@@ -1,6 +1,7 @@
 """Action noise against parameter noise: the control signals the two kinds of exploration produce.
 
-The clutch paper (seed ``004``, section III-B) motivates PGPE by a drawback of
+The clutch paper (Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement",
+section III-B) motivates PGPE by a drawback of
 PG in a multi-stage formulation: "drawing a random action at every timestep
 may result in noisy control signals, as well as noisy gradient estimates".
 PGPE instead draws the *parameters* once per epoch, and the signal they define
@@ -46,7 +47,7 @@ def action_noise_signals(params, t, *, sigma: float, rng: np.random.Generator, n
     Notes
     -----
     The policy of multi-stage PG: :math:`\\pi(u_t \\mid t) = \\mathcal{N}(u(t;\\theta), \\sigma^2)`,
-    a fresh draw at every control step (the seed's eq. 7 has one term per step).
+    a fresh draw at every control step (the clutch paper's eq. (7) has one term per step).
 
     Examples
     --------
@@ -87,7 +88,7 @@ def parameter_noise_signals(params, t, *, sigma: float, rng: np.random.Generator
 
     Notes
     -----
-    PGPE's exploration (the seed's eq. 8): :math:`\\theta \\sim \\mathcal{N}(\\mu, \\sigma^2)`
+    PGPE's exploration (the clutch paper's eq. (8)): :math:`\\theta \\sim \\mathcal{N}(\\mu, \\sigma^2)`
     once per epoch, clipped to [0, 1], then the deterministic signal
     :math:`u(t; \\theta)`.
 

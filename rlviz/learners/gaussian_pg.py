@@ -1,9 +1,10 @@
-"""Gaussian policy gradient (PG) for the single-stage clutch problem (the paper's eq. 7).
+"""Gaussian policy gradient (PG) for the single-stage clutch problem (the clutch paper's eq. (7)).
 
-With no state and single-stage epochs (T = 1, the paper's Figure 3), the policy
+The clutch paper is Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement"
+(section III-A).  With no state and single-stage epochs (T = 1, the clutch paper's Fig. 3), the policy
 is a Gaussian over the signal's parameters, independent per parameter, with
-:math:`\\theta = (\\mu, \\sigma)`, and the gradient (7) of the seed ``004``
-reduces to one term per epoch,
+:math:`\\theta = (\\mu, \\sigma)`, and the gradient of the clutch
+paper's eq. (7) reduces to one term per epoch,
 
 .. math::
 
@@ -16,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive
-from rlviz.learners.base import Learner
+from rlviz._validation import as_finite_array, check_positive, check_same_shape
+from rlviz.learners.base import Learner, _check_per_run
 
 __all__ = ["GaussianPG", "gaussian_log_likelihood_gradient", "gaussian_pg_step"]
 
@@ -44,7 +45,7 @@ def gaussian_log_likelihood_gradient(action, mean, sigma):
         \\frac{\\partial \\log\\pi}{\\partial \\mu} = \\frac{a - \\mu}{\\sigma^2},\\qquad
         \\frac{\\partial \\log\\pi}{\\partial \\sigma} = \\frac{(a - \\mu)^2 - \\sigma^2}{\\sigma^3}
 
-    The factor :math:`\\nabla_\\theta \\log \\pi_\\theta(a_t | s_t)` of the seed's eq. (7)
+    The factor :math:`\\nabla_\\theta \\log \\pi_\\theta(a_t | s_t)` of the clutch paper's eq. (7)
     for a Gaussian policy (Peters and Schaal 2006).
 
     Examples
@@ -64,7 +65,7 @@ def gaussian_log_likelihood_gradient(action, mean, sigma):
 
 def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha_sigma=0.1,
                      sigma_min=0.005, sigma_max=0.5, learn_sigma=True):
-    """One policy-gradient step of a Gaussian policy from one epoch (the seed's eq. 7, T = 1).
+    """One policy-gradient step of a Gaussian policy from one epoch (the clutch paper's eq. (7), T = 1).
 
     Parameters
     ----------
@@ -119,6 +120,10 @@ def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha
     action = as_finite_array(action, "action", ndim_min=2, ndim_max=2)
     returns = as_finite_array(returns, "returns", ndim_min=1, ndim_max=1)
     baseline = as_finite_array(baseline, "baseline", ndim_min=1, ndim_max=1)
+    check_same_shape(mean, "mean", sigma, "sigma")
+    check_same_shape(mean, "mean", action, "action")
+    _check_per_run(returns, "returns", mean.shape[0])
+    _check_per_run(baseline, "baseline", mean.shape[0])
     check_positive(alpha, "alpha")
     advantage = (returns - baseline)[:, None]
     deviation = action - mean
@@ -199,15 +204,11 @@ class GaussianPG(Learner):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
-        self.sigma_min = check_positive(sigma_min, "sigma_min")
-        self.sigma_max = check_positive(sigma_max, "sigma_max")
-        if self.sigma_max < self.sigma_min:
-            raise ValueError(f"sigma_max must be >= sigma_min; got {sigma_max} < {sigma_min}")
+        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
         self.learn_sigma = bool(learn_sigma)
         init_sigma = check_positive(init_sigma, "init_sigma")
         self.mean = self._initial_means(init_mean)
         self.sigma = np.full((self.n_runs, self.n_params), init_sigma)
-        self.baseline = np.zeros(self.n_runs)
         self._return_sum = np.zeros(self.n_runs)
         self._raw: np.ndarray | None = None
 
@@ -221,9 +222,16 @@ class GaussianPG(Learner):
             self.mean, self.sigma, self._raw, returns, self.baseline, alpha=self.alpha,
             alpha_sigma=self.alpha_sigma, sigma_min=self.sigma_min, sigma_max=self.sigma_max,
             learn_sigma=self.learn_sigma)
-        # b = the average of every return observed so far (the seed, after eq. 6).
         self._return_sum += returns
-        self.baseline = self._return_sum / (self.epoch + 1)
+
+    @property
+    def baseline(self) -> np.ndarray:
+        """The baseline :math:`b`: the average of every return observed so far, 0 before the first.
+
+        The clutch paper's choice, "in the simplest case, just the average
+        return observed so far" (just before its eq. (7)).
+        """
+        return self._return_sum / max(self.epoch, 1)
 
     def density(self, grid) -> np.ndarray:
         """The Gaussian's density on ``grid``, ``(n_runs, n_params, len(grid))``.

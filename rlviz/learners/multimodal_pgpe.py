@@ -1,6 +1,7 @@
-"""Multimodal PGPE: a mixture of K Gaussians per parameter (the paper's eq. 9).
+"""Multimodal PGPE: a mixture of K Gaussians per parameter (the clutch paper's eq. (9)).
 
-The seed ``004`` (section III-B) cites Sehnke et al.'s multimodal PGPE (ICMLA
+The clutch paper (Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement",
+section III-B) cites Sehnke et al.'s multimodal PGPE (ICMLA
 2010) only by its search distribution,
 
 .. math::
@@ -19,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int
-from rlviz.learners.base import Learner
+from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_same_shape
+from rlviz.learners.base import Learner, _check_per_run
 from rlviz.learners.pgpe import _SymmetricPairs
 
 __all__ = ["MultimodalPGPE", "mixture_responsibilities", "mixture_pgpe_step"]
@@ -149,8 +150,15 @@ def mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, 
     sigmas = as_finite_array(sigmas, "sigmas", ndim_min=3, ndim_max=3)
     theta_plus = as_finite_array(theta_plus, "theta_plus", ndim_min=2, ndim_max=2)
     theta_minus = as_finite_array(theta_minus, "theta_minus", ndim_min=2, ndim_max=2)
-    r_t = as_finite_array(r_t, "r_t", ndim_min=1, ndim_max=1)[:, None, None]
-    r_s = as_finite_array(r_s, "r_s", ndim_min=1, ndim_max=1)[:, None, None]
+    r_t = as_finite_array(r_t, "r_t", ndim_min=1, ndim_max=1)
+    r_s = as_finite_array(r_s, "r_s", ndim_min=1, ndim_max=1)
+    check_same_shape(means, "means", logits, "logits")
+    check_same_shape(means, "means", sigmas, "sigmas")
+    check_same_shape(theta_plus, "theta_plus", means[..., 0], "means[..., 0]")
+    check_same_shape(theta_minus, "theta_minus", means[..., 0], "means[..., 0]")
+    _check_per_run(r_t, "r_t", means.shape[0])
+    _check_per_run(r_s, "r_s", means.shape[0])
+    r_t, r_s = r_t[:, None, None], r_s[:, None, None]
     for value, name in [(alpha, "alpha"), (alpha_sigma, "alpha_sigma"), (alpha_weights, "alpha_weights")]:
         check_positive(value, name)
     weights = _softmax(logits)
@@ -239,10 +247,7 @@ class MultimodalPGPE(_SymmetricPairs, Learner):
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
         self.alpha_weights = check_positive(alpha_weights, "alpha_weights")
-        self.sigma_min = check_positive(sigma_min, "sigma_min")
-        self.sigma_max = check_positive(sigma_max, "sigma_max")
-        if self.sigma_max < self.sigma_min:
-            raise ValueError(f"sigma_max must be >= sigma_min; got {sigma_max} < {sigma_min}")
+        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
         shape = (self.n_runs, self.n_params, self.n_modes)
         if init_mean is None:
             init_mean = (np.arange(self.n_modes) + 0.5) / self.n_modes

@@ -1,6 +1,7 @@
 """Policy gradients with parameter-based exploration (PGPE), Sehnke et al. 2010.
 
-The seed ``004`` (section III-B, eq. 8) samples the *parameters* of the policy
+The clutch paper (Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement",
+section III-B, eq. (8)) samples the *parameters* of the policy
 from a Gaussian :math:`p_\\alpha(\\theta)` once per epoch and follows the
 likelihood-ratio gradient of the expected return with respect to the
 meta-parameters :math:`\\alpha = (\\mu, \\sigma)`,
@@ -20,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_probability
-from rlviz.learners.base import Learner
+from rlviz._validation import as_finite_array, check_positive, check_probability, check_same_shape
+from rlviz.learners.base import Learner, _check_per_run
 from rlviz.learners.gaussian_pg import _normal_pdf
 
 __all__ = ["PGPE", "pgpe_normalised_returns", "pgpe_symmetric_step"]
@@ -120,8 +121,13 @@ def pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, *, alpha=0.4, alpha_sigm
     mean = as_finite_array(mean, "mean", ndim_min=2, ndim_max=2)
     sigma = as_finite_array(sigma, "sigma", ndim_min=2, ndim_max=2)
     epsilon = as_finite_array(epsilon, "epsilon", ndim_min=2, ndim_max=2)
-    r_t = as_finite_array(r_t, "r_t", ndim_min=1, ndim_max=1)[:, None]
-    r_s = as_finite_array(r_s, "r_s", ndim_min=1, ndim_max=1)[:, None]
+    r_t = as_finite_array(r_t, "r_t", ndim_min=1, ndim_max=1)
+    r_s = as_finite_array(r_s, "r_s", ndim_min=1, ndim_max=1)
+    check_same_shape(mean, "mean", sigma, "sigma")
+    check_same_shape(mean, "mean", epsilon, "epsilon")
+    _check_per_run(r_t, "r_t", mean.shape[0])
+    _check_per_run(r_s, "r_s", mean.shape[0])
+    r_t, r_s = r_t[:, None], r_s[:, None]
     check_positive(alpha, "alpha")
     check_positive(alpha_sigma, "alpha_sigma")
     new_mean = np.clip(mean + alpha * r_t * epsilon, 0.0, 1.0)
@@ -144,7 +150,6 @@ class _SymmetricPairs:
         self.baseline = np.zeros(self.n_runs)
         self.best = np.zeros(self.n_runs)
         self._r_plus = np.zeros(self.n_runs)
-        self._first_pair = True
 
     @property
     def in_pair(self) -> bool:
@@ -157,12 +162,11 @@ class _SymmetricPairs:
             self._r_plus = returns.copy()
             return None
         r_plus, r_minus = self._r_plus, returns
-        if self._first_pair:
+        if self.epoch == 1:
             # Before the first pair there is nothing to compare with: start the
             # best and the baseline there, so the first sigma step is neutral.
             self.best = np.maximum(r_plus, r_minus)
             self.baseline = 0.5 * (r_plus + r_minus)
-            self._first_pair = False
         self.best = np.maximum(self.best, np.maximum(r_plus, r_minus))
         r_t, r_s = pgpe_normalised_returns(r_plus, r_minus, self.baseline, self.best)
         self.baseline = (self.baseline_decay * self.baseline
@@ -235,10 +239,7 @@ class PGPE(_SymmetricPairs, Learner):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
-        self.sigma_min = check_positive(sigma_min, "sigma_min")
-        self.sigma_max = check_positive(sigma_max, "sigma_max")
-        if self.sigma_max < self.sigma_min:
-            raise ValueError(f"sigma_max must be >= sigma_min; got {sigma_max} < {sigma_min}")
+        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
         self.mean = self._initial_means(init_mean)
         self.sigma = np.full((self.n_runs, self.n_params), check_positive(init_sigma, "init_sigma"))
         self._init_pairs(baseline_decay)

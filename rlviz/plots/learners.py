@@ -15,11 +15,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import to_rgb
 
+from rlviz._validation import as_finite_array, check_positive_int
+
 __all__ = [
     "SliceArtists",
     "JointArtists",
     "CurveArtists",
     "epoch_caption",
+    "trailing_mean",
     "draw_distribution_slice",
     "update_distribution_slice",
     "draw_distribution_on_landscape",
@@ -72,8 +75,9 @@ def epoch_caption(history, epoch: int, *, run: int = 0) -> str:
     'epoch 1: a_0 = (0.845, 0.461) -> R_0 = 1.306, baseline b = 0.973'
     """
     epoch = _check_epoch(history, epoch)
-    action = ", ".join(f"{x:.3f}" for x in history.params[epoch, run])
-    text = f"epoch {epoch}: a_0 = ({action}) -> R_0 = {history.returns[epoch, run]:.3f}"
+    values = [f"{x:.3f}" for x in history.params[epoch, run]]
+    action = values[0] if len(values) == 1 else f"({', '.join(values)})"
+    text = f"epoch {epoch}: a_0 = {action} -> R_0 = {history.returns[epoch, run]:.3f}"
     baseline = _baseline(history, epoch, run)
     if baseline is not None:
         text += f", baseline b = {baseline:.3f}"
@@ -87,13 +91,17 @@ class SliceArtists(NamedTuple):
     before: object  # Line2D: the density epoch `epoch` draws from
     after: object  # Line2D: the density after its update
     action: object  # Line2D: vertical line at the parameter drawn
-    title: object
+    title: object  # None when the panel has a fixed title (caption=False)
     autoscale: bool  # rescale the density axis to each epoch's densities
 
 
 def draw_distribution_slice(history, epoch: int, *, run: int = 0, param: int = 0,
-                            ax: plt.Axes | None = None, ymax: float | None = None) -> SliceArtists:
-    """One parameter's distribution before and after one epoch's update (the paper's Figure 3).
+                            ax: plt.Axes | None = None, ymax: float | None = None,
+                            caption: bool = True) -> SliceArtists:
+    """One parameter's distribution before and after one epoch's update.
+
+    Fig. 3 of Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement",
+    epoch by epoch.
 
     Parameters
     ----------
@@ -108,6 +116,10 @@ def draw_distribution_slice(history, epoch: int, *, run: int = 0, param: int = 0
     ymax : float, optional
         Fixed upper limit of the density axis (default: follow each epoch's
         densities, so a narrow late policy and a wide early one both fill the panel).
+    caption : bool
+        Title the panel with :func:`epoch_caption` (updated every epoch); off,
+        the title says what the panel shows (an app then shows the caption
+        outside the figure, where changing it costs no redraw).
 
     Returns
     -------
@@ -129,8 +141,9 @@ def draw_distribution_slice(history, epoch: int, *, run: int = 0, param: int = 0
     # Few tick labels: text is most of what an animation frame costs to draw.
     ax.yaxis.set_major_locator(plt.MaxNLocator(4))
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
-    title = ax.set_title("", fontsize=9)
-    artists = SliceArtists(ax, before, after, action, title, ymax is None)
+    title = ax.set_title("" if caption else f"the density of {name}, before and after the update",
+                         fontsize=9)
+    artists = SliceArtists(ax, before, after, action, title if caption else None, ymax is None)
     update_distribution_slice(artists, history, epoch, run=run, param=param)
     return artists
 
@@ -151,7 +164,8 @@ def update_distribution_slice(artists: SliceArtists, history, epoch: int, *, run
             artists.ax.set_ylim(0, max(1.25 * float(top), 1.2))
     x = float(history.params[epoch, run, param])
     artists.action.set_xdata([x, x])
-    artists.title.set_text(epoch_caption(history, epoch, run=run))
+    if artists.title is not None:
+        artists.title.set_text(epoch_caption(history, epoch, run=run))
 
 
 class JointArtists(NamedTuple):
@@ -168,8 +182,9 @@ class JointArtists(NamedTuple):
     pair: object  # Line2D: the symmetric pair (mu + eps, mu - eps) this epoch belongs to, if shown
     partner: object  # Line2D: the other member of the pair (hollow)
     show_pairs: bool
-    background: object  # None, or the RGB float picture the density is blended into
-    lookup: object  # None, or (rows, cols) of the density grid at each background pixel
+    background: object  # None, or the landscape picture's RGB, scaled to 0..255 (+ 0.5 for rounding)
+    lookup: object  # None, or (rows, cols): the density grid point under each picture row / column
+    tint: object  # None, or (overlay colour - picture) * 255: what full opacity adds to each pixel
 
 
 def _overlay_rgba(joint: np.ndarray, color) -> np.ndarray:
@@ -181,14 +196,23 @@ def _overlay_rgba(joint: np.ndarray, color) -> np.ndarray:
     return rgba
 
 
-def _blend(artists: JointArtists, joint: np.ndarray) -> np.ndarray:
-    """The background picture with the density's overlay blended in (one image per frame)."""
-    overlay = _overlay_rgba(joint, artists.overlay_color).astype(np.float32)
+def _blend(artists: JointArtists, marginals: np.ndarray) -> np.ndarray:
+    """The background picture with the joint density's overlay blended in (one image per frame).
+
+    The opacity of :func:`_overlay_rgba`, :math:`0.85\\sqrt{p(a)p(d)/\\max p(a)p(d)}`,
+    factorises into a column factor and a row factor, so a frame costs two
+    short vectors and one pass over the picture (a test checks it against
+    blending :func:`_overlay_rgba` pixel by pixel).
+    """
+    peaks = marginals.max(axis=-1, keepdims=True)
+    scaled = np.sqrt(np.divide(marginals, peaks, out=np.zeros_like(marginals), where=peaks > 0))
     rows, cols = artists.lookup
-    alpha = overlay[rows, cols, 3:4]
-    blended = artists.background * (1.0 - alpha) + overlay[rows, cols, :3] * alpha
-    # uint8 pixels: matplotlib turns float images into bytes at every draw otherwise.
-    return (blended * 255.0 + 0.5).astype(np.uint8)
+    alpha = (0.85 * scaled[1, rows]).astype(np.float32)[:, None] * scaled[0, cols].astype(np.float32)[None, :]
+    picture = np.empty(alpha.shape + (4,), dtype=np.uint8)
+    # RGBA bytes: matplotlib would convert a float or RGB image at every draw otherwise.
+    picture[..., :3] = artists.background + artists.tint * alpha[..., None]
+    picture[..., 3] = 255
+    return picture
 
 
 def draw_distribution_on_landscape(history, epoch: int, *, run: int = 0, ax: plt.Axes | None = None,
@@ -238,17 +262,17 @@ def draw_distribution_on_landscape(history, epoch: int, *, run: int = 0, ax: plt
         _, ax = plt.subplots(figsize=(5.6, 4.6))
     grid = history.snapshot_grid
     half = (grid[1] - grid[0]) / 2
-    picture, lookup = None, None
+    picture, lookup, tint = None, None, None
     if background is not None:
-        from rlviz.plots.learners import draw_landscape_background
-
         draw_landscape_background(background, ax=ax, image=False)
-        picture = np.asarray(background[..., :3], dtype=np.float32)[::-1] / 255.0  # row 0 = d = 0
-        size = picture.shape[0]
-        centres = (np.arange(size) + 0.5) / size
-        nearest = np.clip(np.searchsorted(grid, centres), 0, grid.size - 1)
-        lookup = (nearest[:, None], nearest[None, :])
-        image = ax.imshow((picture * 255.0 + 0.5).astype(np.uint8), origin="lower", aspect="auto",
+        rgb = np.asarray(background[..., :3], dtype=np.float32)[::-1]  # row 0 = d = 0
+        picture = rgb + 0.5  # + 0.5: the cast to bytes then rounds to the nearest
+        tint = np.asarray(to_rgb(color), dtype=np.float32) * 255.0 - rgb
+        height, width = rgb.shape[:2]
+        # The density grid point under each pixel centre (rows: d, columns: a).
+        lookup = tuple(np.clip(np.searchsorted(grid, (np.arange(n) + 0.5) / n), 0, grid.size - 1)
+                       for n in (height, width))
+        image = ax.imshow(rgb.astype(np.uint8), origin="lower", aspect="auto",
                           extent=(0, 1, 0, 1), interpolation="nearest", zorder=1)
     else:
         image = ax.imshow(np.zeros((grid.size, grid.size, 4)), origin="lower", aspect="auto",
@@ -266,7 +290,7 @@ def draw_distribution_on_landscape(history, epoch: int, *, run: int = 0, ax: plt
     ax.legend(handles=handles, loc="lower left", fontsize=7, framealpha=0.9)
     title = ax.set_title("" if caption else "the distribution over (a, d), after the update", fontsize=9)
     artists = JointArtists(ax, image, sample, trail_line, center, title if caption else None, color,
-                           int(trail), pair, partner, bool(pairs), picture, lookup)
+                           int(trail), pair, partner, bool(pairs), picture, lookup, tint)
     update_distribution_on_landscape(artists, history, epoch, run=run)
     return artists
 
@@ -276,11 +300,11 @@ def update_distribution_on_landscape(artists: JointArtists, history, epoch: int,
     epoch = _check_epoch(history, epoch)
     nxt = _snapshot_index(history, epoch + 1)
     marginals = history.densities[nxt, run]
-    joint = marginals[1][:, None] * marginals[0][None, :]
     if artists.background is None:
+        joint = marginals[1][:, None] * marginals[0][None, :]
         artists.density.set_data(_overlay_rgba(joint, artists.overlay_color))
     else:
-        artists.density.set_data(_blend(artists, joint))
+        artists.density.set_data(_blend(artists, marginals))
     a, d = history.params[epoch, run]
     artists.sample.set_data([a], [d])
     earlier = history.params[max(0, epoch - artists.trail_length):epoch, run]
@@ -306,6 +330,34 @@ class CurveArtists(NamedTuple):
     marker: object
 
 
+def trailing_mean(returns, window: int) -> np.ndarray:
+    """Each run's mean return over the last ``window`` epochs (fewer at the start).
+
+    Parameters
+    ----------
+    returns : (n_epochs, n_runs) array_like
+    window : int
+        Epochs averaged (>= 1).
+
+    Returns
+    -------
+    (n_epochs, n_runs) ndarray
+        Row ``t`` is the mean of rows ``max(0, t - window + 1) .. t``.
+
+    Examples
+    --------
+    >>> trailing_mean([[1.0], [3.0], [5.0], [7.0]], 2).ravel().tolist()
+    [1.0, 2.0, 4.0, 6.0]
+    """
+    returns = as_finite_array(returns, "returns", ndim_min=2, ndim_max=2)
+    window = check_positive_int(window, "window")
+    cumulative = np.cumsum(returns, axis=0)
+    dropped = np.zeros_like(cumulative)
+    dropped[window:] = cumulative[:-window]
+    counts = np.minimum(np.arange(1, returns.shape[0] + 1), window)[:, None]
+    return (cumulative - dropped) / counts
+
+
 def draw_return_curve(returns, *, ax: plt.Axes | None = None, window: int = 20, label: str = "",
                       color: str | None = None, epoch: int | None = None) -> CurveArtists:
     """Median and quartiles over runs of the trailing-mean return, against the epoch.
@@ -325,17 +377,11 @@ def draw_return_curve(returns, *, ax: plt.Axes | None = None, window: int = 20, 
     -------
     CurveArtists
     """
-    returns = np.asarray(returns, dtype=float)
-    if returns.ndim != 2:
-        raise ValueError(f"returns must have shape (n_epochs, n_runs); got {returns.shape}")
+    trailing = trailing_mean(returns, window)
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 3))
-    cumulative = np.cumsum(returns, axis=0)
-    shifted = np.vstack([np.zeros((window, returns.shape[1])), cumulative])[:-window] if window > 0 else 0
-    counts = np.minimum(np.arange(1, returns.shape[0] + 1), window)[:, None]
-    trailing = (cumulative - shifted) / counts
     q1, median, q3 = np.percentile(trailing, [25, 50, 75], axis=1)
-    epochs = np.arange(returns.shape[0])
+    epochs = np.arange(trailing.shape[0])
     (line,) = ax.plot(epochs, median, color=color, lw=1.8, label=label or None)
     band = ax.fill_between(epochs, q1, q3, color=line.get_color(), alpha=0.25, lw=0)
     marker = ax.axvline(0 if epoch is None else epoch, color="0.3", lw=1, ls=":")

@@ -84,7 +84,7 @@ def log_training(rec, results: Mapping[str, object], *, density_run: int = 0) ->
     rec.reset_time()
 
 
-def training_blueprint(labels, *, n_params: int = 2):
+def training_blueprint(labels, *, n_params: int = 2, titles: Mapping[str, str] | None = None):
     """One layout for every learner: return, t_e, v and parameters across learners, then densities.
 
     Parameters
@@ -93,6 +93,11 @@ def training_blueprint(labels, *, n_params: int = 2):
         The learners' labels, as in :func:`log_training`.
     n_params : int
         Parameters of the signal (2 or 4).
+    titles : dict of str -> str, optional
+        The name each label's density views carry (default: the label); the
+        recording functions pass each experiment's full title, so that the
+        automata's views read "continuous action reinforcement learning
+        automata", not an acronym shared with a driving simulator.
     """
     import rerun.blueprint as rrb
 
@@ -106,9 +111,15 @@ def training_blueprint(labels, *, n_params: int = 2):
         rrb.TimeSeriesView(origin="/", contents=[f"/{label}/params/**" for label in labels],
                            name="parameters applied"),
     ]
-    densities = [rrb.BarChartView(origin=f"/{label}/density/{name}", name=f"{label}: density of {name}")
+    titles = {} if titles is None else dict(titles)
+    densities = [rrb.BarChartView(origin=f"/{label}/density/{name}",
+                                  name=f"{titles.get(label, label)}: density of {name}")
                  for label in labels for name in _names(n_params)]
     return rrb.Blueprint(rrb.Vertical(rrb.Grid(*series), rrb.Grid(*densities)), collapse_panels=True)
+
+
+def _titles(results) -> dict:
+    return {label: getattr(result, "title", "") or label for label, result in results.items()}
 
 
 def save_training_recording(path, results: Mapping[str, object], *, density_run: int = 0):
@@ -118,7 +129,8 @@ def save_training_recording(path, results: Mapping[str, object], *, density_run:
     _check_results(results)
     n_params = next(iter(results.values())).params.shape[-1]
     return save_recording(lambda rec: log_training(rec, results, density_run=density_run), path,
-                          application_id=APPLICATION_ID, blueprint=training_blueprint(results, n_params=n_params))
+                          application_id=APPLICATION_ID,
+                          blueprint=training_blueprint(results, n_params=n_params, titles=_titles(results)))
 
 
 def show_training_recording(results: Mapping[str, object], *, density_run: int = 0, height: int = 640):
@@ -129,4 +141,5 @@ def show_training_recording(results: Mapping[str, object], *, density_run: int =
     n_params = next(iter(results.values())).params.shape[-1]
     return show_recording(lambda rec: log_training(rec, results, density_run=density_run),
                           application_id=APPLICATION_ID,
-                          blueprint=training_blueprint(results, n_params=n_params), height=height)
+                          blueprint=training_blueprint(results, n_params=n_params, titles=_titles(results)),
+                          height=height)
