@@ -1,5 +1,7 @@
 """Plot builders and widgets of the clutch: artists that exist, and move when asked."""
 
+import io
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -9,6 +11,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from rlviz import CLUTCH, reward_landscape, simulate_engagements  # noqa: E402
+from rlviz.apps._canvas import canvas_widget  # noqa: E402
 from rlviz.apps.clutch import EngagementExplorer, LandscapeExplorer  # noqa: E402
 from rlviz.plots.clutch import (  # noqa: E402
     draw_engagement_traces,
@@ -129,6 +132,85 @@ def test_explorer_figure_saves_with_its_traces(tmp_path):
     app.fig.savefig(tmp_path / "f.png")
     assert not app.artists.lines["pressure"].get_animated()  # blitting leaves the artists drawable
 
+
+
+class _Browser:
+    """What ipympl's front end does with the frames a web canvas sends, dropping some.
+
+    A full frame replaces the picture; a difference frame (unchanged pixels
+    transparent) is painted over it.  The front end keeps one pending image
+    per figure, so of frames that arrive faster than it decodes them only the
+    last is painted: ``drop=True`` models such a burst.
+    """
+
+    def __init__(self, canvas):
+        from PIL import Image
+
+        self.frames = []
+        self.picture = None
+        canvas.send_binary = lambda data: self.frames.append(
+            (canvas._current_image_mode, np.asarray(Image.open(io.BytesIO(data)).convert("RGBA"))))
+
+    def paint(self, *, drop=False):
+        frames = self.frames[-1:] if drop else self.frames
+        for mode, image in frames:
+            if mode == "full" or self.picture is None:
+                self.picture = image.copy()
+            else:
+                opaque = image[..., 3] > 0
+                self.picture[opaque] = image[opaque]
+        self.frames.clear()
+
+
+def _web_canvas(fig):
+    backend = pytest.importorskip("ipympl.backend_nbagg")
+    canvas = backend.Canvas(fig)
+    backend.FigureManager(canvas, 0)
+    return canvas
+
+
+def _kernel_picture(canvas):
+    return np.asarray(canvas.get_renderer().buffer_rgba())
+
+
+def test_app_canvas_survives_dropped_frames():
+    # Dropped difference frames left stale pixels for good (a full redraw sends
+    # only what changed since the kernel's last frame); whole frames cannot.
+    fig = plt.figure(figsize=(3, 2), dpi=50)
+    canvas = _web_canvas(fig)
+    assert canvas_widget(fig) is canvas
+    (line,) = fig.add_subplot().plot([0, 1], [0, 1], lw=3)
+    browser = _Browser(canvas)
+    canvas.draw()
+    browser.paint()
+    for y_end in (0.5, 0.0):  # two quick updates; the browser paints only the second
+        line.set_ydata([0, y_end])
+        canvas.draw()
+    browser.paint(drop=True)
+    canvas.draw()  # a full redraw of the same state
+    browser.paint()
+    np.testing.assert_array_equal(browser.picture, _kernel_picture(canvas))
+
+
+def test_explorer_update_sends_one_finished_frame():
+    # Capturing the blit background must not send the empty background as a frame
+    # of its own: a browser that drops it must still end with the finished picture.
+    app = EngagementExplorer()
+    app.fig.set_dpi(40)
+    canvas = _web_canvas(app.fig)
+    canvas_widget(app.fig)
+    browser = _Browser(canvas)
+    canvas.draw()
+    browser.paint()
+    app.update(a=0.8)  # the first update captures the background
+    assert len(browser.frames) == 1
+    browser.paint(drop=True)
+    np.testing.assert_array_equal(browser.picture, _kernel_picture(canvas))
+    app.update(a=0.6)
+    browser.paint(drop=True)
+    canvas.draw()  # the blitted picture is what a full draw gives
+    reference = _kernel_picture(canvas).copy()
+    np.testing.assert_array_equal(browser.picture, reference)
 
 def test_landscape_explorer_follows_the_optimum():
     app = LandscapeExplorer(gamma=0.5, n_grid=41)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from rlviz._validation import check_probability
 from rlviz.apps._canvas import canvas_widget
@@ -38,11 +39,19 @@ class _Blitter:
     The background is captured again whenever the canvas changes size (e.g.
     when the notebook sets the screen's pixel ratio).  Artists are animated
     only while the background is taken, so ``savefig`` still draws everything.
+
+    Two things keep a blitted picture the one a full draw gives, pixel for
+    pixel.  Whatever a full draw paints over a moving artist (the spines, the
+    labels and legend drawn above the traces) is redrawn with it, in the full
+    draw's order, so the traces do not cover the frame they run into.  And the
+    background is drawn off screen (Agg's own draw, which a web canvas does
+    not send), so one update sends one frame, the finished picture, never the
+    empty background before it.
     """
 
     def __init__(self, fig: plt.Figure, artists):
         self.fig = fig
-        self.artists = list(artists)
+        self.artists = _drawn_over(fig, artists)
         self.background = None
         self._size = None
 
@@ -54,7 +63,7 @@ class _Blitter:
         for artist in self.artists:
             artist.set_animated(True)
         try:
-            self.fig.canvas.draw()
+            FigureCanvasAgg.draw(self.fig.canvas)
             self.background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
             self._size = self._canvas_size()
         finally:
@@ -69,6 +78,27 @@ class _Blitter:
         for artist in self.artists:
             self.fig.draw_artist(artist)
         canvas.blit(self.fig.bbox)
+
+
+def _drawn_over(fig: plt.Figure, moving) -> list:
+    """``moving`` and everything a full draw paints after them, in the full draw's order.
+
+    Within an axes a full draw paints its children sorted by zorder (ties in
+    the order they were added); from the first moving child on, every child
+    must be redrawn.  Figure-level moving artists (e.g. a suptitle) come after
+    all axes, as in a full draw.
+    """
+    moving_ids = {id(artist) for artist in moving}
+    ordered = []
+    for ax in fig.axes:
+        children = sorted((c for c in ax.get_children() if c is not ax.patch and c.get_visible()),
+                          key=lambda c: c.get_zorder())
+        first = next((i for i, c in enumerate(children) if id(c) in moving_ids), None)
+        if first is not None:
+            ordered.extend(children[first:])
+    in_axes = {id(artist) for artist in ordered}
+    ordered.extend(artist for artist in moving if id(artist) not in in_axes)
+    return ordered
 
 
 class EngagementExplorer:

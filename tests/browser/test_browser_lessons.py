@@ -144,3 +144,53 @@ def test_moving_a_slider_changes_the_figure(prefix, lab_context, lab_server, exe
             f"{name}_redrawn.png): the update left stale pixels on the canvas")
     finally:
         _close_lesson(page, lab_server, relative_path)
+
+
+def _kernel_render(page, code: str) -> None:
+    page.evaluate(
+        """async (code) => {
+             const kernel = window.jupyterapp.shell.currentWidget.sessionContext.session.kernel;
+             await kernel.requestExecute({code, silent: true, store_history: false}).done;
+           }""",
+        code)
+
+
+def test_clutch_explorer_after_a_drag_is_a_fresh_render(lab_context, lab_server, tmp_path):
+    """The wet clutch explorer, dragged, shows exactly what the kernel renders afresh for that state.
+
+    Comparing with a redraw sent through the same canvas is not enough: a
+    canvas that sends only the pixels changed since its last frame repeats any
+    stale pixel the browser kept.  The reference here is the figure saved to a
+    file by the kernel, which no earlier frame can touch.
+    """
+    from PIL import Image
+    import numpy as np
+
+    relative_path = _relative(sorted(LESSONS.glob("07_*.ipynb"))[0])
+    page, state = _run_lesson(lab_context, lab_server, relative_path)
+    try:
+        assert not error_outputs(state), error_outputs(state)
+        cell = _find_slider_with_figure(page)
+        assert cell is not None, f"{relative_path}: no cell shows the explorer's slider and figure"
+        figure = cell.locator(FIGURE_SELECTOR).first
+        figure.scroll_into_view_if_needed()
+        before = wait_for_figure_drawn(figure)
+        drag_slider(page, cell.locator(SLIDER_SELECTOR).first, to_fraction=0.8)
+        wait_for_figure_change(figure, before)
+        shown = wait_for_stable_image(figure)
+        reference_path = tmp_path / "explorer_fresh.png"
+        _kernel_render(page, f"explorer.fig.savefig({str(reference_path)!r}, dpi='figure')")
+        fresh = np.asarray(Image.open(reference_path).convert("RGB"))
+        save_image(shown, screenshot_path("slider_07_wet_clutch_shown"))
+        save_image(fresh, screenshot_path("slider_07_wet_clutch_fresh"))
+        # The canvas sits at the top left of its element, which may be a pixel taller.
+        margin = np.subtract(shown.shape[:2], fresh.shape[:2])
+        assert ((0 <= margin) & (margin <= 2)).all(), (
+            f"the browser shows the figure at {shown.shape[:2]} pixels, the kernel renders {fresh.shape[:2]}")
+        shown = shown[:fresh.shape[0], :fresh.shape[1]]
+        stale = changed_fraction(shown, fresh)
+        assert stale < 0.001, (
+            f"{relative_path}: after a drag {stale:.2%} of the explorer's pixels differ from a fresh render of "
+            "the same state (compare slider_07_wet_clutch_shown.png with slider_07_wet_clutch_fresh.png)")
+    finally:
+        _close_lesson(page, lab_server, relative_path)
