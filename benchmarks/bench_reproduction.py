@@ -1,5 +1,6 @@
-"""The paper's reproduction: the whole default run within 30 s, the gamma sweep within 2 minutes.
+"""The clutch paper's reproduction: the whole default run within 30 s, the gamma sweep within 2 minutes.
 
+The clutch paper is Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement".
 Both are timed from an empty output folder (nothing to resume), figures,
 tables, CSV and the Rerun recording included, as ``python -m rlviz reproduce``
 runs them.  A third case shows what running the learners in lockstep (one

@@ -162,9 +162,23 @@ def test_batching_does_not_change_results_and_inputs_are_not_mutated(random_vect
     np.testing.assert_array_equal(params, random_vectors[:50])
     for i in (0, 17, 49):
         t_one, v_one = simulate_engagements(params[i])
-        # equal up to the root finder's tolerance (its iterations stop batch-wise)
-        assert t_one[0] == pytest.approx(t_all[i], abs=1e-11)
-        assert v_one[0] == pytest.approx(v_all[i], abs=1e-11)
+        assert t_one[0] == t_all[i] and v_one[0] == v_all[i]
+
+
+@pytest.mark.parametrize("n_params", [2, 4])
+def test_each_row_is_bit_identical_alone_and_in_a_batch(n_params):
+    # A run's history must not depend on which other runs share the call: the
+    # root finder freezes each row at its own convergence.  600 rows also take
+    # the windowed event search, which single rows never do.
+    params = np.random.default_rng(40 + n_params).uniform(size=(600, n_params))
+    t_all, v_all = simulate_engagements(params)
+    t_one = np.empty_like(t_all)
+    v_one = np.empty_like(v_all)
+    for i, row in enumerate(params):
+        (t_one[i],), (v_one[i],) = simulate_engagements(row)
+    np.testing.assert_array_equal(t_one, t_all)
+    np.testing.assert_array_equal(v_one, v_all)
+    assert np.isfinite(t_all).sum() > 100  # the check covers engaging rows
 
 
 def test_blocks_of_the_batch_are_independent(monkeypatch):
@@ -173,7 +187,8 @@ def test_blocks_of_the_batch_are_independent(monkeypatch):
     params = np.random.default_rng(3).uniform(size=(300, 4))
     whole = simulate_engagements(params)
     monkeypatch.setattr(dynamics, "_BLOCK", 7)
-    np.testing.assert_allclose(simulate_engagements(params)[0], whole[0], rtol=0, atol=1e-11)
+    np.testing.assert_array_equal(simulate_engagements(params)[0], whole[0])
+    np.testing.assert_array_equal(simulate_engagements(params)[1], whole[1])
 
 
 def test_two_parameters_mean_b_zero_and_c_equal_d():

@@ -11,7 +11,7 @@ from rlviz.reproduction.cmaes import import_cma, run_cmaes
 from rlviz.reproduction.four_params import (continue_in_four_params, extra_parameter_gain,
                                             four_param_start)
 from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep, tradeoff_points
-from rlviz.reproduction.lockstep import ExperimentSpec, make_learners, run_lockstep
+from rlviz.reproduction.lockstep import ExperimentSpec, learner_for, run_lockstep
 
 
 # -- lockstep -----------------------------------------------------------------
@@ -29,15 +29,15 @@ def test_one_experiment_in_lockstep_is_run_experiment(learner, extra):
 
 
 def test_experiments_in_one_group_match_their_separate_runs():
-    # The simulator's root finder stops when every row of a call has converged, so
-    # rows simulated together differ from rows simulated alone in the last bits
-    # only; the learners carry that on without amplifying it in this many epochs.
+    # The simulator treats every row alone (its root finder freezes each row at its
+    # own convergence), so sharing a call changes no bit of any experiment.
     specs = [ExperimentSpec("pgpe", 0.5), ExperimentSpec("carla", 0.3), ExperimentSpec("pg", 0.8)]
     together = run_lockstep(specs, n_runs=3, n_epochs=150, seed=2)
     for spec, runs in zip(specs, together):
         (alone,) = run_lockstep([spec], n_runs=3, n_epochs=150, seed=2)
-        np.testing.assert_allclose(runs.returns, alone.returns, rtol=0, atol=1e-8)
-        np.testing.assert_allclose(runs.params, alone.params, rtol=0, atol=1e-8)
+        np.testing.assert_array_equal(runs.returns, alone.returns)
+        np.testing.assert_array_equal(runs.params, alone.params)
+        np.testing.assert_array_equal(runs.final_center, alone.final_center)
 
 
 def test_lockstep_returns_use_each_experiments_gamma():
@@ -56,10 +56,25 @@ def test_lockstep_reports_every_epoch():
 
 def test_runs_started_from_their_own_means_sample_around_them():
     start = np.array([[0.2, 0.8], [0.9, 0.1]])
-    learners = make_learners(ExperimentSpec("pgpe", 0.5, hyperparameters=(("init_sigma", 0.02),),
+    learners = learner_for(ExperimentSpec("pgpe", 0.5, hyperparameters=(("init_sigma", 0.02),),
                                             init_mean=start), n_runs=2, seed=0)
-    np.testing.assert_allclose(learners.center(), start)
+    np.testing.assert_allclose(learners.center, start)
     assert np.abs(learners.sample() - start).max() < 0.15
+
+
+@pytest.mark.parametrize("learner, extra", [("pgpe", ()), ("mmpgpe", (("n_modes", 2),))])
+def test_runs_started_from_their_own_means_do_not_depend_on_the_other_runs(learner, extra):
+    # One vectorised learner holds every continued run: run i's history must be
+    # the one it has with fewer runs beside it, in two and in four parameters.
+    start = np.array([[0.8, 0.1], [0.7, 0.2], [0.9, 0.05]])
+    for n_params, init in ((2, start), (4, four_param_start(start))):
+        three = run_lockstep([ExperimentSpec(learner, 0.5, n_params=n_params, hyperparameters=extra,
+                                             init_mean=init)], n_runs=3, n_epochs=30)[0]
+        two = run_lockstep([ExperimentSpec(learner, 0.5, n_params=n_params, hyperparameters=extra,
+                                           init_mean=init[:2])], n_runs=2, n_epochs=30)[0]
+        np.testing.assert_array_equal(three.params[:, :2], two.params)
+        np.testing.assert_array_equal(three.returns[:, :2], two.returns)
+        np.testing.assert_array_equal(three.final_center[:2], two.final_center)
 
 
 def test_an_unknown_learner_is_rejected():
@@ -79,12 +94,12 @@ def test_three_parameters_are_rejected():
 
 def test_start_means_of_the_wrong_shape_are_rejected():
     with pytest.raises(ValueError, match="init_mean must have shape"):
-        make_learners(ExperimentSpec("pgpe", 0.5, init_mean=np.zeros((3, 2))), n_runs=2, seed=0)
+        learner_for(ExperimentSpec("pgpe", 0.5, init_mean=np.zeros((3, 2))), n_runs=2, seed=0)
 
 
 def test_carla_cannot_start_from_a_solution():
     with pytest.raises(ValueError, match="CARLA"):
-        make_learners(ExperimentSpec("carla", 0.5, init_mean=np.zeros((2, 2))), n_runs=2, seed=0)
+        learner_for(ExperimentSpec("carla", 0.5, init_mean=np.zeros((2, 2))), n_runs=2, seed=0)
 
 
 def test_run_lockstep_needs_an_experiment():
@@ -199,7 +214,8 @@ def test_the_tradeoff_takes_the_median_runs_solution():
 
 
 def test_a_larger_gamma_gives_a_smoother_later_engagement():
-    # The paper (section IV): a low gamma favours early engagements, a high one smooth ones.
+    # Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement"
+    # (the clutch paper, section IV): a low gamma favours early engagements, a high one smooth ones.
     curve = gamma_sweep([0.1, 0.9], learner="pgpe", n_runs=5, n_epochs=600, seed=0)
     assert curve.velocity[1] < curve.velocity[0]
     assert curve.engagement_time[1] > curve.engagement_time[0]
@@ -241,3 +257,10 @@ def test_extra_parameter_gain_compares_the_final_returns():
     assert gain.returns_2 == 0.5 and gain.returns_4 == pytest.approx(0.525)
     assert gain.gain == pytest.approx(0.025) and gain.runs_improved == 0.5
     assert gain.velocity_4 == 1e-3
+
+
+def test_the_gain_needs_continuations_of_the_same_runs_and_epochs():
+    two = {"engagement_time": np.ones((4, 2)), "velocity": np.full((4, 2), 1e-3), "returns": np.full((4, 2), 0.5)}
+    four = {name: values[:, :1] for name, values in two.items()}
+    with pytest.raises(ValueError, match="same shape"):
+        extra_parameter_gain(two, four, last=2)

@@ -1,4 +1,4 @@
-"""The reproduction's pieces: computed once, resumed, recomputed whole when a group is incomplete."""
+"""The reproduction's pieces: computed once, resumed piece by piece, recomputed when settings change."""
 
 import numpy as np
 import pytest
@@ -40,14 +40,18 @@ def test_a_rerun_computes_nothing(tmp_path, counted):
     assert {p.name: p.read_bytes() for p in (tmp_path / "runs").iterdir()} == before
 
 
-def test_an_incomplete_group_is_recomputed_whole_and_gives_the_same_bytes(tmp_path, counted):
+def test_only_the_missing_piece_is_recomputed_and_gives_the_same_bytes(tmp_path, counted):
     settings = ReproductionSettings(**SMALL)
     reproduce(tmp_path, settings)
-    pgpe = (tmp_path / "runs" / "pgpe_gamma0.5.npz").read_bytes()
-    (tmp_path / "runs" / "carla_gamma0.5.npz").unlink()
+    runs = tmp_path / "runs"
+    fresh = {p.name: p.read_bytes() for p in runs.iterdir()}
+    pgpe_stamp = (runs / "pgpe_gamma0.5.npz").stat().st_mtime_ns
+    (runs / "carla_gamma0.5.npz").unlink()
     reproduce(tmp_path, settings)
-    assert counted["lockstep"] == [["pgpe", "carla"], ["pgpe", "carla"]] and counted["cmaes"] == 1
-    assert (tmp_path / "runs" / "pgpe_gamma0.5.npz").read_bytes() == pgpe
+    # carla alone this time, not beside pgpe: its arrays must not notice.
+    assert counted["lockstep"] == [["pgpe", "carla"], ["carla"]] and counted["cmaes"] == 1
+    assert (runs / "pgpe_gamma0.5.npz").stat().st_mtime_ns == pgpe_stamp
+    assert {p.name: p.read_bytes() for p in runs.iterdir()} == fresh
 
 
 def test_other_settings_recompute(tmp_path, counted):

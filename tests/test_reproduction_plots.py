@@ -86,6 +86,12 @@ def test_the_tradeoff_marker_follows_the_selected_gamma():
     x, y = artists.marker.get_data()
     assert (x[0], y[0]) == (pytest.approx(0.07), 0.8)
     assert "γ = 0.8" in artists.label.get_text()
+    assert "selected γ" in [t.get_text() for t in artists.ax.get_legend().get_texts()]
+
+
+def test_the_tradeoff_legend_names_no_ring_when_none_is_drawn():
+    artists = draw_tradeoff([0.2, 0.5, 0.8], [0.55, 0.65, 0.8], [4e-4, 1.5e-4, 7e-5])
+    assert "selected γ" not in [t.get_text() for t in artists.ax.get_legend().get_texts()]
 
 
 def test_the_tradeoff_marker_rejects_an_index_out_of_range():
@@ -138,3 +144,6 @@ def test_the_gamma_app_moves_the_point_and_the_engagement():
     assert not np.array_equal(app.traces.lines["velocity"].get_ydata(), before)
     caption = app.traces.caption.get_text()
     assert caption != caption_before and f"{curve.gammas[last]:g}" in caption
+    with pytest.raises(ValueError, match="index"):
+        app.update(index=len(curve.gammas))
+    assert app.index == last  # a rejected move leaves the app as it was

@@ -1,8 +1,10 @@
 """Widgets for the reproduction: every learner's box plots; a gamma slider over the trade-off curve.
 
-``BoxPlotExplorer`` shows the paper's Figures 8 and 9 for any learner of a
-reproduction's summary, chosen from a menu.  ``GammaTradeoffApp`` shows a gamma sweep's trade-off curve (converged
-engagement time against velocity, one point per gamma) beside the four traces
+``BoxPlotExplorer`` shows Figures 8 and 9 of Gagliolo et al.,
+"Policy search reinforcement learning for automatic wet clutch engagement"
+(the clutch paper, section V) for any learner of a reproduction's summary,
+chosen from a menu.  ``GammaTradeoffApp`` shows a gamma sweep's trade-off curve
+(converged engagement time against velocity, one point per gamma) beside the four traces
 of the engagement of that gamma's solution.  Moving the slider rings the point
 of the chosen gamma and redraws the traces.  The callback is a plain method
 (``update(label=...)``, ``update(index=...)``), so tests call them directly.
@@ -14,21 +16,12 @@ import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
 
+from rlviz.apps._canvas import canvas_widget
 from rlviz.clutch.dynamics import simulate_engagements
 from rlviz.plots.clutch import draw_engagement_traces, update_engagement_traces
 from rlviz.plots.reproduction import draw_tradeoff, learner_colour, plot_box_statistics, update_tradeoff
 
 __all__ = ["BoxPlotExplorer", "GammaTradeoffApp"]
-
-
-def _canvas_widget(fig) -> widgets.Widget:
-    # With %matplotlib widget the canvas is an ipympl widget; under a
-    # non-interactive backend (tests, scripts) there is nothing to embed.
-    canvas = fig.canvas
-    if isinstance(canvas, widgets.DOMWidget):
-        canvas.header_visible = False
-        return canvas
-    return widgets.Output()
 
 
 class BoxPlotExplorer:
@@ -56,7 +49,7 @@ class BoxPlotExplorer:
         self.menu.observe(lambda change: self.update(label=change["new"]), names="value")
         self.label = None
         self.update(label=label)
-        self.widget = widgets.VBox([self.menu, _canvas_widget(self.fig)])
+        self.widget = widgets.VBox([self.menu, canvas_widget(self.fig)])
 
     def update(self, *, label: str) -> None:
         """Draw ``label``'s box plots (the axes are cleared: each learner has its own scales)."""
@@ -114,8 +107,8 @@ class GammaTradeoffApp:
                                               value=index, description="gamma",
                                               continuous_update=True, layout=widgets.Layout(width="420px"))
         self.slider.observe(lambda change: self.update(index=change["new"]), names="value")
-        self.widget = widgets.VBox([self.slider, widgets.HBox([_canvas_widget(self.tradeoff.fig),
-                                                               _canvas_widget(self.traces.fig)])])
+        self.widget = widgets.VBox([self.slider, widgets.HBox([canvas_widget(self.tradeoff.fig),
+                                                               canvas_widget(self.traces.fig)])])
 
     def update(self, *, index: int) -> None:
         """Show the ``index``-th gamma: ring its point and draw its solution's engagement."""

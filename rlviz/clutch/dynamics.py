@@ -227,9 +227,14 @@ def _solve_bracketed(fun, lo, hi, f_lo, *, n_iter=60, tol=1e-12):
     ``fun(t)`` returns ``(f, df/dt)`` for t of shape (n,); ``f_lo = f(lo)``.
     Newton steps that leave the bracket are replaced by bisection, so it
     converges for any sign change, quadratically near a simple root.
+
+    Each row is frozen at the iterate where its own step first falls within
+    ``tol``, so a row's root does not depend on which other rows share the call
+    (a batch of runs gives each run the bits it would get alone).
     """
     lo, hi, f_lo = lo.copy(), hi.copy(), f_lo.copy()
     t = 0.5 * (lo + hi)
+    done = np.zeros(t.shape, bool)
     for _ in range(n_iter):
         f, df = fun(t)
         exact = f == 0
@@ -242,9 +247,11 @@ def _solve_bracketed(fun, lo, hi, f_lo, *, n_iter=60, tol=1e-12):
         inside = (t_new > lo) & (t_new < hi)
         t_new = np.where(inside, t_new, 0.5 * (lo + hi))
         t_new = np.where(exact, t, t_new)
-        if np.all(np.abs(t_new - t) <= tol):
-            return t_new
+        t_new = np.where(done, t, t_new)  # converged rows keep their root
+        done |= np.abs(t_new - t) <= tol
         t = t_new
+        if done.all():
+            break
     return t
 
 

@@ -1,4 +1,6 @@
-"""Figures of the paper's reproduction: Figures 7 to 9, the comparison, gamma and four parameters.
+"""Figures of the clutch paper's reproduction: Figures 7 to 9, the comparison, gamma and four parameters.
+
+The clutch paper is Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement".
 
 Each builder takes data (the per-epoch arrays of ``run_experiment``, shape
 ``(n_epochs, n_runs)``, or the summaries of :mod:`rlviz.reproduction`) and an
@@ -50,7 +52,7 @@ def _new_axes(nrows: int = 1, *, figsize=(6.4, 4.8), sharex=False):
 
 def plot_final_parameters(final_params, landscape, *, ax=None, title: str | None = None,
                           colour: str = "white", colorbar: bool = True, limits=None):
-    """The paper's Figure 7: the final (a, d) of every run drawn on the reward landscape.
+    """The clutch paper's Figure 7: the final (a, d) of every run drawn on the reward landscape.
 
     Parameters
     ----------
@@ -101,7 +103,7 @@ def plot_final_parameters(final_params, landscape, *, ax=None, title: str | None
 
 def plot_boxplots(engagement_time, velocity, returns, *, bin_size: int = 100, axes=None,
                   title: str | None = None, colour: str = "tab:blue"):
-    """The paper's Figures 8 and 9: box plots over bins of epochs, for all runs.
+    """The clutch paper's Figures 8 and 9: box plots over bins of epochs, for all runs.
 
     Top: piston velocity at engagement (mm/s, to be minimised); centre:
     engagement time (s, to be minimised); bottom: return (to be maximised).
@@ -114,10 +116,9 @@ def plot_boxplots(engagement_time, velocity, returns, *, bin_size: int = 100, ax
     ----------
     engagement_time, velocity, returns : (n_epochs, n_runs) array_like
     bin_size : int, optional
-        Epochs per box (100, as in the paper).
-    axes : sequence of 3 Axes, optional
-    title : str, optional
-    colour : str, optional
+        Epochs per box (100, as in the clutch paper).
+    axes, title, colour : optional
+        As for :func:`plot_box_statistics`.
 
     Returns
     -------
@@ -142,7 +143,7 @@ def plot_boxplots(engagement_time, velocity, returns, *, bin_size: int = 100, ax
 
 def plot_box_statistics(velocity_mm: BoxStatistics, engagement_time: BoxStatistics, returns: BoxStatistics, *,
                         axes=None, title: str | None = None, colour: str = "tab:blue"):
-    """Draw precomputed box statistics as the paper's three stacked panels.
+    """Draw precomputed box statistics as the clutch paper's three stacked panels.
 
     Parameters
     ----------
@@ -288,7 +289,8 @@ def draw_tradeoff(gammas, engagement_time, velocity, *, run_engagement_time=None
         Each run's converged values, drawn as faint points (the spread).
     ax : matplotlib Axes, optional
     selected : int, optional
-        Index of the gamma to ring (see :func:`update_tradeoff`).
+        Index of the gamma to ring (see :func:`update_tradeoff`); without it
+        no gamma is ringed and the legend has no entry for the ring.
     title : str, optional
 
     Returns
@@ -320,7 +322,7 @@ def draw_tradeoff(gammas, engagement_time, velocity, *, run_engagement_time=None
         ax.annotate(f"{g:g}", (x, y), textcoords="offset points", xytext=(5, 4), fontsize="x-small",
                     color="tab:blue")
     (marker,) = ax.plot([], [], "o", markersize=14, markerfacecolor="none", markeredgecolor="tab:red",
-                        markeredgewidth=2.2, label="selected γ")
+                        markeredgewidth=2.2, label="selected γ" if selected is not None else "_nolegend_")
     label = ax.text(0.02, 0.03, "", transform=ax.transAxes, fontsize="small", color="tab:red")
     ax.set_xlabel("piston velocity at engagement (mm/s): smoother to the left")
     ax.set_ylabel("engagement time (s): faster lower down")

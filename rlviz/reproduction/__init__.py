@@ -1,5 +1,9 @@
 """The clutch paper's experiments reproduced, and what its conclusion left for later.
 
+The clutch paper is Gagliolo et al.,
+"Policy search reinforcement learning for automatic wet clutch engagement":
+its section V (Figures 7 to 9) is reproduced, and its conclusion (section VI) is followed up.
+
 One module per concept:
 
 - :mod:`~rlviz.reproduction.analysis`: bins of epochs, box-plot statistics, learning speed, final medians,

@@ -4,13 +4,15 @@ Every function takes per-epoch arrays of shape ``(n_epochs, n_runs)`` (time on
 axis 0, one column per independent run), as ``run_experiment`` returns them,
 and never modifies them.
 
-The paper (Gagliolo et al., section V, Figures 8 and 9) summarises 25 runs of
+Gagliolo et al., 
+"Policy search reinforcement learning for automatic wet clutch engagement" (the clutch paper; section V,
+Figures 8 and 9) summarises 25 runs of
 2000 epochs as box plots, "each box corresponding to a group of 100
 consecutive epochs", pooling the 100 x 25 values of a bin.  Engagement time and
 piston velocity exist only for engagements that happen: an epoch whose signal
 never brings the piston to the plates has ``t_e = inf`` and ``v = 0`` and is left
 out of those two boxes (its return, 0, stays in the return box); the fraction
-left out is reported with the statistics.  This is a choice the paper does not
+left out is reported with the statistics.  This is a choice the clutch paper does not
 state (its figures show no such epochs).
 """
 
@@ -134,7 +136,7 @@ def box_statistics(values, *, bin_size: int = 100, mask=None) -> BoxStatistics:
         A per-epoch quantity of every run (return, velocity, engagement time).
         Must be finite where ``mask`` is True.
     bin_size : int, optional
-        Epochs per bin; 100 in the paper.  A last, shorter bin holds the
+        Epochs per bin; 100 in the clutch paper.  A last, shorter bin holds the
         remaining epochs when ``n_epochs`` is not a multiple.
     mask : (n_epochs, n_runs) bool array_like, optional
         Which values to keep (e.g. ``numpy.isfinite(engagement_time)``); all by default.
@@ -151,7 +153,7 @@ def box_statistics(values, *, bin_size: int = 100, mask=None) -> BoxStatistics:
         w_\\text{low} = \\min\\{x : x \\ge Q_1 - 1.5\\,(Q_3 - Q_1)\\}, \\quad
         w_\\text{high} = \\max\\{x : x \\le Q_3 + 1.5\\,(Q_3 - Q_1)\\}
 
-    the convention of matplotlib's ``boxplot`` (the paper does not say which it used).
+    the convention of matplotlib's ``boxplot`` (the clutch paper does not say which it used).
 
     Examples
     --------

@@ -21,7 +21,7 @@ learning for automatic wet clutch engagement" (section V, Figures 7 to 9) on
 rlviz's reconstruction of the clutch model, and the studies its conclusion
 leaves for later.  With the defaults: every learner (Gaussian PG, PGPE,
 multimodal PGPE with 2 and 3 modes, CARLA) and CMA-ES, 25 runs x 2000 epochs at
-gamma = 0.5 with learning rate 0.4, as in the paper.
+gamma = 0.5 with learning rate 0.4, as in the clutch paper.
 
 Writes into DIR: figures/ (PNG and SVG), runs/ (per-epoch results, npz and
 CSV), table.md, summary.npz and reproduction.rrd (open with `rerun`).  Every
@@ -44,24 +44,23 @@ class _OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _positive_int(text: str) -> int:
+def _whole_number(text: str, *, minimum: int) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
+    if value < minimum:
+        raise argparse.ArgumentTypeError(f"must be > {minimum - 1}, got {value}" if minimum == 1
+                                         else f"must be >= {minimum}, got {value}")
     return value
+
+
+def _positive_int(text: str) -> int:
+    return _whole_number(text, minimum=1)
 
 
 def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
+    return _whole_number(text, minimum=0)
 
 
 def _gamma(text: str) -> float:
@@ -87,24 +86,25 @@ def build_parser() -> argparse.ArgumentParser:
                            help="output folder; created if missing; must not be a file")
     reproduce.add_argument("--runs", type=_positive_int, default=25, metavar="N",
                            help="independent runs per learner, each from its own random stream (default: 25, "
-                                "the paper's)")
+                                "the clutch paper's)")
     reproduce.add_argument("--epochs", type=_positive_int, default=2000, metavar="N",
-                           help="epochs per run; one epoch is one engagement (default: 2000, the paper's)")
+                           help="epochs per run; one epoch is one engagement (default: 2000, the clutch paper's)")
     reproduce.add_argument("--learners", nargs="+", default=list(LEARNER_CHOICES), metavar="NAME",
                            help="learners to run, names as in rlviz.run_experiment plus cmaes: pg (Gaussian "
                                 "policy gradient), pgpe, mmpgpe (multimodal PGPE, once per --modes), carla "
                                 "(continuous action reinforcement learning automata), cmaes (CMA-ES, for "
                                 "comparison); separate by spaces or commas (default: all)")
     reproduce.add_argument("--modes", nargs="+", type=_positive_int, default=[2, 3], metavar="K",
-                           help="numbers of modes of the multimodal PGPE (default: 2 3, the paper's)")
+                           help="numbers of modes of the multimodal PGPE (default: 2 3, the clutch paper's)")
     reproduce.add_argument("--gamma", nargs="+", type=_gamma, default=[0.5], metavar="G",
                            help="discount of the return R = gamma^t_e * c/(v + c), in [0, 1]; one value runs "
-                                "the comparison at that gamma; several run it at the paper's 0.5 and sweep the "
-                                "best of the paper's learners over all of them, drawing the trade-off curve "
+                                "the comparison at that gamma; several run it at the clutch paper's 0.5 and "
+                                "sweep the best of the clutch paper's learners over all of them, drawing the "
+                                "trade-off curve "
                                 "(default: 0.5)")
     reproduce.add_argument("--params", type=int, choices=(2, 4), default=2,
-                           help="2: the paper's two-parameter signal (a, d); 4: also continue the best learner "
-                                "from its converged (a, d), b = 0, c = d, in all four parameters (a, b, c, d), "
+                           help="2: the clutch paper's two-parameter signal (a, d); 4: also continue the best "
+                                "learner from its converged (a, d), b = 0, c = d, in all four parameters (a, b, c, d), "
                                 "beside the same continuation in two (default: 2)")
     reproduce.add_argument("--seed", type=_seed, default=0,
                            help="root seed; the same seed gives the same files (default: 0)")

@@ -11,7 +11,9 @@ covariance :math:`C` from the path the mean has taken.
 Here it runs through the ``cma`` package (Hansen's reference implementation),
 an optional dependency imported only when :func:`run_cmaes` is called.
 
-To compare it with the paper's learners at equal cost, one *epoch* is one
+To compare it with the learners of Gagliolo et al., 
+"Policy search reinforcement learning for automatic wet clutch engagement"
+(the clutch paper) at equal cost, one *epoch* is one
 engagement, as for them: a generation of :math:`\\lambda` candidates is
 :math:`\\lambda` consecutive epochs, and the per-epoch arrays record every
 candidate evaluated, in the order asked.  The search starts where the learners

@@ -1,6 +1,8 @@
 """The four-parameter signal, started from the converged two-parameter solution.
 
-The paper's conclusion: "first using the parameters found in this phase to
+The conclusion of Gagliolo et al., 
+"Policy search reinforcement learning for automatic wet clutch engagement"
+(the clutch paper, section VI): "first using the parameters found in this phase to
 initialize (a, d) in the four parameter model, and adapting all four
 parameters further in simulation".  The two-parameter signal is the
 four-parameter one with :math:`b = 0` and :math:`c = d` (a pulse, then a
@@ -20,7 +22,7 @@ import dataclasses
 
 import numpy as np
 
-from rlviz._validation import as_finite_array
+from rlviz._validation import as_finite_array, check_same_shape
 
 __all__ = ["FourParamGain", "extra_parameter_gain", "four_param_start", "continue_in_four_params"]
 
@@ -86,7 +88,10 @@ def extra_parameter_gain(two, four, *, last: int = 100) -> FourParamGain:
 
     f2 = final_medians(two["engagement_time"], two["velocity"], two["returns"], last=last)
     f4 = final_medians(four["engagement_time"], four["velocity"], four["returns"], last=last)
-    improved = (np.asarray(four["returns"])[-last:].mean(axis=0) > np.asarray(two["returns"])[-last:].mean(axis=0))
+    returns_2, returns_4 = np.asarray(two["returns"], dtype=float), np.asarray(four["returns"], dtype=float)
+    # Run i of one continuation is compared with run i of the other: same runs, same epochs.
+    check_same_shape(returns_2, "two['returns']", returns_4, "four['returns']")
+    improved = returns_4[-last:].mean(axis=0) > returns_2[-last:].mean(axis=0)
     return FourParamGain(returns_2=f2.returns, returns_4=f4.returns, engagement_time_2=f2.engagement_time,
                          engagement_time_4=f4.engagement_time, velocity_2=f2.velocity, velocity_4=f4.velocity,
                          runs_improved=float(improved.mean()))

@@ -1,10 +1,12 @@
 """The effect of gamma on the trade-off between a smooth and a fast engagement.
 
-The return :math:`R = \\gamma^{t_e}\\, c / (v + c)` (the paper's section IV)
+The return :math:`R = \\gamma^{t_e}\\, c / (v + c)` (Gagliolo et al., 
+"Policy search reinforcement learning for automatic wet clutch engagement",
+section IV; the clutch paper below)
 weighs the two objectives through gamma alone: :math:`\\gamma^{t_e}` rewards an
 early engagement, :math:`c/(v + c)` a slow piston.  "A low value favors early
 engagements, while a high value increases the impact of the second term,
-favoring smooth engagements"; the paper's conclusion leaves the study of that
+favoring smooth engagements"; the clutch paper's conclusion (section VI) leaves the study of that
 effect for later.  Here a learner is run at each gamma of a sweep, and its
 converged engagement time is drawn against its converged velocity: the
 *trade-off curve*, one point per gamma.

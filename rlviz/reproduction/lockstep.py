@@ -24,7 +24,7 @@ import numpy as np
 from rlviz._validation import check_positive_int, check_probability
 from rlviz.learners.experiment import LEARNERS
 
-__all__ = ["ExperimentSpec", "ExperimentRuns", "make_learners", "run_lockstep"]
+__all__ = ["ExperimentSpec", "ExperimentRuns", "learner_for", "run_lockstep"]
 
 #: The learners by the names ``run_experiment`` uses.
 LEARNER_NAMES = tuple(LEARNERS)
@@ -45,10 +45,10 @@ class ExperimentSpec:
     hyperparameters : tuple of (str, value) pairs
         Keyword arguments of the learner's class (``n_modes`` for ``"mmpgpe"``).
     init_mean : (n_runs, n_params) ndarray or None
-        A starting mean per run (for continuing from earlier solutions).  Runs
-        then become separate one-run learners, run ``i`` seeded with
-        ``SeedSequence(seed, spawn_key=(i,))``, because the learners take one
-        starting mean for all their runs.
+        A starting mean per run (for continuing from earlier solutions); for
+        ``"mmpgpe"`` every mode of run ``i`` starts at ``init_mean[i]``.  Run
+        ``i`` keeps the random streams it has without one (those of
+        ``SeedSequence(seed).spawn(n_runs)[i]``).
     """
 
     learner: str
@@ -86,50 +86,31 @@ class ExperimentRuns:
     final_center: np.ndarray
 
 
-class _RunsOfOneSpec:
-    """The learners of one spec: one vectorised learner, or one per run when starts differ."""
+def learner_for(spec: ExperimentSpec, *, n_runs: int, seed: int):
+    """The vectorised learner of ``spec`` (``n_runs`` runs, each from its own start if given).
 
-    def __init__(self, spec: ExperimentSpec, *, n_runs: int, seed: int):
-        from rlviz.learners.experiment import make_learner
+    Examples
+    --------
+    >>> learner = learner_for(ExperimentSpec("pgpe", 0.5, init_mean=np.array([[0.2, 0.8], [0.9, 0.1]])),
+    ...                       n_runs=2, seed=0)
+    >>> learner.center.tolist()
+    [[0.2, 0.8], [0.9, 0.1]]
+    """
+    from rlviz.learners.experiment import make_learner
 
-        kwargs = dict(spec.hyperparameters)
-        if spec.init_mean is None:
-            self.learners = [make_learner(spec.learner, n_params=spec.n_params, n_runs=n_runs, seed=seed,
-                                          **kwargs)]
-            return
+    kwargs = dict(spec.hyperparameters)
+    if spec.init_mean is not None:
         init = np.asarray(spec.init_mean, dtype=float)
         if init.shape != (n_runs, spec.n_params):
             raise ValueError(f"init_mean must have shape (n_runs, n_params) = ({n_runs}, {spec.n_params}); "
                              f"got {init.shape}")
         if spec.learner == "carla":
             raise ValueError("CARLA starts from a uniform density and takes no init_mean")
-        root = np.random.SeedSequence(seed)
-        self.learners = []
-        for i in range(n_runs):
-            run_seed = np.random.SeedSequence(root.entropy, spawn_key=(i,))
-            start = init[i]
-            if spec.learner == "mmpgpe":
-                # Every mode starts at the run's solution: a mixture that begins unimodal.
-                start = np.repeat(start[:, None], kwargs.get("n_modes", 2), axis=1)
-            self.learners.append(make_learner(spec.learner, n_params=spec.n_params, n_runs=1,
-                                              seed=run_seed, init_mean=start, **kwargs))
-
-    def sample(self) -> np.ndarray:
-        return np.concatenate([learner.sample() for learner in self.learners])
-
-    def update(self, returns: np.ndarray) -> None:
-        start = 0
-        for learner in self.learners:
-            learner.update(returns[start:start + learner.n_runs])
-            start += learner.n_runs
-
-    def center(self) -> np.ndarray:
-        return np.concatenate([learner.center for learner in self.learners])
-
-
-def make_learners(spec: ExperimentSpec, *, n_runs: int, seed: int):
-    """The learner object(s) of ``spec``, with ``sample()``, ``update(returns)`` and ``center()``."""
-    return _RunsOfOneSpec(spec, n_runs=n_runs, seed=seed)
+        if spec.learner == "mmpgpe":
+            # Every mode starts at the run's solution: a mixture that begins unimodal.
+            init = np.repeat(init[:, :, None], kwargs.get("n_modes", 2), axis=2)
+        kwargs["init_mean"] = init
+    return make_learner(spec.learner, n_params=spec.n_params, n_runs=n_runs, seed=seed, **kwargs)
 
 
 def run_lockstep(specs: Sequence[ExperimentSpec], *, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
@@ -166,26 +147,26 @@ def run_lockstep(specs: Sequence[ExperimentSpec], *, n_runs: int = 25, n_epochs:
     specs = list(specs)
     if not specs:
         raise ValueError("specs must hold at least one experiment")
-    groups = [make_learners(spec, n_runs=n_runs, seed=seed) for spec in specs]
+    learners = [learner_for(spec, n_runs=n_runs, seed=seed) for spec in specs]
     params = [np.empty((n_epochs, n_runs, spec.n_params)) for spec in specs]
     t_e = np.empty((n_epochs, len(specs), n_runs))
     v = np.empty((n_epochs, len(specs), n_runs))
     returns = np.empty((n_epochs, len(specs), n_runs))
     gammas = np.array([spec.gamma for spec in specs])
     for epoch in range(n_epochs):
-        samples = [group.sample() for group in groups]
+        samples = [learner.sample() for learner in learners]
         # Two-parameter vectors become (a, 0, d, d) so that all rows fit one call.
         full = np.concatenate([check_clutch_params(sample)[0] for sample in samples])
         te_flat, v_flat = simulate_engagements(full)
         t_e[epoch] = te_flat.reshape(len(specs), n_runs)
         v[epoch] = v_flat.reshape(len(specs), n_runs)
-        for j, (group, sample) in enumerate(zip(groups, samples)):
+        for j, (learner, sample) in enumerate(zip(learners, samples)):
             r = engagement_return(t_e[epoch, j], v[epoch, j], gamma=gammas[j])
             returns[epoch, j] = r
             params[j][epoch] = sample
-            group.update(r)
+            learner.update(r)
         if on_epoch is not None:
             on_epoch(epoch + 1)
     return [ExperimentRuns(params=params[j], engagement_time=t_e[:, j].copy(), velocity=v[:, j].copy(),
-                           returns=returns[:, j].copy(), final_center=groups[j].center())
+                           returns=returns[:, j].copy(), final_center=learners[j].center.copy())
             for j in range(len(specs))]

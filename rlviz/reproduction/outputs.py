@@ -1,5 +1,8 @@
 """The derived files of a reproduction: figures, tables, summaries and the Rerun recording.
 
+The figures are those of Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement"
+(the clutch paper, section V, Figures 7 to 9), for every learner.
+
 Each ``write_*`` function takes finished pieces (dicts of per-epoch arrays) and
 writes its files atomically with :mod:`rlviz.reproduction.io`, returning the
 paths.  Layout of the output folder::
@@ -38,7 +41,7 @@ __all__ = ["ReproductionSummary", "landscape", "read_summary", "write_comparison
 
 #: Trailing window of the smoothed median return (the table's learning speed and the comparison figure).
 WINDOW = 50
-#: Epochs per box and the "last epochs" of the final medians: the paper's 100.
+#: Epochs per box and the "last epochs" of the final medians: the clutch paper's 100.
 BIN_SIZE = 100
 _LANDSCAPE_GRID = 201
 #: Figure 7 zooms on the ridge and the edge of the no-engagement region (a, then d).
@@ -140,12 +143,12 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
         table,
         "",
         f"*Epochs to 90 %*: the first epoch at which the median over runs of each run's mean return over its "
-        f"last {WINDOW} epochs reaches 90 % of the best such median that any of the paper's learners reached "
+        f"last {WINDOW} epochs reaches 90 % of the best such median that any of the clutch paper's learners reached "
         "(CMA-ES is measured against the same target).  *Final medians*: over "
         f"the last {bin_size} epochs of all runs; velocity and engagement time over the engagements that "
         "happened.",
         "",
-        "Figures: `figures/final_parameters` (the paper's Figure 7 in its multimodal PGPE panels), "
+        "Figures: `figures/final_parameters` (the clutch paper's Figure 7 in its multimodal PGPE panels), "
         "`figures/boxplots_mmpgpe2` (Figure 8), `figures/boxplots_mmpgpe3` (Figure 9), the same for the "
         "other learners, and `figures/return_comparison`.",
         "",
@@ -305,7 +308,7 @@ class ReproductionSummary:
     labels : list of str
         The learners, in order (``pg``, ``pgpe``, ``mmpgpe2``, ...).
     target : float
-        The table's target return (90 % of the best smoothed median of the paper's learners).
+        The table's target return (90 % of the best smoothed median of the clutch paper's learners).
     gamma : float
     n_runs, n_epochs, seed, window : int
     final_center : dict of label to (n_runs, 2) ndarray

@@ -11,13 +11,17 @@ then rewritten from the pieces; they are deterministic, so a resumed run and
 a fresh one write the same bytes (the ``.rrd`` excepted, whose chunks carry ids
 that Rerun draws itself; its data are the same).
 
+The experiments are those of Gagliolo et al.,
+"Policy search reinforcement learning for automatic wet clutch engagement"
+(the clutch paper, section V), and what its conclusion (section VI) leaves for later.
+
 What is computed:
 
-- *the comparison* at the paper's gamma (0.5, or the one gamma given): every
+- *the comparison* at the clutch paper's gamma (0.5, or the one gamma given): every
   learner (Gaussian PG, PGPE, multimodal PGPE with 2 and 3 modes, CARLA) and
   CMA-ES, the same seed for all; Figures 7 to 9 for each, the return
   comparison, and the table (:mod:`rlviz.reproduction.analysis`);
-- *the gamma sweep* when several gammas are given: the best of the paper's
+- *the gamma sweep* when several gammas are given: the best of the clutch paper's
   learners in the comparison (highest final median return) at every gamma, and
   the trade-off curve (:mod:`rlviz.reproduction.gamma_sweep`);
 - *four parameters* when ``n_params`` is 4: that learner continued from its
@@ -54,7 +58,7 @@ __all__ = [
 
 #: Names accepted by ``--learners``: ``run_experiment``'s four and CMA-ES.
 LEARNER_CHOICES = ("pg", "pgpe", "mmpgpe", "carla", "cmaes")
-#: The paper's learners (candidates for the gamma sweep and the four-parameter study).
+#: The clutch paper's learners (candidates for the gamma sweep and the four-parameter study).
 PAPER_LEARNERS = ("pg", "pgpe", "mmpgpe", "carla")
 #: Learners that can start from a given solution (CARLA's density always starts uniform).
 CONTINUABLE = ("pg", "pgpe", "mmpgpe")
@@ -101,9 +105,9 @@ class ReproductionSettings:
     learners : tuple of str
         From :data:`LEARNER_CHOICES`; ``"mmpgpe"`` runs once per entry of ``n_modes``.
     n_modes : tuple of int
-        The multimodal PGPE's numbers of modes (the paper's 2 and 3).
+        The multimodal PGPE's numbers of modes (the clutch paper's 2 and 3).
     n_runs, n_epochs : int
-        Runs per learner and epochs per run (the paper's 25 and 2000).
+        Runs per learner and epochs per run (the clutch paper's 25 and 2000).
     gammas : tuple of float
         One value: the comparison at that gamma.  Several: the comparison at the
         paper's 0.5 and the sweep of the best learner over all of them.
@@ -157,7 +161,7 @@ class ReproductionSettings:
 
     @property
     def comparison_gamma(self) -> float:
-        """The gamma of the comparison: the one given, or the paper's 0.5 for a sweep."""
+        """The gamma of the comparison: the one given, or the clutch paper's 0.5 for a sweep."""
         return self.gammas[0] if len(self.gammas) == 1 else 0.5
 
 
@@ -197,33 +201,25 @@ class _Piece:
     gamma: float
     kind: str  # "learner", "cmaes", "continue2", "continue4", "cmaes4"
     settings: dict
-    group: int  # pieces with the same group are simulated together (see _pieces)
 
 
 def _pieces(settings: ReproductionSettings, entries: Sequence[tuple[str, float, str]], *,
             extra_settings: dict | None = None) -> list[_Piece]:
-    """The pieces for ``(label, gamma, kind)`` entries, cut into lockstep groups.
+    """The pieces for ``(label, gamma, kind)`` entries.
 
-    The simulator's results depend on the rows simulated beside them, by a few
-    units in the last place (an iterative root finder stops when all rows of a
-    call have converged).  So that a resumed run writes exactly what a fresh run
-    writes, the groups are fixed by the entries alone, a piece's settings record
-    its group, and a group is recomputed whole unless all its pieces are saved.
+    A piece's arrays do not depend on which pieces it is simulated beside (the
+    learners' runs are independent and the simulator treats every row alone),
+    so each piece is saved, resumed and recomputed on its own, and a resumed run
+    writes exactly what a fresh run writes.
     """
     prefix = {"learner": "", "cmaes": "", "continue2": "continued_2params_", "continue4": "continued_4params_",
               "cmaes4": "four_params_"}
-    keys = [f"{prefix[kind]}{label}_gamma{gamma:g}" for label, gamma, kind in entries]
-    group_size = max(1, _ROWS_PER_CALL // settings.n_runs)
-    learner_keys = [key for key, (_, _, kind) in zip(keys, entries) if kind not in _STANDALONE]
-    group_of = {key: i // group_size for i, key in enumerate(learner_keys)}
     pieces = []
-    for key, (label, gamma, kind) in zip(keys, entries):
-        group = group_of.get(key, -1)
+    for label, gamma, kind in entries:
         piece_settings = {"format": _FORMAT, "code": _code_fingerprint(), "kind": kind, "label": label, "gamma": gamma,
                           "n_runs": settings.n_runs, "n_epochs": settings.n_epochs, "seed": settings.seed,
-                          "simulated_with": [k for k in learner_keys if group_of[k] == group] if group >= 0 else [],
                           **(extra_settings or {})}
-        pieces.append(_Piece(key, label, gamma, kind, piece_settings, group))
+        pieces.append(_Piece(f"{prefix[kind]}{label}_gamma{gamma:g}", label, gamma, kind, piece_settings))
     return pieces
 
 
@@ -292,7 +288,7 @@ def _cmaes_runs(settings: ReproductionSettings, gamma: float, on_epoch, *, n_par
 
 
 class _Work:
-    """Loads finished pieces, computes the missing ones in lockstep groups, reports progress."""
+    """Loads finished pieces, computes the missing ones in lockstep groups (for speed), reports progress."""
 
     def __init__(self, folder: Path, settings: ReproductionSettings, progress):
         self.folder = folder
@@ -302,19 +298,19 @@ class _Work:
     def ensure(self, pieces: Sequence[_Piece], *, init_means: dict | None = None) -> dict[str, dict]:
         """The arrays of every piece: loaded when saved with the same settings, computed otherwise."""
         done = {}
-        groups: dict[int, list[_Piece]] = {}
+        missing = []
         for piece in pieces:
-            groups.setdefault(piece.group, []).append(piece)
-        todo = []
-        for group, members in groups.items():
-            loaded = [rio.load_piece(self.folder / f"{p.key}.npz", p.settings) for p in members]
-            if group < 0:  # CMA-ES pieces stand alone
-                todo += [[p] for p, arrays in zip(members, loaded) if arrays is None]
-                done.update({p.key: arrays for p, arrays in zip(members, loaded) if arrays is not None})
-            elif any(arrays is None for arrays in loaded):
-                todo.append(members)
+            arrays = rio.load_piece(self.folder / f"{piece.key}.npz", piece.settings)
+            if arrays is None:
+                missing.append(piece)
             else:
-                done.update({p.key: arrays for p, arrays in zip(members, loaded)})
+                done[piece.key] = arrays
+        # CMA-ES pieces run alone; the learners' pieces share simulator calls,
+        # about _ROWS_PER_CALL rows each.
+        group_size = max(1, _ROWS_PER_CALL // self.settings.n_runs)
+        in_lockstep = [p for p in missing if p.kind not in _STANDALONE]
+        todo = [in_lockstep[i:i + group_size] for i in range(0, len(in_lockstep), group_size)]
+        todo += [[p] for p in missing if p.kind in _STANDALONE]
         for key, arrays in done.items():
             if not (self.folder / f"{key}.csv").is_file():
                 _write_piece_csv(self.folder / f"{key}.csv", arrays)
@@ -354,7 +350,7 @@ class _NoProgress:
 def load_histories(out, settings: ReproductionSettings | None = None) -> dict[str, dict]:
     """The comparison's pieces of a finished reproduction in ``out``, by learner label.
 
-    Only pieces made with ``settings`` (the paper's by default) count; returns an
+    Only pieces made with ``settings`` (the clutch paper's by default) count; returns an
     empty dict if there are none.
     """
     settings = settings or ReproductionSettings()
@@ -383,7 +379,7 @@ def reproduce(out, settings: ReproductionSettings | None = None, *, progress=Non
     out : str or Path
         The output folder (created if missing; must not be a file).
     settings : ReproductionSettings, optional
-        The paper's settings by default.
+        The clutch paper's settings by default.
     progress : object, optional
         A progress bar with ``add_total(units)``, ``advance(units, label=...)`` and
         ``close()`` (see :class:`rlviz.reproduction.progress.ProgressBar`); none by default.
@@ -422,7 +418,7 @@ def reproduce(out, settings: ReproductionSettings | None = None, *, progress=Non
     histories = {piece.label: computed[piece.key] for piece in pieces}
     written += [runs_folder / f"{p.key}{suffix}" for p in pieces for suffix in (".npz", ".csv")]
 
-    # The sweep and the four-parameter study need the best of the paper's learners.
+    # The sweep and the four-parameter study need the best of the clutch paper's learners.
     candidates = [piece.label for piece in pieces if piece.kind == "learner"]
     best = _best_label(histories, candidates) if candidates else None
     sweep = None
