@@ -16,7 +16,10 @@ dependencies:
       - jupyterlab==4.6.7
       - rerun-sdk[notebook]==0.41.0
       - gymnasium==1.4.0
+      - voila==0.5.13
       - pytest==9.2.0
       - nbval==0.11.0
       - pytest-xdist==3.8.0
       - hypothesis==6.170.29
+      - playwright==1.65.3
+      - cma==4.6.0

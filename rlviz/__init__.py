@@ -8,11 +8,161 @@ live in :mod:`rlviz.streams`, imported on first use.
 __version__ = "0.1.0"
 
 # --- returns and targets (rlviz.returns) ---
+from rlviz.returns import (
+    discounted_returns,
+    gae_advantages,
+    lambda_returns,
+    n_step_returns,
+    td_errors,
+)
 
 # --- finite MDPs, toy problems, value estimation (rlviz.mdp, rlviz.problems, rlviz.value_estimation) ---
+from rlviz.mdp import (
+    Episode,
+    FiniteMDP,
+    action_values,
+    advantage_values,
+    check_policy,
+    discounted_visitation,
+    sample_episodes,
+    state_values,
+)
+from rlviz.problems import (
+    DeathStateSample,
+    death_state_mdp,
+    effective_horizon,
+    instrument_mdp,
+    instrument_policy,
+    near_far_mdp,
+    random_walk_mdp,
+    random_walk_true_values,
+    sample_death_state_returns,
+    two_trajectory_episodes,
+)
+from rlviz.value_estimation import (
+    BatchStudy,
+    BiasVariance,
+    batch_monte_carlo_values,
+    batch_monte_carlo_weights,
+    batch_n_step_values,
+    batch_n_step_weights,
+    batch_td_values,
+    batch_td_weights,
+    bias_variance,
+    bootstrapped_dataset,
+    certainty_equivalence_values,
+    fit_linear_weights,
+    fit_tabular_values,
+    monte_carlo_dataset,
+    random_walk_batch_study,
+    random_walk_rms_errors,
+    td_prediction,
+    td_prediction_runs,
+)
 
 # --- policies, policy gradients, walk-forward task, actor-critic ---
+from rlviz.policies import (
+    linear_gaussian_log_prob,
+    linear_gaussian_mean,
+    linear_gaussian_score,
+    sample_linear_gaussian_actions,
+    sample_softmax_actions,
+    softmax_log_prob,
+    softmax_probabilities,
+    softmax_score,
+)
+from rlviz.policy_gradient import (
+    EpisodeBatch,
+    GradientBiasVariance,
+    GradientPool,
+    batch_estimates,
+    bias_variance_table,
+    constant_baseline_gradient,
+    exact_policy_gradient,
+    gae_advantage_gradient,
+    gradient_bias_variance,
+    gradient_pool,
+    n_step_advantage_gradient,
+    policy_objective,
+    reward_to_go_gradient,
+    score_weighted_gradient,
+    stack_episodes,
+    td_advantage_gradient,
+    total_return_gradient,
+    value_baseline_gradient,
+)
+from rlviz.walk_forward import (
+    CreditAssignment,
+    credit_assignment,
+    walk_forward_mdp,
+    walk_forward_rows,
+    walk_forward_state_names,
+)
+from rlviz.actor_critic import (
+    CRITICS,
+    BatchActorCritic,
+    LearningCurve,
+    StepRecord,
+    actor_gradient,
+    ascent_step,
+    critic_advantages,
+    episodes_to_reach,
+    fit_critic,
+    fitted_critic_estimates,
+    learning_curves,
+    sample_batch,
+    train_actor_critic,
+    train_reinforce,
+)
 
 # --- the wet clutch (rlviz.clutch) ---
+from rlviz.clutch import (  # noqa: E402
+    CLUTCH,
+    ClutchConstants,
+    EngagementTraces,
+    RewardLandscape,
+    clutch_signal,
+    engagement_return,
+    engagement_reward,
+    reward_landscape,
+    simulate_engagement_reference,
+    simulate_engagements,
+    simulate_engagements_stepwise,
+)
+from rlviz.clutch import _register_gymnasium_env  # noqa: E402
+from rlviz.clutch.env import WetClutchEnv  # noqa: E402
+
+_register_gymnasium_env()  # gymnasium.make("rlviz/WetClutch-v0") after `import rlviz`
 
 # --- the clutch learners and experiments (rlviz.learners) ---
+from rlviz.learners import (
+    CARLA,
+    LEARNERS,
+    PGPE,
+    ExperimentResult,
+    GaussianPG,
+    Learner,
+    MultimodalPGPE,
+    TrainingHistory,
+    make_learner,
+    run_experiment,
+    train,
+)
+
+# --- the paper's reproduction (rlviz.reproduction) ---
+from rlviz.reproduction import (  # noqa: E402
+    BoxStatistics,
+    GammaTradeoff,
+    ReproductionSettings,
+    box_statistics,
+    continue_in_four_params,
+    epochs_to_reach,
+    final_medians,
+    gamma_sweep,
+    reproduce,
+    run_cmaes,
+    run_lockstep,
+    summarise_learning,
+    summary_table,
+    tradeoff_points,
+)
