@@ -94,6 +94,16 @@ def test_index_links_every_lesson(built_site):
     assert len(re.findall(r"<tr>", index)) == len(lesson_notebooks(LESSONS))
 
 
+@pytest.mark.parametrize("stem", ["08_gaussian_policy_gradient", "09_pgpe", "10_carla"])
+def test_learner_lessons_show_their_learner_moving_without_a_kernel(stem, built_site):
+    # These lessons animate their learners with Play/Step widgets, which a page cannot run;
+    # each must also carry a self-playing animation of the learner (dozens of frames, not a still).
+    _, pages = built_site
+    assert f"{stem}.ipynb" in pages, f"lesson {stem}.ipynb is missing from lessons/"
+    frames = count_animations(pages[f"{stem}.ipynb"].page.read_text(encoding="utf-8"))
+    assert any(n >= 10 for n in frames), f"{stem}: expected an animation of >= 10 frames, found {frames}"
+
+
 # --- the builder on small notebooks made here -----------------------------------------
 
 def _png_base64() -> str:
