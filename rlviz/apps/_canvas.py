@@ -18,10 +18,9 @@ def canvas_widget(fig: plt.Figure) -> widgets.Widget:
 
     Examples
     --------
-    >>> fig = plt.figure()
-    >>> type(canvas_widget(fig)).__name__      # the test backend draws off screen
+    >>> from matplotlib.figure import Figure
+    >>> type(canvas_widget(Figure())).__name__   # a figure with no web canvas
     'Output'
-    >>> plt.close(fig)
     """
     canvas = fig.canvas
     if isinstance(canvas, widgets.DOMWidget):
