@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+from io import BytesIO
+
 import ipywidgets as widgets
 import matplotlib.pyplot as plt
+import numpy as np
+from PIL import Image
 
 __all__ = ["canvas_widget"]
 
@@ -42,17 +46,35 @@ def _send_whole_frames(canvas) -> None:
     dropped, and the pixels that only the dropped frame changed stay stale for
     good: later differences are taken against what the kernel drew, and even a
     full redraw sends only what changed since.  A full image replaces the
-    whole canvas, so the newest frame that arrives is always right.  It costs
-    no more to encode than a difference (both about 15 ms for a 750 x 630
-    figure), only more bytes on the local socket.
+    whole canvas, so the newest frame that arrives is always right.
+
+    The image is also encoded for speed: PNG encoding is most of a frame's
+    cost in the kernel (about 24 of 33 ms for a 1200 x 336 animation frame
+    with matplotlib's default settings), and a live frame travels over a local
+    socket, so it is written with zlib's fastest level and without the alpha
+    channel when every pixel is opaque (the usual case).
     """
     if getattr(canvas, "_rlviz_whole_frames", False):
         return
-    get_diff_image = canvas.get_diff_image
 
     def get_whole_image():
-        canvas._force_full = True  # read (and reset) by ipympl for every frame
-        return get_diff_image()
+        # The protocol of FigureCanvasWebAggCore.get_diff_image: None when the
+        # last image sent is still current, otherwise PNG bytes, with the image
+        # mode ("full" or "diff") set for the browser.
+        if not canvas._png_is_old:
+            return None
+        pixels = np.asarray(canvas.get_renderer().buffer_rgba())
+        canvas.set_image_mode("full")
+        canvas._force_full = False
+        canvas._png_is_old = False
+        # ipympl reads the last frame back from here for the figure's static
+        # PNG (what a saved notebook shows), as matplotlib's own encoder keeps it.
+        canvas._last_buff = pixels.view(np.uint32).squeeze(2).copy()
+        opaque = bool((pixels[:, :, 3] == 255).all())
+        image = Image.fromarray(np.ascontiguousarray(pixels[:, :, :3]) if opaque else pixels)
+        with BytesIO() as png:
+            image.save(png, format="png", compress_level=1)
+            return png.getvalue()
 
     canvas.get_diff_image = get_whole_image
     canvas._rlviz_whole_frames = True
