@@ -13,9 +13,11 @@ slider advanced over the same time are printed beside it: when they outnumber th
 the browser skipped frames; the images received per second tell whether the kernel sent
 them.
 
-What bounds the rate: ipywidgets keeps one update per widget in flight, sending the slider's
-next value only once the kernel has finished handling the previous one, so a frame costs the
-kernel's handling (the artists moved and the PNG encoded) plus a message round trip.
+What bounds the rate: the player's epochs are advanced by a timer in the kernel (the Play
+button only toggles playing), so a frame costs the kernel's handling (the artists moved and
+the PNG encoded) and no browser-kernel round trip; a Play jslinked to the slider, advancing in
+the browser, waited for one (ipywidgets keeps one update per widget in flight) and painted
+about 13 frames per second here.
 
 Without Chromium on ``PATH`` (Debian: ``apt-get install -y chromium``) there are no cases.
 """

@@ -69,11 +69,52 @@ def test_player_update_and_step_move_the_artists(history, landscape):
     assert not np.array_equal(before, player.slice.after.get_ydata())
     player.step()
     assert player.epoch == 13 and player.slider.value == 13
-    player.slider.value = 20  # what the Play button does through the jslink
+    player.slider.value = 20  # a reader dragging the slider
     assert player.epoch == 20
     assert player.caption.value == plots.epoch_caption(history, 20)
     with pytest.raises(ValueError, match="epoch must be in"):
         player.update(epoch=40)
+    plt.close("all")
+
+
+def test_play_ticks_advance_wrap_or_stop(history, landscape):
+    player = LearnerPlayer(history, landscape)
+    assert player.play.step == 0  # the browser's Play never moves the epoch itself
+    player.update(epoch=38)
+    assert player.play.value == 38
+    assert player.play_step() and player.epoch == 39 and player.slider.value == 39
+    player.play.playing = True  # no event loop here: nothing starts, the flag stays
+    player.play.repeat = True
+    assert player.play_step() and player.epoch == 0
+    player.update(epoch=39)
+    player.play.repeat = False
+    assert not player.play_step()
+    assert player.epoch == 39 and player.play.playing is False
+    player.play.value = 0  # the Stop button sends the Play back to its minimum
+    assert player.epoch == 0 and player.slider.value == 0
+    plt.close("all")
+
+
+def test_play_runs_on_the_kernels_event_loop(history, landscape):
+    import asyncio
+
+    player = LearnerPlayer(history, landscape, interval_ms=1)
+
+    async def play_for_a_moment():
+        player.play.playing = True
+        await asyncio.sleep(0.3)
+        player.play.playing = False
+        await asyncio.sleep(0.05)
+
+    asyncio.run(play_for_a_moment())
+    assert player.epoch > 5
+    assert player._play_task.done()
+    plt.close("all")
+
+
+def test_play_interval_must_be_positive(history):
+    with pytest.raises(ValueError, match="interval_ms"):
+        LearnerPlayer(history, interval_ms=0)
     plt.close("all")
 
 

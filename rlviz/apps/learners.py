@@ -4,8 +4,13 @@ The run is computed once (:func:`rlviz.run_experiment` with a snapshot at every
 epoch shown); moving the epoch slider only moves the figure's artists
 (:mod:`rlviz.plots.learners`): the draw of that epoch, the density it came
 from and the density after its update on one parameter, the joint density on
-the (a, d) landscape, and the return so far.  A ``widgets.Play`` is jslinked
-to the slider, so the animation runs in the browser at the Play's interval.
+the (a, d) landscape, and the return so far.  The ``widgets.Play`` button
+only says whether to play: the epochs are advanced by the kernel itself, on a
+timer of the Play's interval (:meth:`LearnerPlayer.play_step`).  A Play
+jslinked to the slider would advance in the browser instead, but ipywidgets
+keeps one update per widget in flight, so every frame would then wait for a
+full browser-kernel round trip before the next epoch is even asked for (about
+13 frames per second here, against 20 with the kernel's timer at 50 ms).
 """
 
 from __future__ import annotations
@@ -76,7 +81,7 @@ class LearnerPlayer:
         Number of epochs the slider covers (default: every epoch with the
         snapshots it needs).
     interval_ms : int
-        The Play button's interval between frames.
+        Time between frames while playing (the kernel's timer).
     title : str, optional
         The figure's title.
     pairs : bool
@@ -100,7 +105,7 @@ class LearnerPlayer:
     """
 
     def __init__(self, history, landscape=None, *, run: int = 0, param: int = 0, n_shown: int | None = None,
-                 interval_ms: int = 60, title: str | None = None, pairs: bool = False, dpi: float = 80):
+                 interval_ms: int = 50, title: str | None = None, pairs: bool = False, dpi: float = 80):
         import ipywidgets as widgets
         import matplotlib.pyplot as plt
 
@@ -160,9 +165,14 @@ class LearnerPlayer:
         self._blitter = _Blitter(self.fig.canvas, moving)
         self.slider = widgets.IntSlider(value=0, min=0, max=self.n_shown - 1, description="epoch",
                                         continuous_update=True, layout=widgets.Layout(width="420px"))
-        self.play = widgets.Play(value=0, min=0, max=self.n_shown - 1, interval=int(interval_ms),
+        # step=0: the browser's Play never moves the epoch itself; it only
+        # toggles ``playing``, and the kernel's timer advances (see play_step).
+        self.play = widgets.Play(value=0, min=0, max=self.n_shown - 1, step=0,
+                                 interval=check_positive_int(interval_ms, "interval_ms"),
                                  description="Play")
-        widgets.jslink((self.play, "value"), (self.slider, "value"))
+        self.play.observe(self._on_playing, names="playing")
+        self.play.observe(self._on_play_value, names="value")  # the Stop button: back to epoch 0
+        self._play_task = None
         self.step_button = widgets.Button(description="Step", tooltip="one epoch: draw, evaluate, update")
         self.slider.observe(self._on_slider, names="value")
         self.step_button.on_click(lambda _: self.step())
@@ -173,6 +183,47 @@ class LearnerPlayer:
     def _on_slider(self, change) -> None:
         if change["new"] != self.epoch:  # not the echo of update() moving the slider
             self.update(epoch=change["new"])
+
+    def _on_play_value(self, change) -> None:
+        if change["new"] != self.epoch:
+            self.update(epoch=change["new"])
+
+    def _on_playing(self, change) -> None:
+        import asyncio
+
+        if not change["new"] or (self._play_task is not None and not self._play_task.done()):
+            return
+        try:
+            asyncio.get_running_loop()
+        except RuntimeError:  # no event loop (a plain script or a test): nothing to drive
+            return
+        self._play_task = asyncio.ensure_future(self._play_loop())
+
+    async def _play_loop(self) -> None:
+        import asyncio
+        import time
+
+        while self.play.playing:
+            started = time.perf_counter()
+            if not self.play_step():
+                break
+            # The kernel's own work counts against the interval, so frames keep their pace.
+            await asyncio.sleep(max(0.0, self.play.interval / 1000 - (time.perf_counter() - started)))
+
+    def play_step(self) -> bool:
+        """One tick of Play: show the next epoch; return whether playing goes on.
+
+        At the last epoch it wraps to 0 if the Play's repeat is on, and
+        otherwise stops playing (``play.playing`` set to False).
+        """
+        epoch = self.epoch + 1
+        if epoch >= self.n_shown:
+            if not self.play.repeat:
+                self.play.playing = False
+                return False
+            epoch = 0
+        self.update(epoch=epoch)
+        return True
 
     def update(self, *, epoch: int) -> None:
         """Show ``epoch``: move every artist and ask for a redraw."""
@@ -188,6 +239,8 @@ class LearnerPlayer:
         self.caption.value = epoch_caption(self.history, epoch, run=self.run)
         if self.slider.value != epoch:
             self.slider.value = epoch  # keeps the controls in step when called from code
+        if self.play.value != epoch:
+            self.play.value = epoch
         # A rescaled density axis needs its ticks redrawn: a full draw; otherwise blit.
         self._blitter.frame(full=self.slice.ax.get_ylim() != ylim)
 
