@@ -171,20 +171,17 @@ class LearnerPlayer:
                                  interval=check_positive_int(interval_ms, "interval_ms"),
                                  description="Play")
         self.play.observe(self._on_playing, names="playing")
-        self.play.observe(self._on_play_value, names="value")  # the Stop button: back to epoch 0
+        self.play.observe(self._on_epoch_control, names="value")  # the Stop button: back to epoch 0
         self._play_task = None
         self.step_button = widgets.Button(description="Step", tooltip="one epoch: draw, evaluate, update")
-        self.slider.observe(self._on_slider, names="value")
+        self.slider.observe(self._on_epoch_control, names="value")
         self.step_button.on_click(lambda _: self.step())
         self.caption = widgets.Label(value=epoch_caption(history, 0, run=self.run))
         self.widget = widgets.VBox([widgets.HBox([self.play, self.step_button, self.slider]),
                                     self.caption, canvas_widget(self.fig)])
 
-    def _on_slider(self, change) -> None:
-        if change["new"] != self.epoch:  # not the echo of update() moving the slider
-            self.update(epoch=change["new"])
-
-    def _on_play_value(self, change) -> None:
+    def _on_epoch_control(self, change) -> None:
+        # The slider, or the Play's value (its Stop button); not the echo of update() moving them.
         if change["new"] != self.epoch:
             self.update(epoch=change["new"])
 
