@@ -230,3 +230,65 @@ def check_same_shape(a: np.ndarray, a_name: str, b: np.ndarray, b_name: str) -> 
     """
     if a.shape != b.shape:
         raise ValueError(f"{a_name} and {b_name} must have the same shape; got {a.shape} and {b.shape}")
+
+
+def check_real_numbers(x, name: str) -> None:
+    """Raise ``TypeError`` if ``x`` holds complex numbers or booleans rather than real numbers.
+
+    numpy would silently drop an imaginary part (with only a ``ComplexWarning``)
+    and read ``True`` as 1; for a physical quantity both are mistakes of the
+    caller.  Call it before converting ``x`` with :func:`as_finite_array`.
+
+    Examples
+    --------
+    >>> check_real_numbers([0.5, 1], "t")
+    >>> check_real_numbers([1 + 5j, 2], "t")
+    Traceback (most recent call last):
+        ...
+    TypeError: t must be real numbers, not complex
+    >>> check_real_numbers(True, "t")
+    Traceback (most recent call last):
+        ...
+    TypeError: t must be numbers, not booleans
+    """
+    if isinstance(x, (str, bytes)):
+        return  # as_numeric_array names that case
+    if isinstance(x, (list, tuple)):
+        try:
+            flat = np.asarray(x, dtype=object).ravel()
+        except ValueError:
+            return  # ragged nesting: the caller's shape check names it
+        if any(isinstance(e, (complex, np.complexfloating)) for e in flat):
+            raise TypeError(f"{name} must be real numbers, not complex")
+        if flat.size and all(isinstance(e, (bool, np.bool_)) for e in flat):
+            raise TypeError(f"{name} must be numbers, not booleans")
+        return
+    if isinstance(x, (bool, np.bool_)):
+        raise TypeError(f"{name} must be numbers, not booleans")
+    if isinstance(x, (complex, np.complexfloating)):
+        raise TypeError(f"{name} must be real numbers, not complex")
+    dtype = getattr(x, "dtype", None)
+    if dtype is not None and dtype.kind == "c":
+        raise TypeError(f"{name} must be real numbers, not complex")
+    if dtype is not None and dtype.kind == "b":
+        raise TypeError(f"{name} must be numbers, not booleans")
+
+
+def check_flag(x, name: str) -> bool:
+    """Check that ``x`` is a boolean (``True``/``False`` or a numpy bool) and return it.
+
+    A flag given as ``"yes"``, ``None`` or ``2`` is a caller's mistake that
+    truthiness would hide.
+
+    Examples
+    --------
+    >>> check_flag(np.True_, "return_traces")
+    True
+    >>> check_flag("yes", "return_traces")
+    Traceback (most recent call last):
+        ...
+    TypeError: return_traces must be True or False, not str
+    """
+    if not isinstance(x, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, not {type(x).__name__}")
+    return bool(x)

@@ -283,3 +283,51 @@ def test_results_do_not_depend_on_the_event_search_grid(monkeypatch):
     engaged = np.isfinite(coarse[0])
     np.testing.assert_allclose(coarse[0][engaged], fine[0][engaged], rtol=0, atol=1e-10)
     np.testing.assert_allclose(coarse[1], fine[1], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("flag", ["yes", None, 2, 1.0])
+def test_return_traces_must_be_a_bool(flag):
+    with pytest.raises(TypeError, match="return_traces must be True or False"):
+        simulate_engagements([0.5, 0.5], return_traces=flag)
+    with pytest.raises(TypeError, match="return_traces must be True or False"):
+        simulate_engagement_reference([0.5, 0.5], return_traces=flag)
+
+
+def test_numpy_bools_are_flags():
+    assert len(simulate_engagements([0.5, 0.5], return_traces=np.True_)) == 3
+
+
+@pytest.mark.parametrize("params", [[0.5 + 1j, 0.5], np.array([0.5, 0.5], dtype=complex),
+                                    [[0.5, 0.5], [0.2, 0.1 + 0j]]])
+def test_rejects_complex_parameters(params):
+    with pytest.raises(TypeError, match="params must be real numbers, not complex"):
+        simulate_engagements(params)
+
+
+def test_rejects_boolean_parameters():
+    with pytest.raises(TypeError, match="params must be numbers, not booleans"):
+        simulate_engagements([True, False])
+
+
+def test_refuses_a_trace_step_below_its_documented_limit_up_front(monkeypatch):
+    import rlviz.clutch.dynamics as dynamics
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the limit must be checked before any simulation")
+
+    monkeypatch.setattr(dynamics, "_engage_block", no_work)
+    with pytest.raises(ValueError, match="trace_dt must be at least 1e-05 s"):
+        simulate_engagements([0.5, 0.5], return_traces=True, trace_dt=1e-9)
+    with pytest.raises(ValueError, match="more than MAX_TRACE_VALUES"):
+        simulate_engagements(np.full((1000, 2), 0.5), return_traces=True, trace_dt=1e-4)
+
+
+def test_the_finest_allowed_trace_step_works():
+    t_e, v, tr = simulate_engagements([0.5, 0.5], return_traces=True, trace_dt=dynamics_limit())
+    assert tr.time.size == int(round(CLUTCH.horizon / dynamics_limit())) + 1
+
+
+def dynamics_limit():
+    from rlviz.clutch.dynamics import TRACE_DT_MIN_S
+
+    return TRACE_DT_MIN_S

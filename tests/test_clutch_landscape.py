@@ -73,3 +73,17 @@ def test_rejects_bad_gamma():
 def test_rejects_bad_grid():
     with pytest.raises(ValueError, match="n_grid must be an integer >= 2"):
         reward_landscape(n_grid=1)
+
+
+def test_refuses_a_grid_above_its_documented_limit_up_front(monkeypatch):
+    import pytest
+    import rlviz.clutch.landscape as landscape
+
+    def no_work(n_grid):
+        raise AssertionError("the limit must be checked before any simulation")
+
+    monkeypatch.setattr(landscape, "_engagements_on_grid", no_work)
+    with pytest.raises(ValueError, match="n_grid must be at most MAX_GRID = 1001"):
+        landscape.reward_landscape(n_grid=10**6)
+    with pytest.raises(ValueError, match="n_grid must be at most"):
+        landscape.reward_landscape(n_grid=landscape.MAX_GRID + 1)

@@ -76,3 +76,15 @@ def test_rejects_gamma_outside_unit_interval():
 def test_rejects_non_positive_c():
     with pytest.raises(ValueError, match="c must be > 0"):
         engagement_reward([0.0], c=0.0)
+
+
+def test_reward_is_computed_without_overflow():
+    import numpy as np
+    from rlviz import engagement_reward
+
+    np.testing.assert_array_equal(engagement_reward([1e308], c=1e308), [0.5])
+    np.testing.assert_allclose(engagement_reward([1e308, 0.0], c=1e300), [1 / (1 + 1e8), 1.0], rtol=1e-15)
+    assert np.isfinite(engagement_reward([1.7e308], c=1e-3)).all()
+    # the usual formula, bit for bit, where nothing overflows
+    v = np.random.default_rng(0).uniform(0, 1e-2, 100)
+    np.testing.assert_array_equal(engagement_reward(v), 1e-3 / (v + 1e-3))

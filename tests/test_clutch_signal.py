@@ -93,3 +93,24 @@ def test_rejects_negative_time():
 def test_rejects_text():
     with pytest.raises(TypeError, match="params must be an array of numbers"):
         clutch_signal("0.5", 0.0)
+
+
+def test_rejects_a_boolean_time():
+    import pytest
+    from rlviz import clutch_signal
+
+    with pytest.raises(TypeError, match="t must be numbers, not booleans"):
+        clutch_signal([0.5, 0.5], t=True)
+    with pytest.raises(TypeError, match="t must be numbers, not booleans"):
+        clutch_signal([0.5, 0.5], t=[True, False])
+
+
+def test_rejects_complex_input():
+    import numpy as np
+    import pytest
+    from rlviz import clutch_signal
+
+    with pytest.raises(TypeError, match="t must be real numbers, not complex"):
+        clutch_signal([0.5, 0.5], t=[0.1 + 2j])
+    with pytest.raises(TypeError, match="params must be real numbers, not complex"):
+        clutch_signal(np.array([0.5, 0.5j]), t=0.1)

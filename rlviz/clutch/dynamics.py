@@ -27,7 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import check_positive, check_positive_int
+from rlviz._validation import check_flag, check_positive, check_positive_int
 from rlviz.clutch.signal import _shape_of, check_clutch_params, clutch_signal
 
 __all__ = [
@@ -37,7 +37,16 @@ __all__ = [
     "simulate_engagements",
     "simulate_engagement_reference",
     "simulate_engagements_stepwise",
+    "TRACE_DT_MIN_S",
+    "MAX_TRACE_VALUES",
 ]
+
+#: Finest spacing of :func:`simulate_engagements`' traces (s): 0.01 ms, the
+#: converged step of the reference integration (300 001 samples over 3 s).
+TRACE_DT_MIN_S = 1e-5
+#: Largest traces :func:`simulate_engagements` returns, in samples times vectors
+#: (each of the four (T, N) arrays then takes at most 160 MB).
+MAX_TRACE_VALUES = 20_000_000
 
 
 @dataclasses.dataclass(frozen=True)
@@ -152,7 +161,7 @@ class _Segments(NamedTuple):
     zd: np.ndarray
 
 
-def _segments(full: np.ndarray, k: ClutchConstants = CLUTCH) -> _Segments:
+def _segments(full: np.ndarray, const: ClutchConstants = CLUTCH) -> _Segments:
     shape = _shape_of(full)
     n = full.shape[0]
     pulse = shape.pulse_s
@@ -163,23 +172,23 @@ def _segments(full: np.ndarray, k: ClutchConstants = CLUTCH) -> _Segments:
     u0 = np.stack([np.ones(n), shape.ramp_start, shape.hold], axis=1)
     slope = np.stack([np.zeros(n), slope_ramp, np.zeros(n)], axis=1)
 
-    tau, tau_x = k.tau_p, k.tau_x
+    tau, tau_x = const.tau_p, const.tau_x
     kappa = 1.0 / tau_x - 1.0 / tau
     p_start = np.zeros((n, 3))
-    p_start[:, 1] = k.p_max * (1.0 - np.exp(-pulse / tau))
-    p_ramp_end = k.p_max * (shape.hold - slope_ramp * tau) + (
-        p_start[:, 1] - k.p_max * (shape.ramp_start - slope_ramp * tau)
+    p_start[:, 1] = const.p_max * (1.0 - np.exp(-pulse / tau))
+    p_ramp_end = const.p_max * (shape.hold - slope_ramp * tau) + (
+        p_start[:, 1] - const.p_max * (shape.ramp_start - slope_ramp * tau)
     ) * np.exp(-ramp / tau)
     p_start[:, 2] = np.where(has_ramp, p_ramp_end, p_start[:, 1])
 
-    p_a = k.p_max * (u0 - slope * tau)
-    p_b = k.p_max * slope
+    p_a = const.p_max * (u0 - slope * tau)
+    p_b = const.p_max * slope
     pi0 = p_a - p_b * start
     pi1 = p_b
     pi2 = (p_start - p_a) * np.exp(start / tau)
-    rho0 = (k.area * pi0 - k.preload) / k.damping
-    rho1 = k.area * pi1 / k.damping
-    rho2 = k.area * pi2 / k.damping
+    rho0 = (const.area * pi0 - const.preload) / const.damping
+    rho1 = const.area * pi1 / const.damping
+    rho2 = const.area * pi2 / const.damping
     za = rho0 * tau_x - rho1 * tau_x**2
     zb = rho1 * tau_x
     zc = rho2 / kappa
@@ -201,7 +210,7 @@ def _segment_index(seg: _Segments, t: np.ndarray) -> np.ndarray:
     return (t >= seg.start[:, 1:2]).astype(np.intp) + (t >= seg.start[:, 2:3])
 
 
-def _at(seg: _Segments, rows: np.ndarray, t: np.ndarray, k: ClutchConstants = CLUTCH):
+def _at(seg: _Segments, rows: np.ndarray, t: np.ndarray, const: ClutchConstants = CLUTCH):
     """Closed form at one time per vector: vectors ``rows`` at times ``t`` (both (n,)).
 
     Returns the pressure p, the drive q = (A p - F_0) / c_d, its slope dq/dt,
@@ -210,13 +219,13 @@ def _at(seg: _Segments, rows: np.ndarray, t: np.ndarray, k: ClutchConstants = CL
     flat = 3 * rows
     flat += t >= seg.start[rows, 1]
     flat += t >= seg.start[rows, 2]
-    e1 = np.exp(t / k.tau_x)
-    ep = np.exp(-t / k.tau_p)
+    e1 = np.exp(t / const.tau_x)
+    ep = np.exp(-t / const.tau_p)
     pi1 = seg.pi1.take(flat)
     pi2_ep = seg.pi2.take(flat) * ep
     p = seg.pi0.take(flat) + pi1 * t + pi2_ep
-    q = (k.area * p - k.preload) / k.damping
-    dq = k.area * (pi1 - pi2_ep / k.tau_p) / k.damping
+    q = (const.area * p - const.preload) / const.damping
+    dq = const.area * (pi1 - pi2_ep / const.tau_p) / const.damping
     z = (seg.za.take(flat) + seg.zb.take(flat) * t) * e1 + seg.zc.take(flat) * (e1 * ep) + seg.zd.take(flat)
     return p, q, dq, z, e1
 
@@ -255,7 +264,7 @@ def _solve_bracketed(fun, lo, hi, f_lo, *, n_iter=60, tol=1e-12):
     return t
 
 
-def _piston_departures(seg: _Segments, k: ClutchConstants = CLUTCH):
+def _piston_departures(seg: _Segments, const: ClutchConstants = CLUTCH):
     """Times where the drive q crosses 0 upwards, at most one per segment.
 
     These are the local minima of Z (the moments a resting piston can leave its
@@ -270,11 +279,11 @@ def _piston_departures(seg: _Segments, k: ClutchConstants = CLUTCH):
         Departure times (inf where a segment has none) and Z there.
     """
     n = seg.start.shape[0]
-    tau = k.tau_p
-    rho0 = (k.area * seg.pi0 - k.preload) / k.damping
-    rho1 = k.area * seg.pi1 / k.damping
-    rho2 = k.area * seg.pi2 / k.damping
-    end = np.concatenate([seg.start[:, 1:], np.full((n, 1), k.horizon)], axis=1)
+    tau = const.tau_p
+    rho0 = (const.area * seg.pi0 - const.preload) / const.damping
+    rho1 = const.area * seg.pi1 / const.damping
+    rho2 = const.area * seg.pi2 / const.damping
+    end = np.concatenate([seg.start[:, 1:], np.full((n, 1), const.horizon)], axis=1)
     times = np.full((n, 3), np.inf)
     with np.errstate(divide="ignore", invalid="ignore"):
         for j in (0, 2):
@@ -306,7 +315,7 @@ def _piston_departures(seg: _Segments, k: ClutchConstants = CLUTCH):
         has = np.isfinite(times[:, j])
         if has.any():
             tt = times[has, j]
-            e1 = np.exp(tt / k.tau_x)
+            e1 = np.exp(tt / const.tau_x)
             z_at[has, j] = (seg.za[has, j] + seg.zb[has, j] * tt) * e1 + seg.zc[has, j] * (
                 e1 * np.exp(-tt / tau)) + seg.zd[has, j]
     return times, z_at
@@ -370,136 +379,192 @@ _WINDOW_EDGES_S = (0.5, 1.0, 1.5, 2.2)
 _WINDOWED_FROM = 512
 
 
-def _engage_block(full: np.ndarray, k: ClutchConstants = CLUTCH):
-    seg = _segments(full, k)
-    n = full.shape[0]
-    t_grid, e1, te1, ek = _grid(k.horizon, _SEARCH_STEP_S, k.tau_x, k.tau_p)
+def _window_bounds(n: int, t_grid: np.ndarray, const: ClutchConstants) -> list[tuple[int, int]]:
+    """Global grid columns ``[start, stop)`` that each window of the event search decides."""
     last = t_grid.size - 1
-    dep_t, dep_z = _piston_departures(seg, k)
-    dep_index = np.searchsorted(t_grid, dep_t.ravel()).reshape(dep_t.shape)
-    v_stop = k.stroke / k.tau_x  # the drive that holds a piston at the plates still
-    hold_p = k.p_max * seg.u0[:, 2]
-    x_eq = (k.area * hold_p - k.preload) / k.stiffness
-    hold_start = seg.start[:, 2]
-
-    bounds = [0]
+    edges = [0]
     if n >= _WINDOWED_FROM:  # small batches: one window (fewer passes, less overhead)
-        bounds += [int(np.searchsorted(t_grid, edge - 1e-9)) for edge in _WINDOW_EDGES_S if edge < k.horizon]
-    bounds.append(last + 1)
-    active = np.arange(n)
-    carry = None
-    lo_t = np.full(n, np.nan)
-    hi_t = np.full(n, np.nan)
-    m_at = np.zeros(n)
-    never = np.zeros(n, bool)
-    for a, b in zip(bounds[:-1], bounds[1:]):
-        if not active.size:
-            break
-        c0, c1 = max(a - 1, 0), min(b, last)
-        cols = slice(c0, c1 + 1)
-        z = _z_on_grid(seg, active, t_grid[cols], e1[cols], te1[cols], ek[cols])
-        z_min = _running_min(z, carry, dep_index[active], dep_z[active], c0)
-        gap = z - z_min
-        gap -= k.stroke * e1[cols]
-        owned = slice(max(a, 1) - c0, b - c0)  # local columns this window decides
-        reached = gap[:, owned] >= 0
-        any_reached = reached.any(axis=1)
-        first = np.where(any_reached, reached.argmax(axis=1) + owned.start, gap.shape[1])
-        # A grazing approach can touch the plates between two grid times: check
-        # the grid's local maxima of the gap that come close to 0.
-        graze_top = np.full(active.size, np.nan)
-        graze_col = np.zeros(active.size, np.intp)
-        band = gap[:, owned.start:min(owned.stop, gap.shape[1] - 1)]
-        band_e1 = e1[c0 + owned.start:c0 + owned.start + band.shape[1]]
-        rows, js = np.nonzero((band < 0) & (band > -_GRAZE_TOL_M * band_e1))
-        if rows.size:
-            js = js + owned.start
-            local_max = (gap[rows, js] >= gap[rows, js - 1]) & (gap[rows, js] >= gap[rows, js + 1])
-            keep = (js >= 1) & (js < first[rows]) & local_max
-            rows, js = rows[keep], js[keep]
-        if rows.size:
-            cand = active[rows]
-            t_lo, t_hi = t_grid[c0 + js - 1], t_grid[c0 + js + 1]
-            s_lo = _at(seg, cand, t_lo, k)[1] - v_stop
-            s_hi = _at(seg, cand, t_hi, k)[1] - v_stop
-            ok = (s_lo > 0) & (s_hi < 0)
-            if ok.any():
-                cand_ok = cand[ok]
+        edges += [int(np.searchsorted(t_grid, edge - 1e-9)) for edge in _WINDOW_EDGES_S if edge < const.horizon]
+    edges.append(last + 1)
+    return list(zip(edges[:-1], edges[1:]))
 
-                def slope(tt):
-                    _, q, dq, _, _ = _at(seg, cand_ok, tt, k)
-                    return q - v_stop, dq
 
-                top = _solve_bracketed(slope, t_lo[ok], t_hi[ok], s_lo[ok])
-                _, _, _, z_top, e1_top = _at(seg, cand_ok, top, k)
-                r_ok, j_ok = rows[ok], js[ok]
-                hit = z_top - z_min[r_ok, j_ok] - k.stroke * e1_top >= 0
-                r_hit, j_hit, top_hit = r_ok[hit], j_ok[hit], top[hit]
-                uniq, pos = np.unique(r_hit, return_index=True)  # earliest touch per vector
-                graze_top[uniq] = top_hit[pos]
-                graze_col[uniq] = j_hit[pos]
-        grazed = ~np.isnan(graze_top)
-        done = any_reached | grazed
-        if done.any():
-            rr = np.nonzero(done)[0]
-            g = grazed[rr]
-            col = np.where(g, graze_col[rr], first[rr])
-            idx = active[rr]
-            lo_t[idx] = t_grid[c0 + col - 1]
-            hi_t[idx] = np.where(g, graze_top[rr], t_grid[c0 + col])
-            m_at[idx] = z_min[rr, col]
-        # Vectors holding a level that can never push the piston to the plates
-        # leave early: in the hold segment x stays below max(x, x_eq) plus what
-        # the pressure still in excess of its hold value can add.
-        end_col = b - 1 - c0
-        t_end = t_grid[b - 1]
-        x_end = (z[:, end_col] - z_min[:, end_col]) / e1[b - 1]
-        p_end = _at(seg, active, np.full(active.size, t_end), k)[0]
-        bound = np.maximum(x_end, x_eq[active]) + k.area * np.maximum(p_end - hold_p[active], 0.0) * k.tau_p / k.damping
-        hopeless = ~done & (t_end >= hold_start[active]) & (bound < k.stroke * (1 - 1e-9))
-        never[active[hopeless]] = True
-        stay = ~done & ~hopeless
-        carry = z_min[stay, end_col]
-        active = active[stay]
+def _first_crossings(gap: np.ndarray, owned: slice) -> tuple[np.ndarray, np.ndarray]:
+    """Per row: whether the gap ``x - stroke`` reaches 0 at a grid time it owns, and the first such column.
 
-    engaged = ~np.isnan(lo_t)
+    Rows that never reach it get the column count (past the end).
+    """
+    reached = gap[:, owned] >= 0
+    any_reached = reached.any(axis=1)
+    column = np.where(any_reached, reached.argmax(axis=1) + owned.start, gap.shape[1])
+    return any_reached, column
+
+
+def _grazing_touches(seg: _Segments, active: np.ndarray, gap: np.ndarray, z_floor: np.ndarray,
+                     t_window: np.ndarray, e1_window: np.ndarray, owned: slice,
+                     first_crossing: np.ndarray, const: ClutchConstants):
+    """Touches of the plates between two grid times, before each row's first grid crossing.
+
+    A grazing approach shows on the grid as a local maximum of the gap
+    ``x - stroke`` a little below 0 (within ``_GRAZE_TOL_M``).  Between the
+    neighbouring grid times the piston's velocity at the plates,
+    ``q - stroke / tau_x``, changes sign; its root (the top of the gap) is found
+    by safeguarded Newton, and the piston touches if the gap there is >= 0.
+
+    Returns
+    -------
+    top, column : (len(active),) ndarrays
+        The earliest touching top's time (NaN where none) and its local column.
+    """
+    v_stop = const.stroke / const.tau_x  # the drive that holds a piston at the plates still
+    top_time = np.full(active.size, np.nan)
+    top_column = np.zeros(active.size, np.intp)
+    band = gap[:, owned.start:min(owned.stop, gap.shape[1] - 1)]
+    band_e1 = e1_window[owned.start:owned.start + band.shape[1]]
+    rows, cols = np.nonzero((band < 0) & (band > -_GRAZE_TOL_M * band_e1))
+    if rows.size:
+        cols = cols + owned.start
+        local_max = (gap[rows, cols] >= gap[rows, cols - 1]) & (gap[rows, cols] >= gap[rows, cols + 1])
+        keep = (cols >= 1) & (cols < first_crossing[rows]) & local_max
+        rows, cols = rows[keep], cols[keep]
+    if not rows.size:
+        return top_time, top_column
+    vectors = active[rows]
+    t_before, t_after = t_window[cols - 1], t_window[cols + 1]
+    rise_before = _at(seg, vectors, t_before, const)[1] - v_stop
+    rise_after = _at(seg, vectors, t_after, const)[1] - v_stop
+    turns = (rise_before > 0) & (rise_after < 0)
+    if not turns.any():
+        return top_time, top_column
+    turning = vectors[turns]
+
+    def rise(tt):
+        _, q, dq, _, _ = _at(seg, turning, tt, const)
+        return q - v_stop, dq
+
+    top = _solve_bracketed(rise, t_before[turns], t_after[turns], rise_before[turns])
+    _, _, _, z_top, e1_top = _at(seg, turning, top, const)
+    rows, cols = rows[turns], cols[turns]
+    touches = z_top - z_floor[rows, cols] - const.stroke * e1_top >= 0
+    rows, cols, top = rows[touches], cols[touches], top[touches]
+    unique_rows, earliest = np.unique(rows, return_index=True)  # earliest touch per vector
+    top_time[unique_rows] = top[earliest]
+    top_column[unique_rows] = cols[earliest]
+    return top_time, top_column
+
+
+def _cannot_reach_plates(seg: _Segments, active: np.ndarray, z_end: np.ndarray, z_floor_end: np.ndarray,
+                         t_end: float, e1_end: float, const: ClutchConstants) -> np.ndarray:
+    """Rows already holding a level that can never push the piston to the plates.
+
+    In the hold segment x stays below max(x, x_eq) plus what the pressure still
+    in excess of its hold value can add, ``A (p - p_hold) tau_p / c_d``.
+    """
+    hold_p = const.p_max * seg.u0[active, 2]
+    x_eq = (const.area * hold_p - const.preload) / const.stiffness
+    x_end = (z_end - z_floor_end) / e1_end
+    p_end = _at(seg, active, np.full(active.size, t_end), const)[0]
+    bound = np.maximum(x_end, x_eq) + const.area * np.maximum(p_end - hold_p, 0.0) * const.tau_p / const.damping
+    return (t_end >= seg.start[active, 2]) & (bound < const.stroke * (1 - 1e-9))
+
+
+def _refine_engagements(seg: _Segments, bracket_lo: np.ndarray, bracket_hi: np.ndarray,
+                        z_floor: np.ndarray, const: ClutchConstants):
+    """Engagement time and velocity from each row's bracket of the stroke crossing (NaN: none)."""
+    n = bracket_lo.size
+    v_stop = const.stroke / const.tau_x
     t_e = np.full(n, np.inf)
     v = np.zeros(n)
+    engaged = ~np.isnan(bracket_lo)
     if engaged.any():
         rows = np.nonzero(engaged)[0]
-        m_sub = m_at[rows]
+        floor = z_floor[rows]
 
         def gap_at(tt):
-            _, q, _, z, e1t = _at(seg, rows, tt, k)
-            return z - m_sub - k.stroke * e1t, e1t * (q - v_stop)
+            _, q, _, z, e1t = _at(seg, rows, tt, const)
+            return z - floor - const.stroke * e1t, e1t * (q - v_stop)
 
-        lo = lo_t[rows]
-        root = _solve_bracketed(gap_at, lo, hi_t[rows], gap_at(lo)[0])
+        lo = bracket_lo[rows]
+        root = _solve_bracketed(gap_at, lo, bracket_hi[rows], gap_at(lo)[0])
         t_e[rows] = root
         # At the plates x = stroke, so dx/dt = q - stroke / tau_x; a grazing
         # touch has velocity 0 up to rounding.
-        v[rows] = np.maximum(_at(seg, rows, root, k)[1] - v_stop, 0.0)
+        v[rows] = np.maximum(_at(seg, rows, root, const)[1] - v_stop, 0.0)
     return t_e, v
 
 
-def _traces(full: np.ndarray, t_e: np.ndarray, trace_dt: float, k: ClutchConstants = CLUTCH) -> EngagementTraces:
-    seg = _segments(full, k)
+def _engage_block(full: np.ndarray, const: ClutchConstants = CLUTCH):
+    """Engagement time and velocity of up to ``_BLOCK`` checked (N, 4) parameter vectors.
+
+    The steps: the closed form's segments; the piston's departures from its
+    stop (exact); then, window by window of the event-search grid, the piston's
+    position on the grid, its first crossing of the stroke or a grazing touch
+    between grid times, and the rows that provably never engage; last, each
+    crossing refined to machine precision.
+    """
+    seg = _segments(full, const)
     n = full.shape[0]
-    n_steps = int(round(k.horizon / trace_dt))
-    t_grid = np.linspace(0.0, k.horizon, n_steps + 1)
-    e1 = np.exp(t_grid / k.tau_x)
-    z = _z_on_grid(seg, np.arange(n), t_grid, e1, t_grid * e1, e1 * np.exp(-t_grid / k.tau_p))
-    dep_t, dep_z = _piston_departures(seg, k)
+    t_grid, e1, te1, ek = _grid(const.horizon, _SEARCH_STEP_S, const.tau_x, const.tau_p)
+    last = t_grid.size - 1
+    departure_t, departure_z = _piston_departures(seg, const)
+    departure_column = np.searchsorted(t_grid, departure_t.ravel()).reshape(departure_t.shape)
+
+    bracket_lo = np.full(n, np.nan)
+    bracket_hi = np.full(n, np.nan)
+    bracket_floor = np.zeros(n)
+    active = np.arange(n)
+    carry = None  # running minimum of Z at the previous window's last column
+    for start, stop in _window_bounds(n, t_grid, const):
+        if not active.size:
+            break
+        # the window's columns, with one column of overlap before its own
+        c0, c1 = max(start - 1, 0), min(stop, last)
+        cols = slice(c0, c1 + 1)
+        z = _z_on_grid(seg, active, t_grid[cols], e1[cols], te1[cols], ek[cols])
+        z_floor = _running_min(z, carry, departure_column[active], departure_z[active], c0)
+        gap = z - z_floor
+        gap -= const.stroke * e1[cols]  # x - stroke, times exp(t / tau_x)
+        owned = slice(max(start, 1) - c0, stop - c0)
+        crossed, first_column = _first_crossings(gap, owned)
+        top, top_column = _grazing_touches(seg, active, gap, z_floor, t_grid[cols], e1[cols], owned,
+                                           first_column, const)
+        grazed = ~np.isnan(top)
+        found = crossed | grazed
+        if found.any():
+            rows = np.nonzero(found)[0]
+            by_graze = grazed[rows]
+            column = np.where(by_graze, top_column[rows], first_column[rows])
+            vectors = active[rows]
+            bracket_lo[vectors] = t_grid[c0 + column - 1]
+            bracket_hi[vectors] = np.where(by_graze, top[rows], t_grid[c0 + column])
+            bracket_floor[vectors] = z_floor[rows, column]
+        end_column = stop - 1 - c0
+        hopeless = ~found & _cannot_reach_plates(seg, active, z[:, end_column], z_floor[:, end_column],
+                                                 t_grid[stop - 1], e1[stop - 1], const)
+        stay = ~found & ~hopeless
+        carry = z_floor[stay, end_column]
+        active = active[stay]
+    return _refine_engagements(seg, bracket_lo, bracket_hi, bracket_floor, const)
+
+
+def _traces(full: np.ndarray, t_e: np.ndarray, trace_dt: float, const: ClutchConstants = CLUTCH) -> EngagementTraces:
+    seg = _segments(full, const)
+    n = full.shape[0]
+    n_steps = int(round(const.horizon / trace_dt))
+    t_grid = np.linspace(0.0, const.horizon, n_steps + 1)
+    e1 = np.exp(t_grid / const.tau_x)
+    z = _z_on_grid(seg, np.arange(n), t_grid, e1, t_grid * e1, e1 * np.exp(-t_grid / const.tau_p))
+    dep_t, dep_z = _piston_departures(seg, const)
     dep_index = np.searchsorted(t_grid, dep_t.ravel()).reshape(dep_t.shape)
     z_min = _running_min(z, None, dep_index, dep_z, 0)
     flat = _segment_index(seg, t_grid[None, :]) + 3 * np.arange(n)[:, None]
     p = seg.pi0.take(flat) + seg.pi1.take(flat) * t_grid
-    p += seg.pi2.take(flat) * np.exp(-t_grid / k.tau_p)
-    q = (k.area * p - k.preload) / k.damping
-    x = np.clip((z - z_min) / e1, 0.0, k.stroke)
-    vel = np.where(x > 0, q - x / k.tau_x, np.maximum(q, 0.0))
+    p += seg.pi2.take(flat) * np.exp(-t_grid / const.tau_p)
+    q = (const.area * p - const.preload) / const.damping
+    x = np.clip((z - z_min) / e1, 0.0, const.stroke)
+    vel = np.where(x > 0, q - x / const.tau_x, np.maximum(q, 0.0))
     after = t_grid[None, :] >= t_e[:, None]
-    x[after] = k.stroke
+    x[after] = const.stroke
     vel[after] = 0.0
     current = clutch_signal(full, t_grid)
     return EngagementTraces(t_grid, current, p.T.copy(), x.T.copy(), vel.T.copy())
@@ -521,7 +586,19 @@ def simulate_engagements(params, *, return_traces: bool = False, trace_dt: float
         Also return :class:`EngagementTraces` (current, pressure, position,
         velocity on a grid of step ``trace_dt``), for teaching.
     trace_dt : float, keyword-only
-        Spacing of the traces (s); default 1 ms.
+        Spacing of the traces (s); default 1 ms, between ``TRACE_DT_MIN_S``
+        (0.01 ms) and 0.1 s, and at most ``MAX_TRACE_VALUES`` samples times
+        vectors in all.
+
+    Raises
+    ------
+    TypeError
+        If ``return_traces`` is not a bool, or ``params`` or ``trace_dt`` are
+        not real numbers (complex, boolean, text).
+    ValueError
+        If ``params`` are not vectors in [0, 1] of length 2 or 4, or the traces
+        asked for are finer or larger than the limits above (refused before any
+        work is done).
 
     Returns
     -------
@@ -569,16 +646,31 @@ def simulate_engagements(params, *, return_traces: bool = False, trace_dt: float
     (np.float64(inf), np.float64(0.0))
     """
     full, _ = check_clutch_params(params)
+    return_traces = check_flag(return_traces, "return_traces")
+    if return_traces:
+        trace_dt = _check_trace_dt(trace_dt, full.shape[0])
     t_e = np.empty(full.shape[0])
     v = np.empty(full.shape[0])
     for start in range(0, full.shape[0], _BLOCK):
         t_e[start:start + _BLOCK], v[start:start + _BLOCK] = _engage_block(full[start:start + _BLOCK])
     if not return_traces:
         return t_e, v
+    return t_e, v, _traces(full, t_e, trace_dt)
+
+
+def _check_trace_dt(trace_dt, n_vectors: int) -> float:
     trace_dt = check_positive(trace_dt, "trace_dt")
     if trace_dt > 0.1:
         raise ValueError(f"trace_dt must be at most 0.1 s (the pressure's lag is 0.08 s); got {trace_dt}")
-    return t_e, v, _traces(full, t_e, trace_dt)
+    if trace_dt < TRACE_DT_MIN_S:
+        raise ValueError(f"trace_dt must be at least {TRACE_DT_MIN_S:g} s (TRACE_DT_MIN_S, the converged "
+                         f"step of the reference); got {trace_dt:g}")
+    n_samples = int(round(CLUTCH.horizon / trace_dt)) + 1
+    if n_samples * n_vectors > MAX_TRACE_VALUES:
+        raise ValueError(f"trace_dt = {trace_dt:g} s for {n_vectors} vectors asks for {n_samples} x {n_vectors} "
+                         f"trace values, more than MAX_TRACE_VALUES = {MAX_TRACE_VALUES}; use a larger "
+                         f"trace_dt or fewer vectors")
+    return trace_dt
 
 
 # ----------------------------------------------------------------------------
@@ -643,14 +735,15 @@ def simulate_engagement_reference(params, *, dt: float = 1e-3, return_traces: bo
     if not single:
         raise ValueError(f"params must be one parameter vector of length 4 or 2; got shape {np.shape(params)}")
     dt = check_positive(dt, "dt")
-    k = CLUTCH
+    return_traces = check_flag(return_traces, "return_traces")
+    const = CLUTCH
     shape = _shape_of(full)
     pulse, ramp = float(shape.pulse_s[0]), float(shape.ramp_s[0])
     u_c, u_d = float(shape.ramp_start[0]), float(shape.hold[0])
-    decay = math.exp(-dt / k.tau_p)
-    n_steps = int(round(k.horizon / dt))
-    area, preload, stiffness, damping = k.area, k.preload, k.stiffness, k.damping
-    p_max, stroke = k.p_max, k.stroke
+    decay = math.exp(-dt / const.tau_p)
+    n_steps = int(round(const.horizon / dt))
+    area, preload, stiffness, damping = const.area, const.preload, const.stiffness, const.damping
+    p_max, stroke = const.p_max, const.stroke
     p = x = 0.0
     rows = [] if return_traces else None
     t_e, v = math.inf, 0.0
@@ -725,12 +818,12 @@ def simulate_engagements_stepwise(params, *, dt: float = 1e-5, chunk_elements: i
     full, _ = check_clutch_params(params)
     dt = check_positive(dt, "dt")
     chunk_elements = check_positive_int(chunk_elements, "chunk_elements", minimum=16)
-    k = CLUTCH
+    const = CLUTCH
     shape = _shape_of(full)
     n_vec = full.shape[0]
-    n_steps = int(round(k.horizon / dt))
-    decay = math.exp(-dt / k.tau_p)
-    beta = 1.0 - dt * k.stiffness / k.damping
+    n_steps = int(round(const.horizon / dt))
+    decay = math.exp(-dt / const.tau_p)
+    beta = 1.0 - dt * const.stiffness / const.damping
     t_e = np.full(n_vec, np.inf)
     v = np.zeros(n_vec)
     active = np.arange(n_vec)
@@ -748,23 +841,23 @@ def simulate_engagements_stepwise(params, *, dt: float = 1e-5, chunk_elements: i
         frac = (t - pulse) / np.where(ramp > 0, ramp, 1.0)
         u = np.where(t < pulse, 1.0, np.where(t < pulse + ramp, u_c + (u_d - u_c) * frac, u_d))
         # p_{n+1} = decay p_n + (1 - decay) p_max u_n, for n = n0 .. n1 - 1
-        p_next = lfilter([1.0], [1.0, -decay], (1.0 - decay) * k.p_max * u, axis=0, zi=(decay * p)[None, :])[0]
+        p_next = lfilter([1.0], [1.0, -decay], (1.0 - decay) * const.p_max * u, axis=0, zi=(decay * p)[None, :])[0]
         p_now = np.concatenate([p[None, :], p_next[:-1]], axis=0)
-        f = dt * (k.area * p_now - k.preload) / k.damping
+        f = dt * (const.area * p_now - const.preload) / const.damping
         growth = beta ** -np.arange(1, m + 1, dtype=float)
         cum = np.cumsum(f * growth[:, None], axis=0)
         z = cum - np.minimum(np.minimum.accumulate(cum, axis=0), -x[None, :])
         x_next = z / growth[:, None]  # x_{n0+1} .. x_{n1}
-        hit = x_next >= k.stroke
+        hit = x_next >= const.stroke
         done = hit.any(axis=0)
         if done.any():
             cols = np.nonzero(done)[0]
             j = hit[:, cols].argmax(axis=0)
             x_prev = np.where(j > 0, x_next[j - 1, cols], x[cols])
             x_hit = x_next[j, cols]
-            w = (k.area * p_now[j, cols] - k.preload - k.stiffness * x_prev) / k.damping
-            w_next = (k.area * p_next[j, cols] - k.preload - k.stiffness * x_hit) / k.damping
-            theta = (k.stroke - x_prev) / (x_hit - x_prev)
+            w = (const.area * p_now[j, cols] - const.preload - const.stiffness * x_prev) / const.damping
+            w_next = (const.area * p_next[j, cols] - const.preload - const.stiffness * x_hit) / const.damping
+            theta = (const.stroke - x_prev) / (x_hit - x_prev)
             idx = active[cols]
             t_e[idx] = (n0 + j) * dt + theta * dt
             v[idx] = w + theta * (w_next - w)

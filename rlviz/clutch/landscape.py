@@ -18,7 +18,11 @@ from rlviz._validation import check_positive_int, check_probability
 from rlviz.clutch.dynamics import simulate_engagements
 from rlviz.clutch.reward import engagement_return
 
-__all__ = ["RewardLandscape", "reward_landscape"]
+__all__ = ["MAX_GRID", "RewardLandscape", "reward_landscape"]
+
+#: Largest ``n_grid`` of :func:`reward_landscape`: 1001 x 1001 = 10^6 engagements
+#: (about half a minute and 50 MB); larger grids are refused before any work.
+MAX_GRID = 1001
 
 
 @dataclasses.dataclass(frozen=True)
@@ -90,7 +94,7 @@ def reward_landscape(*, gamma: float = 0.5, n_grid: int = 201, c: float = 1e-3) 
     gamma : float, keyword-only
         Discount per second of engagement time, in [0, 1] (the paper uses 0.5).
     n_grid : int, keyword-only
-        Grid points per axis over [0, 1] (>= 2).
+        Grid points per axis over [0, 1], from 2 to ``MAX_GRID`` (1001).
     c : float, keyword-only
         Velocity scale of the reward (m/s).
 
@@ -118,6 +122,8 @@ def reward_landscape(*, gamma: float = 0.5, n_grid: int = 201, c: float = 1e-3) 
     """
     gamma = check_probability(gamma, "gamma")
     n_grid = check_positive_int(n_grid, "n_grid", minimum=2)
+    if n_grid > MAX_GRID:
+        raise ValueError(f"n_grid must be at most MAX_GRID = {MAX_GRID} ({MAX_GRID}^2 engagements); got {n_grid}")
     values, t_e, v = _engagements_on_grid(n_grid)
     returns = engagement_return(t_e, v, gamma=gamma, c=c)
     return RewardLandscape(

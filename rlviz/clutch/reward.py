@@ -47,12 +47,18 @@ def engagement_reward(v, *, c: float = 1e-3) -> np.ndarray:
     --------
     >>> engagement_reward([0.0, 1e-3, 9e-3])
     array([1. , 0.5, 0.1])
+    >>> engagement_reward([1e308], c=1e308)   # computed without overflow
+    array([0.5])
     """
     v_arr = as_finite_array(v, "v")
     c = check_positive(c, "c")
     if (v_arr < 0).any():
         raise ValueError(f"v must be >= 0 (the piston's speed at engagement, m/s); got min {v_arr.min():g}")
-    return c / (v_arr + c)
+    with np.errstate(over="ignore"):
+        total = v_arr + c
+        # v + c overflows only for v near the largest float: r = 1 / (1 + v / c) there
+        # (1/2 for v = c = 1e308), the usual c / (v + c) everywhere else.
+        return np.where(np.isfinite(total), c / np.where(np.isfinite(total), total, 1.0), 1.0 / (1.0 + v_arr / c))
 
 
 def engagement_return(t_e, v, *, gamma: float, c: float = 1e-3) -> np.ndarray:

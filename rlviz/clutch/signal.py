@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_finite_array
+from rlviz._validation import as_finite_array, check_real_numbers
 
 __all__ = [
     "PULSE_MAX_S",
@@ -86,6 +86,8 @@ def check_clutch_params(params, name: str = "params") -> tuple[np.ndarray, bool]
     ValueError
         If the last axis is not of length 2 or 4, if there are more than two
         axes, or if an entry is NaN, infinite or outside [0, 1].
+    TypeError
+        If the entries are not real numbers (complex or boolean included).
 
     Examples
     --------
@@ -97,6 +99,7 @@ def check_clutch_params(params, name: str = "params") -> tuple[np.ndarray, bool]
         ...
     ValueError: params must be parameter vectors of length 4 (a, b, c, d) or 2 (a, d), ... got shape (3,)
     """
+    check_real_numbers(params, name)
     if not isinstance(params, (str, bytes)):
         try:
             np.asarray(params, dtype=float)
@@ -206,6 +209,7 @@ def clutch_signal(params, t) -> np.ndarray:
     """
     full, single = check_clutch_params(params)
     shape = _shape_of(full)
+    check_real_numbers(t, "t")
     t_arr = as_finite_array(t, "t", ndim_max=1)
     if (t_arr < 0).any():
         raise ValueError(f"t must be >= 0 (seconds since the start of the engagement); got min {t_arr.min():g}")
