@@ -8,6 +8,10 @@ One concept per module: :mod:`~rlviz.clutch.signal` (the open-loop current),
 integrations), :mod:`~rlviz.clutch.reward` (the paper's reward and return),
 :mod:`~rlviz.clutch.landscape` (R over the (a, d) square) and
 :mod:`~rlviz.clutch.env` (the Gymnasium environment, imported on demand).
+
+The filling-phase model is a reconstruction (the paper does not publish its
+own); ``rlviz/clutch/MODEL.md`` documents it, its constants, and what it does not
+reproduce (the ridge of the paper's Fig. 7).
 """
 
 from rlviz.clutch.dynamics import (

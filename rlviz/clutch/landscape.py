@@ -3,8 +3,10 @@
 In the experiments of the clutch paper (Gagliolo et al., "Policy search
 reinforcement learning for automatic wet clutch engagement") only ``a`` (pulse
 length) and ``d`` (hold level) are free.  Evaluating the return on a grid over the unit square shows what the
-learners face: a diagonal ridge of good engagements that runs along a cliff,
-the edge of the region where the piston never reaches the plates.
+learners face: a diagonal band of good engagements that runs along a cliff, the
+edge of the region where the piston never reaches the plates.  Its top is a
+sliver right at that edge (a spike, not the paper's ridge; see
+``rlviz/clutch/MODEL.md`` and :mod:`rlviz.claims.clutch_model`).
 """
 
 from __future__ import annotations
