@@ -222,7 +222,7 @@ def draw_reward_landscape(landscape: RewardLandscape, *, ax: plt.Axes | None = N
     Axes are data coordinates ``a`` (x) and ``d`` (y) in [0, 1], so a learner's
     samples or distributions can be drawn on the same ``ax`` afterwards.  The
     cells where the piston never reaches the plates are hatched grey and the
-    edge of that region (the cliff next to the ridge) is outlined.
+    edge of that region (the cliff at the top of the band of good signals) is outlined.
 
     Parameters
     ----------
@@ -304,7 +304,7 @@ def update_reward_landscape(artists: LandscapeArtists, landscape: RewardLandscap
     a, d, best = landscape.best
     if show_optimum:
         artists.optimum.set_data([a], [d])
-    # Contours of R make the ridge visible: the levels close around it.
+    # Contours of R make the band of good signals and its top at the cliff visible.
     for contour_set in artists.contours:
         contour_set.remove()
     artists.contours.clear()
