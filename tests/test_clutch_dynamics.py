@@ -331,3 +331,11 @@ def dynamics_limit():
     from rlviz.clutch.dynamics import TRACE_DT_MIN_S
 
     return TRACE_DT_MIN_S
+
+
+@pytest.mark.parametrize("dt", [1e-9, 0.5])
+def test_step_by_step_integrations_refuse_steps_outside_their_documented_range(dt):
+    with pytest.raises(ValueError, match=r"dt must lie in \[1e-06, 0.01\] s"):
+        simulate_engagement_reference([0.5, 0.5], dt=dt)
+    with pytest.raises(ValueError, match=r"dt must lie in \[1e-06, 0.01\] s"):
+        simulate_engagements_stepwise([0.5, 0.5], dt=dt)

@@ -46,11 +46,15 @@ __all__ = [
     "simulate_engagements_stepwise",
     "TRACE_DT_MIN_S",
     "MAX_TRACE_VALUES",
+    "STEP_MIN_S",
 ]
 
 #: Finest spacing of :func:`simulate_engagements`' traces (s): 0.01 ms, the
 #: converged step of the reference integration (300 001 samples over 3 s).
 TRACE_DT_MIN_S = 1e-5
+#: Finest step of the step-by-step integrations (s): 3 million steps over the
+#: 3 s horizon; the converged step is 0.01 ms, so finer steps buy nothing.
+STEP_MIN_S = 1e-6
 #: Largest traces :func:`simulate_engagements` returns, in samples times vectors
 #: (each of the four (T, N) arrays then takes at most 160 MB).
 MAX_TRACE_VALUES = 20_000_000
@@ -665,6 +669,14 @@ def simulate_engagements(params, *, return_traces: bool = False, trace_dt: float
     return t_e, v, _traces(full, t_e, trace_dt)
 
 
+def _check_step(dt) -> float:
+    dt = check_positive(dt, "dt")
+    if not STEP_MIN_S <= dt <= 0.01:
+        raise ValueError(f"dt must lie in [{STEP_MIN_S:g}, 0.01] s (STEP_MIN_S up to an eighth of the "
+                         f"pressure's 80 ms lag); got {dt:g}")
+    return dt
+
+
 def _check_trace_dt(trace_dt, n_vectors: int) -> float:
     trace_dt = check_positive(trace_dt, "trace_dt")
     if trace_dt > 0.1:
@@ -697,7 +709,8 @@ def simulate_engagement_reference(params, *, dt: float = 1e-3, return_traces: bo
     params : (4,) or (2,) array_like
         One parameter vector ``(a, b, c, d)`` or ``(a, d)`` in [0, 1].
     dt : float, keyword-only
-        Step (s); the model's reference step is 1 ms.
+        Step (s); the model's reference step is 1 ms.  From ``STEP_MIN_S``
+        (1 microsecond, 3 million steps) to 10 ms.
     return_traces : bool, keyword-only
         Also return the traces (time, current, pressure, position, velocity) as an
         :class:`EngagementTraces` with N = 1, up to the step of the engagement.
@@ -741,7 +754,7 @@ def simulate_engagement_reference(params, *, dt: float = 1e-3, return_traces: bo
     full, single = check_clutch_params(params)
     if not single:
         raise ValueError(f"params must be one parameter vector of length 4 or 2; got shape {np.shape(params)}")
-    dt = check_positive(dt, "dt")
+    dt = _check_step(dt)
     return_traces = check_flag(return_traces, "return_traces")
     const = CLUTCH
     shape = _shape_of(full)
@@ -795,7 +808,7 @@ def simulate_engagements_stepwise(params, *, dt: float = 1e-5, chunk_elements: i
     params : (N, 4), (N, 2), (4,) or (2,) array_like
         Parameter vectors in [0, 1].
     dt : float, keyword-only
-        Step (s).
+        Step (s), from ``STEP_MIN_S`` (1 microsecond) to 10 ms.
     chunk_elements : int, keyword-only
         Work-array size (steps x vectors) per chunk of time.
 
@@ -823,7 +836,7 @@ def simulate_engagements_stepwise(params, *, dt: float = 1e-5, chunk_elements: i
     from scipy.signal import lfilter
 
     full, _ = check_clutch_params(params)
-    dt = check_positive(dt, "dt")
+    dt = _check_step(dt)
     chunk_elements = check_positive_int(chunk_elements, "chunk_elements", minimum=16)
     const = CLUTCH
     shape = _shape_of(full)
