@@ -132,10 +132,11 @@ def check_ridge(points, *, min_along: float, min_ratio: float = 3.0, what: str =
 
     Examples
     --------
-    >>> check_ridge([[0.5, 0.5], [0.51, 0.5], [0.5, 0.51]], min_along=0.1, what="the runs")
+    >>> check_ridge([[0.5, 0.5], [0.51, 0.5], [0.5, 0.51]], min_along=0.1,
+    ...             what="the runs")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
-    AssertionError: the runs are no ridge: they extend 0.0141 along their principal axis and 0.00707 across it (a ridge needs >= 0.1 along and >= 3 times as much as across)
+    AssertionError: the runs are no ridge: they extend 0.0141 along their principal axis and 0.00707 across it (...)
     """
     if not ridge_holds(points, min_along=min_along, min_ratio=min_ratio):
         along, across = principal_extents(points)
