@@ -87,3 +87,36 @@ def test_refuses_a_grid_above_its_documented_limit_up_front(monkeypatch):
         landscape.reward_landscape(n_grid=10**6)
     with pytest.raises(ValueError, match="n_grid must be at most"):
         landscape.reward_landscape(n_grid=landscape.MAX_GRID + 1)
+
+
+def test_the_near_best_set_is_a_sliver_at_the_cliff_not_a_ridge():
+    # The measured finding of rlviz/clutch/MODEL.md: the top of this reconstruction's
+    # landscape is a spike at the edge of the no-engagement region, not Fig. 7's ridge.
+    import numpy as np
+    from rlviz import reward_landscape
+    from rlviz.claims.clutch_model import near_best_points, principal_extents, ridge_holds
+
+    land = reward_landscape(gamma=0.5, n_grid=201)
+    near = near_best_points(land, tolerance=0.05)
+    along, across = principal_extents(near)
+    assert not ridge_holds(near, min_along=0.2)
+    assert across < 2 * (land.a[1] - land.a[0])
+    # every near-best point lies within three grid steps (0.015) above signals that never engage
+    rows = np.searchsorted(land.d, near[:, 1])
+    cols = np.searchsorted(land.a, near[:, 0])
+    assert (~land.engaged[np.maximum(rows - 3, 0), cols]).all()
+
+
+def test_grazing_contact_velocity_grows_like_a_square_root():
+    import numpy as np
+    from rlviz import simulate_engagements
+
+    a, lo, hi = 0.9, 0.0, 1.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if np.isfinite(simulate_engagements([a, mid])[0][0]) else (mid, hi)
+    above = np.array([1e-8, 1e-6, 1e-4])
+    _, v = simulate_engagements(np.stack([np.full(3, a), hi + above], axis=1))
+    ratio = v / np.sqrt(above)
+    assert ratio.max() < 1.1 * ratio.min()
+    assert not np.isfinite(simulate_engagements([a, lo - 1e-6])[0][0])
