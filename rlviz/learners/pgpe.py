@@ -59,7 +59,9 @@ def pgpe_normalised_returns(r_plus, r_minus, baseline, best):
     :math:`r_S \\le 1` by construction but is unbounded below (a pair of failed
     engagements after a good baseline); it is clipped at -1 here, a
     reconstruction choice, so that one pair that falls off the clutch's
-    no-engagement cliff cannot collapse sigma.
+    no-engagement cliff cannot collapse sigma.  Sehnke et al.'s reference instead
+    updates sigma only when :math:`r_S > 0`; see :class:`PGPE` for what the
+    difference changes, measured.
 
     Examples
     --------
@@ -211,12 +213,33 @@ class PGPE(_SymmetricPairs, Learner):
     which is the exact likelihood-ratio gradient of :math:`E[R(\\mathrm{clip}(\\theta))]`;
     the mean is projected back into [0, 1] after each update.
 
+    *Deviations from Sehnke et al.'s reference*, each measured by
+    :data:`rlviz.learners.ablation.DEVIATION_ROWS` (25 runs x 2000 epochs, stored in
+    ``lessons/data/ablation.npz``, shown in lesson 11):
+
+    - sigma's factor :math:`r_S` is clipped to [-1, 1] and sigma moves on every
+      pair; the reference moves sigma only when :math:`r_S > 0` (a pair that beat
+      the baseline).  The clip lets a pair below the baseline move sigma too, away
+      from the size of the perturbation that failed.  Measured on the clutch, rlviz's
+      rule reaches lesson 11's target in clearly fewer epochs than the reference
+      rule, and the final mean return is the same within its interval.
+    - the first pair updates the mean (its :math:`r_T` is used as soon as the best
+      return :math:`m` and the baseline are initialised from it); the reference
+      only initialises them.  One step of at most :math:`\\alpha\\epsilon`: no change
+      beyond the intervals, in speed or in final return.
+
     *Hyperparameters*: the paper gives the learning rate (0.4); Sehnke et al.
     use 0.1 for sigma and a baseline decay of 0.9, kept here.  ``sigma_min =
     0.005`` was tuned on the clutch landscape (2 parameters, gamma = 0.5, 25
     runs x 2000 epochs, seed 0): with a floor of 0.02 the mean return of the
     last 200 epochs stalls at 0.43, with 0.005 it reaches 0.51 (from 0.34 over
-    the first 200), the runs ending near a = 0.87, d = 0.19 on the ridge.
+    the first 200), the runs ending near a = 0.87, d = 0.19 on the ridge.  Seed 0
+    is also the seed of lesson 11's comparison, so the choice is re-checked on the
+    held-out root seeds 1 and 2 (:mod:`rlviz.learners.held_out`,
+    ``lessons/data/held_out.npz``).  The learning rate multiplies a normalised
+    factor (:math:`|r_T| \\le 1`), so 0.4 is a step of up to :math:`0.4\\,\\epsilon`;
+    PG's 0.4 multiplies a raw return difference (:class:`~rlviz.learners.GaussianPG`),
+    so the same number means a much smaller step there.
 
     Examples
     --------

@@ -1,0 +1,447 @@
+"""What makes PGPE beat PG on the clutch: the ingredients added one at a time.
+
+In rlviz both Gaussian PG (:class:`~rlviz.learners.GaussianPG`) and PGPE
+(:class:`~rlviz.learners.PGPE`) draw one parameter vector per engagement: on the
+single-stage clutch problem neither explores per action (the clutch paper,
+Gagliolo et al., section III, Fig. 3).  What separates them are the refinements
+of Sehnke et al. (2010, *Neural Networks* 23(4), section 2) that PGPE carries:
+
+* a **moving-average baseline** :math:`b \\leftarrow d\\,b + (1 - d)\\bar R`
+  (PG's baseline is the average of every return so far);
+* **normalised returns**: each factor divided by the distance from the
+  baseline to the best return so far :math:`m`,
+  :math:`(R - b)/(m - b)`, so that a step no longer scales with the size of the
+  returns (with raw returns "learning rate 0.4" means a step of about
+  :math:`0.4 (R - b)\\,\\epsilon`, with :math:`R - b` of order 0.01-0.1 here);
+* **symmetric pairs** :math:`\\mu \\pm \\epsilon` (two engagements per update),
+  which take the baseline out of the mean's step;
+* **the sigma rule**: sigma's factor, the pair's mean return against the baseline
+  :math:`r_S`, clipped to [-1, 1].
+
+:class:`IngredientPG` is one learner with each ingredient a switch: all off it is
+:class:`~rlviz.learners.GaussianPG` draw for draw, all on it is
+:class:`~rlviz.learners.PGPE` (tests check both bit for bit).
+:func:`ablation_table` runs the rows of :data:`ABLATION_ROWS` on the clutch and
+:func:`summarise_rows` gives each its epochs-to-target and final mean return with
+confidence intervals over runs.  The 25 runs x 2000 epochs table is stored in
+``lessons/data/ablation.npz``; regenerate it (about a minute) with::
+
+    python -m rlviz.learners.ablation lessons/data/ablation.npz
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from rlviz._validation import (as_finite_array, check_positive, check_positive_int,
+                               check_probability)
+from rlviz.learners.base import Learner
+from rlviz.learners.gaussian_pg import _normal_pdf
+
+__all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "AblationRow", "IngredientPG", "ablation_summary",
+           "ablation_table", "block_means", "clutch_returns", "load_ablation", "save_ablation",
+           "summarise_rows"]
+
+_SIGMA_RULES = ("advantage", "clip", "positive")
+
+
+class IngredientPG(Learner):
+    """Gaussian search over the signal's parameters with PGPE's ingredients as switches.
+
+    Parameters
+    ----------
+    n_params, n_runs, seed
+        As in :class:`~rlviz.learners.base.Learner`.
+    alpha, alpha_sigma : float
+        Learning rates of the mean and of sigma (0.4 and 0.1, as both learners).
+    init_mean, init_sigma, sigma_min, sigma_max
+        As in :class:`~rlviz.learners.PGPE` (0.5, 0.2, 0.005, 0.5).
+    moving_baseline : bool
+        False: :math:`b` is the average of every return so far (PG's).  True:
+        :math:`b \\leftarrow d\\,b + (1 - d)\\bar R` after each update (PGPE's),
+        with :math:`d` = ``baseline_decay``.
+    normalise : bool
+        Divide the factors by the distance to the best return so far :math:`m`
+        (Sehnke et al. 2010, section 2.4): one draw, :math:`(R - b)/(m - b)`
+        clipped to [-1, 1] (one draw has no partner to bound it as :math:`r_T` is
+        bounded); a pair, :math:`r_T = (r^+ - r^-)/(2m - r^+ - r^-)` for the mean and
+        :math:`r_S = (\\bar r - b)/(m - b)` for sigma.
+    symmetric : bool
+        Draw pairs :math:`\\mu \\pm \\epsilon` and update after the second, from
+        the pair (the mean's factor is the pair's difference, the baseline cancels).
+    sigma_rule : {"advantage", "clip", "positive"}
+        Sigma's factor as it comes ("advantage": the same score-function gradient
+        as the mean's, which for a pair is the mean return against the baseline),
+        clipped to [-1, 1] (rlviz's PGPE) or set to 0 when negative ("positive":
+        sigma moves only when the pair beat the baseline, as in Sehnke et al.'s
+        reference implementation).
+    first_pair_update : bool
+        With a moving baseline, the first update only initialises :math:`m` and
+        :math:`b` (False) or also takes the mean's step (True, rlviz's PGPE).
+    baseline_decay : float
+        :math:`d`, 0.9.
+
+    Notes
+    -----
+    The steps are those of :func:`~rlviz.learners.gaussian_pg_step` and
+    :func:`~rlviz.learners.pgpe_symmetric_step`: with :math:`A_\\mu` and
+    :math:`A_\\sigma` the factors above and :math:`\\delta` the draw's deviation
+    from the mean (:math:`\\epsilon` for a pair),
+
+    .. math::
+
+        \\mu \\leftarrow \\mu + \\alpha A_\\mu \\delta, \\qquad
+        \\sigma \\leftarrow \\sigma + \\alpha_\\sigma A_\\sigma \\frac{\\delta^2 - \\sigma^2}{\\sigma}.
+
+    Unnormalised, a pair's factors are :math:`(r^+ - r^-)/2` and :math:`\\bar r - b`
+    (the average of its two members' PG steps).
+
+    Examples
+    --------
+    >>> learner = IngredientPG(2, n_runs=2, seed=0, symmetric=True)
+    >>> plus = learner.sample(); learner.update([0.2, 0.4])
+    >>> minus = learner.sample()
+    >>> bool(np.allclose(plus + minus, 2 * learner.mean))
+    True
+    """
+
+    name = "ingredients"
+    title = "Gaussian search with PGPE's ingredients as switches"
+    _stream_kinds = ("normal",)
+
+    def __init__(self, n_params: int = 2, *, n_runs: int = 1, seed=0, alpha: float = 0.4,
+                 alpha_sigma: float = 0.1, init_mean=0.5, init_sigma: float = 0.2,
+                 sigma_min: float = 0.005, sigma_max: float = 0.5, moving_baseline: bool = False,
+                 normalise: bool = False, symmetric: bool = False, sigma_rule: str = "advantage",
+                 first_pair_update: bool = True, baseline_decay: float = 0.9):
+        super().__init__(n_params, n_runs=n_runs, seed=seed)
+        self.alpha = check_positive(alpha, "alpha")
+        self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
+        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
+        if sigma_rule not in _SIGMA_RULES:
+            raise ValueError(f"sigma_rule must be one of {_SIGMA_RULES}; got {sigma_rule!r}")
+        for flag, name in ((moving_baseline, "moving_baseline"), (normalise, "normalise"),
+                           (symmetric, "symmetric"), (first_pair_update, "first_pair_update")):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise TypeError(f"{name} must be True or False, not {flag!r}")
+        self.moving_baseline, self.normalise = bool(moving_baseline), bool(normalise)
+        self.symmetric, self.sigma_rule = bool(symmetric), sigma_rule
+        self.first_pair_update = bool(first_pair_update)
+        self.baseline_decay = check_probability(baseline_decay, "baseline_decay", open_high=True)
+        self.mean = self._initial_means(init_mean)
+        self.sigma = np.full((self.n_runs, self.n_params), check_positive(init_sigma, "init_sigma"))
+        self.baseline = np.zeros(self.n_runs)
+        self.best = np.zeros(self.n_runs)
+        self._return_sum = np.zeros(self.n_runs)
+        self._n_returns = 0
+        self._updates = 0
+        self.epsilon = np.zeros((self.n_runs, self.n_params))
+        self._raw = self.mean.copy()
+        self._r_plus = np.zeros(self.n_runs)
+
+    @property
+    def _in_pair(self) -> bool:
+        return self.symmetric and self.epoch % 2 == 1
+
+    def _draw(self) -> np.ndarray:
+        if self._in_pair:
+            return np.clip(self.mean - self.epsilon, 0.0, 1.0)
+        z = self._streams.draw("normal", self.n_params).reshape(self.n_runs, self.n_params)
+        self.epsilon = self.sigma * z
+        self._raw = self.mean + self.epsilon
+        return np.clip(self._raw, 0.0, 1.0)
+
+    def _learn(self, params, returns) -> None:
+        if self.symmetric and not self._in_pair:
+            self._r_plus = returns.copy()
+            return
+        if self.symmetric:
+            r_plus, r_minus = self._r_plus, returns
+            observed = np.stack([r_plus, r_minus])
+        else:
+            observed = returns[None]
+        first = self._updates == 0
+        if not self.moving_baseline:
+            self.baseline = self._return_sum / max(self._n_returns, 1)
+        elif first:
+            # PGPE starts its baseline (and best) at the first pair, so that sigma's
+            # first factor is 0 (the same start for one draw).
+            self.baseline = observed.mean(axis=0)
+        self.best = np.maximum(observed.max(axis=0), self.best if not first else -np.inf)
+        a_mu, a_sigma = self._factors(observed)
+        if first and self.moving_baseline and not self.first_pair_update:
+            a_mu = np.zeros_like(a_mu)
+        a_sigma = {"advantage": a_sigma, "clip": np.clip(a_sigma, -1.0, 1.0),
+                   "positive": np.maximum(a_sigma, 0.0)}[self.sigma_rule]
+        # A pair's deviation is epsilon; one draw's is computed as PG computes it.
+        deviation = self.epsilon if self.symmetric else self._raw - self.mean
+        self.mean = np.clip(self.mean + self.alpha * a_mu[:, None] * deviation, 0.0, 1.0)
+        sigma = self.sigma + (self.alpha_sigma * a_sigma[:, None]
+                              * (deviation**2 - self.sigma**2) / self.sigma)
+        self.sigma = np.clip(sigma, self.sigma_min, self.sigma_max)
+        self._return_sum += observed.sum(axis=0)
+        self._n_returns += 1
+        if self.moving_baseline:
+            self.baseline = (self.baseline_decay * self.baseline
+                             + (1.0 - self.baseline_decay) * observed.mean(axis=0))
+        self._updates += 1
+
+    def _factors(self, observed):
+        """The mean's and sigma's factors :math:`A_\\mu, A_\\sigma` of one update."""
+        b, m = self.baseline, self.best
+        mean_return = observed.mean(axis=0)
+        s_den = m - b
+        if self.symmetric:
+            diff = observed[0] - observed[1]
+            if not self.normalise:
+                return 0.5 * diff, mean_return - b
+            t_den = 2.0 * m - observed[0] - observed[1]
+            a_mu = np.divide(diff, t_den, out=np.zeros_like(t_den), where=t_den > 0)
+        else:
+            if not self.normalise:
+                return mean_return - b, mean_return - b
+            a_mu = np.clip(np.divide(mean_return - b, s_den, out=np.zeros_like(s_den),
+                                     where=s_den > 0), -1.0, 1.0)
+        a_sigma = np.divide(mean_return - b, s_den, out=np.zeros_like(s_den), where=s_den > 0)
+        return a_mu, a_sigma
+
+    def density(self, grid) -> np.ndarray:
+        """The search Gaussian's density on ``grid``, ``(n_runs, n_params, len(grid))``."""
+        grid = self._check_grid(grid)
+        return _normal_pdf(grid, self.mean[..., None], self.sigma[..., None])
+
+    @property
+    def state(self) -> dict:
+        return {"mean": self.mean.copy(), "sigma": self.sigma.copy(),
+                "baseline": self.baseline.copy(), "best": self.best.copy()}
+
+    @property
+    def center(self) -> np.ndarray:
+        return self.mean.copy()
+
+
+@dataclasses.dataclass(frozen=True)
+class AblationRow:
+    """One row of the ablation: a label and the switches of :class:`IngredientPG`."""
+
+    label: str
+    switches: dict
+
+
+#: PG, then one ingredient more per row, until PGPE.
+ABLATION_ROWS = (
+    AblationRow("PG", {}),
+    AblationRow("+ moving-average baseline", {"moving_baseline": True}),
+    AblationRow("+ normalised returns", {"moving_baseline": True, "normalise": True}),
+    AblationRow("+ symmetric pairs", {"moving_baseline": True, "normalise": True, "symmetric": True}),
+    AblationRow("+ sigma factor clipped to [-1, 1] (= PGPE)",
+                {"moving_baseline": True, "normalise": True, "symmetric": True, "sigma_rule": "clip"}),
+)
+
+#: rlviz's PGPE against its two deviations from Sehnke et al.'s reference.
+DEVIATION_ROWS = (
+    AblationRow("PGPE as in rlviz", dict(ABLATION_ROWS[-1].switches)),
+    AblationRow("sigma moves only when r_S > 0 (Sehnke)",
+                {**ABLATION_ROWS[-1].switches, "sigma_rule": "positive"}),
+    AblationRow("first pair only initialises b and m",
+                {**ABLATION_ROWS[-1].switches, "first_pair_update": False}),
+)
+
+
+def clutch_returns(learner: Learner, *, n_epochs: int, gamma: float = 0.5) -> np.ndarray:
+    """Run ``learner`` on the clutch model for ``n_epochs`` epochs: the returns ``(n_epochs, n_runs)``.
+
+    Each epoch: ``learner.sample()``, one engagement per run with
+    :func:`rlviz.clutch.simulate_engagements`, :math:`R = \\gamma^{t_e} c/(v + c)`
+    (:func:`rlviz.clutch.engagement_return`), ``learner.update(R)``.
+
+    Examples
+    --------
+    >>> clutch_returns(IngredientPG(2, n_runs=3, seed=0), n_epochs=4).shape
+    (4, 3)
+    """
+    from rlviz.clutch import engagement_return, simulate_engagements
+
+    if not isinstance(learner, Learner):
+        raise TypeError(f"learner must be a rlviz.learners Learner, not {type(learner).__name__}")
+    n_epochs = check_positive_int(n_epochs, "n_epochs")
+    gamma = check_probability(gamma, "gamma")
+    returns = np.empty((n_epochs, learner.n_runs))
+    for epoch in range(n_epochs):
+        t_e, v = simulate_engagements(learner.sample())
+        returns[epoch] = engagement_return(t_e, v, gamma=gamma)
+        learner.update(returns[epoch])
+    return returns
+
+
+def ablation_table(rows=ABLATION_ROWS, *, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
+                   gamma: float = 0.5) -> dict:
+    """The returns of every row's learner on the clutch: ``{label: (n_epochs, n_runs) ndarray}``.
+
+    Every row starts from the same seed, so row ``i`` and row ``j`` draw the same
+    first perturbations (they diverge as their means do).
+    """
+    return {row.label: clutch_returns(IngredientPG(2, n_runs=n_runs, seed=seed, **row.switches),
+                                      n_epochs=n_epochs, gamma=gamma)
+            for row in rows}
+
+
+def _trailing_mean(returns: np.ndarray, window: int) -> np.ndarray:
+    cumulative = np.cumsum(np.vstack([np.zeros((1,) + returns.shape[1:]), returns]), axis=0)
+    n = np.arange(1, returns.shape[0] + 1).reshape((-1,) + (1,) * (returns.ndim - 1))
+    start = np.maximum(n - window, 0)
+    return (cumulative[n.ravel()] - cumulative[start.ravel()]) / (n - start)
+
+
+def _epochs_to(curve: np.ndarray, target: float) -> float:
+    reached = np.flatnonzero(curve >= target)
+    return float(reached[0] + 1) if reached.size else np.inf
+
+
+def summarise_rows(table: dict, *, target: float, last: int = 200, window: int = 50,
+                   n_boot: int = 2000, level: float = 0.95, seed: int = 0, block: int = 1) -> dict:
+    """Epochs-to-target and final mean return of each row, with bootstrap intervals over runs.
+
+    Parameters
+    ----------
+    table : dict of (n_epochs, n_runs) array_like
+        Returns per row, as :func:`ablation_table` gives.
+    target : float
+        The return to reach.
+    last : int
+        The final mean return is the mean over the last ``last`` epochs of all runs.
+    window : int
+        The learning curve is the mean over runs of each run's trailing mean over
+        ``window`` epochs; epochs-to-target is the first epoch it reaches ``target``
+        (``inf``: never).
+    n_boot, level, seed
+        Runs are resampled with replacement ``n_boot`` times; the intervals are the
+        central ``level`` percentiles.
+    block : int
+        Each row of a table is the mean return of ``block`` consecutive epochs (the
+        stored table keeps means of 10); ``last`` and ``window`` must be multiples of
+        it, and epochs-to-target is then resolved to ``block`` epochs.
+
+    Returns
+    -------
+    dict
+        ``{label: {"epochs": e, "epochs_ci": (lo, hi), "final": f, "final_ci": (lo, hi),
+        "curve": (n_epochs,) ndarray}}``.
+
+    Examples
+    --------
+    >>> t = {"x": np.tile(np.linspace(0, 1, 100)[:, None], (1, 5))}
+    >>> s = summarise_rows(t, target=0.5, last=10, window=1, n_boot=50)
+    >>> s["x"]["epochs"], round(s["x"]["final"], 3)
+    (51.0, 0.955)
+    """
+    block = check_positive_int(block, "block")
+    for value, name in ((check_positive_int(last, "last"), "last"),
+                        (check_positive_int(window, "window"), "window")):
+        if value % block:
+            raise ValueError(f"{name} must be a multiple of block = {block}; got {value}")
+    n_boot = check_positive_int(n_boot, "n_boot")
+    level = check_probability(level, "level", open_low=True, open_high=True)
+    rng = np.random.default_rng(seed)
+    out = {}
+    for label, returns in table.items():
+        returns = as_finite_array(returns, f"table[{label!r}]", ndim_min=2, ndim_max=2)
+        n_rows, n_runs = returns.shape
+        n_epochs = n_rows * block
+        per_run_curve = _trailing_mean(returns, window // block)
+        per_run_final = returns[-(last // block):].mean(axis=0)
+        pick = rng.integers(0, n_runs, size=(n_boot, n_runs))
+        boot_final = per_run_final[pick].mean(axis=1)
+        boot_epochs = np.array([_epochs_to(per_run_curve[:, p].mean(axis=1), target) for p in pick])
+        q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
+        curve = per_run_curve.mean(axis=1)
+        # "never" (inf) sorts above every epoch: read the percentiles with it as
+        # n_epochs + 1, and report such a bound as inf again.
+        epochs_ci = np.percentile(np.minimum(boot_epochs, n_epochs + 1), q, method="lower")
+        boot_epochs = boot_epochs * block
+        out[label] = {"epochs": _epochs_to(curve, target) * block,
+                      "epochs_ci": tuple(float(x) if x <= n_epochs else np.inf for x in epochs_ci),
+                      "final": float(per_run_final.mean()),
+                      "final_ci": tuple(float(x) for x in np.percentile(boot_final, q)),
+                      "curve": curve}
+    return out
+
+
+def ablation_summary(table: dict, *, fraction: float = 0.9, **kwargs) -> tuple[float, dict]:
+    """:func:`summarise_rows` with the target at ``fraction`` of the best row's final mean return.
+
+    Returns ``(target, summary)``.
+    """
+    fraction = check_probability(fraction, "fraction", open_low=True)
+    last = kwargs.get("last", 200) // kwargs.get("block", 1)
+    finals = {label: float(np.asarray(r)[-last:].mean()) for label, r in table.items()}
+    target = fraction * max(finals.values())
+    return target, summarise_rows(table, target=target, **kwargs)
+
+
+def save_ablation(path, *, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
+                  gamma: float = 0.5) -> None:
+    """Run :data:`ABLATION_ROWS` and :data:`DEVIATION_ROWS` and store their returns in ``path`` (.npz)."""
+    rows = ABLATION_ROWS + DEVIATION_ROWS[1:]
+    table = ablation_table(rows, n_runs=n_runs, n_epochs=n_epochs, seed=seed, gamma=gamma)
+    labels = list(table)
+    np.savez_compressed(path, labels=np.array(labels),
+                        returns=np.stack([block_means(table[k]) for k in labels]),
+                        block=BLOCK, n_ablation=len(ABLATION_ROWS), seed=seed, gamma=gamma)
+
+
+#: The stored table keeps each run's mean return over blocks of this many epochs.
+BLOCK = 10
+
+
+def block_means(returns, block: int = BLOCK) -> np.ndarray:
+    """Mean return of each run over consecutive blocks of ``block`` epochs, ``(n_epochs // block, n_runs)``.
+
+    Examples
+    --------
+    >>> block_means(np.arange(20.0)[:, None]).ravel().tolist()
+    [4.5, 14.5]
+    """
+    returns = as_finite_array(returns, "returns", ndim_min=2, ndim_max=2)
+    block = check_positive_int(block, "block")
+    n = returns.shape[0] // block
+    return returns[:n * block].reshape(n, block, returns.shape[1]).mean(axis=1)
+
+
+def load_ablation(path) -> tuple[dict, dict]:
+    """Read :func:`save_ablation`'s file: ``(ablation, deviations)``, each ``{label: block means}``.
+
+    Each value is a :func:`block_means` table, ``(n_epochs // BLOCK, n_runs)``: summarise
+    it with ``block=BLOCK``.  ``deviations`` starts with rlviz's PGPE (the ablation's last row).
+    """
+    with np.load(path) as data:
+        labels = [str(x) for x in data["labels"]]
+        returns = data["returns"]
+        n = int(data["n_ablation"])
+    ablation = {label: returns[i] for i, label in enumerate(labels[:n])}
+    deviations = {DEVIATION_ROWS[0].label: returns[n - 1]}
+    deviations.update({label: returns[n + i] for i, label in enumerate(labels[n:])})
+    return ablation, deviations
+
+
+def _main(argv=None) -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        prog="python -m rlviz.learners.ablation",
+        description="Run the PG -> PGPE ablation on the clutch and store its returns.")
+    parser.add_argument("path", help="the .npz file to write (lessons/data/ablation.npz)")
+    parser.add_argument("--n-runs", type=int, default=25)
+    parser.add_argument("--n-epochs", type=int, default=2000)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    save_ablation(args.path, n_runs=args.n_runs, n_epochs=args.n_epochs, seed=args.seed)
+    ablation, deviations = load_ablation(args.path)
+    for label, means in {**ablation, **deviations}.items():
+        print(f"{label:48s} final mean return {means[-200 // BLOCK:].mean():.3f}")
+
+
+if __name__ == "__main__":
+    _main()

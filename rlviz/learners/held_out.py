@@ -1,0 +1,128 @@
+"""Hyperparameters tuned on one seed, checked on seeds that played no part in the tuning.
+
+Two of rlviz's clutch hyperparameters are not the paper's: PGPE's floor on sigma
+(``sigma_min = 0.005``, :class:`~rlviz.learners.PGPE`) and CARLA's spreading rate
+(``lambda_ = 0.02``, :class:`~rlviz.learners.CARLA`).  Both were chosen on the
+setting the comparison of lesson 11 reports (2 parameters, gamma = 0.5,
+25 runs x 2000 epochs) with root seed 0, the seed of that comparison too.  A value
+picked on the data it is judged on can look better than it is; this module
+re-runs each candidate on held-out root seeds (:data:`HELD_OUT_SEEDS`) and
+records the final mean return of every (value, seed), so a lesson can check that
+the chosen value is still the best (or within noise of the best) away from seed 0.
+
+The stored check is ``lessons/data/held_out.npz``; regenerate it (a few minutes)
+with::
+
+    python -m rlviz.learners.held_out lessons/data/held_out.npz
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rlviz._validation import as_finite_array, check_positive_int, check_probability
+from rlviz.learners.ablation import clutch_returns
+from rlviz.learners.carla import CARLA
+from rlviz.learners.pgpe import PGPE
+
+__all__ = ["CANDIDATES", "HELD_OUT_SEEDS", "TUNING_SEED", "final_returns", "load_held_out",
+           "save_held_out"]
+
+#: The root seed the hyperparameters were tuned on (also the comparison's seed).
+TUNING_SEED = 0
+#: Root seeds used for nothing but this check.
+HELD_OUT_SEEDS = (1, 2)
+#: (learner class, hyperparameter, the chosen value, the candidates).
+CANDIDATES = {
+    "pgpe sigma_min": (PGPE, "sigma_min", 0.005, (0.002, 0.005, 0.01, 0.02)),
+    "carla lambda_": (CARLA, "lambda_", 0.02, (0.01, 0.02, 0.05)),
+}
+
+
+def final_returns(cls, parameter: str, values, seeds, *, n_runs: int = 25, n_epochs: int = 2000,
+                  last: int = 200, gamma: float = 0.5) -> np.ndarray:
+    """Each run's mean return over its last ``last`` epochs, for every value and root seed.
+
+    Parameters
+    ----------
+    cls : type
+        A learner class (:class:`~rlviz.learners.PGPE`, :class:`~rlviz.learners.CARLA`, ...).
+    parameter : str
+        The keyword argument varied.
+    values : sequence of float
+        Its candidate values.
+    seeds : sequence of int
+        Root seeds.
+
+    Returns
+    -------
+    (n_values, n_seeds, n_runs) ndarray
+
+    Examples
+    --------
+    >>> final_returns(PGPE, "sigma_min", [0.005], [1], n_runs=2, n_epochs=20, last=5).shape
+    (1, 1, 2)
+    """
+    values = as_finite_array(values, "values", ndim_min=1, ndim_max=1)
+    seeds = [int(s) for s in seeds]
+    n_runs, n_epochs = check_positive_int(n_runs, "n_runs"), check_positive_int(n_epochs, "n_epochs")
+    last = check_positive_int(last, "last")
+    if last > n_epochs:
+        raise ValueError(f"last must be <= n_epochs = {n_epochs}; got {last}")
+    gamma = check_probability(gamma, "gamma")
+    out = np.empty((values.size, len(seeds), n_runs))
+    for i, value in enumerate(values):
+        for j, seed in enumerate(seeds):
+            learner = cls(2, n_runs=n_runs, seed=seed, **{parameter: float(value)})
+            out[i, j] = clutch_returns(learner, n_epochs=n_epochs, gamma=gamma)[-last:].mean(axis=0)
+    return out
+
+
+def save_held_out(path, *, n_runs: int = 25, n_epochs: int = 2000) -> None:
+    """Run every candidate of :data:`CANDIDATES` on the tuning seed and the held-out seeds."""
+    seeds = (TUNING_SEED,) + HELD_OUT_SEEDS
+    arrays = {}
+    for key, (cls, parameter, chosen, values) in CANDIDATES.items():
+        name = key.replace(" ", "__")
+        arrays[name + "__values"] = np.array(values)
+        arrays[name + "__chosen"] = np.array(chosen)
+        arrays[name + "__finals"] = final_returns(cls, parameter, values, seeds,
+                                                  n_runs=n_runs, n_epochs=n_epochs)
+    np.savez_compressed(path, seeds=np.array(seeds), **arrays)
+
+
+def load_held_out(path) -> dict:
+    """Read :func:`save_held_out`'s file.
+
+    Returns
+    -------
+    dict
+        ``{key: {"values": (n,), "chosen": float, "seeds": (n_seeds,),
+        "finals": (n, n_seeds, n_runs)}}`` for each key of :data:`CANDIDATES`;
+        seed ``seeds[0]`` is the tuning seed.
+    """
+    out = {}
+    with np.load(path) as data:
+        for key in CANDIDATES:
+            name = key.replace(" ", "__")
+            out[key] = {"values": data[name + "__values"], "chosen": float(data[name + "__chosen"]),
+                        "seeds": data["seeds"], "finals": data[name + "__finals"]}
+    return out
+
+
+def _main(argv=None) -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m rlviz.learners.held_out",
+                                     description="Check the tuned clutch hyperparameters on held-out seeds.")
+    parser.add_argument("path", help="the .npz file to write (lessons/data/held_out.npz)")
+    args = parser.parse_args(argv)
+    save_held_out(args.path)
+    for key, entry in load_held_out(args.path).items():
+        for value, finals in zip(entry["values"], entry["finals"]):
+            means = ", ".join(f"seed {s}: {m:.3f}" for s, m in zip(entry["seeds"], finals.mean(axis=1)))
+            print(f"{key} = {value:g}: {means}")
+
+
+if __name__ == "__main__":
+    _main()

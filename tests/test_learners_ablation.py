@@ -1,0 +1,85 @@
+"""The PG -> PGPE ablation learner, its stored table and the held-out hyperparameter check."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rlviz.learners import PGPE, GaussianPG
+from rlviz.learners.ablation import (ABLATION_ROWS, BLOCK, DEVIATION_ROWS, IngredientPG, ablation_summary,
+                                     block_means, clutch_returns, load_ablation, summarise_rows)
+from rlviz.learners.held_out import CANDIDATES, final_returns, load_held_out
+
+DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
+
+
+def test_no_ingredient_is_gaussian_pg_bit_for_bit():
+    ours = clutch_returns(IngredientPG(2, n_runs=3, seed=5), n_epochs=120)
+    theirs = clutch_returns(GaussianPG(2, n_runs=3, seed=5), n_epochs=120)
+    assert np.array_equal(ours, theirs)
+
+
+def test_every_ingredient_is_pgpe_bit_for_bit():
+    ours = clutch_returns(IngredientPG(2, n_runs=3, seed=5, **ABLATION_ROWS[-1].switches), n_epochs=120)
+    theirs = clutch_returns(PGPE(2, n_runs=3, seed=5), n_epochs=120)
+    assert np.array_equal(ours, theirs)
+
+
+def test_sigma_rules_differ_only_when_the_factor_leaves_their_range():
+    clip = IngredientPG(2, n_runs=1, seed=0, symmetric=True, normalise=True, moving_baseline=True,
+                        sigma_rule="clip")
+    positive = IngredientPG(2, n_runs=1, seed=0, symmetric=True, normalise=True, moving_baseline=True,
+                            sigma_rule="positive")
+    for learner in (clip, positive):
+        for r in ([0.5], [0.5], [0.6], [0.4], [0.0], [0.0]):   # the last pair falls below the baseline
+            learner.sample(); learner.update(r)
+    assert np.allclose(clip.mean, positive.mean)
+    assert not np.allclose(clip.sigma, positive.sigma)          # clip shrinks sigma, positive leaves it
+
+
+def test_first_pair_update_switch():
+    on = IngredientPG(2, n_runs=1, seed=0, **ABLATION_ROWS[-1].switches)
+    off = IngredientPG(2, n_runs=1, seed=0, **DEVIATION_ROWS[2].switches)
+    for learner in (on, off):
+        learner.sample(); learner.update([0.5]); learner.sample(); learner.update([0.3])
+    assert not np.allclose(on.mean, 0.5) and np.allclose(off.mean, 0.5)
+
+
+@pytest.mark.parametrize("kwargs, error", [({"sigma_rule": "max"}, ValueError),
+                                           ({"normalise": 1}, TypeError),
+                                           ({"alpha": -1.0}, ValueError)])
+def test_bad_arguments(kwargs, error):
+    with pytest.raises(error):
+        IngredientPG(2, **kwargs)
+
+
+def test_summary_of_a_known_table():
+    table = {"x": np.tile(np.linspace(0, 1, 100)[:, None], (1, 4))}
+    s = summarise_rows(table, target=0.5, last=10, window=1, n_boot=20)["x"]
+    assert s["epochs"] == 51 and s["epochs_ci"] == (51.0, 51.0)
+    never = summarise_rows(table, target=2.0, last=10, window=1, n_boot=20)["x"]
+    assert never["epochs"] == np.inf and never["epochs_ci"] == (np.inf, np.inf)
+
+
+def test_stored_ablation_matches_a_fresh_subsample():
+    """The first 3 runs' first 300 epochs of every stored row, recomputed (stale data fails here)."""
+    ablation, deviations = load_ablation(DATA / "ablation.npz")
+    rows = {row.label: row for row in ABLATION_ROWS + DEVIATION_ROWS[1:]}
+    stored = {**ablation, **{k: v for k, v in deviations.items() if k in rows}}
+    assert list(ablation) == [row.label for row in ABLATION_ROWS]
+    for label, returns in stored.items():
+        fresh = clutch_returns(IngredientPG(2, n_runs=3, seed=0, **rows[label].switches), n_epochs=300)
+        assert np.allclose(block_means(fresh), returns[:300 // BLOCK, :3], rtol=0, atol=1e-12), label
+    target, summary = ablation_summary(ablation, n_boot=50, block=BLOCK)
+    assert 0 < target < max(s["final"] for s in summary.values())
+
+
+def test_stored_held_out_check_matches_a_fresh_subsample():
+    stored = load_held_out(DATA / "held_out.npz")
+    cls, parameter, chosen, values = CANDIDATES["pgpe sigma_min"]
+    entry = stored["pgpe sigma_min"]
+    assert entry["chosen"] == chosen and list(entry["seeds"][1:]) != [0]
+    fresh = final_returns(cls, parameter, [chosen], [int(entry["seeds"][1])], n_runs=2, n_epochs=2000)
+    i = list(values).index(chosen)
+    # the stored finals are over 25 runs; run i of 25 is run i of 2 (per-run streams)
+    assert np.allclose(fresh[0, 0], entry["finals"][i, 1, :2], atol=1e-12)
