@@ -14,7 +14,7 @@ import pytest
 import rlviz
 from rlviz.claims import clutch as claims
 from rlviz.learners.carla_memory import carla_betas
-from rlviz.learners.ablation import BLOCK, DEVIATION_ROWS, ablation_summary, load_ablation
+from rlviz.learners.ablation import BLOCK, DEVIATION_ROWS, ablation_summary, load_ablation, summarise_rows
 from rlviz.learners.exploration_noise import compare_exploration
 from rlviz.learners.held_out import load_held_out
 
@@ -132,7 +132,8 @@ SEHNKE_SIGMA, FIRST_PAIR = DEVIATION_ROWS[1].label, DEVIATION_ROWS[2].label
 
 
 def test_deviations_claim(ablation):
-    _, summary = ablation_summary(ablation[1], n_boot=300, block=BLOCK)
+    target, _ = ablation_summary(ablation[0], n_boot=10, block=BLOCK)
+    summary = summarise_rows(ablation[1], target=target, n_boot=300, block=BLOCK)
     claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=[FIRST_PAIR],
                             slower=[SEHNKE_SIGMA])
 

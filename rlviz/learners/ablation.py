@@ -354,13 +354,12 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
         per_run_final = returns[-(last // block):].mean(axis=0)
         pick = rng.integers(0, n_runs, size=(n_boot, n_runs))
         boot_final = per_run_final[pick].mean(axis=1)
-        boot_epochs = np.array([_epochs_to(per_run_curve[:, p].mean(axis=1), target) for p in pick])
+        boot_epochs = block * np.array([_epochs_to(per_run_curve[:, p].mean(axis=1), target) for p in pick])
         q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
         curve = per_run_curve.mean(axis=1)
         # "never" (inf) sorts above every epoch: read the percentiles with it as
         # n_epochs + 1, and report such a bound as inf again.
         epochs_ci = np.percentile(np.minimum(boot_epochs, n_epochs + 1), q, method="lower")
-        boot_epochs = boot_epochs * block
         out[label] = {"epochs": _epochs_to(curve, target) * block,
                       "epochs_ci": tuple(float(x) if x <= n_epochs else np.inf for x in epochs_ci),
                       "final": float(per_run_final.mean()),
