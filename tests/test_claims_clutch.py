@@ -193,3 +193,126 @@ def test_halving_gain_claim_fails_for_fast_pistons():
     """Counterfactual: v much larger than c, where the gain is about ln 2."""
     with pytest.raises(AssertionError):
         claims.check_halving_gain_below_ln2([1e-2, 3e-2])
+
+
+# -- lessons 07 and 12: the trade-off ----------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def sweep():
+    from rlviz.reproduction.gamma_sweep import load_tradeoff
+    return load_tradeoff(DATA / "gamma_sweep.npz")[0]
+
+
+def test_gamma_tradeoff_of_the_sweep(sweep):
+    claims.check_gamma_tradeoff(sweep.gammas, sweep.engagement_time, sweep.velocity)
+
+
+def test_gamma_tradeoff_fails_if_one_solution_served_every_gamma(sweep):
+    """Counterfactual: gamma does not move the solution (every gamma gets gamma = 0.5's)."""
+    mid = int(np.argmin(np.abs(sweep.gammas - 0.5)))
+    t_e = np.full(sweep.gammas.size, sweep.engagement_time[mid])
+    v = np.full(sweep.gammas.size, sweep.velocity[mid])
+    with pytest.raises(AssertionError, match="velocity"):
+        claims.check_gamma_tradeoff(sweep.gammas, t_e, v)
+
+
+def test_gamma_tradeoff_fails_if_smoother_were_also_sooner(sweep):
+    """Counterfactual: a free lunch, smoother engagements that also come earlier."""
+    with pytest.raises(AssertionError, match="engagement time"):
+        claims.check_gamma_tradeoff(sweep.gammas, sweep.engagement_time[::-1], sweep.velocity)
+
+
+def test_landscape_optima_trade_off():
+    """07 c18: the landscape's optimum at gamma = 0.2, 0.5, 0.9."""
+    optima = [rlviz.reward_landscape(gamma=g) for g in (0.2, 0.5, 0.9)]      # the lesson's 201 x 201 grid
+    t_e = [land.engagement_time[land.best_index] for land in optima]
+    v = [land.velocity[land.best_index] for land in optima]
+    claims.check_gamma_tradeoff([0.2, 0.5, 0.9], t_e, v)
+    with pytest.raises(AssertionError):          # counterfactual: the same gamma's optimum three times
+        claims.check_gamma_tradeoff([0.2, 0.5, 0.9], [t_e[1]] * 3, [v[1]] * 3)
+
+
+def test_each_gamma_prefers_its_solution(sweep):
+    t_e, v = rlviz.simulate_engagements(sweep.solutions[[0, -1]])
+    low = rlviz.engagement_return(t_e, v, gamma=sweep.gammas[0])
+    high = rlviz.engagement_return(t_e, v, gamma=sweep.gammas[-1])
+    claims.check_each_gamma_prefers_its_solution(low, high)
+
+
+def test_each_gamma_prefers_its_solution_fails_for_one_solution(sweep):
+    """Counterfactual: both gammas given the same solution, so neither can win."""
+    t_e, v = rlviz.simulate_engagements(sweep.solutions[[0, 0]])
+    low = rlviz.engagement_return(t_e, v, gamma=sweep.gammas[0])
+    high = rlviz.engagement_return(t_e, v, gamma=sweep.gammas[-1])
+    with pytest.raises(AssertionError, match="small gamma"):
+        claims.check_each_gamma_prefers_its_solution(low, high)
+
+
+# -- lessons 08-10: the learners learn --------------------------------------------------------
+
+FROZEN = {"pg": {"alpha": 1e-12, "alpha_sigma": 1e-12}, "pgpe": {"alpha": 1e-12, "alpha_sigma": 1e-12},
+          "mmpgpe": {"alpha": 1e-12, "alpha_sigma": 1e-12, "alpha_weights": 1e-12, "n_modes": 2},
+          "carla": {"alpha": 1e-12}}
+
+
+@pytest.mark.parametrize("learner", ["pg", "pgpe", "mmpgpe", "carla"])
+def test_learning_improves_and_fails_for_a_frozen_learner(learner):
+    """08 c15, 09 c15, 10 c10: the lessons' runs; counterfactual: the same runs with no learning."""
+    extra = {"n_modes": 2} if learner == "mmpgpe" else {}
+    n_epochs = 500 if learner == "carla" else 400
+    run = rlviz.run_experiment(learner, n_runs=1, n_epochs=n_epochs, seed=1, snapshot_epochs=[0], **extra)
+    claims.check_learning_improves(run.returns, first=100, margin=0.05)
+    frozen = rlviz.run_experiment(learner, n_runs=1, n_epochs=n_epochs, seed=1, snapshot_epochs=[0],
+                                  **FROZEN[learner])
+    with pytest.raises(AssertionError, match="does not improve"):
+        claims.check_learning_improves(frozen.returns, first=100, margin=0.05)
+
+
+def _slice_run(sign):
+    from rlviz.learners import GaussianPG, train
+
+    def objective(a):
+        params = np.column_stack([a[:, 0], np.full(len(a), 0.3)])
+        return sign * rlviz.engagement_return(*rlviz.simulate_engagements(params), gamma=0.5)
+
+    run = train(GaussianPG(1, n_runs=1, seed=3, init_mean=0.3), objective, n_epochs=300,
+                snapshot_epochs=[0, 300])
+    grid = np.linspace(0, 1, 201)
+    return run, grid[np.argmax(objective(grid[:, None]) * sign)]
+
+
+def test_mean_moves_toward_the_best_a():
+    run, best = _slice_run(+1)
+    claims.check_mean_moves_toward(run.states[0]["mean"][0], run.states[-1]["mean"][0], [best])
+
+
+def test_mean_moves_toward_fails_when_learning_the_opposite():
+    """Counterfactual: the same learner fed the negated return climbs away from the best a."""
+    run, best = _slice_run(-1)
+    with pytest.raises(AssertionError, match="moved away"):
+        claims.check_mean_moves_toward(run.states[0]["mean"][0], run.states[-1]["mean"][0], [best])
+
+
+def _one_pair():
+    from rlviz.learners import PGPE
+    learner = PGPE(2, n_runs=1, seed=4)
+    before = learner.mean.copy()
+    plus = learner.sample()
+    r_plus = rlviz.engagement_return(*rlviz.simulate_engagements(plus), gamma=0.5)
+    learner.update(r_plus)
+    minus = learner.sample()
+    r_minus = rlviz.engagement_return(*rlviz.simulate_engagements(minus), gamma=0.5)
+    learner.update(r_minus)
+    return plus, minus, before, learner.mean, learner.epsilon, r_plus[0], r_minus[0]
+
+
+def test_pair_step():
+    claims.check_pair_step(*_one_pair())
+
+
+def test_pair_step_fails_for_a_step_toward_the_worse_member():
+    plus, minus, before, after, epsilon, r_plus, r_minus = _one_pair()
+    with pytest.raises(AssertionError, match="better member"):
+        claims.check_pair_step(plus, minus, before, 2 * before - after, epsilon, r_plus, r_minus)
+    with pytest.raises(AssertionError, match="symmetric"):
+        claims.check_pair_step(plus, plus, before, after, epsilon, r_plus, r_minus)

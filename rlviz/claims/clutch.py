@@ -16,8 +16,13 @@ __all__ = [
     "check_ablation",
     "check_carla_memory_is_causal",
     "check_deviations",
+    "check_each_gamma_prefers_its_solution",
+    "check_gamma_tradeoff",
     "check_halving_gain_below_ln2",
     "check_held_out",
+    "check_learning_improves",
+    "check_mean_moves_toward",
+    "check_pair_step",
     "check_per_step_noise",
     "check_weights_move_to_rewarded_mode",
     "rewarded_modes",
@@ -221,3 +226,66 @@ def check_halving_gain_below_ln2(velocity, *, c: float = 1e-3) -> None:
         _fail(f"not every converged velocity is below c = {c:g} m/s: max {v.max():.3g}")
     if not (gain < 0.5 * math.log(2)).all():
         _fail(f"halving v gains up to {gain.max():.3f}, not far below ln 2 = {math.log(2):.3f}")
+
+
+# -- lessons 07 and 12: the trade-off gamma controls -------------------------------------------
+
+def check_gamma_tradeoff(gammas, engagement_time, velocity) -> None:
+    """07 c18, 12 c6 and c10: a larger gamma gives a smoother engagement that comes later.
+
+    Sorted by gamma, the velocities must fall strictly and the engagement times rise
+    strictly: a trade-off, not a free lunch.
+    """
+    order = np.argsort(np.asarray(gammas, float))
+    t_e, v = np.asarray(engagement_time, float)[order], np.asarray(velocity, float)[order]
+    if not (np.diff(v) < 0).all():
+        _fail(f"the velocity does not fall at every step up in gamma: {np.round(v * 1e3, 3).tolist()} mm/s")
+    if not (np.diff(t_e) > 0).all():
+        _fail(f"the engagement time does not rise at every step up in gamma: {np.round(t_e, 3).tolist()} s")
+
+
+def check_each_gamma_prefers_its_solution(score_low, score_high) -> None:
+    """12 c16: scored at the small gamma the fast solution wins; at the large gamma the smooth one.
+
+    ``score_low`` and ``score_high`` are the returns of (fast, smooth) solutions at the
+    small and at the large gamma.
+    """
+    score_low, score_high = np.asarray(score_low, float), np.asarray(score_high, float)
+    if not score_low[0] > score_low[1]:
+        _fail(f"at the small gamma the fast solution does not win: {score_low.round(4).tolist()}")
+    if not score_high[1] > score_high[0]:
+        _fail(f"at the large gamma the smooth solution does not win: {score_high.round(4).tolist()}")
+
+
+# -- lessons 08-10: the learners learn ---------------------------------------------------------
+
+def check_learning_improves(returns, *, first: int = 100, margin: float = 0.05) -> None:
+    """08 c15, 09 c15, 10 c10: the mean return of the last ``first`` epochs beats the first's by ``margin``.
+
+    ``returns`` is ``(n_epochs,)`` or ``(n_epochs, n_runs)``; all runs are pooled.
+    """
+    returns = np.asarray(returns, float)
+    early, late = returns[:first].mean(), returns[-first:].mean()
+    if not late > early + margin:
+        _fail(f"the mean return does not improve by {margin:g}: first {first} epochs {early:.3f}, "
+              f"last {first} {late:.3f}")
+
+
+def check_mean_moves_toward(start, end, best) -> None:
+    """08 c9: the policy's mean ends closer to the best parameter than it started."""
+    start, end, best = (np.asarray(x, float) for x in (start, end, best))
+    if not np.linalg.norm(end - best) < np.linalg.norm(start - best):
+        _fail(f"the mean moved away from the best {best.round(3).tolist()}: "
+              f"{start.round(3).tolist()} -> {end.round(3).tolist()}")
+
+
+def check_pair_step(plus, minus, mean_before, mean_after, epsilon, r_plus, r_minus) -> None:
+    """09 c6: a PGPE pair is symmetric around the mean, and the mean steps toward its better member."""
+    plus, minus, before, after, epsilon = (np.asarray(x, float) for x in
+                                           (plus, minus, mean_before, mean_after, epsilon))
+    if not np.allclose(plus + minus, 2 * before):
+        _fail("the pair is not symmetric around the mean")
+    direction = float(np.sign((after - before).ravel() @ epsilon.ravel()))
+    if direction != float(np.sign(float(r_plus) - float(r_minus))):
+        _fail(f"the mean did not step toward the better member of the pair (r+ = {float(r_plus):.3f}, "
+              f"r- = {float(r_minus):.3f})")
