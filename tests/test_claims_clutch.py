@@ -37,7 +37,8 @@ def test_per_step_noise_claim_fails_without_per_step_randomness():
 def test_per_step_noise_claim_fails_when_only_the_gradient_part_is_false():
     comparison = compare_exploration((0.5, 0.5), n=1500, seed=0)
     swapped = dict(comparison.gradients)
-    swapped["multi-stage PG"], swapped["PGPE"] = comparison.gradients["PGPE"], comparison.gradients["multi-stage PG"]
+    swapped["multi-stage PG"] = comparison.gradients["PGPE"]        # the two estimators swapped
+    swapped["PGPE"] = comparison.gradients["multi-stage PG"]
     with pytest.raises(AssertionError, match="gradient"):
         claims.check_per_step_noise(dataclasses.replace(comparison, gradients=swapped))
 

@@ -139,7 +139,8 @@ def check_carla_memory_is_causal(rewards, betas, *, memory: int = 100) -> None:
 
 # -- lesson 11: what makes PGPE beat PG ----------------------------------------------------
 
-def check_ablation(summary, *, pg: str = "PG", pgpe: str | None = None, pairs: str = "+ symmetric pairs") -> None:
+def check_ablation(summary, *, pg: str = "PG", pgpe: str | None = None,
+                   pairs: str = "+ symmetric pairs") -> None:
     """The ablation: PGPE reaches the target sooner than PG, and symmetric pairs buy most of it.
 
     ``summary`` is :func:`rlviz.learners.ablation.summarise_rows`'s dict, rows in the
