@@ -1,0 +1,319 @@
+"""The claims of lessons 07-12, each checked on what the lesson computes and on its counterfactual.
+
+Every claim's check (``rlviz.claims.clutch``) is the one its lesson calls.  Each test
+runs it once on the lesson's computation, where it passes, and once on the
+alternative the claim rules out, where it must fail.
+"""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rlviz
+from rlviz.claims import clutch as claims
+from rlviz.learners.carla_memory import carla_betas
+from rlviz.learners.ablation import BLOCK, DEVIATION_ROWS, ablation_summary, load_ablation, summarise_rows
+from rlviz.learners.exploration_noise import compare_exploration
+from rlviz.learners.held_out import load_held_out
+
+DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
+
+
+# -- lesson 09, C13: per-step noise --------------------------------------------------------
+
+def test_per_step_noise_is_rougher_and_noisier():
+    claims.check_per_step_noise(compare_exploration((0.5, 0.5), n=1500, seed=0))
+
+
+def test_per_step_noise_claim_fails_without_per_step_randomness():
+    """Counterfactual: the same policy with one draw per engagement, held over every step."""
+    held = compare_exploration((0.5, 0.5), n=1500, seed=0, noise="held")
+    with pytest.raises(AssertionError, match="rougher"):
+        claims.check_per_step_noise(held)
+
+
+def test_per_step_noise_claim_fails_when_only_the_gradient_part_is_false():
+    comparison = compare_exploration((0.5, 0.5), n=1500, seed=0)
+    swapped = dict(comparison.gradients)
+    swapped["multi-stage PG"] = comparison.gradients["PGPE"]        # the two estimators swapped
+    swapped["PGPE"] = comparison.gradients["multi-stage PG"]
+    with pytest.raises(AssertionError, match="gradient"):
+        claims.check_per_step_noise(dataclasses.replace(comparison, gradients=swapped))
+
+
+# -- lesson 09, C14: mixture weights ---------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def mixture_run():
+    return rlviz.run_experiment("mmpgpe", n_modes=2, n_runs=1, n_epochs=400, seed=1,
+                                snapshot_epochs=range(401))
+
+
+def _one_run_states(run, weights=None):
+    states = []
+    for e, s in enumerate(run.states):
+        w = s["weights"][0] if weights is None else weights[e]
+        states.append({"weights": w, "means": s["means"][0], "sigmas": s["sigmas"][0],
+                       "baseline": s["baseline"][0]})
+    return states
+
+
+def test_weights_move_to_the_rewarded_mode(mixture_run):
+    claims.check_weights_move_to_rewarded_mode(mixture_run.params[:, 0], mixture_run.returns[:, 0],
+                                               _one_run_states(mixture_run))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_weights_claim_fails_on_random_weights(mixture_run, seed):
+    """Counterfactual: weights drawn at random at every epoch (they follow nothing)."""
+    rng = np.random.default_rng(seed)
+    random_weights = rng.dirichlet(np.ones(2), size=(len(mixture_run.states), 2))
+    with pytest.raises(AssertionError):
+        claims.check_weights_move_to_rewarded_mode(mixture_run.params[:, 0], mixture_run.returns[:, 0],
+                                                   _one_run_states(mixture_run, random_weights))
+
+
+def test_weights_claim_fails_on_weights_that_stay_put(mixture_run):
+    uniform = np.full((len(mixture_run.states), 2, 2), 0.5)
+    with pytest.raises(AssertionError, match="ends with weight"):
+        claims.check_weights_move_to_rewarded_mode(mixture_run.params[:, 0], mixture_run.returns[:, 0],
+                                                   _one_run_states(mixture_run, uniform))
+
+
+# -- lesson 10: Figure 4's memory ------------------------------------------------------------
+
+def test_fig4_memory_of_a_real_run():
+    rewards = [0.2, 0.0, 0.05, 0.15, 0.4]
+    claims.check_carla_memory_is_causal(rewards, carla_betas(rewards))
+
+
+def test_fig4_claim_fails_on_a_memory_holding_a_later_reward():
+    """Counterfactual: the old figure's beta_0 from a memory that already held the next reward 0.5."""
+    from rlviz.learners import carla_reinforcement
+    memory = np.array([[0.0, 0.1, 0.2, 0.3, 0.5]])
+    betas = [carla_reinforcement([0.3], memory)[0], carla_reinforcement([0.5], memory)[0]]
+    with pytest.raises(AssertionError, match="seen so far"):
+        claims.check_carla_memory_is_causal([0.3, 0.5], betas)
+
+
+# -- lesson 11: the ablation and the deviations -----------------------------------------------
+
+@pytest.fixture(scope="module")
+def ablation():
+    return load_ablation(DATA / "ablation.npz")
+
+
+def test_ablation_claim(ablation):
+    _, summary = ablation_summary(ablation[0], n_boot=300, block=BLOCK)
+    claims.check_ablation(summary)
+
+
+def test_ablation_claim_fails_when_no_ingredient_helps(ablation):
+    """Counterfactual: every row learns as PG does."""
+    pg = ablation[0]["PG"]
+    _, summary = ablation_summary({label: pg for label in ablation[0]}, n_boot=300, block=BLOCK)
+    with pytest.raises(AssertionError, match="sooner than PG"):
+        claims.check_ablation(summary)
+
+
+def test_ablation_claim_fails_when_pairs_add_nothing(ablation):
+    """Counterfactual: symmetric pairs learn as the row before them (the gain comes later)."""
+    table = dict(ablation[0])
+    labels = list(table)
+    i = labels.index("+ symmetric pairs")
+    table["+ symmetric pairs"] = table[labels[i - 1]]
+    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
+    with pytest.raises(AssertionError):
+        claims.check_ablation(summary)
+
+
+SEHNKE_SIGMA, FIRST_PAIR = DEVIATION_ROWS[1].label, DEVIATION_ROWS[2].label
+
+
+def test_deviations_claim(ablation):
+    target, _ = ablation_summary(ablation[0], n_boot=10, block=BLOCK)
+    summary = summarise_rows(ablation[1], target=target, n_boot=300, block=BLOCK)
+    claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=[FIRST_PAIR],
+                            slower=[SEHNKE_SIGMA])
+
+
+def test_deviations_claim_fails_on_a_deviation_that_costs_return(ablation):
+    table = dict(ablation[1])
+    table["worse"] = table[DEVIATION_ROWS[0].label] - 0.05
+    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
+    with pytest.raises(AssertionError, match="changes the final"):
+        claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=["worse"])
+
+
+def test_deviations_claim_fails_if_sehnkes_rule_were_as_fast(ablation):
+    """Counterfactual: the positive-only sigma rule learning exactly as rlviz's clip does."""
+    table = dict(ablation[1])
+    table[SEHNKE_SIGMA] = table[DEVIATION_ROWS[0].label]
+    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
+    with pytest.raises(AssertionError, match="clearly later"):
+        claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, slower=[SEHNKE_SIGMA])
+
+
+def test_deviations_claim_fails_if_the_first_pair_mattered(ablation):
+    """Counterfactual: skipping the first pair's step as slow as Sehnke's sigma rule."""
+    table = dict(ablation[1])
+    table[FIRST_PAIR] = table[SEHNKE_SIGMA]
+    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
+    with pytest.raises(AssertionError, match="epochs to the target"):
+        claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=[FIRST_PAIR])
+
+
+# -- hyperparameters on held-out seeds ----------------------------------------------------------
+
+@pytest.mark.parametrize("key", ["pgpe sigma_min", "carla lambda_"])
+def test_held_out_claim(key):
+    claims.check_held_out(load_held_out(DATA / "held_out.npz")[key])
+
+
+@pytest.mark.parametrize("key", ["pgpe sigma_min", "carla lambda_"])
+def test_held_out_claim_fails_for_the_worst_candidate(key):
+    """Counterfactual: had the tuning chosen the candidate that held-out seeds rank last."""
+    entry = dict(load_held_out(DATA / "held_out.npz")[key])
+    worst = int(np.argmin(entry["finals"][:, 1:].mean(axis=(1, 2))))
+    entry["chosen"] = float(entry["values"][worst])
+    with pytest.raises(AssertionError, match="held-out"):
+        claims.check_held_out(entry)
+
+
+# -- lesson 12: ln 2 --------------------------------------------------------------------------
+
+def test_halving_gain_at_the_converged_velocities():
+    from rlviz.reproduction.gamma_sweep import load_tradeoff
+    curve, _ = load_tradeoff(DATA / "gamma_sweep.npz")
+    claims.check_halving_gain_below_ln2(curve.velocity)
+
+
+def test_halving_gain_claim_fails_for_fast_pistons():
+    """Counterfactual: v much larger than c, where the gain is about ln 2."""
+    with pytest.raises(AssertionError):
+        claims.check_halving_gain_below_ln2([1e-2, 3e-2])
+
+
+# -- lessons 07 and 12: the trade-off ----------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def sweep():
+    from rlviz.reproduction.gamma_sweep import load_tradeoff
+    return load_tradeoff(DATA / "gamma_sweep.npz")[0]
+
+
+def test_gamma_tradeoff_of_the_sweep(sweep):
+    claims.check_gamma_tradeoff(sweep.gammas, sweep.engagement_time, sweep.velocity)
+
+
+def test_gamma_tradeoff_fails_if_one_solution_served_every_gamma(sweep):
+    """Counterfactual: gamma does not move the solution (every gamma gets gamma = 0.5's)."""
+    mid = int(np.argmin(np.abs(sweep.gammas - 0.5)))
+    t_e = np.full(sweep.gammas.size, sweep.engagement_time[mid])
+    v = np.full(sweep.gammas.size, sweep.velocity[mid])
+    with pytest.raises(AssertionError, match="velocity"):
+        claims.check_gamma_tradeoff(sweep.gammas, t_e, v)
+
+
+def test_gamma_tradeoff_fails_if_smoother_were_also_sooner(sweep):
+    """Counterfactual: a free lunch, smoother engagements that also come earlier."""
+    with pytest.raises(AssertionError, match="engagement time"):
+        claims.check_gamma_tradeoff(sweep.gammas, sweep.engagement_time[::-1], sweep.velocity)
+
+
+def test_landscape_optima_trade_off():
+    """07 c18: the landscape's optimum at gamma = 0.2, 0.5, 0.9."""
+    optima = [rlviz.reward_landscape(gamma=g) for g in (0.2, 0.5, 0.9)]      # the lesson's 201 x 201 grid
+    t_e = [land.engagement_time[land.best_index] for land in optima]
+    v = [land.velocity[land.best_index] for land in optima]
+    claims.check_gamma_tradeoff([0.2, 0.5, 0.9], t_e, v)
+    with pytest.raises(AssertionError):          # counterfactual: the same gamma's optimum three times
+        claims.check_gamma_tradeoff([0.2, 0.5, 0.9], [t_e[1]] * 3, [v[1]] * 3)
+
+
+def test_each_gamma_prefers_its_solution(sweep):
+    t_e, v = rlviz.simulate_engagements(sweep.solutions[[0, -1]])
+    low = rlviz.engagement_return(t_e, v, gamma=sweep.gammas[0])
+    high = rlviz.engagement_return(t_e, v, gamma=sweep.gammas[-1])
+    claims.check_each_gamma_prefers_its_solution(low, high)
+
+
+def test_each_gamma_prefers_its_solution_fails_for_one_solution(sweep):
+    """Counterfactual: both gammas given the same solution, so neither can win."""
+    t_e, v = rlviz.simulate_engagements(sweep.solutions[[0, 0]])
+    low = rlviz.engagement_return(t_e, v, gamma=sweep.gammas[0])
+    high = rlviz.engagement_return(t_e, v, gamma=sweep.gammas[-1])
+    with pytest.raises(AssertionError, match="small gamma"):
+        claims.check_each_gamma_prefers_its_solution(low, high)
+
+
+# -- lessons 08-10: the learners learn --------------------------------------------------------
+
+FROZEN = {"pg": {"alpha": 1e-12, "alpha_sigma": 1e-12}, "pgpe": {"alpha": 1e-12, "alpha_sigma": 1e-12},
+          "mmpgpe": {"alpha": 1e-12, "alpha_sigma": 1e-12, "alpha_weights": 1e-12, "n_modes": 2},
+          "carla": {"alpha": 1e-12}}
+
+
+@pytest.mark.parametrize("learner", ["pg", "pgpe", "mmpgpe", "carla"])
+def test_learning_improves_and_fails_for_a_frozen_learner(learner):
+    """08 c15, 09 c15, 10 c10: the lessons' runs; counterfactual: the same runs with no learning."""
+    extra = {"n_modes": 2} if learner == "mmpgpe" else {}
+    n_epochs = 500 if learner == "carla" else 400
+    run = rlviz.run_experiment(learner, n_runs=1, n_epochs=n_epochs, seed=1, snapshot_epochs=[0], **extra)
+    claims.check_learning_improves(run.returns, first=100, margin=0.05)
+    frozen = rlviz.run_experiment(learner, n_runs=1, n_epochs=n_epochs, seed=1, snapshot_epochs=[0],
+                                  **FROZEN[learner])
+    with pytest.raises(AssertionError, match="does not improve"):
+        claims.check_learning_improves(frozen.returns, first=100, margin=0.05)
+
+
+def _slice_run(sign):
+    from rlviz.learners import GaussianPG, train
+
+    def objective(a):
+        params = np.column_stack([a[:, 0], np.full(len(a), 0.3)])
+        return sign * rlviz.engagement_return(*rlviz.simulate_engagements(params), gamma=0.5)
+
+    run = train(GaussianPG(1, n_runs=1, seed=3, init_mean=0.3), objective, n_epochs=300,
+                snapshot_epochs=[0, 300])
+    grid = np.linspace(0, 1, 201)
+    return run, grid[np.argmax(objective(grid[:, None]) * sign)]
+
+
+def test_mean_moves_toward_the_best_a():
+    run, best = _slice_run(+1)
+    claims.check_mean_moves_toward(run.states[0]["mean"][0], run.states[-1]["mean"][0], [best])
+
+
+def test_mean_moves_toward_fails_when_learning_the_opposite():
+    """Counterfactual: the same learner fed the negated return climbs away from the best a."""
+    run, best = _slice_run(-1)
+    with pytest.raises(AssertionError, match="moved away"):
+        claims.check_mean_moves_toward(run.states[0]["mean"][0], run.states[-1]["mean"][0], [best])
+
+
+def _one_pair():
+    from rlviz.learners import PGPE
+    learner = PGPE(2, n_runs=1, seed=4)
+    before = learner.mean.copy()
+    plus = learner.sample()
+    r_plus = rlviz.engagement_return(*rlviz.simulate_engagements(plus), gamma=0.5)
+    learner.update(r_plus)
+    minus = learner.sample()
+    r_minus = rlviz.engagement_return(*rlviz.simulate_engagements(minus), gamma=0.5)
+    learner.update(r_minus)
+    return plus, minus, before, learner.mean, learner.epsilon, r_plus[0], r_minus[0]
+
+
+def test_pair_step():
+    claims.check_pair_step(*_one_pair())
+
+
+def test_pair_step_fails_for_a_step_toward_the_worse_member():
+    plus, minus, before, after, epsilon, r_plus, r_minus = _one_pair()
+    with pytest.raises(AssertionError, match="better member"):
+        claims.check_pair_step(plus, minus, before, 2 * before - after, epsilon, r_plus, r_minus)
+    with pytest.raises(AssertionError, match="symmetric"):
+        claims.check_pair_step(plus, plus, before, after, epsilon, r_plus, r_minus)
