@@ -166,3 +166,6 @@ from rlviz.reproduction import (  # noqa: E402
     summary_table,
     tradeoff_points,
 )
+
+# --- exercises and predictions (rlviz.exercises; ipywidgets only when a widget is shown) ---
+from rlviz import exercises  # noqa: E402

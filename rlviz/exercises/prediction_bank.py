@@ -1,0 +1,369 @@
+"""The twelve "predict, then reveal" questions, one per lesson, each with the rlviz computation that settles it.
+
+Every ``verify`` returns the index of the choice that is true, computed with
+the library on a small but honest version of the lesson's experiment; the tests
+assert it equals the question's ``correct`` answer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rlviz.exercises.predictions import Prediction, _register
+
+
+def _rlviz():
+    import rlviz
+
+    return rlviz
+
+
+# --- 01 -------------------------------------------------------------------------------
+
+def _verify_01():
+    rlviz = _rlviz()
+    mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
+    beach = rlviz.instrument_policy(practise=0.0)
+    v0 = rlviz.state_values(mdp, beach, gamma=1.0)[0]
+    a_practise = rlviz.advantage_values(mdp, beach, gamma=1.0)[0, mdp.action_names.index("practise")]
+    if v0 > 0:
+        return 2
+    return 1 if a_practise > 0 else 0
+
+
+_register(Prediction(
+    lesson="01",
+    question="Under the always-beach policy, what are V(s_0) and the advantage of practising on day 0?",
+    choices=("V(s_0) = 0 and A(s_0, practise) = 0",
+             "V(s_0) = 0 but A(s_0, practise) > 0",
+             "V(s_0) > 0: with a month, you might learn anyway"),
+    correct=1,
+    explanations=(
+        "V is 0, but Q(s_0, practise) is not: that one practice might be the one after which you can play.",
+        "Right: the beach never teaches you, so V = 0; one practice, then the beach, succeeds with probability p, "
+        "so Q(s_0, practise) = p > V(s_0) and the advantage is positive.",
+        "The policy never practises, and only practice teaches you to play: the value is exactly 0.",
+    ),
+    figure="the table of V, Q and A printed by the experiment",
+    verify=_verify_01,
+))
+
+# --- 02 -------------------------------------------------------------------------------
+
+def _verify_02():
+    rlviz = _rlviz()
+    episodes, names = rlviz.two_trajectory_episodes()
+    pink = names.index("pink")
+    mc = rlviz.batch_monte_carlo_values(episodes, len(names), gamma=1.0)[pink]
+    td = rlviz.batch_td_values(episodes, len(names), gamma=1.0)[pink]
+    if np.isclose(mc, -1) and np.isclose(td, -1):
+        return 0
+    if np.isclose(mc, -1) and np.isclose(td, 0):
+        return 1
+    return 2
+
+
+_register(Prediction(
+    lesson="02",
+    question="tau_1 goes pink -> blue and ends with -1; tau_2 goes green -> blue and ends with +1. "
+             "What do batch Monte Carlo and batch bootstrapping estimate for pink?",
+    choices=("Both -1", "Monte Carlo -1, bootstrapping 0", "Both 0"),
+    correct=1,
+    explanations=(
+        "Monte Carlo gives -1 (the only return seen from pink), but bootstrapping uses V-hat(blue), "
+        "which pools both trajectories.",
+        "Right: Monte Carlo only sees what followed pink (-1); bootstrapping gives 0 + V-hat(blue), and blue "
+        "averages -1 and +1.",
+        "Bootstrapping gives 0, but Monte Carlo judges pink by its own trajectory only: -1.",
+    ),
+    figure="the two datasets printed in Experiment 1 and the estimates below them",
+    verify=_verify_02,
+))
+
+# --- 03 -------------------------------------------------------------------------------
+
+_NS = 2 ** np.arange(10)
+
+
+def _verify_03():
+    rlviz = _rlviz()
+    alphas = np.linspace(0.0, 1.0, 21)
+    errors = rlviz.random_walk_rms_errors(alpha=alphas, n=_NS, rng=np.random.default_rng(1), n_runs=30)
+    best = _NS[np.argmin(errors.min(axis=1))]
+    return 0 if best == 1 else 2 if best == _NS[-1] else 1
+
+
+_register(Prediction(
+    lesson="03",
+    question="n-step TD on the 19-state random walk, n from 1 to 512, each at its best step size: "
+             "for which n will the error after 10 episodes be smallest?",
+    choices=("n = 1 (one-step bootstrapping)", "an n in between", "n = 512 (in effect Monte Carlo)"),
+    correct=1,
+    explanations=(
+        "One step propagates the rewards at the ends one state per episode: slow, and biased by the wrong initial critic.",
+        "Right: an intermediate n gets real rewards from further away without all of Monte Carlo's variance; "
+        "the curves are U-shaped in n.",
+        "Monte Carlo's targets are unbiased but noisy, so it needs a small step size and learns slowly too.",
+    ),
+    figure="the RMS error against alpha, one curve per n (the S&B Figure 7.2 replica)",
+    verify=_verify_03,
+))
+
+# --- 04 -------------------------------------------------------------------------------
+
+def _verify_04():
+    rlviz = _rlviz()
+    mdp = rlviz.near_far_mdp(distance=4, near_reward=1.0, far_reward=10.0)
+    take, walk = np.zeros((mdp.n_states, 2)), np.zeros((mdp.n_states, 2))
+    take[:, 0] = walk[:, 1] = 1.0
+    better = [rlviz.state_values(mdp, walk, gamma=g)[0] > rlviz.state_values(mdp, take, gamma=g)[0]
+              for g in (0.3, 0.99)]
+    return {(False, False): 0, (True, True): 1, (False, True): 2, (True, False): 3}[tuple(better)]
+
+
+_register(Prediction(
+    lesson="04",
+    question="As gamma grows from 0.3 to 0.99, which behaviour is best from home: take the small reward, "
+             "or walk to the large one?",
+    choices=("Always take", "Always walk", "Take at small gamma, walk at large gamma",
+             "Walk at small gamma, take at large gamma"),
+    correct=2,
+    explanations=(
+        "At large gamma the agent lives long enough for the far reward to be worth the walk.",
+        "At small gamma the agent will likely die before it reaches the far reward.",
+        "Right: gamma is a survival probability; a short life favours the reward in front of you, a long one the walk.",
+        "The other way round: a longer expected life makes the far reward reachable.",
+    ),
+    figure="the two value curves against gamma and the printed switch point",
+    verify=_verify_04,
+))
+
+# --- 05 -------------------------------------------------------------------------------
+
+_ESTIMATORS = ("total return", "reward-to-go", "reward-to-go − average return", "reward-to-go − V(s_t)",
+               "advantage: TD error")
+
+
+def _verify_05():
+    rlviz = _rlviz()
+    mdp = rlviz.walk_forward_mdp(4, progress=0.25)
+    gamma = 0.9
+    theta = np.zeros((mdp.n_states, mdp.n_actions))
+    pi = rlviz.softmax_probabilities(theta)
+    values = rlviz.state_values(mdp, pi, gamma=gamma)
+    exact = rlviz.exact_policy_gradient(mdp, theta, gamma=gamma)
+    episodes = rlviz.sample_episodes(mdp, pi, n_episodes=4000, rng=np.random.default_rng(0))
+    pool = rlviz.gradient_pool(episodes, theta, values, gamma=gamma, n=2, lambda_=0.5)
+    estimates = rlviz.batch_estimates(pool, batch_size=8)
+    variance = {name: rlviz.gradient_bias_variance(estimates[name], exact).total_variance for name in _ESTIMATORS}
+    return _ESTIMATORS.index(min(variance, key=variance.get))
+
+
+_register(Prediction(
+    lesson="05",
+    question="Five unbiased estimators of the same gradient, from batches of 8 episodes: which has the lowest variance?",
+    choices=_ESTIMATORS,
+    correct=4,
+    explanations=(
+        "The total return multiplies each score by rewards that came before the action too: pure noise. Highest.",
+        "Dropping the earlier rewards helps, but the whole random future still multiplies each score.",
+        "A constant baseline removes the average, not what the state itself predicts.",
+        "Better: the state's own value is subtracted, but the rest of the trajectory is still sampled.",
+        "Right: the TD error replaces the random future after one step by its expectation V(s_{t+1}).",
+    ),
+    figure="the histograms of the estimates and the bias-variance table",
+    verify=_verify_05,
+))
+
+# --- 06 -------------------------------------------------------------------------------
+
+def _verify_06():
+    rlviz = _rlviz()
+    walk = rlviz.walk_forward_mdp(5)
+    training = dict(gamma=1.0, alpha=8.0, n_episodes=10, n_iterations=40)
+    curves = rlviz.learning_curves(walk, seeds=range(6), **training)
+    episodes = training["n_episodes"] * np.arange(training["n_iterations"] + 1)
+    target = 0.75 * 0.85 ** 5
+    reach = {name: rlviz.episodes_to_reach(runs.mean(axis=0), episodes, target=target) for name, runs in curves.items()}
+    ac, reinforce = reach["actor-critic, bootstrapped critic"], reach["REINFORCE"]
+    if ac < 0.8 * reinforce:
+        return 1
+    return 0 if reinforce < 0.8 * ac else 2
+
+
+_register(Prediction(
+    lesson="06",
+    question="Same step size, same batches of 10 episodes: which reaches 75 % of the best expected return "
+             "in fewer episodes, REINFORCE or actor-critic with a bootstrapped critic?",
+    choices=("REINFORCE", "Actor-critic", "About the same"),
+    correct=1,
+    explanations=(
+        "REINFORCE's estimate is unbiased but its variance is large: many of its steps go the wrong way.",
+        "Right: the critic's advantages credit each good step even in an episode that falls, "
+        "so every batch gives a cleaner direction.",
+        "The difference is large: compare the learning curves.",
+    ),
+    figure="the learning curves and the table of episodes needed",
+    verify=_verify_06,
+))
+
+# --- 07 -------------------------------------------------------------------------------
+
+def _verify_07():
+    fraction = _rlviz().reward_landscape(gamma=0.5, n_grid=101).no_engagement_fraction
+    return 0 if fraction == 0 else 1 if fraction < 0.5 else 2
+
+
+_register(Prediction(
+    lesson="07",
+    question="Over the whole square of signals (a, d) in [0, 1]^2, how much of it never engages the clutch?",
+    choices=("None of it", "A minority (less than half)", "Most of it"),
+    correct=1,
+    explanations=(
+        "A short pulse followed by a low hold current cannot push the piston against its spring all the way.",
+        "Right: the low-a, low-d corner never engages, a sizeable minority of the square, cut off by a cliff.",
+        "Most signals do engage; only the corner of short pulses and low holds does not.",
+    ),
+    figure="the landscape R(a, d) (the grey region never engages)",
+    verify=_verify_07,
+))
+
+# --- 08 -------------------------------------------------------------------------------
+
+def _verify_08():
+    from rlviz.learners import gaussian_pg_step
+
+    _, sigma = gaussian_pg_step([[0.5]], [[0.1]], [[0.55]], [0.2], [0.4])   # R_0 < b, |a_0 - mu| < sigma
+    return 0 if sigma[0, 0] > 0.1 else 1 if sigma[0, 0] < 0.1 else 2
+
+
+_register(Prediction(
+    lesson="08",
+    question="One Gaussian policy-gradient step: the return is below the baseline and the action a_0 lay "
+             "within one sigma of mu. Does sigma grow?",
+    choices=("sigma grows", "sigma shrinks", "sigma stays the same"),
+    correct=0,
+    explanations=(
+        "Right: sigma's step is (R_0 - b)((a_0 - mu)^2 - sigma^2)/sigma, two negative factors: a bad action "
+        "close to the mean says the policy should look further away.",
+        "sigma shrinks after a bad action far from the mean, or a good one close to it; here both signs are negative.",
+        "It stays only if (a_0 - mu)^2 = sigma^2 exactly, or R_0 = b.",
+    ),
+    figure="the policy's density before and after the step (Figure 3)",
+    verify=_verify_08,
+))
+
+# --- 09 -------------------------------------------------------------------------------
+
+def _verify_09():
+    from rlviz.learners import pgpe_symmetric_step
+
+    def new_sigma(epsilon):
+        return pgpe_symmetric_step([[0.5]], [[0.1]], [[epsilon]], [0.0], [-0.5])[1][0, 0]
+
+    close, far = new_sigma(0.05), new_sigma(0.2)      # a pair below the baseline (r_S < 0)
+    if close > 0.1 and far > 0.1:
+        return 0
+    if close < 0.1 and far < 0.1:
+        return 1
+    return 2
+
+
+_register(Prediction(
+    lesson="09",
+    question="After one PGPE update from a pair whose mean return is below the baseline, does sigma grow?",
+    choices=("Yes, always", "No, it always shrinks", "It depends on whether the perturbation was smaller than sigma"),
+    correct=2,
+    explanations=(
+        "Only when the perturbation was small (|epsilon| < sigma): then looking further out is the lesson.",
+        "Only when the perturbation was large (|epsilon| > sigma): then the far pair was the bad one.",
+        "Right: sigma's step is alpha_sigma r_S (epsilon^2 - sigma^2)/sigma; with r_S < 0 its sign is that of "
+        "sigma^2 - epsilon^2.",
+    ),
+    figure="the pair on the landscape and the printed sigma before and after",
+    verify=_verify_09,
+))
+
+# --- 10 -------------------------------------------------------------------------------
+
+def _verify_10():
+    from rlviz.learners import carla_reinforcement, carla_update
+
+    grid = np.linspace(0.0, 1.0, 101)
+    density = np.ones_like(grid)
+    beta = carla_reinforcement([0.2], [[0.1, 0.3, 0.5, 0.2, 0.4]])[0]        # below the median
+    after = carla_update(density, grid, 0.3, beta)
+    i = int(np.argmin(np.abs(grid - 0.3)))
+    if np.allclose(after, density):
+        return 2
+    return 0 if after[i] > density[i] else 1
+
+
+_register(Prediction(
+    lesson="10",
+    question="CARLA: this epoch's reward is below the median of the rewards remembered. "
+             "What happens to the density at the action taken?",
+    choices=("It rises, by a smaller bell", "It falls", "Nothing: the density is unchanged"),
+    correct=2,
+    explanations=(
+        "A reward below the median gives beta = 0: no bell at all.",
+        "CARLA never subtracts a bell; beta is clipped at 0.",
+        "Right: beta = max(0, ...) = 0, so the bell has height 0 and renormalising changes nothing.",
+    ),
+    figure="the two bells of Figure 4 (drag the reward below the median)",
+    verify=_verify_10,
+))
+
+# --- 11 -------------------------------------------------------------------------------
+
+def _verify_11():
+    rlviz = _rlviz()
+    result = rlviz.run_experiment("mmpgpe", n_runs=5, n_epochs=400, seed=0, n_modes=2)
+    boxes = rlviz.box_statistics(result.returns, bin_size=100)
+    climb = boxes.median[-1] - boxes.median[0]
+    return 2 if climb < 0 else 1 if climb > 0.1 else 0
+
+
+_register(Prediction(
+    lesson="11",
+    question="After only 400 of the paper's 2000 epochs, how far has the median return of multimodal PGPE climbed?",
+    choices=("Barely: most of the learning comes later", "Clearly: most of the climb happens in the first few "
+             "hundred epochs", "It falls: exploration costs return at first"),
+    correct=1,
+    explanations=(
+        "On this reconstruction the PGPE family settles within a few hundred epochs.",
+        "Right: the median return climbs steeply in the first bins and then levels off near the ridge.",
+        "Exploration costs a little, but the median rises from the first bins on.",
+    ),
+    figure="the printed medians per bin and the box plots of Figures 8 and 9",
+    verify=_verify_11,
+))
+
+# --- 12 -------------------------------------------------------------------------------
+
+def _optimum(gamma):
+    land = _rlviz().reward_landscape(gamma=gamma, n_grid=101)
+    row, col = land.best_index
+    return land.engagement_time[row, col], land.velocity[row, col]
+
+
+def _verify_12():
+    (t_low, v_low), (t_high, v_high) = _optimum(0.2), _optimum(0.8)
+    smoother, later = v_high < v_low, t_high > t_low
+    return {(True, True): 0, (False, False): 1, (True, False): 2}.get((smoother, later), 3)
+
+
+_register(Prediction(
+    lesson="12",
+    question="With gamma = 0.8 instead of 0.2, how does the best engagement change?",
+    choices=("Smoother and later", "Rougher and earlier", "Smoother and earlier", "Rougher and later"),
+    correct=0,
+    explanations=(
+        "Right: a larger gamma makes waiting cheaper, so the return buys smoothness (a lower velocity) with time.",
+        "That is the way to go from 0.8 to 0.2: a small gamma pays for speed.",
+        "Both at once would beat the gamma = 0.2 optimum at gamma = 0.2 too: the two goals trade off.",
+        "Neither goal would gain: no gamma prefers that.",
+    ),
+    figure="the small sweep's table and the trade-off curve of engagement time against velocity",
+    verify=_verify_12,
+))
