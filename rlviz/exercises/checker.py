@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import numbers
 import re
 from pathlib import Path
 from typing import Callable
@@ -268,9 +267,9 @@ def judge(exercise_id: str, answer) -> Verdict:
     right_part = f" Right so far: {', '.join(ok)}." if ok and flat.size > 1 else ""
     if explained:
         by_name = {m.name: m for m in exercise.mistakes}
-        parts = [f"in {', '.join(where)} you {by_name[name].title}: {by_name[name].feedback}"
+        parts = [f"In {', '.join(where)} it looks like you {by_name[name].title}. {by_name[name].feedback}"
                  for name, where in explained.items()]
-        return Verdict(eid, MISTAKE, f"Exercise {eid}: not yet.{right_part} " + " Also, ".join(parts),
+        return Verdict(eid, MISTAKE, f"Exercise {eid}: not yet.{right_part} " + " ".join(parts),
                        tuple(explained))
     return Verdict(eid, WRONG, f"Exercise {eid}: not yet, and not a mistake the checker knows.{right_part} "
                                f"Hint: {_next_hint(exercise)}")
@@ -339,7 +338,3 @@ def show_solution(exercise_id: str) -> None:
 
 #: An answer line of a committed exercise cell: ``name = ...`` (optionally with a comment).
 PLACEHOLDER = re.compile(r"^(?P<name>[A-Za-z_]\w*) = \.\.\.(?P<comment>\s*#.*)?$", re.MULTILINE)
-
-
-def is_number(x) -> bool:
-    return isinstance(x, numbers.Real) and not isinstance(x, bool)

@@ -62,7 +62,6 @@ register(Exercise(
            "mdp.transitions and V_half hold its pieces; then A = Q - V.",
            "Watching TV earns nothing today and leaves you unable to play tomorrow: which state is s'?",
            "A(s_0, TV) should be small and negative: a day without practice costs a little chance of playing."),
-    given=dict(_INSTRUMENT),
 ))
 
 # --- 02: Monte Carlo against bootstrapping -------------------------------------------

@@ -1,0 +1,199 @@
+"""The exercises inside the lesson notebooks: find them, run them, fill them with solutions, grade them.
+
+An exercise section is the run of code cells after a markdown cell holding
+"## Check yourself", up to the next markdown cell.  Each section is
+self-contained: it runs in a fresh namespace holding only ``np`` and ``rlviz``,
+so a student's notebook can be graded without re-running the whole lesson.
+"""
+
+from __future__ import annotations
+
+import ast
+import contextlib
+import dataclasses
+import io
+import re
+from pathlib import Path
+
+import numpy as np
+
+from rlviz.exercises.checker import EXERCISES, NOT_ATTEMPTED, PLACEHOLDER, Verdict, recording, solution_source
+
+__all__ = ["LESSONS", "lesson_notebooks", "exercise_cells", "run_exercise_cells", "fill_solutions", "grade",
+           "SectionRun"]
+
+#: The lessons folder of the repository this package sits in.
+LESSONS = Path(__file__).resolve().parents[2] / "lessons"
+
+_CHECK_CALL = re.compile(r"""rlviz\.exercises\.check\(\s*["'](?P<id>\d\d\.\d+)["']""")
+
+
+def lesson_notebooks(folder: Path | None = None) -> list[Path]:
+    """The lesson notebooks ``NN_*.ipynb`` of ``folder`` (the repository's ``lessons/`` by default)."""
+    return sorted(Path(folder or LESSONS).glob("[0-9][0-9]_*.ipynb"))
+
+
+def _read(path):
+    import nbformat
+
+    return nbformat.read(str(path), as_version=4)
+
+
+def exercise_cells(notebook) -> list[str]:
+    """The sources of the code cells in the notebook's "Check yourself" sections, in order."""
+    sources, inside = [], False
+    for cell in notebook.cells:
+        if cell.cell_type == "markdown":
+            inside = "## Check yourself" in cell.source
+        elif inside and cell.cell_type == "code":
+            sources.append(cell.source)
+    return sources
+
+
+def exercise_ids(sources) -> list[str]:
+    """The exercise ids that the cells check, in order."""
+    return [m.group("id") for source in sources for m in _CHECK_CALL.finditer(source)]
+
+
+@dataclasses.dataclass
+class SectionRun:
+    """What running a notebook's exercise cells gave.
+
+    Attributes
+    ----------
+    verdicts : dict
+        Exercise id -> its last :class:`Verdict`.
+    output : str
+        Everything the cells printed.
+    error : str or None
+        ``"ExceptionType: message"`` of the first cell that raised (later cells still run).
+    namespace : dict
+        The variables the cells left.
+    """
+
+    verdicts: dict
+    output: str
+    error: str | None
+    namespace: dict
+
+
+def run_exercise_cells(sources) -> SectionRun:
+    """Run the exercise cells in a fresh namespace (``np`` and ``rlviz`` only), collecting verdicts.
+
+    A cell that raises is reported in ``error`` (the student's code may be broken);
+    the cells after it still run.
+    """
+    import rlviz
+
+    namespace = {"np": np, "rlviz": rlviz, "__name__": "__exercise__"}
+    buffer, error = io.StringIO(), None
+    with recording() as verdicts, contextlib.redirect_stdout(buffer):
+        for source in sources:
+            try:
+                exec(compile(_without_magics(source), "<exercise cell>", "exec"), namespace)
+            except Exception as exc:  # noqa: BLE001 - a student's cell may raise anything
+                error = error or f"{type(exc).__name__}: {exc}"
+    by_id: dict[str, Verdict] = {}
+    for verdict in verdicts:
+        by_id[verdict.exercise] = verdict
+    return SectionRun(by_id, buffer.getvalue(), error, namespace)
+
+
+def _without_magics(source: str) -> str:
+    return "\n".join("" if line.lstrip().startswith(("%", "!")) else line for line in source.splitlines())
+
+
+def _assigned_names(code: str) -> set[str]:
+    names = set()
+    for node in ast.walk(ast.parse(code)):
+        if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            names.add(node.id)
+    return names
+
+
+def fill_solutions(sources, exercise_ids_to_fill=None) -> list[str]:
+    """The exercise cells with each ``name = ...`` line replaced by the worked solution.
+
+    The solution of an exercise goes where the first placeholder it assigns stood;
+    the other placeholders it assigns are dropped.
+    """
+    sources = list(sources)
+    for eid in exercise_ids_to_fill if exercise_ids_to_fill is not None else exercise_ids(sources):
+        solution = solution_source(eid)
+        names = _assigned_names(solution)
+        done = False
+        for k, source in enumerate(sources):
+            lines, out = source.splitlines(), []
+            for line in lines:
+                match = PLACEHOLDER.match(line)
+                if match and match.group("name") in names:
+                    if not done:
+                        out.extend(solution.splitlines())
+                        done = True
+                    continue
+                out.append(line)
+            sources[k] = "\n".join(out)
+        if not done:
+            raise ValueError(f"no `name = ...` line of exercise {eid} is assigned by its solution")
+    return sources
+
+
+def grade(path) -> list[tuple[str, str, str]]:
+    """Grade a student's copy of a lesson: ``(exercise id, status, message)`` for each exercise it checks.
+
+    Only the "Check yourself" cells run (in a fresh namespace); an exercise whose
+    cell raised before checking gets the status ``"error"``.
+    """
+    notebook = _read(path)
+    sources = exercise_cells(notebook)
+    ids = exercise_ids(sources)
+    run = run_exercise_cells(sources)
+    rows = []
+    for eid in ids:
+        if eid in run.verdicts:
+            v = run.verdicts[eid]
+            rows.append((eid, v.status, v.message))
+        else:
+            rows.append((eid, "error", f"the cell raised before checking: {run.error}"))
+    return rows
+
+
+def check_lesson(path) -> list[str]:
+    """Problems with one committed lesson's exercises (an empty list when all holds).
+
+    Checks that the lesson checks at least one exercise, that every exercise run as
+    committed says "not attempted" (so the lesson holds no solution) and raises
+    nothing, that the data its cells spell out agree with the checker's, and that
+    each exercise filled with its worked solution is judged correct.
+    """
+    problems = []
+    name = Path(path).name
+    sources = exercise_cells(_read(path))
+    ids = exercise_ids(sources)
+    if not ids:
+        return [f"{name}: no exercise (no rlviz.exercises.check call in a Check yourself section)"]
+    committed = run_exercise_cells(sources)
+    if committed.error:
+        problems.append(f"{name}: the committed exercise cells raise {committed.error}")
+    for eid in ids:
+        verdict = committed.verdicts.get(eid)
+        if verdict is None or verdict.status != NOT_ATTEMPTED or "not attempted" not in committed.output:
+            problems.append(f"{name}: exercise {eid} as committed is not 'not attempted' "
+                            f"({verdict.status if verdict else 'not checked'}): the lesson may hold its solution")
+        for key, value in EXERCISES[eid].given.items():
+            if key not in committed.namespace:
+                problems.append(f"{name}: exercise {eid}'s cell does not define {key!r}")
+            elif not np.allclose(np.asarray(committed.namespace[key], dtype=float), np.asarray(value, dtype=float)):
+                problems.append(f"{name}: exercise {eid}'s {key} differs from the checker's data")
+    try:
+        solved = run_exercise_cells(fill_solutions(sources, ids))
+    except (FileNotFoundError, ValueError) as error:
+        return problems + [f"{name}: {error}"]
+    if solved.error:
+        problems.append(f"{name}: the cells filled with the solutions raise {solved.error}")
+    for eid in ids:
+        verdict = solved.verdicts.get(eid)
+        if verdict is None or verdict.status != "correct":
+            problems.append(f"{name}: exercise {eid} filled with its solution is not judged correct "
+                            f"({verdict.message if verdict else 'not checked'})")
+    return problems

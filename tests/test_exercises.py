@@ -1,0 +1,203 @@
+"""The lessons' exercises: blank as committed, solved by their worked solutions, the usual mistakes named."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import numpy as np
+import pytest
+
+import rlviz
+from rlviz.exercises import EXERCISES, check, judge, show_solution, solution_source
+from rlviz.exercises.cli import main as cli_main
+from rlviz.exercises.notebooks import check_lesson, exercise_cells, exercise_ids, fill_solutions, grade, lesson_notebooks
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = lesson_notebooks(ROOT / "lessons")
+MISTAKES = [(eid, m) for eid, e in EXERCISES.items() for m in e.mistakes]
+
+
+def test_every_lesson_has_exercises_and_every_exercise_a_lesson():
+    assert len(NOTEBOOKS) == 12
+    checked = []
+    for path in NOTEBOOKS:
+        ids = exercise_ids(exercise_cells(nbformat.read(path, as_version=4)))
+        assert 1 <= len(ids) <= 2, (path.name, ids)
+        assert all(eid.startswith(path.name[:2] + ".") for eid in ids), (path.name, ids)
+        checked += ids
+    assert sorted(checked) == sorted(EXERCISES)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name[:2] for p in NOTEBOOKS])
+def test_committed_lesson_is_blank_and_its_solutions_pass(path):
+    # As committed: "not attempted" for each exercise (no solution in the lesson), nothing raised,
+    # the data in the cells equal to the checker's; filled with the worked solutions: correct.
+    assert check_lesson(path) == []
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS[:1] + NOTEBOOKS[7:8], ids=["01", "08"])
+def test_a_lesson_holding_its_solution_is_caught(path, tmp_path):
+    notebook = nbformat.read(path, as_version=4)
+    # Fill the whole section (lesson 08 splits its exercise over two cells) with the worked solutions.
+    sources = fill_solutions(exercise_cells(notebook))
+    code = [c for c in notebook.cells if c.cell_type == "code"]
+    section = exercise_cells(notebook)
+    for cell in code:
+        if cell.source in section:
+            cell.source = sources[section.index(cell.source)]
+    spoiled = tmp_path / path.name
+    nbformat.write(notebook, spoiled)
+    problems = check_lesson(spoiled)
+    assert any("not 'not attempted'" in p for p in problems), problems
+
+
+def test_a_cell_whose_data_drifted_from_the_checker_is_caught(tmp_path):
+    path = next(p for p in NOTEBOOKS if p.name.startswith("03"))
+    text = path.read_text().replace("v = np.array([1.0, 0.8, 1.5, 2.2, 0.9])", "v = np.array([1.0, 0.8, 1.5, 2.2, 0.7])")
+    (tmp_path / path.name).write_text(text)
+    assert any("differs from the checker's data" in p for p in check_lesson(tmp_path / path.name))
+
+
+@pytest.mark.parametrize("eid", sorted(EXERCISES))
+def test_unattempted_prints_not_attempted_and_a_first_hint(eid, capsys):
+    check(eid, ...)                                   # never raises
+    out = capsys.readouterr().out
+    assert "not attempted" in out and EXERCISES[eid].hints[0] in out
+
+
+@pytest.mark.parametrize("eid,mistake", MISTAKES, ids=[f"{e}-{m.name}" for e, m in MISTAKES])
+def test_each_usual_mistake_gets_its_own_feedback(eid, mistake):
+    verdict = judge(eid, mistake.compute())
+    assert verdict.status == "mistake" and verdict.mistakes == (mistake.name,)
+    assert mistake.title in verdict.message and mistake.feedback in verdict.message
+    # ... and is wrong: the checker's reference is not the mistake.
+    reference = np.asarray(EXERCISES[eid].reference(), dtype=float)
+    assert not np.allclose(np.asarray(mistake.compute(), dtype=float).reshape(reference.shape), reference, rtol=1e-3)
+
+
+@pytest.mark.parametrize("eid", sorted(EXERCISES))
+def test_the_reference_is_accepted_and_confirmed_with_its_value(eid):
+    verdict = judge(eid, EXERCISES[eid].reference())
+    assert verdict.status == "correct" and "correct" in verdict.message
+
+
+@pytest.mark.parametrize("eid", sorted(EXERCISES))
+@pytest.mark.parametrize("bad", ["twelve", {"a": 1}, np.zeros((7, 3)), [1.0, float("nan")] * 2, None, True],
+                         ids=["str", "dict", "shape", "nan", "None", "bool"])
+def test_malformed_answers_are_told_the_expected_shape_never_a_traceback(eid, bad):
+    verdict = judge(eid, bad)
+    assert verdict.status == "malformed"
+    assert str(EXERCISES[eid].shape) in verdict.message or "a number" in verdict.message
+
+
+@pytest.mark.parametrize("eid", sorted(EXERCISES))
+def test_an_unknown_wrong_answer_gets_a_hint_never_the_answer(eid):
+    exercise = EXERCISES[eid]
+    reference = np.asarray(exercise.reference(), dtype=float).reshape(exercise.shape)
+    wrong = reference + 0.3771
+    verdict = judge(eid, wrong)
+    assert verdict.status == "wrong" and "Hint:" in verdict.message
+    for value in np.atleast_1d(reference).ravel():
+        assert f"{value:.4f}" not in verdict.message and f"{value:.3f}" not in verdict.message
+    for hint in exercise.hints:
+        for value in np.atleast_1d(reference).ravel():
+            assert f"{value:.3f}" not in hint, (eid, hint)
+
+
+def test_a_half_right_answer_names_the_right_entries_and_the_mistake():
+    reference = np.asarray(rlviz.n_step_returns(np.array([0.0, -0.5, 0.0, 2.0, 1.0]),
+                                                np.array([1.0, 0.8, 1.5, 2.2, 0.9]), gamma=0.9, n=3))
+    answer = reference.copy()
+    answer[1] = -0.5 + 0.9 * 0.0 + 0.81 * 2.0 + 1.0 * 0.9        # forgot gamma^n, in y_1 only
+    verdict = judge("03.1", answer)
+    assert verdict.status == "mistake" and verdict.mistakes == ("forgot_gamma_n",)
+    assert "Right so far: y_0, y_2, y_3, y_4" in verdict.message and "In y_1" in verdict.message
+
+
+def test_bad_exercise_ids_are_named():
+    with pytest.raises(ValueError, match="exercise_id"):
+        judge("99.9", 1.0)
+    with pytest.raises(TypeError, match="exercise_id"):
+        judge(3.1, 1.0)
+
+
+def test_show_solution_prints_the_worked_solution_on_request_only(capsys):
+    show_solution("03.1")
+    out = capsys.readouterr().out
+    assert "Worked solution of exercise 03.1" in out and "gamma**3 * v[3]" in out
+    committed = "\n".join(exercise_cells(nbformat.read(NOTEBOOKS[2], as_version=4)))
+    assert "gamma**3 * v[3]" not in committed and "show_solution(\"03.1\")" in committed
+    assert all(line.lstrip().startswith("#") for line in committed.splitlines() if "show_solution" in line)
+
+
+def test_every_exercise_has_a_solution_in_lessons_solutions():
+    for eid in EXERCISES:
+        assert "my_" in solution_source(eid)
+
+
+def test_grading_a_students_notebook(tmp_path):
+    # A student solved 03.1 and made the GAE mistake of swapping lambda and gamma in 03.2.
+    path = next(p for p in NOTEBOOKS if p.name.startswith("03"))
+    notebook = nbformat.read(path, as_version=4)
+    for cell in notebook.cells:
+        if 'check("03.1"' in cell.source:
+            cell.source = fill_solutions([cell.source], ["03.1"])[0]
+        if 'check("03.2"' in cell.source:
+            cell.source = cell.source.replace(
+                "my_advantages = ...", "my_advantages = rlviz.gae_advantages(r, v, gamma=lambda_, lambda_=gamma)")
+    student = tmp_path / "student.ipynb"
+    nbformat.write(notebook, student)
+    rows = grade(student)
+    assert [(eid, status) for eid, status, _ in rows] == [("03.1", "correct"), ("03.2", "mistake")]
+    assert "swapped lambda and gamma" in rows[1][2]
+
+
+def test_grading_survives_a_cell_that_raises(tmp_path):
+    path = next(p for p in NOTEBOOKS if p.name.startswith("06"))
+    notebook = nbformat.read(path, as_version=4)
+    for cell in notebook.cells:
+        if 'check("06.1"' in cell.source:
+            cell.source = cell.source.replace("my_advantages = ...", "my_advantages = values[states + 10]")
+    nbformat.write(notebook, tmp_path / "student.ipynb")
+    assert grade(tmp_path / "student.ipynb") == [("06.1", "error", "the cell raised before checking: "
+                                                  "IndexError: index 10 is out of bounds for axis 0 with size 6")]
+
+
+def test_cli_lists_every_exercise_with_its_mistakes(capsys):
+    assert cli_main([]) == 0
+    out = capsys.readouterr().out
+    for eid, exercise in EXERCISES.items():
+        assert f"{eid}  lesson {exercise.lesson}  {exercise.title}" in out
+        for mistake in exercise.mistakes:
+            assert mistake.title in out
+
+
+def test_cli_grade_prints_each_verdict(capsys):
+    assert cli_main(["--grade", str(NOTEBOOKS[0])]) == 0
+    out = capsys.readouterr().out
+    assert "01.1  not attempted" in out and "0 of 1 correct" in out
+    assert cli_main(["--grade", "no/such/notebook.ipynb"]) == 2
+
+
+def test_cli_check_fails_on_a_spoiled_lesson(tmp_path, capsys, monkeypatch):
+    path = NOTEBOOKS[0]
+    notebook = nbformat.read(path, as_version=4)
+    section = exercise_cells(notebook)
+    filled = fill_solutions(section)
+    for cell in notebook.cells:
+        if cell.cell_type == "code" and cell.source in section:
+            cell.source = filled[section.index(cell.source)]
+    nbformat.write(notebook, tmp_path / path.name)
+    monkeypatch.setattr("rlviz.exercises.cli.check_everything.__kwdefaults__", {"predictions": False})
+    assert cli_main(["--check", "--lessons", str(tmp_path)]) == 1
+    assert "FAIL" in capsys.readouterr().out
+
+
+def test_python_m_rlviz_dispatches_exercises():
+    result = subprocess.run([sys.executable, "-m", "rlviz", "exercises"], capture_output=True, text=True,
+                            cwd=ROOT, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert f"{len(EXERCISES)} exercises" in result.stdout
