@@ -229,7 +229,7 @@ def judge(exercise_id: str, answer) -> Verdict:
     exercise = _exercise(exercise_id)
     eid = exercise.id
     if _contains_ellipsis(answer):
-        if answer is Ellipsis:
+        if answer is Ellipsis or all(part is Ellipsis for part in answer):
             text = f"Exercise {eid} is not attempted yet. First hint: {exercise.hints[0]}"
         else:
             text = (f"Exercise {eid} is not attempted yet: part of the answer is still `...`. "
