@@ -85,8 +85,9 @@ def test_the_reference_is_accepted_and_confirmed_with_its_value(eid):
 
 
 @pytest.mark.parametrize("eid", sorted(EXERCISES))
-@pytest.mark.parametrize("bad", ["twelve", {"a": 1}, np.zeros((7, 3)), [1.0, float("nan")] * 2, None, True],
-                         ids=["str", "dict", "shape", "nan", "None", "bool"])
+@pytest.mark.parametrize("bad", ["twelve", {"a": 1}, np.zeros((7, 3)), [1.0, float("nan")] * 2, None, True, 1j,
+                                 [[1.0, 2.0], [3.0]]],
+                         ids=["str", "dict", "shape", "nan", "None", "bool", "complex", "ragged"])
 def test_malformed_answers_are_told_the_expected_shape_never_a_traceback(eid, bad):
     verdict = judge(eid, bad)
     assert verdict.status == "malformed"

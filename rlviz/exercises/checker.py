@@ -165,15 +165,17 @@ def _as_answer(answer, shape: tuple) -> tuple[np.ndarray | None, str]:
     """The answer as a float array of ``shape``, or None and what was wrong with it."""
     if isinstance(answer, (str, bytes)):
         return None, f"a {type(answer).__name__} ({answer!r:.40})"
+    if answer is None:
+        return None, "None (did the answer line assign a value?)"
     if isinstance(answer, (bool, np.bool_)):
         return None, "a bool"
     if isinstance(answer, (dict, set)):
         return None, f"a {type(answer).__name__}"
     try:
-        with warnings_as_errors():
+        with _warnings_as_errors():
             array = np.asarray(answer, dtype=float)
-    except (TypeError, ValueError) as error:
-        return None, f"a {type(answer).__name__} that is not a list of numbers ({str(error)[:60]})"
+    except (TypeError, ValueError, Warning):  # Warning: e.g. complex numbers
+        return None, f"a {type(answer).__name__} that cannot be read as real numbers (ragged, complex or not numeric)"
     if array.shape != tuple(shape):
         if array.size == int(np.prod(shape)) and array.size == 1:
             array = array.reshape(shape)
@@ -185,7 +187,7 @@ def _as_answer(answer, shape: tuple) -> tuple[np.ndarray | None, str]:
 
 
 @contextlib.contextmanager
-def warnings_as_errors():
+def _warnings_as_errors():
     import warnings
 
     with warnings.catch_warnings():

@@ -221,10 +221,10 @@ _register(Prediction(
     correct=1,
     explanations=(
         "A short pulse followed by a low hold current cannot push the piston against its spring all the way.",
-        "Right: the low-a, low-d corner never engages, a sizeable minority of the square, cut off by a cliff.",
-        "Most signals do engage; only the corner of short pulses and low holds does not.",
+        "Right: the band of low hold levels (all but the longest pulses) never engages, a sizeable minority of the square, cut off by a cliff.",
+        "Most signals do engage; only low holds without a long enough pulse do not.",
     ),
-    figure="the landscape R(a, d) (the grey region never engages)",
+    figure="the landscape R(a, d) (the hatched grey cells never engage)",
     verify=_verify_07,
 ))
 
