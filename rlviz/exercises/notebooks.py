@@ -161,14 +161,18 @@ def grade(path) -> list[tuple[str, str, str]]:
 def check_lesson(path) -> list[str]:
     """Problems with one committed lesson's exercises (an empty list when all holds).
 
-    Checks that the lesson checks at least one exercise, that every exercise run as
+    Checks that the lesson asks its prediction once and checks at least one exercise, that every exercise run as
     committed says "not attempted" (so the lesson holds no solution) and raises
     nothing, that the data its cells spell out agree with the checker's, and that
     each exercise filled with its worked solution is judged correct.
     """
     problems = []
     name = Path(path).name
-    sources = exercise_cells(_read(path))
+    notebook = _read(path)
+    asks = [c for c in notebook.cells if c.cell_type == "code" and f'rlviz.exercises.predict("{name[:2]}")' in c.source]
+    if len(asks) != 1:
+        problems.append(f"{name}: {len(asks)} prediction cells (rlviz.exercises.predict(\"{name[:2]}\")), expected 1")
+    sources = exercise_cells(notebook)
     ids = exercise_ids(sources)
     if not ids:
         return [f"{name}: no exercise (no rlviz.exercises.check call in a Check yourself section)"]
