@@ -432,8 +432,14 @@ def batch_monte_carlo_values(episodes, n_states: int, *, gamma: float) -> np.nda
     The lecture, "Monte Carlo Estimation": the dataset of
     :func:`monte_carlo_dataset` fitted by
     :math:`\mathcal{L}(\phi) = \tfrac12 \sum_i \lVert \hat V_\phi(s_i) - y_i \rVert^2`
-    (:func:`fit_tabular_values`).  Unbiased for every visited state, but with
-    the variance of whole returns (Sutton & Barto, sections 5.1 and 6.3).
+    (:func:`fit_tabular_values`), with the variance of whole returns (Sutton &
+    Barto, sections 5.1 and 6.3).  Every-visit MC is biased in general (Singh &
+    Sutton 1996, "Reinforcement learning with replacing eligibility traces"): a
+    state's visits in one episode share their returns, and their number can
+    depend on those returns.  On a walk whose only reward comes at termination
+    (:func:`rlviz.random_walk_mdp`) it is unbiased for every visited state: each
+    visit's return is the episode's outcome, and how often the walk revisits a
+    state before it escapes does not depend on the end it escapes to.
 
     Examples
     --------

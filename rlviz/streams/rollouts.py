@@ -54,8 +54,8 @@ _SERIES_STYLE = {
     "reward": ("reward r_t", [44, 160, 44]),
     "return": ("reward-to-go G_t", [255, 127, 14]),
     "value": ("critic V(s_t)", [31, 119, 180]),
-    "td_error": ("TD error δ_t", [214, 39, 40]),
-    "advantage": ("advantage A_t", [148, 103, 189]),
+    "td_error": ("advantage used by step 3: TD error δ_t", [214, 39, 40]),
+    "advantage": ("Monte Carlo advantage G_t − V(s_t) (GAE λ)", [148, 103, 189]),
 }
 
 
@@ -227,7 +227,7 @@ def rollout_blueprint(groups: Sequence[str] = ("before", "after"), *, entity: st
         columns.append(rrb.Vertical(
             rrb.TimeSeriesView(name=f"{group}: reward and return", origin=origin,
                                contents=[f"{origin}/reward", f"{origin}/return"]),
-            rrb.TimeSeriesView(name=f"{group}: critic, δ and advantage", origin=origin,
+            rrb.TimeSeriesView(name=f"{group}: critic and two advantage estimates", origin=origin,
                                contents=[f"{origin}/value", f"{origin}/td_error", f"{origin}/advantage"]),
             rrb.TimeSeriesView(name=f"{group}: state and action", origin=origin,
                                contents=[f"{origin}/state", f"{origin}/action"]),

@@ -1,0 +1,333 @@
+r"""The claims of lessons 01-06 (the actor-critic lecture) and of lesson 08's Figure 3, as checks.
+
+One function per claim.  Each takes numbers the lesson computed with the library and
+raises ``AssertionError`` with a sentence when the claim does not hold; it returns
+nothing otherwise.  The lesson calls it in an assert cell; ``tests/test_claims_lecture.py``
+calls it on the alternative the claim rules out and watches it fail.  The register,
+claim by claim with its lesson cell and test, is ``lessons/README.md``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    # lesson 01
+    "check_advantage_mean_zero",
+    "check_sample_mean_matches_value",
+    # lesson 02
+    "check_two_trajectory_estimates",
+    "check_bootstrapping_lowers_variance",
+    "check_bad_critic_biases_bootstrapping",
+    "check_aggregation_trades_bias_for_variance",
+    # lesson 03
+    "check_n_step_bias_variance",
+    "check_intermediate_n_is_best",
+    # lesson 04
+    "check_discount_is_death",
+    "check_lifetime_is_geometric",
+    "check_one_switch_from_take_to_walk",
+    # lesson 05
+    "check_estimators_unbiased",
+    "check_variance_order",
+    "check_exact_q_below_reward_to_go",
+    "check_small_batch_baseline_adds_variance",
+    "check_same_batch_critic_trade",
+    "check_advantage_credits_good_steps",
+    # lesson 06
+    "check_critic_shrinks_gradient",
+    "check_critics_tolerate_larger_steps",
+    "check_actor_critic_wins_at_best_alpha",
+    "check_reinforce_wins_at_small_alpha",
+    # lesson 08
+    "check_update_follows_baseline",
+]
+
+
+def _fail(sentence: str):
+    raise AssertionError(sentence)
+
+
+# --------------------------------------------------------------------------- lesson 01
+
+
+def check_advantage_mean_zero(policy, advantages, *, atol: float = 1e-10) -> None:
+    r"""Lesson 01: :math:`\sum_a \pi(a|s) A^\pi(s, a) = 0` in every state (A is relative to V)."""
+    policy, advantages = np.asarray(policy, float), np.asarray(advantages, float)
+    mean = (policy * advantages).sum(axis=1)
+    worst = int(np.argmax(np.abs(mean)))
+    if abs(mean[worst]) > atol:
+        _fail(f"the policy's mean advantage is not 0: it is {mean[worst]:.4g} in state {worst}, "
+              "so these are not advantages of this policy")
+
+
+def check_sample_mean_matches_value(returns, value, *, z: float = 4.0) -> None:
+    """Lesson 01: the mean of sampled returns estimates :math:`V^\\pi(s_0)` (within ``z`` standard errors)."""
+    returns = np.asarray(returns, float)
+    se = returns.std(ddof=1) / np.sqrt(returns.size)
+    if abs(returns.mean() - value) >= z * se:
+        _fail(f"the mean sampled return {returns.mean():.4f} is {abs(returns.mean() - value) / se:.1f} "
+              f"standard errors from V = {value:.4f}: not the return of this policy")
+
+
+# --------------------------------------------------------------------------- lesson 02
+
+
+def check_two_trajectory_estimates(mc, td, *, pink: int, blue: int) -> None:
+    """Lesson 02 (the lecture's Figure 5): Monte Carlo gives pink -1, bootstrapping gives it blue's 0."""
+    if not (mc[pink] == -1.0 and mc[blue] == 0.0):
+        _fail(f"Monte Carlo should give pink -1 (its only return) and blue 0; got {mc[pink]} and {mc[blue]}")
+    if not (td[pink] == 0.0 and td[blue] == 0.0):
+        _fail(f"bootstrapping should give pink 0 + V(blue) = 0 and blue 0; got {td[pink]} and {td[blue]}")
+
+
+def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) -> None:
+    """Lesson 02: batch MC is unbiased (bias² at the level of chance); batch TD has lower variance and MSE.
+
+    ``mc_error`` and ``td_error`` are :class:`rlviz.BiasVariance` over dataset sizes whose
+    first size is one episode (where the two agree).
+    """
+    chance = 4 * np.asarray(mc_error.variance) / n_datasets
+    if not (np.asarray(mc_error.bias_squared) < chance).all():
+        _fail("the Monte Carlo estimate shows a bias² above four times what noise alone gives: "
+              "it is not the unbiased Monte Carlo estimate")
+    if not (np.asarray(td_error.variance)[1:] < np.asarray(mc_error.variance)[1:]).all():
+        _fail("bootstrapping does not have the lower variance from two episodes on")
+    if not (np.asarray(td_error.mse)[1:] < np.asarray(mc_error.mse)[1:]).all():
+        _fail("bootstrapping does not have the lower mean squared error from two episodes on")
+
+
+def check_bad_critic_biases_bootstrapping(early_error, td_error, *, n_datasets: int) -> None:
+    """Lesson 02: bootstrapping from an untrained critic (one fit from V = 0) is biased, with less variance."""
+    chance = 4 * np.asarray(early_error.variance) / n_datasets
+    if not (np.asarray(early_error.bias_squared) > 10 * chance).all():
+        _fail("the bootstrapped estimate on an untrained critic shows no bias beyond chance")
+    if not (np.asarray(early_error.variance) < np.asarray(td_error.variance)).all():
+        _fail("the estimate on an untrained critic does not vary less than the converged one")
+
+
+def check_aggregation_trades_bias_for_variance(tabular_error, aggregated_error) -> None:
+    """Lesson 02 (C6): sharing features across neighbouring states lowers the variance and costs bias.
+
+    Both are :class:`rlviz.BiasVariance` over the same datasets (one entry per dataset size).
+    """
+    tv, av = np.asarray(tabular_error.variance), np.asarray(aggregated_error.variance)
+    tb, ab = np.asarray(tabular_error.bias_squared), np.asarray(aggregated_error.bias_squared)
+    if not (av < 0.95 * tv).all():
+        _fail(f"the shared-feature critic does not vary clearly less than the table (variances {av.round(4)} "
+              f"against {tv.round(4)}): no state borrows from its neighbours")
+    if not (ab > 2 * tb).all():
+        _fail(f"the shared-feature critic shows no bias beyond the table's (bias² {ab.round(4)} against "
+              f"{tb.round(4)}): its features can represent every value")
+
+
+# --------------------------------------------------------------------------- lesson 03
+
+
+def check_n_step_bias_variance(bias, spread) -> None:
+    """Lesson 03: over increasing n, the n-step target's |bias| falls and its spread rises."""
+    bias, spread = np.abs(np.asarray(bias, float)), np.asarray(spread, float)
+    if not (np.diff(bias) < 0).all():
+        _fail(f"the |bias| of the n-step target does not fall as n grows: {bias.round(4)}")
+    if not (np.diff(spread) > 0).all():
+        _fail(f"the spread of the n-step target does not grow with n: {spread.round(4)}")
+    if not bias[-1] ** 2 < 0.01 * bias[0] ** 2:
+        _fail("the longest target is not (nearly) unbiased")
+
+
+def check_intermediate_n_is_best(ns, rms) -> None:
+    """Lesson 03: the best n lies strictly between one-step TD and Monte Carlo."""
+    ns, rms = np.asarray(ns), np.asarray(rms, float)
+    best = int(np.argmin(rms))
+    if best in (0, rms.size - 1):
+        _fail(f"the lowest error is at n = {ns[best]}, an end of the range, not an intermediate n")
+
+
+# --------------------------------------------------------------------------- lesson 04
+
+
+def check_discount_is_death(discounted, undiscounted_with_death, *, atol: float = 1e-8) -> None:
+    """Lesson 04: undiscounted values of the MDP with a death state equal the discounted values."""
+    if not np.allclose(discounted, undiscounted_with_death, atol=atol):
+        gap = np.max(np.abs(np.asarray(discounted) - np.asarray(undiscounted_with_death)))
+        _fail(f"the death-state MDP's values differ from the discounted ones by up to {gap:.4g}")
+
+
+def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> None:
+    """Lesson 04: the steps lived have mean :math:`1/(1-\\gamma)` and :math:`P(T > 3) = \\gamma^3`."""
+    lifetimes = np.asarray(lifetimes, float)
+    se = lifetimes.std(ddof=1) / np.sqrt(lifetimes.size)
+    horizon = 1.0 / (1.0 - gamma)
+    if abs(lifetimes.mean() - horizon) >= z * se:
+        _fail(f"the mean lifetime {lifetimes.mean():.3f} is not the effective horizon 1/(1-gamma) = {horizon:.3f}")
+    if abs(np.mean(lifetimes > 3) - gamma**3) >= 0.03:
+        _fail(f"P(T > 3) = {np.mean(lifetimes > 3):.3f} is not gamma^3 = {gamma ** 3:.3f}")
+
+
+def check_one_switch_from_take_to_walk(walk_better) -> None:
+    """Lesson 04: over increasing γ, always-walk overtakes always-take exactly once."""
+    walk_better = np.asarray(walk_better, bool)
+    if walk_better[0] or not walk_better[-1]:
+        _fail("taking should win at the smallest gamma and walking at the largest")
+    if np.count_nonzero(np.diff(walk_better.astype(int))) != 1:
+        _fail("the better of the two policies changes more than once as gamma grows")
+
+
+# --------------------------------------------------------------------------- lesson 05
+
+
+def check_estimators_unbiased(results: dict) -> None:
+    """Lesson 05: every estimator of the lab is unbiased within its confidence interval."""
+    biased = [name for name, r in results.items() if not r.unbiased]
+    if biased:
+        _fail(f"these estimators are measurably biased: {', '.join(biased)}")
+
+
+def check_variance_order(variance: dict) -> None:
+    """Lesson 05: total return > reward-to-go > − average return > − V(s_t) > TD-error advantage (the least)."""
+    order = ["total return", "reward-to-go", "reward-to-go − average return", "reward-to-go − V(s_t)"]
+    for high, low in zip(order, order[1:]):
+        if not variance[low] < variance[high]:
+            _fail(f"'{low}' does not vary less than '{high}' ({variance[low]:.4f} against {variance[high]:.4f})")
+    if variance["advantage: TD error"] != min(variance.values()):
+        _fail("the TD-error advantage is not the estimator with the least variance")
+
+
+def check_exact_q_below_reward_to_go(variance: dict, *, q_name: str = "exact Q(s_t, a_t)") -> None:
+    """Lesson 05 (C4): the exact :math:`Q^\\pi(s_t,a_t)` as :math:`\\Psi_t` varies clearly less than the reward-to-go,
+    and subtracting :math:`V^\\pi(s_t)` from it (the advantage) lowers it further."""
+    if not variance[q_name] < 0.8 * variance["reward-to-go"]:
+        _fail(f"the estimator with Q in place of the sampled return does not vary clearly less than the "
+              f"reward-to-go ({variance[q_name]:.4f} against {variance['reward-to-go']:.4f})")
+    if not variance["advantage: TD error"] < variance[q_name]:
+        _fail("the advantage does not vary less than Q itself")
+
+
+def check_small_batch_baseline_adds_variance(variance_by_n: dict) -> None:
+    """Lesson 05 (c15): the average-return baseline, estimated from the batch's other episodes,
+    adds variance when there are too few of them (N = 2) and removes it with more (N = 8).
+
+    ``variance_by_n[N]`` is the lab's ``{estimator: total variance}`` at batch size N.
+    """
+    rtg, avg = "reward-to-go", "reward-to-go − average return"
+    if not variance_by_n[2][avg] > variance_by_n[2][rtg]:
+        _fail(f"at N = 2 the baseline from one other episode does not add variance "
+              f"({variance_by_n[2][avg]:.4f} against {variance_by_n[2][rtg]:.4f})")
+    if not variance_by_n[8][avg] < variance_by_n[8][rtg]:
+        _fail("at N = 8 the average-return baseline does not lower the variance")
+
+
+def check_same_batch_critic_trade(same, independent, exact_v) -> None:
+    """Lesson 05: a critic fitted on the batch it judges is biased and varies less than one fitted on
+    an independent batch, which shows no bias; the exact V varies least.
+
+    Each is a :class:`rlviz.GradientBiasVariance`.
+    """
+    if same.unbiased:
+        _fail("the critic fitted on its own batch shows no bias")
+    if not independent.unbiased:
+        _fail("the critic fitted on an independent batch is measurably biased")
+    if not same.total_variance < independent.total_variance:
+        _fail("the same-batch critic does not vary less than the independent one")
+    if not exact_v.total_variance < same.total_variance:
+        _fail("the exact V does not vary less than the fitted critic")
+
+
+def check_advantage_credits_good_steps(good_steps: int, pushed_down: int, credited: int) -> None:
+    """Lesson 05: in failed episodes REINFORCE with a baseline lowers every good step; the advantage raises each."""
+    if good_steps <= 100:
+        _fail(f"only {good_steps} good steps: too few to say anything")
+    if pushed_down != good_steps:
+        _fail(f"REINFORCE with a baseline lowered {pushed_down} of {good_steps} good steps, not all")
+    if credited != good_steps:
+        _fail(f"the weighting raised {credited} of {good_steps} good steps, not all of them")
+
+
+# --------------------------------------------------------------------------- lesson 06
+
+
+def _projections(estimates, exact):
+    estimates, exact = np.asarray(estimates, float), np.asarray(exact, float)
+    flat = estimates.reshape(estimates.shape[0], -1)
+    g = exact.ravel()
+    p = flat @ g / (g @ g)
+    return p.mean(), p.std(ddof=1) / np.sqrt(p.size), float(flat.var(axis=0, ddof=1).sum())
+
+
+def gradient_shrinkage(estimates, exact):
+    r"""The mean estimate's length along the exact gradient, :math:`\langle \bar g, g\rangle / |g|^2`,
+    its standard error, and the estimate's total variance."""
+    return _projections(estimates, exact)
+
+
+def check_critic_shrinks_gradient(same_batch, exact, *, reference, max_ratio: float = 0.85,
+                                  z: float = 3.0) -> None:
+    """Lesson 06: the critic fitted on the batch it judges shrinks the mean gradient (its length along
+    the exact gradient is below ``max_ratio`` by ``z`` standard errors) and its noise (its total variance
+    is below that of ``reference``, an unshrunk estimator such as the exact-V TD error)."""
+    ratio, se, variance = _projections(same_batch, exact)
+    if not ratio + z * se < max_ratio:
+        _fail(f"the mean gradient is {ratio:.3f} ± {se:.3f} of the exact one: not shrunk below {max_ratio}")
+    _, _, ref_variance = _projections(reference, exact)
+    if not variance < ref_variance:
+        _fail(f"the estimate does not vary less than the reference ({variance:.4g} against {ref_variance:.4g})")
+
+
+def check_critics_tolerate_larger_steps(best: dict) -> None:
+    """Lesson 06: every actor-critic's best α is larger than REINFORCE − average return's."""
+    base = best["REINFORCE − average return"]
+    for name, alpha in best.items():
+        if name.startswith("actor-critic") and not alpha > base:
+            _fail(f"{name}'s best step size {alpha:g} is not above REINFORCE − average return's {base:g}")
+
+
+def _auc(curves):
+    """Per-seed mean of J over the iterations, its mean and standard error."""
+    per_seed = np.asarray(curves, float).mean(axis=1)
+    return per_seed.mean(), per_seed.std(ddof=1) / np.sqrt(per_seed.size)
+
+
+def check_actor_critic_wins_at_best_alpha(curves: dict, *, z: float = 2.0) -> None:
+    """Lesson 06: at each method's own best α (report seeds), every actor-critic's area under the
+    learning curve beats plain REINFORCE's by more than ``z`` standard errors of the difference.
+
+    ``curves[name]`` is the (n_seeds, n_iterations + 1) report curves at that method's best α.
+    """
+    r_mean, r_se = _auc(curves["REINFORCE"])
+    for name, c in curves.items():
+        if name.startswith("actor-critic"):
+            mean, se = _auc(c)
+            if not mean - r_mean > z * np.hypot(se, r_se):
+                _fail(f"{name} ({mean:.3f} ± {se:.3f}) does not beat REINFORCE ({r_mean:.3f} ± {r_se:.3f}) "
+                      "at each method's best step size")
+
+
+def check_reinforce_wins_at_small_alpha(curves: dict, *, z: float = 2.0) -> None:
+    """Lesson 06: at a small shared α, REINFORCE − average return learns more than every actor-critic
+    (area under the curve, by more than ``z`` standard errors of the difference): the critic's
+    shrunk gradient takes smaller steps."""
+    b_mean, b_se = _auc(curves["REINFORCE − average return"])
+    for name, c in curves.items():
+        if name.startswith("actor-critic"):
+            mean, se = _auc(c)
+            if not b_mean - mean > z * np.hypot(se, b_se):
+                _fail(f"at this step size {name} ({mean:.3f} ± {se:.3f}) is not behind REINFORCE − average "
+                      f"return ({b_mean:.3f} ± {b_se:.3f})")
+
+
+# --------------------------------------------------------------------------- lesson 08
+
+
+def check_update_follows_baseline(density_before, density_after, returns, baseline) -> None:
+    """Lesson 08 (Figure 3): for every sample, :math:`\\pi(a_0)` rises when :math:`R > b` and falls when
+    :math:`R < b`.
+
+    All arguments are (n,) arrays: the density of each sample's action before and after its update.
+    """
+    change = np.asarray(density_after, float) - np.asarray(density_before, float)
+    advantage = np.asarray(returns, float) - np.asarray(baseline, float)
+    wrong_up = np.flatnonzero((advantage > 0) & (change <= 0))
+    wrong_down = np.flatnonzero((advantage < 0) & (change >= 0))
+    if wrong_up.size or wrong_down.size:
+        _fail(f"pi(a_0) did not follow the sign of R - b in {wrong_up.size} samples with R > b and "
+              f"{wrong_down.size} with R < b (of {advantage.size})")
