@@ -15,12 +15,16 @@ __all__ = [
     # lesson 01
     "check_advantage_mean_zero",
     "check_sample_mean_matches_value",
+    "check_practice_pays_under_the_beach_policy",
+    "check_q_consistent_with_v",
     # lesson 02
     "check_two_trajectory_estimates",
+    "check_td_is_certainty_equivalence",
     "check_bootstrapping_lowers_variance",
     "check_bad_critic_biases_bootstrapping",
     "check_aggregation_trades_bias_for_variance",
     # lesson 03
+    "check_n_step_ends",
     "check_n_step_bias_variance",
     "check_intermediate_n_is_best",
     # lesson 04
@@ -70,6 +74,25 @@ def check_sample_mean_matches_value(returns, value, *, z: float = 4.0) -> None:
               f"standard errors from V = {value:.4f}: not the return of this policy")
 
 
+def check_practice_pays_under_the_beach_policy(values, advantages, *, tv: int, practise: int) -> None:
+    """Lesson 01: under "always beach" the start is worth 0, TV is as good as the beach (A = 0) and
+    practising once has a positive advantage."""
+    if values[0] != 0.0:
+        _fail(f"V(s_0) = {values[0]:.4g}, not 0: this policy does reach the concert")
+    if advantages[0, tv] != 0.0:
+        _fail(f"A(s_0, TV) = {advantages[0, tv]:.4g}, not 0")
+    if not advantages[0, practise] > 0:
+        _fail(f"A(s_0, practise) = {advantages[0, practise]:.4g} is not positive: practising once does not pay here")
+
+
+def check_q_consistent_with_v(policy, q, values, rewards, transitions, *, live) -> None:
+    r"""Lesson 01: :math:`V(s) = \sum_a \pi(a|s) Q(s,a)` and :math:`Q(s,a) = r(s,a) + \sum_{s'} P(s'|s,a) V(s')`."""
+    if not np.allclose((np.asarray(policy) * q).sum(axis=1), values):
+        _fail("the policy's average of Q is not V: Q and V belong to different policies")
+    if not np.allclose(np.asarray(q)[live], (rewards + transitions @ values)[live]):
+        _fail("Q is not one reward plus the expected V of the next state")
+
+
 # --------------------------------------------------------------------------- lesson 02
 
 
@@ -79,6 +102,12 @@ def check_two_trajectory_estimates(mc, td, *, pink: int, blue: int) -> None:
         _fail(f"Monte Carlo should give pink -1 (its only return) and blue 0; got {mc[pink]} and {mc[blue]}")
     if not (td[pink] == 0.0 and td[blue] == 0.0):
         _fail(f"bootstrapping should give pink 0 + V(blue) = 0 and blue 0; got {td[pink]} and {td[blue]}")
+
+
+def check_td_is_certainty_equivalence(td, certainty_equivalence) -> None:
+    """Lesson 02: batch TD refitted to convergence is the value of the Markov model estimated from the data."""
+    if not np.allclose(td, certainty_equivalence):
+        _fail("the estimate is not the certainty-equivalence value of the data's Markov model")
 
 
 def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) -> None:
@@ -122,6 +151,16 @@ def check_aggregation_trades_bias_for_variance(tabular_error, aggregated_error) 
 
 
 # --------------------------------------------------------------------------- lesson 03
+
+
+def check_n_step_ends(rewards, values, one_step, longest, monte_carlo) -> None:
+    r"""Lesson 03: the 1-step target is :math:`r_t + \hat V(s_{t+1})` (with :math:`\hat V(s_T) = 0`) and the
+    target with n = T is the Monte Carlo return."""
+    next_values = np.append(np.asarray(values, float)[1:], 0.0)
+    if not np.allclose(one_step, np.asarray(rewards, float) + next_values):
+        _fail("the 1-step target is not one reward plus the critic's value of the next state")
+    if not np.allclose(longest, monte_carlo):
+        _fail("the target with n = T is not the Monte Carlo return")
 
 
 def check_n_step_bias_variance(bias, spread) -> None:

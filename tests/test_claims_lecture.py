@@ -1,0 +1,442 @@
+"""Every claim of lessons 01-06 and lesson 08's Figure 3, on the lesson's computation and on its counterfactual.
+
+Each test runs the check of :mod:`rlviz.claims.lecture` that the lesson calls, first on the
+lesson's own computation (it must pass), then on the alternative the claim rules out (it must
+raise ``AssertionError``).  The register is ``lessons/README.md``.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rlviz
+from rlviz.claims import lecture as claims
+from rlviz.feature_critics import feature_critic_study
+from rlviz.q_value_gradient import q_value_batch_estimates
+from rlviz.step_size_study import DATA_FILE, best_alphas, load_study
+
+LESSONS = Path(__file__).resolve().parents[1] / "lessons"
+
+
+# --------------------------------------------------------------------------- lesson 01
+
+
+def test_advantages_have_mean_zero_and_q_values_do_not():
+    mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
+    for q in [0.0, 0.5, 1.0]:
+        policy = rlviz.instrument_policy(practise=q)
+        claims.check_advantage_mean_zero(policy, rlviz.advantage_values(mdp, policy, gamma=1.0))
+    policy = rlviz.instrument_policy(practise=0.5)
+    with pytest.raises(AssertionError, match="mean advantage is not 0"):
+        claims.check_advantage_mean_zero(policy, rlviz.action_values(mdp, policy, gamma=1.0))
+
+
+def test_sampled_returns_estimate_the_value_of_their_own_policy_only():
+    mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
+    half = rlviz.instrument_policy(practise=0.5)
+    v_half = rlviz.state_values(mdp, half, gamma=1.0)[0]
+    rng = np.random.default_rng(0)
+    returns = np.array([m.rewards.sum() for m in rlviz.sample_episodes(mdp, half, n_episodes=4000, rng=rng)])
+    claims.check_sample_mean_matches_value(returns, v_half)
+    other = rlviz.instrument_policy(practise=0.25)
+    wrong = np.array([m.rewards.sum() for m in rlviz.sample_episodes(mdp, other, n_episodes=4000, rng=rng)])
+    with pytest.raises(AssertionError, match="standard errors"):
+        claims.check_sample_mean_matches_value(wrong, v_half)
+
+
+# --------------------------------------------------------------------------- lesson 02
+
+
+def test_pink_is_minus_one_by_monte_carlo_and_zero_by_bootstrapping():
+    episodes, names = rlviz.two_trajectory_episodes()
+    pink, blue = names.index("pink"), names.index("blue")
+    mc = rlviz.batch_monte_carlo_values(episodes, 3, gamma=1.0)
+    td = rlviz.batch_td_values(episodes, 3, gamma=1.0)
+    claims.check_two_trajectory_estimates(mc, td, pink=pink, blue=blue)
+    with pytest.raises(AssertionError, match="Monte Carlo should give pink -1"):   # a TD estimate where MC is claimed
+        claims.check_two_trajectory_estimates(td, td, pink=pink, blue=blue)
+
+
+@pytest.fixture(scope="module")
+def batch_study():
+    # Lesson 02's study (its rng is the lesson's first use of default_rng(0)).
+    study = rlviz.random_walk_batch_study(n_episodes=[1, 2, 3, 5, 10, 20, 50], n_seeds=200,
+                                          rng=np.random.default_rng(0), td_refits=(1, 3))
+    errors = {name: rlviz.bias_variance(estimates, study.true_values, where=study.visited)
+              for name, estimates in (("mc", study.monte_carlo), ("td", study.td), ("early", study.td_early[0]))}
+    return study, errors
+
+
+def test_bootstrapping_has_lower_variance_and_monte_carlo_none_of_its_bias(batch_study):
+    study, e = batch_study
+    claims.check_bootstrapping_lowers_variance(e["mc"], e["td"], n_datasets=200)
+    with pytest.raises(AssertionError):                       # the two swapped: TD where MC is claimed
+        claims.check_bootstrapping_lowers_variance(e["td"], e["mc"], n_datasets=200)
+    with pytest.raises(AssertionError, match="bias"):         # a biased estimate in the Monte Carlo role
+        claims.check_bootstrapping_lowers_variance(e["early"], e["td"], n_datasets=200)
+
+
+def test_bootstrapping_on_an_untrained_critic_is_biased_and_a_converged_one_is_not(batch_study):
+    _, e = batch_study
+    claims.check_bad_critic_biases_bootstrapping(e["early"], e["td"], n_datasets=200)
+    with pytest.raises(AssertionError, match="no bias beyond chance"):
+        claims.check_bad_critic_biases_bootstrapping(e["td"], e["td"], n_datasets=200)
+
+
+def test_shared_features_trade_bias_for_variance_and_not_where_states_share_returns():
+    kwargs = dict(n_episodes=[2, 5, 20], n_seeds=200, rng=np.random.default_rng(3))
+    lesson = feature_critic_study(gamma=0.9, **kwargs)
+    table = rlviz.bias_variance(lesson.tabular, lesson.true_values)
+    shared = rlviz.bias_variance(lesson.aggregated, lesson.true_values)
+    claims.check_aggregation_trades_bias_for_variance(table, shared)
+    with pytest.raises(AssertionError, match="does not vary clearly less"):   # the table in the shared role
+        claims.check_aggregation_trades_bias_for_variance(table, table)
+    # Undiscounted, every state an episode visits gets the episode's outcome: neighbours add no information.
+    undiscounted = feature_critic_study(gamma=1.0, n_episodes=[2, 5, 20], n_seeds=100, rng=np.random.default_rng(3))
+    with pytest.raises(AssertionError, match="does not vary clearly less"):
+        claims.check_aggregation_trades_bias_for_variance(
+            rlviz.bias_variance(undiscounted.tabular, undiscounted.true_values),
+            rlviz.bias_variance(undiscounted.aggregated, undiscounted.true_values))
+
+
+# --------------------------------------------------------------------------- lesson 03
+
+
+def _n_step_target_errors(critic_kind):
+    rng = np.random.default_rng(0)
+    mdp = rlviz.random_walk_mdp(19)
+    walk = np.ones((mdp.n_states, 1))
+    episodes = rlviz.sample_episodes(mdp, walk, n_episodes=40, rng=rng)
+    true_values = np.concatenate([[0.0], rlviz.random_walk_true_values(19), [0.0]])
+    critic = (rlviz.td_prediction(episodes[:20], mdp.n_states, gamma=1.0, alpha=0.2)
+              if critic_kind == "half-trained" else true_values)
+    fresh = rlviz.sample_episodes(mdp, walk, n_episodes=300, rng=rng)
+    states = np.concatenate([e.states for e in fresh])
+    rewards = np.concatenate([e.rewards for e in fresh])
+    terminated = np.zeros(len(rewards), dtype=bool)
+    terminated[np.cumsum([len(e.rewards) for e in fresh]) - 1] = True
+    at_state = states == 15
+    targets = [rlviz.n_step_returns(rewards, critic[states], gamma=1.0, n=n, terminated=terminated)[at_state]
+               for n in [1, 2, 4, 8, 16, 32, 64, len(rewards)]]
+    return (np.array([y.mean() - true_values[15] for y in targets]), np.array([y.std() for y in targets]))
+
+
+def test_longer_targets_trade_bias_for_variance_only_with_a_wrong_critic():
+    claims.check_n_step_bias_variance(*_n_step_target_errors("half-trained"))
+    with pytest.raises(AssertionError, match="bias"):          # the exact critic: no bias to remove
+        claims.check_n_step_bias_variance(*_n_step_target_errors("exact"))
+
+
+def test_an_intermediate_n_learns_best():
+    ns = 2 ** np.arange(10)
+    alphas = np.linspace(0.0, 1.0, 26)
+    errors = rlviz.random_walk_rms_errors(alpha=alphas, n=ns, rng=np.random.default_rng(1), n_runs=40)
+    best_rms = errors.min(axis=1)
+    claims.check_intermediate_n_is_best(ns, best_rms)
+    # The alternative: one step size for every n (the largest), where short targets win.
+    with pytest.raises(AssertionError, match="an end of the range"):
+        claims.check_intermediate_n_is_best(ns, errors[:, -1])
+
+
+# --------------------------------------------------------------------------- lesson 04
+
+
+def _near_far():
+    mdp = rlviz.near_far_mdp(distance=4, near_reward=1.0, far_reward=10.0)
+    take, walk = np.zeros((5, 2)), np.zeros((5, 2))
+    take[:, 0] = 1.0
+    walk[:, 1] = 1.0
+    return mdp, {"take": take, "walk": walk}
+
+
+def test_the_death_state_mdp_has_the_discounted_values_of_its_own_gamma_only():
+    mdp, policies = _near_far()
+    for gamma in [0.5, 0.9, 0.99]:
+        dead = rlviz.death_state_mdp(mdp, gamma=gamma)
+        with_death = np.vstack([policies["walk"], [[0.5, 0.5]]])
+        claims.check_discount_is_death(rlviz.state_values(mdp, policies["walk"], gamma=gamma),
+                                       rlviz.state_values(dead, with_death, gamma=1.0)[:-1])
+    dead = rlviz.death_state_mdp(mdp, gamma=0.8)
+    with pytest.raises(AssertionError, match="differ"):
+        claims.check_discount_is_death(rlviz.state_values(mdp, policies["walk"], gamma=0.9),
+                                       rlviz.state_values(dead, np.vstack([policies["walk"], [[0.5, 0.5]]]),
+                                                          gamma=1.0)[:-1])
+
+
+def test_lifetimes_are_geometric_with_the_survival_probability_gamma():
+    mdp, policies = _near_far()
+    s = rlviz.sample_death_state_returns(mdp, policies["walk"], gamma=0.9, n_episodes=4000,
+                                         rng=np.random.default_rng(0))
+    claims.check_lifetime_is_geometric(s.lifetimes, gamma=0.9)
+    claims.check_sample_mean_matches_value(s.returns, s.discounted_value)   # E[undiscounted] = V_gamma
+    with pytest.raises(AssertionError, match="effective horizon"):
+        claims.check_lifetime_is_geometric(s.lifetimes, gamma=0.8)
+
+
+def test_walking_overtakes_taking_once_as_gamma_grows_and_never_when_the_far_reward_is_small():
+    mdp, policies = _near_far()
+    grid = np.round(np.arange(0.30, 0.995, 0.01), 2)
+
+    def walk_better(m):
+        return np.array([rlviz.state_values(m, policies["walk"], gamma=g)[0]
+                         > rlviz.state_values(m, policies["take"], gamma=g)[0] for g in grid])
+
+    claims.check_one_switch_from_take_to_walk(walk_better(mdp))
+    small = rlviz.near_far_mdp(distance=4, near_reward=1.0, far_reward=4.0)   # 4 every 5 steps < 1 per step
+    with pytest.raises(AssertionError, match="walking at the largest"):
+        claims.check_one_switch_from_take_to_walk(walk_better(small))
+
+
+# --------------------------------------------------------------------------- lesson 05
+
+
+@pytest.fixture(scope="module")
+def variance_lab():
+    mdp = rlviz.walk_forward_mdp(4, progress=0.25)
+    gamma = 0.9
+    theta = np.zeros((mdp.n_states, mdp.n_actions))
+    pi = rlviz.softmax_probabilities(theta)
+    values = rlviz.state_values(mdp, pi, gamma=gamma)
+    exact = rlviz.exact_policy_gradient(mdp, theta, gamma=gamma)
+    episodes = rlviz.sample_episodes(mdp, pi, n_episodes=20_000, rng=np.random.default_rng(0))
+    pool = rlviz.gradient_pool(episodes, theta, values, gamma=gamma, n=2, lambda_=0.5)
+    estimates = rlviz.batch_estimates(pool, batch_size=8)
+    q = rlviz.action_values(mdp, pi, gamma=gamma)
+    estimates["exact Q(s_t, a_t)"] = q_value_batch_estimates(episodes, theta, q, gamma=gamma, batch_size=8)
+    return dict(mdp=mdp, gamma=gamma, theta=theta, pi=pi, exact=exact, episodes=episodes, pool=pool,
+                estimates=estimates, q=q)
+
+
+def _variances(estimates, exact):
+    return {name: rlviz.gradient_bias_variance(e, exact).total_variance for name, e in estimates.items()}
+
+
+def test_every_lab_estimator_is_unbiased_and_a_same_batch_critic_is_not(variance_lab):
+    lab = variance_lab
+    claims.check_estimators_unbiased({n: rlviz.gradient_bias_variance(e, lab["exact"])
+                                      for n, e in lab["estimates"].items()})
+    same = rlviz.fitted_critic_estimates(lab["mdp"], lab["theta"], critic="bootstrapped", gamma=lab["gamma"],
+                                         batch_size=16, n_batches=400, rng=np.random.default_rng(1))
+    with pytest.raises(AssertionError, match="measurably biased"):
+        claims.check_estimators_unbiased({"same-batch critic": rlviz.gradient_bias_variance(same, lab["exact"])})
+
+
+def test_the_variance_order_holds_at_n_8_and_breaks_at_n_2(variance_lab):
+    lab = variance_lab
+    variance = _variances(lab["estimates"], lab["exact"])
+    variance.pop("exact Q(s_t, a_t)")
+    claims.check_variance_order(variance)
+    with pytest.raises(AssertionError, match="average return"):
+        claims.check_variance_order(_variances(rlviz.batch_estimates(lab["pool"], batch_size=2), lab["exact"]))
+
+
+def test_the_exact_q_varies_less_than_the_sampled_return_it_replaces(variance_lab):
+    lab = variance_lab
+    variance = _variances(lab["estimates"], lab["exact"])
+    claims.check_exact_q_below_reward_to_go(variance)
+    # The counterfactual: a one-sample "Q", the sampled reward-to-go itself, in Q's place.
+    sampled = dict(variance, **{"exact Q(s_t, a_t)": variance["reward-to-go"]})
+    with pytest.raises(AssertionError, match="clearly less"):
+        claims.check_exact_q_below_reward_to_go(sampled)
+
+
+def test_a_baseline_from_one_other_episode_adds_variance_and_the_exact_constant_does_not(variance_lab):
+    lab = variance_lab
+    pool, exact = lab["pool"], lab["exact"]
+    names = ("reward-to-go", "reward-to-go − average return")
+    by_n = {n: {k: v for k, v in _variances(rlviz.batch_estimates(pool, batch_size=n), exact).items() if k in names}
+            for n in (2, 8)}
+    claims.check_small_batch_baseline_adds_variance(by_n)
+    # The alternative: the exact J as the constant baseline (no estimation noise).
+    j = rlviz.policy_objective(lab["mdp"], lab["theta"], gamma=lab["gamma"])
+    per_episode = pool.per_episode["reward-to-go"] - j * pool.score_sums
+    fixed = {}
+    for n in (2, 8):
+        used = per_episode[: (per_episode.shape[0] // n) * n]
+        batches = used.reshape((-1, n) + used.shape[1:]).mean(axis=1)
+        fixed[n] = {"reward-to-go": by_n[n]["reward-to-go"],
+                    "reward-to-go − average return": rlviz.gradient_bias_variance(batches, exact).total_variance}
+    with pytest.raises(AssertionError, match="N = 2"):
+        claims.check_small_batch_baseline_adds_variance(fixed)
+
+
+def test_a_same_batch_critic_is_biased_and_quieter_than_an_independent_one(variance_lab):
+    lab = variance_lab
+    results = {}
+    for independent in (False, True):
+        e = rlviz.fitted_critic_estimates(lab["mdp"], lab["theta"], critic="bootstrapped", gamma=lab["gamma"],
+                                          batch_size=16, n_batches=400, rng=np.random.default_rng(1),
+                                          independent=independent)
+        results[independent] = rlviz.gradient_bias_variance(e, lab["exact"])
+    exact_v = rlviz.gradient_bias_variance(rlviz.batch_estimates(lab["pool"], batch_size=16)["advantage: TD error"],
+                                           lab["exact"])
+    claims.check_same_batch_critic_trade(results[False], results[True], exact_v)
+    with pytest.raises(AssertionError, match="shows no bias"):     # a critic fitted on a fresh batch
+        claims.check_same_batch_critic_trade(results[True], results[False], exact_v)
+
+
+def test_the_advantage_credits_every_good_step_of_a_failed_episode_and_reinforce_none():
+    walk = rlviz.walk_forward_mdp(5)
+    theta0 = np.zeros((walk.n_states, walk.n_actions))
+    episodes = rlviz.sample_episodes(walk, rlviz.softmax_probabilities(theta0), n_episodes=800,
+                                     rng=np.random.default_rng(2))
+    fallen = walk.state_names.index("fallen")
+    counts = {"pushed": 0, "credited": 0, "reinforce_credited": 0, "good": 0}
+    for e in (e for e in episodes if e.final_state == fallen):
+        c = rlviz.credit_assignment(walk, e, theta0, gamma=1.0, alpha=1.0)
+        good = (e.actions == rlviz.walk_forward.STEP) & (np.append(e.states[1:], e.final_state) != fallen)
+        counts["good"] += good.sum()
+        counts["pushed"] += (c.probability_change["REINFORCE − baseline"][good] < 0).sum()
+        counts["credited"] += (c.probability_change["advantage"][good] > 0).sum()
+        counts["reinforce_credited"] += (c.probability_change["REINFORCE − baseline"][good] > 0).sum()
+    claims.check_advantage_credits_good_steps(int(counts["good"]), int(counts["pushed"]), int(counts["credited"]))
+    with pytest.raises(AssertionError, match="raised 0 of"):     # REINFORCE − baseline in the advantage's role
+        claims.check_advantage_credits_good_steps(int(counts["good"]), int(counts["pushed"]),
+                                                  int(counts["reinforce_credited"]))
+
+
+# --------------------------------------------------------------------------- lesson 08
+
+
+def _figure3_samples(n, rng):
+    mean = rng.uniform(0.05, 0.95, (n, 1))
+    sigma = rng.uniform(0.01, 0.4, (n, 1))
+    action = mean + sigma * rng.standard_normal((n, 1))
+    return mean, sigma, action, rng.uniform(0, 1, n), rng.uniform(0, 1, n)
+
+
+def _density(mean, sigma, x):
+    return (np.exp(-0.5 * ((x - mean) / sigma) ** 2) / sigma)[:, 0]
+
+
+def test_the_update_raises_pi_of_the_draw_above_the_baseline_and_lowers_it_below():
+    mean, sigma, action, returns, baseline = _figure3_samples(5000, np.random.default_rng(0))
+    new_mean, new_sigma = rlviz.learners.gaussian_pg_step(mean, sigma, action, returns, baseline)
+    claims.check_update_follows_baseline(_density(mean, sigma, action), _density(new_mean, new_sigma, action),
+                                         returns, baseline)
+    # Without the baseline (b = 0) every positive return raises pi(a_0), also when R < b.
+    no_base_mean, no_base_sigma = rlviz.learners.gaussian_pg_step(mean, sigma, action, returns, np.zeros(5000))
+    with pytest.raises(AssertionError, match="with R < b"):
+        claims.check_update_follows_baseline(_density(mean, sigma, action),
+                                             _density(no_base_mean, no_base_sigma, action), returns, baseline)
+    # Too large a step overshoots: the sign rule is a property of small steps.
+    big_mean, big_sigma = rlviz.learners.gaussian_pg_step(mean, sigma, action, returns, baseline, alpha=3.0)
+    with pytest.raises(AssertionError, match="with R > b"):
+        claims.check_update_follows_baseline(_density(mean, sigma, action), _density(big_mean, big_sigma, action),
+                                             returns, baseline)
+
+
+# --------------------------------------------------------------------------- lesson 06
+
+
+@pytest.fixture(scope="module")
+def study():
+    return load_study(LESSONS / DATA_FILE)
+
+
+def test_the_stored_sweep_is_what_the_library_computes(study):
+    # A subsample: two methods, two step sizes, two report seeds, re-trained from scratch.
+    from rlviz.step_size_study import LESSON_SWEEP
+
+    walk = rlviz.walk_forward_mdp(LESSON_SWEEP["n_positions"])
+    assert np.intersect1d(study.selection_seeds, study.report_seeds).size == 0
+    assert study.report_seeds.size >= 40
+    methods = ["REINFORCE − average return", "actor-critic, bootstrapped critic"]
+    for alpha in (2.0, 16.0):
+        fresh = rlviz.learning_curves(walk, seeds=study.report_seeds[:2].tolist(), gamma=LESSON_SWEEP["gamma"],
+                                      alpha=alpha, n_episodes=LESSON_SWEEP["n_episodes"],
+                                      n_iterations=LESSON_SWEEP["n_iterations"], methods=methods)
+        for name in methods:
+            np.testing.assert_allclose(study.curves(name, alpha)[:2], fresh[name], atol=1e-6)
+
+
+def test_every_critic_beats_reinforce_at_each_methods_best_alpha_but_not_at_a_small_one(study):
+    best = best_alphas(study)
+    claims.check_actor_critic_wins_at_best_alpha({name: study.curves(name, a) for name, a in best.items()})
+    small = {name: study.curves(name, float(study.alphas[0])) for name in study.methods}
+    with pytest.raises(AssertionError, match="does not beat REINFORCE"):
+        claims.check_actor_critic_wins_at_best_alpha(small)
+
+
+def test_at_a_small_alpha_the_baseline_beats_every_critic_and_not_at_their_best(study):
+    small = {name: study.curves(name, float(study.alphas[0])) for name in study.methods}
+    claims.check_reinforce_wins_at_small_alpha(small)
+    best = best_alphas(study)
+    with pytest.raises(AssertionError, match="is not behind"):
+        claims.check_reinforce_wins_at_small_alpha({name: study.curves(name, a) for name, a in best.items()})
+
+
+def test_the_critics_best_alphas_are_larger_and_a_shared_alpha_hides_it(study):
+    best = best_alphas(study)
+    claims.check_critics_tolerate_larger_steps(best)
+    with pytest.raises(AssertionError, match="not above"):
+        claims.check_critics_tolerate_larger_steps({name: 8.0 for name in best})
+
+
+def test_the_same_batch_critic_shrinks_the_gradient_and_a_fresh_batch_critic_or_the_exact_v_does_not():
+    walk = rlviz.walk_forward_mdp(5)
+    theta0 = np.zeros((walk.n_states, walk.n_actions))
+    pi0 = rlviz.softmax_probabilities(theta0)
+    exact = rlviz.exact_policy_gradient(walk, theta0, gamma=1.0)
+    shrink = dict(critic="bootstrapped", gamma=1.0, batch_size=10, n_batches=1000)
+    same = rlviz.fitted_critic_estimates(walk, theta0, rng=np.random.default_rng(5), **shrink)
+    fresh = rlviz.fitted_critic_estimates(walk, theta0, rng=np.random.default_rng(6), independent=True, **shrink)
+    pool = rlviz.gradient_pool(rlviz.sample_episodes(walk, pi0, n_episodes=10_000, rng=np.random.default_rng(7)),
+                               theta0, rlviz.state_values(walk, pi0, gamma=1.0), gamma=1.0)
+    exact_v = rlviz.batch_estimates(pool, batch_size=10)["advantage: TD error"]
+    claims.check_critic_shrinks_gradient(same, exact, reference=fresh)
+    with pytest.raises(AssertionError, match="not shrunk"):      # a critic fitted on a fresh batch
+        claims.check_critic_shrinks_gradient(fresh, exact, reference=same)
+    with pytest.raises(AssertionError, match="not shrunk"):      # the exact V
+        claims.check_critic_shrinks_gradient(exact_v, exact, reference=fresh)
+
+
+# --------------------------------------------------------------------------- more of lessons 01-03
+
+
+def test_practice_pays_under_the_beach_policy_and_not_once_always_practising():
+    mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
+    tv, practise = mdp.action_names.index("TV"), mdp.action_names.index("practise")
+    beach = rlviz.instrument_policy(practise=0.0)
+    claims.check_practice_pays_under_the_beach_policy(rlviz.state_values(mdp, beach, gamma=1.0),
+                                                      rlviz.advantage_values(mdp, beach, gamma=1.0),
+                                                      tv=tv, practise=practise)
+    always = rlviz.instrument_policy(practise=1.0)
+    with pytest.raises(AssertionError):
+        claims.check_practice_pays_under_the_beach_policy(rlviz.state_values(mdp, always, gamma=1.0),
+                                                          rlviz.advantage_values(mdp, always, gamma=1.0),
+                                                          tv=tv, practise=practise)
+
+
+def test_q_and_v_of_one_policy_agree_and_of_two_policies_do_not():
+    mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
+    beach, half = rlviz.instrument_policy(practise=0.0), rlviz.instrument_policy(practise=0.5)
+    v = rlviz.state_values(mdp, beach, gamma=1.0)
+    live = ~mdp.terminal
+    claims.check_q_consistent_with_v(beach, rlviz.action_values(mdp, beach, gamma=1.0), v, mdp.rewards,
+                                     mdp.transitions, live=live)
+    with pytest.raises(AssertionError, match="different policies"):
+        claims.check_q_consistent_with_v(beach, rlviz.action_values(mdp, half, gamma=1.0), v, mdp.rewards,
+                                         mdp.transitions, live=live)
+
+
+def test_converged_batch_td_is_certainty_equivalence_and_monte_carlo_is_not():
+    episodes, _ = rlviz.two_trajectory_episodes()
+    ce = rlviz.certainty_equivalence_values(episodes, 3, gamma=1.0)
+    claims.check_td_is_certainty_equivalence(rlviz.batch_td_values(episodes, 3, gamma=1.0), ce)
+    with pytest.raises(AssertionError, match="certainty-equivalence"):
+        claims.check_td_is_certainty_equivalence(rlviz.batch_monte_carlo_values(episodes, 3, gamma=1.0), ce)
+
+
+def test_the_n_step_target_ends_in_td_and_monte_carlo_and_n_2_is_neither():
+    rewards = np.array([0.0, 0.0, 0.0, 1.0])
+    values = np.array([0.1, 0.2, 0.4, 0.6])
+    mc = rlviz.discounted_returns(rewards, gamma=1.0)
+    longest = rlviz.n_step_returns(rewards, values, gamma=1.0, n=4)
+    claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=1), longest, mc)
+    with pytest.raises(AssertionError, match="1-step target"):
+        claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=2), longest, mc)
+    with pytest.raises(AssertionError, match="Monte Carlo"):
+        claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=1),
+                                 rlviz.n_step_returns(rewards, values, gamma=1.0, n=2), mc)
