@@ -39,8 +39,9 @@ unbiased when ``values`` is the exact :math:`V^\pi` (then
 :math:`E[\delta_t \mid s_t, a_t] = A^\pi(s_t, a_t)`); with a critic that is
 only an estimate, :math:`E[\delta_t \mid s_t, a_t] = A^\pi(s_t, a_t) +
 \gamma E[\hat V(s_{t+1}) - V^\pi(s_{t+1}) \mid s_t, a_t]` and the error term
-depends on the action: the estimate is biased, more so when the critic was
-fitted on the same batch.  :func:`gradient_pool` and
+depends on the action.  It vanishes in expectation when the critic is
+independent of the batch and right on average (:math:`E[\hat V] = V^\pi`);
+a critic fitted on the same batch is neither, and biases the estimate.  :func:`gradient_pool` and
 :func:`gradient_bias_variance` measure all of this against the exact gradient.
 
 Episodes that were truncated contribute the rewards they observed to the

@@ -136,7 +136,8 @@ def check_bad_critic_biases_bootstrapping(early_error, td_error, *, n_datasets: 
 
 
 def check_aggregation_trades_bias_for_variance(tabular_error, aggregated_error) -> None:
-    """Lesson 02 (C6): sharing features across neighbouring states lowers the variance and costs bias.
+    """Lesson 02 (C6): sharing features across neighbouring states lowers the variance and costs a bias
+    that stays, so that with the most data the table's error is well below the shared critic's.
 
     Both are :class:`rlviz.BiasVariance` over the same datasets (one entry per dataset size).
     """
@@ -148,6 +149,10 @@ def check_aggregation_trades_bias_for_variance(tabular_error, aggregated_error) 
     if not (ab > 2 * tb).all():
         _fail(f"the shared-feature critic shows no bias beyond the table's (bias² {ab.round(4)} against "
               f"{tb.round(4)}): its features can represent every value")
+    tm, am = np.asarray(tabular_error.mse), np.asarray(aggregated_error.mse)
+    if not am[-1] > 2 * tm[-1]:
+        _fail(f"with the most data the shared-feature critic's error ({am[-1]:.4f}) is not well above the "
+              f"table's ({tm[-1]:.4f}): its bias does not dominate")
 
 
 # --------------------------------------------------------------------------- lesson 03
