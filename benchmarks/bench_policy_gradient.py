@@ -25,7 +25,8 @@ def _lab():
     from rlviz.apps.policy_gradient import GradientVarianceLab
     from rlviz.mdp import sample_episodes, state_values
     from rlviz.policies import softmax_probabilities
-    from rlviz.policy_gradient import exact_policy_gradient, gradient_pool
+    from rlviz.exact_gradient import exact_policy_gradient
+    from rlviz.studies import gradient_pool
     from rlviz.walk_forward import walk_forward_mdp
 
     # The lesson's set-up: the walk-forward task with progress rewards, 20 000 episodes.

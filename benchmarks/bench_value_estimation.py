@@ -17,12 +17,9 @@ import numpy as np
 from benchmarks._harness import Case
 from rlviz.mdp import sample_episodes
 from rlviz.problems import random_walk_mdp
-from rlviz.value_estimation import (
-    batch_monte_carlo_values,
-    batch_td_values,
-    random_walk_batch_study,
-    td_prediction_runs,
-)
+from rlviz.online_td import td_prediction_runs
+from rlviz.studies import random_walk_batch_study
+from rlviz.value_estimation import batch_monte_carlo_values, batch_td_values
 
 N_RUNS = 30
 N_EPISODES = 10

@@ -16,7 +16,8 @@ from rlviz.returns import (
     td_errors,
 )
 
-# --- finite MDPs, toy problems, value estimation (rlviz.mdp, rlviz.problems, rlviz.value_estimation) ---
+# --- finite MDPs, toy problems, episode batches, value estimation ---
+# (rlviz.mdp, rlviz.problems, rlviz.episodes, rlviz.value_datasets, rlviz.value_estimation, rlviz.online_td)
 from rlviz.mdp import (
     Episode,
     FiniteMDP,
@@ -39,26 +40,23 @@ from rlviz.problems import (
     sample_death_state_returns,
     two_trajectory_episodes,
 )
+from rlviz.episodes import EpisodeBatch, as_episode_batch, stack_episodes
+from rlviz.value_datasets import (
+    bootstrapped_dataset,
+    fit_linear_weights,
+    fit_tabular_values,
+    monte_carlo_dataset,
+)
 from rlviz.value_estimation import (
-    BatchStudy,
-    BiasVariance,
     batch_monte_carlo_values,
     batch_monte_carlo_weights,
     batch_n_step_values,
     batch_n_step_weights,
     batch_td_values,
     batch_td_weights,
-    bias_variance,
-    bootstrapped_dataset,
     certainty_equivalence_values,
-    fit_linear_weights,
-    fit_tabular_values,
-    monte_carlo_dataset,
-    random_walk_batch_study,
-    random_walk_rms_errors,
-    td_prediction,
-    td_prediction_runs,
 )
+from rlviz.online_td import td_prediction, td_prediction_runs
 
 # --- policies, policy gradients, walk-forward task, actor-critic ---
 from rlviz.policies import (
@@ -72,25 +70,16 @@ from rlviz.policies import (
     softmax_score,
 )
 from rlviz.policy_gradient import (
-    EpisodeBatch,
-    GradientBiasVariance,
-    GradientPool,
-    batch_estimates,
-    bias_variance_table,
     constant_baseline_gradient,
-    exact_policy_gradient,
     gae_advantage_gradient,
-    gradient_bias_variance,
-    gradient_pool,
     n_step_advantage_gradient,
-    policy_objective,
     reward_to_go_gradient,
     score_weighted_gradient,
-    stack_episodes,
     td_advantage_gradient,
     total_return_gradient,
     value_baseline_gradient,
 )
+from rlviz.exact_gradient import exact_policy_gradient, policy_objective
 from rlviz.walk_forward import (
     CreditAssignment,
     credit_assignment,
@@ -100,19 +89,31 @@ from rlviz.walk_forward import (
 )
 from rlviz.actor_critic import (
     CRITICS,
-    BatchActorCritic,
     LearningCurve,
-    StepRecord,
     actor_gradient,
     ascent_step,
     critic_advantages,
-    episodes_to_reach,
     fit_critic,
-    fitted_critic_estimates,
-    learning_curves,
     sample_batch,
     train_actor_critic,
     train_reinforce,
+)
+
+# --- studies and statistics (rlviz.studies) ---
+from rlviz.studies import (
+    BatchStudy,
+    BiasVariance,
+    GradientBiasVariance,
+    GradientPool,
+    batch_estimates,
+    bias_variance,
+    episodes_to_reach,
+    fitted_critic_estimates,
+    gradient_bias_variance,
+    gradient_pool,
+    learning_curves,
+    random_walk_batch_study,
+    random_walk_rms_errors,
 )
 
 # --- the wet clutch (rlviz.clutch) ---

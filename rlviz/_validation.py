@@ -21,6 +21,9 @@ __all__ = [
     "check_nonnegative",
     "check_rng",
     "check_same_shape",
+    "as_count",
+    "refuse_bool_or_complex",
+    "as_real_array",
 ]
 
 
@@ -230,3 +233,69 @@ def check_same_shape(a: np.ndarray, a_name: str, b: np.ndarray, b_name: str) -> 
     """
     if a.shape != b.shape:
         raise ValueError(f"{a_name} and {b_name} must have the same shape; got {a.shape} and {b.shape}")
+
+
+# ----------------------------------------------------------------------------
+# Checks added for the lecture's estimators (returns, value estimation, policy
+# gradients): integral 0-d arrays as counts, no bools or complex numbers cast
+# silently to floats.
+# ----------------------------------------------------------------------------
+
+def as_count(x, name: str, *, minimum: int = 1) -> int:
+    """:func:`check_positive_int` that also accepts a 0-d integer array (``np.array(3)``).
+
+    Examples
+    --------
+    >>> as_count(np.array(3), "n")
+    3
+    >>> as_count(np.array(3.0), "n")
+    Traceback (most recent call last):
+        ...
+    TypeError: n must be an integer, not ndarray
+    """
+    if isinstance(x, np.ndarray) and x.ndim == 0 and x.dtype.kind in "iu":
+        x = x.item()
+    return check_positive_int(x, name, minimum=minimum)
+
+
+def refuse_bool_or_complex(x, name: str) -> None:
+    """Raise ``TypeError`` if ``x`` holds booleans or complex numbers, where real numbers are expected.
+
+    numpy would cast them silently (``True`` to 1.0, ``1+5j`` to 1.0 with only
+    a ``ComplexWarning``).
+
+    Examples
+    --------
+    >>> refuse_bool_or_complex([1 + 5j, 2], "rewards")
+    Traceback (most recent call last):
+        ...
+    TypeError: rewards must be real numbers, not complex
+    """
+    if isinstance(x, (bool, np.bool_)):
+        raise TypeError(f"{name} must be a number, not bool")
+    if isinstance(x, (str, bytes)):
+        return
+    try:
+        kind = np.asarray(x).dtype.kind
+    except (TypeError, ValueError):
+        return                      # ragged or odd input: the numeric check names it
+    if kind == "b":
+        raise TypeError(f"{name} must be numbers, not booleans")
+    if kind == "c":
+        raise TypeError(f"{name} must be real numbers, not complex")
+
+
+def as_real_array(x, name: str, *, ndim_min: int = 0, ndim_max: int | None = None) -> np.ndarray:
+    """:func:`as_finite_array` that refuses booleans and complex numbers instead of casting them.
+
+    Examples
+    --------
+    >>> as_real_array([0.5, 1.0], "alpha")
+    array([0.5, 1. ])
+    >>> as_real_array(True, "alpha")
+    Traceback (most recent call last):
+        ...
+    TypeError: alpha must be a number, not bool
+    """
+    refuse_bool_or_complex(x, name)
+    return as_finite_array(x, name, ndim_min=ndim_min, ndim_max=ndim_max)

@@ -14,10 +14,14 @@ The CS224R (2025) Lecture 4 summary, Actor-Critic Methods, in its section
 5. ascend: :math:`\theta \leftarrow \theta + \alpha \nabla_\theta J(\theta)`
    (:func:`ascent_step`).
 
-:class:`BatchActorCritic` performs them one at a time, keeping what each step
-produced (the lesson's Step button); :func:`train_actor_critic` and
-:func:`train_reinforce` run whole trainings from a seed, so that the methods
-can be compared on the same task with the same seeds (:func:`learning_curves`).
+One batch passes through the five steps: step 1 returns an
+:class:`rlviz.EpisodeBatch`, steps 2 to 4 take it, and the advantages of
+step 3 are a ``(T_max, N)`` grid like the batch's rewards.
+:func:`train_actor_critic` and :func:`train_reinforce` run whole trainings
+from a seed, checking their arguments once, so that the methods can be
+compared on the same task with the same seeds (:func:`rlviz.learning_curves`
+in :mod:`rlviz.studies`).  The Step button that performs the steps one at a
+time is :class:`rlviz.apps.actor_critic.BatchActorCritic`.
 
 Two choices fill gaps in the lecture.  The gradient is averaged over the
 batch's episodes (the lecture's :math:`\frac1N` of its earlier estimators;
@@ -30,34 +34,24 @@ loop does: cheap, but biased (see :mod:`rlviz.policy_gradient`).
 
 from __future__ import annotations
 
-from typing import NamedTuple, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import (
-    as_finite_array,
-    check_positive,
-    check_positive_int,
-    check_probability,
-    check_real,
-    check_rng,
-    check_same_shape,
-)
-from rlviz.mdp import FiniteMDP, _check_mdp, sample_episodes
-from rlviz.policies import softmax_probabilities
-from rlviz.policy_gradient import (
-    _check_mdp_theta,
-    _discounts,
-    _per_episode_gradients,
-    _prepare,
-    _td_weights,
-    _weights_grid,
-    constant_baseline_gradient,
-    policy_objective,
+from rlviz._validation import as_count, as_real_array, check_positive, check_probability, check_rng, check_same_shape
+from rlviz.episodes import (
+    EpisodeBatch,
+    as_episode_batch,
+    as_step_weights,
+    discount_grid,
+    reward_to_go,
     stack_episodes,
-    total_return_gradient,
+    td_error_grid,
 )
-from rlviz.returns import discounted_returns
+from rlviz.exact_gradient import check_mdp_theta, policy_objective
+from rlviz.mdp import FiniteMDP, check_mdp, sample_episodes
+from rlviz.policies import check_theta, softmax_probabilities
+from rlviz.policy_gradient import constant_baseline_gradient, per_episode_gradients, total_return_gradient
 from rlviz.value_estimation import batch_monte_carlo_values, batch_n_step_values, batch_td_values
 
 __all__ = [
@@ -67,37 +61,25 @@ __all__ = [
     "critic_advantages",
     "actor_gradient",
     "ascent_step",
-    "BatchActorCritic",
-    "StepRecord",
+    "check_critic",
     "LearningCurve",
     "train_actor_critic",
     "train_reinforce",
-    "learning_curves",
-    "episodes_to_reach",
-    "fitted_critic_estimates",
 ]
 
 #: The critic's targets (step 2): Monte Carlo, bootstrapped (TD(0)) or n-step.
 CRITICS = ("monte_carlo", "bootstrapped", "n_step")
 
-#: The five steps, in order, as the lecture's summary names them.
-STEP_NAMES = (
-    "1. sample a batch",
-    "2. fit the critic V",
-    "3. advantages A = r + γV(s') − V(s)",
-    "4. policy gradient",
-    "5. ascent step",
-)
 
-
-def _check_critic(critic) -> str:
+def check_critic(critic) -> str:
+    """``critic`` if it is one of :data:`CRITICS`, else a ``ValueError`` naming the choices."""
     if critic not in CRITICS:
         raise ValueError(f"critic must be one of {', '.join(map(repr, CRITICS))}; got {critic!r}")
     return critic
 
 
 def sample_batch(mdp: FiniteMDP, theta, *, n_episodes: int, rng: np.random.Generator,
-                 max_steps: int = 1000) -> list:
+                 max_steps: int = 1000) -> EpisodeBatch:
     r"""Step 1: sample a batch of episodes from the softmax policy :math:`\pi_\theta`.
 
     Parameters
@@ -112,7 +94,9 @@ def sample_batch(mdp: FiniteMDP, theta, *, n_episodes: int, rng: np.random.Gener
 
     Returns
     -------
-    list of Episode
+    EpisodeBatch
+        The episodes, stacked once for the steps that follow (a sequence of
+        :class:`rlviz.Episode` too).
 
     Examples
     --------
@@ -122,16 +106,21 @@ def sample_batch(mdp: FiniteMDP, theta, *, n_episodes: int, rng: np.random.Gener
     >>> len(batch), all(e.terminated for e in batch)
     (4, True)
     """
-    pi = softmax_probabilities(_check_mdp_theta(mdp, theta))
-    return sample_episodes(mdp, pi, n_episodes=n_episodes, rng=rng, max_steps=max_steps)
+    return _sample(check_mdp(mdp), check_mdp_theta(mdp, theta), n_episodes, rng, max_steps)
 
 
-def fit_critic(episodes: Sequence, n_states: int, *, critic: str, gamma: float, n: int = 3) -> np.ndarray:
+def _sample(mdp: FiniteMDP, theta: np.ndarray, n_episodes: int, rng, max_steps: int) -> EpisodeBatch:
+    episodes = sample_episodes(mdp, softmax_probabilities(theta), n_episodes=n_episodes, rng=rng,
+                               max_steps=max_steps)
+    return stack_episodes(episodes, mdp.n_states, mdp.n_actions)
+
+
+def fit_critic(episodes, n_states: int, *, critic: str, gamma: float, n: int = 3) -> np.ndarray:
     r"""Step 2: fit :math:`\hat V` to the batch with the chosen target.
 
     Parameters
     ----------
-    episodes : sequence of Episode
+    episodes : EpisodeBatch or sequence of Episode
         The batch (at least one episode).
     n_states : int
     critic : {"monte_carlo", "bootstrapped", "n_step"}
@@ -161,30 +150,36 @@ def fit_critic(episodes: Sequence, n_states: int, *, critic: str, gamma: float, 
     >>> fit_critic([fell, won], 5, critic="monte_carlo", gamma=1.0)
     array([0.5, 0.5, 1. , 0. , 0. ])
     """
-    critic = _check_critic(critic)
-    # rlviz.value_estimation checks the batch (at least one episode, finite rewards, states in range).
+    critic = check_critic(critic)
+    n = as_count(n, "n")
+    return _fit(as_episode_batch(episodes, as_count(n_states, "n_states")), n_states, critic, gamma, n)
+
+
+def _fit(batch: EpisodeBatch, n_states: int, critic: str, gamma: float, n: int) -> np.ndarray:
+    # rlviz.value_estimation takes the batch as it is (checked once, where it was stacked).
     if critic == "monte_carlo":
-        return batch_monte_carlo_values(episodes, n_states, gamma=gamma)
+        return batch_monte_carlo_values(batch, n_states, gamma=gamma)
     if critic == "bootstrapped":
-        return batch_td_values(episodes, n_states, gamma=gamma)
-    return batch_n_step_values(episodes, n_states, gamma=gamma, n=check_positive_int(n, "n"))
+        return batch_td_values(batch, n_states, gamma=gamma)
+    return batch_n_step_values(batch, n_states, gamma=gamma, n=n)
 
 
-def critic_advantages(episodes: Sequence, values, *, gamma: float) -> list:
+def critic_advantages(episodes, values, *, gamma: float) -> np.ndarray:
     r"""Step 3: the advantage estimate of every step, :math:`r_t + \gamma \hat V(s_{t+1}) - \hat V(s_t)`.
 
     Parameters
     ----------
-    episodes : sequence of Episode
+    episodes : EpisodeBatch or sequence of Episode
     values : (S,) array_like
         The critic :math:`\hat V`.
     gamma : float in [0, 1]
 
     Returns
     -------
-    list of (T_i,) ndarray
-        One array per episode; :math:`\hat V(s_T) = 0` after a termination, the
-        critic's value of :math:`s_T` after a truncation.
+    (T_max, N) ndarray
+        ``advantages[t, i]`` for step ``t`` of episode ``i`` (0 on the
+        padding, as the batch's rewards); :math:`\hat V(s_T) = 0` after a
+        termination, the critic's value of :math:`s_T` after a truncation.
 
     Notes
     -----
@@ -197,25 +192,25 @@ def critic_advantages(episodes: Sequence, values, *, gamma: float) -> list:
     >>> from rlviz.mdp import Episode
     >>> won = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 1.0]), True, False, 2)
     >>> critic_advantages([won], [0.25, 0.5, 0.0], gamma=1.0)
-    [array([0.25, 0.5 ])]
+    array([[0.25],
+           [0.5 ]])
     """
-    values = as_finite_array(values, "values", ndim_min=1, ndim_max=1)
+    values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
     gamma = check_probability(gamma, "gamma")
     batch = stack_episodes(episodes, values.shape[0], None)
-    grid = _td_weights(batch, values, gamma)
-    return [grid[: batch.lengths[i], i].copy() for i in range(batch.n_episodes)]
+    return td_error_grid(batch, values, gamma=gamma)
 
 
-def actor_gradient(episodes: Sequence, theta, advantages: Sequence, *, gamma: float) -> np.ndarray:
+def actor_gradient(episodes, theta, advantages, *, gamma: float) -> np.ndarray:
     r"""Step 4: the policy gradient weighted by the advantages.
 
     Parameters
     ----------
-    episodes : sequence of Episode
+    episodes : EpisodeBatch or sequence of Episode
     theta : (S, A) array_like
         The logits that sampled the batch.
-    advantages : sequence of (T_i,) array_like
-        From :func:`critic_advantages`.
+    advantages : (T_max, N) array_like, or sequence of (T_i,) array_like
+        From :func:`critic_advantages` (a grid), or one array per episode.
     gamma : float in [0, 1]
 
     Returns
@@ -238,9 +233,15 @@ def actor_gradient(episodes: Sequence, theta, advantages: Sequence, *, gamma: fl
     array([[ 0.25, -0.25],
            [ 0.  ,  0.  ]])
     """
-    theta, gamma, batch, pi = _prepare(episodes, theta, gamma)
-    weights = _discounts(batch, gamma) * _weights_grid(batch, advantages, "advantages")
-    return _per_episode_gradients(batch, pi, weights).mean(axis=0)
+    theta = check_theta(theta)
+    gamma = check_probability(gamma, "gamma")
+    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
+    advantages = as_step_weights(batch, advantages, "advantages")
+    return _actor_gradient(batch, softmax_probabilities(theta), advantages, gamma)
+
+
+def _actor_gradient(batch: EpisodeBatch, pi: np.ndarray, advantages: np.ndarray, gamma: float) -> np.ndarray:
+    return per_episode_gradients(batch, pi, discount_grid(batch, gamma) * advantages).mean(axis=0)
 
 
 def ascent_step(theta, gradient, *, alpha: float) -> np.ndarray:
@@ -262,114 +263,10 @@ def ascent_step(theta, gradient, *, alpha: float) -> np.ndarray:
     ValueError: alpha must be > 0; got 0.0
     """
     alpha = check_positive(alpha, "alpha")
-    theta = as_finite_array(theta, "theta")
-    gradient = as_finite_array(gradient, "gradient")
+    theta = as_real_array(theta, "theta")
+    gradient = as_real_array(gradient, "gradient")
     check_same_shape(theta, "theta", gradient, "gradient")
     return theta + alpha * gradient
-
-
-# --------------------------------------------------------------------------- one step at a time
-
-
-class StepRecord(NamedTuple):
-    """What one of the five steps produced.
-
-    Attributes
-    ----------
-    iteration : int
-        Which pass through the five steps (from 0).
-    step : int
-        1 to 5.
-    name : str
-        The step's name (:data:`STEP_NAMES`).
-    quantities : dict
-        The step's outputs: ``episodes`` (1), ``values`` (2), ``advantages``
-        (3), ``gradient`` (4), ``theta`` and ``objective`` (5).
-    """
-
-    iteration: int
-    step: int
-    name: str
-    quantities: dict
-
-
-class BatchActorCritic:
-    """Batch actor-critic that advances one of the lecture's five steps per call.
-
-    Parameters
-    ----------
-    mdp : FiniteMDP
-    theta : (S, A) array_like
-        Initial logits (copied).
-    critic : {"monte_carlo", "bootstrapped", "n_step"}
-    gamma : float in [0, 1]
-    alpha : float > 0
-        Learning rate.
-    n_episodes : int
-        Batch size.
-    rng : numpy.random.Generator
-    n : int
-        Steps of the n-step critic.
-
-    Examples
-    --------
-    >>> from rlviz.walk_forward import walk_forward_mdp
-    >>> learner = BatchActorCritic(walk_forward_mdp(3), np.zeros((5, 2)), critic="monte_carlo",
-    ...                            gamma=1.0, alpha=1.0, n_episodes=8, rng=np.random.default_rng(0))
-    >>> [learner.advance().step for _ in range(6)]
-    [1, 2, 3, 4, 5, 1]
-    """
-
-    def __init__(self, mdp: FiniteMDP, theta, *, critic: str, gamma: float, alpha: float,
-                 n_episodes: int, rng: np.random.Generator, n: int = 3):
-        self.mdp = _check_mdp(mdp)
-        self.theta = _check_mdp_theta(mdp, theta).copy()
-        self.critic = _check_critic(critic)
-        self.gamma = check_probability(gamma, "gamma")
-        self.alpha = check_positive(alpha, "alpha")
-        self.n_episodes = check_positive_int(n_episodes, "n_episodes")
-        self.rng = check_rng(rng)
-        self.n = check_positive_int(n, "n")
-        self.iteration = 0
-        self.next_step = 1
-        self.current: dict = {}
-
-    def advance(self) -> StepRecord:
-        """Perform the next of the five steps and return what it produced."""
-        step, q = self.next_step, self.current
-        if step == 1:
-            q.clear()
-            q["episodes"] = sample_batch(self.mdp, self.theta, n_episodes=self.n_episodes, rng=self.rng)
-            out = {"episodes": q["episodes"]}
-        elif step == 2:
-            q["values"] = fit_critic(q["episodes"], self.mdp.n_states, critic=self.critic,
-                                     gamma=self.gamma, n=self.n)
-            out = {"values": q["values"]}
-        elif step == 3:
-            q["advantages"] = critic_advantages(q["episodes"], q["values"], gamma=self.gamma)
-            out = {"advantages": q["advantages"]}
-        elif step == 4:
-            q["gradient"] = actor_gradient(q["episodes"], self.theta, q["advantages"], gamma=self.gamma)
-            out = {"gradient": q["gradient"]}
-        else:
-            self.theta = ascent_step(self.theta, q["gradient"], alpha=self.alpha)
-            out = {"theta": self.theta.copy(),
-                   "objective": policy_objective(self.mdp, self.theta, gamma=self.gamma)}
-        record = StepRecord(self.iteration, step, STEP_NAMES[step - 1], out)
-        if step == 5:
-            self.iteration += 1
-        self.next_step = step % 5 + 1
-        return record
-
-    def run_iteration(self) -> list:
-        """Finish the current pass through the five steps; return their records."""
-        records = [self.advance()]
-        while self.next_step != 1:
-            records.append(self.advance())
-        return records
-
-
-# --------------------------------------------------------------------------- whole trainings
 
 
 class LearningCurve(NamedTuple):
@@ -395,20 +292,20 @@ class LearningCurve(NamedTuple):
 
 
 def _train(mdp, theta, gradient_of, *, gamma, alpha, n_episodes, n_iterations, rng):
-    mdp = _check_mdp(mdp)
-    theta = _check_mdp_theta(mdp, np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else theta)
+    """The training loop: every argument checked here, once; the five steps then run unchecked."""
+    mdp = check_mdp(mdp)
+    theta = check_mdp_theta(mdp, np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else theta)
     gamma = check_probability(gamma, "gamma")
     alpha = check_positive(alpha, "alpha")
-    n_episodes = check_positive_int(n_episodes, "n_episodes")
-    n_iterations = check_positive_int(n_iterations, "n_iterations")
+    n_episodes = as_count(n_episodes, "n_episodes")
+    n_iterations = as_count(n_iterations, "n_iterations")
     rng = check_rng(rng)
     objective = [policy_objective(mdp, theta, gamma=gamma)]
     batch_returns = []
     for _ in range(n_iterations):
-        episodes = sample_batch(mdp, theta, n_episodes=n_episodes, rng=rng)
-        rewards = stack_episodes(episodes, mdp.n_states, mdp.n_actions).rewards
-        batch_returns.append(discounted_returns(rewards, gamma=gamma)[0].mean())
-        theta = ascent_step(theta, gradient_of(episodes, theta), alpha=alpha)
+        batch = _sample(mdp, theta, n_episodes, rng, 1000)                          # step 1
+        batch_returns.append(reward_to_go(batch, gamma=gamma)[0].mean())
+        theta = theta + alpha * gradient_of(batch, theta, gamma)                     # steps 2-4, then 5
         objective.append(policy_objective(mdp, theta, gamma=gamma))
     episodes_seen = n_episodes * np.arange(n_iterations + 1)
     return LearningCurve(np.array(objective), np.array(batch_returns), episodes_seen, theta)
@@ -445,14 +342,14 @@ def train_actor_critic(mdp: FiniteMDP, *, critic: str, gamma: float, alpha: floa
     >>> bool(curve.objective[-1] > curve.objective[0])
     True
     """
-    critic = _check_critic(critic)
-    n = check_positive_int(n, "n")
-    n_states = _check_mdp(mdp).n_states
+    critic = check_critic(critic)
+    n = as_count(n, "n")
+    n_states = check_mdp(mdp).n_states
 
-    def gradient_of(episodes, theta):
-        values = fit_critic(episodes, n_states, critic=critic, gamma=gamma, n=n)
-        advantages = critic_advantages(episodes, values, gamma=gamma)
-        return actor_gradient(episodes, theta, advantages, gamma=gamma)
+    def gradient_of(batch, theta, gamma):
+        values = _fit(batch, n_states, critic, gamma, n)                            # step 2
+        advantages = td_error_grid(batch, values, gamma=gamma)                       # step 3
+        return _actor_gradient(batch, softmax_probabilities(theta), advantages, gamma)  # step 4
 
     return _train(mdp, theta, gradient_of, gamma=gamma, alpha=alpha, n_episodes=n_episodes,
                   n_iterations=n_iterations, rng=rng)
@@ -487,157 +384,10 @@ def train_reinforce(mdp: FiniteMDP, *, baseline: bool, gamma: float, alpha: floa
     if not isinstance(baseline, (bool, np.bool_)):
         raise TypeError(f"baseline must be True or False, not {type(baseline).__name__}")
 
-    def gradient_of(episodes, theta):
+    def gradient_of(batch, theta, gamma):
         if baseline:
-            return constant_baseline_gradient(episodes, theta, gamma=gamma)
-        return total_return_gradient(episodes, theta, gamma=gamma)
+            return constant_baseline_gradient(batch, theta, gamma=gamma)
+        return total_return_gradient(batch, theta, gamma=gamma)
 
     return _train(mdp, theta, gradient_of, gamma=gamma, alpha=alpha, n_episodes=n_episodes,
                   n_iterations=n_iterations, rng=rng)
-
-
-#: The methods :func:`learning_curves` compares, by display name.
-METHODS = {
-    "REINFORCE": ("reinforce", False),
-    "REINFORCE − average return": ("reinforce", True),
-    "actor-critic, MC critic": ("actor_critic", "monte_carlo"),
-    "actor-critic, bootstrapped critic": ("actor_critic", "bootstrapped"),
-    "actor-critic, n-step critic": ("actor_critic", "n_step"),
-}
-
-
-def learning_curves(mdp: FiniteMDP, *, seeds: Sequence[int], gamma: float, alpha: float, n_episodes: int,
-                    n_iterations: int, n: int = 3, methods: Sequence[str] | None = None) -> dict:
-    """Train every method from every seed; the same seeds for every method.
-
-    Parameters
-    ----------
-    mdp : FiniteMDP
-    seeds : sequence of int
-        One run per seed and method, each with ``np.random.default_rng(seed)``.
-    gamma, alpha, n_episodes, n_iterations, n
-        As in :func:`train_actor_critic` (one learning rate for all methods).
-    methods : sequence of str, optional
-        Keys of :data:`METHODS`; default all of them.
-
-    Returns
-    -------
-    dict[str, (n_seeds, n_iterations + 1) ndarray]
-        The exact expected return after each update, by method; the episode
-        counts are ``n_episodes * arange(n_iterations + 1)``.
-
-    Examples
-    --------
-    >>> from rlviz.walk_forward import walk_forward_mdp
-    >>> curves = learning_curves(walk_forward_mdp(2), seeds=[0, 1], gamma=1.0, alpha=1.0,
-    ...                          n_episodes=4, n_iterations=3, methods=["REINFORCE"])
-    >>> curves["REINFORCE"].shape
-    (2, 4)
-    """
-    methods = list(METHODS) if methods is None else list(methods)
-    for name in methods:
-        if name not in METHODS:
-            raise ValueError(f"methods must be among {list(METHODS)}; got {name!r}")
-    seeds = [check_positive_int(s, "seeds", minimum=0) for s in seeds]
-    if not seeds:
-        raise ValueError("seeds must hold at least one seed")
-    curves = {}
-    for name in methods:
-        kind, option = METHODS[name]
-        runs = []
-        for seed in seeds:
-            rng = np.random.default_rng(seed)
-            if kind == "reinforce":
-                curve = train_reinforce(mdp, baseline=option, gamma=gamma, alpha=alpha, n_episodes=n_episodes,
-                                        n_iterations=n_iterations, rng=rng)
-            else:
-                curve = train_actor_critic(mdp, critic=option, gamma=gamma, alpha=alpha, n_episodes=n_episodes,
-                                           n_iterations=n_iterations, rng=rng, n=n)
-            runs.append(curve.objective)
-        curves[name] = np.array(runs)
-    return curves
-
-
-def episodes_to_reach(objective, episodes, *, target: float) -> float:
-    """Episodes sampled before the expected return first reaches ``target`` (inf if never).
-
-    Parameters
-    ----------
-    objective : (K,) array_like
-        Expected return at each point of a learning curve.
-    episodes : (K,) array_like
-        Episodes sampled at each point.
-    target : float
-
-    Examples
-    --------
-    >>> episodes_to_reach([0.1, 0.4, 0.7, 0.9], [0, 10, 20, 30], target=0.6)
-    20.0
-    >>> episodes_to_reach([0.1, 0.2], [0, 10], target=0.6)
-    inf
-    """
-    objective = as_finite_array(objective, "objective")
-    episodes = as_finite_array(episodes, "episodes")
-    target = check_real(target, "target")
-    if objective.shape != episodes.shape or objective.ndim != 1:
-        raise ValueError(f"objective and episodes must be 1-d of one length; got {objective.shape} "
-                         f"and {episodes.shape}")
-    reached = np.flatnonzero(objective >= target)
-    return float(episodes[reached[0]]) if reached.size else float("inf")
-
-
-def fitted_critic_estimates(mdp: FiniteMDP, theta, *, critic: str, gamma: float, batch_size: int,
-                            n_batches: int, rng: np.random.Generator, independent: bool = False,
-                            n: int = 3) -> np.ndarray:
-    r"""Gradient estimates of the actor-critic (steps 1-4) over many batches, to measure their bias.
-
-    Parameters
-    ----------
-    mdp : FiniteMDP
-    theta : (S, A) array_like
-    critic : {"monte_carlo", "bootstrapped", "n_step"}
-    gamma : float in [0, 1]
-    batch_size : int
-        Episodes per batch.
-    n_batches : int
-        Independent batches.
-    rng : numpy.random.Generator
-    independent : bool
-        False (the lecture's loop): the critic is fitted on the batch it judges.
-        True: on a second, independent batch of the same size.
-    n : int
-        Steps of the n-step critic.
-
-    Returns
-    -------
-    (n_batches, S, A) ndarray
-        One estimate :math:`\frac1N \sum_i \sum_t \gamma^t \nabla\log\pi\,
-        (r_t + \gamma \hat V(s_{t+1}) - \hat V(s_t))` per batch, to set against
-        :func:`~rlviz.policy_gradient.exact_policy_gradient` with
-        :func:`~rlviz.policy_gradient.gradient_bias_variance`.
-
-    Examples
-    --------
-    >>> from rlviz.walk_forward import walk_forward_mdp
-    >>> fitted_critic_estimates(walk_forward_mdp(2), np.zeros((4, 2)), critic="monte_carlo", gamma=1.0,
-    ...                         batch_size=4, n_batches=3, rng=np.random.default_rng(0)).shape
-    (3, 4, 2)
-    """
-    theta = _check_mdp_theta(mdp, theta)
-    critic = _check_critic(critic)
-    batch_size = check_positive_int(batch_size, "batch_size")
-    n_batches = check_positive_int(n_batches, "n_batches")
-    rng = check_rng(rng)
-    if not isinstance(independent, (bool, np.bool_)):
-        raise TypeError(f"independent must be True or False, not {type(independent).__name__}")
-    pi = softmax_probabilities(theta)
-    # One call samples every batch (and the critics' batches), then they are cut apart.
-    n_sampled = batch_size * n_batches * (2 if independent else 1)
-    episodes = sample_episodes(mdp, pi, n_episodes=n_sampled, rng=rng)
-    estimates = np.empty((n_batches, mdp.n_states, mdp.n_actions))
-    for b in range(n_batches):
-        batch = episodes[b * batch_size:(b + 1) * batch_size]
-        fit_on = episodes[(n_batches + b) * batch_size:(n_batches + b + 1) * batch_size] if independent else batch
-        values = fit_critic(fit_on, mdp.n_states, critic=critic, gamma=gamma, n=n)
-        estimates[b] = actor_gradient(batch, theta, critic_advantages(batch, values, gamma=gamma), gamma=gamma)
-    return estimates

@@ -36,7 +36,9 @@ from rlviz._validation import as_finite_array, check_positive_int, check_probabi
 __all__ = [
     "FiniteMDP",
     "Episode",
+    "check_mdp",
     "check_policy",
+    "policy_matrices",
     "state_values",
     "action_values",
     "advantage_values",
@@ -207,7 +209,8 @@ def _names(names, n: int, prefix: str, arg: str) -> tuple[str, ...]:
     return names
 
 
-def _check_mdp(mdp) -> FiniteMDP:
+def check_mdp(mdp) -> FiniteMDP:
+    """Return ``mdp``, raising ``TypeError`` unless it is a :class:`FiniteMDP`."""
     if not isinstance(mdp, FiniteMDP):
         raise TypeError(f"mdp must be a FiniteMDP, not {type(mdp).__name__}")
     return mdp
@@ -233,8 +236,8 @@ def check_policy(policy, mdp: FiniteMDP, name: str = "policy") -> np.ndarray:
     return pi
 
 
-def _policy_matrices(mdp: FiniteMDP, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """State-to-state transition matrix and expected reward under ``pi``."""
+def policy_matrices(mdp: FiniteMDP, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """State-to-state transition matrix and expected reward under ``pi`` (unchecked)."""
     p_pi = np.einsum("sa,sat->st", pi, mdp.transitions)
     r_pi = (pi * mdp.rewards).sum(axis=1)
     return p_pi, r_pi
@@ -252,10 +255,10 @@ def _closure(edges: np.ndarray, start: np.ndarray) -> np.ndarray:
 
 def _policy_chain(mdp, policy, gamma):
     """Checked ``(mdp, gamma)`` and the policy's chain: ``P_pi`` and ``r_pi``."""
-    mdp = _check_mdp(mdp)
+    mdp = check_mdp(mdp)
     pi = check_policy(policy, mdp)
     gamma = check_probability(gamma, "gamma")
-    return (mdp, gamma) + _policy_matrices(mdp, pi)
+    return (mdp, gamma) + policy_matrices(mdp, pi)
 
 
 def _require_termination(p_pi: np.ndarray, mdp: FiniteMDP, states: np.ndarray, which: str, what: str) -> None:
@@ -523,7 +526,7 @@ def sample_episodes(mdp: FiniteMDP, policy, *, n_episodes: int, rng: np.random.G
     >>> [len(e.rewards) for e in episodes], episodes[0].terminated
     ([1, 1, 1, 4], True)
     """
-    mdp = _check_mdp(mdp)
+    mdp = check_mdp(mdp)
     pi = check_policy(policy, mdp)
     n_episodes = check_positive_int(n_episodes, "n_episodes")
     max_steps = check_positive_int(max_steps, "max_steps")

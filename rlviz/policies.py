@@ -25,6 +25,7 @@ import numpy as np
 from rlviz._validation import as_finite_array, check_positive, check_rng
 
 __all__ = [
+    "check_theta",
     "check_states_actions",
     "softmax_probabilities",
     "softmax_log_prob",
@@ -40,7 +41,8 @@ __all__ = [
 # --------------------------------------------------------------------------- tabular softmax
 
 
-def _as_theta(theta) -> np.ndarray:
+def check_theta(theta) -> np.ndarray:
+    """``theta`` as a finite ``(n_states, n_actions)`` float array of logits."""
     theta = as_finite_array(theta, "theta", ndim_min=2, ndim_max=2)
     if theta.shape[0] < 1 or theta.shape[1] < 1:
         raise ValueError(f"theta must have shape (n_states, n_actions) with both >= 1; got {theta.shape}")
@@ -115,7 +117,7 @@ def softmax_probabilities(theta) -> np.ndarray:
     array([[0.5 , 0.5 ],
            [0.75, 0.25]])
     """
-    theta = _as_theta(theta)
+    theta = check_theta(theta)
     z = np.exp(theta - theta.max(axis=1, keepdims=True))
     return z / z.sum(axis=1, keepdims=True)
 
@@ -145,7 +147,7 @@ def softmax_log_prob(theta, states, actions) -> np.ndarray:
     >>> np.round(softmax_log_prob([[0.0, 0.0]], [0], [1]), 4)
     array([-0.6931])
     """
-    theta = _as_theta(theta)
+    theta = check_theta(theta)
     states, actions = check_states_actions(theta, states, actions)
     top = theta.max(axis=1, keepdims=True)
     log_norm = (top + np.log(np.exp(theta - top).sum(axis=1, keepdims=True)))[:, 0]
@@ -185,7 +187,7 @@ def softmax_score(theta, states, actions) -> np.ndarray:
     array([[[ 0. ,  0. ],
             [ 0.5, -0.5]]])
     """
-    theta = _as_theta(theta)
+    theta = check_theta(theta)
     states, actions = check_states_actions(theta, states, actions)
     pi = softmax_probabilities(theta)
     score = np.zeros(states.shape + theta.shape)
@@ -205,7 +207,7 @@ def sample_softmax_actions(theta, states, *, rng: np.random.Generator) -> np.nda
     >>> sample_softmax_actions([[0.0, 50.0]], [0, 0, 0], rng=np.random.default_rng(0))
     array([1, 1, 1])
     """
-    theta = _as_theta(theta)
+    theta = check_theta(theta)
     rng = check_rng(rng)
     states = _as_indices(states, "states", theta.shape[0], "state")
     cumulative = np.cumsum(softmax_probabilities(theta)[states], axis=-1)

@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive_int, check_probability, check_rng
-from rlviz.mdp import FiniteMDP, _check_mdp, check_policy, sample_episodes, state_values
+from rlviz.mdp import FiniteMDP, check_mdp, check_policy, sample_episodes, state_values
 
 __all__ = [
     "random_walk_mdp",
@@ -29,6 +29,7 @@ __all__ = [
     "instrument_policy",
     "two_trajectory_episodes",
     "death_state_mdp",
+    "with_death_row",
     "effective_horizon",
     "near_far_mdp",
     "DeathStateSample",
@@ -306,7 +307,7 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
     ...             state_values(mdp, policy, gamma=0.9))
     True
     """
-    mdp = _check_mdp(mdp)
+    mdp = check_mdp(mdp)
     gamma = check_probability(gamma, "gamma")
     n, a = mdp.n_states, mdp.n_actions
     live = np.flatnonzero(~mdp.terminal)
@@ -332,7 +333,7 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
     )
 
 
-def _with_death_row(policy: np.ndarray) -> np.ndarray:
+def with_death_row(policy: np.ndarray) -> np.ndarray:
     """A policy of :func:`death_state_mdp`'s MDP: ``policy`` plus a (never used) uniform row for death."""
     policy = np.asarray(policy, dtype=float)
     return np.vstack([policy, np.full((1, policy.shape[1]), 1.0 / policy.shape[1])])
@@ -482,12 +483,12 @@ def sample_death_state_returns(mdp: FiniteMDP, policy, *, gamma: float, n_episod
     >>> sample.discounted_value, round(float(sample.returns.mean()), 1), round(float(sample.lifetimes.mean()), 1)
     (2.0, 2.0, 2.0)
     """
-    mdp = _check_mdp(mdp)
+    mdp = check_mdp(mdp)
     policy = check_policy(policy, mdp)
     gamma = check_probability(gamma, "gamma", open_high=True)
     rng = check_rng(rng)
     dead = death_state_mdp(mdp, gamma=gamma)
-    episodes = sample_episodes(dead, _with_death_row(policy), n_episodes=n_episodes, rng=rng, max_steps=max_steps)
+    episodes = sample_episodes(dead, with_death_row(policy), n_episodes=n_episodes, rng=rng, max_steps=max_steps)
     returns = np.array([e.rewards.sum() for e in episodes])
     lifetimes = np.array([e.rewards.size for e in episodes])
     value = float(mdp.initial_distribution @ state_values(mdp, policy, gamma=gamma))

@@ -61,8 +61,9 @@ import numpy as np
 from rlviz._validation import check_nonnegative, check_positive, check_positive_int, check_probability, check_real
 from rlviz.mdp import FiniteMDP, state_values
 from rlviz.policies import softmax_probabilities
-from rlviz.policy_gradient import _check_mdp_theta, _td_weights, score_weighted_gradient, stack_episodes
-from rlviz.returns import discounted_returns
+from rlviz.episodes import reward_to_go, stack_episodes, td_error_grid
+from rlviz.exact_gradient import check_mdp_theta
+from rlviz.policy_gradient import score_weighted_gradient
 
 __all__ = [
     "STEP",
@@ -254,7 +255,7 @@ def credit_assignment(mdp: FiniteMDP, episode, theta, *, gamma: float, alpha: fl
     >>> result.probability_change["REINFORCE"].tolist()
     [0.0, 0.0]
     """
-    theta = _check_mdp_theta(mdp, theta)
+    theta = check_mdp_theta(mdp, theta)
     pi = softmax_probabilities(theta)
     gamma = check_probability(gamma, "gamma")
     alpha = check_positive(alpha, "alpha")
@@ -262,16 +263,16 @@ def credit_assignment(mdp: FiniteMDP, episode, theta, *, gamma: float, alpha: fl
     values = state_values(mdp, pi, gamma=gamma)
     b = float(mdp.initial_distribution @ values) if baseline is None else check_real(baseline, "baseline")
     discount = gamma ** np.arange(int(batch.lengths[0]))
-    reward_to_go = discounted_returns(batch.rewards[:, 0], gamma=gamma)
-    delta = _td_weights(batch, values, gamma)[:, 0]
+    rtg = reward_to_go(batch, gamma=gamma)[:, 0]
+    delta = td_error_grid(batch, values, gamma=gamma)[:, 0]
     weights = {
-        "REINFORCE": np.full(discount.shape, reward_to_go[0]),
-        "REINFORCE − baseline": discount * (reward_to_go - b),
+        "REINFORCE": np.full(discount.shape, rtg[0]),
+        "REINFORCE − baseline": discount * (rtg - b),
         "advantage": discount * delta,
     }
     states, actions = batch.states[:, 0], batch.actions[:, 0]
     change = {}
     for name, w in weights.items():
-        new_theta = theta + alpha * score_weighted_gradient([episode], theta, [w])
+        new_theta = theta + alpha * score_weighted_gradient(batch, theta, [w])
         change[name] = softmax_probabilities(new_theta)[states, actions] - pi[states, actions]
     return CreditAssignment(states.copy(), actions.copy(), weights, change)

@@ -5,21 +5,19 @@ import pytest
 
 from rlviz.actor_critic import (
     CRITICS,
-    METHODS,
-    BatchActorCritic,
     actor_gradient,
     ascent_step,
     critic_advantages,
-    episodes_to_reach,
     fit_critic,
-    fitted_critic_estimates,
-    learning_curves,
     sample_batch,
     train_actor_critic,
     train_reinforce,
 )
+from rlviz.apps.actor_critic import BatchActorCritic
+from rlviz.exact_gradient import exact_policy_gradient
 from rlviz.mdp import Episode
-from rlviz.policy_gradient import gradient_bias_variance, exact_policy_gradient, td_advantage_gradient
+from rlviz.policy_gradient import td_advantage_gradient
+from rlviz.studies import METHODS, episodes_to_reach, fitted_critic_estimates, gradient_bias_variance, learning_curves
 from rlviz.value_estimation import batch_monte_carlo_values, batch_n_step_values, batch_td_values
 from rlviz.walk_forward import walk_forward_mdp
 
@@ -42,8 +40,10 @@ def test_the_five_steps_come_in_order_with_their_quantities(mdp):
     assert [r.step for r in records] == [1, 2, 3, 4, 5]
     assert len(records[0].quantities["episodes"]) == 6
     assert records[1].quantities["values"].shape == (7,)
-    assert [len(a) for a in records[2].quantities["advantages"]] == [len(e.states) for e in
-                                                                      records[0].quantities["episodes"]]
+    # Step 3's advantages: a (T_max, N) grid like the batch's rewards, one per real step of each episode.
+    episodes, advantages = records[0].quantities["episodes"], records[2].quantities["advantages"]
+    assert advantages.shape == (max(len(e.states) for e in episodes), len(episodes))
+    assert [int(m.sum()) for m in records[2].quantities["mask"].T] == [len(e.states) for e in episodes]
     assert records[3].quantities["gradient"].shape == (7, 2)
     np.testing.assert_allclose(records[4].quantities["theta"], 5.0 * records[3].quantities["gradient"])
     assert learner.iteration == 1 and learner.next_step == 1
@@ -77,7 +77,8 @@ def test_advantages_are_td_errors_and_the_gradient_uses_them(mdp):
     episodes = sample_batch(mdp, np.zeros((7, 2)), n_episodes=12, rng=np.random.default_rng(2))
     values = fit_critic(episodes, 7, critic="monte_carlo", gamma=0.9)
     advantages = critic_advantages(episodes, values, gamma=0.9)
-    for e, a in zip(episodes, advantages):
+    for i, e in enumerate(episodes):
+        a = advantages[:len(e.states), i]                   # episode i's column of the (T_max, N) grid
         next_values = np.append(values[e.states[1:]], 0.0)  # every episode terminates
         np.testing.assert_allclose(a, e.rewards + 0.9 * next_values - values[e.states])
     np.testing.assert_allclose(actor_gradient(episodes, np.zeros((7, 2)), advantages, gamma=0.9),
@@ -87,7 +88,7 @@ def test_advantages_are_td_errors_and_the_gradient_uses_them(mdp):
 def test_truncated_episodes_bootstrap_from_the_critic():
     cut = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 0.0]), False, True, 2)
     advantages = critic_advantages([cut], [0.1, 0.2, 0.7, 0.0], gamma=1.0)
-    np.testing.assert_allclose(advantages[0], [0.1, 0.5])
+    np.testing.assert_allclose(advantages[:, 0], [0.1, 0.5])
 
 
 def test_same_seed_same_curves(mdp):

@@ -5,7 +5,20 @@ import pytest
 
 from rlviz.mdp import Episode, FiniteMDP, sample_episodes, state_values
 from rlviz.policies import softmax_probabilities, softmax_score
+from rlviz.episodes import stack_episodes
+from rlviz.exact_gradient import exact_policy_gradient, policy_objective
 from rlviz.policy_gradient import (
+    constant_baseline_gradient,
+    gae_advantage_gradient,
+    n_step_advantage_gradient,
+    reward_to_go_gradient,
+    score_weighted_gradient,
+    td_advantage_gradient,
+    total_return_gradient,
+    value_baseline_gradient,
+)
+from rlviz.studies import batch_estimates, gradient_bias_variance, gradient_pool
+from rlviz.studies.gradient_pool import (
     CONSTANT_BASELINE,
     GAE_ADVANTAGE,
     N_STEP_ADVANTAGE,
@@ -13,20 +26,6 @@ from rlviz.policy_gradient import (
     TD_ADVANTAGE,
     TOTAL_RETURN,
     VALUE_BASELINE,
-    batch_estimates,
-    gradient_bias_variance,
-    constant_baseline_gradient,
-    exact_policy_gradient,
-    gae_advantage_gradient,
-    gradient_pool,
-    n_step_advantage_gradient,
-    policy_objective,
-    reward_to_go_gradient,
-    score_weighted_gradient,
-    stack_episodes,
-    td_advantage_gradient,
-    total_return_gradient,
-    value_baseline_gradient,
 )
 from rlviz.walk_forward import walk_forward_mdp
 

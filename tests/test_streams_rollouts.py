@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from rlviz.actor_critic import fit_critic, learning_curves, sample_batch
+from rlviz.actor_critic import fit_critic, sample_batch
+from rlviz.studies import learning_curves
 from rlviz.mdp import Episode
 from rlviz.returns import discounted_returns
 from rlviz.streams.rollouts import ROLLOUT_FIELDS, rollout_columns

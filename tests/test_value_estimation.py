@@ -8,6 +8,9 @@ from hypothesis import strategies as st
 import rlviz
 from rlviz.mdp import Episode, sample_episodes, state_values
 from rlviz.problems import random_walk_mdp, random_walk_true_values, two_trajectory_episodes
+from rlviz.online_td import td_prediction, td_prediction_runs
+from rlviz.studies import bias_variance, random_walk_rms_errors
+from rlviz.value_datasets import bootstrapped_dataset, fit_linear_weights, fit_tabular_values, monte_carlo_dataset
 from rlviz.value_estimation import (
     batch_monte_carlo_values,
     batch_monte_carlo_weights,
@@ -15,15 +18,7 @@ from rlviz.value_estimation import (
     batch_n_step_weights,
     batch_td_values,
     batch_td_weights,
-    bias_variance,
-    bootstrapped_dataset,
     certainty_equivalence_values,
-    fit_linear_weights,
-    fit_tabular_values,
-    monte_carlo_dataset,
-    random_walk_rms_errors,
-    td_prediction,
-    td_prediction_runs,
 )
 from tests.test_mdp import random_mdp
 
@@ -481,7 +476,7 @@ def test_bias_variance_rejects_mismatched_states():
 
 
 def test_batch_study_matches_direct_estimates_and_shows_lower_td_variance():
-    from rlviz.value_estimation import random_walk_batch_study
+    from rlviz.studies import random_walk_batch_study
 
     study = random_walk_batch_study(n_episodes=[1, 3, 10], n_seeds=150, rng=np.random.default_rng(0))
     assert study.monte_carlo.shape == study.td.shape == (3, 150, 5)
@@ -497,7 +492,7 @@ def test_batch_study_matches_direct_estimates_and_shows_lower_td_variance():
 
 
 def test_batch_study_rejects_zero_episodes():
-    from rlviz.value_estimation import random_walk_batch_study
+    from rlviz.studies import random_walk_batch_study
 
     with pytest.raises(ValueError, match="n_episodes must be an integer >= 1"):
         random_walk_batch_study(n_episodes=[0, 2], n_seeds=2, rng=np.random.default_rng(0))

@@ -1,23 +1,147 @@
 """A Step button through batch actor-critic's five steps, one at a time.
 
-Each press calls :meth:`rlviz.actor_critic.BatchActorCritic.advance` and shows
-what that step produced (:func:`rlviz.plots.actor_critic.update_actor_critic_steps`);
-a text panel lists the numbers.  Reset starts again from the initial policy
-and seed; the critic can be changed there.
+:class:`BatchActorCritic` performs the steps of :mod:`rlviz.actor_critic`
+one per call, keeping what each produced.  In the app each press calls its
+:meth:`~BatchActorCritic.advance` and shows what that step produced
+(:func:`rlviz.plots.actor_critic.update_actor_critic_steps`); a text panel
+lists the numbers.  Reset starts again from the initial policy and seed; the
+critic can be changed there.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import check_positive_int
-from rlviz.actor_critic import CRITICS, BatchActorCritic, StepRecord
-from rlviz.apps._canvas import canvas_widget
-from rlviz.mdp import FiniteMDP, _check_mdp
-from rlviz.plots.actor_critic import draw_actor_critic_steps, update_actor_critic_steps
-from rlviz.policy_gradient import _check_mdp_theta
+from typing import NamedTuple
 
-__all__ = ["ActorCriticStepper", "describe_step"]
+from rlviz._validation import as_count, check_positive, check_positive_int, check_probability, check_rng
+from rlviz.actor_critic import (
+    CRITICS,
+    actor_gradient,
+    ascent_step,
+    check_critic,
+    critic_advantages,
+    fit_critic,
+    sample_batch,
+)
+from rlviz.apps._canvas import canvas_widget
+from rlviz.exact_gradient import check_mdp_theta, policy_objective
+from rlviz.mdp import FiniteMDP, check_mdp
+from rlviz.plots.actor_critic import draw_actor_critic_steps, update_actor_critic_steps
+
+__all__ = ["STEP_NAMES", "StepRecord", "BatchActorCritic", "ActorCriticStepper", "describe_step"]
+
+#: The five steps, in order, as the lecture's summary names them.
+STEP_NAMES = (
+    "1. sample a batch",
+    "2. fit the critic V",
+    "3. advantages A = r + γV(s') − V(s)",
+    "4. policy gradient",
+    "5. ascent step",
+)
+
+
+class StepRecord(NamedTuple):
+    """What one of the five steps produced.
+
+    Attributes
+    ----------
+    iteration : int
+        Which pass through the five steps (from 0).
+    step : int
+        1 to 5.
+    name : str
+        The step's name (:data:`STEP_NAMES`).
+    quantities : dict
+        The step's outputs: ``episodes`` (1, an :class:`rlviz.EpisodeBatch`),
+        ``values`` (2), ``advantages`` and its ``mask`` (3, a ``(T_max, N)`` grid
+        and the batch's real steps),
+        ``gradient`` (4), ``theta`` and ``objective`` (5).
+    """
+
+    iteration: int
+    step: int
+    name: str
+    quantities: dict
+
+
+class BatchActorCritic:
+    """Batch actor-critic that advances one of the lecture's five steps per call (:mod:`rlviz.actor_critic`).
+
+    One batch passes through: step 1's :class:`rlviz.EpisodeBatch` is what
+    steps 2 to 4 read.
+
+    Parameters
+    ----------
+    mdp : FiniteMDP
+    theta : (S, A) array_like
+        Initial logits (copied).
+    critic : {"monte_carlo", "bootstrapped", "n_step"}
+    gamma : float in [0, 1]
+    alpha : float > 0
+        Learning rate.
+    n_episodes : int
+        Batch size.
+    rng : numpy.random.Generator
+    n : int
+        Steps of the n-step critic.
+
+    Examples
+    --------
+    >>> from rlviz.walk_forward import walk_forward_mdp
+    >>> learner = BatchActorCritic(walk_forward_mdp(3), np.zeros((5, 2)), critic="monte_carlo",
+    ...                            gamma=1.0, alpha=1.0, n_episodes=8, rng=np.random.default_rng(0))
+    >>> [learner.advance().step for _ in range(6)]
+    [1, 2, 3, 4, 5, 1]
+    """
+
+    def __init__(self, mdp: FiniteMDP, theta, *, critic: str, gamma: float, alpha: float,
+                 n_episodes: int, rng: np.random.Generator, n: int = 3):
+        self.mdp = check_mdp(mdp)
+        self.theta = check_mdp_theta(mdp, theta).copy()
+        self.critic = check_critic(critic)
+        self.gamma = check_probability(gamma, "gamma")
+        self.alpha = check_positive(alpha, "alpha")
+        self.n_episodes = as_count(n_episodes, "n_episodes")
+        self.rng = check_rng(rng)
+        self.n = as_count(n, "n")
+        self.iteration = 0
+        self.next_step = 1
+        self.current: dict = {}
+
+    def advance(self) -> StepRecord:
+        """Perform the next of the five steps and return what it produced."""
+        step, q = self.next_step, self.current
+        if step == 1:
+            q.clear()
+            q["episodes"] = sample_batch(self.mdp, self.theta, n_episodes=self.n_episodes, rng=self.rng)
+            out = {"episodes": q["episodes"]}
+        elif step == 2:
+            q["values"] = fit_critic(q["episodes"], self.mdp.n_states, critic=self.critic,
+                                     gamma=self.gamma, n=self.n)
+            out = {"values": q["values"]}
+        elif step == 3:
+            q["advantages"] = critic_advantages(q["episodes"], q["values"], gamma=self.gamma)
+            out = {"advantages": q["advantages"], "mask": q["episodes"].mask}
+        elif step == 4:
+            q["gradient"] = actor_gradient(q["episodes"], self.theta, q["advantages"], gamma=self.gamma)
+            out = {"gradient": q["gradient"]}
+        else:
+            self.theta = ascent_step(self.theta, q["gradient"], alpha=self.alpha)
+            out = {"theta": self.theta.copy(),
+                   "objective": policy_objective(self.mdp, self.theta, gamma=self.gamma)}
+        record = StepRecord(self.iteration, step, STEP_NAMES[step - 1], out)
+        if step == 5:
+            self.iteration += 1
+        self.next_step = step % 5 + 1
+        return record
+
+    def run_iteration(self) -> list:
+        """Finish the current pass through the five steps; return their records."""
+        records = [self.advance()]
+        while self.next_step != 1:
+            records.append(self.advance())
+        return records
 
 
 def describe_step(record: StepRecord, mdp: FiniteMDP) -> str:
@@ -42,7 +166,7 @@ def describe_step(record: StepRecord, mdp: FiniteMDP) -> str:
     if "values" in q:
         lines.append("V̂: " + ", ".join(f"{mdp.state_names[s]} {q['values'][s]:.3f}" for s in live))
     if "advantages" in q:
-        flat = np.concatenate(q["advantages"])
+        flat = q["advantages"][q["mask"]]      # the real steps of the (T_max, N) grid
         lines.append(f"Â over {flat.size} steps: {int((flat > 0).sum())} > 0, {int((flat < 0).sum())} < 0, "
                      f"range [{flat.min():+.3f}, {flat.max():+.3f}]")
     if "gradient" in q:
@@ -84,8 +208,8 @@ class ActorCriticStepper:
         import ipywidgets as widgets
         import matplotlib.pyplot as plt
 
-        self.mdp = _check_mdp(mdp)
-        self.theta0 = _check_mdp_theta(mdp, np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else theta)
+        self.mdp = check_mdp(mdp)
+        self.theta0 = check_mdp_theta(mdp, np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else theta)
         self.options = dict(gamma=gamma, alpha=alpha, n_episodes=n_episodes, n=n)
         self.seed = check_positive_int(seed, "seed", minimum=0)
         self.state_rows = state_rows

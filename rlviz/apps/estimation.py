@@ -14,7 +14,7 @@ import numpy as np
 
 from rlviz.apps._canvas import canvas_widget
 from rlviz.plots.estimation import plot_bias_variance, update_bias_variance
-from rlviz.value_estimation import BatchStudy
+from rlviz.studies import BatchStudy
 
 __all__ = ["BiasVarianceApp"]
 
@@ -44,7 +44,7 @@ class BiasVarianceApp:
 
     Examples
     --------
-    >>> from rlviz.value_estimation import random_walk_batch_study
+    >>> from rlviz.studies import random_walk_batch_study
     >>> study = random_walk_batch_study(n_episodes=[1, 4], n_seeds=30, rng=np.random.default_rng(0))
     >>> app = BiasVarianceApp(study)
     >>> sorted(app.update(n_episodes=4))

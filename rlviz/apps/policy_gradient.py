@@ -16,8 +16,8 @@ from rlviz._validation import as_finite_array, check_positive_int
 from rlviz.apps._canvas import canvas_widget
 from rlviz.plots.policy_gradient import (_histogram_edges, component_label, draw_variance_lab,
                                          redraw_variance_lab, show_variance_lab_frame, variance_lab_frame)
-from rlviz.policy_gradient import (CONSTANT_BASELINE, REWARD_TO_GO, TD_ADVANTAGE, TOTAL_RETURN,
-                                   VALUE_BASELINE, GradientPool, batch_estimates)
+from rlviz.studies.gradient_pool import (CONSTANT_BASELINE, REWARD_TO_GO, TD_ADVANTAGE, TOTAL_RETURN,
+                                         VALUE_BASELINE, GradientPool, batch_estimates)
 
 __all__ = ["BASELINE_CHOICES", "GradientVarianceLab"]
 

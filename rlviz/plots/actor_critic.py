@@ -8,7 +8,7 @@ r"""Drawing batch actor-critic: the five steps' quantities, and learning curves.
 * :func:`draw_learning_curves` -- expected return against episodes sampled,
   mean over seeds with a band, one curve per method.
 
-The quantities come from :class:`rlviz.actor_critic.BatchActorCritic`.
+The quantities come from :class:`rlviz.apps.actor_critic.BatchActorCritic`.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 
 from rlviz.mdp import FiniteMDP, state_values
 from rlviz.policies import softmax_probabilities
-from rlviz.policy_gradient import exact_policy_gradient
+from rlviz.exact_gradient import exact_policy_gradient
 
 __all__ = [
     "METHOD_COLORS",
@@ -153,13 +153,14 @@ def _highlight(artists: ActorCriticStepArtists, key: str | None) -> None:
 
 
 def _draw_batch(artists: ActorCriticStepArtists, episodes, advantages=None) -> None:
+    """Draw the batch's episodes; ``advantages`` is the ``(T_max, N)`` grid of step 3 (or None)."""
     ax = artists.axes["batch"]
     for artist in artists.batch_artists:
         artist.remove()
     artists.batch_artists = []
     n = len(episodes)
     spread = 0.3
-    limit = max((np.max(np.abs(a)) for a in advantages), default=1.0) if advantages is not None else 1.0
+    limit = float(np.max(np.abs(advantages))) if advantages is not None else 1.0
     limit = max(limit, 1e-6)
     for i, episode in enumerate(episodes):
         jitter = (i / max(n - 1, 1) - 0.5) * spread
@@ -170,7 +171,8 @@ def _draw_batch(artists: ActorCriticStepArtists, episodes, advantages=None) -> N
         if advantages is None:
             dots = ax.scatter(t[:-1], y[:-1], s=14, color="0.35", zorder=2)
         else:
-            dots = ax.scatter(t[:-1], y[:-1], s=22, c=advantages[i], cmap=ADVANTAGE_CMAP, vmin=-limit, vmax=limit,
+            dots = ax.scatter(t[:-1], y[:-1], s=22, c=advantages[:len(episode.states), i], cmap=ADVANTAGE_CMAP,
+                              vmin=-limit, vmax=limit,
                               zorder=2, edgecolors="black", linewidths=0.3)
         artists.batch_artists.append(dots)
         # The episode's end: the terminal state it entered.
@@ -186,9 +188,9 @@ def update_actor_critic_steps(artists: ActorCriticStepArtists, record, learner) 
     Parameters
     ----------
     artists : ActorCriticStepArtists
-    record : rlviz.actor_critic.StepRecord
+    record : rlviz.apps.actor_critic.StepRecord
         The step just performed.
-    learner : rlviz.actor_critic.BatchActorCritic
+    learner : rlviz.apps.actor_critic.BatchActorCritic
         Its state after that step (for the batch and the current policy).
     """
     q, live = record.quantities, artists.live

@@ -21,8 +21,8 @@ import dataclasses
 import matplotlib.pyplot as plt
 import numpy as np
 
-from rlviz.mdp import FiniteMDP, _check_mdp, _policy_matrices, check_policy, state_values
-from rlviz.problems import _with_death_row, death_state_mdp, effective_horizon
+from rlviz.mdp import FiniteMDP, check_mdp, policy_matrices, check_policy, state_values
+from rlviz.problems import with_death_row, death_state_mdp, effective_horizon
 
 __all__ = ["DiscountFigure", "plot_discount_as_death", "update_discount_as_death", "policy_transition_matrix"]
 
@@ -38,8 +38,8 @@ def policy_transition_matrix(mdp: FiniteMDP, policy) -> np.ndarray:
     >>> policy_transition_matrix(random_walk_mdp(1), np.ones((3, 1)))[1]
     array([0.5, 0. , 0.5])
     """
-    mdp = _check_mdp(mdp)
-    return _policy_matrices(mdp, check_policy(policy, mdp))[0]
+    mdp = check_mdp(mdp)
+    return policy_matrices(mdp, check_policy(policy, mdp))[0]
 
 
 @dataclasses.dataclass
@@ -115,7 +115,7 @@ def plot_discount_as_death(mdp: FiniteMDP, policies: dict, samples: dict, *, gam
     ax_matrix, ax_values, ax_life = fig.subplots(1, 3, gridspec_kw={"width_ratios": [1.0, 1.1, 1.1]})
 
     dead = death_state_mdp(mdp, gamma=gamma)
-    matrix = policy_transition_matrix(dead, _with_death_row(policies[matrix_policy]))
+    matrix = policy_transition_matrix(dead, with_death_row(policies[matrix_policy]))
     image = ax_matrix.imshow(matrix, cmap="Blues", vmin=0, vmax=1)
     names = dead.state_names
     ax_matrix.set_xticks(range(len(names)), names, rotation=45, ha="right", fontsize=8)
@@ -177,7 +177,7 @@ def update_discount_as_death(figure: DiscountFigure, samples: dict, *, gamma: fl
     0.1
     """
     dead = death_state_mdp(figure.mdp, gamma=gamma)
-    matrix = policy_transition_matrix(dead, _with_death_row(figure.policies[figure.matrix_policy]))
+    matrix = policy_transition_matrix(dead, with_death_row(figure.policies[figure.matrix_policy]))
     figure.image.set_data(matrix)
     for i, row in enumerate(figure.cell_texts):
         for j, text in enumerate(row):

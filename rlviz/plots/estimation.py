@@ -15,7 +15,7 @@ import dataclasses
 import matplotlib.pyplot as plt
 import numpy as np
 
-from rlviz.value_estimation import BatchStudy, bias_variance
+from rlviz.studies import BatchStudy, bias_variance
 
 __all__ = [
     "MC_COLOUR",
@@ -129,7 +129,7 @@ def plot_bias_variance(study: BatchStudy, *, index: int = 0, state: int | None =
 
     Examples
     --------
-    >>> from rlviz.value_estimation import random_walk_batch_study
+    >>> from rlviz.studies import random_walk_batch_study
     >>> study = random_walk_batch_study(n_episodes=[1, 5], n_seeds=20, rng=np.random.default_rng(0))
     >>> plot = plot_bias_variance(study, index=1)
     >>> len(plot.ax_variance.lines)   # MC, TD and the marker of the chosen size
@@ -199,7 +199,7 @@ def update_bias_variance(plot: BiasVariancePlot, index: int) -> None:
 
     Examples
     --------
-    >>> from rlviz.value_estimation import random_walk_batch_study
+    >>> from rlviz.studies import random_walk_batch_study
     >>> study = random_walk_batch_study(n_episodes=[1, 5], n_seeds=20, rng=np.random.default_rng(0))
     >>> plot = plot_bias_variance(study, index=0)
     >>> update_bias_variance(plot, 1)

@@ -24,7 +24,8 @@ from typing import NamedTuple
 import matplotlib.pyplot as plt
 import numpy as np
 
-from rlviz.policy_gradient import TOTAL_RETURN, gradient_bias_variance
+from rlviz.studies import gradient_bias_variance
+from rlviz.studies.gradient_pool import TOTAL_RETURN
 
 __all__ = [
     "ESTIMATOR_COLORS",

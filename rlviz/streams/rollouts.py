@@ -29,8 +29,7 @@ from typing import Sequence
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_probability
-from rlviz.policy_gradient import _gae_weights, _td_weights, _values_on_grid, stack_episodes
-from rlviz.returns import discounted_returns
+from rlviz.episodes import gae_advantage_grid, reward_to_go, stack_episodes, td_error_grid
 
 __all__ = [
     "APPLICATION_ID",
@@ -64,7 +63,7 @@ def rollout_columns(episodes: Sequence, values, *, gamma: float, lambda_: float 
 
     Parameters
     ----------
-    episodes : sequence of Episode
+    episodes : EpisodeBatch or sequence of Episode
     values : (S,) array_like
         The critic :math:`V(s)` (exact or fitted).
     gamma : float in [0, 1]
@@ -101,11 +100,10 @@ def rollout_columns(episodes: Sequence, values, *, gamma: float, lambda_: float 
         "state": batch.states.astype(float),
         "action": batch.actions.astype(float),
         "reward": batch.rewards,
-        # Padding rewards are 0, so the discounted sum down each padded column is the reward-to-go.
-        "return": discounted_returns(batch.rewards, gamma=gamma),
-        "value": _values_on_grid(batch, values),
-        "td_error": _td_weights(batch, values, gamma),
-        "advantage": _gae_weights(batch, values, gamma, lambda_),
+        "return": reward_to_go(batch, gamma=gamma),
+        "value": batch.values_on_grid(values),
+        "td_error": td_error_grid(batch, values, gamma=gamma),
+        "advantage": gae_advantage_grid(batch, values, gamma=gamma, lambda_=lambda_),
     }
     # Column-major selection of the real steps: episode after episode.
     mask = batch.mask.T

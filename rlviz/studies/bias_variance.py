@@ -1,0 +1,190 @@
+r"""Bias and variance of estimators, measured over many independent datasets or batches.
+
+Two measurements of the same decomposition, for two uses:
+
+* :func:`bias_variance` -- value estimates of every state from many datasets:
+  the squared bias and the (population) variance per state, averaged over the
+  states, so that :math:`\mathrm{MSE} = \mathrm{bias}^2 + \mathrm{variance}`
+  holds exactly (the lecture's Monte Carlo against bootstrapping);
+* :func:`gradient_bias_variance` -- gradient estimates from many batches: the
+  bias vector against the exact gradient with a confidence test of
+  unbiasedness (standard errors from the sample variance), and the total
+  variance of one batch's estimate (the variance lab of the policy gradients).
+
+They are kept as two functions because they answer different questions (how
+large is the error, against: is there any bias at all), with different
+variance estimators; both read one estimate per dataset along axis 0 (or -2).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from rlviz._validation import as_finite_array, check_probability, check_same_shape
+
+__all__ = ["BiasVariance", "bias_variance", "GradientBiasVariance", "gradient_bias_variance"]
+
+
+class BiasVariance(NamedTuple):
+    r"""Error decomposition of an estimator over independent datasets, averaged over states.
+
+    Attributes
+    ----------
+    bias_squared : ndarray
+        Mean over states of :math:`(E[\hat V(s)] - v(s))^2`.
+    variance : ndarray
+        Mean over states of :math:`\mathrm{Var}[\hat V(s)]`.
+    mse : ndarray
+        Mean squared error, ``bias_squared + variance``.
+    rmse : ndarray
+        Its square root.
+    """
+
+    bias_squared: np.ndarray
+    variance: np.ndarray
+    mse: np.ndarray
+    rmse: np.ndarray
+
+
+def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
+    r"""Bias squared, variance and mean squared error of estimates over datasets.
+
+    Parameters
+    ----------
+    estimates : (..., n_datasets, n_states) array_like
+        One estimate of every state from each independent dataset (seed).
+    true_values : (n_states,) array_like
+    where : bool array_like of the estimates' shape, optional
+        Use only these estimates (e.g. the datasets that visited the state, so
+        that the 0 given to unvisited states does not count as bias).  A state
+        with fewer than two estimates left is skipped in the average over states.
+
+    Returns
+    -------
+    BiasVariance
+        Each field of shape ``estimates.shape[:-2]``, averaged over states.
+
+    Notes
+    -----
+    Per state, over the datasets (population variance, so the identity is exact):
+
+    .. math:: E\big[(\hat V - v)^2\big] = \big(E[\hat V] - v\big)^2 + \mathrm{Var}[\hat V].
+
+    Examples
+    --------
+    >>> bias_variance([[1.0, 0.0], [3.0, 0.0]], [1.0, 0.0])
+    BiasVariance(bias_squared=np.float64(0.5), variance=np.float64(0.5), mse=np.float64(1.0), rmse=np.float64(1.0))
+    """
+    estimates = as_finite_array(estimates, "estimates", ndim_min=2)
+    true_values = as_finite_array(true_values, "true_values", ndim_min=1, ndim_max=1)
+    if estimates.shape[-1] != true_values.shape[0]:
+        raise ValueError(f"estimates must end in an axis of n_states = {true_values.shape[0]}; "
+                         f"got shape {estimates.shape}")
+    if where is None:
+        weight = np.ones_like(estimates)
+    else:
+        mask = np.asarray(where)
+        if mask.dtype != bool:
+            raise TypeError(f"where must be an array of bool; got dtype {mask.dtype}")
+        check_same_shape(estimates, "estimates", mask, "where")
+        weight = mask.astype(float)
+    count = weight.sum(axis=-2)                                   # (..., n_states)
+    usable = count >= 2
+    safe = np.maximum(count, 1)
+    mean = (weight * estimates).sum(axis=-2) / safe
+    variance = (weight * (estimates - mean[..., None, :]) ** 2).sum(axis=-2) / safe
+    bias_squared = (mean - true_values) ** 2
+    n_usable = np.maximum(usable.sum(axis=-1), 1)
+    bias_squared = np.where(usable, bias_squared, 0.0).sum(axis=-1) / n_usable
+    variance = np.where(usable, variance, 0.0).sum(axis=-1) / n_usable
+    mse = bias_squared + variance
+    return BiasVariance(bias_squared, variance, mse, np.sqrt(mse))
+
+
+class GradientBiasVariance(NamedTuple):
+    """Bias and variance of one estimator, measured over many batches.
+
+    Attributes
+    ----------
+    bias : (S, A) ndarray
+        Mean estimate minus the exact gradient.
+    standard_error : (S, A) ndarray
+        Standard error of the mean estimate.
+    max_z : float
+        Largest :math:`|\\text{bias}| / \\text{standard error}` over components.
+    unbiased : bool
+        ``max_z`` below the two-sided critical value at ``confidence``, with a
+        Bonferroni correction over the components that vary.
+    total_variance : float
+        Trace of the covariance of one batch's estimate (sum of the components'
+        variances).
+    bias_norm : float
+        Euclidean norm of ``bias``.
+    n_batches : int
+    """
+
+    bias: np.ndarray
+    standard_error: np.ndarray
+    max_z: float
+    unbiased: bool
+    total_variance: float
+    bias_norm: float
+    n_batches: int
+
+
+def gradient_bias_variance(estimates, exact, *, confidence: float = 0.99) -> GradientBiasVariance:
+    """Measure one estimator's bias (with a confidence test) and variance.
+
+    Parameters
+    ----------
+    estimates : (n_batches, ...) array_like
+        One gradient estimate per independent batch.
+    exact : (...) array_like
+        The exact gradient.
+    confidence : float in (0, 1)
+        Family-wise confidence of the unbiasedness test.
+
+    Returns
+    -------
+    GradientBiasVariance
+
+    Notes
+    -----
+    Component :math:`k` is unbiased at level :math:`1 - c` when
+    :math:`|\\bar g_k - g_k| \\le z \\, s_k / \\sqrt{B}` with :math:`B` batches,
+    :math:`s_k` the sample standard deviation and :math:`z` the normal quantile
+    :math:`\\Phi^{-1}(1 - (1 - c)/(2K))` for the :math:`K` components that vary.
+    Components that never vary (states never visited) must match exactly.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> result = gradient_bias_variance(1.0 + rng.standard_normal((4000, 2)), [1.0, 1.0])
+    >>> result.unbiased, round(result.total_variance, 1)
+    (True, 2.0)
+    """
+    from scipy.stats import norm
+
+    estimates = as_finite_array(estimates, "estimates", ndim_min=1)
+    exact = as_finite_array(exact, "exact")
+    if estimates.shape[1:] != exact.shape:
+        raise ValueError(f"estimates must have shape (n_batches,) + exact.shape = (n, {exact.shape}); "
+                         f"got {estimates.shape}")
+    n_batches = estimates.shape[0]
+    if n_batches < 2:
+        raise ValueError(f"estimates must hold at least 2 batches; got {n_batches}")
+    confidence = check_probability(confidence, "confidence", open_low=True, open_high=True)
+    bias = estimates.mean(axis=0) - exact
+    std = estimates.std(axis=0, ddof=1)
+    standard_error = std / np.sqrt(n_batches)
+    varies = standard_error > 1e-12 * (1.0 + np.abs(exact))
+    z = np.zeros_like(bias)
+    z[varies] = np.abs(bias[varies]) / standard_error[varies]
+    n_varying = max(int(varies.sum()), 1)
+    z_critical = norm.ppf(1.0 - (1.0 - confidence) / (2 * n_varying))
+    exact_where_constant = np.allclose(bias[~varies], 0.0, atol=1e-9)
+    max_z = float(z.max()) if z.size else 0.0
+    return GradientBiasVariance(bias, standard_error, max_z, bool(max_z <= z_critical and exact_where_constant),
+                        float((std**2).sum()), float(np.linalg.norm(bias)), n_batches)
