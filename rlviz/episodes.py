@@ -28,7 +28,7 @@ import dataclasses
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, as_numeric_array
+from rlviz._validation import as_numeric_array, as_real_array, refuse_bool_or_complex
 from rlviz.mdp import Episode
 from rlviz.returns import discounted_returns, gae_advantages, n_step_returns, td_errors
 
@@ -189,6 +189,7 @@ def _fields(episode, where: str, require_actions: bool):
         raise ValueError(f"{where} states must be 1-D; got shape {states.shape}")
     if states.size and states.dtype.kind not in "iu":
         raise TypeError(f"{where} states must be integer state indices; got dtype {states.dtype}")
+    refuse_bool_or_complex(rewards, f"{where} rewards")
     rewards = as_numeric_array(rewards, f"{where} rewards")       # finiteness: checked once, on the batch
     if rewards.ndim != 1:
         raise ValueError(f"{where} rewards must be 1-D; got shape {rewards.shape}")
@@ -368,7 +369,7 @@ def as_step_weights(batch: EpisodeBatch, weights, name: str) -> np.ndarray:
     array) for a wrong shape or a non-finite weight.
     """
     if isinstance(weights, np.ndarray) and weights.ndim == 2:
-        grid = as_finite_array(weights, name)
+        grid = as_real_array(weights, name)
         if grid.shape != batch.states.shape:
             raise ValueError(f"{name} must have shape (T_max, N) = {batch.states.shape}; got {grid.shape}")
         return grid  # padding steps are masked out by the estimators
@@ -378,7 +379,7 @@ def as_step_weights(batch: EpisodeBatch, weights, name: str) -> np.ndarray:
         raise ValueError(f"{name} must hold one array per episode ({batch.n_episodes}); got {len(weights)}")
     grid = np.zeros(batch.states.shape)
     for i, w in enumerate(weights):
-        w = as_finite_array(w, f"{name}[{i}]", ndim_min=1, ndim_max=1)
+        w = as_real_array(w, f"{name}[{i}]", ndim_min=1, ndim_max=1)
         if w.shape != (batch.lengths[i],):
             raise ValueError(f"{name}[{i}] must have the episode's length {batch.lengths[i]}; got {w.shape}")
         grid[: batch.lengths[i], i] = w

@@ -31,7 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability, check_rng
+from rlviz._validation import as_count, as_real_array, check_probability, check_rng
 
 __all__ = [
     "FiniteMDP",
@@ -115,7 +115,7 @@ class FiniteMDP:
     transition_rewards: np.ndarray | None = None
 
     def __post_init__(self):
-        p = as_finite_array(self.transitions, "transitions", ndim_min=3, ndim_max=3)
+        p = as_real_array(self.transitions, "transitions", ndim_min=3, ndim_max=3)
         n_states, n_actions, n_next = p.shape
         if n_states == 0 or n_actions == 0:
             raise ValueError(f"transitions must have at least one state and one action; got shape {p.shape}")
@@ -124,10 +124,10 @@ class FiniteMDP:
                 f"transitions must have shape (S, A, S); got {p.shape} (last axis {n_next} != {n_states})"
             )
         _check_rows_sum_to_one(p, "transitions", "rows transitions[s, a]")
-        r = as_finite_array(self.rewards, "rewards", ndim_min=2, ndim_max=2)
+        r = as_real_array(self.rewards, "rewards", ndim_min=2, ndim_max=2)
         if r.shape != (n_states, n_actions):
             raise ValueError(f"rewards must have shape (S, A) = {(n_states, n_actions)}; got {r.shape}")
-        mu = as_finite_array(self.initial_distribution, "initial_distribution", ndim_min=1, ndim_max=1)
+        mu = as_real_array(self.initial_distribution, "initial_distribution", ndim_min=1, ndim_max=1)
         if mu.shape != (n_states,):
             raise ValueError(f"initial_distribution must have shape ({n_states},); got {mu.shape}")
         _check_rows_sum_to_one(mu, "initial_distribution", "entries")
@@ -176,7 +176,7 @@ class FiniteMDP:
         array([[1.],
                [0.]])
         """
-        p = as_finite_array(transitions, "transitions", ndim_min=3, ndim_max=3)
+        p = as_real_array(transitions, "transitions", ndim_min=3, ndim_max=3)
         tr = _transition_rewards(transition_rewards, p.shape)
         return cls(p, (p * tr).sum(axis=-1), initial_distribution, transition_rewards=tr, **kwargs)
 
@@ -192,7 +192,7 @@ class FiniteMDP:
 
 
 def _transition_rewards(transition_rewards, shape: tuple) -> np.ndarray:
-    tr = as_finite_array(transition_rewards, "transition_rewards", ndim_min=3, ndim_max=3)
+    tr = as_real_array(transition_rewards, "transition_rewards", ndim_min=3, ndim_max=3)
     if tr.shape != shape:
         raise ValueError(f"transition_rewards must have shape {shape}; got {tr.shape}")
     return tr
@@ -229,7 +229,7 @@ def check_policy(policy, mdp: FiniteMDP, name: str = "policy") -> np.ndarray:
         ...
     ValueError: policy rows policy[s] must sum to 1; the one at index (0,) sums to 0.6
     """
-    pi = as_finite_array(policy, name, ndim_min=2, ndim_max=2)
+    pi = as_real_array(policy, name, ndim_min=2, ndim_max=2)
     if pi.shape != (mdp.n_states, mdp.n_actions):
         raise ValueError(f"{name} must have shape (S, A) = {(mdp.n_states, mdp.n_actions)}; got {pi.shape}")
     _check_rows_sum_to_one(pi, name, f"rows {name}[s]")
@@ -528,8 +528,8 @@ def sample_episodes(mdp: FiniteMDP, policy, *, n_episodes: int, rng: np.random.G
     """
     mdp = check_mdp(mdp)
     pi = check_policy(policy, mdp)
-    n_episodes = check_positive_int(n_episodes, "n_episodes")
-    max_steps = check_positive_int(max_steps, "max_steps")
+    n_episodes = as_count(n_episodes, "n_episodes")
+    max_steps = as_count(max_steps, "max_steps")
     rng = check_rng(rng)
     cum_pi = np.cumsum(pi, axis=1)
     cum_p = np.cumsum(mdp.transitions, axis=2)

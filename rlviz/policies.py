@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_rng
+from rlviz._validation import as_real_array, check_positive, check_rng
 
 __all__ = [
     "check_theta",
@@ -43,7 +43,7 @@ __all__ = [
 
 def check_theta(theta) -> np.ndarray:
     """``theta`` as a finite ``(n_states, n_actions)`` float array of logits."""
-    theta = as_finite_array(theta, "theta", ndim_min=2, ndim_max=2)
+    theta = as_real_array(theta, "theta", ndim_min=2, ndim_max=2)
     if theta.shape[0] < 1 or theta.shape[1] < 1:
         raise ValueError(f"theta must have shape (n_states, n_actions) with both >= 1; got {theta.shape}")
     return theta
@@ -221,8 +221,8 @@ def sample_softmax_actions(theta, states, *, rng: np.random.Generator) -> np.nda
 
 
 def _as_weights_features(weights, features) -> tuple[np.ndarray, np.ndarray]:
-    weights = as_finite_array(weights, "weights", ndim_min=1, ndim_max=1)
-    features = as_finite_array(features, "features", ndim_min=1)
+    weights = as_real_array(weights, "weights", ndim_min=1, ndim_max=1)
+    features = as_real_array(features, "features", ndim_min=1)
     if features.shape[-1] != weights.shape[0]:
         raise ValueError(
             f"features' last axis must have length len(weights) = {weights.shape[0]}; "
@@ -235,7 +235,7 @@ def _gaussian_residuals(weights, features, actions, sigma) -> tuple[np.ndarray, 
     """``(a - w^T phi(s), features, sigma)``, with every argument checked."""
     weights, features = _as_weights_features(weights, features)
     sigma = check_positive(sigma, "sigma")
-    actions = as_finite_array(actions, "actions")
+    actions = as_real_array(actions, "actions")
     mean = features @ weights
     if actions.shape != mean.shape:
         raise ValueError(f"actions must have shape {mean.shape} (one per feature row); got {actions.shape}")

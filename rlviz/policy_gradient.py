@@ -58,7 +58,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability
+from rlviz._validation import as_count, as_real_array, check_probability
 from rlviz.episodes import (
     as_step_weights,
     discount_grid,
@@ -118,7 +118,7 @@ def _prepare(episodes, theta, gamma):
 
 def as_state_values(values, n_states: int) -> np.ndarray:
     """A critic ``values[s]`` checked against the number of states."""
-    values = as_finite_array(values, "values", ndim_min=1, ndim_max=1)
+    values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
     if values.shape != (n_states,):
         raise ValueError(f"values must have shape (n_states,) = ({n_states},); got {values.shape}")
     return values
@@ -278,7 +278,7 @@ def constant_baseline_gradient(episodes, theta, *, gamma: float,
     if baseline is None:
         b = leave_one_out_mean(returns[0])[None, :]
     else:
-        b = as_finite_array(baseline, "baseline", ndim_max=0)
+        b = as_real_array(baseline, "baseline", ndim_max=0)
     weights = discount_grid(batch, gamma) * (returns - b)
     return per_episode_gradients(batch, pi, weights).mean(axis=0)
 
@@ -414,7 +414,7 @@ def n_step_advantage_gradient(episodes, theta, values, *, gamma: float, n: int) 
     """
     theta, gamma, batch, pi = _prepare(episodes, theta, gamma)
     values = as_state_values(values, theta.shape[0])
-    n = check_positive_int(n, "n")
+    n = as_count(n, "n")
     weights = discount_grid(batch, gamma) * n_step_advantage_grid(batch, values, gamma=gamma, n=n)
     return per_episode_gradients(batch, pi, weights).mean(axis=0)
 

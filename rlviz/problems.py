@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability, check_rng
+from rlviz._validation import as_count, as_real_array, check_probability, check_rng
 from rlviz.mdp import FiniteMDP, check_mdp, check_policy, sample_episodes, state_values
 
 __all__ = [
@@ -38,7 +38,7 @@ __all__ = [
 
 
 def _check_odd_states(n_states) -> int:
-    n_states = check_positive_int(n_states, "n_states")
+    n_states = as_count(n_states, "n_states")
     if n_states % 2 == 0:
         raise ValueError(f"n_states must be odd (the walk starts in the middle state); got {n_states}")
     return n_states
@@ -171,7 +171,7 @@ def instrument_mdp(*, days: int = 30, learn_probability: float = 0.1) -> FiniteM
     >>> mdp.rewards[0]
     array([0. , 0. , 0.1])
     """
-    days = check_positive_int(days, "days")
+    days = as_count(days, "days")
     p = check_probability(learn_probability, "learn_probability")
     can_play, month_over = days, days + 1
     size = days + 2
@@ -223,7 +223,7 @@ def instrument_policy(*, practise: float, tv: float = 0.0, days: int = 30) -> np
     tv = check_probability(tv, "tv")
     if practise + tv > 1.0 + 1e-12:
         raise ValueError(f"practise + tv must be at most 1; got {practise} + {tv}")
-    days = check_positive_int(days, "days")
+    days = as_count(days, "days")
     policy = np.full((days + 2, 3), 1.0 / 3.0)
     policy[:days] = [max(0.0, 1.0 - practise - tv), tv, practise]
     return policy
@@ -410,9 +410,9 @@ def near_far_mdp(*, distance: int = 4, near_reward: float = 1.0, far_reward: flo
     ...  for g in (0.5, 0.95)]
     [False, True]
     """
-    distance = check_positive_int(distance, "distance")
-    near_reward = float(as_finite_array(near_reward, "near_reward", ndim_max=0))
-    far_reward = float(as_finite_array(far_reward, "far_reward", ndim_max=0))
+    distance = as_count(distance, "distance")
+    near_reward = float(as_real_array(near_reward, "near_reward", ndim_max=0))
+    far_reward = float(as_real_array(far_reward, "far_reward", ndim_max=0))
     size = distance + 1
     transitions = np.zeros((size, 2, size))
     rewards = np.zeros((size, 2))

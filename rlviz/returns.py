@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability, check_same_shape
+from rlviz._validation import as_count, as_real_array, check_probability, check_same_shape
 
 __all__ = [
     "discounted_returns",
@@ -104,12 +104,19 @@ def _segmented_discounted_sum(x: np.ndarray, discount: float, ends: np.ndarray |
     """
     if ends is None:
         return _reverse_discounted_cumsum(x, discount), None
+    # Overflow (finite rewards summing past 1.8e308) is refused by the callers
+    # (_finite_sums), so the inf - inf it leads to here needs no warning.
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _segmented_sum(x, discount, ends)
+
+
+def _segmented_sum(x: np.ndarray, discount: float, ends: np.ndarray):
     shape = x.shape
     if x.size == 0:                                     # a batch axis of length 0
         return np.zeros(shape), np.zeros(shape, dtype=np.int32)
     if x.ndim > 1:
         # Lay every column out one after the other (time last, then flattened):
-        # each column's last step is an episode end (checked by _Episodes), so
+        # each column's last step is an episode end (checked by _episode_ends), so
         # the columns are just more episodes of one long sequence.
         x = np.moveaxis(x, 0, -1).reshape(-1)
         ends = np.moveaxis(ends, 0, -1).reshape(-1)
@@ -148,7 +155,7 @@ def _segmented_discounted_sum(x: np.ndarray, discount: float, ends: np.ndarray |
 # ----------------------------------------------------------------------------
 
 def _as_rewards(rewards) -> np.ndarray:
-    rewards = as_finite_array(rewards, "rewards", ndim_min=1)
+    rewards = as_real_array(rewards, "rewards", ndim_min=1)
     if rewards.shape[0] == 0:
         raise ValueError(
             f"rewards must contain at least one step (time is axis 0); got shape {rewards.shape}"
@@ -157,7 +164,7 @@ def _as_rewards(rewards) -> np.ndarray:
 
 
 def _as_like_rewards(x, name: str, rewards: np.ndarray) -> np.ndarray:
-    arr = as_finite_array(x, name)
+    arr = as_real_array(x, name)
     check_same_shape(rewards, "rewards", arr, name)
     return arr
 
@@ -175,64 +182,46 @@ def _as_flag(flag, name: str, rewards: np.ndarray) -> np.ndarray:
     return arr
 
 
-class _Episodes:
-    """Where episodes end, and how.
+def _episode_ends(rewards: np.ndarray, terminated, truncated):
+    """Checked ``(terminated, truncated)`` flags of the rewards' shape, or ``(None, None)``.
 
-    ``ends`` is None for the simple convention (one episode per column,
-    terminating at the last step); otherwise ``ends = terminated | truncated``.
+    ``(None, None)`` is the simple convention (one episode per column,
+    terminating at the last step).  Otherwise both are bool arrays, never true
+    at the same step, and every column ends with one of them.
     """
+    if terminated is None and truncated is None:
+        return None, None
+    term = (_as_flag(terminated, "terminated", rewards) if terminated is not None
+            else np.zeros(rewards.shape, dtype=bool))
+    trunc = (_as_flag(truncated, "truncated", rewards) if truncated is not None
+             else np.zeros(rewards.shape, dtype=bool))
+    both = term & trunc
+    if both.any():
+        first = tuple(int(i) for i in np.argwhere(both)[0])
+        raise ValueError(
+            f"terminated and truncated are both true at {int(both.sum())} step(s) (first at index "
+            f"{first}): an episode ends either by termination (no bootstrap) or by truncation "
+            "(bootstrap from next_values), not both"
+        )
+    if not (term[-1] | trunc[-1]).all():
+        raise ValueError(
+            "the last step of the rollout must end an episode: mark it terminated (no bootstrap) or "
+            "truncated (bootstrap from next_values[-1] = V(s_T)); "
+            f"in {int((~(term[-1] | trunc[-1])).sum())} column(s) it is neither"
+        )
+    return term, trunc
 
-    def __init__(self, rewards, terminated, truncated):
-        self.shape = rewards.shape
-        if terminated is None and truncated is None:
-            self.ends = None
-            self._terminated = None
-            self._truncated = None
-            return
-        term = (_as_flag(terminated, "terminated", rewards) if terminated is not None
-                else np.zeros(rewards.shape, dtype=bool))
-        trunc = (_as_flag(truncated, "truncated", rewards) if truncated is not None
-                 else np.zeros(rewards.shape, dtype=bool))
-        both = term & trunc
-        if both.any():
-            first = tuple(int(i) for i in np.argwhere(both)[0])
-            raise ValueError(
-                f"terminated and truncated are both true at {int(both.sum())} step(s) (first at index "
-                f"{first}): an episode ends either by termination (no bootstrap) or by truncation "
-                "(bootstrap from next_values), not both"
-            )
-        ends = term | trunc
-        if not ends[-1].all():
-            raise ValueError(
-                "the last step of the rollout must end an episode: mark it terminated (no bootstrap) or "
-                "truncated (bootstrap from next_values[-1] = V(s_T)); "
-                f"in {int((~ends[-1]).sum())} column(s) it is neither"
-            )
-        self.ends = ends
-        self._terminated = term
-        self._truncated = trunc
 
-    @property
-    def any_truncated(self) -> bool:
-        return self._truncated is not None and bool(self._truncated.any())
+def _ends(terminated, truncated):
+    return None if terminated is None else terminated | truncated
 
-    @property
-    def truncated(self) -> np.ndarray:
-        if self._truncated is None:
-            return np.zeros(self.shape, dtype=bool)
-        return self._truncated
 
-    @property
-    def terminated(self) -> np.ndarray:
-        if self._terminated is None:
-            terminated = np.zeros(self.shape, dtype=bool)
-            terminated[-1] = True
-            return terminated
-        return self._terminated
+def _any(flags) -> bool:
+    return flags is not None and bool(flags.any())
 
 
 def _next_state_values(values: np.ndarray | None, next_values, rewards: np.ndarray,
-                       episodes: _Episodes) -> np.ndarray | None:
+                       truncated) -> np.ndarray | None:
     """V(s_{t+1}) for every step: ``next_values`` if given, else ``values`` shifted by one.
 
     The shifted default leaves a 0 on the last row and, at a terminated step,
@@ -241,7 +230,7 @@ def _next_state_values(values: np.ndarray | None, next_values, rewards: np.ndarr
     """
     if next_values is not None:
         return _as_like_rewards(next_values, "next_values", rewards)
-    if episodes.any_truncated:
+    if _any(truncated):
         raise ValueError(
             "next_values is required when truncated has a true entry: it gives V(s_{t+1}), the value "
             "of the state an episode was cut in, to bootstrap from"
@@ -253,7 +242,7 @@ def _next_state_values(values: np.ndarray | None, next_values, rewards: np.ndarr
     return shifted
 
 
-def _one_step_targets(rewards: np.ndarray, next_state: np.ndarray, gamma: float, episodes: _Episodes,
+def _one_step_targets(rewards: np.ndarray, next_state: np.ndarray, gamma: float, terminated, truncated,
                       *, inside_weight: float = 1.0) -> np.ndarray:
     """``r_t + gamma * w_t * V(s_{t+1})``: w_t is ``inside_weight`` inside an episode,
     1 where it is truncated and 0 where it terminates.
@@ -262,27 +251,42 @@ def _one_step_targets(rewards: np.ndarray, next_state: np.ndarray, gamma: float,
     ends are sparse, so they are fixed up by index rather than by dense masks.
     """
     targets = (gamma * inside_weight) * next_state
-    if episodes.ends is None:
+    if terminated is None:
         targets[-1] = 0.0
     else:
         if inside_weight != 1.0:
-            cut = np.nonzero(episodes.truncated)
+            cut = np.nonzero(truncated)
             targets[cut] = gamma * next_state[cut]
-        targets[np.nonzero(episodes.terminated)] = 0.0
-    targets += rewards
+        targets[np.nonzero(terminated)] = 0.0
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused by _finite_sums
+        targets += rewards
     return targets
 
 
 def _with_truncation_bootstrap(rewards: np.ndarray, next_state: np.ndarray, gamma: float,
-                               episodes: _Episodes) -> np.ndarray:
+                               truncated: np.ndarray) -> np.ndarray:
     """``rewards`` with ``gamma * V(s_{t+1})`` added where an episode is truncated.
 
     The bootstrap then enters every discounted sum that reaches the cut as one
     more (discounted) reward.  Episode ends are sparse, so index them.
     """
-    cut = np.nonzero(episodes.truncated)
+    cut = np.nonzero(truncated)
     x = rewards.copy()
-    x[cut] += gamma * next_state[cut]
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused by _finite_sums
+        x[cut] += gamma * next_state[cut]
+    return x
+
+
+def _finite_sums(x: np.ndarray, *values) -> np.ndarray:
+    """``x``, or a ``ValueError`` naming the inputs when finite input summed past the float range.
+
+    ``values`` are the value arrays that entered the sums (None if absent):
+    the message names them too unless they are all zero.
+    """
+    if not np.isfinite(x).all():
+        names = "rewards and values" if any(v is not None and np.any(v) for v in values) else "rewards"
+        raise ValueError(f"{names} are too large: the discounted sums overflow the float range "
+                         f"(|sum| > {np.finfo(float).max:.3g}); rescale them")
     return x
 
 
@@ -291,14 +295,15 @@ def _checked_rollout(rewards, values, gamma, terminated, truncated):
     rewards = _as_rewards(rewards)
     values = _as_like_rewards(values, "values", rewards)
     gamma = check_probability(gamma, "gamma")
-    return rewards, values, gamma, _Episodes(rewards, terminated, truncated)
+    return (rewards, values, gamma) + _episode_ends(rewards, terminated, truncated)
 
 
 def _td_errors(rewards: np.ndarray, values: np.ndarray, next_state: np.ndarray, gamma: float,
-               episodes: _Episodes) -> np.ndarray:
+               terminated, truncated) -> np.ndarray:
     """``r_t + gamma V(s_{t+1}) - V(s_t)``, no bootstrap after a termination."""
-    deltas = _one_step_targets(rewards, next_state, gamma, episodes)
-    deltas -= values
+    deltas = _one_step_targets(rewards, next_state, gamma, terminated, truncated)
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused by _finite_sums
+        deltas -= values
     return deltas
 
 
@@ -357,14 +362,14 @@ def discounted_returns(rewards, *, gamma, terminated=None, truncated=None, next_
     """
     rewards = _as_rewards(rewards)
     gamma = check_probability(gamma, "gamma")
-    episodes = _Episodes(rewards, terminated, truncated)
+    terminated, truncated = _episode_ends(rewards, terminated, truncated)
     x = rewards
-    if next_values is not None or episodes.any_truncated:
-        next_state = _next_state_values(None, next_values, rewards, episodes)
-        if episodes.any_truncated:
-            x = _with_truncation_bootstrap(rewards, next_state, gamma, episodes)
-    returns, _ = _segmented_discounted_sum(x, gamma, episodes.ends)
-    return returns
+    if next_values is not None or _any(truncated):
+        next_state = _next_state_values(None, next_values, rewards, truncated)
+        if _any(truncated):
+            x = _with_truncation_bootstrap(rewards, next_state, gamma, truncated)
+    returns, _ = _segmented_discounted_sum(x, gamma, _ends(terminated, truncated))
+    return _finite_sums(returns)
 
 
 def td_errors(rewards, values, *, gamma, terminated=None, truncated=None, next_values=None):
@@ -406,9 +411,10 @@ def td_errors(rewards, values, *, gamma, terminated=None, truncated=None, next_v
     >>> td_errors([0.0, 1.0], [0.5, 0.8], gamma=1.0)
     array([0.3, 0.2])
     """
-    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
-    next_state = _next_state_values(values, next_values, rewards, episodes)
-    return _td_errors(rewards, values, next_state, gamma, episodes)
+    rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
+    next_state = _next_state_values(values, next_values, rewards, truncated)
+    deltas = _td_errors(rewards, values, next_state, gamma, terminated, truncated)
+    return _finite_sums(deltas, values, next_state)
 
 
 def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None, next_values=None):
@@ -463,12 +469,12 @@ def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None
     >>> n_step_returns(rewards, values, gamma=1.0, n=4)    # the Monte Carlo return
     array([10.,  9.,  7.,  4.])
     """
-    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
-    n = check_positive_int(n, "n")
+    rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
+    n = as_count(n, "n")
     n_steps = rewards.shape[0]
     discount_n = gamma ** n
 
-    if episodes.ends is None:
+    if terminated is None:
         # One episode per column: G_t is the Monte Carlo return, and for t + n < T
         # the window of n rewards ends inside the episode.
         returns = _reverse_discounted_cumsum(rewards, gamma)
@@ -477,24 +483,26 @@ def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None
                 bootstrap = values[n:]
             else:
                 bootstrap = _as_like_rewards(next_values, "next_values", rewards)[n - 1:-1]
-            returns[:-n] += discount_n * (bootstrap - returns[n:])
-        return returns
+            with np.errstate(over="ignore", invalid="ignore"):     # overflow: refused below
+                returns[:-n] += discount_n * (bootstrap - returns[n:])
+        return _finite_sums(returns, values, next_values)
 
-    next_state = _next_state_values(values, next_values, rewards, episodes)
+    next_state = _next_state_values(values, next_values, rewards, truncated)
     x = rewards
-    if episodes.any_truncated:
-        x = _with_truncation_bootstrap(rewards, next_state, gamma, episodes)
+    if _any(truncated):
+        x = _with_truncation_bootstrap(rewards, next_state, gamma, truncated)
     # Segmented returns: each step's Monte Carlo return within its own episode,
     # with the truncation bootstrap included.  Where the window of n rewards
     # reaches the episode's last step, that is already the n-step target.
-    returns, steps_to_end = _segmented_discounted_sum(x, gamma, episodes.ends)
+    returns, steps_to_end = _segmented_discounted_sum(x, gamma, _ends(terminated, truncated))
     if n < n_steps:
         # Where the window of n rewards ends inside the episode:
         # G_{t:t+n} = G_t - gamma^n G_{t+n} + gamma^n V(s_{t+n}).
-        correction = next_state[n - 1:-1] - returns[n:]
-        correction *= discount_n
-        np.add(returns[:-n], correction, out=returns[:-n], where=steps_to_end[:-n] >= n)
-    return returns
+        with np.errstate(over="ignore", invalid="ignore"):     # overflow: refused below
+            correction = next_state[n - 1:-1] - returns[n:]
+            correction *= discount_n
+            np.add(returns[:-n], correction, out=returns[:-n], where=steps_to_end[:-n] >= n)
+    return _finite_sums(returns, values, next_state)
 
 
 def lambda_returns(rewards, values, *, gamma, lambda_, terminated=None, truncated=None, next_values=None):
@@ -545,15 +553,16 @@ def lambda_returns(rewards, values, *, gamma, lambda_, terminated=None, truncate
     >>> lambda_returns([0.0, 0.0, 1.0], [0.5, 0.5, 0.5], gamma=1.0, lambda_=0.5)
     array([0.625, 0.75 , 1.   ])
     """
-    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
+    rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
     lambda_ = check_probability(lambda_, "lambda_")
-    next_state = _next_state_values(values, next_values, rewards, episodes)
+    next_state = _next_state_values(values, next_values, rewards, truncated)
     # V(s_{t+1}) enters step t's term with weight 1 - lambda inside an episode,
     # 1 where it is truncated (the recursion is cut: the rest is all bootstrap)
     # and 0 where it terminates.
-    step_targets = _one_step_targets(rewards, next_state, gamma, episodes, inside_weight=1.0 - lambda_)
-    returns, _ = _segmented_discounted_sum(step_targets, gamma * lambda_, episodes.ends)
-    return returns
+    step_targets = _one_step_targets(rewards, next_state, gamma, terminated, truncated,
+                                     inside_weight=1.0 - lambda_)
+    returns, _ = _segmented_discounted_sum(step_targets, gamma * lambda_, _ends(terminated, truncated))
+    return _finite_sums(returns, values, next_state)
 
 
 def gae_advantages(rewards, values, *, gamma, lambda_, terminated=None, truncated=None, next_values=None):
@@ -598,9 +607,9 @@ def gae_advantages(rewards, values, *, gamma, lambda_, terminated=None, truncate
     >>> gae_advantages([0.0, 0.0, 1.0], [0.5, 0.5, 0.5], gamma=1.0, lambda_=0.5)
     array([0.125, 0.25 , 0.5  ])
     """
-    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
+    rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
     lambda_ = check_probability(lambda_, "lambda_")
-    next_state = _next_state_values(values, next_values, rewards, episodes)
-    deltas = _td_errors(rewards, values, next_state, gamma, episodes)
-    advantages, _ = _segmented_discounted_sum(deltas, gamma * lambda_, episodes.ends)
-    return advantages
+    next_state = _next_state_values(values, next_values, rewards, truncated)
+    deltas = _td_errors(rewards, values, next_state, gamma, terminated, truncated)
+    advantages, _ = _segmented_discounted_sum(deltas, gamma * lambda_, _ends(terminated, truncated))
+    return _finite_sums(advantages, values, next_state)

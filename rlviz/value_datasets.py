@@ -26,9 +26,8 @@ import numpy as np
 
 from rlviz._validation import (
     as_count,
-    as_finite_array,
+    as_real_array,
     check_nonnegative,
-    check_positive_int,
     check_probability,
 )
 from rlviz.episodes import EpisodeBatch, as_episode_batch
@@ -178,7 +177,7 @@ def bootstrapped_dataset(episodes, values, *, gamma: float, n: int = 1) -> tuple
     >>> bootstrapped_dataset([([0, 1], [0.0, -1.0])], [5.0, 0.0], gamma=1.0)
     (array([0, 1]), array([ 0., -1.]))
     """
-    values = as_finite_array(values, "values", ndim_min=1, ndim_max=1)
+    values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
     gamma = check_probability(gamma, "gamma")
     n = as_count(n, "n")
     parts = n_step_target_parts(as_episode_batch(episodes, values.shape[0]), gamma=gamma, n=n)
@@ -212,7 +211,7 @@ def fit_tabular_values(states, targets, n_states: int) -> np.ndarray:
     """
     n_states = as_count(n_states, "n_states")
     states = as_state_indices(states, n_states, "states")
-    targets = as_finite_array(targets, "targets", ndim_min=1, ndim_max=1)
+    targets = as_real_array(targets, "targets", ndim_min=1, ndim_max=1)
     if targets.shape != states.shape:
         raise ValueError(f"states and targets must have the same length; got {states.size} and {targets.size}")
     return tabular_means(states, targets, np.zeros(n_states))
@@ -263,8 +262,8 @@ def fit_linear_weights(inputs, targets) -> np.ndarray:
     >>> fit_linear_weights([[1.0, 0.0], [1.0, 1.0]], [1.0, 3.0])
     array([1., 2.])
     """
-    inputs = as_finite_array(inputs, "inputs", ndim_min=2, ndim_max=2)
-    targets = as_finite_array(targets, "targets", ndim_min=1, ndim_max=1)
+    inputs = as_real_array(inputs, "inputs", ndim_min=2, ndim_max=2)
+    targets = as_real_array(targets, "targets", ndim_min=1, ndim_max=1)
     if inputs.shape[0] != targets.shape[0]:
         raise ValueError(f"inputs and targets must have the same length; got {inputs.shape[0]} "
                          f"and {targets.shape[0]}")
@@ -287,7 +286,7 @@ def as_initial_values(initial_values, n_states: int) -> np.ndarray:
     """``initial_values`` as an ``(n_states,)`` array (zeros for None), checked."""
     if initial_values is None:
         return np.zeros(n_states)
-    initial = as_finite_array(initial_values, "initial_values", ndim_min=1, ndim_max=1)
+    initial = as_real_array(initial_values, "initial_values", ndim_min=1, ndim_max=1)
     if initial.shape != (n_states,):
         raise ValueError(f"initial_values must have shape ({n_states},); got {initial.shape}")
     return initial

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_count, as_real_array, check_positive_int, check_probability
+from rlviz._validation import as_count, as_real_array, check_probability
 from rlviz.episodes import as_episode_batch
 from rlviz.mdp import FiniteMDP, state_values
 from rlviz.value_datasets import (

@@ -58,7 +58,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import check_nonnegative, check_positive, check_positive_int, check_probability, check_real
+from rlviz._validation import as_count, check_nonnegative, check_positive, check_probability, check_real
 from rlviz.mdp import FiniteMDP, state_values
 from rlviz.policies import softmax_probabilities
 from rlviz.episodes import reward_to_go, stack_episodes, td_error_grid
@@ -90,7 +90,7 @@ def walk_forward_state_names(n_positions: int) -> tuple[str, ...]:
     >>> walk_forward_state_names(2)
     ('0 steps', '1 step', 'goal', 'fallen')
     """
-    n_positions = check_positive_int(n_positions, "n_positions")
+    n_positions = as_count(n_positions, "n_positions")
     names = tuple(f"{k} step" + ("" if k == 1 else "s") for k in range(n_positions))
     return names + ("goal", "fallen")
 
@@ -103,7 +103,7 @@ def walk_forward_rows(n_positions: int) -> np.ndarray:
     >>> walk_forward_rows(3)
     array([ 0.,  1.,  2.,  3., -1.])
     """
-    n_positions = check_positive_int(n_positions, "n_positions")
+    n_positions = as_count(n_positions, "n_positions")
     return np.append(np.arange(n_positions + 1, dtype=float), -1.0)
 
 
@@ -144,7 +144,7 @@ def walk_forward_mdp(n_positions: int = 5, *, p_step: float = 0.85, p_lunge: flo
     >>> mdp.rewards[2].round(2).tolist()  # expected reward of the last move
     [0.85, 0.45]
     """
-    n_positions = check_positive_int(n_positions, "n_positions")
+    n_positions = as_count(n_positions, "n_positions")
     p_step = check_probability(p_step, "p_step")
     p_lunge = check_probability(p_lunge, "p_lunge")
     if not p_lunge < p_step**2:

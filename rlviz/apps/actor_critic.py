@@ -14,7 +14,7 @@ import numpy as np
 
 from typing import NamedTuple
 
-from rlviz._validation import as_count, check_positive, check_positive_int, check_probability, check_rng
+from rlviz._validation import as_count, check_positive, check_probability, check_rng
 from rlviz.actor_critic import (
     CRITICS,
     actor_gradient,
@@ -211,7 +211,7 @@ class ActorCriticStepper:
         self.mdp = check_mdp(mdp)
         self.theta0 = check_mdp_theta(mdp, np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else theta)
         self.options = dict(gamma=gamma, alpha=alpha, n_episodes=n_episodes, n=n)
-        self.seed = check_positive_int(seed, "seed", minimum=0)
+        self.seed = as_count(seed, "seed", minimum=0)
         self.state_rows = state_rows
         self.learner = self._new_learner(critic)
         self.records: list = []

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rlviz._validation import check_positive_int
+from rlviz._validation import as_count
 
 __all__ = ["bias_variance_table"]
 
@@ -23,7 +23,7 @@ def bias_variance_table(results: dict, *, digits: int = 4) -> str:
     estimator   max |z|  unbiased   |bias|  total variance
     noise          0.93  yes         0.04            2.00
     """
-    digits = check_positive_int(digits, "digits")
+    digits = as_count(digits, "digits")
     width = max([len("estimator")] + [len(name) for name in results])
     lines = [f"{'estimator':<{width}}   max |z|  unbiased   |bias|  total variance"]
     for name, r in results.items():

@@ -28,7 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_probability
+from rlviz._validation import as_real_array, check_probability
 from rlviz.episodes import gae_advantage_grid, reward_to_go, stack_episodes, td_error_grid
 
 __all__ = [
@@ -92,7 +92,7 @@ def rollout_columns(episodes: Sequence, values, *, gamma: float, lambda_: float 
     >>> columns["return"].tolist(), columns["td_error"].tolist(), columns["advantage"].tolist()
     ([1.0, 1.0], [0.25, 0.25], [0.5, 0.25])
     """
-    values = as_finite_array(values, "values", ndim_min=1, ndim_max=1)
+    values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
     gamma = check_probability(gamma, "gamma")
     lambda_ = check_probability(lambda_, "lambda_")
     batch = stack_episodes(episodes, values.shape[0], None)
@@ -188,7 +188,7 @@ def log_training_curves(rec, curves: dict, episodes, *, entity: str = "training"
     palette = [[127, 127, 127], [23, 190, 207], [31, 119, 180], [214, 39, 40], [148, 103, 189],
                [255, 127, 14], [44, 160, 44]]
     for i, (method, runs) in enumerate(curves.items()):
-        runs = as_finite_array(runs, f"curves[{method!r}]", ndim_min=2, ndim_max=2)
+        runs = as_real_array(runs, f"curves[{method!r}]", ndim_min=2, ndim_max=2)
         if runs.shape[1] != episodes.size:
             raise ValueError(f"curves[{method!r}] must have {episodes.size} columns (one per point of "
                              f"episodes); got shape {runs.shape}")

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_count, as_finite_array, check_positive_int, check_real, check_rng
+from rlviz._validation import as_count, as_real_array, check_real, check_rng
 from rlviz.actor_critic import (
     actor_gradient,
     check_critic,
@@ -72,7 +72,7 @@ def learning_curves(mdp: FiniteMDP, *, seeds, gamma: float, alpha: float, n_epis
     for name in methods:
         if name not in METHODS:
             raise ValueError(f"methods must be among {list(METHODS)}; got {name!r}")
-    seeds = [check_positive_int(s, "seeds", minimum=0) for s in seeds]
+    seeds = [as_count(s, "seeds", minimum=0) for s in seeds]
     if not seeds:
         raise ValueError("seeds must hold at least one seed")
     curves = {}
@@ -110,8 +110,8 @@ def episodes_to_reach(objective, episodes, *, target: float) -> float:
     >>> episodes_to_reach([0.1, 0.2], [0, 10], target=0.6)
     inf
     """
-    objective = as_finite_array(objective, "objective")
-    episodes = as_finite_array(episodes, "episodes")
+    objective = as_real_array(objective, "objective")
+    episodes = as_real_array(episodes, "episodes")
     target = check_real(target, "target")
     if objective.shape != episodes.shape or objective.ndim != 1:
         raise ValueError(f"objective and episodes must be 1-d of one length; got {objective.shape} "

@@ -22,7 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_probability, check_same_shape
+from rlviz._validation import as_real_array, check_probability, check_same_shape
 
 __all__ = ["BiasVariance", "bias_variance", "GradientBiasVariance", "gradient_bias_variance"]
 
@@ -77,8 +77,8 @@ def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
     >>> bias_variance([[1.0, 0.0], [3.0, 0.0]], [1.0, 0.0])
     BiasVariance(bias_squared=np.float64(0.5), variance=np.float64(0.5), mse=np.float64(1.0), rmse=np.float64(1.0))
     """
-    estimates = as_finite_array(estimates, "estimates", ndim_min=2)
-    true_values = as_finite_array(true_values, "true_values", ndim_min=1, ndim_max=1)
+    estimates = as_real_array(estimates, "estimates", ndim_min=2)
+    true_values = as_real_array(true_values, "true_values", ndim_min=1, ndim_max=1)
     if estimates.shape[-1] != true_values.shape[0]:
         raise ValueError(f"estimates must end in an axis of n_states = {true_values.shape[0]}; "
                          f"got shape {estimates.shape}")
@@ -167,8 +167,8 @@ def gradient_bias_variance(estimates, exact, *, confidence: float = 0.99) -> Gra
     """
     from scipy.stats import norm
 
-    estimates = as_finite_array(estimates, "estimates", ndim_min=1)
-    exact = as_finite_array(exact, "exact")
+    estimates = as_real_array(estimates, "estimates", ndim_min=1)
+    exact = as_real_array(exact, "exact")
     if estimates.shape[1:] != exact.shape:
         raise ValueError(f"estimates must have shape (n_batches,) + exact.shape = (n, {exact.shape}); "
                          f"got {estimates.shape}")

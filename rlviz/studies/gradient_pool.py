@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import check_positive_int, check_probability
+from rlviz._validation import as_count, check_probability
 from rlviz.episodes import (
     discount_grid,
     gae_advantage_grid,
@@ -117,7 +117,7 @@ def gradient_pool(episodes, theta, values, *, gamma: float, n: int = 2,
     batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
     pi = softmax_probabilities(theta)
     values = as_state_values(values, theta.shape[0])
-    n = check_positive_int(n, "n")
+    n = as_count(n, "n")
     lambda_ = check_probability(lambda_, "lambda_")
     discounts = discount_grid(batch, gamma)
     rtg = reward_to_go(batch, gamma=gamma)
@@ -168,10 +168,10 @@ def batch_estimates(pool: GradientPool, *, batch_size: int, max_batches: int | N
     """
     if not isinstance(pool, GradientPool):
         raise TypeError(f"pool must be a GradientPool (from gradient_pool), not {type(pool).__name__}")
-    batch_size = check_positive_int(batch_size, "batch_size")
+    batch_size = as_count(batch_size, "batch_size")
     n_batches = pool.n_episodes // batch_size
     if max_batches is not None:
-        n_batches = min(n_batches, check_positive_int(max_batches, "max_batches"))
+        n_batches = min(n_batches, as_count(max_batches, "max_batches"))
     if n_batches < 1:
         raise ValueError(f"batch_size must be at most the pool's {pool.n_episodes} episodes; got {batch_size}")
     used = n_batches * batch_size

@@ -17,7 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_count, check_positive_int, check_rng
+from rlviz._validation import as_count, check_rng
 from rlviz.episodes import as_episode_batch
 from rlviz.mdp import sample_episodes
 from rlviz.problems import random_walk_mdp, random_walk_true_values
@@ -76,7 +76,7 @@ def random_walk_rms_errors(*, alpha, n, rng: np.random.Generator, n_runs: int = 
     n_episodes = as_count(n_episodes, "n_episodes")
     n_values = np.asarray(n)
     for value in np.atleast_1d(n_values).tolist():
-        check_positive_int(value, "n")
+        as_count(value, "n")
     alphas, _ = as_step_sizes(alpha)
     mdp = random_walk_mdp(n_states)
     true_values = random_walk_true_values(n_states)
