@@ -30,7 +30,13 @@ import numpy as np
 
 from rlviz._validation import as_numeric_array, as_real_array, refuse_bool_or_complex
 from rlviz.mdp import Episode
-from rlviz.returns import discounted_returns, gae_advantages, n_step_returns, td_errors
+from rlviz.discounted_sums import (
+    n_step_sums,
+    refuse_overflow,
+    reverse_discounted_cumsum,
+    segmented_discounted_sum,
+    td_error_sums,
+)
 
 __all__ = [
     "EpisodeBatch",
@@ -321,40 +327,41 @@ def stack_episodes(episodes, n_states: int, n_actions: int | None) -> EpisodeBat
 
 
 # ----------------------------------------------------------------------------
-# The lecture's per-step quantities on a batch (unchecked: the batch and the
-# critic are checked where they enter)
+# The lecture's per-step quantities on a batch.  Unchecked: the batch and the
+# critic are checked where they enter, so these call the kernels of
+# rlviz.discounted_sums directly (the tests check them against rlviz.returns).
 # ----------------------------------------------------------------------------
 
 def reward_to_go(batch: EpisodeBatch, *, gamma: float) -> np.ndarray:
-    r""":math:`G_t = \sum_{t' \ge t} \gamma^{t'-t} r_{t'}` on the grid.
+    r""":math:`G_t = \sum_{t' \ge t} \gamma^{t'-t} r_{t'}` on the grid (:func:`rlviz.discounted_returns`).
 
     Padding rewards are 0, so the discounted sum down each padded column is
     each episode's reward-to-go on its real steps (a truncated episode counts
     the rewards it saw: there is no critic to bootstrap from).
     """
-    return discounted_returns(batch.rewards, gamma=gamma)
+    return refuse_overflow(reverse_discounted_cumsum(batch.rewards, gamma))
 
 
 def td_error_grid(batch: EpisodeBatch, values: np.ndarray, *, gamma: float) -> np.ndarray:
     r""":math:`\delta_t = r_t + \gamma V(s_{t+1}) - V(s_t)` on the grid (the lecture's summary, step 3)."""
     v_t, v_next, terminated, truncated = batch.bootstrap_arrays(values)
-    return td_errors(batch.rewards, v_t, gamma=gamma, terminated=terminated, truncated=truncated,
-                     next_values=v_next)
+    return refuse_overflow(td_error_sums(batch.rewards, v_t, v_next, gamma, terminated, truncated), values)
 
 
 def n_step_advantage_grid(batch: EpisodeBatch, values: np.ndarray, *, gamma: float, n: int) -> np.ndarray:
-    r""":math:`G_{t:t+n} - V(s_t)` on the grid (the lecture, "N-step Returns")."""
+    r""":math:`G_{t:t+n} - V(s_t)` on the grid (the lecture, "N-step Returns"; :func:`rlviz.n_step_returns`)."""
     v_t, v_next, terminated, truncated = batch.bootstrap_arrays(values)
-    targets = n_step_returns(batch.rewards, v_t, gamma=gamma, n=n, terminated=terminated,
-                             truncated=truncated, next_values=v_next)
-    return targets - v_t
+    targets = n_step_sums(batch.rewards, v_next, gamma, min(n, batch.rewards.shape[0]), terminated, truncated)
+    return refuse_overflow(targets - v_t, values)
 
 
 def gae_advantage_grid(batch: EpisodeBatch, values: np.ndarray, *, gamma: float, lambda_: float) -> np.ndarray:
-    r""":math:`\hat A^{\mathrm{GAE}(\gamma, \lambda)}_t` on the grid (Schulman et al. 2016, eq. 16)."""
+    r""":math:`\hat A^{\mathrm{GAE}(\gamma, \lambda)}_t` on the grid (Schulman et al. 2016, eq. 16;
+    :func:`rlviz.gae_advantages`)."""
     v_t, v_next, terminated, truncated = batch.bootstrap_arrays(values)
-    return gae_advantages(batch.rewards, v_t, gamma=gamma, lambda_=lambda_, terminated=terminated,
-                          truncated=truncated, next_values=v_next)
+    deltas = td_error_sums(batch.rewards, v_t, v_next, gamma, terminated, truncated)
+    advantages, _ = segmented_discounted_sum(deltas, gamma * lambda_, terminated | truncated)
+    return refuse_overflow(advantages, values)
 
 
 def discount_grid(batch: EpisodeBatch, gamma: float) -> np.ndarray:

@@ -43,6 +43,15 @@ from __future__ import annotations
 import numpy as np
 
 from rlviz._validation import as_count, as_real_array, check_probability, check_same_shape
+from rlviz.discounted_sums import (
+    n_step_sums,
+    one_step_targets,
+    refuse_overflow,
+    reverse_discounted_cumsum,
+    segmented_discounted_sum,
+    td_error_sums,
+    with_truncation_bootstrap,
+)
 
 __all__ = [
     "discounted_returns",
@@ -51,103 +60,6 @@ __all__ = [
     "lambda_returns",
     "gae_advantages",
 ]
-
-
-# ----------------------------------------------------------------------------
-# The vectorised core: a discounted sum to the end of each episode
-# ----------------------------------------------------------------------------
-
-def _reverse_discounted_cumsum(x: np.ndarray, discount: float) -> np.ndarray:
-    """``z_t = x_t + discount * z_{t+1}`` to the end of the array (axis 0).
-
-    This is the first-order recursive filter ``1 / (1 - discount q^{-1})`` run
-    over the time-reversed sequence; with ``0 <= discount <= 1`` its pole lies in
-    the closed unit disc, so the recursion is stable (errors do not grow).  The
-    result is a fresh array (a reversed view of ``lfilter``'s output, which
-    nothing else references), so the caller's input is never aliased.
-    """
-    # Imported here, not at the top: scipy.signal pulls in scipy.stats and
-    # would triple the time of `import rlviz` for lessons that never need it.
-    from scipy.signal import lfilter
-
-    return lfilter([1.0], [1.0, -discount], x[::-1], axis=0)[::-1]
-
-
-def _segmented_discounted_sum(x: np.ndarray, discount: float, ends: np.ndarray | None):
-    r"""Discounted sums that restart at every episode end.
-
-    Returns ``(y, steps_to_end)`` with
-
-    .. math:: y_t = \sum_{j=t}^{e(t)} c^{\,j-t} x_j ,
-
-    where :math:`e(t)` is the last step of the episode that step ``t`` belongs to
-    (the first ``j >= t`` with ``ends[j]``) and :math:`c` is ``discount``;
-    ``steps_to_end`` is :math:`e(t) - t` (None when ``ends`` is None, which
-    means one episode per column ending at the last step).
-
-    Why this method: a constant-coefficient filter cannot reset at episode
-    ends, so the filter runs once over the whole rollout, giving
-    :math:`z_t = \sum_{j \ge t} c^{j-t} x_j`, and the part that leaked in from
-    later episodes is subtracted exactly:
-
-    .. math:: y_t = z_t - c^{\,e(t)-t+1} z_{e(t)+1}.
-
-    The power has a positive exponent, so it only ever underflows (harmlessly,
-    towards 0) and never overflows, unlike the shortcut
-    :math:`c^{t} \cdot \mathrm{cumsum}(c^{-t} x)`, which overflows after a few
-    thousand steps.  Each step is corrected once, from its own episode's end,
-    so the rounding error is a few ulps of :math:`|z|` whatever the number of
-    episodes (an impulse correction fed back through a second filter pass would
-    be faster, but accumulates one such error per later episode when
-    :math:`c = 1`).  No Python loop runs over time: one ``lfilter`` pass and a
-    few ``np.repeat`` over the episode ends.
-    """
-    if ends is None:
-        return _reverse_discounted_cumsum(x, discount), None
-    # Overflow (finite rewards summing past 1.8e308) is refused by the callers
-    # (_finite_sums), so the inf - inf it leads to here needs no warning.
-    with np.errstate(over="ignore", invalid="ignore"):
-        return _segmented_sum(x, discount, ends)
-
-
-def _segmented_sum(x: np.ndarray, discount: float, ends: np.ndarray):
-    shape = x.shape
-    if x.size == 0:                                     # a batch axis of length 0
-        return np.zeros(shape), np.zeros(shape, dtype=np.int32)
-    if x.ndim > 1:
-        # Lay every column out one after the other (time last, then flattened):
-        # each column's last step is an episode end (checked by _episode_ends), so
-        # the columns are just more episodes of one long sequence.
-        x = np.moveaxis(x, 0, -1).reshape(-1)
-        ends = np.moveaxis(ends, 0, -1).reshape(-1)
-    z = _reverse_discounted_cumsum(x, discount)
-    last_steps = np.flatnonzero(ends)                   # e for every episode, in order
-    lengths = np.diff(last_steps, prepend=-1)
-    # z just after each episode's end (0 after the last one).
-    after_end = np.zeros(len(last_steps))
-    after_end[:-1] = z[last_steps[:-1] + 1]
-    # int32 where it fits: these index arrays are as long as the rollout, and
-    # the whole function is memory-bound.
-    index_type = np.int32 if len(x) < 2**31 else np.intp
-    steps_to_end = np.repeat(last_steps.astype(index_type), lengths)
-    steps_to_end -= np.arange(len(x), dtype=index_type)
-    if discount == 1.0:
-        z -= np.repeat(after_end, lengths)
-    elif discount > 0.0:
-        # c**(e - t + 1) from a table of c**1 ... c**L_max (one exp per step of
-        # the longest episode, then a gather).  The exponent is clipped at -700
-        # (c**k < 1e-304, far below any rounding of z) so that exp never
-        # underflows: no floating-point warning even under np.errstate(all="raise").
-        decay_table = np.exp(np.maximum(np.arange(1, lengths.max() + 1) * np.log(discount), -700.0))
-        leaked = decay_table[steps_to_end]
-        leaked *= np.repeat(after_end, lengths)
-        z -= leaked
-    y = z
-    if len(shape) > 1:
-        time_last = shape[1:] + shape[:1]
-        y = np.moveaxis(y.reshape(time_last), -1, 0)
-        steps_to_end = np.moveaxis(steps_to_end.reshape(time_last), -1, 0)
-    return y, steps_to_end
 
 
 # ----------------------------------------------------------------------------
@@ -161,6 +73,17 @@ def _as_rewards(rewards) -> np.ndarray:
             f"rewards must contain at least one step (time is axis 0); got shape {rewards.shape}"
         )
     return rewards
+
+
+def _may_overflow(rewards: np.ndarray) -> bool:
+    """Whether a discounted sum of ``rewards`` (gamma <= 1) could pass the float range: T max|r| is near it.
+
+    Two reductions, cheaper than checking a long result for inf afterwards.
+    """
+    if rewards.size == 0:
+        return False
+    largest = max(abs(float(np.min(rewards))), abs(float(np.max(rewards))))
+    return largest * rewards.shape[0] > 1e-3 * np.finfo(float).max
 
 
 def _as_like_rewards(x, name: str, rewards: np.ndarray) -> np.ndarray:
@@ -242,69 +165,12 @@ def _next_state_values(values: np.ndarray | None, next_values, rewards: np.ndarr
     return shifted
 
 
-def _one_step_targets(rewards: np.ndarray, next_state: np.ndarray, gamma: float, terminated, truncated,
-                      *, inside_weight: float = 1.0) -> np.ndarray:
-    """``r_t + gamma * w_t * V(s_{t+1})``: w_t is ``inside_weight`` inside an episode,
-    1 where it is truncated and 0 where it terminates.
-
-    With ``inside_weight = 1`` this is the bootstrapped (TD) target.  Episode
-    ends are sparse, so they are fixed up by index rather than by dense masks.
-    """
-    targets = (gamma * inside_weight) * next_state
-    if terminated is None:
-        targets[-1] = 0.0
-    else:
-        if inside_weight != 1.0:
-            cut = np.nonzero(truncated)
-            targets[cut] = gamma * next_state[cut]
-        targets[np.nonzero(terminated)] = 0.0
-    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused by _finite_sums
-        targets += rewards
-    return targets
-
-
-def _with_truncation_bootstrap(rewards: np.ndarray, next_state: np.ndarray, gamma: float,
-                               truncated: np.ndarray) -> np.ndarray:
-    """``rewards`` with ``gamma * V(s_{t+1})`` added where an episode is truncated.
-
-    The bootstrap then enters every discounted sum that reaches the cut as one
-    more (discounted) reward.  Episode ends are sparse, so index them.
-    """
-    cut = np.nonzero(truncated)
-    x = rewards.copy()
-    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused by _finite_sums
-        x[cut] += gamma * next_state[cut]
-    return x
-
-
-def _finite_sums(x: np.ndarray, *values) -> np.ndarray:
-    """``x``, or a ``ValueError`` naming the inputs when finite input summed past the float range.
-
-    ``values`` are the value arrays that entered the sums (None if absent):
-    the message names them too unless they are all zero.
-    """
-    if not np.isfinite(x).all():
-        names = "rewards and values" if any(v is not None and np.any(v) for v in values) else "rewards"
-        raise ValueError(f"{names} are too large: the discounted sums overflow the float range "
-                         f"(|sum| > {np.finfo(float).max:.3g}); rescale them")
-    return x
-
-
 def _checked_rollout(rewards, values, gamma, terminated, truncated):
     """The checks every function with ``values`` starts with: arrays, discount, episode ends."""
     rewards = _as_rewards(rewards)
     values = _as_like_rewards(values, "values", rewards)
     gamma = check_probability(gamma, "gamma")
     return (rewards, values, gamma) + _episode_ends(rewards, terminated, truncated)
-
-
-def _td_errors(rewards: np.ndarray, values: np.ndarray, next_state: np.ndarray, gamma: float,
-               terminated, truncated) -> np.ndarray:
-    """``r_t + gamma V(s_{t+1}) - V(s_t)``, no bootstrap after a termination."""
-    deltas = _one_step_targets(rewards, next_state, gamma, terminated, truncated)
-    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused by _finite_sums
-        deltas -= values
-    return deltas
 
 
 # ----------------------------------------------------------------------------
@@ -367,9 +233,9 @@ def discounted_returns(rewards, *, gamma, terminated=None, truncated=None, next_
     if next_values is not None or _any(truncated):
         next_state = _next_state_values(None, next_values, rewards, truncated)
         if _any(truncated):
-            x = _with_truncation_bootstrap(rewards, next_state, gamma, truncated)
-    returns, _ = _segmented_discounted_sum(x, gamma, _ends(terminated, truncated))
-    return _finite_sums(returns)
+            x = with_truncation_bootstrap(rewards, next_state, gamma, truncated)
+    returns, _ = segmented_discounted_sum(x, gamma, _ends(terminated, truncated))
+    return refuse_overflow(returns) if x is not rewards or _may_overflow(rewards) else returns
 
 
 def td_errors(rewards, values, *, gamma, terminated=None, truncated=None, next_values=None):
@@ -413,8 +279,8 @@ def td_errors(rewards, values, *, gamma, terminated=None, truncated=None, next_v
     """
     rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
     next_state = _next_state_values(values, next_values, rewards, truncated)
-    deltas = _td_errors(rewards, values, next_state, gamma, terminated, truncated)
-    return _finite_sums(deltas, values, next_state)
+    deltas = td_error_sums(rewards, values, next_state, gamma, terminated, truncated)
+    return refuse_overflow(deltas, values, next_state)
 
 
 def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None, next_values=None):
@@ -477,7 +343,7 @@ def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None
     if terminated is None:
         # One episode per column: G_t is the Monte Carlo return, and for t + n < T
         # the window of n rewards ends inside the episode.
-        returns = _reverse_discounted_cumsum(rewards, gamma)
+        returns = reverse_discounted_cumsum(rewards, gamma)
         if n < n_steps:
             if next_values is None:
                 bootstrap = values[n:]
@@ -485,24 +351,10 @@ def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None
                 bootstrap = _as_like_rewards(next_values, "next_values", rewards)[n - 1:-1]
             with np.errstate(over="ignore", invalid="ignore"):     # overflow: refused below
                 returns[:-n] += discount_n * (bootstrap - returns[n:])
-        return _finite_sums(returns, values, next_values)
+        return refuse_overflow(returns, values, next_values)
 
     next_state = _next_state_values(values, next_values, rewards, truncated)
-    x = rewards
-    if _any(truncated):
-        x = _with_truncation_bootstrap(rewards, next_state, gamma, truncated)
-    # Segmented returns: each step's Monte Carlo return within its own episode,
-    # with the truncation bootstrap included.  Where the window of n rewards
-    # reaches the episode's last step, that is already the n-step target.
-    returns, steps_to_end = _segmented_discounted_sum(x, gamma, _ends(terminated, truncated))
-    if n < n_steps:
-        # Where the window of n rewards ends inside the episode:
-        # G_{t:t+n} = G_t - gamma^n G_{t+n} + gamma^n V(s_{t+n}).
-        with np.errstate(over="ignore", invalid="ignore"):     # overflow: refused below
-            correction = next_state[n - 1:-1] - returns[n:]
-            correction *= discount_n
-            np.add(returns[:-n], correction, out=returns[:-n], where=steps_to_end[:-n] >= n)
-    return _finite_sums(returns, values, next_state)
+    return refuse_overflow(n_step_sums(rewards, next_state, gamma, n, terminated, truncated), values, next_state)
 
 
 def lambda_returns(rewards, values, *, gamma, lambda_, terminated=None, truncated=None, next_values=None):
@@ -559,10 +411,10 @@ def lambda_returns(rewards, values, *, gamma, lambda_, terminated=None, truncate
     # V(s_{t+1}) enters step t's term with weight 1 - lambda inside an episode,
     # 1 where it is truncated (the recursion is cut: the rest is all bootstrap)
     # and 0 where it terminates.
-    step_targets = _one_step_targets(rewards, next_state, gamma, terminated, truncated,
+    step_targets = one_step_targets(rewards, next_state, gamma, terminated, truncated,
                                      inside_weight=1.0 - lambda_)
-    returns, _ = _segmented_discounted_sum(step_targets, gamma * lambda_, _ends(terminated, truncated))
-    return _finite_sums(returns, values, next_state)
+    returns, _ = segmented_discounted_sum(step_targets, gamma * lambda_, _ends(terminated, truncated))
+    return refuse_overflow(returns, values, next_state)
 
 
 def gae_advantages(rewards, values, *, gamma, lambda_, terminated=None, truncated=None, next_values=None):
@@ -610,6 +462,6 @@ def gae_advantages(rewards, values, *, gamma, lambda_, terminated=None, truncate
     rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
     lambda_ = check_probability(lambda_, "lambda_")
     next_state = _next_state_values(values, next_values, rewards, truncated)
-    deltas = _td_errors(rewards, values, next_state, gamma, terminated, truncated)
-    advantages, _ = _segmented_discounted_sum(deltas, gamma * lambda_, _ends(terminated, truncated))
-    return _finite_sums(advantages, values, next_state)
+    deltas = td_error_sums(rewards, values, next_state, gamma, terminated, truncated)
+    advantages, _ = segmented_discounted_sum(deltas, gamma * lambda_, _ends(terminated, truncated))
+    return refuse_overflow(advantages, values, next_state)
