@@ -211,3 +211,25 @@ def test_integral_0d_arrays_are_accepted_as_counts_and_other_0d_arrays_are_not()
         rlviz.batch_n_step_values(episodes, 3, gamma=1.0, n=np.array(1.5))
     with pytest.raises(ValueError, match="n_episodes must be an integer >= 1"):
         rlviz.sample_episodes(mdp, np.ones((7, 1)), n_episodes=np.array(0), rng=np.random.default_rng(0))
+
+
+def test_the_unchecked_per_step_quantities_of_a_batch_equal_the_checked_returns(walk):
+    # The fast path (rlviz.discounted_sums kernels on the batch) against rlviz.returns on the same grids,
+    # with a truncated episode so that the bootstrap from V(s_T) is exercised.
+    from rlviz.episodes import gae_advantage_grid, n_step_advantage_grid, reward_to_go, td_error_grid
+
+    mdp = walk_forward_mdp(4)
+    episodes = rlviz.sample_episodes(mdp, np.full((6, 2), 0.5), n_episodes=20, rng=np.random.default_rng(5),
+                                     max_steps=2)
+    batch = as_episode_batch(episodes, 6, 2)
+    assert batch.truncated.any() and batch.terminated.any()
+    values = np.linspace(0.2, 0.9, 6)
+    v_t, v_next, terminated, truncated = batch.bootstrap_arrays(values)
+    flags = dict(terminated=terminated, truncated=truncated, next_values=v_next)
+    np.testing.assert_array_equal(reward_to_go(batch, gamma=0.9), rlviz.discounted_returns(batch.rewards, gamma=0.9))
+    np.testing.assert_array_equal(td_error_grid(batch, values, gamma=0.9),
+                                  rlviz.td_errors(batch.rewards, v_t, gamma=0.9, **flags))
+    np.testing.assert_allclose(n_step_advantage_grid(batch, values, gamma=0.9, n=2),
+                               rlviz.n_step_returns(batch.rewards, v_t, gamma=0.9, n=2, **flags) - v_t, atol=1e-15)
+    np.testing.assert_allclose(gae_advantage_grid(batch, values, gamma=0.9, lambda_=0.7),
+                               rlviz.gae_advantages(batch.rewards, v_t, gamma=0.9, lambda_=0.7, **flags), atol=1e-15)
