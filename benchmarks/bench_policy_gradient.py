@@ -23,7 +23,8 @@ def _lab():
     import numpy as np
 
     from rlviz.apps.policy_gradient import GradientVarianceLab
-    from rlviz.mdp import sample_episodes, state_values
+    from rlviz.mdp import state_values
+    from rlviz.episodes import sample_episodes
     from rlviz.policies import softmax_probabilities
     from rlviz.exact_gradient import exact_policy_gradient
     from rlviz.studies import gradient_pool

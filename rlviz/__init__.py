@@ -19,13 +19,11 @@ from rlviz.returns import (
 # --- finite MDPs, toy problems, episode batches, value estimation ---
 # (rlviz.mdp, rlviz.problems, rlviz.episodes, rlviz.value_datasets, rlviz.value_estimation, rlviz.online_td)
 from rlviz.mdp import (
-    Episode,
     FiniteMDP,
     action_values,
     advantage_values,
     check_policy,
     discounted_visitation,
-    sample_episodes,
     state_values,
 )
 from rlviz.problems import (
@@ -40,7 +38,7 @@ from rlviz.problems import (
     sample_death_state_returns,
     two_trajectory_episodes,
 )
-from rlviz.episodes import EpisodeBatch, as_episode_batch, stack_episodes
+from rlviz.episodes import Episode, EpisodeBatch, as_episode_batch, sample_episodes, stack_episodes
 from rlviz.value_datasets import (
     bootstrapped_dataset,
     fit_linear_weights,

@@ -49,7 +49,8 @@ from rlviz.episodes import (
     td_error_grid,
 )
 from rlviz.exact_gradient import check_mdp_theta, policy_objective
-from rlviz.mdp import FiniteMDP, check_mdp, sample_episodes
+from rlviz.mdp import FiniteMDP, check_mdp
+from rlviz.episodes import sample_episodes
 from rlviz.policies import check_theta, softmax_probabilities
 from rlviz.policy_gradient import constant_baseline_gradient, per_episode_gradients, total_return_gradient
 from rlviz.value_estimation import batch_monte_carlo_values, batch_n_step_values, batch_td_values
@@ -144,7 +145,7 @@ def fit_critic(episodes, n_states: int, *, critic: str, gamma: float, n: int = 3
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> fell = Episode(np.array([0, 1]), np.array([0, 1]), np.array([0.0, 0.0]), True, False, 4)
     >>> won = Episode(np.array([0, 1, 2]), np.array([0, 0, 0]), np.array([0.0, 0.0, 1.0]), True, False, 3)
     >>> fit_critic([fell, won], 5, critic="monte_carlo", gamma=1.0)
@@ -189,7 +190,7 @@ def critic_advantages(episodes, values, *, gamma: float) -> np.ndarray:
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> won = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 1.0]), True, False, 2)
     >>> critic_advantages([won], [0.25, 0.5, 0.0], gamma=1.0)
     array([[0.25],
@@ -227,7 +228,7 @@ def actor_gradient(episodes, theta, advantages, *, gamma: float) -> np.ndarray:
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> won = Episode(np.array([0]), np.array([0]), np.array([1.0]), True, False, 1)
     >>> actor_gradient([won], np.zeros((2, 2)), [np.array([0.5])], gamma=1.0)
     array([[ 0.25, -0.25],

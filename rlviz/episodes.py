@@ -1,4 +1,9 @@
-r"""One batch of episodes, as padded ``(T_max, N)`` arrays: built once, read by every estimator.
+r"""Episodes: one sampled episode, sampling them from an MDP, and one batch of them.
+
+:class:`Episode` is one episode of a :class:`rlviz.FiniteMDP`, and
+:func:`sample_episodes` draws many at once with an explicit
+``np.random.Generator``, so that sampled estimates can be set against the
+exact values of :mod:`rlviz.mdp`.
 
 Returns, value estimation, the policy-gradient estimators and the actor-critic
 steps all take an :class:`EpisodeBatch`.  It is built once, at the public
@@ -25,11 +30,12 @@ All return ``(T_max, N)`` grids, 0 on the padding.
 from __future__ import annotations
 
 import dataclasses
+from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_numeric_array, as_real_array, refuse_bool_or_complex
-from rlviz.mdp import Episode
+from rlviz._validation import as_count, as_numeric_array, as_real_array, check_rng, refuse_bool_or_complex
+from rlviz.mdp import FiniteMDP, check_mdp, check_policy
 from rlviz.discounted_sums import (
     n_step_sums,
     refuse_overflow,
@@ -39,6 +45,8 @@ from rlviz.discounted_sums import (
 )
 
 __all__ = [
+    "Episode",
+    "sample_episodes",
     "EpisodeBatch",
     "as_episode_batch",
     "stack_episodes",
@@ -49,6 +57,121 @@ __all__ = [
     "discount_grid",
     "as_step_weights",
 ]
+
+
+class Episode(NamedTuple):
+    """One sampled episode; reward ``t`` follows state ``t`` and action ``t``.
+
+    Attributes
+    ----------
+    states : (T,) int ndarray
+        :math:`s_0, \\dots, s_{T-1}`.
+    actions : (T,) int ndarray
+        :math:`a_0, \\dots, a_{T-1}`.
+    rewards : (T,) float ndarray
+        :math:`r_0, \\dots, r_{T-1}`.
+    terminated : bool
+        The episode ended by entering a terminal state (no bootstrap).
+    truncated : bool
+        The episode was cut (``max_steps``) in a non-terminal state: a target may
+        bootstrap from :math:`V(s_T)`.
+    final_state : int
+        :math:`s_T`, the state after the last step.
+    """
+
+    states: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminated: bool
+    truncated: bool
+    final_state: int
+
+
+def _sample_rows(cumulative: np.ndarray, uniforms: np.ndarray) -> np.ndarray:
+    """Inverse-CDF sampling of one index per row of ``cumulative`` (rows end at ~1)."""
+    index = (uniforms[:, None] >= cumulative).sum(axis=1)
+    # Round-off can leave the last cumulative entry just below 1.
+    return np.minimum(index, cumulative.shape[1] - 1)
+
+
+def sample_episodes(mdp: FiniteMDP, policy, *, n_episodes: int, rng: np.random.Generator,
+                    max_steps: int = 1000) -> list[Episode]:
+    """Sample episodes of ``policy`` in ``mdp``, all episodes stepped together.
+
+    Parameters
+    ----------
+    mdp : FiniteMDP
+    policy : (S, A) array_like
+    n_episodes : int >= 1
+    rng : numpy.random.Generator
+        The only source of randomness.
+    max_steps : int >= 1
+        Episodes still running after this many steps are truncated
+        (``truncated=True``, ``final_state`` non-terminal).
+
+    Returns
+    -------
+    list of Episode
+        ``n_episodes`` episodes.  Rewards are ``mdp.transition_rewards[s, a, s']``
+        when the MDP has them, else the expected ``mdp.rewards[s, a]``.
+
+    Notes
+    -----
+    Every step draws, for all running episodes at once, an action from
+    :math:`\\pi(\\cdot|s_t)` and a next state from :math:`P(\\cdot|s_t, a_t)` by
+    inverse-CDF sampling, so the cost is a few numpy calls per time step, not
+    per episode.
+
+    Examples
+    --------
+    >>> mdp = FiniteMDP([[[0.5, 0.5]], [[0.0, 1.0]]], [[1.0], [0.0]], [1.0, 0.0],
+    ...                 terminal=[False, True])
+    >>> episodes = sample_episodes(mdp, [[1.0], [1.0]], n_episodes=4, rng=np.random.default_rng(0))
+    >>> [len(e.rewards) for e in episodes], episodes[0].terminated
+    ([1, 1, 1, 4], True)
+    """
+    mdp = check_mdp(mdp)
+    pi = check_policy(policy, mdp)
+    n_episodes = as_count(n_episodes, "n_episodes")
+    max_steps = as_count(max_steps, "max_steps")
+    rng = check_rng(rng)
+    cum_pi = np.cumsum(pi, axis=1)
+    cum_p = np.cumsum(mdp.transitions, axis=2)
+    cum_mu = np.cumsum(mdp.initial_distribution)[None, :]
+    current = _sample_rows(np.broadcast_to(cum_mu, (n_episodes, mdp.n_states)), rng.random(n_episodes))
+    running = np.arange(n_episodes)
+    log_ep, log_s, log_a, log_r = [], [], [], []
+    for _ in range(max_steps):
+        if running.size == 0:
+            break
+        s = current[running]
+        u = rng.random((running.size, 2))
+        a = _sample_rows(cum_pi[s], u[:, 0])
+        s_next = _sample_rows(cum_p[s, a], u[:, 1])
+        if mdp.transition_rewards is not None:
+            r = mdp.transition_rewards[s, a, s_next]
+        else:
+            r = mdp.rewards[s, a]
+        log_ep.append(running)
+        log_s.append(s)
+        log_a.append(a)
+        log_r.append(r)
+        current[running] = s_next
+        running = running[~mdp.terminal[s_next]]
+    ep = np.concatenate(log_ep)
+    # Steps were logged in time order; a stable sort groups them by episode.
+    order = np.argsort(ep, kind="stable")
+    counts = np.bincount(ep, minlength=n_episodes)
+    splits = np.cumsum(counts)[:-1]
+    states = np.split(np.concatenate(log_s)[order], splits)
+    actions = np.split(np.concatenate(log_a)[order], splits)
+    rewards = np.split(np.concatenate(log_r)[order].astype(float), splits)
+    episodes = []
+    for i in range(n_episodes):
+        final = int(current[i])
+        done = bool(mdp.terminal[final])
+        episodes.append(Episode(states[i], actions[i], rewards[i], done, not done, final))
+    return episodes
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

@@ -142,7 +142,7 @@ def score_weighted_gradient(episodes, theta, weights) -> np.ndarray:
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> episode = Episode(np.array([0]), np.array([1]), np.array([1.0]), True, False, 1)
     >>> score_weighted_gradient([episode], np.zeros((2, 2)), [[2.0]])
     array([[-1.,  1.],
@@ -183,7 +183,7 @@ def total_return_gradient(episodes, theta, *, gamma: float) -> np.ndarray:
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> episode = Episode(np.array([0, 0]), np.array([0, 1]), np.array([1.0, 1.0]), True, False, 1)
     >>> total_return_gradient([episode], np.zeros((2, 2)), gamma=1.0)
     array([[0., 0.],
@@ -221,7 +221,7 @@ def reward_to_go_gradient(episodes, theta, *, gamma: float) -> np.ndarray:
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> episode = Episode(np.array([0, 0]), np.array([0, 1]), np.array([1.0, 1.0]), True, False, 1)
     >>> reward_to_go_gradient([episode], np.zeros((2, 2)), gamma=1.0)
     array([[ 0.5, -0.5],
@@ -266,7 +266,7 @@ def constant_baseline_gradient(episodes, theta, *, gamma: float,
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> good = Episode(np.array([0]), np.array([0]), np.array([1.0]), True, False, 1)
     >>> bad = Episode(np.array([0]), np.array([1]), np.array([0.0]), True, False, 1)
     >>> constant_baseline_gradient([good, bad], np.zeros((2, 2)), gamma=1.0)
@@ -321,7 +321,7 @@ def value_baseline_gradient(episodes, theta, values, *, gamma: float) -> np.ndar
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> episode = Episode(np.array([0]), np.array([0]), np.array([1.0]), True, False, 1)
     >>> value_baseline_gradient([episode], np.zeros((2, 2)), [1.0, 0.0], gamma=1.0)
     array([[0., 0.],
@@ -363,7 +363,7 @@ def td_advantage_gradient(episodes, theta, values, *, gamma: float) -> np.ndarra
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> episode = Episode(np.array([0]), np.array([0]), np.array([1.0]), True, False, 1)
     >>> td_advantage_gradient([episode], np.zeros((2, 2)), [0.5, 0.0], gamma=1.0)
     array([[ 0.25, -0.25],
@@ -405,7 +405,7 @@ def n_step_advantage_gradient(episodes, theta, values, *, gamma: float, n: int) 
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> episode = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 1.0]), True, False, 2)
     >>> n_step_advantage_gradient([episode], np.zeros((3, 2)), [0.0, 0.0, 0.0], gamma=1.0, n=2)
     array([[ 0.5, -0.5],
@@ -447,7 +447,7 @@ def gae_advantage_gradient(episodes, theta, values, *, gamma: float, lambda_: fl
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> episode = Episode(np.array([0]), np.array([0]), np.array([1.0]), True, False, 1)
     >>> gae_advantage_gradient([episode], np.zeros((2, 2)), [0.5, 0.0], gamma=1.0, lambda_=0.5)
     array([[ 0.25, -0.25],

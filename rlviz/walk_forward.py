@@ -246,7 +246,7 @@ def credit_assignment(mdp: FiniteMDP, episode, theta, *, gamma: float, alpha: fl
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> mdp = walk_forward_mdp(3)
     >>> fell = Episode(np.array([0, 1]), np.array([STEP, LUNGE]), np.array([0.0, 0.0]), True, False, 4)
     >>> result = credit_assignment(mdp, fell, np.zeros((5, 2)), gamma=1.0, alpha=1.0)

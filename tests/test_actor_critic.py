@@ -15,7 +15,7 @@ from rlviz.actor_critic import (
 )
 from rlviz.apps.actor_critic import BatchActorCritic
 from rlviz.exact_gradient import exact_policy_gradient
-from rlviz.mdp import Episode
+from rlviz.episodes import Episode
 from rlviz.policy_gradient import td_advantage_gradient
 from rlviz.studies import METHODS, episodes_to_reach, fitted_critic_estimates, gradient_bias_variance, learning_curves
 from rlviz.value_estimation import batch_monte_carlo_values, batch_n_step_values, batch_td_values

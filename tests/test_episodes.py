@@ -7,7 +7,7 @@ import pytest
 
 import rlviz
 from rlviz.episodes import EpisodeBatch, as_episode_batch
-from rlviz.mdp import Episode
+from rlviz.episodes import Episode
 from rlviz.walk_forward import walk_forward_mdp
 
 TERMINATED = np.array([0, 1, 0, 1], bool)

@@ -9,7 +9,8 @@ import pytest  # noqa: E402
 
 from rlviz.apps.actor_critic import ActorCriticStepper  # noqa: E402
 from rlviz.apps.policy_gradient import BASELINE_CHOICES, GradientVarianceLab  # noqa: E402
-from rlviz.mdp import sample_episodes, state_values  # noqa: E402
+from rlviz.mdp import state_values  # noqa: E402
+from rlviz.episodes import sample_episodes  # noqa: E402
 from rlviz.policies import softmax_probabilities  # noqa: E402
 from rlviz.exact_gradient import exact_policy_gradient  # noqa: E402
 from rlviz.studies import gradient_pool  # noqa: E402
@@ -159,7 +160,7 @@ def test_finish_iteration_and_reset_with_another_critic(stepper):
 
 def test_the_static_figures_of_the_lessons_draw_what_they_are_given():
     from rlviz.studies import learning_curves
-    from rlviz.mdp import Episode
+    from rlviz.episodes import Episode
     from rlviz.plots.actor_critic import draw_learning_curves
     from rlviz.plots.policy_gradient import draw_bias_variance, draw_credit_assignment, draw_estimator_histograms
     from rlviz.studies import batch_estimates, gradient_bias_variance

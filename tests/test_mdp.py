@@ -6,14 +6,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import rlviz
+from rlviz.episodes import Episode, sample_episodes
 from rlviz.mdp import (
-    Episode,
     FiniteMDP,
     action_values,
     advantage_values,
     check_policy,
     discounted_visitation,
-    sample_episodes,
     state_values,
 )
 

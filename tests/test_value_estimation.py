@@ -6,7 +6,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import rlviz
-from rlviz.mdp import Episode, sample_episodes, state_values
+from rlviz.mdp import state_values
+from rlviz.episodes import Episode, sample_episodes
 from rlviz.problems import random_walk_mdp, random_walk_true_values, two_trajectory_episodes
 from rlviz.online_td import td_prediction, td_prediction_runs
 from rlviz.studies import bias_variance, random_walk_rms_errors

@@ -86,7 +86,7 @@ def rollout_columns(episodes: Sequence, values, *, gamma: float, lambda_: float 
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> won = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 1.0]), True, False, 2)
     >>> columns = rollout_columns([won], [0.5, 0.75, 0.0], gamma=1.0)
     >>> columns["return"].tolist(), columns["td_error"].tolist(), columns["advantage"].tolist()

@@ -24,7 +24,8 @@ from rlviz.actor_critic import (
 )
 from rlviz.episodes import stack_episodes
 from rlviz.exact_gradient import check_mdp_theta
-from rlviz.mdp import FiniteMDP, sample_episodes
+from rlviz.mdp import FiniteMDP
+from rlviz.episodes import sample_episodes
 from rlviz.policies import softmax_probabilities
 
 __all__ = ["METHODS", "learning_curves", "episodes_to_reach", "fitted_critic_estimates"]

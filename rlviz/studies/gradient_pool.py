@@ -103,7 +103,8 @@ def gradient_pool(episodes, theta, values, *, gamma: float, n: int = 2,
 
     Examples
     --------
-    >>> from rlviz.mdp import sample_episodes, state_values
+    >>> from rlviz.mdp import state_values
+    >>> from rlviz.episodes import sample_episodes
     >>> from rlviz.walk_forward import walk_forward_mdp
     >>> mdp, theta = walk_forward_mdp(2), np.zeros((4, 2))
     >>> v = state_values(mdp, softmax_probabilities(theta), gamma=1.0)
@@ -157,7 +158,8 @@ def batch_estimates(pool: GradientPool, *, batch_size: int, max_batches: int | N
 
     Examples
     --------
-    >>> from rlviz.mdp import sample_episodes, state_values
+    >>> from rlviz.mdp import state_values
+    >>> from rlviz.episodes import sample_episodes
     >>> from rlviz.walk_forward import walk_forward_mdp
     >>> mdp, theta = walk_forward_mdp(2), np.zeros((4, 2))
     >>> pi = softmax_probabilities(theta)
