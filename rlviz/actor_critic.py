@@ -45,12 +45,12 @@ from rlviz.episodes import (
     as_step_weights,
     discount_grid,
     reward_to_go,
+    sample_episode_batch,
     stack_episodes,
     td_error_grid,
 )
 from rlviz.exact_gradient import check_mdp_theta, policy_objective
 from rlviz.mdp import FiniteMDP, check_mdp
-from rlviz.episodes import sample_episodes
 from rlviz.policies import check_theta, softmax_probabilities
 from rlviz.policy_gradient import constant_baseline_gradient, per_episode_gradients, total_return_gradient
 from rlviz.value_estimation import batch_monte_carlo_values, batch_n_step_values, batch_td_values
@@ -111,9 +111,8 @@ def sample_batch(mdp: FiniteMDP, theta, *, n_episodes: int, rng: np.random.Gener
 
 
 def _sample(mdp: FiniteMDP, theta: np.ndarray, n_episodes: int, rng, max_steps: int) -> EpisodeBatch:
-    episodes = sample_episodes(mdp, softmax_probabilities(theta), n_episodes=n_episodes, rng=rng,
-                               max_steps=max_steps)
-    return stack_episodes(episodes, mdp.n_states, mdp.n_actions)
+    return sample_episode_batch(mdp, softmax_probabilities(theta), n_episodes=n_episodes, rng=rng,
+                                max_steps=max_steps)
 
 
 def fit_critic(episodes, n_states: int, *, critic: str, gamma: float, n: int = 3) -> np.ndarray:

@@ -47,6 +47,7 @@ from rlviz.discounted_sums import (
 __all__ = [
     "Episode",
     "sample_episodes",
+    "sample_episode_batch",
     "EpisodeBatch",
     "as_episode_batch",
     "stack_episodes",
@@ -135,6 +136,20 @@ def sample_episodes(mdp: FiniteMDP, policy, *, n_episodes: int, rng: np.random.G
     n_episodes = as_count(n_episodes, "n_episodes")
     max_steps = as_count(max_steps, "max_steps")
     rng = check_rng(rng)
+    ep, states, actions, rewards, final = _run_episodes(mdp, pi, n_episodes, rng, max_steps)
+    # Steps were logged in time order; a stable sort groups them by episode.
+    order = np.argsort(ep, kind="stable")
+    splits = np.cumsum(np.bincount(ep, minlength=n_episodes))[:-1]
+    states = np.split(states[order], splits)
+    actions = np.split(actions[order], splits)
+    rewards = np.split(rewards[order], splits)
+    done = mdp.terminal[final]
+    return [Episode(states[i], actions[i], rewards[i], bool(done[i]), not done[i], int(final[i]))
+            for i in range(n_episodes)]
+
+
+def _run_episodes(mdp: FiniteMDP, pi: np.ndarray, n_episodes: int, rng: np.random.Generator, max_steps: int):
+    """Step every episode together; the logged steps in time order ``(episode, s, a, r)`` and the final states."""
     cum_pi = np.cumsum(pi, axis=1)
     cum_p = np.cumsum(mdp.transitions, axis=2)
     cum_mu = np.cumsum(mdp.initial_distribution)[None, :]
@@ -158,20 +173,48 @@ def sample_episodes(mdp: FiniteMDP, policy, *, n_episodes: int, rng: np.random.G
         log_r.append(r)
         current[running] = s_next
         running = running[~mdp.terminal[s_next]]
-    ep = np.concatenate(log_ep)
-    # Steps were logged in time order; a stable sort groups them by episode.
+    return (np.concatenate(log_ep), np.concatenate(log_s), np.concatenate(log_a),
+            np.concatenate(log_r).astype(float), current)
+
+
+def sample_episode_batch(mdp: FiniteMDP, policy, *, n_episodes: int, rng: np.random.Generator,
+                         max_steps: int = 1000) -> "EpisodeBatch":
+    """:func:`sample_episodes`, stacked straight into an :class:`EpisodeBatch` (no second check).
+
+    The same random numbers in the same order, so the same episodes as
+    :func:`sample_episodes` with the same generator; the steps are written
+    into the batch's grids as they are drawn, and nothing sampled from a
+    checked model needs checking again.
+
+    Examples
+    --------
+    >>> mdp = FiniteMDP([[[0.5, 0.5]], [[0.0, 1.0]]], [[1.0], [0.0]], [1.0, 0.0],
+    ...                 terminal=[False, True])
+    >>> sample_episode_batch(mdp, [[1.0], [1.0]], n_episodes=4, rng=np.random.default_rng(0)).lengths
+    array([1, 1, 1, 4])
+    """
+    mdp = check_mdp(mdp)
+    pi = check_policy(policy, mdp)
+    n_episodes = as_count(n_episodes, "n_episodes")
+    max_steps = as_count(max_steps, "max_steps")
+    rng = check_rng(rng)
+    ep, states, actions, rewards, final = _run_episodes(mdp, pi, n_episodes, rng, max_steps)
+    lengths = np.bincount(ep, minlength=n_episodes)
+    # Step k of the log is time t(k) of its episode: the number of its earlier steps.
     order = np.argsort(ep, kind="stable")
-    counts = np.bincount(ep, minlength=n_episodes)
-    splits = np.cumsum(counts)[:-1]
-    states = np.split(np.concatenate(log_s)[order], splits)
-    actions = np.split(np.concatenate(log_a)[order], splits)
-    rewards = np.split(np.concatenate(log_r)[order].astype(float), splits)
-    episodes = []
-    for i in range(n_episodes):
-        final = int(current[i])
-        done = bool(mdp.terminal[final])
-        episodes.append(Episode(states[i], actions[i], rewards[i], done, not done, final))
-    return episodes
+    offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    t_sorted = np.arange(ep.size) - np.repeat(offsets, lengths)
+    t_max = int(lengths.max())
+    grids = [np.zeros((t_max, n_episodes), dtype=np.intp), np.zeros((t_max, n_episodes), dtype=np.intp),
+             np.zeros((t_max, n_episodes))]
+    episode_sorted = ep[order]
+    flat = [states[order].astype(np.intp), actions[order].astype(np.intp), rewards[order]]
+    for grid, values in zip(grids, flat):
+        grid[t_sorted, episode_sorted] = values
+    mask = np.arange(t_max)[:, None] < lengths[None, :]
+    truncated = ~mdp.terminal[final]
+    return EpisodeBatch(grids[0], grids[1], grids[2], mask, lengths, ~truncated, truncated,
+                        final.astype(np.intp), flat[0], flat[2])
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

@@ -233,3 +233,18 @@ def test_the_unchecked_per_step_quantities_of_a_batch_equal_the_checked_returns(
                                rlviz.n_step_returns(batch.rewards, v_t, gamma=0.9, n=2, **flags) - v_t, atol=1e-15)
     np.testing.assert_allclose(gae_advantage_grid(batch, values, gamma=0.9, lambda_=0.7),
                                rlviz.gae_advantages(batch.rewards, v_t, gamma=0.9, lambda_=0.7, **flags), atol=1e-15)
+
+
+def test_sampling_straight_into_a_batch_gives_the_batch_of_the_sampled_episodes():
+    from rlviz.episodes import sample_episode_batch
+
+    mdp = walk_forward_mdp(4)
+    policy = np.full((6, 2), 0.5)
+    for max_steps in (2, 1000):                                # with truncated episodes, and without
+        direct = sample_episode_batch(mdp, policy, n_episodes=30, rng=np.random.default_rng(3), max_steps=max_steps)
+        stacked = as_episode_batch(rlviz.sample_episodes(mdp, policy, n_episodes=30, rng=np.random.default_rng(3),
+                                                         max_steps=max_steps), 6, 2)
+        for field in ("states", "actions", "rewards", "mask", "lengths", "terminated", "truncated",
+                      "final_states", "flat_states", "flat_rewards"):
+            np.testing.assert_array_equal(getattr(direct, field), getattr(stacked, field))
+        assert direct.truncated.any() == (max_steps == 2)

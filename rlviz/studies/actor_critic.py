@@ -22,10 +22,9 @@ from rlviz.actor_critic import (
     train_actor_critic,
     train_reinforce,
 )
-from rlviz.episodes import stack_episodes
+from rlviz.episodes import sample_episode_batch
 from rlviz.exact_gradient import check_mdp_theta
 from rlviz.mdp import FiniteMDP
-from rlviz.episodes import sample_episodes
 from rlviz.policies import softmax_probabilities
 
 __all__ = ["METHODS", "learning_curves", "episodes_to_reach", "fitted_critic_estimates"]
@@ -169,7 +168,7 @@ def fitted_critic_estimates(mdp: FiniteMDP, theta, *, critic: str, gamma: float,
     # One call samples every batch (and the critics' batches), then they are cut apart.
     n_sampled = batch_size * n_batches * (2 if independent else 1)
     # Stacked once; every batch is a slice of it.
-    episodes = stack_episodes(sample_episodes(mdp, pi, n_episodes=n_sampled, rng=rng), mdp.n_states, mdp.n_actions)
+    episodes = sample_episode_batch(mdp, pi, n_episodes=n_sampled, rng=rng)
     estimates = np.empty((n_batches, mdp.n_states, mdp.n_actions))
     for b in range(n_batches):
         batch = episodes[b * batch_size:(b + 1) * batch_size]
