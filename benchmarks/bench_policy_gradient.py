@@ -24,7 +24,7 @@ def _lab():
 
     from rlviz.apps.policy_gradient import GradientVarianceLab
     from rlviz.mdp import state_values
-    from rlviz.episodes import sample_episodes
+    from rlviz.sampling import sample_episodes
     from rlviz.policies import softmax_probabilities
     from rlviz.exact_gradient import exact_policy_gradient
     from rlviz.studies import gradient_pool

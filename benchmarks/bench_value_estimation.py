@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from benchmarks._harness import Case
-from rlviz.episodes import sample_episodes
+from rlviz.sampling import sample_episodes
 from rlviz.problems import random_walk_mdp
 from rlviz.online_td import td_prediction_runs
 from rlviz.studies import random_walk_batch_study

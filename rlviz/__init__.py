@@ -17,7 +17,7 @@ from rlviz.returns import (
 )
 
 # --- finite MDPs, toy problems, episode batches, value estimation ---
-# (rlviz.mdp, rlviz.problems, rlviz.episodes, rlviz.value_datasets, rlviz.value_estimation, rlviz.online_td)
+# (rlviz.mdp, .problems, .episodes, .sampling, .value_datasets, .value_estimation, .online_td)
 from rlviz.mdp import (
     FiniteMDP,
     action_values,
@@ -38,7 +38,8 @@ from rlviz.problems import (
     sample_death_state_returns,
     two_trajectory_episodes,
 )
-from rlviz.episodes import Episode, EpisodeBatch, as_episode_batch, sample_episodes, stack_episodes
+from rlviz.episodes import Episode, EpisodeBatch, as_episode_batch, stack_episodes
+from rlviz.sampling import sample_episodes
 from rlviz.value_datasets import (
     bootstrapped_dataset,
     fit_linear_weights,

@@ -45,7 +45,6 @@ from rlviz.episodes import (
     as_step_weights,
     discount_grid,
     reward_to_go,
-    sample_episode_batch,
     stack_episodes,
     td_error_grid,
 )
@@ -53,6 +52,7 @@ from rlviz.exact_gradient import check_mdp_theta, policy_objective
 from rlviz.mdp import FiniteMDP, check_mdp
 from rlviz.policies import check_theta, softmax_probabilities
 from rlviz.policy_gradient import constant_baseline_gradient, per_episode_gradients, total_return_gradient
+from rlviz.sampling import sample_episode_batch
 from rlviz.value_estimation import batch_monte_carlo_values, batch_n_step_values, batch_td_values
 
 __all__ = [

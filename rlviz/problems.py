@@ -21,7 +21,7 @@ import numpy as np
 
 from rlviz._validation import as_count, as_real_array, check_probability, check_rng
 from rlviz.mdp import FiniteMDP, check_mdp, check_policy, state_values
-from rlviz.episodes import sample_episodes
+from rlviz.sampling import sample_episodes
 
 __all__ = [
     "random_walk_mdp",

@@ -236,7 +236,7 @@ def test_the_unchecked_per_step_quantities_of_a_batch_equal_the_checked_returns(
 
 
 def test_sampling_straight_into_a_batch_gives_the_batch_of_the_sampled_episodes():
-    from rlviz.episodes import sample_episode_batch
+    from rlviz.sampling import sample_episode_batch
 
     mdp = walk_forward_mdp(4)
     policy = np.full((6, 2), 0.5)

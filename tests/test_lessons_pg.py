@@ -10,7 +10,7 @@ import pytest  # noqa: E402
 from rlviz.apps.actor_critic import ActorCriticStepper  # noqa: E402
 from rlviz.apps.policy_gradient import BASELINE_CHOICES, GradientVarianceLab  # noqa: E402
 from rlviz.mdp import state_values  # noqa: E402
-from rlviz.episodes import sample_episodes  # noqa: E402
+from rlviz.sampling import sample_episodes  # noqa: E402
 from rlviz.policies import softmax_probabilities  # noqa: E402
 from rlviz.exact_gradient import exact_policy_gradient  # noqa: E402
 from rlviz.studies import gradient_pool  # noqa: E402

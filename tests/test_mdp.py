@@ -6,7 +6,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import rlviz
-from rlviz.episodes import Episode, sample_episodes
+from rlviz.episodes import Episode
+from rlviz.sampling import sample_episodes
 from rlviz.mdp import (
     FiniteMDP,
     action_values,

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from rlviz.mdp import FiniteMDP, state_values
-from rlviz.episodes import Episode, sample_episodes
+from rlviz.episodes import Episode
+from rlviz.sampling import sample_episodes
 from rlviz.policies import softmax_probabilities, softmax_score
 from rlviz.episodes import stack_episodes
 from rlviz.exact_gradient import exact_policy_gradient, policy_objective

@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from rlviz.mdp import action_values, advantage_values, state_values
-from rlviz.episodes import sample_episodes
+from rlviz.sampling import sample_episodes
 from rlviz.problems import (
     death_state_mdp,
     effective_horizon,

@@ -7,7 +7,8 @@ from hypothesis import strategies as st
 
 import rlviz
 from rlviz.mdp import state_values
-from rlviz.episodes import Episode, sample_episodes
+from rlviz.episodes import Episode
+from rlviz.sampling import sample_episodes
 from rlviz.problems import random_walk_mdp, random_walk_true_values, two_trajectory_episodes
 from rlviz.online_td import td_prediction, td_prediction_runs
 from rlviz.studies import bias_variance, random_walk_rms_errors

@@ -7,7 +7,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from rlviz.mdp import advantage_values
-from rlviz.episodes import Episode, sample_episodes
+from rlviz.episodes import Episode
+from rlviz.sampling import sample_episodes
 from rlviz.policies import softmax_probabilities
 from rlviz.exact_gradient import policy_objective
 from rlviz.walk_forward import CREDIT_ESTIMATORS, LUNGE, STEP, credit_assignment, walk_forward_mdp

@@ -22,7 +22,7 @@ from rlviz.actor_critic import (
     train_actor_critic,
     train_reinforce,
 )
-from rlviz.episodes import sample_episode_batch
+from rlviz.sampling import sample_episode_batch
 from rlviz.exact_gradient import check_mdp_theta
 from rlviz.mdp import FiniteMDP
 from rlviz.policies import softmax_probabilities

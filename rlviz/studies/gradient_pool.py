@@ -104,7 +104,7 @@ def gradient_pool(episodes, theta, values, *, gamma: float, n: int = 2,
     Examples
     --------
     >>> from rlviz.mdp import state_values
-    >>> from rlviz.episodes import sample_episodes
+    >>> from rlviz.sampling import sample_episodes
     >>> from rlviz.walk_forward import walk_forward_mdp
     >>> mdp, theta = walk_forward_mdp(2), np.zeros((4, 2))
     >>> v = state_values(mdp, softmax_probabilities(theta), gamma=1.0)
@@ -159,7 +159,7 @@ def batch_estimates(pool: GradientPool, *, batch_size: int, max_batches: int | N
     Examples
     --------
     >>> from rlviz.mdp import state_values
-    >>> from rlviz.episodes import sample_episodes
+    >>> from rlviz.sampling import sample_episodes
     >>> from rlviz.walk_forward import walk_forward_mdp
     >>> mdp, theta = walk_forward_mdp(2), np.zeros((4, 2))
     >>> pi = softmax_probabilities(theta)

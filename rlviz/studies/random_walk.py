@@ -19,7 +19,7 @@ import numpy as np
 
 from rlviz._validation import as_count, check_rng
 from rlviz.episodes import as_episode_batch
-from rlviz.episodes import sample_episodes
+from rlviz.sampling import sample_episodes
 from rlviz.problems import random_walk_mdp, random_walk_true_values
 from rlviz.online_td import as_step_sizes, td_sweep
 from rlviz.value_datasets import n_step_target_parts, tabular_means
