@@ -42,7 +42,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_count, as_real_array, check_probability, check_same_shape
+from rlviz._validation import (
+    as_count,
+    as_numeric_array,
+    as_real_array,
+    check_probability,
+    check_same_shape,
+    refuse_bool_or_complex,
+)
 from rlviz.discounted_sums import (
     n_step_sums,
     one_step_targets,
@@ -66,24 +73,27 @@ __all__ = [
 # Argument checks shared by the public functions
 # ----------------------------------------------------------------------------
 
-def _as_rewards(rewards) -> np.ndarray:
-    rewards = as_real_array(rewards, "rewards", ndim_min=1)
-    if rewards.shape[0] == 0:
-        raise ValueError(
-            f"rewards must contain at least one step (time is axis 0); got shape {rewards.shape}"
-        )
-    return rewards
+def _as_rewards(rewards) -> tuple[np.ndarray, float]:
+    """``rewards`` checked (real, finite, time on axis 0), and the largest ``|r|``.
 
-
-def _may_overflow(rewards: np.ndarray) -> bool:
-    """Whether a discounted sum of ``rewards`` (gamma <= 1) could pass the float range: T max|r| is near it.
-
-    Two reductions, cheaper than checking a long result for inf afterwards.
+    Finiteness is read from the minimum and maximum (NaN propagates through
+    them), which also bound the sums: see :func:`_may_overflow`.
     """
-    if rewards.size == 0:
-        return False
-    largest = max(abs(float(np.min(rewards))), abs(float(np.max(rewards))))
-    return largest * rewards.shape[0] > 1e-3 * np.finfo(float).max
+    refuse_bool_or_complex(rewards, "rewards")
+    arr = as_numeric_array(rewards, "rewards")
+    lo, hi = (float(np.min(arr)), float(np.max(arr))) if arr.size else (0.0, 0.0)
+    if arr.ndim < 1 or not (np.isfinite(lo) and np.isfinite(hi)):
+        as_real_array(arr, "rewards", ndim_min=1)        # raises, naming rewards
+    if arr.shape[0] == 0:
+        raise ValueError(
+            f"rewards must contain at least one step (time is axis 0); got shape {arr.shape}"
+        )
+    return arr, max(abs(lo), abs(hi))
+
+
+def _may_overflow(largest: float, n_steps: int) -> bool:
+    """Whether a discounted sum (gamma <= 1) of ``n_steps`` rewards of at most ``largest`` could overflow."""
+    return largest * n_steps > 1e-3 * np.finfo(float).max
 
 
 def _as_like_rewards(x, name: str, rewards: np.ndarray) -> np.ndarray:
@@ -167,7 +177,7 @@ def _next_state_values(values: np.ndarray | None, next_values, rewards: np.ndarr
 
 def _checked_rollout(rewards, values, gamma, terminated, truncated):
     """The checks every function with ``values`` starts with: arrays, discount, episode ends."""
-    rewards = _as_rewards(rewards)
+    rewards, _ = _as_rewards(rewards)
     values = _as_like_rewards(values, "values", rewards)
     gamma = check_probability(gamma, "gamma")
     return (rewards, values, gamma) + _episode_ends(rewards, terminated, truncated)
@@ -226,7 +236,7 @@ def discounted_returns(rewards, *, gamma, terminated=None, truncated=None, next_
     ...                    next_values=[0.0, 0.0, 0.0, 10.0])
     array([1.5, 1. , 4. , 6. ])
     """
-    rewards = _as_rewards(rewards)
+    rewards, largest = _as_rewards(rewards)
     gamma = check_probability(gamma, "gamma")
     terminated, truncated = _episode_ends(rewards, terminated, truncated)
     x = rewards
@@ -235,7 +245,7 @@ def discounted_returns(rewards, *, gamma, terminated=None, truncated=None, next_
         if _any(truncated):
             x = with_truncation_bootstrap(rewards, next_state, gamma, truncated)
     returns, _ = segmented_discounted_sum(x, gamma, _ends(terminated, truncated))
-    return refuse_overflow(returns) if x is not rewards or _may_overflow(rewards) else returns
+    return refuse_overflow(returns) if x is not rewards or _may_overflow(largest, rewards.shape[0]) else returns
 
 
 def td_errors(rewards, values, *, gamma, terminated=None, truncated=None, next_values=None):
