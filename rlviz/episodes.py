@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_numeric_array, as_real_array, refuse_bool_or_complex
+from rlviz._validation import as_numeric_array, as_real_array, check_probability, refuse_bool_or_complex
 from rlviz.discounted_sums import (
     n_step_sums,
     refuse_overflow,
@@ -52,6 +52,8 @@ __all__ = [
     "gae_advantage_grid",
     "discount_grid",
     "as_step_weights",
+    "ROLLOUT_FIELDS",
+    "rollout_columns",
 ]
 
 
@@ -424,3 +426,62 @@ def as_step_weights(batch: EpisodeBatch, weights, name: str) -> np.ndarray:
             raise ValueError(f"{name}[{i}] must have the episode's length {batch.lengths[i]}; got {w.shape}")
         grid[: batch.lengths[i], i] = w
     return grid
+
+
+#: The per-step series of a rollout (:func:`rollout_columns`), in the order they are logged.
+ROLLOUT_FIELDS = ("state", "action", "reward", "return", "value", "td_error", "advantage")
+
+
+def rollout_columns(episodes, values, *, gamma: float, lambda_: float = 1.0) -> dict:
+    r"""Every per-step quantity of a batch of rollouts, episode after episode.
+
+    Parameters
+    ----------
+    episodes : EpisodeBatch or sequence of Episode
+    values : (S,) array_like
+        The critic :math:`V(s)` (exact or fitted).
+    gamma : float in [0, 1]
+    lambda_ : float in [0, 1]
+        GAE's :math:`\lambda` for the advantage column.
+
+    Returns
+    -------
+    dict[str, ndarray]
+        ``"step"`` (0, 1, ... over the concatenated episodes), ``"episode"``
+        (which episode each step belongs to), ``"t"`` (time within its
+        episode), and one array per name of :data:`ROLLOUT_FIELDS`.
+
+    Notes
+    -----
+    :math:`G_t = \sum_{t' \ge t} \gamma^{t'-t} r_{t'}`;
+    :math:`\delta_t = r_t + \gamma V(s_{t+1}) - V(s_t)` (the CS224R (2025) Lecture 4 summary, Actor-Critic Methods,
+    "Bootstrapping");
+    :math:`A_t = \sum_{l} (\gamma\lambda)^l \delta_{t+l}` (Schulman et al. 2016).
+
+    Examples
+    --------
+    >>> won = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 1.0]), True, False, 2)
+    >>> columns = rollout_columns([won], [0.5, 0.75, 0.0], gamma=1.0)
+    >>> columns["return"].tolist(), columns["td_error"].tolist(), columns["advantage"].tolist()
+    ([1.0, 1.0], [0.25, 0.25], [0.5, 0.25])
+    """
+    values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
+    gamma = check_probability(gamma, "gamma")
+    lambda_ = check_probability(lambda_, "lambda_")
+    batch = stack_episodes(episodes, values.shape[0], None)
+    grids = {
+        "state": batch.states.astype(float),
+        "action": batch.actions.astype(float),
+        "reward": batch.rewards,
+        "return": reward_to_go(batch, gamma=gamma),
+        "value": batch.values_on_grid(values),
+        "td_error": td_error_grid(batch, values, gamma=gamma),
+        "advantage": gae_advantage_grid(batch, values, gamma=gamma, lambda_=lambda_),
+    }
+    # Column-major selection of the real steps: episode after episode.
+    mask = batch.mask.T
+    columns = {name: grid.T[mask] for name, grid in grids.items()}
+    columns["episode"] = np.broadcast_to(np.arange(batch.n_episodes)[:, None], mask.shape)[mask]
+    columns["t"] = np.broadcast_to(np.arange(mask.shape[1])[None, :], mask.shape)[mask]
+    columns["step"] = np.arange(columns["reward"].size)
+    return columns

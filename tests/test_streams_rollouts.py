@@ -7,7 +7,7 @@ from rlviz.actor_critic import fit_critic, sample_batch
 from rlviz.studies import learning_curves
 from rlviz.episodes import Episode
 from rlviz.returns import discounted_returns
-from rlviz.streams.rollouts import ROLLOUT_FIELDS, rollout_columns
+from rlviz.episodes import ROLLOUT_FIELDS, rollout_columns
 from rlviz.walk_forward import walk_forward_mdp
 
 rr = pytest.importorskip("rerun")

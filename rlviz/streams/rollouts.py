@@ -10,8 +10,8 @@ and side by side in the default layout, with the training curves below them
 on the timeline ``"episodes"``.
 
 Every trace is sent whole with ``send_columns`` (one call per series, not
-one per sample).  The numbers are computed by :func:`rollout_columns`, which
-needs no Rerun and is tested on its own.
+one per sample).  The numbers are computed by :func:`rlviz.episodes.rollout_columns`,
+which needs no Rerun and is tested on its own.
 
 Typical use::
 
@@ -28,13 +28,11 @@ from typing import Sequence
 
 import numpy as np
 
-from rlviz._validation import as_real_array, check_probability
-from rlviz.episodes import gae_advantage_grid, reward_to_go, stack_episodes, td_error_grid
+from rlviz._validation import as_real_array
+from rlviz.episodes import ROLLOUT_FIELDS, rollout_columns
 
 __all__ = [
     "APPLICATION_ID",
-    "ROLLOUT_FIELDS",
-    "rollout_columns",
     "log_rollouts",
     "log_training_curves",
     "rollout_blueprint",
@@ -43,9 +41,6 @@ __all__ = [
 ]
 
 APPLICATION_ID = "rlviz_rollouts"
-
-#: The per-step series of a rollout, in the order they are logged.
-ROLLOUT_FIELDS = ("state", "action", "reward", "return", "value", "td_error", "advantage")
 
 _SERIES_STYLE = {
     "state": ("state s_t", [90, 90, 90]),
@@ -56,62 +51,6 @@ _SERIES_STYLE = {
     "td_error": ("TD error δ_t", [214, 39, 40]),
     "advantage": ("advantage A_t", [148, 103, 189]),
 }
-
-
-def rollout_columns(episodes: Sequence, values, *, gamma: float, lambda_: float = 1.0) -> dict:
-    r"""Every per-step quantity of a batch of rollouts, episode after episode.
-
-    Parameters
-    ----------
-    episodes : EpisodeBatch or sequence of Episode
-    values : (S,) array_like
-        The critic :math:`V(s)` (exact or fitted).
-    gamma : float in [0, 1]
-    lambda_ : float in [0, 1]
-        GAE's :math:`\lambda` for the advantage column.
-
-    Returns
-    -------
-    dict[str, ndarray]
-        ``"step"`` (0, 1, ... over the concatenated episodes), ``"episode"``
-        (which episode each step belongs to), ``"t"`` (time within its
-        episode), and one array per name of :data:`ROLLOUT_FIELDS`.
-
-    Notes
-    -----
-    :math:`G_t = \sum_{t' \ge t} \gamma^{t'-t} r_{t'}`;
-    :math:`\delta_t = r_t + \gamma V(s_{t+1}) - V(s_t)` (the CS224R (2025) Lecture 4 summary, Actor-Critic Methods,
-    "Bootstrapping");
-    :math:`A_t = \sum_{l} (\gamma\lambda)^l \delta_{t+l}` (Schulman et al. 2016).
-
-    Examples
-    --------
-    >>> from rlviz.episodes import Episode
-    >>> won = Episode(np.array([0, 1]), np.array([0, 0]), np.array([0.0, 1.0]), True, False, 2)
-    >>> columns = rollout_columns([won], [0.5, 0.75, 0.0], gamma=1.0)
-    >>> columns["return"].tolist(), columns["td_error"].tolist(), columns["advantage"].tolist()
-    ([1.0, 1.0], [0.25, 0.25], [0.5, 0.25])
-    """
-    values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
-    gamma = check_probability(gamma, "gamma")
-    lambda_ = check_probability(lambda_, "lambda_")
-    batch = stack_episodes(episodes, values.shape[0], None)
-    grids = {
-        "state": batch.states.astype(float),
-        "action": batch.actions.astype(float),
-        "reward": batch.rewards,
-        "return": reward_to_go(batch, gamma=gamma),
-        "value": batch.values_on_grid(values),
-        "td_error": td_error_grid(batch, values, gamma=gamma),
-        "advantage": gae_advantage_grid(batch, values, gamma=gamma, lambda_=lambda_),
-    }
-    # Column-major selection of the real steps: episode after episode.
-    mask = batch.mask.T
-    columns = {name: grid.T[mask] for name, grid in grids.items()}
-    columns["episode"] = np.broadcast_to(np.arange(batch.n_episodes)[:, None], mask.shape)[mask]
-    columns["t"] = np.broadcast_to(np.arange(mask.shape[1])[None, :], mask.shape)[mask]
-    columns["step"] = np.arange(columns["reward"].size)
-    return columns
 
 
 def _check_entity(name, what: str) -> str:
@@ -131,7 +70,7 @@ def log_rollouts(rec, episodes: Sequence, values, *, gamma: float, lambda_: floa
     values : (S,) array_like
         The critic shown beside the rewards.
     gamma, lambda_ : float
-        As in :func:`rollout_columns`.
+        As in :func:`rlviz.episodes.rollout_columns`.
     entity : str
         Entity path of the group; each series goes to ``entity/<field>``.
     timeline : str
@@ -140,7 +79,7 @@ def log_rollouts(rec, episodes: Sequence, values, *, gamma: float, lambda_: floa
     Returns
     -------
     dict
-        The columns logged (from :func:`rollout_columns`).
+        The columns logged (from :func:`rlviz.episodes.rollout_columns`).
     """
     import rerun as rr
 
