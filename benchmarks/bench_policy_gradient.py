@@ -23,9 +23,11 @@ def _lab():
     import numpy as np
 
     from rlviz.apps.policy_gradient import GradientVarianceLab
-    from rlviz.mdp import sample_episodes, state_values
+    from rlviz.mdp import state_values
+    from rlviz.sampling import sample_episodes
     from rlviz.policies import softmax_probabilities
-    from rlviz.policy_gradient import exact_policy_gradient, gradient_pool
+    from rlviz.exact_gradient import exact_policy_gradient
+    from rlviz.studies import gradient_pool
     from rlviz.walk_forward import walk_forward_mdp
 
     # The lesson's set-up: the walk-forward task with progress rewards, 20 000 episodes.

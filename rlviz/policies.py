@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_rng
+from rlviz._validation import as_real_array, check_positive, check_rng
 
 __all__ = [
+    "check_theta",
     "check_states_actions",
     "softmax_probabilities",
     "softmax_log_prob",
@@ -40,8 +41,9 @@ __all__ = [
 # --------------------------------------------------------------------------- tabular softmax
 
 
-def _as_theta(theta) -> np.ndarray:
-    theta = as_finite_array(theta, "theta", ndim_min=2, ndim_max=2)
+def check_theta(theta) -> np.ndarray:
+    """``theta`` as a finite ``(n_states, n_actions)`` float array of logits."""
+    theta = as_real_array(theta, "theta", ndim_min=2, ndim_max=2)
     if theta.shape[0] < 1 or theta.shape[1] < 1:
         raise ValueError(f"theta must have shape (n_states, n_actions) with both >= 1; got {theta.shape}")
     return theta
@@ -115,7 +117,7 @@ def softmax_probabilities(theta) -> np.ndarray:
     array([[0.5 , 0.5 ],
            [0.75, 0.25]])
     """
-    theta = _as_theta(theta)
+    theta = check_theta(theta)
     z = np.exp(theta - theta.max(axis=1, keepdims=True))
     return z / z.sum(axis=1, keepdims=True)
 
@@ -145,7 +147,7 @@ def softmax_log_prob(theta, states, actions) -> np.ndarray:
     >>> np.round(softmax_log_prob([[0.0, 0.0]], [0], [1]), 4)
     array([-0.6931])
     """
-    theta = _as_theta(theta)
+    theta = check_theta(theta)
     states, actions = check_states_actions(theta, states, actions)
     top = theta.max(axis=1, keepdims=True)
     log_norm = (top + np.log(np.exp(theta - top).sum(axis=1, keepdims=True)))[:, 0]
@@ -185,7 +187,7 @@ def softmax_score(theta, states, actions) -> np.ndarray:
     array([[[ 0. ,  0. ],
             [ 0.5, -0.5]]])
     """
-    theta = _as_theta(theta)
+    theta = check_theta(theta)
     states, actions = check_states_actions(theta, states, actions)
     pi = softmax_probabilities(theta)
     score = np.zeros(states.shape + theta.shape)
@@ -205,7 +207,7 @@ def sample_softmax_actions(theta, states, *, rng: np.random.Generator) -> np.nda
     >>> sample_softmax_actions([[0.0, 50.0]], [0, 0, 0], rng=np.random.default_rng(0))
     array([1, 1, 1])
     """
-    theta = _as_theta(theta)
+    theta = check_theta(theta)
     rng = check_rng(rng)
     states = _as_indices(states, "states", theta.shape[0], "state")
     cumulative = np.cumsum(softmax_probabilities(theta)[states], axis=-1)
@@ -219,8 +221,8 @@ def sample_softmax_actions(theta, states, *, rng: np.random.Generator) -> np.nda
 
 
 def _as_weights_features(weights, features) -> tuple[np.ndarray, np.ndarray]:
-    weights = as_finite_array(weights, "weights", ndim_min=1, ndim_max=1)
-    features = as_finite_array(features, "features", ndim_min=1)
+    weights = as_real_array(weights, "weights", ndim_min=1, ndim_max=1)
+    features = as_real_array(features, "features", ndim_min=1)
     if features.shape[-1] != weights.shape[0]:
         raise ValueError(
             f"features' last axis must have length len(weights) = {weights.shape[0]}; "
@@ -233,7 +235,7 @@ def _gaussian_residuals(weights, features, actions, sigma) -> tuple[np.ndarray, 
     """``(a - w^T phi(s), features, sigma)``, with every argument checked."""
     weights, features = _as_weights_features(weights, features)
     sigma = check_positive(sigma, "sigma")
-    actions = as_finite_array(actions, "actions")
+    actions = as_real_array(actions, "actions")
     mean = features @ weights
     if actions.shape != mean.shape:
         raise ValueError(f"actions must have shape {mean.shape} (one per feature row); got {actions.shape}")

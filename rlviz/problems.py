@@ -19,8 +19,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability, check_rng
-from rlviz.mdp import FiniteMDP, _check_mdp, check_policy, sample_episodes, state_values
+from rlviz._validation import as_count, as_real_array, check_probability, check_rng
+from rlviz.mdp import FiniteMDP, check_mdp, check_policy, state_values
+from rlviz.sampling import sample_episodes
 
 __all__ = [
     "random_walk_mdp",
@@ -29,6 +30,7 @@ __all__ = [
     "instrument_policy",
     "two_trajectory_episodes",
     "death_state_mdp",
+    "with_death_row",
     "effective_horizon",
     "near_far_mdp",
     "DeathStateSample",
@@ -37,7 +39,7 @@ __all__ = [
 
 
 def _check_odd_states(n_states) -> int:
-    n_states = check_positive_int(n_states, "n_states")
+    n_states = as_count(n_states, "n_states")
     if n_states % 2 == 0:
         raise ValueError(f"n_states must be odd (the walk starts in the middle state); got {n_states}")
     return n_states
@@ -170,7 +172,7 @@ def instrument_mdp(*, days: int = 30, learn_probability: float = 0.1) -> FiniteM
     >>> mdp.rewards[0]
     array([0. , 0. , 0.1])
     """
-    days = check_positive_int(days, "days")
+    days = as_count(days, "days")
     p = check_probability(learn_probability, "learn_probability")
     can_play, month_over = days, days + 1
     size = days + 2
@@ -222,7 +224,7 @@ def instrument_policy(*, practise: float, tv: float = 0.0, days: int = 30) -> np
     tv = check_probability(tv, "tv")
     if practise + tv > 1.0 + 1e-12:
         raise ValueError(f"practise + tv must be at most 1; got {practise} + {tv}")
-    days = check_positive_int(days, "days")
+    days = as_count(days, "days")
     policy = np.full((days + 2, 3), 1.0 / 3.0)
     policy[:days] = [max(0.0, 1.0 - practise - tv), tv, practise]
     return policy
@@ -306,7 +308,7 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
     ...             state_values(mdp, policy, gamma=0.9))
     True
     """
-    mdp = _check_mdp(mdp)
+    mdp = check_mdp(mdp)
     gamma = check_probability(gamma, "gamma")
     n, a = mdp.n_states, mdp.n_actions
     live = np.flatnonzero(~mdp.terminal)
@@ -332,7 +334,7 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
     )
 
 
-def _with_death_row(policy: np.ndarray) -> np.ndarray:
+def with_death_row(policy: np.ndarray) -> np.ndarray:
     """A policy of :func:`death_state_mdp`'s MDP: ``policy`` plus a (never used) uniform row for death."""
     policy = np.asarray(policy, dtype=float)
     return np.vstack([policy, np.full((1, policy.shape[1]), 1.0 / policy.shape[1])])
@@ -409,9 +411,9 @@ def near_far_mdp(*, distance: int = 4, near_reward: float = 1.0, far_reward: flo
     ...  for g in (0.5, 0.95)]
     [False, True]
     """
-    distance = check_positive_int(distance, "distance")
-    near_reward = float(as_finite_array(near_reward, "near_reward", ndim_max=0))
-    far_reward = float(as_finite_array(far_reward, "far_reward", ndim_max=0))
+    distance = as_count(distance, "distance")
+    near_reward = float(as_real_array(near_reward, "near_reward", ndim_max=0))
+    far_reward = float(as_real_array(far_reward, "far_reward", ndim_max=0))
     size = distance + 1
     transitions = np.zeros((size, 2, size))
     rewards = np.zeros((size, 2))
@@ -482,12 +484,12 @@ def sample_death_state_returns(mdp: FiniteMDP, policy, *, gamma: float, n_episod
     >>> sample.discounted_value, round(float(sample.returns.mean()), 1), round(float(sample.lifetimes.mean()), 1)
     (2.0, 2.0, 2.0)
     """
-    mdp = _check_mdp(mdp)
+    mdp = check_mdp(mdp)
     policy = check_policy(policy, mdp)
     gamma = check_probability(gamma, "gamma", open_high=True)
     rng = check_rng(rng)
     dead = death_state_mdp(mdp, gamma=gamma)
-    episodes = sample_episodes(dead, _with_death_row(policy), n_episodes=n_episodes, rng=rng, max_steps=max_steps)
+    episodes = sample_episodes(dead, with_death_row(policy), n_episodes=n_episodes, rng=rng, max_steps=max_steps)
     returns = np.array([e.rewards.sum() for e in episodes])
     lifetimes = np.array([e.rewards.size for e in episodes])
     value = float(mdp.initial_distribution @ state_values(mdp, policy, gamma=gamma))

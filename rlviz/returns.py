@@ -42,7 +42,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability, check_same_shape
+from rlviz._validation import (
+    as_count,
+    as_numeric_array,
+    as_real_array,
+    check_probability,
+    check_same_shape,
+    refuse_bool_or_complex,
+)
+from rlviz.discounted_sums import (
+    n_step_sums,
+    one_step_targets,
+    refuse_overflow,
+    reverse_discounted_cumsum,
+    segmented_discounted_sum,
+    td_error_sums,
+    with_truncation_bootstrap,
+)
 
 __all__ = [
     "discounted_returns",
@@ -54,110 +70,34 @@ __all__ = [
 
 
 # ----------------------------------------------------------------------------
-# The vectorised core: a discounted sum to the end of each episode
-# ----------------------------------------------------------------------------
-
-def _reverse_discounted_cumsum(x: np.ndarray, discount: float) -> np.ndarray:
-    """``z_t = x_t + discount * z_{t+1}`` to the end of the array (axis 0).
-
-    This is the first-order recursive filter ``1 / (1 - discount q^{-1})`` run
-    over the time-reversed sequence; with ``0 <= discount <= 1`` its pole lies in
-    the closed unit disc, so the recursion is stable (errors do not grow).  The
-    result is a fresh array (a reversed view of ``lfilter``'s output, which
-    nothing else references), so the caller's input is never aliased.
-    """
-    # Imported here, not at the top: scipy.signal pulls in scipy.stats and
-    # would triple the time of `import rlviz` for lessons that never need it.
-    from scipy.signal import lfilter
-
-    return lfilter([1.0], [1.0, -discount], x[::-1], axis=0)[::-1]
-
-
-def _segmented_discounted_sum(x: np.ndarray, discount: float, ends: np.ndarray | None):
-    r"""Discounted sums that restart at every episode end.
-
-    Returns ``(y, steps_to_end)`` with
-
-    .. math:: y_t = \sum_{j=t}^{e(t)} c^{\,j-t} x_j ,
-
-    where :math:`e(t)` is the last step of the episode that step ``t`` belongs to
-    (the first ``j >= t`` with ``ends[j]``) and :math:`c` is ``discount``;
-    ``steps_to_end`` is :math:`e(t) - t` (None when ``ends`` is None, which
-    means one episode per column ending at the last step).
-
-    Why this method: a constant-coefficient filter cannot reset at episode
-    ends, so the filter runs once over the whole rollout, giving
-    :math:`z_t = \sum_{j \ge t} c^{j-t} x_j`, and the part that leaked in from
-    later episodes is subtracted exactly:
-
-    .. math:: y_t = z_t - c^{\,e(t)-t+1} z_{e(t)+1}.
-
-    The power has a positive exponent, so it only ever underflows (harmlessly,
-    towards 0) and never overflows, unlike the shortcut
-    :math:`c^{t} \cdot \mathrm{cumsum}(c^{-t} x)`, which overflows after a few
-    thousand steps.  Each step is corrected once, from its own episode's end,
-    so the rounding error is a few ulps of :math:`|z|` whatever the number of
-    episodes (an impulse correction fed back through a second filter pass would
-    be faster, but accumulates one such error per later episode when
-    :math:`c = 1`).  No Python loop runs over time: one ``lfilter`` pass and a
-    few ``np.repeat`` over the episode ends.
-    """
-    if ends is None:
-        return _reverse_discounted_cumsum(x, discount), None
-    shape = x.shape
-    if x.size == 0:                                     # a batch axis of length 0
-        return np.zeros(shape), np.zeros(shape, dtype=np.int32)
-    if x.ndim > 1:
-        # Lay every column out one after the other (time last, then flattened):
-        # each column's last step is an episode end (checked by _Episodes), so
-        # the columns are just more episodes of one long sequence.
-        x = np.moveaxis(x, 0, -1).reshape(-1)
-        ends = np.moveaxis(ends, 0, -1).reshape(-1)
-    z = _reverse_discounted_cumsum(x, discount)
-    last_steps = np.flatnonzero(ends)                   # e for every episode, in order
-    lengths = np.diff(last_steps, prepend=-1)
-    # z just after each episode's end (0 after the last one).
-    after_end = np.zeros(len(last_steps))
-    after_end[:-1] = z[last_steps[:-1] + 1]
-    # int32 where it fits: these index arrays are as long as the rollout, and
-    # the whole function is memory-bound.
-    index_type = np.int32 if len(x) < 2**31 else np.intp
-    steps_to_end = np.repeat(last_steps.astype(index_type), lengths)
-    steps_to_end -= np.arange(len(x), dtype=index_type)
-    if discount == 1.0:
-        z -= np.repeat(after_end, lengths)
-    elif discount > 0.0:
-        # c**(e - t + 1) from a table of c**1 ... c**L_max (one exp per step of
-        # the longest episode, then a gather).  The exponent is clipped at -700
-        # (c**k < 1e-304, far below any rounding of z) so that exp never
-        # underflows: no floating-point warning even under np.errstate(all="raise").
-        decay_table = np.exp(np.maximum(np.arange(1, lengths.max() + 1) * np.log(discount), -700.0))
-        leaked = decay_table[steps_to_end]
-        leaked *= np.repeat(after_end, lengths)
-        z -= leaked
-    y = z
-    if len(shape) > 1:
-        time_last = shape[1:] + shape[:1]
-        y = np.moveaxis(y.reshape(time_last), -1, 0)
-        steps_to_end = np.moveaxis(steps_to_end.reshape(time_last), -1, 0)
-    return y, steps_to_end
-
-
-# ----------------------------------------------------------------------------
 # Argument checks shared by the public functions
 # ----------------------------------------------------------------------------
 
-def _as_rewards(rewards) -> np.ndarray:
-    rewards = as_finite_array(rewards, "rewards", ndim_min=1)
-    if rewards.shape[0] == 0:
+def _as_rewards(rewards) -> tuple[np.ndarray, float]:
+    """``rewards`` checked (real, finite, time on axis 0), and the largest ``|r|``.
+
+    Finiteness is read from the minimum and maximum (NaN propagates through
+    them), which also bound the sums: see :func:`_may_overflow`.
+    """
+    refuse_bool_or_complex(rewards, "rewards")
+    arr = as_numeric_array(rewards, "rewards")
+    lo, hi = (float(np.min(arr)), float(np.max(arr))) if arr.size else (0.0, 0.0)
+    if arr.ndim < 1 or not (np.isfinite(lo) and np.isfinite(hi)):
+        as_real_array(arr, "rewards", ndim_min=1)        # raises, naming rewards
+    if arr.shape[0] == 0:
         raise ValueError(
-            f"rewards must contain at least one step (time is axis 0); got shape {rewards.shape}"
+            f"rewards must contain at least one step (time is axis 0); got shape {arr.shape}"
         )
-    return rewards
+    return arr, max(abs(lo), abs(hi))
+
+
+def _may_overflow(largest: float, n_steps: int) -> bool:
+    """Whether a discounted sum (gamma <= 1) of ``n_steps`` rewards of at most ``largest`` could overflow."""
+    return largest * n_steps > 1e-3 * np.finfo(float).max
 
 
 def _as_like_rewards(x, name: str, rewards: np.ndarray) -> np.ndarray:
-    arr = as_finite_array(x, name)
+    arr = as_real_array(x, name)
     check_same_shape(rewards, "rewards", arr, name)
     return arr
 
@@ -175,64 +115,46 @@ def _as_flag(flag, name: str, rewards: np.ndarray) -> np.ndarray:
     return arr
 
 
-class _Episodes:
-    """Where episodes end, and how.
+def _episode_ends(rewards: np.ndarray, terminated, truncated):
+    """Checked ``(terminated, truncated)`` flags of the rewards' shape, or ``(None, None)``.
 
-    ``ends`` is None for the simple convention (one episode per column,
-    terminating at the last step); otherwise ``ends = terminated | truncated``.
+    ``(None, None)`` is the simple convention (one episode per column,
+    terminating at the last step).  Otherwise both are bool arrays, never true
+    at the same step, and every column ends with one of them.
     """
+    if terminated is None and truncated is None:
+        return None, None
+    term = (_as_flag(terminated, "terminated", rewards) if terminated is not None
+            else np.zeros(rewards.shape, dtype=bool))
+    trunc = (_as_flag(truncated, "truncated", rewards) if truncated is not None
+             else np.zeros(rewards.shape, dtype=bool))
+    both = term & trunc
+    if both.any():
+        first = tuple(int(i) for i in np.argwhere(both)[0])
+        raise ValueError(
+            f"terminated and truncated are both true at {int(both.sum())} step(s) (first at index "
+            f"{first}): an episode ends either by termination (no bootstrap) or by truncation "
+            "(bootstrap from next_values), not both"
+        )
+    if not (term[-1] | trunc[-1]).all():
+        raise ValueError(
+            "the last step of the rollout must end an episode: mark it terminated (no bootstrap) or "
+            "truncated (bootstrap from next_values[-1] = V(s_T)); "
+            f"in {int((~(term[-1] | trunc[-1])).sum())} column(s) it is neither"
+        )
+    return term, trunc
 
-    def __init__(self, rewards, terminated, truncated):
-        self.shape = rewards.shape
-        if terminated is None and truncated is None:
-            self.ends = None
-            self._terminated = None
-            self._truncated = None
-            return
-        term = (_as_flag(terminated, "terminated", rewards) if terminated is not None
-                else np.zeros(rewards.shape, dtype=bool))
-        trunc = (_as_flag(truncated, "truncated", rewards) if truncated is not None
-                 else np.zeros(rewards.shape, dtype=bool))
-        both = term & trunc
-        if both.any():
-            first = tuple(int(i) for i in np.argwhere(both)[0])
-            raise ValueError(
-                f"terminated and truncated are both true at {int(both.sum())} step(s) (first at index "
-                f"{first}): an episode ends either by termination (no bootstrap) or by truncation "
-                "(bootstrap from next_values), not both"
-            )
-        ends = term | trunc
-        if not ends[-1].all():
-            raise ValueError(
-                "the last step of the rollout must end an episode: mark it terminated (no bootstrap) or "
-                "truncated (bootstrap from next_values[-1] = V(s_T)); "
-                f"in {int((~ends[-1]).sum())} column(s) it is neither"
-            )
-        self.ends = ends
-        self._terminated = term
-        self._truncated = trunc
 
-    @property
-    def any_truncated(self) -> bool:
-        return self._truncated is not None and bool(self._truncated.any())
+def _ends(terminated, truncated):
+    return None if terminated is None else terminated | truncated
 
-    @property
-    def truncated(self) -> np.ndarray:
-        if self._truncated is None:
-            return np.zeros(self.shape, dtype=bool)
-        return self._truncated
 
-    @property
-    def terminated(self) -> np.ndarray:
-        if self._terminated is None:
-            terminated = np.zeros(self.shape, dtype=bool)
-            terminated[-1] = True
-            return terminated
-        return self._terminated
+def _any(flags) -> bool:
+    return flags is not None and bool(flags.any())
 
 
 def _next_state_values(values: np.ndarray | None, next_values, rewards: np.ndarray,
-                       episodes: _Episodes) -> np.ndarray | None:
+                       truncated) -> np.ndarray | None:
     """V(s_{t+1}) for every step: ``next_values`` if given, else ``values`` shifted by one.
 
     The shifted default leaves a 0 on the last row and, at a terminated step,
@@ -241,7 +163,7 @@ def _next_state_values(values: np.ndarray | None, next_values, rewards: np.ndarr
     """
     if next_values is not None:
         return _as_like_rewards(next_values, "next_values", rewards)
-    if episodes.any_truncated:
+    if _any(truncated):
         raise ValueError(
             "next_values is required when truncated has a true entry: it gives V(s_{t+1}), the value "
             "of the state an episode was cut in, to bootstrap from"
@@ -253,53 +175,12 @@ def _next_state_values(values: np.ndarray | None, next_values, rewards: np.ndarr
     return shifted
 
 
-def _one_step_targets(rewards: np.ndarray, next_state: np.ndarray, gamma: float, episodes: _Episodes,
-                      *, inside_weight: float = 1.0) -> np.ndarray:
-    """``r_t + gamma * w_t * V(s_{t+1})``: w_t is ``inside_weight`` inside an episode,
-    1 where it is truncated and 0 where it terminates.
-
-    With ``inside_weight = 1`` this is the bootstrapped (TD) target.  Episode
-    ends are sparse, so they are fixed up by index rather than by dense masks.
-    """
-    targets = (gamma * inside_weight) * next_state
-    if episodes.ends is None:
-        targets[-1] = 0.0
-    else:
-        if inside_weight != 1.0:
-            cut = np.nonzero(episodes.truncated)
-            targets[cut] = gamma * next_state[cut]
-        targets[np.nonzero(episodes.terminated)] = 0.0
-    targets += rewards
-    return targets
-
-
-def _with_truncation_bootstrap(rewards: np.ndarray, next_state: np.ndarray, gamma: float,
-                               episodes: _Episodes) -> np.ndarray:
-    """``rewards`` with ``gamma * V(s_{t+1})`` added where an episode is truncated.
-
-    The bootstrap then enters every discounted sum that reaches the cut as one
-    more (discounted) reward.  Episode ends are sparse, so index them.
-    """
-    cut = np.nonzero(episodes.truncated)
-    x = rewards.copy()
-    x[cut] += gamma * next_state[cut]
-    return x
-
-
 def _checked_rollout(rewards, values, gamma, terminated, truncated):
     """The checks every function with ``values`` starts with: arrays, discount, episode ends."""
-    rewards = _as_rewards(rewards)
+    rewards, _ = _as_rewards(rewards)
     values = _as_like_rewards(values, "values", rewards)
     gamma = check_probability(gamma, "gamma")
-    return rewards, values, gamma, _Episodes(rewards, terminated, truncated)
-
-
-def _td_errors(rewards: np.ndarray, values: np.ndarray, next_state: np.ndarray, gamma: float,
-               episodes: _Episodes) -> np.ndarray:
-    """``r_t + gamma V(s_{t+1}) - V(s_t)``, no bootstrap after a termination."""
-    deltas = _one_step_targets(rewards, next_state, gamma, episodes)
-    deltas -= values
-    return deltas
+    return (rewards, values, gamma) + _episode_ends(rewards, terminated, truncated)
 
 
 # ----------------------------------------------------------------------------
@@ -355,16 +236,16 @@ def discounted_returns(rewards, *, gamma, terminated=None, truncated=None, next_
     ...                    next_values=[0.0, 0.0, 0.0, 10.0])
     array([1.5, 1. , 4. , 6. ])
     """
-    rewards = _as_rewards(rewards)
+    rewards, largest = _as_rewards(rewards)
     gamma = check_probability(gamma, "gamma")
-    episodes = _Episodes(rewards, terminated, truncated)
+    terminated, truncated = _episode_ends(rewards, terminated, truncated)
     x = rewards
-    if next_values is not None or episodes.any_truncated:
-        next_state = _next_state_values(None, next_values, rewards, episodes)
-        if episodes.any_truncated:
-            x = _with_truncation_bootstrap(rewards, next_state, gamma, episodes)
-    returns, _ = _segmented_discounted_sum(x, gamma, episodes.ends)
-    return returns
+    if next_values is not None or _any(truncated):
+        next_state = _next_state_values(None, next_values, rewards, truncated)
+        if _any(truncated):
+            x = with_truncation_bootstrap(rewards, next_state, gamma, truncated)
+    returns, _ = segmented_discounted_sum(x, gamma, _ends(terminated, truncated))
+    return refuse_overflow(returns) if x is not rewards or _may_overflow(largest, rewards.shape[0]) else returns
 
 
 def td_errors(rewards, values, *, gamma, terminated=None, truncated=None, next_values=None):
@@ -406,9 +287,10 @@ def td_errors(rewards, values, *, gamma, terminated=None, truncated=None, next_v
     >>> td_errors([0.0, 1.0], [0.5, 0.8], gamma=1.0)
     array([0.3, 0.2])
     """
-    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
-    next_state = _next_state_values(values, next_values, rewards, episodes)
-    return _td_errors(rewards, values, next_state, gamma, episodes)
+    rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
+    next_state = _next_state_values(values, next_values, rewards, truncated)
+    deltas = td_error_sums(rewards, values, next_state, gamma, terminated, truncated)
+    return refuse_overflow(deltas, values, next_state)
 
 
 def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None, next_values=None):
@@ -463,38 +345,26 @@ def n_step_returns(rewards, values, *, gamma, n, terminated=None, truncated=None
     >>> n_step_returns(rewards, values, gamma=1.0, n=4)    # the Monte Carlo return
     array([10.,  9.,  7.,  4.])
     """
-    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
-    n = check_positive_int(n, "n")
+    rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
+    n = as_count(n, "n")
     n_steps = rewards.shape[0]
     discount_n = gamma ** n
 
-    if episodes.ends is None:
+    if terminated is None:
         # One episode per column: G_t is the Monte Carlo return, and for t + n < T
         # the window of n rewards ends inside the episode.
-        returns = _reverse_discounted_cumsum(rewards, gamma)
+        returns = reverse_discounted_cumsum(rewards, gamma)
         if n < n_steps:
             if next_values is None:
                 bootstrap = values[n:]
             else:
                 bootstrap = _as_like_rewards(next_values, "next_values", rewards)[n - 1:-1]
-            returns[:-n] += discount_n * (bootstrap - returns[n:])
-        return returns
+            with np.errstate(over="ignore", invalid="ignore"):     # overflow: refused below
+                returns[:-n] += discount_n * (bootstrap - returns[n:])
+        return refuse_overflow(returns, values, next_values)
 
-    next_state = _next_state_values(values, next_values, rewards, episodes)
-    x = rewards
-    if episodes.any_truncated:
-        x = _with_truncation_bootstrap(rewards, next_state, gamma, episodes)
-    # Segmented returns: each step's Monte Carlo return within its own episode,
-    # with the truncation bootstrap included.  Where the window of n rewards
-    # reaches the episode's last step, that is already the n-step target.
-    returns, steps_to_end = _segmented_discounted_sum(x, gamma, episodes.ends)
-    if n < n_steps:
-        # Where the window of n rewards ends inside the episode:
-        # G_{t:t+n} = G_t - gamma^n G_{t+n} + gamma^n V(s_{t+n}).
-        correction = next_state[n - 1:-1] - returns[n:]
-        correction *= discount_n
-        np.add(returns[:-n], correction, out=returns[:-n], where=steps_to_end[:-n] >= n)
-    return returns
+    next_state = _next_state_values(values, next_values, rewards, truncated)
+    return refuse_overflow(n_step_sums(rewards, next_state, gamma, n, terminated, truncated), values, next_state)
 
 
 def lambda_returns(rewards, values, *, gamma, lambda_, terminated=None, truncated=None, next_values=None):
@@ -545,15 +415,16 @@ def lambda_returns(rewards, values, *, gamma, lambda_, terminated=None, truncate
     >>> lambda_returns([0.0, 0.0, 1.0], [0.5, 0.5, 0.5], gamma=1.0, lambda_=0.5)
     array([0.625, 0.75 , 1.   ])
     """
-    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
+    rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
     lambda_ = check_probability(lambda_, "lambda_")
-    next_state = _next_state_values(values, next_values, rewards, episodes)
+    next_state = _next_state_values(values, next_values, rewards, truncated)
     # V(s_{t+1}) enters step t's term with weight 1 - lambda inside an episode,
     # 1 where it is truncated (the recursion is cut: the rest is all bootstrap)
     # and 0 where it terminates.
-    step_targets = _one_step_targets(rewards, next_state, gamma, episodes, inside_weight=1.0 - lambda_)
-    returns, _ = _segmented_discounted_sum(step_targets, gamma * lambda_, episodes.ends)
-    return returns
+    step_targets = one_step_targets(rewards, next_state, gamma, terminated, truncated,
+                                     inside_weight=1.0 - lambda_)
+    returns, _ = segmented_discounted_sum(step_targets, gamma * lambda_, _ends(terminated, truncated))
+    return refuse_overflow(returns, values, next_state)
 
 
 def gae_advantages(rewards, values, *, gamma, lambda_, terminated=None, truncated=None, next_values=None):
@@ -598,9 +469,9 @@ def gae_advantages(rewards, values, *, gamma, lambda_, terminated=None, truncate
     >>> gae_advantages([0.0, 0.0, 1.0], [0.5, 0.5, 0.5], gamma=1.0, lambda_=0.5)
     array([0.125, 0.25 , 0.5  ])
     """
-    rewards, values, gamma, episodes = _checked_rollout(rewards, values, gamma, terminated, truncated)
+    rewards, values, gamma, terminated, truncated = _checked_rollout(rewards, values, gamma, terminated, truncated)
     lambda_ = check_probability(lambda_, "lambda_")
-    next_state = _next_state_values(values, next_values, rewards, episodes)
-    deltas = _td_errors(rewards, values, next_state, gamma, episodes)
-    advantages, _ = _segmented_discounted_sum(deltas, gamma * lambda_, episodes.ends)
-    return advantages
+    next_state = _next_state_values(values, next_values, rewards, truncated)
+    deltas = td_error_sums(rewards, values, next_state, gamma, terminated, truncated)
+    advantages, _ = segmented_discounted_sum(deltas, gamma * lambda_, _ends(terminated, truncated))
+    return refuse_overflow(advantages, values, next_state)

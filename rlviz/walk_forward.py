@@ -58,11 +58,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import check_nonnegative, check_positive, check_positive_int, check_probability, check_real
+from rlviz._validation import as_count, check_nonnegative, check_positive, check_probability, check_real
 from rlviz.mdp import FiniteMDP, state_values
 from rlviz.policies import softmax_probabilities
-from rlviz.policy_gradient import _check_mdp_theta, _td_weights, score_weighted_gradient, stack_episodes
-from rlviz.returns import discounted_returns
+from rlviz.episodes import reward_to_go, stack_episodes, td_error_grid
+from rlviz.exact_gradient import check_mdp_theta
+from rlviz.policy_gradient import score_weighted_gradient
 
 __all__ = [
     "STEP",
@@ -89,7 +90,7 @@ def walk_forward_state_names(n_positions: int) -> tuple[str, ...]:
     >>> walk_forward_state_names(2)
     ('0 steps', '1 step', 'goal', 'fallen')
     """
-    n_positions = check_positive_int(n_positions, "n_positions")
+    n_positions = as_count(n_positions, "n_positions")
     names = tuple(f"{k} step" + ("" if k == 1 else "s") for k in range(n_positions))
     return names + ("goal", "fallen")
 
@@ -102,7 +103,7 @@ def walk_forward_rows(n_positions: int) -> np.ndarray:
     >>> walk_forward_rows(3)
     array([ 0.,  1.,  2.,  3., -1.])
     """
-    n_positions = check_positive_int(n_positions, "n_positions")
+    n_positions = as_count(n_positions, "n_positions")
     return np.append(np.arange(n_positions + 1, dtype=float), -1.0)
 
 
@@ -143,7 +144,7 @@ def walk_forward_mdp(n_positions: int = 5, *, p_step: float = 0.85, p_lunge: flo
     >>> mdp.rewards[2].round(2).tolist()  # expected reward of the last move
     [0.85, 0.45]
     """
-    n_positions = check_positive_int(n_positions, "n_positions")
+    n_positions = as_count(n_positions, "n_positions")
     p_step = check_probability(p_step, "p_step")
     p_lunge = check_probability(p_lunge, "p_lunge")
     if not p_lunge < p_step**2:
@@ -245,7 +246,7 @@ def credit_assignment(mdp: FiniteMDP, episode, theta, *, gamma: float, alpha: fl
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> mdp = walk_forward_mdp(3)
     >>> fell = Episode(np.array([0, 1]), np.array([STEP, LUNGE]), np.array([0.0, 0.0]), True, False, 4)
     >>> result = credit_assignment(mdp, fell, np.zeros((5, 2)), gamma=1.0, alpha=1.0)
@@ -254,7 +255,7 @@ def credit_assignment(mdp: FiniteMDP, episode, theta, *, gamma: float, alpha: fl
     >>> result.probability_change["REINFORCE"].tolist()
     [0.0, 0.0]
     """
-    theta = _check_mdp_theta(mdp, theta)
+    theta = check_mdp_theta(mdp, theta)
     pi = softmax_probabilities(theta)
     gamma = check_probability(gamma, "gamma")
     alpha = check_positive(alpha, "alpha")
@@ -262,16 +263,16 @@ def credit_assignment(mdp: FiniteMDP, episode, theta, *, gamma: float, alpha: fl
     values = state_values(mdp, pi, gamma=gamma)
     b = float(mdp.initial_distribution @ values) if baseline is None else check_real(baseline, "baseline")
     discount = gamma ** np.arange(int(batch.lengths[0]))
-    reward_to_go = discounted_returns(batch.rewards[:, 0], gamma=gamma)
-    delta = _td_weights(batch, values, gamma)[:, 0]
+    rtg = reward_to_go(batch, gamma=gamma)[:, 0]
+    delta = td_error_grid(batch, values, gamma=gamma)[:, 0]
     weights = {
-        "REINFORCE": np.full(discount.shape, reward_to_go[0]),
-        "REINFORCE − baseline": discount * (reward_to_go - b),
+        "REINFORCE": np.full(discount.shape, rtg[0]),
+        "REINFORCE − baseline": discount * (rtg - b),
         "advantage": discount * delta,
     }
     states, actions = batch.states[:, 0], batch.actions[:, 0]
     change = {}
     for name, w in weights.items():
-        new_theta = theta + alpha * score_weighted_gradient([episode], theta, [w])
+        new_theta = theta + alpha * score_weighted_gradient(batch, theta, [w])
         change[name] = softmax_probabilities(new_theta)[states, actions] - pi[states, actions]
     return CreditAssignment(states.copy(), actions.copy(), weights, change)
