@@ -22,7 +22,8 @@ from typing import NamedTuple
 import numpy as np
 
 from rlviz._validation import check_positive_int, check_probability, check_rng
-from rlviz.mdp import sample_episodes, state_values
+from rlviz.mdp import state_values
+from rlviz.sampling import sample_episodes
 from rlviz.problems import random_walk_mdp
 from rlviz.value_estimation import batch_monte_carlo_values, batch_monte_carlo_weights
 

@@ -98,7 +98,7 @@ def q_value_gradient(episodes: Sequence, theta, q, *, gamma: float) -> np.ndarra
     --------
     >>> from rlviz.mdp import action_values, sample_episodes
     >>> from rlviz.walk_forward import walk_forward_mdp
-    >>> from rlviz.policy_gradient import exact_policy_gradient
+    >>> from rlviz.exact_gradient import exact_policy_gradient
     >>> mdp, theta = walk_forward_mdp(2), np.zeros((4, 2))
     >>> pi = softmax_probabilities(theta)
     >>> episodes = sample_episodes(mdp, pi, n_episodes=20_000, rng=np.random.default_rng(0))

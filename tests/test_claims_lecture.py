@@ -14,7 +14,7 @@ import rlviz
 from rlviz.claims import lecture as claims
 from rlviz.feature_critics import feature_critic_study
 from rlviz.q_value_gradient import q_value_batch_estimates
-from rlviz.step_size_study import DATA_FILE, best_alphas, load_study
+from rlviz.studies.step_size import DATA_FILE, best_alphas, load_study
 
 LESSONS = Path(__file__).resolve().parents[1] / "lessons"
 
@@ -337,7 +337,7 @@ def study():
 
 def test_the_stored_sweep_is_what_the_library_computes(study):
     # A subsample: two methods, two step sizes, two report seeds, re-trained from scratch.
-    from rlviz.step_size_study import LESSON_SWEEP
+    from rlviz.studies.step_size import LESSON_SWEEP
 
     walk = rlviz.walk_forward_mdp(LESSON_SWEEP["n_positions"])
     assert np.intersect1d(study.selection_seeds, study.report_seeds).size == 0

@@ -374,7 +374,7 @@ def _step3_episode():
 
 def _step3():
     rlviz, episode = _step3_episode()
-    return rlviz.critic_advantages([episode], _STEP3["values"], gamma=_STEP3["gamma"])[0]
+    return rlviz.critic_advantages([episode], _STEP3["values"], gamma=_STEP3["gamma"])[:, 0]
 
 
 def _step3_mistake(*, past_end=False, gamma=None, sign=1.0, same_state=False):

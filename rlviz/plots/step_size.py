@@ -1,4 +1,4 @@
-"""Drawing the step-size study (:mod:`rlviz.step_size_study`): the α profile and the curves at each best α."""
+"""Drawing the step-size study (:mod:`rlviz.studies.step_size`): the α profile and the curves at each best α."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from rlviz.plots.actor_critic import METHOD_COLORS
-from rlviz.step_size_study import StepSizeStudy, best_alphas, mean_curve_interval
+from rlviz.studies.step_size import StepSizeStudy, best_alphas, mean_curve_interval
 
 
 def draw_alpha_profile(study: StepSizeStudy, *, ax=None, confidence: float = 0.95):

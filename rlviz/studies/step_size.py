@@ -3,7 +3,7 @@ r"""A fair comparison of policy-gradient methods: each at its own step size, jud
 A comparison of learners at one shared learning rate :math:`\alpha` favours whichever
 method that :math:`\alpha` happens to suit.  Lesson 06 compares REINFORCE, REINFORCE
 minus the average return and the batch actor-critic with three critics
-(:data:`rlviz.actor_critic.METHODS`) the way a tuning study should (Henderson et al.
+(:data:`rlviz.studies.actor_critic.METHODS`) the way a tuning study should (Henderson et al.
 2018, "Deep reinforcement learning that matters", section "Reporting evaluation
 metrics"):
 
@@ -17,7 +17,7 @@ metrics"):
 
 :func:`step_size_sweep` runs it (a few minutes on one core for the lesson's grid), so
 the lesson reads a small file written by :func:`save_study` and read back by
-:func:`load_study`; regenerate it with ``python -m rlviz.step_size_study``.
+:func:`load_study`; regenerate it with ``python -m rlviz.studies.step_size``.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from typing import NamedTuple, Sequence
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_probability, check_rng
-from rlviz.actor_critic import METHODS, episodes_to_reach, learning_curves
+from rlviz.studies.actor_critic import METHODS, episodes_to_reach, learning_curves
 from rlviz.mdp import FiniteMDP
 
 __all__ = [
@@ -60,7 +60,7 @@ class StepSizeStudy(NamedTuple):
     Attributes
     ----------
     methods : tuple of str
-        Keys of :data:`rlviz.actor_critic.METHODS`.
+        Keys of :data:`rlviz.studies.actor_critic.METHODS`.
     alphas : (K,) ndarray
         The step sizes swept.
     selection_seeds, report_seeds : (n,) int ndarray
@@ -122,7 +122,7 @@ def step_size_sweep(mdp: FiniteMDP, *, alphas: Sequence[float], selection_seeds:
     gamma, n_episodes, n_iterations, n
         As in :func:`rlviz.learning_curves`.
     methods : sequence of str, optional
-        Keys of :data:`rlviz.actor_critic.METHODS`; default all.
+        Keys of :data:`rlviz.studies.actor_critic.METHODS`; default all.
 
     Returns
     -------
@@ -292,7 +292,7 @@ def lesson_study() -> StepSizeStudy:
     return step_size_sweep(mdp, **settings)
 
 
-if __name__ == "__main__":  # python -m rlviz.step_size_study [path]
+if __name__ == "__main__":  # python -m rlviz.studies.step_size [path]
     import sys
 
     out = sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[1] / "lessons" / DATA_FILE)

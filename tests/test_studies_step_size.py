@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rlviz.step_size_study import (
+from rlviz.studies.step_size import (
     StepSizeStudy,
     best_alphas,
     crossover_alpha,
