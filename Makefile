@@ -49,7 +49,7 @@ explorer: $(STAMP)
 
 ## A static HTML site of the executed lessons, with self-playing animations, in $(SITE_DIR)/.
 site: $(STAMP)
-	$(BIN)/python -m rlviz.static_site --lessons lessons --out $(SITE_DIR)
+	$(BIN)/python -m rlviz.site --lessons lessons --out $(SITE_DIR)
 
 ## The real-browser tests alone (headless Chromium; `make test` runs them too).
 test-browser: $(STAMP)

@@ -57,15 +57,46 @@ def test_engagement_points_only_for_members_that_engage(recording):
     assert seconds[0] == pytest.approx(t_e[0], abs=1e-9)
 
 
+def _bars(batches):
+    values = [np.asarray(b.column("BarChart:values").to_pylist()[0][0]["buffer"]) for b in batches
+              if "BarChart:values" in b.schema.names]
+    return values[-1]
+
+
 def test_summary_holds_each_members_return(recording):
     params, data = recording
-    values, members = _scalars(data["/summary/R"])
-    assert members == [0, 1, 2]
     from rlviz import engagement_return
 
-    np.testing.assert_allclose(values, engagement_return(*simulate_engagements(params), gamma=0.5))
-    text = [t for b in data["/parameters"] for t in b.column("TextLog:text").to_pylist()]
-    assert len(text) == 3 and "never engages" in str(text[2])
+    t_e, v = simulate_engagements(params)
+    np.testing.assert_allclose(_bars(data["/summary/R"]), engagement_return(t_e, v, gamma=0.5))
+    np.testing.assert_allclose(_bars(data["/summary/t_e_s"])[:2], t_e[:2])
+    assert _bars(data["/summary/t_e_s"])[2] == 0.0  # never engages: no bar
+    text = "".join(t for b in data["/members"] for row in b.column("TextDocument:text").to_pylist() for t in row)
+    assert text.count("| e0") == 3 and "never engages" in text.splitlines()[-1]
+
+
+def test_the_per_member_panels_are_static_so_they_show_on_every_timeline(recording):
+    """A time-series view plots against the current timeline: the summary must not depend on one."""
+    _, data = recording
+    for entity in ("/summary/t_e_s", "/summary/v_mm_s", "/summary/R", "/members"):
+        for batch in data[entity]:
+            timelines = [n for n in batch.schema.names if n in ("t", "engagement", "log_time", "log_tick")]
+            assert not timelines, (entity, batch.schema.names)
+
+
+def test_every_panel_of_the_layout_shows_logged_data(recording):
+    from rlviz.streams.clutch import SWEEP_COLUMNS, SWEEP_PANELS, engagement_sweep_blueprint
+
+    _, data = recording
+    blueprint = engagement_sweep_blueprint()
+    grid = blueprint.root_container
+    assert grid.grid_columns == SWEEP_COLUMNS and len(grid.contents) == len(SWEEP_PANELS)
+    assert [view.name for view in grid.contents] == [name for name, _ in SWEEP_PANELS]
+    for view in grid.contents:
+        queries = [view.contents] if isinstance(view.contents, str) else list(view.contents)
+        prefixes = ["/" + str(q).replace("$origin", str(view.origin)).removesuffix("/**").strip("/")
+                    for q in queries]
+        assert any(entity.startswith(prefix) for entity in data for prefix in prefixes), view.name
 
 
 def test_rejects_a_too_large_sweep(tmp_path):

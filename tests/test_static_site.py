@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import io
+import os
 import re
 from pathlib import Path
 
@@ -13,10 +14,12 @@ import pytest
 from matplotlib.figure import Figure
 
 from rlviz.plots.animation import ANIMATION_CLASS, count_animations, jshtml
-from rlviz.static_site import build_site, lesson_notebooks, lesson_title, main, render_lesson
+from rlviz.site import build_site, lesson_notebooks, lesson_title, main, render_lesson
 
 ROOT = Path(__file__).resolve().parents[1]
-LESSONS = ROOT / "lessons"
+#: The executed lessons the site is built from (``RLVIZ_EXECUTED_LESSONS`` points at a copy executed
+#: elsewhere, since the lessons in the repository may be committed without outputs).
+LESSONS = Path(os.environ.get("RLVIZ_EXECUTED_LESSONS", ROOT / "lessons"))
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
 
@@ -189,6 +192,38 @@ def test_live_widgets_become_their_saved_figures_and_a_note(lesson_dir):
     assert html.count("rlviz-live-widget") == 2
     assert f"data:image/png;base64,{png}" in html  # the canvas's saved image, and the plain figure
     assert WIDGET_VIEW not in html and "VBox(children" not in html
+
+
+_EXTERNAL = re.compile(r"""<(?:script|link|img|iframe)\b[^>]*?\b(?:src|href)\s*=\s*["']((?:https?:)?//[^"']+)""", re.I)
+
+
+def external_urls(html: str) -> list[str]:
+    """What a page's tags would fetch from another host: scripts, style sheets, images, frames."""
+    return _EXTERNAL.findall(html)
+
+
+def test_pages_load_nothing_from_the_network_and_ship_mathjax(lesson_dir, tmp_path_factory):
+    lessons, _ = lesson_dir
+    out = tmp_path_factory.mktemp("offline")
+    pages = build_site(lessons, out)
+    for page in pages:
+        html = page.page.read_text(encoding="utf-8")
+        assert external_urls(html) == [], page.page.name
+        assert '<script src="mathjax/MathJax.js?config=' in html and "require" not in html.split("<body", 1)[0]
+    assert (out / "mathjax" / "MathJax.js").is_file()
+    config = html.split('<script src="mathjax/MathJax.js?config=', 1)[1].split(",", 1)[0]
+    assert (out / "mathjax" / "config" / f"{config}.js").is_file()  # the configuration the page names exists
+    assert (out / "mathjax" / "jax" / "input" / "TeX" / "config.js").is_file()
+
+
+def test_the_network_check_catches_nbconverts_own_page(lesson_dir):
+    """The check above, on nbconvert's default page (MathJax and require.js from a CDN), finds both."""
+    from nbconvert import HTMLExporter
+
+    lessons, _ = lesson_dir
+    html, _ = HTMLExporter(template_name="lab").from_notebook_node(nbformat.read(lessons / "02_more.ipynb", 4))
+    found = external_urls(html)
+    assert any("mathjax" in url for url in found) and any("require" in url for url in found)
 
 
 def test_links_between_lessons_point_at_pages(lesson_dir):

@@ -289,11 +289,13 @@ def _return(t_e, v, gamma):
 
 def write_recording(out, settings, histories: dict, *, log: Callable[[str], None]) -> list[Path]:
     """``reproduction.rrd``: every run of every learner on one epoch timeline."""
+    from rlviz.reproduction.analysis import smoothed_median_return
     from rlviz.streams.reproduction import log_reproduction, reproduction_blueprint
     from rlviz.streams._recording import save_recording
 
     path = Path(out) / "reproduction.rrd"
-    save_recording(lambda rec: log_reproduction(rec, histories, titles=_titles()), path,
+    medians = {label: smoothed_median_return(np.asarray(h["returns"]), window=50) for label, h in histories.items()}
+    save_recording(lambda rec: log_reproduction(rec, histories, median_returns=medians, titles=_titles()), path,
                    application_id="rlviz_reproduction", blueprint=reproduction_blueprint(list(histories)))
     log("reproduction.rrd")
     return [path]

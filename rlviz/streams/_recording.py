@@ -40,13 +40,21 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 __all__ = [
+    "VIEWER_HEIGHT",
     "configure_viewer_assets",
     "new_recording",
     "read_recording",
     "save_recording",
+    "send_series",
     "show_recording",
 ]
+
+#: The inline viewer's height in pixels: two rows of plots, each tall enough to read
+#: (the width is the notebook cell's, ``"auto"``).
+VIEWER_HEIGHT = 760
 
 #: Namespace for deterministic recording ids (a uuid5 of the application id).
 _RECORDING_NAMESPACE = uuid.UUID("6b1d2c3e-8f4a-4e5b-9c7d-0a1b2c3d4e5f")
@@ -220,12 +228,44 @@ def save_recording(log: Callable, path, *, application_id: str, blueprint=None,
     return path
 
 
+def send_series(rec, path: str, sequence, values, *, timeline: str) -> None:
+    """Send whole series on a sequence timeline in one ``send_columns`` call.
+
+    Parameters
+    ----------
+    rec : rerun.RecordingStream
+    path : str
+        The entity path.
+    sequence : (T,) array_like of int
+        The timeline's values (epochs, steps).
+    values : (T,) or (T, K) array_like
+        One value per time, or one series per column (e.g. one per run).
+        Non-finite values (an engagement that never happened) are drawn as gaps.
+    timeline : str, keyword-only
+        The sequence timeline's name.
+    """
+    import rerun as rr
+
+    values = np.asarray(values, dtype=float)
+    values = np.where(np.isfinite(values), values, np.nan)
+    if values.ndim == 1:
+        values = values[:, None]
+    sequence = np.asarray(sequence)
+    if values.ndim != 2 or values.shape[0] != sequence.shape[0]:
+        raise ValueError(f"values must have one row per time of sequence ({sequence.shape[0]}); "
+                         f"got shape {values.shape}")
+    rec.send_columns(path, indexes=[rr.TimeColumn(timeline, sequence=sequence)],
+                     columns=rr.Scalars.columns(scalars=values.ravel()).partition(
+                         np.full(sequence.shape[0], values.shape[1])))
+
+
 def show_recording(log: Callable, *, application_id: str, blueprint=None,
-                   width: int | None = None, height: int = 480,
+                   width: int | str = "auto", height: int = VIEWER_HEIGHT,
                    recording_id: str | None = None):
     """Open the Rerun viewer inline in a notebook and run ``log(rec)`` into it.
 
-    The viewer's assets come from the installed package when offline (see
+    The viewer fills the notebook cell's width (``width="auto"``).  Its assets
+    come from the installed package when offline (see
     :func:`configure_viewer_assets`).  Its output holds a random id: mark the
     notebook cell ``# NBVAL_IGNORE_OUTPUT``.
 

@@ -7,8 +7,8 @@ Entity layout (one series line per engagement of the sweep)::
     traces/position_mm/e00 ...    piston position (mm); 2 mm is the plates
     traces/velocity_mm_s/e00 ...  piston velocity (mm/s)
     engagements/e00 ...           one point at (t_e, position at the plates) per engaged member
-    summary/{t_e_s,v_mm_s,R}      per member, on the ``engagement`` sequence timeline
-    parameters                    a text line per member with its (a, b, c, d)
+    summary/{t_e_s,v_mm_s,R}      per member, a bar chart (static: shown on any timeline)
+    members                       a table of the members: (a, b, c, d), t_e, v, R (static)
 
 Every trace is sent whole with ``send_columns`` on the ``t`` timeline (a
 duration in seconds), one call per entity, never one ``log`` per sample.  Use
@@ -25,9 +25,14 @@ from rlviz._validation import check_probability
 from rlviz.clutch.dynamics import CLUTCH, simulate_engagements
 from rlviz.clutch.reward import engagement_return
 from rlviz.clutch.signal import check_clutch_params
+from rlviz.streams._recording import save_recording, show_recording
+from rlviz.streams.layout import grid_blueprint, series_view
 
 __all__ = [
+    "SWEEP_COLUMNS",
+    "SWEEP_PANELS",
     "TRACE_ENTITIES",
+    "summary_values",
     "log_engagement_sweep",
     "engagement_sweep_blueprint",
     "save_engagement_sweep",
@@ -54,6 +59,17 @@ def _colors(n: int) -> np.ndarray:
 
     cmap = matplotlib.colormaps["viridis"]
     return (np.array([cmap(x) for x in np.linspace(0.0, 0.9, max(n, 1))])[:, :3] * 255).astype(np.uint8)
+
+
+_SUMMARY_COLORS = {"summary/t_e_s": [31, 119, 180], "summary/v_mm_s": [255, 127, 14], "summary/R": [44, 160, 44]}
+
+
+def summary_values(t_e, v, returns) -> dict:
+    """The per-member bars: ``t_e`` (s), ``v`` (mm/s) and ``R``, NaN where a member never engages."""
+    engaged = np.isfinite(t_e)
+    return {"summary/t_e_s": np.where(engaged, t_e, np.nan),
+            "summary/v_mm_s": np.where(engaged, np.asarray(v) * 1e3, np.nan),
+            "summary/R": np.asarray(returns, dtype=float)}
 
 
 def log_engagement_sweep(rec, params, *, gamma: float = 0.5, trace_dt: float = 1e-3, labels=None) -> dict:
@@ -93,7 +109,8 @@ def log_engagement_sweep(rec, params, *, gamma: float = 0.5, trace_dt: float = 1
         values = getattr(traces, field) * scale
         for i in range(n):
             path = f"{folder}/{_member(i)}"
-            rec.log(path, rr.SeriesLines(colors=[colors[i]], names=[labels[i]], widths=[1.5]), static=True)
+            rec.log(path, rr.SeriesLines(colors=[colors[i]], names=[f"{_member(i)}: {labels[i]}"], widths=[1.5]),
+                    static=True)
             rec.send_columns(path, indexes=[time_column], columns=rr.Scalars.columns(scalars=values[:, i]))
     engaged = np.nonzero(np.isfinite(t_e))[0]
     for i in engaged:
@@ -102,51 +119,62 @@ def log_engagement_sweep(rec, params, *, gamma: float = 0.5, trace_dt: float = 1
                                       names=[labels[i]]), static=True)
         rec.send_columns(path, indexes=[rr.TimeColumn("t", duration=[t_e[i]])],
                          columns=rr.Scalars.columns(scalars=[CLUTCH.stroke * 1e3]))
-    members = np.arange(n)
-    summary = {"summary/t_e_s": np.where(np.isfinite(t_e), t_e, np.nan),
-               "summary/v_mm_s": np.where(np.isfinite(t_e), v * 1e3, np.nan),
-               "summary/R": returns}
-    for path, values in summary.items():
-        rec.log(path, rr.SeriesPoints(markers=["circle"], marker_sizes=[4.0]), static=True)
-        rec.send_columns(path, indexes=[rr.TimeColumn("engagement", sequence=members)],
-                         columns=rr.Scalars.columns(scalars=values))
-    rec.send_columns("parameters", indexes=[rr.TimeColumn("engagement", sequence=members)],
-                     columns=rr.TextLog.columns(text=[
-                         f"{_member(i)}: {labels[i]} -> " + (f"t_e = {t_e[i]:.3f} s, v = {v[i] * 1e3:.3f} mm/s, "
-                                                             f"R = {returns[i]:.3f}" if np.isfinite(t_e[i])
-                                                             else "never engages")
-                         for i in range(n)]))
+    # Per member: static bar charts and a table, so that they show on any timeline.
+    engaged_mask = np.isfinite(t_e)
+    members = np.arange(n, dtype=float)
+    for path, values in summary_values(t_e, v, returns).items():
+        rec.log(path, rr.BarChart(np.where(np.isfinite(values), values, 0.0), abscissa=members,
+                                  color=_SUMMARY_COLORS[path]), static=True)
+    rows = [f"| {_member(i)} | " + " | ".join(f"{x:.2f}" for x in full[i]) + " | "
+            + (f"{t_e[i]:.3f} | {v[i] * 1e3:.3f} | {returns[i]:.3f} |" if engaged_mask[i] else "never engages | | |")
+            for i in range(n)]
+    table = ("Colours run from dark (e00) to yellow (e%02d).\n\n" % (n - 1)
+             + "| member | a | b | c | d | t_e (s) | v (mm/s) | R |\n|---|---|---|---|---|---|---|---|\n"
+             + "\n".join(rows))
+    rec.log("members", rr.TextDocument(table, media_type=rr.MediaType.MARKDOWN), static=True)
     return {"t_e": t_e, "v": v, "R": returns}
 
 
+#: The panels of the sweep's viewer, in grid order: title and contents.
+SWEEP_PANELS = (
+    ("valve current (fraction of the maximum)", ["traces/current/**"]),
+    ("chamber pressure (bar)", ["traces/pressure_bar/**"]),
+    ("piston position (mm), dots: engagement", ["traces/position_mm/**", "engagements/**"]),
+    ("piston velocity (mm/s)", ["traces/velocity_mm_s/**"]),
+    ("engagement time t_e (s) per member", None),
+    ("velocity at engagement v (mm/s) per member", None),
+    ("return R per member", None),
+    ("members", None),
+)
+SWEEP_COLUMNS = 4
+
+
 def engagement_sweep_blueprint():
-    """The default layout: the four traces stacked, the summary beside them."""
+    """The default layout: the four traces, then t_e, v and R per member and the members' table.
+
+    One grid of two rows (:data:`SWEEP_PANELS`), no legends: a trace's colour
+    is its member's (dark e00 to yellow), as the table says.
+    """
     import rerun.blueprint as rrb
 
-    traces = [rrb.TimeSeriesView(origin=folder, name=folder.split("/")[1]) for folder in TRACE_ENTITIES]
-    traces[2] = rrb.TimeSeriesView(origin="/", contents=["traces/position_mm/**", "engagements/**"],
-                                   name="position_mm (dots: engagement)")
-    summary = rrb.Vertical(
-        rrb.TimeSeriesView(origin="summary", name="t_e, v, R per engagement"),
-        rrb.TextLogView(origin="parameters", name="members"),
-    )
-    return rrb.Blueprint(rrb.Horizontal(rrb.Vertical(*traces), summary, column_shares=[3, 2]),
-                         collapse_panels=True)
+    views = [series_view(name, contents) for name, contents in SWEEP_PANELS[:4]]
+    views += [rrb.BarChartView(origin=path, name=name)
+              for (name, _), path in zip(SWEEP_PANELS[4:7], _SUMMARY_COLORS)]
+    views.append(rrb.TextDocumentView(origin="members", name=SWEEP_PANELS[7][0]))
+    return grid_blueprint({"sweep": views}, columns=SWEEP_COLUMNS, timeline="t")
 
 
 def save_engagement_sweep(path, params, *, gamma: float = 0.5, trace_dt: float = 1e-3, labels=None):
     """Write the sweep to an ``.rrd`` file (with its layout); return the path."""
-    from rlviz.streams._recording import save_recording
-
     return save_recording(lambda rec: log_engagement_sweep(rec, params, gamma=gamma, trace_dt=trace_dt,
                                                            labels=labels),
                           path, application_id=_APPLICATION_ID, blueprint=engagement_sweep_blueprint())
 
 
-def show_engagement_sweep(params, *, gamma: float = 0.5, trace_dt: float = 1e-3, labels=None, height: int = 560):
+def show_engagement_sweep(params, *, gamma: float = 0.5, trace_dt: float = 1e-3, labels=None,
+                          height: int | None = None):
     """Open the inline viewer on the sweep (mark the cell ``# NBVAL_IGNORE_OUTPUT``)."""
-    from rlviz.streams._recording import show_recording
-
     return show_recording(lambda rec: log_engagement_sweep(rec, params, gamma=gamma, trace_dt=trace_dt,
                                                            labels=labels),
-                          application_id=_APPLICATION_ID, blueprint=engagement_sweep_blueprint(), height=height)
+                          application_id=_APPLICATION_ID, blueprint=engagement_sweep_blueprint(),
+                          **({} if height is None else {"height": height}))

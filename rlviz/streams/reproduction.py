@@ -19,25 +19,15 @@ from typing import Mapping
 
 import numpy as np
 
+from rlviz.streams._recording import send_series
+
 __all__ = ["log_reproduction", "reproduction_blueprint"]
 
 _PARAM_NAMES = {2: ("a", "d"), 4: ("a", "b", "c", "d")}
 
 
-def _send(rec, path: str, epochs: np.ndarray, values: np.ndarray) -> None:
-    import rerun as rr
-
-    values = np.asarray(values, dtype=float)
-    values = np.where(np.isfinite(values), values, np.nan)  # inf (never engaged) is drawn as a gap
-    if values.ndim == 1:
-        values = values[:, None]
-    rec.send_columns(path, indexes=[rr.TimeColumn("epoch", sequence=epochs)],
-                     columns=rr.Scalars.columns(scalars=values.ravel()).partition(
-                         np.full(len(epochs), values.shape[1])))
-
-
 def log_reproduction(rec, histories: Mapping[str, Mapping[str, np.ndarray]], *,
-                     titles: Mapping[str, str] | None = None, window: int = 50) -> None:
+                     median_returns: Mapping[str, np.ndarray], titles: Mapping[str, str] | None = None) -> None:
     """Log every learner's runs to the stream ``rec``.
 
     Parameters
@@ -46,28 +36,32 @@ def log_reproduction(rec, histories: Mapping[str, Mapping[str, np.ndarray]], *,
     histories : mapping of label to mapping
         Per-epoch ``params`` (n_epochs, n_runs, k), ``engagement_time``,
         ``velocity`` and ``returns`` (n_epochs, n_runs).
+    median_returns : mapping of label to (n_epochs,) array, keyword-only
+        The median-return line of each learner, computed by the caller (e.g.
+        :func:`rlviz.reproduction.analysis.smoothed_median_return`): a stream
+        only sends what it is given.
     titles : mapping of label to str, optional
         Series names shown in the viewer.
-    window : int, optional
-        The trailing mean of the median-return lines.
     """
     import rerun as rr
 
-    from rlviz.reproduction.analysis import smoothed_median_return
-
+    missing = sorted(set(histories) - set(median_returns))
+    if missing:
+        raise ValueError(f"median_returns must hold a line for every learner; missing {missing}")
     titles = dict(titles or {})
     for label, history in histories.items():
         returns = np.asarray(history["returns"])
         epochs = np.arange(1, returns.shape[0] + 1)
         name = titles.get(label, label)
         rec.log(f"median_return/{label}", rr.SeriesLines(names=name, widths=2.0), static=True)
-        _send(rec, f"median_return/{label}", epochs, smoothed_median_return(returns, window=window))
-        _send(rec, f"{label}/return", epochs, returns)
-        _send(rec, f"{label}/velocity_mm_per_s", epochs, np.asarray(history["velocity"]) * 1e3)
-        _send(rec, f"{label}/engagement_time_s", epochs, history["engagement_time"])
+        send_series(rec, f"median_return/{label}", epochs, median_returns[label], timeline="epoch")
+        send_series(rec, f"{label}/return", epochs, returns, timeline="epoch")
+        send_series(rec, f"{label}/velocity_mm_per_s", epochs, np.asarray(history["velocity"]) * 1e3,
+                    timeline="epoch")
+        send_series(rec, f"{label}/engagement_time_s", epochs, history["engagement_time"], timeline="epoch")
         params = np.asarray(history["params"])
         for i, param in enumerate(_PARAM_NAMES.get(params.shape[2], [f"p{i}" for i in range(params.shape[2])])):
-            _send(rec, f"{label}/params/{param}", epochs, params[:, :, i])
+            send_series(rec, f"{label}/params/{param}", epochs, params[:, :, i], timeline="epoch")
 
 
 def reproduction_blueprint(labels):

@@ -10,8 +10,8 @@ Entity layout, for each learner label ``<name>``::
                                       over the grid of [0, 1], logged at the snapshot's epoch)
 
 Series are sent whole with ``send_columns``; densities are logged once per
-snapshot.  :func:`training_blueprint` lays out one view per quantity with
-every learner in it, and one density view per learner and parameter.
+snapshot.  :func:`training_blueprint` gives each learner a tab of its own,
+a handful of panels whose titles read whole in the notebook's viewer.
 """
 
 from __future__ import annotations
@@ -20,25 +20,20 @@ from typing import Mapping
 
 import numpy as np
 
+from rlviz.streams._recording import save_recording, send_series, show_recording
+from rlviz.streams.layout import grid_blueprint, series_view
+
 __all__ = ["log_training", "training_blueprint", "save_training_recording", "show_training_recording"]
 
 APPLICATION_ID = "rlviz_clutch_learners"
 
+#: Each parameter's colour in the parameters panel: (its name in the title, RGB).
+PARAM_COLORS = {"a": ("blue", [31, 119, 180]), "b": ("green", [44, 160, 44]),
+                "c": ("red", [214, 39, 40]), "d": ("orange", [255, 127, 14])}
+
 
 def _names(n_params: int):
     return ("a", "d") if n_params == 2 else ("a", "b", "c", "d")[:n_params]
-
-
-def _send(rec, path: str, epochs: np.ndarray, values: np.ndarray) -> None:
-    import rerun as rr
-
-    values = np.asarray(values, dtype=float)
-    values = np.where(np.isfinite(values), values, np.nan)  # inf (never engaged) shows as a gap
-    if values.ndim == 1:
-        values = values[:, None]
-    rec.send_columns(path, indexes=[rr.TimeColumn("epoch", sequence=epochs)],
-                     columns=rr.Scalars.columns(scalars=values.ravel()).partition(
-                         np.full(len(epochs), values.shape[1])))
 
 
 def _check_results(results):
@@ -69,13 +64,17 @@ def log_training(rec, results: Mapping[str, object], *, density_run: int = 0) ->
     for label, result in results.items():
         n_epochs = result.returns.shape[0]
         epochs = np.arange(n_epochs)
+        n_runs = result.returns.shape[1]
         rec.log(f"{label}/return", rr.SeriesLines(widths=1.0), static=True)
-        _send(rec, f"{label}/return", epochs, result.returns)
-        _send(rec, f"{label}/engagement_time_s", epochs, result.engagement_time)
+        send_series(rec, f"{label}/return", epochs, result.returns, timeline="epoch")
+        send_series(rec, f"{label}/engagement_time_s", epochs, result.engagement_time, timeline="epoch")
         velocity = np.where(np.isfinite(result.engagement_time), result.velocity * 1e3, np.nan)
-        _send(rec, f"{label}/velocity_mm_per_s", epochs, velocity)
+        send_series(rec, f"{label}/velocity_mm_per_s", epochs, velocity, timeline="epoch")
         for index, name in enumerate(_names(result.params.shape[-1])):
-            _send(rec, f"{label}/params/{name}", epochs, result.params[..., index])
+            # Every run of one parameter in that parameter's colour (the panel's title says which).
+            rec.log(f"{label}/params/{name}", rr.SeriesLines(colors=[PARAM_COLORS[name][1]] * n_runs,
+                                                             names=[name] * n_runs, widths=1.0), static=True)
+            send_series(rec, f"{label}/params/{name}", epochs, result.params[..., index], timeline="epoch")
         for snapshot, epoch in enumerate(result.snapshot_epochs):
             rec.set_time("epoch", sequence=int(epoch))
             for index, name in enumerate(_names(result.params.shape[-1])):
@@ -84,8 +83,14 @@ def log_training(rec, results: Mapping[str, object], *, density_run: int = 0) ->
     rec.reset_time()
 
 
-def training_blueprint(labels, *, n_params: int = 2, titles: Mapping[str, str] | None = None):
-    """One layout for every learner: return, t_e, v and parameters across learners, then densities.
+def training_columns(n_params: int) -> int:
+    """Columns of each learner's grid: three panels a row for two parameters, four for four."""
+    return 3 if n_params <= 2 else 4
+
+
+def training_blueprint(labels, *, n_params: int = 2, titles: Mapping[str, str] | None = None,
+                       active_tab: int = 0):
+    """One tab per learner: its return, t_e, v and parameters over the epochs, and its densities.
 
     Parameters
     ----------
@@ -94,28 +99,34 @@ def training_blueprint(labels, *, n_params: int = 2, titles: Mapping[str, str] |
     n_params : int
         Parameters of the signal (2 or 4).
     titles : dict of str -> str, optional
-        The name each label's density views carry (default: the label); the
-        recording functions pass each experiment's full title, so that the
-        automata's views read "continuous action reinforcement learning
-        automata", not an acronym shared with a driving simulator.
+        The name each label's tab and density views carry (default: the
+        label); the recording functions pass each experiment's full title, so
+        that the automata's views read "continuous action reinforcement
+        learning automata", not an acronym shared with a driving simulator.
+    active_tab : int
+        The learner shown when the viewer opens.
+
+    Notes
+    -----
+    A tab holds ``4 + n_params`` panels (:func:`training_columns` to a row),
+    each titled with what it plots, and no legend over the data.
     """
     import rerun.blueprint as rrb
 
-    labels = list(labels)
-    series = [
-        rrb.TimeSeriesView(origin="/", contents=[f"/{label}/return" for label in labels], name="return R"),
-        rrb.TimeSeriesView(origin="/", contents=[f"/{label}/engagement_time_s" for label in labels],
-                           name="engagement time (s)"),
-        rrb.TimeSeriesView(origin="/", contents=[f"/{label}/velocity_mm_per_s" for label in labels],
-                           name="velocity at engagement (mm/s)"),
-        rrb.TimeSeriesView(origin="/", contents=[f"/{label}/params/**" for label in labels],
-                           name="parameters applied"),
-    ]
     titles = {} if titles is None else dict(titles)
-    densities = [rrb.BarChartView(origin=f"/{label}/density/{name}",
-                                  name=f"{titles.get(label, label)}: density of {name}")
-                 for label in labels for name in _names(n_params)]
-    return rrb.Blueprint(rrb.Vertical(rrb.Grid(*series), rrb.Grid(*densities)), collapse_panels=True)
+    names = _names(n_params)
+    colours = ", ".join(f"{name} {PARAM_COLORS[name][0]}" for name in names)
+    tabs = {}
+    for label in labels:
+        title = " ".join(titles.get(label, label).split())
+        tabs[title] = [
+            series_view("return R, one line per run", [f"/{label}/return"]),
+            series_view("engagement time t_e (s); gaps: no engagement", [f"/{label}/engagement_time_s"]),
+            series_view("velocity at engagement v (mm/s)", [f"/{label}/velocity_mm_per_s"]),
+            series_view(f"parameters applied ({colours}), one line per run", [f"/{label}/params/**"]),
+        ] + [rrb.BarChartView(origin=f"/{label}/density/{name}", name=f"{title}: density of {name}")
+             for name in names]
+    return grid_blueprint(tabs, columns=training_columns(n_params), active_tab=active_tab, timeline="epoch")
 
 
 def _titles(results) -> dict:
@@ -124,8 +135,6 @@ def _titles(results) -> dict:
 
 def save_training_recording(path, results: Mapping[str, object], *, density_run: int = 0):
     """Write :func:`log_training`'s recording with :func:`training_blueprint` to ``path`` (``.rrd``)."""
-    from rlviz.streams._recording import save_recording
-
     _check_results(results)
     n_params = next(iter(results.values())).params.shape[-1]
     return save_recording(lambda rec: log_training(rec, results, density_run=density_run), path,
@@ -133,13 +142,11 @@ def save_training_recording(path, results: Mapping[str, object], *, density_run:
                           blueprint=training_blueprint(results, n_params=n_params, titles=_titles(results)))
 
 
-def show_training_recording(results: Mapping[str, object], *, density_run: int = 0, height: int = 640):
+def show_training_recording(results: Mapping[str, object], *, density_run: int = 0, height: int | None = None):
     """Show :func:`log_training`'s recording inline in a notebook (mark the cell ``# NBVAL_IGNORE_OUTPUT``)."""
-    from rlviz.streams._recording import show_recording
-
     _check_results(results)
     n_params = next(iter(results.values())).params.shape[-1]
     return show_recording(lambda rec: log_training(rec, results, density_run=density_run),
                           application_id=APPLICATION_ID,
                           blueprint=training_blueprint(results, n_params=n_params, titles=_titles(results)),
-                          height=height)
+                          **({} if height is None else {"height": height}))

@@ -9,7 +9,7 @@ import pytest
 
 from browser_servers import LESSONS, lesson_paths, screenshot_path
 from rlviz.plots.animation import ANIMATION_CLASS
-from rlviz.static_site import build_site
+from rlviz.site import build_site
 
 pytestmark = pytest.mark.slow
 

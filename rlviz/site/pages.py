@@ -5,7 +5,7 @@ those outputs into web pages with nbconvert's HTML exporter (nothing is
 re-run), one page per lesson plus an index, so that the site can be opened
 from disk or published as it is::
 
-    python -m rlviz.static_site --lessons lessons --out build/site
+    python -m rlviz.site --lessons lessons --out build/site
 
 What a reader sees on a page:
 
@@ -18,8 +18,8 @@ What a reader sees on a page:
   run without a kernel; to show motion on the site, a lesson adds an animation.
 
 The pages keep the lessons' code cells (they are part of what a lesson
-teaches).  Formulas are typeset by MathJax, which nbconvert's pages load from a
-CDN: offline they show as LaTeX source.
+teaches).  Formulas are typeset by the MathJax shipped with the site
+(:mod:`rlviz.site.typesetter`): no page loads anything from the network.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from pathlib import Path
 import nbformat
 
 from rlviz.plots.animation import count_animations
+from rlviz.site.typesetter import install_mathjax, mathjax_url, remove_requirejs
 
 __all__ = ["LessonPage", "build_site", "lesson_notebooks", "lesson_title", "render_lesson", "main"]
 
@@ -228,9 +229,10 @@ def render_lesson(notebook_path, *, nav_html: str = "") -> tuple[str, LessonPage
     title = lesson_title(notebook) or notebook_path.stem
     static, n_live = _static_notebook(notebook)
     static.metadata["title"] = title
-    exporter = HTMLExporter(template_name="lab")
+    exporter = HTMLExporter(template_name="lab", mathjax_url=mathjax_url())
     exporter.exclude_output_prompt = True
     body, _ = exporter.from_notebook_node(static)
+    body = remove_requirejs(body)
     # Links from one lesson to another point at the other lesson's page.
     body = _LESSON_LINK.sub(lambda m: f'href="{m.group(2)}.html{m.group(3) or ""}"', body)
     if nav_html:
@@ -313,6 +315,7 @@ def build_site(lessons_dir, out_dir, *, site_title: str = "rlviz: reinforcement 
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"out_dir {str(out_dir)!r} is a file, not a folder")
     out_dir.mkdir(parents=True, exist_ok=True)
+    install_mathjax(out_dir)
 
     # Titles first (cheap), so that every page can link to its neighbours.
     previews = []
@@ -335,8 +338,8 @@ def build_site(lessons_dir, out_dir, *, site_title: str = "rlviz: reinforcement 
 
 
 def main(argv=None) -> int:
-    """Command line: ``python -m rlviz.static_site [--lessons DIR] [--out DIR]``."""
-    parser = argparse.ArgumentParser(prog="python -m rlviz.static_site", description=__doc__.splitlines()[0])
+    """Command line: ``python -m rlviz.site [--lessons DIR] [--out DIR]``."""
+    parser = argparse.ArgumentParser(prog="python -m rlviz.site", description=__doc__.splitlines()[0])
     parser.add_argument("--lessons", default="lessons", help="folder of executed lessons (default: lessons)")
     parser.add_argument("--out", default="build/site", help="output folder (default: build/site)")
     args = parser.parse_args(argv)
@@ -350,7 +353,3 @@ def main(argv=None) -> int:
         print(f"{page.page}{extras}")
     print(f"{Path(args.out) / 'index.html'}: {len(pages)} lessons")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
