@@ -75,28 +75,31 @@ def test_summary_holds_each_members_return(recording):
     assert text.count("| e0") == 3 and "never engages" in text.splitlines()[-1]
 
 
-def test_the_per_member_panels_are_static_so_they_show_on_every_timeline(recording):
-    """A time-series view plots against the current timeline: the summary must not depend on one."""
+def test_the_per_member_panels_show_at_every_time_of_the_timeline(recording):
+    """A view shows what was logged at or before the time cursor: the summary sits at t = 0."""
+    import pyarrow as pa
+
     _, data = recording
     for entity in ("/summary/t_e_s", "/summary/v_mm_s", "/summary/R", "/members"):
-        for batch in data[entity]:
-            timelines = [n for n in batch.schema.names if n in ("t", "engagement", "log_time", "log_tick")]
-            assert not timelines, (entity, batch.schema.names)
+        times = [t for batch in data[entity] if "t" in batch.schema.names
+                 for t in batch.column("t").cast(pa.int64()).to_pylist()]
+        assert times == [0], (entity, times)
 
 
 def test_every_panel_of_the_layout_shows_logged_data(recording):
-    from rlviz.streams.clutch import SWEEP_COLUMNS, SWEEP_PANELS, engagement_sweep_blueprint
+    from rlviz.streams.clutch import SWEEP_COLUMNS, SWEEP_TABS, engagement_sweep_blueprint
 
     _, data = recording
-    blueprint = engagement_sweep_blueprint()
-    grid = blueprint.root_container
-    assert grid.grid_columns == SWEEP_COLUMNS and len(grid.contents) == len(SWEEP_PANELS)
-    assert [view.name for view in grid.contents] == [name for name, _ in SWEEP_PANELS]
-    for view in grid.contents:
-        queries = [view.contents] if isinstance(view.contents, str) else list(view.contents)
-        prefixes = ["/" + str(q).replace("$origin", str(view.origin)).removesuffix("/**").strip("/")
-                    for q in queries]
-        assert any(entity.startswith(prefix) for entity in data for prefix in prefixes), view.name
+    tabs = engagement_sweep_blueprint().root_container.contents
+    assert [tab.name for tab in tabs] == list(SWEEP_TABS)
+    for tab, panels in zip(tabs, SWEEP_TABS.values()):
+        assert tab.grid_columns == SWEEP_COLUMNS
+        assert [view.name for view in tab.contents] == [name for name, _ in panels]
+        for view in tab.contents:
+            queries = [view.contents] if isinstance(view.contents, str) else list(view.contents)
+            prefixes = ["/" + str(q).replace("$origin", str(view.origin)).removesuffix("/**").strip("/")
+                        for q in queries]
+            assert any(entity.startswith(prefix) for entity in data for prefix in prefixes), view.name
 
 
 def test_rejects_a_too_large_sweep(tmp_path):

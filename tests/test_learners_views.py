@@ -307,5 +307,5 @@ def test_training_blueprint_names_the_density_views_by_each_learners_title():
 
     blueprint = training_blueprint(["pg", "automata"], titles={"automata": CARLA.title})
     names = view_names(blueprint.root_container)
-    assert "continuous action reinforcement learning automata (CARLA): density of d" in names
-    assert "pg: density of a" in names
+    assert CARLA.title in names and "pg" in names  # the learners' tabs
+    assert names.count("density of d") == 2 and names.count("density of a") == 2

@@ -7,8 +7,8 @@ Entity layout (one series line per engagement of the sweep)::
     traces/position_mm/e00 ...    piston position (mm); 2 mm is the plates
     traces/velocity_mm_s/e00 ...  piston velocity (mm/s)
     engagements/e00 ...           one point at (t_e, position at the plates) per engaged member
-    summary/{t_e_s,v_mm_s,R}      per member, a bar chart (static: shown on any timeline)
-    members                       a table of the members: (a, b, c, d), t_e, v, R (static)
+    summary/{t_e_s,v_mm_s,R}      per member, a bar chart (at t = 0: shown at every time)
+    members                       a table of the members: (a, b, c, d), t_e, v, R (at t = 0)
 
 Every trace is sent whole with ``send_columns`` on the ``t`` timeline (a
 duration in seconds), one call per entity, never one ``log`` per sample.  Use
@@ -26,11 +26,11 @@ from rlviz.clutch.dynamics import CLUTCH, simulate_engagements
 from rlviz.clutch.reward import engagement_return
 from rlviz.clutch.signal import check_clutch_params
 from rlviz.streams._recording import save_recording, show_recording
-from rlviz.streams.layout import grid_blueprint, series_view
+from rlviz.streams.layout import bar_view, grid_blueprint, series_view
 
 __all__ = [
     "SWEEP_COLUMNS",
-    "SWEEP_PANELS",
+    "SWEEP_TABS",
     "TRACE_ENTITIES",
     "summary_values",
     "log_engagement_sweep",
@@ -119,49 +119,57 @@ def log_engagement_sweep(rec, params, *, gamma: float = 0.5, trace_dt: float = 1
                                       names=[labels[i]]), static=True)
         rec.send_columns(path, indexes=[rr.TimeColumn("t", duration=[t_e[i]])],
                          columns=rr.Scalars.columns(scalars=[CLUTCH.stroke * 1e3]))
-    # Per member: static bar charts and a table, so that they show on any timeline.
+    # Per member: bar charts and a table at t = 0, so that they show at every time of the timeline.
     engaged_mask = np.isfinite(t_e)
     members = np.arange(n, dtype=float)
+    rec.set_time("t", duration=0.0)
     for path, values in summary_values(t_e, v, returns).items():
         rec.log(path, rr.BarChart(np.where(np.isfinite(values), values, 0.0), abscissa=members,
-                                  color=_SUMMARY_COLORS[path]), static=True)
+                                  color=_SUMMARY_COLORS[path]))
     rows = [f"| {_member(i)} | " + " | ".join(f"{x:.2f}" for x in full[i]) + " | "
             + (f"{t_e[i]:.3f} | {v[i] * 1e3:.3f} | {returns[i]:.3f} |" if engaged_mask[i] else "never engages | | |")
             for i in range(n)]
     table = ("Colours run from dark (e00) to yellow (e%02d).\n\n" % (n - 1)
              + "| member | a | b | c | d | t_e (s) | v (mm/s) | R |\n|---|---|---|---|---|---|---|---|\n"
              + "\n".join(rows))
-    rec.log("members", rr.TextDocument(table, media_type=rr.MediaType.MARKDOWN), static=True)
+    rec.log("members", rr.TextDocument(table, media_type=rr.MediaType.MARKDOWN))
+    rec.reset_time()
     return {"t_e": t_e, "v": v, "R": returns}
 
 
-#: The panels of the sweep's viewer, in grid order: title and contents.
-SWEEP_PANELS = (
-    ("valve current (fraction of the maximum)", ["traces/current/**"]),
-    ("chamber pressure (bar)", ["traces/pressure_bar/**"]),
-    ("piston position (mm), dots: engagement", ["traces/position_mm/**", "engagements/**"]),
-    ("piston velocity (mm/s)", ["traces/velocity_mm_s/**"]),
-    ("engagement time t_e (s) per member", None),
-    ("velocity at engagement v (mm/s) per member", None),
-    ("return R per member", None),
-    ("members", None),
-)
-SWEEP_COLUMNS = 4
+#: The tabs of the sweep's viewer: each panel's title and contents (None: the bar or table of its tab).
+SWEEP_TABS = {
+    "traces over the time t": (
+        ("valve current (fraction of the maximum)", ["traces/current/**"]),
+        ("chamber pressure (bar)", ["traces/pressure_bar/**"]),
+        ("piston position (mm); dots: engagement at the plates", ["traces/position_mm/**", "engagements/**"]),
+        ("piston velocity (mm/s)", ["traces/velocity_mm_s/**"]),
+    ),
+    "per member (colours: e00 dark to e09 yellow)": (
+        ("engagement time t_e (s) per member (no bar: never engages)", "/summary/t_e_s"),
+        ("velocity at engagement v (mm/s) per member", "/summary/v_mm_s"),
+        ("return R per member", "/summary/R"),
+        ("members: signal (a, b, c, d) and outcome", "/members"),
+    ),
+}
+SWEEP_COLUMNS = 2
 
 
-def engagement_sweep_blueprint():
-    """The default layout: the four traces, then t_e, v and R per member and the members' table.
+def engagement_sweep_blueprint(*, active_tab: int = 0):
+    """The default layout: a tab of the four traces, and a tab of t_e, v, R per member and the table.
 
-    One grid of two rows (:data:`SWEEP_PANELS`), no legends: a trace's colour
-    is its member's (dark e00 to yellow), as the table says.
+    Two tabs of 2 x 2 panels (:data:`SWEEP_TABS`), no legends: a trace's
+    colour is its member's (dark e00 to yellow), as the table says.
     """
     import rerun.blueprint as rrb
 
-    views = [series_view(name, contents) for name, contents in SWEEP_PANELS[:4]]
-    views += [rrb.BarChartView(origin=path, name=name)
-              for (name, _), path in zip(SWEEP_PANELS[4:7], _SUMMARY_COLORS)]
-    views.append(rrb.TextDocumentView(origin="members", name=SWEEP_PANELS[7][0]))
-    return grid_blueprint({"sweep": views}, columns=SWEEP_COLUMNS, timeline="t")
+    traces, members = SWEEP_TABS.values()
+    tabs = dict(zip(SWEEP_TABS, (
+        [series_view(name, contents) for name, contents in traces],
+        [bar_view(name, origin) for name, origin in members[:3]]
+        + [rrb.TextDocumentView(origin=members[3][1], name=members[3][0])],
+    )))
+    return grid_blueprint(tabs, columns=SWEEP_COLUMNS, active_tab=active_tab, timeline="t")
 
 
 def save_engagement_sweep(path, params, *, gamma: float = 0.5, trace_dt: float = 1e-3, labels=None):

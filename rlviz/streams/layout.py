@@ -19,7 +19,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["grid_blueprint", "panel_boxes", "series_view"]
+__all__ = ["bar_view", "grid_blueprint", "panel_boxes", "series_view"]
 
 
 def series_view(name: str, contents, *, y_range=None):
@@ -41,9 +41,16 @@ def series_view(name: str, contents, *, y_range=None):
                               plot_legend=rrb.PlotLegend(visible=False))
 
 
+def bar_view(name: str, origin: str):
+    """A bar-chart view of ``origin`` with its legend hidden (the title names the bars)."""
+    import rerun.blueprint as rrb
+
+    return rrb.BarChartView(origin=origin, name=name, plot_legend=rrb.PlotLegend(visible=False))
+
+
 def grid_blueprint(tabs: Mapping[str, Sequence], *, columns: int, active_tab: int = 0,
                    timeline: str | None = None):
-    """One grid of views per tab (no tab bar when there is a single tab).
+    """One grid of views per tab; the tab's name heads its grid (a single tab too).
 
     Parameters
     ----------
@@ -67,8 +74,9 @@ def grid_blueprint(tabs: Mapping[str, Sequence], *, columns: int, active_tab: in
     if not 0 <= active_tab < len(tabs):
         raise ValueError(f"active_tab must be in [0, {len(tabs)}); got {active_tab}")
     grids = [rrb.Grid(*views, grid_columns=columns, name=name) for name, views in tabs.items()]
-    root = grids[0] if len(grids) == 1 else rrb.Tabs(*grids, active_tab=active_tab)
-    parts = [root] if timeline is None else [root, rrb.TimePanel(timeline=timeline)]
+    root = rrb.Tabs(*grids, active_tab=active_tab)
+    # The time panel collapsed to its play bar: the plots get the height.
+    parts = [root] if timeline is None else [root, rrb.TimePanel(timeline=timeline, state="collapsed")]
     return rrb.Blueprint(*parts, collapse_panels=True)
 
 

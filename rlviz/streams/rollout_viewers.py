@@ -6,9 +6,10 @@ training curves on ``"episodes"``, so a single viewer would open with one of
 the two empty.  Here each gets a viewer of its own, which opens on its
 timeline with every panel drawn:
 
-- the rollouts: one row per group (``"before"``, ``"after"``), three panels to
-  a row (reward and reward-to-go; critic, TD error and advantage; state and
-  action), with the series' colours named in the titles instead of a legend;
+- the rollouts: a tab per group (``"before"``, ``"after"``) of three panels
+  as wide as the cell (reward and reward-to-go; critic, TD error and
+  advantage; state and action), the series' colours named in the titles
+  instead of a legend;
 - the training curves: one panel per method (its mean over seeds and the
   percentile band), all on the same value range so that they compare.
 
@@ -27,27 +28,30 @@ from rlviz.streams._recording import show_recording
 from rlviz.streams.layout import grid_blueprint, series_view
 from rlviz.streams.rollouts import log_rollouts, log_training_curves
 
-__all__ = ["ROLLOUT_COLUMNS", "rollout_panels", "rollouts_blueprint", "show_rollouts", "training_curves_blueprint"]
+__all__ = ["ROLLOUT_COLUMNS", "rollout_panels", "rollouts_blueprint", "show_rollouts", "show_training_curves",
+           "training_curves_blueprint"]
 
-#: Panels to a row of the rollouts' viewer (one row per group).
-ROLLOUT_COLUMNS = 3
+#: Panels to a row of the rollouts' viewer: one, as wide as the cell (a rollout is a long series).
+ROLLOUT_COLUMNS = 1
 
 
 def rollout_panels(group: str, *, entity: str = "rollouts") -> list[tuple[str, list[str]]]:
     """The three panels of one group: title (naming each series' colour) and contents."""
     origin = f"/{entity}/{group}"
     return [
-        (f"{group}: reward r_t (green), reward-to-go G_t (orange)", [f"{origin}/reward", f"{origin}/return"]),
-        (f"{group}: critic V(s_t) (blue), TD error δ_t (red), advantage A_t (purple)",
+        ("reward r_t (green), reward-to-go G_t (orange)", [f"{origin}/reward", f"{origin}/return"]),
+        ("critic V(s_t) (blue), TD error δ_t (red), advantage A_t (purple)",
          [f"{origin}/value", f"{origin}/td_error", f"{origin}/advantage"]),
-        (f"{group}: state s_t (grey dots), action a_t (blue dots)", [f"{origin}/state", f"{origin}/action"]),
+        ("state s_t (grey dots), action a_t (blue dots)", [f"{origin}/state", f"{origin}/action"]),
     ]
 
 
-def rollouts_blueprint(groups: Sequence[str], *, entity: str = "rollouts"):
-    """One row of three panels per group, on the timeline ``"step"``."""
-    views = [series_view(name, contents) for group in groups for name, contents in rollout_panels(group, entity=entity)]
-    return grid_blueprint({"rollouts": views}, columns=ROLLOUT_COLUMNS, timeline="step")
+def rollouts_blueprint(groups: Sequence[str], *, entity: str = "rollouts", active_tab: int = 0):
+    """A tab per group (its three panels stacked), on the timeline ``"step"``."""
+    tabs = {f"{group}: rollouts over the steps": [series_view(name, contents)
+                                                  for name, contents in rollout_panels(group, entity=entity)]
+            for group in groups}
+    return grid_blueprint(tabs, columns=ROLLOUT_COLUMNS, active_tab=active_tab, timeline="step")
 
 
 def _slug(method: str) -> str:
@@ -57,9 +61,9 @@ def _slug(method: str) -> str:
 
 def training_curves_blueprint(methods: Sequence[str], *, training: str = "training", y_range=None):
     """One panel per method, on the timeline ``"episodes"``; ``y_range`` shared by all."""
-    views = [series_view(f"{method}: mean over seeds (thick), 25th-75th percentiles (thin)",
-                         [f"/{training}/{_slug(method)}/**"], y_range=y_range) for method in methods]
-    return grid_blueprint({"training curves": views}, columns=min(len(views), 3), timeline="episodes")
+    views = [series_view(method, [f"/{training}/{_slug(method)}/**"], y_range=y_range) for method in methods]
+    name = "expected return over the episodes: mean over seeds (thick), 25th and 75th percentiles (thin)"
+    return grid_blueprint({name: views}, columns=min(len(views), 2), timeline="episodes")
 
 
 def show_rollouts(groups: Mapping[str, tuple], *, gamma: float, lambda_: float = 1.0,
@@ -92,11 +96,21 @@ def show_rollouts(groups: Mapping[str, tuple], *, gamma: float, lambda_: float =
 
     viewers = [show_recording(log_groups, application_id="rlviz_rollouts", blueprint=rollouts_blueprint(list(groups)))]
     if curves is not None:
-        runs = [np.asarray(c, dtype=float) for c in curves.values()]
-        low = min(float(np.min(r)) for r in runs)
-        high = max(float(np.max(r)) for r in runs)
-        pad = 0.05 * (high - low or 1.0)
-        viewers.append(show_recording(lambda rec: log_training_curves(rec, dict(curves), episodes),
-                                      application_id="rlviz_training_curves",
-                                      blueprint=training_curves_blueprint(list(curves), y_range=(low - pad, high + pad))))
+        viewers.append(show_training_curves(curves, episodes))
     return viewers
+
+
+def show_training_curves(curves: Mapping[str, np.ndarray], episodes):
+    """Show the training curves in a viewer of their own (timeline ``"episodes"``), one panel per method.
+
+    Returns
+    -------
+    rerun.notebook.Viewer
+    """
+    runs = [np.asarray(c, dtype=float) for c in curves.values()]
+    low = min(float(np.min(r)) for r in runs)
+    high = max(float(np.max(r)) for r in runs)
+    pad = 0.05 * (high - low or 1.0)
+    return show_recording(lambda rec: log_training_curves(rec, dict(curves), episodes),
+                          application_id="rlviz_training_curves",
+                          blueprint=training_curves_blueprint(list(curves), y_range=(low - pad, high + pad)))

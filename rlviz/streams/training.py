@@ -21,7 +21,7 @@ from typing import Mapping
 import numpy as np
 
 from rlviz.streams._recording import save_recording, send_series, show_recording
-from rlviz.streams.layout import grid_blueprint, series_view
+from rlviz.streams.layout import bar_view, grid_blueprint, series_view
 
 __all__ = ["log_training", "training_blueprint", "save_training_recording", "show_training_recording"]
 
@@ -84,8 +84,8 @@ def log_training(rec, results: Mapping[str, object], *, density_run: int = 0) ->
 
 
 def training_columns(n_params: int) -> int:
-    """Columns of each learner's grid: three panels a row for two parameters, four for four."""
-    return 3 if n_params <= 2 else 4
+    """Columns of each learner's grid: three panels a row (two rows for two parameters, three for four)."""
+    return 3
 
 
 def training_blueprint(labels, *, n_params: int = 2, titles: Mapping[str, str] | None = None,
@@ -99,10 +99,10 @@ def training_blueprint(labels, *, n_params: int = 2, titles: Mapping[str, str] |
     n_params : int
         Parameters of the signal (2 or 4).
     titles : dict of str -> str, optional
-        The name each label's tab and density views carry (default: the
-        label); the recording functions pass each experiment's full title, so
-        that the automata's views read "continuous action reinforcement
-        learning automata", not an acronym shared with a driving simulator.
+        The name each label's tab carries (default: the label); the recording
+        functions pass each experiment's full title, so that the automata's
+        tab reads "continuous action reinforcement learning automata", not an
+        acronym shared with a driving simulator.
     active_tab : int
         The learner shown when the viewer opens.
 
@@ -111,21 +111,21 @@ def training_blueprint(labels, *, n_params: int = 2, titles: Mapping[str, str] |
     A tab holds ``4 + n_params`` panels (:func:`training_columns` to a row),
     each titled with what it plots, and no legend over the data.
     """
-    import rerun.blueprint as rrb
-
     titles = {} if titles is None else dict(titles)
     names = _names(n_params)
-    colours = ", ".join(f"{name} {PARAM_COLORS[name][0]}" for name in names)
+    colours = ", ".join(f"{name} ({PARAM_COLORS[name][0]})" for name in names)
     tabs = {}
-    for label in labels:
-        title = " ".join(titles.get(label, label).split())
+    labels = list(labels)
+    names_of = [" ".join(titles.get(label, label).split()) for label in labels]
+    for label, title in zip(labels, names_of):
+        if names_of.count(title) > 1:  # two runs of one learner (e.g. K = 2 and K = 3): tell them apart
+            title = f"{title} ({label})"
         tabs[title] = [
             series_view("return R, one line per run", [f"/{label}/return"]),
-            series_view("engagement time t_e (s); gaps: no engagement", [f"/{label}/engagement_time_s"]),
-            series_view("velocity at engagement v (mm/s)", [f"/{label}/velocity_mm_per_s"]),
-            series_view(f"parameters applied ({colours}), one line per run", [f"/{label}/params/**"]),
-        ] + [rrb.BarChartView(origin=f"/{label}/density/{name}", name=f"{title}: density of {name}")
-             for name in names]
+            series_view("t_e (s); gap: no engagement", [f"/{label}/engagement_time_s"]),
+            series_view("v at engagement (mm/s)", [f"/{label}/velocity_mm_per_s"]),
+            series_view(f"{colours}, per run", [f"/{label}/params/**"]),
+        ] + [bar_view(f"density of {name}", f"/{label}/density/{name}") for name in names]
     return grid_blueprint(tabs, columns=training_columns(n_params), active_tab=active_tab, timeline="epoch")
 
 
