@@ -9,6 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from PIL import Image
 
+from rlviz.apps import fallback
+
 __all__ = ["canvas_widget"]
 
 
@@ -27,6 +29,7 @@ def canvas_widget(fig: plt.Figure) -> widgets.Widget:
     'Output'
     """
     canvas = fig.canvas
+    fallback.register()  # the layout holding this canvas leaves the figure in the saved notebook
     if isinstance(canvas, widgets.DOMWidget):
         canvas.header_visible = False
         _send_whole_frames(canvas)

@@ -1,41 +1,57 @@
-"""A live widget that leaves its figure behind in the saved notebook.
+"""Live widgets that leave a picture behind in the saved notebook.
 
 A saved notebook keeps a widget as a reference to a model that only a running
 kernel can fill: GitHub, nbviewer and the static site show ``VBox(children=...)``
-in its place.  :func:`with_figure` wraps a widget so that its output carries,
-beside the live view, a PNG of its figure as it was when the cell ran (the
-same fallback ipympl saves for a bare figure).  JupyterLab shows the live
-widget; a reader with no kernel sees the figure.
+in its place.  :func:`register` teaches IPython to display every widget layout
+(an ``ipywidgets.Box``) with, beside its live view, what a reader without a
+kernel can see:
 
-Typical use, as the last line of a cell::
+- a PNG of each matplotlib figure the layout shows (ipympl canvases), as it
+  was when the cell ran (the same fallback ipympl saves for a bare figure);
+- for an inline Rerun viewer, which draws only in the browser, a note that
+  says so and how to open the recording.
 
-    from rlviz.apps.fallback import with_figure
-    with_figure(lab.widget)
+JupyterLab shows the live widget as before (a widget view outranks the
+images); the saved notebook carries the figure.  The apps register this when
+they build their figure widget (:func:`rlviz.apps._canvas.canvas_widget`),
+and the Rerun streams when they open a viewer, so a lesson needs no extra code.
 """
 
 from __future__ import annotations
 
 import base64
+import html
 import io
 
-__all__ = ["WidgetWithFigure", "figures_in", "with_figure"]
+__all__ = ["VIEWER_NOTE", "figures_in", "register", "static_bundle"]
 
 _WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
+#: What the saved notebook shows in place of an inline Rerun viewer.
+VIEWER_NOTE = ("<p><b>Rerun viewer</b>: interactive when the lesson runs (in JupyterLab or on Binder); it draws"
+               " in the browser, so the saved notebook keeps no picture of it. The lesson also writes the"
+               " recording to an <code>.rrd</code> file, which <code>rerun FILE.rrd</code> opens.</p>")
 
-def figures_in(widget) -> list:
-    """The matplotlib figures shown in a widget's tree (ipympl canvases), in display order."""
-    found, stack, seen = [], [widget], set()
+
+def _walk(widget):
+    stack, seen = [widget], set()
     while stack:
         node = stack.pop(0)
         if id(node) in seen:
             continue
         seen.add(id(node))
-        figure = getattr(node, "figure", None)
-        if figure is not None and hasattr(figure, "savefig"):
-            found.append(figure)
+        yield node
         stack[0:0] = list(getattr(node, "children", ()) or ())
-    return found
+
+
+def figures_in(widget) -> list:
+    """The matplotlib figures shown in a widget's tree (ipympl canvases), in display order."""
+    return [node.figure for node in _walk(widget)
+            if hasattr(getattr(node, "figure", None), "savefig") and hasattr(node, "model_id")]
+
+
+def _shows_rerun_viewer(widget) -> bool:
+    return any(type(node).__module__.split(".")[0] == "rerun_notebook" for node in _walk(widget))
 
 
 def _png(figure) -> str:
@@ -44,52 +60,43 @@ def _png(figure) -> str:
         return base64.b64encode(buffer.getvalue()).decode("ascii")
 
 
-class WidgetWithFigure:
-    """Displays as ``widget``, with a PNG of ``figure`` saved in the same output.
+def static_bundle(widget) -> dict:
+    """The widget's display data with its static fallback added (see the module's docstring).
 
-    Parameters
-    ----------
-    widget : ipywidgets.Widget
-    figure : matplotlib.figure.Figure
+    Returns ``widget._repr_mimebundle_()`` plus ``image/png`` (one figure) or
+    ``text/html`` (several figures, or a Rerun viewer's note); unchanged when
+    the widget shows neither.
     """
-
-    def __init__(self, widget, figure):
-        if not hasattr(widget, "_repr_mimebundle_"):
-            raise TypeError(f"widget must be an ipywidgets widget; got {type(widget).__name__}")
-        if not hasattr(figure, "savefig"):
-            raise TypeError(f"figure must be a matplotlib figure; got {type(figure).__name__}")
-        self.widget = widget
-        self.figure = figure
-
-    def _repr_mimebundle_(self, include=None, exclude=None):
-        bundle = dict(self.widget._repr_mimebundle_())
-        if _WIDGET_VIEW not in bundle:
-            raise TypeError("widget has no view to display")
-        bundle["image/png"] = _png(self.figure)
-        bundle["text/plain"] = ("a live widget (shown with a kernel, in JupyterLab or on Binder); "
-                                "the figure below is how it looked when the cell ran")
+    bundle = dict(widget._repr_mimebundle_())
+    if _WIDGET_VIEW not in bundle:
         return bundle
+    figures = figures_in(widget)
+    if len(figures) == 1:
+        bundle["image/png"] = _png(figures[0])
+    elif figures:
+        bundle["text/html"] = "".join(f'<img src="data:image/png;base64,{_png(f)}" alt="a figure of the live widget">'
+                                      for f in figures)
+    elif _shows_rerun_viewer(widget):
+        bundle["text/html"] = VIEWER_NOTE
+    if figures or "text/html" in bundle:
+        bundle["text/plain"] = html.unescape("a live widget; its saved picture is how it looked when the cell ran"
+                                             if figures else "an inline Rerun viewer")
+    return bundle
 
 
-def with_figure(widget, figure=None) -> WidgetWithFigure:
-    """Wrap ``widget`` so that its saved output carries its figure as a PNG.
+def register() -> bool:
+    """Display every ``ipywidgets.Box`` with :func:`static_bundle` in the running IPython; True if one runs.
 
-    Parameters
-    ----------
-    widget : ipywidgets.Widget
-        The live widget (a layout holding an ipympl canvas, typically).
-    figure : matplotlib.figure.Figure, optional
-        The figure to save; by default the first one in the widget's tree.
-
-    Raises
-    ------
-    ValueError
-        If no figure is given and the widget shows none (e.g. under a
-        non-interactive backend, where the apps show no canvas).
+    Idempotent; does nothing outside IPython (scripts, tests).
     """
-    if figure is None:
-        figures = figures_in(widget)
-        if not figures:
-            raise ValueError("widget shows no matplotlib figure: pass figure= (the one it draws on)")
-        figure = figures[0]
-    return WidgetWithFigure(widget, figure)
+    try:
+        from IPython import get_ipython
+    except ImportError:  # pragma: no cover - IPython comes with ipywidgets
+        return False
+    shell = get_ipython()
+    if shell is None:
+        return False
+    import ipywidgets as widgets
+
+    shell.display_formatter.mimebundle_formatter.for_type(widgets.Box, static_bundle)
+    return True

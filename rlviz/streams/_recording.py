@@ -278,6 +278,9 @@ def show_recording(log: Callable, *, application_id: str, blueprint=None,
     from IPython.display import display
     from rerun.notebook import Viewer
 
+    from rlviz.apps import fallback
+
+    fallback.register()  # the saved notebook says what stood here
     rec = new_recording(application_id, recording_id=recording_id)
     viewer = Viewer(recording=rec, blueprint=blueprint, width=width, height=height)
     display(viewer)
