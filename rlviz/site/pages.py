@@ -35,7 +35,7 @@ from pathlib import Path
 import nbformat
 
 from rlviz.plots.animation import count_animations
-from rlviz.site.typesetter import install_mathjax, mathjax_url, remove_requirejs
+from rlviz.site.typesetter import install_mathjax, mathjax_url, offline_page
 
 __all__ = ["LessonPage", "build_site", "lesson_notebooks", "lesson_title", "render_lesson", "main"]
 
@@ -232,7 +232,7 @@ def render_lesson(notebook_path, *, nav_html: str = "") -> tuple[str, LessonPage
     exporter = HTMLExporter(template_name="lab", mathjax_url=mathjax_url())
     exporter.exclude_output_prompt = True
     body, _ = exporter.from_notebook_node(static)
-    body = remove_requirejs(body)
+    body = offline_page(body)
     # Links from one lesson to another point at the other lesson's page.
     body = _LESSON_LINK.sub(lambda m: f'href="{m.group(2)}.html{m.group(3) or ""}"', body)
     if nav_html:

@@ -20,12 +20,18 @@ import re
 import shutil
 from pathlib import Path
 
-__all__ = ["MATHJAX_CONFIG", "MATHJAX_DIR", "install_mathjax", "mathjax_source", "mathjax_url", "remove_requirejs"]
+__all__ = ["MATHJAX_CONFIG", "MATHJAX_DIR", "install_mathjax", "mathjax_source", "mathjax_url", "offline_page",
+           "remove_requirejs"]
 
 #: The folder of the site that holds MathJax.
 MATHJAX_DIR = "mathjax"
 #: The combined configuration shipped in the wheel: TeX and MathML in, HTML-CSS out.
 MATHJAX_CONFIG = "TeX-AMS-MML_HTMLorMML-full,Safe"
+
+# The wheel ships the STIX web fonts only (MathJax's default is its TeX fonts): use them,
+# and never look for fonts installed on the reader's machine or for image fonts.
+_FONT_CONFIG = ('<script type="text/x-mathjax-config">MathJax.Hub.Config({"HTML-CSS": '
+                '{webFont: "STIX-Web", availableFonts: [], preferredFont: null, imageFont: null}});</script>\n')
 
 _REQUIRE_JS = re.compile(r'<script src="[^"]*require(?:\.min)?\.js"[^>]*>\s*</script>\s*')
 
@@ -71,3 +77,12 @@ def remove_requirejs(html: str) -> str:
     '<head><title>x</title>'
     """
     return _REQUIRE_JS.sub("", html)
+
+
+def offline_page(html: str) -> str:
+    """A page of nbconvert's made to need no network: require.js dropped, MathJax set to its shipped fonts."""
+    html = remove_requirejs(html)
+    tag = f'<script src="{MATHJAX_DIR}/MathJax.js'
+    if tag in html:
+        html = html.replace(tag, _FONT_CONFIG + tag, 1)
+    return html

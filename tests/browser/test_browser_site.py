@@ -1,17 +1,59 @@
 """The static site in a real browser: every lesson page opens from disk without script
-errors, and every animation on it plays by itself."""
+errors and with no network, its formulas typeset, and every animation on it plays by itself.
+
+The site is built from the executed lessons (``RLVIZ_EXECUTED_LESSONS`` may point at an
+executed copy, as the lessons may be committed without outputs).
+"""
 
 from __future__ import annotations
 
+import os
+import re
 import time
+from pathlib import Path
+from urllib.parse import urlparse
 
 import pytest
 
-from browser_servers import LESSONS, lesson_paths, screenshot_path
+from browser_servers import LESSONS as COMMITTED_LESSONS, lesson_paths, screenshot_path
 from rlviz.plots.animation import ANIMATION_CLASS
 from rlviz.site import build_site
 
 pytestmark = pytest.mark.slow
+
+LESSONS = Path(os.environ.get("RLVIZ_EXECUTED_LESSONS", COMMITTED_LESSONS))
+#: Raw LaTeX left in the page's text: a formula MathJax did not typeset.
+RAW_MATH = re.compile(r"\$[^$\n]*\\[A-Za-z]+[^$\n]*\$|\\(?:frac|gamma|theta|sum)\b")
+
+
+def offline_page(context):
+    """A page on which every request off this machine is refused; returns (page, refused URLs)."""
+    refused = []
+
+    def handle(route):
+        url = route.request.url
+        host = urlparse(url).hostname
+        if url.startswith(("file:", "data:", "blob:")) or host in ("127.0.0.1", "localhost", "::1"):
+            route.continue_()
+        else:
+            refused.append(url)
+            route.abort()
+
+    page = context.new_page()
+    page.route("**/*", handle)
+    return page, refused
+
+
+def typeset_state(page, *, timeout_s: float = 30.0) -> dict:
+    """Wait for MathJax to finish; return how many formulas it rendered and any raw LaTeX left."""
+    page.wait_for_function("() => window.MathJax && MathJax.Hub && MathJax.Hub.queue"
+                           " && MathJax.Hub.queue.pending === 0 && !MathJax.Hub.queue.running",
+                           timeout=timeout_s * 1000, polling=200)
+    page.wait_for_timeout(300)
+    rendered = page.evaluate("() => document.querySelectorAll('.MathJax, .MathJax_Display, .MathJax_SVG').length")
+    text = page.evaluate("() => [...document.querySelectorAll('.jp-RenderedMarkdown')].map(e => e.innerText).join('\\n')")
+    errors = page.evaluate("() => document.querySelectorAll('.MathJax_Error, merror').length")
+    return {"rendered": rendered, "raw": RAW_MATH.findall(text), "errors": errors}
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +71,7 @@ def _frames_shown(page) -> list[int]:
 @pytest.mark.parametrize("lesson", lesson_paths(), ids=lambda p: p.stem)
 def test_lesson_page_opens_and_its_animations_play(lesson, site, context):
     built = site[lesson.name]
-    page = context.new_page()
+    page, refused = offline_page(context)
     page_errors = []
     page.on("pageerror", lambda error: page_errors.append(str(error)))
     page.goto(built.page.as_uri(), wait_until="load", timeout=60_000)
@@ -45,10 +87,35 @@ def test_lesson_page_opens_and_its_animations_play(lesson, site, context):
         stuck = sorted(set(range(len(first))) - moved)
         assert not stuck, f"{built.page.name}: animation(s) {stuck} did not play by themselves"
         page.locator(f".{ANIMATION_CLASS}").first.screenshot(path=screenshot_path(f"site_{lesson.stem}_animation"))
+    math = typeset_state(page)
     page.screenshot(path=screenshot_path(f"site_{lesson.stem}"))
-    # Only failures of the page's own scripts count: MathJax and require.js come
-    # from a CDN, which an offline machine cannot reach (those fail as network errors).
+    assert not refused, f"{built.page.name} asked the network for {refused}"
     assert not page_errors, f"{built.page.name}: {page_errors}"
+    if "$" in "".join(c.source for c in __import__("nbformat").read(lesson, 4).cells if c.cell_type == "markdown"):
+        assert math["rendered"] > 0, f"{built.page.name}: no formula was typeset"
+    assert not math["raw"] and not math["errors"], f"{built.page.name}: raw LaTeX left: {math['raw'][:5]}"
+    page.close()
+
+
+def test_a_formula_renders_with_no_network(tmp_path, context):
+    """A page built here, opened with every off-machine request refused: its formulas are typeset."""
+    import nbformat
+
+    notebook = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(
+        "# 01 · Returns\n\nThe return $G_t = \\sum_{k \\ge 0} \\gamma^k r_{t+k}$, and\n\n"
+        "$$\\nabla_\\theta J = \\mathbb{E}\\left[\\nabla_\\theta \\log \\pi_\\theta(a \\mid s)\\, A\\right].$$"),
+        nbformat.v4.new_code_cell("1 + 1", execution_count=1, outputs=[nbformat.v4.new_output(
+            "execute_result", execution_count=1, data={"text/plain": "2"})])])
+    lessons = tmp_path / "lessons"
+    lessons.mkdir()
+    nbformat.write(notebook, lessons / "01_returns.ipynb")
+    (built,) = build_site(lessons, tmp_path / "site")
+    page, refused = offline_page(context)
+    page.goto(built.page.as_uri(), wait_until="load")
+    math = typeset_state(page)
+    page.locator(".jp-RenderedMarkdown").first.screenshot(path=screenshot_path("site_offline_formula"))
+    assert not refused, refused
+    assert math["rendered"] >= 2 and not math["raw"] and not math["errors"], math
     page.close()
 
 
