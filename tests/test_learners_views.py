@@ -308,4 +308,4 @@ def test_training_blueprint_names_the_density_views_by_each_learners_title():
     blueprint = training_blueprint(["pg", "automata"], titles={"automata": CARLA.title})
     names = view_names(blueprint.root_container)
     assert CARLA.title in names and "pg" in names  # the learners' tabs
-    assert names.count("density of d") == 2 and names.count("density of a") == 2
+    assert names.count("density of d over [0, 1]") == 2 and names.count("density of a over [0, 1]") == 2

@@ -55,8 +55,16 @@ def _shows_rerun_viewer(widget) -> bool:
 
 
 def _png(figure) -> str:
+    # A palette of 256 colours: a plot's flat colours survive, and the saved notebook stays lean
+    # (a third to a quarter of the full-colour PNG).
+    from PIL import Image
+
     with io.BytesIO() as buffer:
         figure.savefig(buffer, format="png", dpi="figure")
+        buffer.seek(0)
+        image = Image.open(buffer).convert("RGB").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+    with io.BytesIO() as buffer:
+        image.save(buffer, format="png")
         return base64.b64encode(buffer.getvalue()).decode("ascii")
 
 

@@ -42,7 +42,8 @@ def _check_results(results):
     for label, result in results.items():
         if not isinstance(label, str) or not label or "/" in label:
             raise ValueError(f"labels must be non-empty strings without '/'; got {label!r}")
-        for field in ("params", "returns", "engagement_time", "velocity", "densities", "snapshot_epochs"):
+        for field in ("params", "returns", "engagement_time", "velocity", "densities", "snapshot_epochs",
+                      "snapshot_grid"):
             if not hasattr(result, field):
                 raise TypeError(f"results[{label!r}] must be an ExperimentResult (missing {field!r})")
 
@@ -75,11 +76,14 @@ def log_training(rec, results: Mapping[str, object], *, density_run: int = 0) ->
             rec.log(f"{label}/params/{name}", rr.SeriesLines(colors=[PARAM_COLORS[name][1]] * n_runs,
                                                              names=[name] * n_runs, widths=1.0), static=True)
             send_series(rec, f"{label}/params/{name}", epochs, result.params[..., index], timeline="epoch")
+        grid = np.asarray(result.snapshot_grid, dtype=float)  # where the densities are read, in [0, 1]
+        widths = np.full(grid.size, (grid[-1] - grid[0]) / max(grid.size - 1, 1))
         for snapshot, epoch in enumerate(result.snapshot_epochs):
             rec.set_time("epoch", sequence=int(epoch))
             for index, name in enumerate(_names(result.params.shape[-1])):
                 rec.log(f"{label}/density/{name}",
-                        rr.BarChart(result.densities[snapshot, density_run, index]))
+                        rr.BarChart(result.densities[snapshot, density_run, index], abscissa=grid,
+                                    widths=widths))
     rec.reset_time()
 
 
@@ -125,7 +129,7 @@ def training_blueprint(labels, *, n_params: int = 2, titles: Mapping[str, str] |
             series_view("t_e (s); gap: no engagement", [f"/{label}/engagement_time_s"]),
             series_view("v at engagement (mm/s)", [f"/{label}/velocity_mm_per_s"]),
             series_view(f"{colours}, per run", [f"/{label}/params/**"]),
-        ] + [bar_view(f"density of {name}", f"/{label}/density/{name}") for name in names]
+        ] + [bar_view(f"density of {name} over [0, 1]", f"/{label}/density/{name}") for name in names]
     return grid_blueprint(tabs, columns=training_columns(n_params), active_tab=active_tab, timeline="epoch")
 
 
