@@ -64,7 +64,8 @@ def _run_lesson(lab_context, lab_server, relative_path):
 def test_lesson_runs_all_cells_without_errors(lesson, lab_context, lab_server, executed_pages):
     relative_path = _relative(lesson)
     page, state = _run_lesson(lab_context, lab_server, relative_path)
-    page.screenshot(path=screenshot_path(f"lab_{lesson.stem}"), full_page=True)
+    # A long page with live Rerun viewers (drawn by a software rasterizer here) takes a while to capture.
+    page.screenshot(path=screenshot_path(f"lab_{lesson.stem}"), full_page=True, timeout=180_000)
     problems = error_outputs(state) + [f"widget failed to render: {t}" for t in widget_render_errors(page)]
     expected_viewers = rerun_viewers_shown(state)
     drawn_viewers = rerun_viewers_drawn(page, expected_viewers)
