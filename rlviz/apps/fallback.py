@@ -20,7 +20,6 @@ and the Rerun streams when they open a viewer, so a lesson needs no extra code.
 from __future__ import annotations
 
 import base64
-import html
 import io
 
 __all__ = ["VIEWER_NOTE", "figures_in", "register", "static_bundle"]
@@ -86,10 +85,7 @@ def static_bundle(widget) -> dict:
                                       for f in figures)
     elif _shows_rerun_viewer(widget):
         bundle["text/html"] = VIEWER_NOTE
-    if figures or "text/html" in bundle:
-        bundle["text/plain"] = html.unescape("a live widget; its saved picture is how it looked when the cell ran"
-                                             if figures else "an inline Rerun viewer")
-    return bundle
+    return bundle  # its text/plain stays the widget's own (tests count the viewers by it)
 
 
 def register() -> bool:
