@@ -15,8 +15,8 @@ import rlviz
 from rlviz.claims import clutch as claims
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.learners.ablation import BLOCK, DEVIATION_ROWS, ablation_summary, load_ablation, summarise_rows
-from rlviz.learners.exploration_noise import compare_exploration
-from rlviz.learners.held_out import load_held_out
+from rlviz.studies.exploration_noise import compare_exploration
+from rlviz.studies.held_out import load_held_out
 
 DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
 

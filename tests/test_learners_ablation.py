@@ -8,7 +8,7 @@ import pytest
 from rlviz.learners import PGPE, GaussianPG
 from rlviz.learners.ablation import (ABLATION_ROWS, BLOCK, DEVIATION_ROWS, IngredientPG, ablation_summary,
                                      block_means, clutch_returns, load_ablation, summarise_rows)
-from rlviz.learners.held_out import CANDIDATES, final_returns, load_held_out
+from rlviz.studies.held_out import CANDIDATES, final_returns, load_held_out
 
 DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
 

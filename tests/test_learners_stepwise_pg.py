@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rlviz.clutch import clutch_signal, engagement_return, simulate_engagement_reference
-from rlviz.learners.exploration_noise import compare_exploration, matched_current_sigma, pgpe_gradients
+from rlviz.studies.exploration_noise import compare_exploration, matched_current_sigma, pgpe_gradients
 from rlviz.learners.stepwise_pg import (simulate_currents, step_mean_currents, step_mean_jacobian,
                                         stepwise_pg_gradients)
 

@@ -40,7 +40,7 @@ def check_per_step_noise(comparison, *, roughness_ratio: float = 10.0, noise_rat
 
     The clutch paper (section III-B): "drawing a random action at every timestep may
     result in noisy control signals, as well as noisy gradient estimates".  On a
-    :class:`rlviz.learners.exploration_noise.ExplorationComparison` (same point,
+    :class:`rlviz.studies.exploration_noise.ExplorationComparison` (same point,
     same parametrisation, exploration matched in RMS current), multi-stage PG's
     signals must be at least ``roughness_ratio`` times rougher than PGPE's, and the
     relative noise of its gradient estimate at least ``noise_ratio`` times PGPE's
@@ -195,7 +195,7 @@ def check_deviations(summary, *, reference: str, same=(), slower=()) -> None:
 def check_held_out(entry, *, n_se: float = 2.0) -> None:
     """A hyperparameter tuned on one seed is still (within noise) the best on held-out seeds.
 
-    ``entry`` is one value of :func:`rlviz.learners.held_out.load_held_out`: on the
+    ``entry`` is one value of :func:`rlviz.studies.held_out.load_held_out`: on the
     held-out seeds (all but the first), the chosen value's mean final return
     (pooled over seeds and runs) must be within ``n_se`` standard errors of the
     best candidate's.

@@ -235,7 +235,7 @@ class PGPE(_SymmetricPairs, Learner):
     last 200 epochs stalls at 0.43, with 0.005 it reaches 0.51 (from 0.34 over
     the first 200), the runs ending near a = 0.87, d = 0.19 on the ridge.  Seed 0
     is also the seed of lesson 11's comparison, so the choice is re-checked on the
-    held-out root seeds 1 and 2 (:mod:`rlviz.learners.held_out`,
+    held-out root seeds 1 and 2 (:mod:`rlviz.studies.held_out`,
     ``lessons/data/held_out.npz``).  The learning rate multiplies a normalised
     factor (:math:`|r_T| \\le 1`), so 0.4 is a step of up to :math:`0.4\\,\\epsilon`;
     PG's 0.4 multiplies a raw return difference (:class:`~rlviz.learners.GaussianPG`),

@@ -13,7 +13,7 @@ the chosen value is still the best (or within noise of the best) away from seed 
 The stored check is ``lessons/data/held_out.npz``; regenerate it (a few minutes)
 with::
 
-    python -m rlviz.learners.held_out lessons/data/held_out.npz
+    python -m rlviz.studies.held_out lessons/data/held_out.npz
 """
 
 from __future__ import annotations
@@ -113,7 +113,7 @@ def load_held_out(path) -> dict:
 def _main(argv=None) -> None:
     import argparse
 
-    parser = argparse.ArgumentParser(prog="python -m rlviz.learners.held_out",
+    parser = argparse.ArgumentParser(prog="python -m rlviz.studies.held_out",
                                      description="Check the tuned clutch hyperparameters on held-out seeds.")
     parser.add_argument("path", help="the .npz file to write (lessons/data/held_out.npz)")
     args = parser.parse_args(argv)
