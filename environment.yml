@@ -17,6 +17,7 @@ dependencies:
       - rerun-sdk[notebook]==0.41.0
       - gymnasium==1.4.0
       - voila==0.5.13
+      - tqdm==4.70.1
       - pytest==9.2.0
       - nbval==0.11.0
       - pytest-xdist==3.8.0

@@ -19,7 +19,7 @@ _SWEEP_GAMMAS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
 
 
 def _fresh_reproduction(settings):
-    from rlviz.reproduction.pipeline import reproduce
+    from rlviz.reproduction.outputs import reproduce
 
     def run():
         folder = Path(tempfile.mkdtemp(prefix="rlviz_bench_"))
@@ -32,7 +32,7 @@ def _fresh_reproduction(settings):
 
 
 def _learners_in_lockstep(n_epochs):
-    from rlviz.reproduction.lockstep import run_lockstep
+    from rlviz.learners.experiment import run_lockstep
     from rlviz.reproduction.pipeline import ReproductionSettings, _spec, learner_labels
 
     labels = [label for label in learner_labels(ReproductionSettings()) if label != "cmaes"]

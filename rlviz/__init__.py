@@ -159,7 +159,6 @@ from rlviz.reproduction import (  # noqa: E402
     epochs_to_reach,
     final_medians,
     gamma_sweep,
-    reproduce,
     run_cmaes,
     run_lockstep,
     summarise_learning,

@@ -230,3 +230,29 @@ def check_same_shape(a: np.ndarray, a_name: str, b: np.ndarray, b_name: str) -> 
     """
     if a.shape != b.shape:
         raise ValueError(f"{a_name} and {b_name} must have the same shape; got {a.shape} and {b.shape}")
+
+
+def as_epochs_by_runs(x, name: str, *, finite: bool = True) -> np.ndarray:
+    """Return ``x`` as an ``(n_epochs, n_runs)`` float array (time on axis 0, one column per run).
+
+    With ``finite=False``, infinities are allowed (an engagement time of ``inf``
+    marks an engagement that never happened) but NaN is not.
+
+    Examples
+    --------
+    >>> as_epochs_by_runs([[1.0, float("inf")]], "engagement_time", finite=False).shape
+    (1, 2)
+    >>> as_epochs_by_runs([1.0, 2.0], "returns")
+    Traceback (most recent call last):
+        ...
+    ValueError: returns must have shape (n_epochs, n_runs); got shape (2,)
+    """
+    arr = as_numeric_array(x, name)
+    if arr.ndim != 2:
+        raise ValueError(f"{name} must have shape (n_epochs, n_runs); got shape {arr.shape}")
+    if finite:
+        return as_finite_array(arr, name)
+    if np.isnan(arr).any():
+        raise ValueError(f"{name} must not contain NaN")
+    return arr
+

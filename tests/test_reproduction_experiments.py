@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from rlviz.clutch import engagement_return, simulate_engagements
-from rlviz.learners.experiment import run_experiment
+from rlviz.learners.experiment import clutch_objective, run_experiment
 from rlviz.reproduction.cmaes import import_cma, run_cmaes
 from rlviz.reproduction.four_params import (continue_in_four_params, extra_parameter_gain,
                                             four_param_start)
 from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep, tradeoff_points
-from rlviz.reproduction.lockstep import ExperimentSpec, learner_for, run_lockstep
+from rlviz.learners.experiment import ExperimentSpec, learner_for, run_lockstep
 
 
 # -- lockstep -----------------------------------------------------------------
@@ -110,8 +110,7 @@ def test_run_lockstep_needs_an_experiment():
 # -- CMA-ES -------------------------------------------------------------------
 
 def _bump(params):
-    r = np.exp(-20.0 * ((params - np.array([0.8, 0.3])) ** 2).sum(axis=1))
-    return np.ones(len(r)), np.zeros(len(r)), r
+    return np.exp(-20.0 * ((params - np.array([0.8, 0.3])) ** 2).sum(axis=1))
 
 
 def test_cmaes_climbs_a_smooth_bump():
@@ -128,15 +127,14 @@ def test_cmaes_counts_every_candidate_as_an_epoch():
         return _bump(params)
 
     runs = run_cmaes(evaluate, n_runs=2, n_epochs=20, seed=0)
-    assert runs.popsize == 6  # 4 + floor(3 ln 2)
+    assert runs.hyperparameters["popsize"] == 6  # 4 + floor(3 ln 2)
     assert calls == [12, 12, 12, 12]  # four generations of 6 candidates for 2 runs, last one cut at 20
     assert runs.returns.shape == (20, 2) and runs.params.shape == (20, 2, 2)
 
 
 def test_cmaes_stays_in_the_unit_square():
     def far_corner(params):
-        r = (params ** 2).sum(axis=1)  # best outside [0, 1]^2, beyond (1, 1)
-        return np.ones(len(r)), np.zeros(len(r)), r
+        return (params ** 2).sum(axis=1)  # best outside [0, 1]^2, beyond (1, 1)
 
     runs = run_cmaes(far_corner, n_runs=2, n_epochs=200, seed=0)
     assert runs.params.min() >= 0.0 and runs.params.max() <= 1.0
@@ -161,11 +159,7 @@ def test_cmaes_run_i_does_not_depend_on_how_many_runs_there_are():
 
 
 def test_cmaes_learns_the_clutch():
-    def clutch(params):
-        t_e, v = simulate_engagements(params)
-        return t_e, v, engagement_return(t_e, v, gamma=0.5)
-
-    runs = run_cmaes(clutch, n_runs=4, n_epochs=300, seed=0)
+    runs = run_cmaes(clutch_objective(gamma=0.5), n_runs=4, n_epochs=300, seed=0)
     assert np.median(runs.returns[-60:]) > np.median(runs.returns[:60]) + 0.15
 
 

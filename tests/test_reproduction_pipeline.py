@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from rlviz.reproduction import outputs, pipeline
-from rlviz.reproduction.pipeline import ReproductionSettings, load_histories, reproduce
+from rlviz.reproduction.outputs import reproduce
+from rlviz.reproduction.pipeline import ReproductionSettings, load_histories
 
 SMALL = dict(learners=("pgpe", "carla", "cmaes"), n_runs=2, n_epochs=20)
 
@@ -13,7 +14,7 @@ SMALL = dict(learners=("pgpe", "carla", "cmaes"), n_runs=2, n_epochs=20)
 def counted(monkeypatch):
     """Count the lockstep groups and CMA-ES runs computed; skip the (slow) figures and files."""
     calls = {"lockstep": [], "cmaes": 0}
-    real_lockstep, real_cmaes = pipeline.run_lockstep, pipeline._cmaes_runs
+    real_lockstep, real_cmaes = pipeline.run_lockstep, pipeline.run_cmaes
 
     def lockstep(specs, **kwargs):
         calls["lockstep"].append([spec.learner for spec in specs])
@@ -24,7 +25,7 @@ def counted(monkeypatch):
         return real_cmaes(*args, **kwargs)
 
     monkeypatch.setattr(pipeline, "run_lockstep", lockstep)
-    monkeypatch.setattr(pipeline, "_cmaes_runs", cmaes)
+    monkeypatch.setattr(pipeline, "run_cmaes", cmaes)
     for name in ("write_comparison", "write_sweep", "write_four_params", "write_recording"):
         monkeypatch.setattr(outputs, name, lambda *args, **kwargs: [])
     return calls

@@ -5,19 +5,24 @@ The three methods of section III of Gagliolo et al.,
 
 One module per learner, all sharing :class:`rlviz.learners.base.Learner`'s
 ``sample()`` / ``update(returns)`` loop; :func:`run_experiment` runs any of
-them on the clutch model.
+them on the clutch model and :func:`run_lockstep` several side by side; every
+run yields a :class:`~rlviz.learners.history.TrainingHistory`.
 """
 
 from rlviz.learners.base import Learner, RunStreams
 from rlviz.learners.experiment import (
     LEARNERS,
+    MAX_ENGAGEMENTS,
     ExperimentResult,
-    TrainingHistory,
+    ExperimentSpec,
     clutch_objective,
+    learner_for,
     make_learner,
     run_experiment,
+    run_lockstep,
     train,
 )
+from rlviz.learners.history import TrainingHistory
 from rlviz.learners.exploration import action_noise_signals, parameter_noise_signals, signal_roughness
 from rlviz.learners.carla import CARLA, carla_reinforcement, carla_sample, carla_update
 from rlviz.learners.gaussian_pg import GaussianPG, gaussian_log_likelihood_gradient, gaussian_pg_step
@@ -28,10 +33,14 @@ __all__ = [
     "LEARNERS",
     "CARLA",
     "ExperimentResult",
+    "ExperimentSpec",
+    "MAX_ENGAGEMENTS",
     "TrainingHistory",
     "clutch_objective",
+    "learner_for",
     "make_learner",
     "run_experiment",
+    "run_lockstep",
     "train",
     "GaussianPG",
     "Learner",

@@ -5,7 +5,7 @@ The clutch paper is Gagliolo et al., "Policy search reinforcement learning for a
 Each builder takes data (the per-epoch arrays of ``run_experiment``, shape
 ``(n_epochs, n_runs)``, or the summaries of :mod:`rlviz.reproduction`) and an
 optional ``ax`` (or ``axes``), draws, and returns the figure.  The statistics
-come from :mod:`rlviz.reproduction.analysis`; nothing is computed here that a
+come from :mod:`rlviz.studies.boxes`; nothing is computed here that a
 test could not check there.
 """
 
@@ -15,7 +15,7 @@ from typing import Mapping, NamedTuple, Sequence
 
 import numpy as np
 
-from rlviz.reproduction.analysis import BoxStatistics, box_statistics, quartiles_over_runs, running_mean
+from rlviz.studies.boxes import BoxStatistics, box_statistics, quartiles_over_runs, running_mean
 
 __all__ = [
     "learner_colour",

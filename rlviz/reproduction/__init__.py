@@ -6,18 +6,21 @@ its section V (Figures 7 to 9) is reproduced, and its conclusion (section VI) is
 
 One module per concept:
 
-- :mod:`~rlviz.reproduction.analysis`: bins of epochs, box-plot statistics, learning speed, final medians,
-  the comparison table;
-- :mod:`~rlviz.reproduction.lockstep`: several experiments advanced together, one simulator call per epoch;
+Computation (imported by this package):
+
+- :mod:`~rlviz.reproduction.analysis`: learning speed, final medians and means, the comparison table
+  (the box statistics are :mod:`rlviz.studies.boxes`);
 - :mod:`~rlviz.reproduction.cmaes`: CMA-ES on the same objective (optional ``cma`` package);
 - :mod:`~rlviz.reproduction.gamma_sweep`: the trade-off curve over gamma;
 - :mod:`~rlviz.reproduction.four_params`: continuing from the two-parameter solution in four parameters;
-- :mod:`~rlviz.reproduction.io`: atomic, deterministic, resumable files;
-- :mod:`~rlviz.reproduction.pipeline` and :mod:`~rlviz.reproduction.outputs`: the whole reproduction and its
-  files; :mod:`~rlviz.reproduction.cli`: ``python -m rlviz reproduce``.
+- :mod:`~rlviz.reproduction.io`: atomic, deterministic, resumable files, and the output folder's lock;
+- :mod:`~rlviz.reproduction.pipeline`: the pieces of work, computed or resumed.
 
-Figures are drawn by :mod:`rlviz.plots.reproduction`, the Rerun recording by
-:mod:`rlviz.streams.reproduction`; neither matplotlib nor ``cma`` is imported here.
+Output (imported by nothing here): :mod:`~rlviz.reproduction.outputs` puts the
+computation and the drawing (:mod:`rlviz.plots.reproduction`,
+:mod:`rlviz.streams.reproduction`) together and writes every file;
+:mod:`~rlviz.reproduction.cli` is ``python -m rlviz reproduce``.  Neither
+matplotlib nor ``cma`` is imported by ``import rlviz.reproduction``.
 """
 
 from rlviz.reproduction.analysis import (
@@ -33,7 +36,8 @@ from rlviz.reproduction.analysis import (
     summarise_learning,
     summary_table,
 )
-from rlviz.reproduction.cmaes import CMAESRuns, run_cmaes
+from rlviz.learners.experiment import ExperimentSpec, run_lockstep
+from rlviz.reproduction.cmaes import run_cmaes
 from rlviz.reproduction.four_params import (
     FourParamGain,
     continue_in_four_params,
@@ -41,18 +45,15 @@ from rlviz.reproduction.four_params import (
     four_param_start,
 )
 from rlviz.reproduction.gamma_sweep import GammaTradeoff, converged_per_run, gamma_sweep, tradeoff_points
-from rlviz.reproduction.lockstep import ExperimentRuns, ExperimentSpec, run_lockstep
 from rlviz.reproduction.pipeline import (
     PAPER_CAPTIONS,
     ReproductionSettings,
+    compute,
     load_histories,
-    reproduce,
 )
 
 __all__ = [
     "BoxStatistics",
-    "CMAESRuns",
-    "ExperimentRuns",
     "ExperimentSpec",
     "FinalMedians",
     "FourParamGain",
@@ -70,7 +71,7 @@ __all__ = [
     "gamma_sweep",
     "load_histories",
     "quartiles_over_runs",
-    "reproduce",
+    "compute",
     "run_cmaes",
     "run_lockstep",
     "running_mean",

@@ -1,9 +1,11 @@
 """The command line: ``python -m rlviz reproduce --out DIR``.
 
 Bad arguments get one line on stderr and exit status 2 (no traceback, no usage
-dump); Ctrl-C stops cleanly with status 130, leaving only finished files, and
-the same command resumes.  Progress goes to stderr, the table and the list of
-files to stdout.
+dump), and so does an output folder that cannot be written or that another
+run is writing into (checked before any work); Ctrl-C stops cleanly with
+status 130, leaving only finished files, and the same command resumes.
+Progress goes to stderr (a tqdm bar on a terminal, one plain line per task
+otherwise), the table and the list of files to stdout.
 """
 
 from __future__ import annotations
@@ -13,7 +15,16 @@ import sys
 import time
 from pathlib import Path
 
+from tqdm.auto import tqdm
+
+from rlviz.learners.experiment import MAX_ENGAGEMENTS
+from rlviz.reproduction import io as rio
+from rlviz.reproduction.outputs import reproduce
+from rlviz.reproduction.pipeline import LEARNER_CHOICES, ReproductionSettings
+
 __all__ = ["build_parser", "main"]
+
+PROG = "python -m rlviz reproduce"
 
 _DESCRIPTION = """\
 Reproduce the experiments of Gagliolo et al., "Policy search reinforcement
@@ -74,41 +85,36 @@ def _gamma(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The parser of ``python -m rlviz``."""
-    from rlviz.reproduction.pipeline import LEARNER_CHOICES
-
-    parser = _OneLineParser(prog="python -m rlviz", description="rlviz from the command line.")
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_OneLineParser)
-    reproduce = commands.add_parser(
-        "reproduce", help="reproduce the clutch paper's experiments and write figures, tables and data",
-        description=_DESCRIPTION, epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    reproduce.add_argument("--out", required=True, metavar="DIR", type=Path,
-                           help="output folder; created if missing; must not be a file")
-    reproduce.add_argument("--runs", type=_positive_int, default=25, metavar="N",
-                           help="independent runs per learner, each from its own random stream (default: 25, "
-                                "the clutch paper's)")
-    reproduce.add_argument("--epochs", type=_positive_int, default=2000, metavar="N",
-                           help="epochs per run; one epoch is one engagement (default: 2000, the clutch paper's)")
-    reproduce.add_argument("--learners", nargs="+", default=list(LEARNER_CHOICES), metavar="NAME",
-                           help="learners to run, names as in rlviz.run_experiment plus cmaes: pg (Gaussian "
-                                "policy gradient), pgpe, mmpgpe (multimodal PGPE, once per --modes), carla "
-                                "(continuous action reinforcement learning automata), cmaes (CMA-ES, for "
-                                "comparison); separate by spaces or commas (default: all)")
-    reproduce.add_argument("--modes", nargs="+", type=_positive_int, default=[2, 3], metavar="K",
-                           help="numbers of modes of the multimodal PGPE (default: 2 3, the clutch paper's)")
-    reproduce.add_argument("--gamma", nargs="+", type=_gamma, default=[0.5], metavar="G",
-                           help="discount of the return R = gamma^t_e * c/(v + c), in [0, 1]; one value runs "
-                                "the comparison at that gamma; several run it at the clutch paper's 0.5 and "
-                                "sweep the best of the clutch paper's learners over all of them, drawing the "
-                                "trade-off curve "
-                                "(default: 0.5)")
-    reproduce.add_argument("--params", type=int, choices=(2, 4), default=2,
-                           help="2: the clutch paper's two-parameter signal (a, d); 4: also continue the best "
-                                "learner from its converged (a, d), b = 0, c = d, in all four parameters (a, b, c, d), "
-                                "beside the same continuation in two (default: 2)")
-    reproduce.add_argument("--seed", type=_seed, default=0,
-                           help="root seed; the same seed gives the same files (default: 0)")
-    reproduce.add_argument("--quiet", action="store_true", help="no progress bar")
+    """The parser of ``python -m rlviz reproduce``."""
+    parser = _OneLineParser(prog=PROG, description=_DESCRIPTION, epilog=_EPILOG,
+                            formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="output folder; created if missing; must not be a file, nor be written by "
+                             "another run at the same time")
+    parser.add_argument("--runs", type=_positive_int, default=25, metavar="N",
+                        help="independent runs per learner, each from its own random stream (default: 25, "
+                             f"the clutch paper's); runs x epochs is at most {MAX_ENGAGEMENTS:.0e}")
+    parser.add_argument("--epochs", type=_positive_int, default=2000, metavar="N",
+                        help="epochs per run; one epoch is one engagement (default: 2000, the clutch paper's)")
+    parser.add_argument("--learners", nargs="+", default=list(LEARNER_CHOICES), metavar="NAME",
+                        help="learners to run, names as in rlviz.run_experiment plus cmaes: pg (Gaussian "
+                             "policy gradient), pgpe, mmpgpe (multimodal PGPE, once per --modes), carla "
+                             "(continuous action reinforcement learning automata), cmaes (CMA-ES, for "
+                             "comparison); separate by spaces or commas (default: all)")
+    parser.add_argument("--modes", nargs="+", type=_positive_int, default=[2, 3], metavar="K",
+                        help="numbers of modes of the multimodal PGPE (default: 2 3, the clutch paper's)")
+    parser.add_argument("--gamma", nargs="+", type=_gamma, default=[0.5], metavar="G",
+                        help="discount of the return R = gamma^t_e * c/(v + c), in [0, 1]; one value runs "
+                             "the comparison at that gamma; several run it at the clutch paper's 0.5 and "
+                             "sweep the best of the clutch paper's learners over all of them, drawing the "
+                             "trade-off curve (default: 0.5)")
+    parser.add_argument("--params", type=int, choices=(2, 4), default=2,
+                        help="2: the clutch paper's two-parameter signal (a, d); 4: also continue the best "
+                             "learner from its converged (a, d), b = 0, c = d, in all four parameters (a, b, c, d), "
+                             "beside the same continuation in two (default: 2)")
+    parser.add_argument("--seed", type=_seed, default=0,
+                        help="root seed; the same seed gives the same files (default: 0)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
 
 
@@ -119,52 +125,76 @@ def _learner_names(values) -> list[str]:
     return names
 
 
+class _PlainLines:
+    """tqdm's interface as one plain line per task, for a stderr that is not a terminal (a log, a pipe)."""
+
+    def __init__(self, stream):
+        self.stream, self.total, self.n = stream, 0, 0
+        self._start = time.perf_counter()
+
+    def refresh(self):
+        pass
+
+    def set_description(self, text):
+        share = self.n / self.total if self.total else 0.0
+        self.stream.write(f"{text}: from {share:.0%} of {self.total} engagements\n")
+        self.stream.flush()
+
+    def update(self, n=1):
+        self.n += n
+
+    def close(self):
+        self.stream.write(f"100% of {self.total} engagements in {time.perf_counter() - self._start:.1f} s\n")
+        self.stream.flush()
+
+
+def _progress(quiet: bool):
+    if quiet:
+        return None
+    if sys.stderr.isatty():
+        return tqdm(total=0, unit=" engagements", unit_scale=True, file=sys.stderr, dynamic_ncols=True)
+    return _PlainLines(sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; return the exit status."""
+    """Run ``python -m rlviz reproduce`` with ``argv`` (the arguments after ``reproduce``); return the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help(sys.stderr)
-        return 2
-    from rlviz.reproduction.pipeline import LEARNER_CHOICES, ReproductionSettings, reproduce
-    from rlviz.reproduction.progress import ProgressBar
 
-    prog = "python -m rlviz reproduce"
+    def fail(message: str) -> int:
+        sys.stderr.write(f"{PROG}: error: {message}\n")
+        return 2
+
     names = _learner_names(args.learners)
     unknown = [name for name in names if name not in LEARNER_CHOICES]
     if unknown or not names:
-        parser.exit(2, f"{prog}: error: unknown learner {', '.join(map(repr, unknown)) or 'list'}; "
-                       f"choose from {', '.join(LEARNER_CHOICES)}\n")
-    if args.out.exists() and not args.out.is_dir():
-        parser.exit(2, f"{prog}: error: --out {str(args.out)!r} is a file, not a folder\n")
+        return fail(f"unknown learner {', '.join(map(repr, unknown)) or 'list'}; "
+                    f"choose from {', '.join(LEARNER_CHOICES)}")
     try:
         settings = ReproductionSettings(learners=tuple(names), n_modes=tuple(args.modes), n_runs=args.runs,
                                         n_epochs=args.epochs, gammas=tuple(args.gamma), n_params=args.params,
                                         seed=args.seed)
     except (ValueError, TypeError) as exc:
-        parser.exit(2, f"{prog}: error: {exc}\n")
+        return fail(str(exc))
     try:
-        args.out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        parser.exit(2, f"{prog}: error: cannot create --out {str(args.out)!r}: {exc.strerror or exc}\n")
+        out = rio.prepare_folder(args.out)
+    except (ValueError, NotADirectoryError) as exc:
+        return fail(f"--out: {exc}")
 
     start = time.perf_counter()
-    bar = ProgressBar(0, stream=sys.stderr, enabled=not args.quiet)
+    # After the runs, the figures take a few seconds more: say what is being written.
+    log = None if args.quiet else (lambda line: sys.stderr.write(f"wrote {line}\n"))
     try:
-        # After the runs, the figures take a few seconds more: say what is being written.
-        log = None if args.quiet else (lambda line: sys.stderr.write(f"wrote {line}\n"))
-        written = reproduce(args.out, settings, progress=bar, log=log)
+        written = reproduce(out, settings, progress=_progress(args.quiet), log=log)
+    except rio.FolderLocked as exc:
+        return fail(f"--out: {exc}")
     except KeyboardInterrupt:
-        sys.stderr.write(f"\n{prog}: interrupted; finished runs are saved in {str(args.out)!r}: "
+        sys.stderr.write(f"\n{PROG}: interrupted; finished runs are saved in {str(out)!r}: "
                          "run the same command again to resume\n")
         return 130
     elapsed = time.perf_counter() - start
-    table = args.out / "table.md"
+    table = out / "table.md"
     if table.is_file():
         print(table.read_text(encoding="utf-8"))
-    print(f"wrote {len(set(written))} files to {args.out} in {elapsed:.1f} s")
+    print(f"wrote {len(set(written))} files to {out} in {elapsed:.1f} s")
     return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

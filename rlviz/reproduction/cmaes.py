@@ -32,15 +32,15 @@ numerical limit), the remaining epochs evaluate its final mean.
 
 from __future__ import annotations
 
-import dataclasses
 import warnings
-from typing import Callable
+from typing import Callable, Mapping
 
 import numpy as np
 
-from rlviz._validation import check_positive, check_positive_int
+from rlviz._validation import as_finite_array, check_positive, check_positive_int
+from rlviz.learners.history import TrainingHistory
 
-__all__ = ["CMAESRuns", "import_cma", "run_cmaes"]
+__all__ = ["import_cma", "run_cmaes"]
 
 
 def import_cma():
@@ -55,33 +55,6 @@ def import_cma():
     return cma
 
 
-@dataclasses.dataclass(frozen=True)
-class CMAESRuns:
-    """Per-epoch history of several CMA-ES runs, shaped like ``run_experiment``'s.
-
-    Attributes
-    ----------
-    params : (n_epochs, n_runs, n_params) ndarray
-        The candidate evaluated at each epoch.
-    engagement_time, velocity, returns : (n_epochs, n_runs) ndarray
-        Its engagement time (s, ``inf`` if none), velocity (m/s) and return.
-    mean : (n_epochs, n_runs, n_params) ndarray
-        The search mean, mapped into [0, 1], when that candidate was asked.
-    sigma : (n_epochs, n_runs) ndarray
-        The overall step size when that candidate was asked.
-    popsize : int
-        Candidates per generation.
-    """
-
-    params: np.ndarray
-    engagement_time: np.ndarray
-    velocity: np.ndarray
-    returns: np.ndarray
-    mean: np.ndarray
-    sigma: np.ndarray
-    popsize: int
-
-
 def _run_streams(seed: int, n_runs: int) -> list[np.random.Generator]:
     # The learners' scheme: run i's stream comes from SeedSequence(seed) with spawn key (i,).
     root = np.random.SeedSequence(seed)
@@ -89,18 +62,19 @@ def _run_streams(seed: int, n_runs: int) -> list[np.random.Generator]:
             for i in range(n_runs)]
 
 
-def run_cmaes(evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]], *,
-              n_params: int = 2, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
+def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
               x0: float = 0.5, sigma0: float = 0.2, popsize: int | None = None,
-              on_epoch: Callable[[int], None] | None = None) -> CMAESRuns:
+              on_epoch: Callable[[int], None] | None = None) -> TrainingHistory:
     """Run ``n_runs`` independent CMA-ES searches for ``n_epochs`` evaluations each.
 
     Parameters
     ----------
-    evaluate : callable
-        ``evaluate(params)`` with ``params`` of shape ``(N, n_params)`` in [0, 1]
-        returns ``(engagement_time, velocity, returns)``, each of shape ``(N,)``.
-        All runs' candidates of a generation are evaluated in one call.
+    objective : callable
+        As for :func:`rlviz.learners.train`: ``objective(params)`` with ``params`` of
+        shape ``(N, n_params)`` in [0, 1] returns the returns ``(N,)``, or a dict
+        holding ``"returns"`` and further per-row numbers to record
+        (:func:`rlviz.learners.clutch_objective` gives the clutch's).  All runs'
+        candidates of a generation are evaluated in one call.
     n_params, n_runs, n_epochs, seed : int
         As for ``run_experiment``; ``n_epochs`` counts evaluations.
     x0, sigma0 : float
@@ -112,7 +86,11 @@ def run_cmaes(evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.
 
     Returns
     -------
-    CMAESRuns
+    TrainingHistory
+        With the outcomes of ``objective`` and ``mean`` ``(n_epochs, n_runs, n_params)``
+        (the search mean, mapped into [0, 1], when that candidate was asked) and
+        ``sigma`` ``(n_epochs, n_runs)`` (the step size then); ``final_center`` is
+        the last mean; ``hyperparameters`` holds ``popsize``, ``x0`` and ``sigma0``.
 
     Notes
     -----
@@ -126,13 +104,15 @@ def run_cmaes(evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.
 
     Examples
     --------
-    >>> def evaluate(params):             # a smooth bump with its top at (0.8, 0.3)
-    ...     r = np.exp(-20 * ((params - [0.8, 0.3]) ** 2).sum(axis=1))
-    ...     return np.ones(len(r)), np.zeros(len(r)), r
-    >>> runs = run_cmaes(evaluate, n_runs=2, n_epochs=120, seed=0)
+    >>> def bump(params):                 # a smooth bump with its top at (0.8, 0.3)
+    ...     return np.exp(-20 * ((params - [0.8, 0.3]) ** 2).sum(axis=1))
+    >>> runs = run_cmaes(bump, n_runs=2, n_epochs=120, seed=0)
     >>> runs.returns.shape, bool(runs.returns[-6:].min() > 0.99)
     ((120, 2), True)
     """
+    if not callable(objective):
+        raise TypeError(f"objective must be a callable params -> returns (or a dict with 'returns'), "
+                        f"not {type(objective).__name__}")
     n_params = check_positive_int(n_params, "n_params")
     n_runs = check_positive_int(n_runs, "n_runs")
     n_epochs = check_positive_int(n_epochs, "n_epochs")
@@ -160,9 +140,8 @@ def run_cmaes(evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.
     params = np.empty((n_epochs, n_runs, n_params))
     means = np.empty((n_epochs, n_runs, n_params))
     sigmas = np.empty((n_epochs, n_runs))
-    t_e = np.empty((n_epochs, n_runs))
-    v = np.empty((n_epochs, n_runs))
     returns = np.empty((n_epochs, n_runs))
+    outcomes: dict[str, np.ndarray] = {}
     for start in range(0, n_epochs, lam):
         stop = min(start + lam, n_epochs)
         asked = np.empty((lam, n_runs, n_params))
@@ -179,18 +158,35 @@ def run_cmaes(evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.
                     asked[:, j] = np.clip(es.result.xfavorite, 0.0, 1.0)
                 else:
                     asked[:, j] = np.clip(np.asarray(es.ask()), 0.0, 1.0)
-            flat = asked.reshape(lam * n_runs, n_params)
-            te_flat, v_flat, r_flat = (np.asarray(x, dtype=float).reshape(lam, n_runs)
-                                       for x in evaluate(flat))
+            result = _evaluate(objective, asked.reshape(lam * n_runs, n_params))
+            r_flat = result.pop("returns").reshape(lam, n_runs)
             for j, es in enumerate(strategies):
                 if not es.stop():
                     # cma minimises: rank by the negative return.
                     es.tell(list(asked[:, j]), list(-r_flat[:, j]))
         params[start:stop] = asked[: stop - start]
-        t_e[start:stop] = te_flat[: stop - start]
-        v[start:stop] = v_flat[: stop - start]
         returns[start:stop] = r_flat[: stop - start]
+        for key, value in result.items():
+            outcomes.setdefault(key, np.empty((n_epochs, n_runs)))[start:stop] = \
+                value.reshape(lam, n_runs)[: stop - start]
         if on_epoch is not None:
             on_epoch(stop)
-    return CMAESRuns(params=params, engagement_time=t_e, velocity=v, returns=returns,
-                     mean=means, sigma=sigmas, popsize=int(lam))
+    outcomes.update(mean=means, sigma=sigmas)
+    return TrainingHistory(params, returns, outcomes, means[-1].copy(), learner="cmaes", title="CMA-ES",
+                           hyperparameters={"popsize": int(lam), "x0": float(x0), "sigma0": float(sigma0)},
+                           seed=seed)
+
+
+def _evaluate(objective, params: np.ndarray) -> dict:
+    """``objective(params)`` as a dict of ``(N,)`` float arrays, ``"returns"`` finite."""
+    result = objective(params)
+    result = dict(result) if isinstance(result, Mapping) else {"returns": result}
+    if "returns" not in result:
+        raise ValueError("an objective returning a dict must include 'returns'")
+    arrays = {key: np.asarray(value, dtype=float) for key, value in result.items()}
+    arrays["returns"] = as_finite_array(result["returns"], "the objective's returns")
+    for key, value in arrays.items():
+        if value.shape != (len(params),):
+            raise ValueError(f"the objective's {key!r} must have shape ({len(params)},), one value per "
+                             f"candidate; got {value.shape}")
+    return arrays

@@ -23,6 +23,8 @@ import dataclasses
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_same_shape
+from rlviz.learners.experiment import ExperimentSpec, run_lockstep
+from rlviz.reproduction.analysis import final_medians
 
 __all__ = ["FourParamGain", "extra_parameter_gain", "four_param_start", "continue_in_four_params"]
 
@@ -84,8 +86,6 @@ def extra_parameter_gain(two, four, *, last: int = 100) -> FourParamGain:
     >>> round(g.gain, 3), g.runs_improved
     (0.0, 0.5)
     """
-    from rlviz.reproduction.analysis import final_medians
-
     f2 = final_medians(two["engagement_time"], two["velocity"], two["returns"], last=last)
     f4 = final_medians(four["engagement_time"], four["velocity"], four["returns"], last=last)
     returns_2, returns_4 = np.asarray(two["returns"], dtype=float), np.asarray(four["returns"], dtype=float)
@@ -114,7 +114,7 @@ def continue_in_four_params(final_ad, *, learner: str = "pgpe", gamma: float = 0
 
     Returns
     -------
-    two, four : ExperimentRuns
+    two, four : TrainingHistory
         The continuation in (a, d) and in (a, b, c, d).
 
     Examples
@@ -123,8 +123,6 @@ def continue_in_four_params(final_ad, *, learner: str = "pgpe", gamma: float = 0
     >>> two.params.shape, four.params.shape
     ((6, 2, 2), (6, 2, 4))
     """
-    from rlviz.reproduction.lockstep import ExperimentSpec, run_lockstep
-
     start = as_finite_array(final_ad, "final_ad", ndim_min=2, ndim_max=2)
     extra = tuple(sorted(hyperparameters.items()))
     specs = [ExperimentSpec(learner, gamma, n_params=2, hyperparameters=extra, init_mean=start),

@@ -26,6 +26,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from rlviz._validation import check_positive_int, check_probability
+from rlviz.learners.experiment import ExperimentSpec, run_lockstep
 
 __all__ = ["GammaTradeoff", "converged_per_run", "gamma_sweep", "load_tradeoff", "tradeoff_points"]
 
@@ -149,7 +150,7 @@ def tradeoff_points(histories: Mapping[float, Mapping[str, np.ndarray]], *, last
 
 def gamma_sweep(gammas: Sequence[float], *, learner: str = "pgpe", n_runs: int = 25, n_epochs: int = 2000,
                 seed: int = 0, last: int = 100, **hyperparameters) -> GammaTradeoff:
-    """Run ``learner`` at every gamma (side by side, see :mod:`rlviz.reproduction.lockstep`) and return the curve.
+    """Run ``learner`` at every gamma (side by side, see :func:`rlviz.learners.run_lockstep`) and return the curve.
 
     Parameters
     ----------
@@ -169,14 +170,12 @@ def gamma_sweep(gammas: Sequence[float], *, learner: str = "pgpe", n_runs: int =
     >>> curve.gammas.tolist(), curve.solutions.shape
     ([0.3, 0.7], (2, 2))
     """
-    from rlviz.reproduction.lockstep import ExperimentSpec, run_lockstep
-
     gammas = [check_probability(g, "gamma") for g in gammas]
     if not gammas:
         raise ValueError("gammas must hold at least one gamma")
     specs = [ExperimentSpec(learner, g, hyperparameters=tuple(sorted(hyperparameters.items()))) for g in gammas]
     runs = run_lockstep(specs, n_runs=n_runs, n_epochs=n_epochs, seed=seed)
-    return tradeoff_points({g: dataclasses.asdict(r) for g, r in zip(gammas, runs)}, last=last)
+    return tradeoff_points(dict(zip(gammas, runs)), last=last)
 
 
 def load_tradeoff(path) -> tuple[GammaTradeoff, dict]:

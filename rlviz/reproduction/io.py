@@ -3,9 +3,12 @@
 Every file is written to a temporary name in its own folder first and renamed
 over the target with :func:`os.replace` only once complete.  The rename is
 atomic on POSIX and Windows, so a crash or Ctrl-C leaves either the old file,
-the new one, or none, never half of one.  Temporary names end in ``.part``;
-one left behind by a killed process (``kill -9`` gives no chance to clean up)
-is removed by :func:`remove_stale_parts` at the next start.
+the new one, or none, never half of one.  Every temporary, file or folder,
+is named by one pattern, ``.<name>.<random>.part``; one left behind by a
+killed process (``kill -9`` gives no chance to clean up) is removed by
+:func:`remove_stale_parts` at the next start, and only by a run that holds
+the folder's lock (:func:`folder_lock`), so that it never deletes the
+temporaries of a run still writing.
 
 The same inputs give byte-identical files: ``.npz`` archives carry a fixed
 timestamp (numpy's own writer stamps each member with the current time), SVG
@@ -21,19 +24,27 @@ whose settings changed.
 from __future__ import annotations
 
 import contextlib
+import errno
+import fcntl
 import io
 import json
 import os
+import shutil
 import tempfile
 import zipfile
+import zlib
 from pathlib import Path
 from typing import Iterator, Mapping
 
 import numpy as np
 
 __all__ = [
+    "FolderLocked",
+    "atomic_folder",
     "atomic_path",
+    "folder_lock",
     "load_piece",
+    "prepare_folder",
     "remove_stale_parts",
     "save_arrays",
     "save_figure",
@@ -44,6 +55,8 @@ __all__ = [
 ]
 
 _PART = ".part"
+#: The lock file :func:`folder_lock` holds in the output folder.
+LOCK_NAME = ".rlviz.lock"
 #: The timestamp written into every ``.npz`` member (the earliest a zip file can hold).
 _ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
 #: The settings are stored under this name inside a piece's ``.npz``.
@@ -87,18 +100,166 @@ def atomic_path(path) -> Iterator[Path]:
         raise
 
 
-def remove_stale_parts(folder) -> list[Path]:
-    """Delete the temporary ``.part`` files a killed run left in ``folder`` (recursively).
+@contextlib.contextmanager
+def atomic_folder(path) -> Iterator[Path]:
+    """Yield a temporary folder beside ``path``, named as every temporary is; remove it afterwards.
 
-    Only files named like :func:`atomic_path`'s temporaries (``.<name>.<random>.part``)
-    are touched.  Returns the paths removed.
+    For writers that make their own files (Rerun's ``save``): they write into
+    the folder, the caller moves the finished file over ``path`` with
+    :func:`os.replace` before the block ends.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "r.rrd"
+    >>> with atomic_folder(target) as folder:
+    ...     _ = (folder / "r.rrd").write_text("data")
+    ...     os.replace(folder / "r.rrd", target)
+    >>> sorted(p.name for p in target.parent.iterdir())
+    ['r.rrd']
+    """
+    path = Path(path)
+    folder = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=_PART, dir=path.parent))
+    try:
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def remove_stale_parts(folder) -> list[Path]:
+    """Delete the temporaries a killed run left in ``folder`` (recursively).
+
+    Only files and folders named like :func:`atomic_path`'s and
+    :func:`atomic_folder`'s temporaries (``.<name>.<random>.part``) are touched.
+    Call it only while holding :func:`folder_lock`.  Returns the paths removed.
     """
     removed = []
-    for part in Path(folder).rglob(f".*{_PART}"):
-        if part.is_file():
+    for part in sorted(Path(folder).rglob(f".*{_PART}")):
+        if part.is_dir() and not part.is_symlink():
+            shutil.rmtree(part, ignore_errors=True)
+        elif part.exists() or part.is_symlink():
             part.unlink(missing_ok=True)
-            removed.append(part)
+        else:
+            continue  # inside a folder removed just before
+        removed.append(part)
     return removed
+
+
+def prepare_folder(folder) -> Path:
+    """Check that ``folder`` can hold the output, create it if missing, and return it.
+
+    Checked before any work, so that a bad folder costs nothing: not empty,
+    encodable as UTF-8 (Rerun writes only such paths), not a file, and
+    creatable and writable (``/proc``, ``/sys`` and read-only folders are not).
+
+    Raises
+    ------
+    ValueError
+        With one line saying what is wrong with ``folder``.
+    NotADirectoryError
+        If ``folder`` is a file.
+
+    Examples
+    --------
+    >>> prepare_folder("")
+    Traceback (most recent call last):
+        ...
+    ValueError: the output folder must be named (got an empty name)
+    """
+    text = os.fspath(folder)
+    if isinstance(text, bytes):
+        text = os.fsdecode(text)
+    if not text:
+        raise ValueError("the output folder must be named (got an empty name)")
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError(f"the output folder's name {text!r} is not valid UTF-8; choose another name") from None
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise NotADirectoryError(f"{text!r} is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(prefix=".write-probe.", suffix=_PART, dir=path)
+        probe.close()
+    except OSError as exc:
+        raise ValueError(f"cannot write into {text[:80]!r}{'...' if len(text) > 80 else ''}: "
+                         f"{exc.strerror or exc}") from None
+    return path
+
+
+class FolderLocked(RuntimeError):
+    """Another live process holds the folder's lock.
+
+    Attributes
+    ----------
+    pid : int or None
+        The holder's process id, as it wrote it in the lock file (None if unreadable).
+    """
+
+    def __init__(self, folder, pid):
+        self.folder, self.pid = Path(folder), pid
+        holder = f"process {pid}" if pid is not None else "another process"
+        super().__init__(f"{str(self.folder)!r} is in use by {holder} (a reproduction still running); "
+                         "wait for it to finish, or choose another --out")
+
+
+@contextlib.contextmanager
+def folder_lock(folder) -> Iterator[Path]:
+    """Hold an advisory, exclusive lock on ``folder`` for the duration of the block.
+
+    The lock is :func:`fcntl.flock` on ``folder/.rlviz.lock``, which holds the
+    holder's pid and is removed on release.  The operating system releases the
+    lock when the holder exits, killed or not, so a lock file left by a killed
+    run never blocks a later one.
+
+    Raises
+    ------
+    FolderLocked
+        At once (no waiting) when another live process holds the lock.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> with folder_lock(folder):
+    ...     pass
+    """
+    path = Path(folder) / LOCK_NAME
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            pid = _read_pid(fd)
+            os.close(fd)
+            if exc.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
+                raise
+            raise FolderLocked(folder, pid) from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        # The holder removed the file between our open and our lock: lock the new one.
+        os.close(fd)
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        yield path
+    finally:
+        # Removed while still held (a run that opens it meanwhile sees another inode and
+        # retries), so that a finished folder holds only results.
+        path.unlink(missing_ok=True)
+        os.close(fd)
+
+
+def _read_pid(fd: int) -> int | None:
+    try:
+        return int(os.pread(fd, 32, 0).decode().strip())
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None
 
 
 def write_bytes(path, data: bytes) -> Path:
@@ -185,8 +346,9 @@ def load_piece(path, settings: Mapping) -> dict[str, np.ndarray] | None:
     """Load a piece saved by :func:`save_piece` if it exists and was made with ``settings``.
 
     Returns None when the file is missing, unreadable (a file from an older
-    version, a truncated copy) or was produced by other settings, meaning: compute
-    it again.
+    version, a truncated or bit-flipped copy) or was produced by other settings,
+    meaning: compute it again.  Whether the arrays make sense (shapes, NaN) is
+    for the caller, who knows what they should be.
     """
     path = Path(path)
     if not path.is_file():
@@ -198,7 +360,8 @@ def load_piece(path, settings: Mapping) -> dict[str, np.ndarray] | None:
             if str(archive[_SETTINGS_KEY]) != _settings_json(settings):
                 return None
             return {name: archive[name] for name in archive.files if name != _SETTINGS_KEY}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError):
+    except (OSError, ValueError, EOFError, KeyError, UnicodeDecodeError, zipfile.BadZipFile, zlib.error):
+        # A damaged member raises zlib.error or BadZipFile (CRC); a damaged header ValueError.
         return None
 
 

@@ -1,9 +1,17 @@
-"""The derived files of a reproduction: figures, tables, summaries and the Rerun recording.
+"""The reproduction's files: computation and drawing put together for ``python -m rlviz reproduce``.
+
+:func:`reproduce` holds a lock on the output folder, computes (or resumes) the
+pieces with :func:`rlviz.reproduction.pipeline.compute`, and writes every
+derived file from them: figures (drawn by :mod:`rlviz.plots.reproduction`),
+tables, summaries and the Rerun recording (:mod:`rlviz.streams.reproduction`).
+The derived files are deterministic, so a resumed run and a fresh one write
+the same bytes (the ``.rrd`` excepted, whose chunks carry ids that Rerun draws
+itself; its data are the same).
 
 The figures are those of Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement"
 (the clutch paper, section V, Figures 7 to 9), for every learner.
 
-Each ``write_*`` function takes finished pieces (dicts of per-epoch arrays) and
+Each ``write_*`` function takes finished pieces (histories) and
 writes its files atomically with :mod:`rlviz.reproduction.io`, returning the
 paths.  Layout of the output folder::
 
@@ -27,17 +35,29 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from pathlib import Path
 from typing import Callable
 
+import matplotlib.pyplot as plt
 import numpy as np
 
+from rlviz.clutch import RewardLandscape, clutch_signal, engagement_return, reward_landscape, simulate_engagements
+from rlviz.plots.reproduction import (draw_tradeoff, learner_colour, plot_boxplots, plot_final_parameters,
+                                      plot_four_params, plot_return_comparison)
 from rlviz.reproduction import io as rio
-from rlviz.reproduction.analysis import (box_statistics, quartiles_over_runs, running_mean, summarise_learning,
-                                         summary_table)
+from rlviz.reproduction.analysis import (BoxStatistics, FinalMedians, final_medians, quartiles_over_runs,
+                                         running_mean, summarise_learning, summary_table)
+from rlviz.reproduction.four_params import extra_parameter_gain
+from rlviz.reproduction.gamma_sweep import tradeoff_points
+from rlviz.reproduction.pipeline import (PAPER_LEARNERS, TITLES, ReproductionSettings, code_fingerprint,
+                                         compute)
+from rlviz.streams._recording import save_recording
+from rlviz.streams.reproduction import log_reproduction, reproduction_blueprint
+from rlviz.studies.boxes import box_statistics
 
-__all__ = ["ReproductionSummary", "landscape", "read_summary", "write_comparison", "write_four_params",
-           "write_recording", "write_sweep"]
+__all__ = ["ReproductionSummary", "landscape", "read_summary", "reproduce", "write_comparison",
+           "write_four_params", "write_recording", "write_sweep"]
 
 #: Trailing window of the smoothed median return (the table's learning speed and the comparison figure).
 WINDOW = 50
@@ -48,19 +68,10 @@ _LANDSCAPE_GRID = 201
 FIGURE7_LIMITS = ((0.55, 1.0), (0.0, 0.5))
 
 
-def _titles():
-    from rlviz.reproduction.pipeline import TITLES
-
-    return TITLES
-
-
 def landscape(out, gamma: float, *, n_grid: int = _LANDSCAPE_GRID):
     """The reward landscape at ``gamma``, computed once and kept in ``out/runs``."""
-    from rlviz.clutch import RewardLandscape, reward_landscape
-    from rlviz.reproduction.pipeline import _code_fingerprint
-
     path = Path(out) / "runs" / f"landscape_gamma{gamma:g}.npz"
-    settings = {"kind": "landscape", "gamma": gamma, "n_grid": n_grid, "format": 1, "code": _code_fingerprint()}
+    settings = {"kind": "landscape", "gamma": gamma, "n_grid": n_grid, "format": 1, "code": code_fingerprint()}
     arrays = rio.load_piece(path, settings)
     if arrays is None:
         computed = reward_landscape(gamma=gamma, n_grid=n_grid)
@@ -71,8 +82,6 @@ def landscape(out, gamma: float, *, n_grid: int = _LANDSCAPE_GRID):
 
 
 def _save(fig, folder: Path, stem: str) -> list[Path]:
-    import matplotlib.pyplot as plt
-
     paths = [rio.save_figure(fig, folder / f"{stem}.{fmt}") for fmt in ("png", "svg")]
     plt.close(fig)
     return paths
@@ -84,14 +93,9 @@ def _bin_size(n_epochs: int) -> int:
 
 def write_comparison(out, settings, histories: dict, *, log: Callable[[str], None]) -> list[Path]:
     """Figures 7 to 9 for every learner, the return comparison, the table and ``summary.npz``."""
-    import matplotlib.pyplot as plt
-
-    from rlviz.plots.reproduction import learner_colour, plot_boxplots, plot_final_parameters, \
-        plot_return_comparison
-
     out = Path(out)
     figures = out / "figures"
-    titles = _titles()
+    titles = TITLES
     gamma = settings.comparison_gamma
     n_epochs = settings.n_epochs
     bin_size = _bin_size(n_epochs)
@@ -120,8 +124,6 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
                             title=f"{titles[label]}: {settings.n_runs} runs, boxes of {bin_size} epochs")
         written += _save(fig, figures, f"boxplots_{label}")
     log("figures/boxplots_<learner>.{png,svg}")
-
-    from rlviz.reproduction.pipeline import PAPER_LEARNERS
 
     paper = [label for label in labels if label.rstrip("0123456789") in PAPER_LEARNERS]
     target, rows = summarise_learning(histories, window=WINDOW, last=bin_size, reference=paper or None)
@@ -181,11 +183,8 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
 
 def write_sweep(out, settings, label: str, histories_by_gamma: dict, *, log: Callable[[str], None]) -> list[Path]:
     """The trade-off curve of the gamma sweep: figure, table and ``gamma_sweep.npz``."""
-    from rlviz.plots.reproduction import draw_tradeoff
-    from rlviz.reproduction.gamma_sweep import tradeoff_points
-
     out = Path(out)
-    titles = _titles()
+    titles = TITLES
     last = _bin_size(settings.n_epochs)
     curve = tradeoff_points(histories_by_gamma, last=last)
     written = []
@@ -219,13 +218,8 @@ def write_four_params(out, settings, label: str, start: dict, continued: dict, *
     ``continued`` holds the two continuations (two, then four parameters) and,
     when CMA-ES is among the learners, CMA-ES run from scratch in four parameters.
     """
-    from rlviz.clutch import clutch_signal
-    from rlviz.plots.reproduction import plot_four_params
-    from rlviz.reproduction.analysis import final_medians
-    from rlviz.reproduction.four_params import extra_parameter_gain
-
     out = Path(out)
-    titles = _titles()
+    titles = TITLES
     histories = list(continued.values())
     two, four = histories[:2]
     cmaes4 = histories[2] if len(histories) > 2 else None
@@ -262,8 +256,8 @@ def write_four_params(out, settings, label: str, start: dict, continued: dict, *
         f"{np.median(b):.3f} (a ramp of {np.median(b):.2f} s), median c = {np.median(c):.3f}.",
     ]
     if cmaes4 is not None:
-        t_e, v = _simulate(cmaes4["final_center"])
-        R = _return(t_e, v, settings.comparison_gamma)
+        t_e, v = simulate_engagements(cmaes4["final_center"])
+        R = engagement_return(t_e, v, gamma=settings.comparison_gamma)
         centre = np.median(cmaes4["final_center"], axis=0)
         lines.append(
             f"CMA-ES from scratch in four parameters: {int((R > 0).sum())} of {len(R)} final means engage, "
@@ -275,26 +269,15 @@ def write_four_params(out, settings, label: str, start: dict, continued: dict, *
     return written
 
 
-def _simulate(params):
-    from rlviz.clutch import simulate_engagements
-
-    return simulate_engagements(params)
-
-
-def _return(t_e, v, gamma):
-    from rlviz.clutch import engagement_return
-
-    return engagement_return(t_e, v, gamma=gamma)
-
-
 def write_recording(out, settings, histories: dict, *, log: Callable[[str], None]) -> list[Path]:
     """``reproduction.rrd``: every run of every learner on one epoch timeline."""
-    from rlviz.streams.reproduction import log_reproduction, reproduction_blueprint
-    from rlviz.streams._recording import save_recording
-
     path = Path(out) / "reproduction.rrd"
-    save_recording(lambda rec: log_reproduction(rec, histories, titles=_titles()), path,
-                   application_id="rlviz_reproduction", blueprint=reproduction_blueprint(list(histories)))
+    # Written in a temporary folder named like every other temporary (see rio.atomic_folder), so
+    # that a run killed while writing leaves nothing that the next run's clean-up does not find.
+    with rio.atomic_folder(path) as folder:
+        save_recording(lambda rec: log_reproduction(rec, histories, titles=TITLES), folder / path.name,
+                       application_id="rlviz_reproduction", blueprint=reproduction_blueprint(list(histories)))
+        os.replace(folder / path.name, path)
     log("reproduction.rrd")
     return [path]
 
@@ -337,8 +320,6 @@ class ReproductionSummary:
 
 def read_summary(path) -> ReproductionSummary:
     """Read the ``summary.npz`` written by :func:`write_comparison`."""
-    from rlviz.reproduction.analysis import BoxStatistics, FinalMedians
-
     with np.load(path, allow_pickle=False) as archive:
         labels = [str(label) for label in archive["labels"]]
         get = {name: archive[name] for name in archive.files}
@@ -355,3 +336,59 @@ def read_summary(path) -> ReproductionSummary:
         final_center={label: get[f"{label}__final_center"] for label in labels}, boxes=boxes,
         return_quartiles={label: get[f"{label}__return_quartiles"].astype(float) for label in labels},
         epochs_to_target=epochs, final=final)
+
+
+def reproduce(out, settings: ReproductionSettings | None = None, *, progress=None,
+              log: Callable[[str], None] | None = None) -> list[Path]:
+    """Run (or resume) the reproduction and write every file into ``out``.
+
+    Parameters
+    ----------
+    out : str or Path
+        The output folder (created if missing; see :func:`rlviz.reproduction.io.prepare_folder`).
+    settings : ReproductionSettings, optional
+        The clutch paper's settings by default.
+    progress : tqdm-like, optional
+        A progress bar counting engagements (see :func:`rlviz.reproduction.pipeline.compute`).
+    log : callable, optional
+        Receives one line per file group written.
+
+    Returns
+    -------
+    list of Path
+        The files written, in order.
+
+    Raises
+    ------
+    rlviz.reproduction.io.FolderLocked
+        If another live run holds ``out``'s lock: two runs never write into one folder.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> out = Path(tempfile.mkdtemp()) / "results"
+    >>> files = reproduce(out, ReproductionSettings(learners=("pgpe",), n_runs=2, n_epochs=10))
+    >>> sorted(p.name for p in out.iterdir())
+    ['figures', 'reproduction.rrd', 'runs', 'summary.npz', 'table.md']
+    """
+    settings = settings or ReproductionSettings()
+    out = rio.prepare_folder(out)
+    log = log or (lambda line: None)
+    with rio.folder_lock(out):
+        # Under the lock no other run is writing here: what looks temporary is stale.
+        rio.remove_stale_parts(out)
+        for folder in (out / "runs", out / "figures"):
+            folder.mkdir(exist_ok=True)
+        computed = compute(out, settings, progress=progress)
+        if progress is not None:
+            progress.close()
+        written = list(computed.pieces)
+        written += write_comparison(out, settings, computed.histories, log=log)
+        if computed.sweep is not None:
+            written += write_sweep(out, settings, computed.sweep_label, computed.sweep, log=log)
+        if computed.continued is not None:
+            label = computed.continued_label
+            written += write_four_params(out, settings, label, computed.histories[label], computed.continued,
+                                         log=log)
+        written += write_recording(out, settings, computed.histories, log=log)
+    return written

@@ -1,15 +1,14 @@
-"""The whole reproduction: pieces of work, computed or resumed, then every file written.
+"""The reproduction's computation: pieces of work, computed or resumed.
 
-:func:`reproduce` is what ``python -m rlviz reproduce`` runs.  Its work is cut
+:func:`compute` is the work of ``python -m rlviz reproduce``
+(:func:`rlviz.reproduction.outputs.reproduce` then writes every file from it).  Its work is cut
 into *pieces*, one per learner and setting (one learner's 25 runs at one gamma),
 each saved as soon as it is finished (``runs/<piece>.npz``, with its settings).
 A rerun loads the pieces whose settings match and computes only the rest, so an
 interrupted run resumes where it stopped, and changing ``--epochs`` (or the
 code of the model or a learner: a hash of it is part of the settings)
-recomputes what it must.  The derived files (figures, tables, the Rerun recording) are
-then rewritten from the pieces; they are deterministic, so a resumed run and
-a fresh one write the same bytes (the ``.rrd`` excepted, whose chunks carry ids
-that Rerun draws itself; its data are the same).
+recomputes what it must.  A piece that cannot be read back whole (damaged,
+truncated, NaN where a number belongs, the wrong shape) is recomputed too.
 
 The experiments are those of Gagliolo et al.,
 "Policy search reinforcement learning for automatic wet clutch engagement"
@@ -36,24 +35,28 @@ import dataclasses
 import functools
 import hashlib
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 
 from rlviz._validation import check_positive_int, check_probability
+from rlviz.learners.experiment import MAX_ENGAGEMENTS, ExperimentSpec, clutch_objective, run_lockstep
+from rlviz.learners.history import TrainingHistory
 from rlviz.reproduction import io as rio
 from rlviz.reproduction.analysis import summarise_learning
+from rlviz.reproduction.cmaes import run_cmaes
 from rlviz.reproduction.four_params import four_param_start
-from rlviz.reproduction.lockstep import ExperimentSpec, run_lockstep
 
 __all__ = [
     "LEARNER_CHOICES",
     "PAPER_CAPTIONS",
+    "Computed",
     "ReproductionSettings",
     "TITLES",
+    "code_fingerprint",
+    "compute",
     "learner_labels",
     "load_histories",
-    "reproduce",
 ]
 
 #: Names accepted by ``--learners``: ``run_experiment``'s four and CMA-ES.
@@ -86,7 +89,7 @@ PAPER_CAPTIONS = {
 
 #: Bumped when the content of a piece changes meaning, so old pieces are recomputed.
 _FORMAT = 2
-#: Rows of one simulator call a lockstep group aims for (see :mod:`rlviz.reproduction.lockstep`).
+#: Rows of one simulator call a lockstep group aims for (see :func:`rlviz.learners.run_lockstep`).
 _ROWS_PER_CALL = 128
 #: A continuation starts at the solution with the narrowest spread the learners keep (their sigma_min,
 #: where converged runs sit) rather than a fresh learner's 0.2: it refines a solution rather than searching
@@ -146,9 +149,13 @@ class ReproductionSettings:
         if not modes:
             raise ValueError("n_modes must hold at least one number of modes")
         object.__setattr__(self, "n_modes", tuple(dict.fromkeys(modes)))
-        check_positive_int(self.n_runs, "n_runs")
-        check_positive_int(self.n_epochs, "n_epochs")
-        gammas = tuple(check_probability(g, "gamma") for g in self.gammas)
+        n_runs = check_positive_int(self.n_runs, "n_runs")
+        n_epochs = check_positive_int(self.n_epochs, "n_epochs")
+        if n_runs * n_epochs > MAX_ENGAGEMENTS:
+            raise ValueError(f"runs x epochs = {n_runs} x {n_epochs} exceeds the limit of {MAX_ENGAGEMENTS:.0e} "
+                             "engagements per learner")
+        # + 0.0 makes -0.0 the 0.0 it is (files are named by gamma).
+        gammas = tuple(check_probability(g, "gamma") + 0.0 for g in self.gammas)
         if not gammas:
             raise ValueError("gammas must hold at least one gamma")
         object.__setattr__(self, "gammas", tuple(dict.fromkeys(gammas)))
@@ -202,6 +209,10 @@ class _Piece:
     kind: str  # "learner", "cmaes", "continue2", "continue4", "cmaes4"
     settings: dict
 
+    @property
+    def n_params(self) -> int:
+        return 4 if self.kind in ("continue4", "cmaes4") else 2
+
 
 def _pieces(settings: ReproductionSettings, entries: Sequence[tuple[str, float, str]], *,
             extra_settings: dict | None = None) -> list[_Piece]:
@@ -216,7 +227,7 @@ def _pieces(settings: ReproductionSettings, entries: Sequence[tuple[str, float, 
               "cmaes4": "four_params_"}
     pieces = []
     for label, gamma, kind in entries:
-        piece_settings = {"format": _FORMAT, "code": _code_fingerprint(), "kind": kind, "label": label, "gamma": gamma,
+        piece_settings = {"format": _FORMAT, "code": code_fingerprint(), "kind": kind, "label": label, "gamma": gamma,
                           "n_runs": settings.n_runs, "n_epochs": settings.n_epochs, "seed": settings.seed,
                           **(extra_settings or {})}
         pieces.append(_Piece(f"{prefix[kind]}{label}_gamma{gamma:g}", label, gamma, kind, piece_settings))
@@ -224,8 +235,8 @@ def _pieces(settings: ReproductionSettings, entries: Sequence[tuple[str, float, 
 
 
 @functools.lru_cache(maxsize=1)
-def _code_fingerprint() -> str:
-    """A hash of the code that produces a piece (model, learners, runners).
+def code_fingerprint() -> str:
+    """A hash of the code that produces a piece (model, learners, CMA-ES).
 
     Recorded in every piece's settings, so that a rerun after the model or a
     learner has changed recomputes instead of resuming from stale results.
@@ -236,7 +247,7 @@ def _code_fingerprint() -> str:
     digest = hashlib.sha256()
     folders = [Path(rlviz.clutch.__file__).parent, Path(rlviz.learners.__file__).parent]
     files = [p for folder in folders for p in sorted(folder.glob("*.py"))]
-    files += [Path(__file__).parent / name for name in ("lockstep.py", "cmaes.py")]
+    files += [Path(__file__).parent / "cmaes.py"]
     for path in files:
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
@@ -249,42 +260,41 @@ def _comparison_pieces(settings: ReproductionSettings) -> list[_Piece]:
                               for label in learner_labels(settings)])
 
 
-def _arrays_of(runs) -> dict:
-    return {"params": runs.params, "engagement_time": runs.engagement_time, "velocity": runs.velocity,
-            "returns": runs.returns, "final_center": runs.final_center}
+def _load(folder: Path, piece: _Piece) -> TrainingHistory | None:
+    """The saved piece, or None when it is missing, from other settings, or not whole and sound."""
+    arrays = rio.load_piece(folder / f"{piece.key}.npz", piece.settings)
+    if arrays is None:
+        return None
+    n_epochs, n_runs, n_params = piece.settings["n_epochs"], piece.settings["n_runs"], piece.n_params
+    expected = {"params": (n_epochs, n_runs, n_params), "returns": (n_epochs, n_runs),
+                "engagement_time": (n_epochs, n_runs), "velocity": (n_epochs, n_runs),
+                "final_center": (n_runs, n_params)}
+    for name, shape in expected.items():
+        value = arrays.get(name)
+        if value is None or value.shape != shape or value.dtype.kind != "f":
+            return None
+        # inf is a missed engagement's t_e; NaN never belongs in a piece.
+        if np.isnan(value).any() or (name != "engagement_time" and not np.isfinite(value).all()):
+            return None
+    return TrainingHistory.from_arrays(arrays, learner=piece.label, gamma=piece.gamma, seed=piece.settings["seed"])
 
 
-def _save_piece(folder: Path, piece: _Piece, arrays: dict) -> None:
+def _save_piece(folder: Path, piece: _Piece, history: TrainingHistory) -> None:
     # The CSV first and the npz last: the npz marks the piece as finished.
-    _write_piece_csv(folder / f"{piece.key}.csv", arrays)
-    rio.save_piece(folder / f"{piece.key}.npz", arrays, piece.settings)
+    _write_piece_csv(folder / f"{piece.key}.csv", history)
+    rio.save_piece(folder / f"{piece.key}.npz", history.arrays(), piece.settings)
 
 
-def _write_piece_csv(path: Path, arrays: dict) -> None:
-    params = arrays["params"]
-    n_epochs, n_runs, n_params = params.shape
+def _write_piece_csv(path: Path, history: TrainingHistory) -> None:
+    n_epochs, n_runs, n_params = history.params.shape
     names = ["a", "d"] if n_params == 2 else ["a", "b", "c", "d"]
     columns = {"epoch": np.repeat(np.arange(1, n_epochs + 1), n_runs), "run": np.tile(np.arange(n_runs), n_epochs)}
     for i, name in enumerate(names):
-        columns[name] = params[:, :, i].ravel()
-    columns["engagement_time_s"] = arrays["engagement_time"].ravel()
-    columns["velocity_m_per_s"] = arrays["velocity"].ravel()
-    columns["return"] = arrays["returns"].ravel()
+        columns[name] = history.params[:, :, i].ravel()
+    columns["engagement_time_s"] = history.engagement_time.ravel()
+    columns["velocity_m_per_s"] = history.velocity.ravel()
+    columns["return"] = history.returns.ravel()
     rio.write_csv(path, columns, formats={"epoch": "%d", "run": "%d"})
-
-
-def _cmaes_runs(settings: ReproductionSettings, gamma: float, on_epoch, *, n_params: int = 2) -> dict:
-    from rlviz.clutch import engagement_return, simulate_engagements
-    from rlviz.reproduction.cmaes import run_cmaes
-
-    def evaluate(params):
-        t_e, v = simulate_engagements(params)
-        return t_e, v, engagement_return(t_e, v, gamma=gamma)
-
-    runs = run_cmaes(evaluate, n_params=n_params, n_runs=settings.n_runs, n_epochs=settings.n_epochs,
-                     seed=settings.seed, on_epoch=on_epoch)
-    return {"params": runs.params, "engagement_time": runs.engagement_time, "velocity": runs.velocity,
-            "returns": runs.returns, "final_center": runs.mean[-1], "sigma": runs.sigma}
 
 
 class _Work:
@@ -295,59 +305,61 @@ class _Work:
         self.settings = settings
         self.progress = progress
 
-    def ensure(self, pieces: Sequence[_Piece], *, init_means: dict | None = None) -> dict[str, dict]:
-        """The arrays of every piece: loaded when saved with the same settings, computed otherwise."""
+    def ensure(self, pieces: Sequence[_Piece], *, init_means: dict | None = None) -> dict[str, TrainingHistory]:
+        """The history of every piece: loaded when saved with the same settings, computed otherwise."""
         done = {}
         missing = []
         for piece in pieces:
-            arrays = rio.load_piece(self.folder / f"{piece.key}.npz", piece.settings)
-            if arrays is None:
+            history = _load(self.folder, piece)
+            if history is None:
                 missing.append(piece)
             else:
-                done[piece.key] = arrays
+                done[piece.key] = history
+                if not (self.folder / f"{piece.key}.csv").is_file():
+                    _write_piece_csv(self.folder / f"{piece.key}.csv", history)
         # CMA-ES pieces run alone; the learners' pieces share simulator calls,
         # about _ROWS_PER_CALL rows each.
         group_size = max(1, _ROWS_PER_CALL // self.settings.n_runs)
         in_lockstep = [p for p in missing if p.kind not in _STANDALONE]
         todo = [in_lockstep[i:i + group_size] for i in range(0, len(in_lockstep), group_size)]
         todo += [[p] for p in missing if p.kind in _STANDALONE]
-        for key, arrays in done.items():
-            if not (self.folder / f"{key}.csv").is_file():
-                _write_piece_csv(self.folder / f"{key}.csv", arrays)
         n_runs, n_epochs = self.settings.n_runs, self.settings.n_epochs
-        self.progress.add_total(n_runs * n_epochs * sum(len(members) for members in todo))
+        if self.progress is not None and todo:
+            self.progress.total = (self.progress.total or 0) + n_runs * n_epochs * len(missing)
+            self.progress.refresh()
         for members in todo:
-            names = ", ".join(p.key for p in members)
-            finished = [0]
-
-            def on_epoch(epoch, n=len(members), names=names, finished=finished):
-                self.progress.advance((epoch - finished[0]) * n * n_runs, label=names)
-                finished[0] = epoch
-
+            on_epoch = self._reporter(members)
             if members[0].kind in _STANDALONE:
-                results = [_cmaes_runs(self.settings, members[0].gamma, on_epoch,
-                                       n_params=4 if members[0].kind == "cmaes4" else 2)]
+                piece = members[0]
+                results = [run_cmaes(clutch_objective(gamma=piece.gamma), n_params=piece.n_params, n_runs=n_runs,
+                                     n_epochs=n_epochs, seed=self.settings.seed, on_epoch=on_epoch)]
             else:
-                specs = [_spec(p.label, p.gamma, n_params=4 if p.kind == "continue4" else 2,
-                               init_mean=(init_means or {}).get(p.key),
+                specs = [_spec(p.label, p.gamma, n_params=p.n_params, init_mean=(init_means or {}).get(p.key),
                                extra=_CONTINUATION_HYPERPARAMETERS if p.kind.startswith("continue") else ())
                          for p in members]
-                runs = run_lockstep(specs, n_runs=n_runs, n_epochs=n_epochs, seed=self.settings.seed,
-                                    on_epoch=on_epoch)
-                results = [_arrays_of(r) for r in runs]
-            for piece, arrays in zip(members, results):
-                _save_piece(self.folder, piece, arrays)
-                done[piece.key] = arrays
+                results = run_lockstep(specs, n_runs=n_runs, n_epochs=n_epochs, seed=self.settings.seed,
+                                       on_epoch=on_epoch)
+            for piece, history in zip(members, results):
+                history = dataclasses.replace(history, learner=piece.label)
+                _save_piece(self.folder, piece, history)
+                done[piece.key] = history
         return {piece.key: done[piece.key] for piece in pieces}
 
+    def _reporter(self, members: Sequence[_Piece]):
+        if self.progress is None:
+            return None
+        self.progress.set_description(", ".join(p.key for p in members))
+        finished = [0]
+        rows = len(members) * self.settings.n_runs
 
-class _NoProgress:
-    def add_total(self, units): pass
-    def advance(self, units, *, label=None): pass
-    def close(self): pass
+        def on_epoch(epoch):
+            self.progress.update((epoch - finished[0]) * rows)
+            finished[0] = epoch
+
+        return on_epoch
 
 
-def load_histories(out, settings: ReproductionSettings | None = None) -> dict[str, dict]:
+def load_histories(out, settings: ReproductionSettings | None = None) -> dict[str, TrainingHistory]:
     """The comparison's pieces of a finished reproduction in ``out``, by learner label.
 
     Only pieces made with ``settings`` (the clutch paper's by default) count; returns an
@@ -357,111 +369,103 @@ def load_histories(out, settings: ReproductionSettings | None = None) -> dict[st
     folder = Path(out) / "runs"
     histories = {}
     for piece in _comparison_pieces(settings):
-        loaded = rio.load_piece(folder / f"{piece.key}.npz", piece.settings)
+        loaded = _load(folder, piece)
         if loaded is not None:
             histories[piece.label] = loaded
     return histories
 
 
-def _check_out(out) -> Path:
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise NotADirectoryError(f"--out {str(out)!r} is a file, not a folder")
-    return out
+@dataclasses.dataclass(frozen=True)
+class Computed:
+    """Everything :func:`compute` produced, for the output files.
+
+    Attributes
+    ----------
+    histories : dict of label to TrainingHistory
+        The comparison, one per learner label.
+    sweep_label : str or None
+        The learner swept over gamma (the best of the clutch paper's learners), if a sweep ran.
+    sweep : dict of gamma to TrainingHistory, or None
+    continued_label : str or None
+        The learner continued in four parameters, if that study ran.
+    continued : dict of piece key to TrainingHistory, or None
+        The continuation in two, then four parameters (and CMA-ES in four, from scratch).
+    pieces : list of Path
+        The piece files (``.npz`` and ``.csv``) that make it up.
+    """
+
+    histories: dict
+    sweep_label: str | None
+    sweep: dict | None
+    continued_label: str | None
+    continued: dict | None
+    pieces: list
 
 
-def reproduce(out, settings: ReproductionSettings | None = None, *, progress=None,
-              log: Callable[[str], None] | None = None) -> list[Path]:
-    """Run (or resume) the reproduction and write every file into ``out``.
+def compute(out, settings: ReproductionSettings | None = None, *, progress=None) -> Computed:
+    """Compute (or resume) every piece of the reproduction into ``out/runs``.
 
     Parameters
     ----------
     out : str or Path
-        The output folder (created if missing; must not be a file).
+        The output folder; ``out/runs`` must exist.
     settings : ReproductionSettings, optional
         The clutch paper's settings by default.
-    progress : object, optional
-        A progress bar with ``add_total(units)``, ``advance(units, label=...)`` and
-        ``close()`` (see :class:`rlviz.reproduction.progress.ProgressBar`); none by default.
-    log : callable, optional
-        Receives one line per file group written.
+    progress : tqdm-like, optional
+        A progress bar (``total``, ``update(n)``, ``set_description(text)``, ``refresh()``)
+        counting engagements; none by default.
 
     Returns
     -------
-    list of Path
-        The files written, in order.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> out = Path(tempfile.mkdtemp()) / "results"
-    >>> files = reproduce(out, ReproductionSettings(learners=("pgpe",), n_runs=2, n_epochs=10))
-    >>> sorted(p.name for p in out.iterdir())
-    ['figures', 'reproduction.rrd', 'runs', 'summary.npz', 'table.md']
+    Computed
     """
     settings = settings or ReproductionSettings()
-    out = _check_out(out)
-    progress = progress or _NoProgress()
-    log = log or (lambda line: None)
-    runs_folder = out / "runs"
-    figures_folder = out / "figures"
-    for folder in (out, runs_folder, figures_folder):
-        folder.mkdir(parents=True, exist_ok=True)
-    rio.remove_stale_parts(out)
+    runs_folder = Path(out) / "runs"
     work = _Work(runs_folder, settings, progress)
-    written: list[Path] = []
+    files = []
+
+    def piece_files(pieces):
+        files.extend(runs_folder / f"{p.key}{suffix}" for p in pieces for suffix in (".npz", ".csv"))
 
     # The comparison.
     gamma = settings.comparison_gamma
     pieces = _comparison_pieces(settings)
     computed = work.ensure(pieces)
     histories = {piece.label: computed[piece.key] for piece in pieces}
-    written += [runs_folder / f"{p.key}{suffix}" for p in pieces for suffix in (".npz", ".csv")]
+    piece_files(pieces)
 
     # The sweep and the four-parameter study need the best of the clutch paper's learners.
     candidates = [piece.label for piece in pieces if piece.kind == "learner"]
-    best = _best_label(histories, candidates) if candidates else None
+    best = best_label(histories, candidates) if candidates else None
     sweep = None
     if len(settings.gammas) > 1 and best is not None:
         # The comparison already holds the best learner at its gamma.
         sweep_pieces = _pieces(settings, [(best, g, "learner") for g in settings.gammas if g != gamma])
-        sweep = {p.gamma: arrays for p, arrays in zip(sweep_pieces, work.ensure(sweep_pieces).values())}
+        sweep = {p.gamma: history for p, history in zip(sweep_pieces, work.ensure(sweep_pieces).values())}
         if gamma in settings.gammas:
             sweep[gamma] = histories[best]
-        written += [runs_folder / f"{p.key}{suffix}" for p in sweep_pieces for suffix in (".npz", ".csv")]
-    continued = None
+        piece_files(sweep_pieces)
+    start_label, continued = None, None
     if settings.n_params == 4:
         continuable = [label for label in candidates if label.rstrip("0123456789") in CONTINUABLE]
-        start_label = _best_label(histories, continuable)
-        start = histories[start_label]["final_center"]
+        start_label = best_label(histories, continuable)
+        start = histories[start_label].final_center
         start_piece = next(p for p in pieces if p.label == start_label)
         continue_pieces = _pieces(settings, [(start_label, gamma, "continue2"), (start_label, gamma, "continue4")],
                                   extra_settings={"start": start_piece.settings,
                                                   "hyperparameters": dict(_CONTINUATION_HYPERPARAMETERS)})
         init = {continue_pieces[0].key: start, continue_pieces[1].key: four_param_start(start)}
-        continued = (start_label, work.ensure(continue_pieces, init_means=init))
+        continued = work.ensure(continue_pieces, init_means=init)
         if "cmaes" in settings.learners:
             # For reference: what a black-box optimiser makes of all four parameters from scratch.
             cmaes4 = _pieces(settings, [("cmaes", gamma, "cmaes4")])
-            continued[1].update(work.ensure(cmaes4))
+            continued.update(work.ensure(cmaes4))
             continue_pieces += cmaes4
-        written += [runs_folder / f"{p.key}{suffix}" for p in continue_pieces for suffix in (".npz", ".csv")]
-    progress.close()
-
-    # Every derived file, from the pieces.
-    from rlviz.reproduction import outputs
-
-    written += outputs.write_comparison(out, settings, histories, log=log)
-    if sweep is not None:
-        written += outputs.write_sweep(out, settings, best, sweep, log=log)
-    if continued is not None:
-        written += outputs.write_four_params(out, settings, continued[0], histories[continued[0]],
-                                             continued[1], log=log)
-    written += outputs.write_recording(out, settings, histories, log=log)
-    return written
+        piece_files(continue_pieces)
+    return Computed(histories, best if sweep is not None else None, sweep, start_label, continued, files)
 
 
-def _best_label(histories: dict, labels: Iterable[str]) -> str:
+def best_label(histories: dict, labels: Iterable[str]) -> str:
     """The label with the highest final median return (ties: the first named)."""
     labels = list(labels)
     _, rows = summarise_learning({label: histories[label] for label in labels})
