@@ -174,10 +174,11 @@ def test_summarise_learning_rejects_no_learners():
 
 
 def test_summary_table_has_one_row_per_learner_and_says_never():
-    rows = [LearningSummary("PGPE", 120, FinalMedians(1.5e-4, 0.66, 0.534, 0.98)),
+    rows = [LearningSummary("PGPE", 120, FinalMedians(1.5e-4, 0.66, 0.534, 0.98, 0.52)),
             LearningSummary("CARLA", None, FinalMedians(2.8e-4, 0.67, 0.44, 0.94))]
     table = summary_table(0.48, rows, n_epochs=2000)
     lines = table.splitlines()
     assert len(lines) == 4 and "R >= 0.480" in lines[0] and "90 %" in lines[0]
-    assert lines[2] == "| PGPE | 120 | 0.15 | 0.660 | 0.534 | 98 % |"
+    # The mean return, the median return and the engagement rate, then the engaged epochs' medians.
+    assert lines[2] == "| PGPE | 120 | 0.520 | 0.534 | 98 % | 0.15 | 0.660 |"
     assert "not within 2000" in lines[3]

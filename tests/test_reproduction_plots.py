@@ -29,6 +29,14 @@ def _history(seed=0, n_epochs=250, n_runs=5):
     return t_e, velocity, rng.random((n_epochs, n_runs))
 
 
+def _box_low(box):  # a box drawn by Axes.bxp is a PathPatch from Q1 to Q3, in data coordinates
+    return box.get_path().vertices[:, 1].min()
+
+
+def _box_high(box):
+    return box.get_path().vertices[:, 1].max()
+
+
 def test_box_plots_draw_one_box_per_bin_at_the_statistics():
     t_e, v, r = _history()
     fig = plot_boxplots(t_e, v, r, bin_size=100)
@@ -39,8 +47,8 @@ def test_box_plots_draw_one_box_per_bin_at_the_statistics():
     for ax, stats in zip(axes, expected):
         boxes = ax.patches
         assert len(boxes) == 3  # 250 epochs: bins of 100, 100, 50
-        np.testing.assert_allclose([b.get_y() for b in boxes], stats.q1)
-        np.testing.assert_allclose([b.get_y() + b.get_height() for b in boxes], stats.q3)
+        np.testing.assert_allclose([_box_low(b) for b in boxes], stats.q1)
+        np.testing.assert_allclose([_box_high(b) for b in boxes], stats.q3)
     assert "never engaged" in " ".join(t.get_text() for t in axes[1].texts)
     assert [t.get_text() for t in axes[2].get_xticklabels()][-1] == "250"
 
@@ -118,12 +126,12 @@ def test_the_box_plot_explorer_switches_learner():
 
     summary = read_summary(DATA / "reproduction_summary.npz")
     app = BoxPlotExplorer(summary, label="pgpe")
-    first = [b.get_height() for b in app.axes[2].patches]
+    first = [_box_high(b) - _box_low(b) for b in app.axes[2].patches]
     app.update(label="carla")
     assert app.label == "carla" and app.menu.options
     returns_boxes = summary.boxes["carla"][2]
-    np.testing.assert_allclose([b.get_y() for b in app.axes[2].patches], returns_boxes.q1)
-    assert [b.get_height() for b in app.axes[2].patches] != first
+    np.testing.assert_allclose([_box_low(b) for b in app.axes[2].patches], returns_boxes.q1)
+    assert [_box_high(b) - _box_low(b) for b in app.axes[2].patches] != first
     with pytest.raises(ValueError, match="label"):
         app.update(label="sgd")
 

@@ -23,7 +23,8 @@ from rlviz.learners.experiment import (
     train,
 )
 from rlviz.learners.history import TrainingHistory
-from rlviz.learners.exploration import action_noise_signals, parameter_noise_signals, signal_roughness
+# The exploration signals are clutch signals (rlviz.clutch.exploration); kept importable from here.
+from rlviz.clutch.exploration import action_noise_signals, parameter_noise_signals, signal_roughness
 from rlviz.learners.carla import CARLA, carla_reinforcement, carla_sample, carla_update
 from rlviz.learners.gaussian_pg import GaussianPG, gaussian_log_likelihood_gradient, gaussian_pg_step
 from rlviz.learners.multimodal_pgpe import MultimodalPGPE, mixture_pgpe_step, mixture_responsibilities

@@ -143,7 +143,7 @@ def plot_boxplots(engagement_time, velocity, returns, *, bin_size: int = 100, ax
 
 def plot_box_statistics(velocity_mm: BoxStatistics, engagement_time: BoxStatistics, returns: BoxStatistics, *,
                         axes=None, title: str | None = None, colour: str = "tab:blue"):
-    """Draw precomputed box statistics as the clutch paper's three stacked panels.
+    """Draw precomputed box statistics as the clutch paper's three stacked panels, with ``Axes.bxp``.
 
     Parameters
     ----------
@@ -158,6 +158,15 @@ def plot_box_statistics(velocity_mm: BoxStatistics, engagement_time: BoxStatisti
     Returns
     -------
     matplotlib.figure.Figure
+
+    Notes
+    -----
+    Failed engagements are never dropped silently.  They have no velocity or
+    engagement time, so the two upper panels leave them out and say how many
+    there were, and in every bin that had one the count is printed above its
+    box.  Their return, 0, stays in the return boxes.  There a diamond marks each
+    bin's *mean* return (the paper's objective is an expected return), which the
+    zeros pull below the median.
     """
     stats = [velocity_mm, engagement_time, returns]
     if axes is None:
@@ -168,40 +177,52 @@ def plot_box_statistics(velocity_mm: BoxStatistics, engagement_time: BoxStatisti
               "return R\nto be maximised"]
     bin_size = int(stats[2].stop[0] - stats[2].start[0])
     for ax, stat, ylabel in zip(axes, stats, labels):
-        _draw_boxes(ax, stat, colour=colour)
+        _draw_boxes(ax, stat, colour=colour, show_mean=stat is returns)
         ax.set_ylabel(ylabel)
         ax.grid(axis="y", alpha=0.3)
     axes[-1].set_xlabel(f"epoch (end of each bin of {bin_size} epochs)")
-    left_out = engagement_time.excluded.sum()
-    never = left_out / max(1, left_out + engagement_time.count.sum())
-    if never > 0:
-        axes[1].text(0.99, 0.95, f"{never:.1%} of epochs never engaged (left out)",
-                     transform=axes[1].transAxes, ha="right", va="top", fontsize="small")
+    left_out = int(engagement_time.excluded.sum())
+    total = left_out + int(engagement_time.count.sum())
+    if left_out:
+        for ax in axes[:2]:
+            _draw_failed_counts(ax, engagement_time)
+        axes[0].text(0.99, 0.86, f"{left_out} of {total} epochs ({left_out / total:.1%}) never engaged (R = 0):\n"
+                     "left out of these two panels; in red, how many in each bin", transform=axes[0].transAxes,
+                     ha="right", va="top", fontsize="x-small")
+        axes[1].text(0.99, 0.86, "in red: epochs that never engaged", transform=axes[1].transAxes, ha="right",
+                     va="top", fontsize="x-small", color="tab:red")
+    if left_out:
+        axes[2].text(0.99, 0.05, f"◆ mean (the {left_out} failed engagements count with R = 0)",
+                     transform=axes[2].transAxes, ha="right", va="bottom", fontsize="x-small")
     if title:
         axes[0].set_title(title)
     return fig
 
 
-def _draw_boxes(ax, stats: BoxStatistics, *, colour: str, width: float = 0.6) -> None:
-    """Draw box plots at x = 1 .. n_bins with a handful of vectorised artists.
-
-    The same drawing as ``Axes.bxp`` (box from Q1 to Q3, median line, whiskers
-    with caps, no fliers) but as one bar container and three line collections
-    instead of six artists per box, which keeps saving 20 bins x 3 panels fast.
-    """
-    x = np.arange(1, stats.n_bins + 1)
-    ok = stats.count > 0
-    x, q1, q3 = x[ok], stats.q1[ok], stats.q3[ok]
-    ax.bar(x, q3 - q1, bottom=q1, width=width, color=colour, alpha=0.55, edgecolor="black", linewidth=0.6)
-    ax.hlines(stats.median[ok], x - width / 2, x + width / 2, colors="black", linewidth=1.2)
-    ax.vlines(np.concatenate([x, x]), np.concatenate([stats.whisker_low[ok], q3]),
-              np.concatenate([q1, stats.whisker_high[ok]]), colors="black", linewidth=0.7)
-    ax.hlines(np.concatenate([stats.whisker_low[ok], stats.whisker_high[ok]]), np.concatenate([x, x]) - width / 4,
-              np.concatenate([x, x]) + width / 4, colors="black", linewidth=0.7)
+def _draw_boxes(ax, stats: BoxStatistics, *, colour: str, width: float = 0.6, show_mean: bool = False) -> None:
+    """Draw box plots at x = 1 .. n_bins with ``Axes.bxp`` (bins without values are skipped)."""
     every = max(1, stats.n_bins // 10)
+    ok = stats.count > 0
+    positions = np.arange(1, stats.n_bins + 1)[ok]
+    boxes = [box for box, keep in zip(stats.as_bxp(label_every=every), ok) if keep]
+    ax.bxp(boxes, positions=positions, widths=width, patch_artist=True, showfliers=False,
+           showmeans=show_mean and bool(np.isfinite(stats.mean[ok]).all()), manage_ticks=False,
+           boxprops={"facecolor": colour, "alpha": 0.55, "edgecolor": "black", "linewidth": 0.6},
+           medianprops={"color": "black", "linewidth": 1.2}, whiskerprops={"linewidth": 0.7},
+           capprops={"linewidth": 0.7},
+           meanprops={"marker": "D", "markersize": 3.5, "markerfacecolor": "white", "markeredgecolor": "black"})
     ticks = [i + 1 for i in range(stats.n_bins) if (i + 1) % every == 0 or i == stats.n_bins - 1]
     ax.set_xticks(ticks, [str(stats.stop[i - 1]) for i in ticks])
     ax.set_xlim(0.4, stats.n_bins + 0.6)
+
+
+def _draw_failed_counts(ax, engaged: BoxStatistics) -> None:
+    """The number of failed engagements of each bin, above its box (where there were any)."""
+    ax.set_ylim(top=ax.get_ylim()[1] + 0.3 * np.ptp(ax.get_ylim()))
+    y = ax.get_ylim()[1]
+    for i in np.flatnonzero(engaged.excluded):
+        ax.annotate(str(engaged.excluded[i]), (i + 1, y), xytext=(0, -3), textcoords="offset points",
+                    ha="center", va="top", fontsize=6, color="tab:red")
 
 
 def plot_return_comparison(returns_by_learner: Mapping[str, np.ndarray], *, window: int = 50,

@@ -31,6 +31,7 @@ __all__ = [
     "box_statistics",
     "epochs_to_reach",
     "final_medians",
+    "rank_learners",
     "quartiles_over_runs",
     "running_mean",
     "smoothed_median_return",
@@ -83,13 +84,23 @@ class FinalMedians:
     returns : float
         Median return (epochs that did not engage count with return 0).
     engaged_fraction : float
-        Fraction of those epochs that engaged.
+        Fraction of those epochs that engaged: the engagement rate.
+    mean_return : float
+        Mean return over the same epochs (failed engagements count with 0): the
+        estimate of the paper's objective J, an expected return.  NaN when read
+        from a summary saved before it was kept.
     """
 
     velocity: float
     engagement_time: float
     returns: float
     engaged_fraction: float
+    mean_return: float = float("nan")
+
+    @property
+    def median_return(self) -> float:
+        """The median return (the same as :attr:`returns`)."""
+        return self.returns
 
 
 def final_medians(engagement_time, velocity, returns, *, last: int = 100) -> FinalMedians:
@@ -117,6 +128,7 @@ def final_medians(engagement_time, velocity, returns, *, last: int = 100) -> Fin
         engagement_time=float(np.median(t_e[engaged])) if any_engaged else float("nan"),
         returns=float(np.median(r)),
         engaged_fraction=float(engaged.mean()),
+        mean_return=float(r.mean()),
     )
 
 
@@ -204,23 +216,51 @@ def summary_table(target: float, rows: Sequence[LearningSummary], *, fraction: f
                   n_epochs: int | None = None) -> str:
     """The comparison as a Markdown table (velocity in mm/s, time in s).
 
+    For each learner: the learning speed, then over the last bin the mean
+    return (the paper's objective is an expected return: failed engagements
+    count with R = 0), the median return, the engagement rate, and the median
+    velocity and engagement time of the engagements that happened.
+
     Examples
     --------
-    >>> row = LearningSummary("pgpe", 120, FinalMedians(9e-4, 1.5, 0.55, 1.0))
+    >>> row = LearningSummary("pgpe", 120, FinalMedians(9e-4, 1.5, 0.55, 1.0, 0.54))
     >>> print(summary_table(0.5, [row]))  # doctest: +NORMALIZE_WHITESPACE
-    | learner | epochs to 90 % of the best return (R >= 0.500) | final median v (mm/s) | final median t_e (s) | final median R | engaged (last bin) |
-    |---|---:|---:|---:|---:|---:|
-    | pgpe | 120 | 0.9 | 1.500 | 0.550 | 100 % |
+    | learner | epochs to 90 % of the best return (R >= 0.500) | final mean R | final median R | engaged (last bin) | final median v (mm/s) | final median t_e (s) |
+    |---|---:|---:|---:|---:|---:|---:|
+    | pgpe | 120 | 0.540 | 0.550 | 100 % | 0.9 | 1.500 |
     """
     never = "never" if n_epochs is None else f"not within {n_epochs}"
     lines = [
-        f"| learner | epochs to {fraction:.0%} of the best return (R >= {target:.3f}) | final median v (mm/s) "
-        "| final median t_e (s) | final median R | engaged (last bin) |".replace("%", " %", 1),
-        "|---|---:|---:|---:|---:|---:|",
+        f"| learner | epochs to {fraction:.0%} of the best return (R >= {target:.3f}) | final mean R "
+        "| final median R | engaged (last bin) | final median v (mm/s) | final median t_e (s) |".replace("%", " %", 1),
+        "|---|---:|---:|---:|---:|---:|---:|",
     ]
     for row in rows:
         epochs = never if row.epochs_to_target is None else str(row.epochs_to_target)
         final = row.final
-        lines.append(f"| {row.label} | {epochs} | {final.velocity * 1e3:.3g} | {final.engagement_time:.3f} "
-                     f"| {final.returns:.3f} | {final.engaged_fraction:.0%} |".replace("%", " %"))
+        mean = "n/a" if np.isnan(final.mean_return) else f"{final.mean_return:.3f}"
+        lines.append(f"| {row.label} | {epochs} | {mean} | {final.returns:.3f} | {final.engaged_fraction:.0%} "
+                     f"| {final.velocity * 1e3:.3g} | {final.engagement_time:.3f} |".replace("%", " %"))
     return "\n".join(lines)
+
+
+def rank_learners(finals: Mapping[str, FinalMedians], *, by: str = "mean") -> list[str]:
+    """The learners ordered from the highest final return down, by its ``"mean"`` or ``"median"``.
+
+    The paper's objective J is an expected return, so its conclusions follow
+    the mean; the median can hide failed engagements (R = 0), which the mean
+    counts.  Ties keep the order given.
+
+    Examples
+    --------
+    >>> finals = {"steady": FinalMedians(1e-4, 0.7, 0.55, 1.0, 0.55),
+    ...           "risky": FinalMedians(1e-5, 0.65, 0.63, 0.8, 0.50)}
+    >>> rank_learners(finals, by="mean"), rank_learners(finals, by="median")
+    (['steady', 'risky'], ['risky', 'steady'])
+    """
+    if by not in ("mean", "median"):
+        raise ValueError(f"by must be 'mean' or 'median'; got {by!r}")
+    value = {label: (final.mean_return if by == "mean" else final.returns) for label, final in finals.items()}
+    if by == "mean" and any(np.isnan(v) for v in value.values()):
+        raise ValueError("a final mean return is NaN (a summary saved before the mean was kept): recompute it")
+    return sorted(value, key=lambda label: -value[label])

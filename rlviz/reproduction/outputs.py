@@ -146,9 +146,11 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
         "",
         f"*Epochs to 90 %*: the first epoch at which the median over runs of each run's mean return over its "
         f"last {WINDOW} epochs reaches 90 % of the best such median that any of the clutch paper's learners reached "
-        "(CMA-ES is measured against the same target).  *Final medians*: over "
-        f"the last {bin_size} epochs of all runs; velocity and engagement time over the engagements that "
-        "happened.",
+        "(CMA-ES is measured against the same target).  *Final* values: over "
+        f"the last {bin_size} epochs of all runs.  The mean return estimates the paper's objective J, an "
+        "expected return, in which a failed engagement counts with R = 0; the median can hide those failures, "
+        "so read the comparison by the mean and the engagement rate.  Velocity and engagement time are medians "
+        "over the engagements that happened.",
         "",
         "Figures: `figures/final_parameters` (the clutch paper's Figure 7 in its multimodal PGPE panels), "
         "`figures/boxplots_mmpgpe2` (Figure 8), `figures/boxplots_mmpgpe3` (Figure 9), the same for the "
@@ -175,7 +177,8 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
         summary[f"{label}__epochs_to_target"] = np.asarray(-1 if row.epochs_to_target is None
                                                            else row.epochs_to_target)
         summary[f"{label}__final"] = np.array([row.final.velocity, row.final.engagement_time,
-                                               row.final.returns, row.final.engaged_fraction])
+                                               row.final.returns, row.final.engaged_fraction,
+                                               row.final.mean_return])
     written.append(rio.save_arrays(out / "summary.npz", summary))
     log("summary.npz")
     return written
@@ -302,6 +305,8 @@ class ReproductionSummary:
         Lower quartile, median and upper quartile over runs of the trailing mean return.
     epochs_to_target : dict of label to int or None
     final : dict of label to FinalMedians
+        Each learner's final mean and median return and engagement rate (and medians of v and t_e);
+        :func:`rlviz.reproduction.analysis.rank_learners` orders them.
     """
 
     labels: list

@@ -47,6 +47,9 @@ class BoxStatistics:
         Values pooled in the bin (epochs x runs, minus those left out).
     excluded : int array
         Values left out by the mask (engagements that did not happen).
+    mean : float array
+        The mean of the values kept (NaN where none; NaN also for statistics
+        saved before the mean was kept).
     """
 
     start: np.ndarray
@@ -58,20 +61,25 @@ class BoxStatistics:
     whisker_high: np.ndarray
     count: np.ndarray
     excluded: np.ndarray
+    mean: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.mean is None:
+            object.__setattr__(self, "mean", np.full(len(self.start), np.nan))
 
     @property
     def n_bins(self) -> int:
         return len(self.start)
 
-    _FIELDS = ("start", "stop", "median", "q1", "q3", "whisker_low", "whisker_high", "count", "excluded")
+    _FIELDS = ("start", "stop", "median", "q1", "q3", "whisker_low", "whisker_high", "count", "excluded", "mean")
 
     def as_array(self) -> np.ndarray:
-        """The statistics stacked as one ``(9, n_bins)`` float array (for saving); see :meth:`from_array`."""
+        """The statistics stacked as one ``(10, n_bins)`` float array (for saving); see :meth:`from_array`."""
         return np.stack([np.asarray(getattr(self, name), dtype=float) for name in self._FIELDS])
 
     @classmethod
     def from_array(cls, array) -> "BoxStatistics":
-        """The inverse of :meth:`as_array`.
+        """The inverse of :meth:`as_array` (also of the 9 rows saved before ``mean`` was kept).
 
         Examples
         --------
@@ -80,7 +88,7 @@ class BoxStatistics:
         array([1.5, 5.5])
         """
         array = np.asarray(array, dtype=float)
-        if array.ndim != 2 or array.shape[0] != len(cls._FIELDS):
+        if array.ndim != 2 or array.shape[0] not in (len(cls._FIELDS) - 1, len(cls._FIELDS)):
             raise ValueError(f"array must have shape ({len(cls._FIELDS)}, n_bins); got {array.shape}")
         fields = {name: row for name, row in zip(cls._FIELDS, array)}
         for name in ("start", "stop", "count", "excluded"):
@@ -88,12 +96,21 @@ class BoxStatistics:
         return cls(**fields)
 
     def as_bxp(self, *, label_every: int = 1) -> list[dict]:
-        """The statistics as the list of dicts ``matplotlib.axes.Axes.bxp`` draws."""
+        """The statistics as the list of dicts ``matplotlib.axes.Axes.bxp`` draws, one per bin.
+
+        A bin with no value (every engagement in it failed) has NaN statistics;
+        :func:`rlviz.plots.reproduction.plot_box_statistics` leaves it out.
+
+        Examples
+        --------
+        >>> box_statistics(np.arange(8.0).reshape(4, 2), bin_size=2).as_bxp()[0]["med"]
+        np.float64(1.5)
+        """
         stats = []
         for i in range(self.n_bins):
             label = f"{self.stop[i]}" if i % label_every == label_every - 1 or i == self.n_bins - 1 else ""
             stats.append({
-                "med": self.median[i], "q1": self.q1[i], "q3": self.q3[i],
+                "med": self.median[i], "q1": self.q1[i], "q3": self.q3[i], "mean": self.mean[i],
                 "whislo": self.whisker_low[i], "whishi": self.whisker_high[i],
                 "fliers": np.empty(0), "label": label,
             })
@@ -152,7 +169,7 @@ def box_statistics(values, *, bin_size: int = 100, mask=None) -> BoxStatistics:
     starts = np.arange(0, n_epochs, bin_size)
     stops = np.minimum(starts + bin_size, n_epochs)
     fields = {name: np.full(len(starts), np.nan) for name in
-              ("median", "q1", "q3", "whisker_low", "whisker_high")}
+              ("median", "q1", "q3", "whisker_low", "whisker_high", "mean")}
     count = np.zeros(len(starts), dtype=int)
     excluded = np.zeros(len(starts), dtype=int)
     for i, (start, stop) in enumerate(zip(starts, stops)):
@@ -165,6 +182,7 @@ def box_statistics(values, *, bin_size: int = 100, mask=None) -> BoxStatistics:
         iqr = q3 - q1
         inside = block[(block >= q1 - 1.5 * iqr) & (block <= q3 + 1.5 * iqr)]
         fields["median"][i], fields["q1"][i], fields["q3"][i] = median, q1, q3
+        fields["mean"][i] = block.mean()
         fields["whisker_low"][i], fields["whisker_high"][i] = inside.min(), inside.max()
     return BoxStatistics(start=starts, stop=stops, count=count, excluded=excluded, **fields)
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_rng
+from rlviz.clutch.signal import clutch_signal
 
 __all__ = ["action_noise_signals", "parameter_noise_signals", "signal_roughness"]
 
@@ -56,8 +57,6 @@ def action_noise_signals(params, t, *, sigma: float, rng: np.random.Generator, n
     >>> u.shape
     (5, 2)
     """
-    from rlviz.clutch import clutch_signal
-
     t = as_finite_array(t, "t", ndim_min=1, ndim_max=1)
     check_positive(sigma, "sigma")
     check_rng(rng)
@@ -99,8 +98,6 @@ def parameter_noise_signals(params, t, *, sigma: float, rng: np.random.Generator
     >>> u.shape
     (5, 2)
     """
-    from rlviz.clutch import clutch_signal
-
     t = as_finite_array(t, "t", ndim_min=1, ndim_max=1)
     mean = as_finite_array(params, "params", ndim_min=1, ndim_max=1)
     check_positive(sigma, "sigma")
