@@ -187,3 +187,70 @@ def test_ctrl_c_leaves_no_half_written_file_and_a_rerun_finishes(tmp_path):
             assert archive.files
     result = _run(*args, "--quiet")
     assert result.returncode == 0 and (out / "table.md").is_file()
+
+
+# -- bad output folders and sizes: one line, exit 2, before any work ------------
+
+def _one_line_exit_2(result, *fragments):
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr, result.stderr
+    for fragment in fragments:
+        assert fragment in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize("out", ["/proc", "/sys", "/proc/rlviz-results"])
+def test_an_unwritable_system_folder_exits_2(out):
+    _one_line_exit_2(_run("reproduce", "--out", out, *TINY), "--out", "cannot write")
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_a_read_only_folder_exits_2(tmp_path):
+    folder = tmp_path / "read_only"
+    folder.mkdir()
+    folder.chmod(0o555)
+    try:
+        _one_line_exit_2(_run("reproduce", "--out", str(folder), *TINY), "cannot write")
+    finally:
+        folder.chmod(0o755)
+
+
+def test_a_name_too_long_exits_2(tmp_path):
+    _one_line_exit_2(_run("reproduce", "--out", str(tmp_path / ("x" * 300)), *TINY), "cannot write",
+                     "too long")
+
+
+def test_a_name_that_is_not_utf8_exits_2_before_any_work(tmp_path):
+    out = os.fsencode(tmp_path) + b"/results\xff"
+    env = dict(os.environ, MPLBACKEND="Agg")
+    result = subprocess.run([sys.executable, "-m", "rlviz", "reproduce", "--out", out, *TINY], cwd=ROOT,
+                            env=env, capture_output=True, timeout=180)
+    assert result.returncode == 2 and result.stderr.count(b"\n") == 1 and b"UTF-8" in result.stderr
+    assert list(tmp_path.iterdir()) == []  # nothing written, not even the folder
+
+
+def test_an_empty_output_name_exits_2(tmp_path):
+    _one_line_exit_2(_run("reproduce", "--out", "", *TINY), "must be named")
+
+
+@pytest.mark.parametrize("args", [["--epochs", "100000000000"], ["--runs", "100000000"],
+                                  ["--runs", "5000", "--epochs", "2001"]])
+def test_sizes_beyond_the_documented_limit_exit_2_at_once(tmp_path, args):
+    result = _run("reproduce", "--out", str(tmp_path / "out"), *args, timeout=60)
+    _one_line_exit_2(result, "exceeds the limit of 1e+07 engagements")
+    assert not (tmp_path / "out").exists()
+
+
+# -- a second run into the same folder ----------------------------------------
+
+def test_a_second_run_into_a_folder_in_use_exits_2_naming_the_holder_and_keeps_its_files(tmp_path):
+    from rlviz.reproduction.io import folder_lock
+
+    out = tmp_path / "busy"
+    out.mkdir()
+    part = out / ".table.md.x1y2.part"  # the temporary of the run holding the folder
+    with folder_lock(out):
+        part.write_text("being written")
+        result = _run("reproduce", "--out", str(out), *TINY)
+        _one_line_exit_2(result, f"in use by process {os.getpid()}")
+        assert part.read_text() == "being written"  # not removed: its run is alive
+    assert not (out / ".rlviz.lock").exists()

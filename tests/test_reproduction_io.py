@@ -115,3 +115,31 @@ def test_save_figure_rejects_another_format(tmp_path):
     with pytest.raises(ValueError, match="png or .svg"):
         rio.save_figure(fig, tmp_path / "x.pdf")
     plt.close(fig)
+
+
+def test_every_temporary_has_one_name_pattern_that_the_clean_up_finds(tmp_path):
+    from rlviz.reproduction.io import atomic_folder, atomic_path, remove_stale_parts
+
+    # As a run killed (SIGKILL) while writing leaves them: entered, never left.
+    writers = [atomic_path(tmp_path / "table.md"), atomic_folder(tmp_path / "reproduction.rrd")]
+    file_tmp, folder_tmp = (writer.__enter__() for writer in writers)
+    (folder_tmp / "reproduction.rrd").write_bytes(b"half a recording")
+    file_tmp.write_text("half a table")
+    names = sorted([file_tmp.name, folder_tmp.name])
+    assert all(name.startswith(".") and name.endswith(".part") for name in names)
+    assert sorted(p.name for p in tmp_path.iterdir()) == names
+    assert len(remove_stale_parts(tmp_path)) == 2 and list(tmp_path.iterdir()) == []
+
+
+def test_a_lock_is_exclusive_names_its_holder_and_is_released(tmp_path):
+    import os
+    from rlviz.reproduction.io import FolderLocked, folder_lock
+
+    with folder_lock(tmp_path):
+        assert (tmp_path / ".rlviz.lock").read_text().strip() == str(os.getpid())
+        with pytest.raises(FolderLocked, match=f"process {os.getpid()}"):
+            with folder_lock(tmp_path):
+                pass
+    with folder_lock(tmp_path):  # free again
+        pass
+    assert list(tmp_path.iterdir()) == []

@@ -121,3 +121,47 @@ def test_bad_settings_are_refused(bad, message):
 def test_labels_name_each_number_of_modes():
     settings = ReproductionSettings(learners=("pg", "mmpgpe"), n_modes=(2, 3, 2))
     assert pipeline.learner_labels(settings) == ["pg", "mmpgpe2", "mmpgpe3"]
+
+
+def test_minus_zero_gamma_is_zero():
+    settings = ReproductionSettings(gammas=(-0.0,))
+    assert settings.gammas == (0.0,) and str(settings.comparison_gamma) == "0.0"
+    assert [p.key for p in pipeline._comparison_pieces(settings)][0] == "pg_gamma0"
+
+
+def _flip_a_byte(path):
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x40
+    path.write_bytes(bytes(data))
+
+
+def _nan_returns(path):
+    from rlviz.reproduction import io as rio
+
+    with np.load(path) as archive:
+        arrays = {name: archive[name] for name in archive.files if name != "settings_json"}
+        settings = __import__("json").loads(str(archive["settings_json"]))
+    arrays["returns"] = np.full_like(arrays["returns"], np.nan)
+    rio.save_piece(path, arrays, settings)
+
+
+def _wrong_shape(path):
+    from rlviz.reproduction import io as rio
+
+    with np.load(path) as archive:
+        arrays = {name: archive[name] for name in archive.files if name != "settings_json"}
+        settings = __import__("json").loads(str(archive["settings_json"]))
+    arrays["returns"] = arrays["returns"][:-1]
+    rio.save_piece(path, arrays, settings)
+
+
+@pytest.mark.parametrize("damage", [_flip_a_byte, _nan_returns, _wrong_shape])
+def test_a_damaged_piece_is_recomputed_not_a_traceback(tmp_path, counted, damage):
+    settings = ReproductionSettings(**SMALL)
+    reproduce(tmp_path, settings)
+    runs = tmp_path / "runs"
+    fresh = (runs / "carla_gamma0.5.npz").read_bytes()
+    damage(runs / "carla_gamma0.5.npz")
+    reproduce(tmp_path, settings)
+    assert counted["lockstep"] == [["pgpe", "carla"], ["carla"]] and counted["cmaes"] == 1
+    assert (runs / "carla_gamma0.5.npz").read_bytes() == fresh

@@ -176,12 +176,17 @@ def prepare_folder(folder) -> Path:
     except UnicodeEncodeError:
         raise ValueError(f"the output folder's name {text!r} is not valid UTF-8; choose another name") from None
     path = Path(text)
-    if path.exists() and not path.is_dir():
-        raise NotADirectoryError(f"{text!r} is a file, not a folder")
     try:
+        if path.exists() and not path.is_dir():
+            raise NotADirectoryError(f"{text!r} is a file, not a folder")
         path.mkdir(parents=True, exist_ok=True)
         probe = tempfile.NamedTemporaryFile(prefix=".write-probe.", suffix=_PART, dir=path)
         probe.close()
+    except NotADirectoryError as exc:
+        if exc.strerror is None:  # ours, above
+            raise
+        raise ValueError(f"cannot write into {text[:80]!r}{'...' if len(text) > 80 else ''}: "
+                         f"{exc.strerror}") from None
     except OSError as exc:
         raise ValueError(f"cannot write into {text[:80]!r}{'...' if len(text) > 80 else ''}: "
                          f"{exc.strerror or exc}") from None
