@@ -256,3 +256,54 @@ def as_epochs_by_runs(x, name: str, *, finite: bool = True) -> np.ndarray:
         raise ValueError(f"{name} must not contain NaN")
     return arr
 
+
+
+def check_sigma_bounds(sigma_min, sigma_max) -> tuple[float, float]:
+    """The bounds a Gaussian learner keeps its sigmas in: both finite and > 0, in order.
+
+    Examples
+    --------
+    >>> check_sigma_bounds(0.005, 0.5)
+    (0.005, 0.5)
+    >>> check_sigma_bounds(0.5, 0.1)
+    Traceback (most recent call last):
+        ...
+    ValueError: sigma_max must be >= sigma_min; got 0.1 < 0.5
+    """
+    sigma_min, sigma_max = check_positive(sigma_min, "sigma_min"), check_positive(sigma_max, "sigma_max")
+    if sigma_max < sigma_min:
+        raise ValueError(f"sigma_max must be >= sigma_min; got {sigma_max} < {sigma_min}")
+    return sigma_min, sigma_max
+
+
+def as_positive_array(x, name: str, **kwargs) -> np.ndarray:
+    """:func:`as_finite_array`, and every entry > 0 (a standard deviation, a density's scale).
+
+    Examples
+    --------
+    >>> as_positive_array([[0.0, 0.2]], "sigma")
+    Traceback (most recent call last):
+        ...
+    ValueError: sigma must be > 0 everywhere; found 1 value(s) <= 0
+    """
+    arr = as_finite_array(x, name, **kwargs)
+    bad = arr <= 0
+    if bad.any():
+        raise ValueError(f"{name} must be > 0 everywhere; found {int(bad.sum())} value(s) <= 0")
+    return arr
+
+
+def check_at_most(x, name: str, maximum: float) -> float:
+    """Check that ``x`` is a finite real number <= ``maximum`` (a documented limit) and return it.
+
+    Examples
+    --------
+    >>> check_at_most(1e308, "alpha", 1e6)
+    Traceback (most recent call last):
+        ...
+    ValueError: alpha must be at most 1e+06; got 1e+308
+    """
+    value = _as_real_scalar(x, name)
+    if value > maximum:
+        raise ValueError(f"{name} must be at most {maximum:g}; got {value:g}")
+    return value

@@ -33,9 +33,12 @@ import numbers
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int
+from rlviz._validation import as_finite_array, check_positive_int
 
-__all__ = ["Learner", "RunStreams"]
+__all__ = ["MAX_RUNS", "Learner", "RunStreams"]
+
+#: The most runs one learner holds (each has its own random streams, built up front).
+MAX_RUNS = 100_000
 
 
 def _check_per_run(values: np.ndarray, name: str, n_runs: int) -> None:
@@ -48,6 +51,13 @@ def _check_per_run(values: np.ndarray, name: str, n_runs: int) -> None:
 # same numbers (see the module docstring); this one only trades memory for the
 # Python overhead of one generator call per run.
 _BLOCK_EPOCHS = 256
+
+
+def _check_n_runs(n_runs) -> int:
+    n_runs = check_positive_int(n_runs, "n_runs")
+    if n_runs > MAX_RUNS:
+        raise ValueError(f"n_runs must be at most {MAX_RUNS} (rlviz.learners.base.MAX_RUNS); got {n_runs}")
+    return n_runs
 
 
 def _check_seed(seed) -> np.random.SeedSequence:
@@ -95,7 +105,7 @@ class RunStreams:
 
     def __init__(self, seed, n_runs: int, *, kinds: tuple[str, ...]):
         root = _check_seed(seed)
-        self.n_runs = check_positive_int(n_runs, "n_runs")
+        self.n_runs = _check_n_runs(n_runs)
         for kind in kinds:
             if kind not in self._DRAW:
                 raise ValueError(f"kinds must be taken from {sorted(self._DRAW)}; got {kind!r}")
@@ -138,7 +148,7 @@ class Learner(abc.ABC):
     n_params : int
         Number of signal parameters ``k`` (2 for the paper's (a, d) signal).
     n_runs : int
-        Number of independent runs held side by side.
+        Number of independent runs held side by side, at most :data:`MAX_RUNS`.
     seed : int or numpy.random.SeedSequence
         Root seed of the runs' random streams (see :class:`RunStreams`).
     """
@@ -151,7 +161,7 @@ class Learner(abc.ABC):
 
     def __init__(self, n_params: int = 2, *, n_runs: int = 1, seed=0):
         self.n_params = check_positive_int(n_params, "n_params")
-        self.n_runs = check_positive_int(n_runs, "n_runs")
+        self.n_runs = _check_n_runs(n_runs)
         self._streams = RunStreams(seed, self.n_runs, kinds=self._stream_kinds + ("init",))
         self._pending: np.ndarray | None = None
         #: Number of updates received so far (= epochs completed).
@@ -216,14 +226,6 @@ class Learner(abc.ABC):
                 f"got shape {returns.shape}"
             )
         return returns
-
-    @staticmethod
-    def _check_sigma_bounds(sigma_min, sigma_max) -> tuple[float, float]:
-        """The bounds a Gaussian learner keeps its sigmas in: both > 0, in order."""
-        sigma_min, sigma_max = check_positive(sigma_min, "sigma_min"), check_positive(sigma_max, "sigma_max")
-        if sigma_max < sigma_min:
-            raise ValueError(f"sigma_max must be >= sigma_min; got {sigma_max} < {sigma_min}")
-        return sigma_min, sigma_max
 
     @staticmethod
     def _check_grid(grid) -> np.ndarray:

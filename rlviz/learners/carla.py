@@ -30,10 +30,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int
+from rlviz._validation import as_finite_array, check_at_most, check_positive, check_positive_int
 from rlviz.learners.base import Learner, _check_per_run
 
-__all__ = ["CARLA", "carla_reinforcement", "carla_update", "carla_sample"]
+__all__ = ["CARLA", "MAX_ALPHA", "MAX_GRID", "carla_reinforcement", "carla_update", "carla_sample"]
+
+#: The most grid points a CARLA density holds (its memory is n_runs x n_params x n_grid floats).
+MAX_GRID = 100_001
+#: The largest bell height: a bell 10^6 times the uniform density already replaces the density in one
+#: update; far larger ones overflow (a NaN density).
+MAX_ALPHA = 1e6
 
 
 def carla_reinforcement(returns, memory):
@@ -115,7 +121,7 @@ def carla_update(density, grid, action, beta, *, alpha=0.4, lambda_=0.02):
         The amplitude :math:`\\beta_t` (:func:`carla_reinforcement`), broadcast
         against ``action``.
     alpha : float
-        The bell's height per unit of :math:`\\beta` (the learning rate).
+        The bell's height per unit of :math:`\\beta` (the learning rate), at most :data:`MAX_ALPHA`.
     lambda_ : float
         The spreading rate: the bell's standard deviation.
 
@@ -141,13 +147,30 @@ def carla_update(density, grid, action, beta, *, alpha=0.4, lambda_=0.02):
     >>> f.round(3).tolist()
     [0.715, 1.012, 1.26, 1.012, 0.715]
     """
-    density = as_finite_array(density, "density", ndim_min=1)
     grid = _check_carla_grid(grid)
+    density = _check_density(density, grid)
     action = as_finite_array(action, "action")
     beta = as_finite_array(beta, "beta")
-    check_positive(alpha, "alpha")
-    check_positive(lambda_, "lambda_")
+    if (beta < 0).any():
+        raise ValueError("beta must be >= 0 (the reinforcement of carla_reinforcement lies in [0, 1])")
+    try:
+        np.broadcast_shapes(action.shape, beta.shape, density.shape[:-1])
+    except ValueError:
+        raise ValueError(f"action and beta must broadcast against the densities' leading axes "
+                         f"{density.shape[:-1]}; got {action.shape} and {beta.shape}") from None
+    alpha = check_at_most(check_positive(alpha, "alpha"), "alpha", MAX_ALPHA)
+    lambda_ = check_positive(lambda_, "lambda_")
     return _update(density, grid, action, beta, alpha, lambda_)
+
+
+def _check_density(density, grid):
+    density = as_finite_array(density, "density", ndim_min=1)
+    if density.shape[-1] != grid.size:
+        raise ValueError(f"density must have len(grid) = {grid.size} values on its last axis; "
+                         f"got shape {density.shape}")
+    if (density < 0).any() or (density.sum(axis=-1) <= 0).any():
+        raise ValueError("density must be >= 0 everywhere with some mass on the grid")
+    return density
 
 
 def _update(density, grid, action, beta, alpha, lambda_):
@@ -190,14 +213,9 @@ def carla_sample(density, grid, u):
     >>> carla_sample(np.ones(3), grid, np.array([0.0, 0.25, 0.999])).round(3).tolist()
     [0.0, 0.25, 0.999]
     """
-    density = as_finite_array(density, "density", ndim_min=1)
     grid = _check_carla_grid(grid)
+    density = _check_density(density, grid)
     u = as_finite_array(u, "u")
-    if density.shape[-1] != grid.size:
-        raise ValueError(f"density must have len(grid) = {grid.size} values on its last axis; "
-                         f"got shape {density.shape}")
-    if (density < 0).any() or (density.sum(axis=-1) <= 0).any():
-        raise ValueError("density must be >= 0 everywhere with some mass on the grid")
     if ((u < 0) | (u >= 1)).any():
         raise ValueError("u must lie in [0, 1)")
     batch = np.broadcast_shapes(density.shape[:-1], u.shape)
@@ -267,12 +285,12 @@ class CARLA(Learner):
         Root seed (each run gets its own stream).
     alpha : float
         The bell's height per unit of reinforcement (the learning rate, 0.4 as in
-        the clutch paper's experiments).
+        the clutch paper's experiments), at most :data:`MAX_ALPHA`.
     lambda_ : float
         The spreading rate: the bell's standard deviation, in units of the
         parameter's [0, 1] range.
     n_grid : int
-        Points of the grid (>= 2).
+        Points of the grid (2 to :data:`MAX_GRID`).
     memory : int
         How many of the most recent rewards the median and maximum of
         :func:`carla_reinforcement` are taken over (this epoch's included).  A
@@ -308,9 +326,11 @@ class CARLA(Learner):
     def __init__(self, n_params: int = 2, *, n_runs: int = 1, seed=0, alpha: float = 0.4,
                  lambda_: float = 0.02, n_grid: int = 201, memory: int = 100):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
-        self.alpha = check_positive(alpha, "alpha")
+        self.alpha = check_at_most(check_positive(alpha, "alpha"), "alpha", MAX_ALPHA)
         self.lambda_ = check_positive(lambda_, "lambda_")
         self.n_grid = check_positive_int(n_grid, "n_grid", minimum=2)
+        if self.n_grid > MAX_GRID:
+            raise ValueError(f"n_grid must be at most {MAX_GRID} (rlviz.learners.carla.MAX_GRID); got {self.n_grid}")
         self.memory = check_positive_int(memory, "memory")
         self.grid = np.linspace(0.0, 1.0, self.n_grid)
         self.densities = np.ones((self.n_runs, self.n_params, self.n_grid))

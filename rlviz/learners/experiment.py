@@ -289,6 +289,7 @@ def clutch_objective(*, gamma=0.5):
             returns[mask] = engagement_return(t_e[mask], v[mask], gamma=g)
         return [{"returns": returns[r], "engagement_time": t_e[r], "velocity": v[r]} for r in rows]
 
+    objective.n_params = (2, 4)  # the signals it takes: (a, d) or (a, b, c, d)
     return objective
 
 

@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_same_shape
+from rlviz._validation import (as_finite_array, as_positive_array, check_positive, check_same_shape,
+                               check_sigma_bounds)
 from rlviz.learners.base import Learner, _check_per_run
 
 __all__ = ["GaussianPG", "gaussian_log_likelihood_gradient", "gaussian_pg_step"]
@@ -83,9 +84,16 @@ def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha
     alpha_sigma : float
         Learning rate of sigma.
     sigma_min, sigma_max : float
-        Sigma is kept in ``[sigma_min, sigma_max]`` (the floor keeps it > 0).
+        Sigma is kept in ``[sigma_min, sigma_max]`` (the floor keeps it > 0);
+        both finite, ``0 < sigma_min <= sigma_max``.
     learn_sigma : bool
         If False, sigma stays fixed.
+
+    Raises
+    ------
+    ValueError
+        If an array is not finite or of the wrong shape, if ``sigma`` is not > 0,
+        or if a learning rate or bound is not a finite positive number.
 
     Returns
     -------
@@ -116,7 +124,7 @@ def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha
     (0.54, 0.115)
     """
     mean = as_finite_array(mean, "mean", ndim_min=2, ndim_max=2)
-    sigma = as_finite_array(sigma, "sigma", ndim_min=2, ndim_max=2)
+    sigma = as_positive_array(sigma, "sigma", ndim_min=2, ndim_max=2)
     action = as_finite_array(action, "action", ndim_min=2, ndim_max=2)
     returns = as_finite_array(returns, "returns", ndim_min=1, ndim_max=1)
     baseline = as_finite_array(baseline, "baseline", ndim_min=1, ndim_max=1)
@@ -124,13 +132,22 @@ def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha
     check_same_shape(mean, "mean", action, "action")
     _check_per_run(returns, "returns", mean.shape[0])
     _check_per_run(baseline, "baseline", mean.shape[0])
-    check_positive(alpha, "alpha")
+    alpha = check_positive(alpha, "alpha")
+    if learn_sigma:
+        alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
+        sigma_min, sigma_max = check_sigma_bounds(sigma_min, sigma_max)
+    return _gaussian_pg_step(mean, sigma, action, returns, baseline, alpha, alpha_sigma, sigma_min, sigma_max,
+                             bool(learn_sigma))
+
+
+def _gaussian_pg_step(mean, sigma, action, returns, baseline, alpha, alpha_sigma, sigma_min, sigma_max,
+                      learn_sigma):
+    # gaussian_pg_step without the checks, for the learner's inner loop (its inputs are its own state).
     advantage = (returns - baseline)[:, None]
     deviation = action - mean
     new_mean = np.clip(mean + alpha * advantage * deviation, 0.0, 1.0)
     if not learn_sigma:
         return new_mean, sigma.copy()
-    check_positive(alpha_sigma, "alpha_sigma")
     new_sigma = sigma + alpha_sigma * advantage * (deviation**2 - sigma**2) / sigma
     return new_mean, np.clip(new_sigma, sigma_min, sigma_max)
 
@@ -204,7 +221,7 @@ class GaussianPG(Learner):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
-        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
+        self.sigma_min, self.sigma_max = check_sigma_bounds(sigma_min, sigma_max)
         self.learn_sigma = bool(learn_sigma)
         init_sigma = check_positive(init_sigma, "init_sigma")
         self.mean = self._initial_means(init_mean)
@@ -218,10 +235,9 @@ class GaussianPG(Learner):
         return np.clip(self._raw, 0.0, 1.0)
 
     def _learn(self, params, returns) -> None:
-        self.mean, self.sigma = gaussian_pg_step(
-            self.mean, self.sigma, self._raw, returns, self.baseline, alpha=self.alpha,
-            alpha_sigma=self.alpha_sigma, sigma_min=self.sigma_min, sigma_max=self.sigma_max,
-            learn_sigma=self.learn_sigma)
+        self.mean, self.sigma = _gaussian_pg_step(
+            self.mean, self.sigma, self._raw, returns, self.baseline, self.alpha, self.alpha_sigma,
+            self.sigma_min, self.sigma_max, self.learn_sigma)
         self._return_sum += returns
 
     @property

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_same_shape
+from rlviz._validation import (as_finite_array, as_positive_array, check_positive, check_positive_int,
+                               check_same_shape, check_sigma_bounds)
 from rlviz.learners.base import Learner, _check_per_run
 from rlviz.learners.pgpe import _SymmetricPairs
 
@@ -59,7 +60,14 @@ def mixture_responsibilities(theta, weights, means, sigmas):
     theta = as_finite_array(theta, "theta", ndim_min=1)
     weights = as_finite_array(weights, "weights", ndim_min=2)
     means = as_finite_array(means, "means", ndim_min=2)
-    sigmas = as_finite_array(sigmas, "sigmas", ndim_min=2)
+    sigmas = as_positive_array(sigmas, "sigmas", ndim_min=2)
+    if (weights < 0).any():
+        raise ValueError("weights must be >= 0 (a mixture's weights)")
+    return _responsibilities(theta, weights, means, sigmas)
+
+
+def _responsibilities(theta, weights, means, sigmas):
+    # mixture_responsibilities without the checks, for the learner's inner loop.
     with np.errstate(divide="ignore"):
         log_w = np.log(weights)
     z = (theta[..., None] - means) / sigmas
@@ -147,7 +155,7 @@ def mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, 
     """
     logits = as_finite_array(logits, "logits", ndim_min=3, ndim_max=3)
     means = as_finite_array(means, "means", ndim_min=3, ndim_max=3)
-    sigmas = as_finite_array(sigmas, "sigmas", ndim_min=3, ndim_max=3)
+    sigmas = as_positive_array(sigmas, "sigmas", ndim_min=3, ndim_max=3)
     theta_plus = as_finite_array(theta_plus, "theta_plus", ndim_min=2, ndim_max=2)
     theta_minus = as_finite_array(theta_minus, "theta_minus", ndim_min=2, ndim_max=2)
     r_t = as_finite_array(r_t, "r_t", ndim_min=1, ndim_max=1)
@@ -158,13 +166,21 @@ def mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, 
     check_same_shape(theta_minus, "theta_minus", means[..., 0], "means[..., 0]")
     _check_per_run(r_t, "r_t", means.shape[0])
     _check_per_run(r_s, "r_s", means.shape[0])
-    r_t, r_s = r_t[:, None, None], r_s[:, None, None]
     for value, name in [(alpha, "alpha"), (alpha_sigma, "alpha_sigma"), (alpha_weights, "alpha_weights")]:
         check_positive(value, name)
+    sigma_min, sigma_max = check_sigma_bounds(sigma_min, sigma_max)
+    return _mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, alpha, alpha_sigma,
+                              alpha_weights, sigma_min, sigma_max)
+
+
+def _mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, alpha, alpha_sigma,
+                       alpha_weights, sigma_min, sigma_max):
+    # mixture_pgpe_step without the checks, for the learner's inner loop.
+    r_t, r_s = r_t[:, None, None], r_s[:, None, None]
     weights = _softmax(logits)
 
     def score(theta):
-        gamma = mixture_responsibilities(theta, weights, means, sigmas)
+        gamma = _responsibilities(theta, weights, means, sigmas)
         deviation = theta[..., None] - means
         return (gamma * deviation / sigmas**2,
                 gamma * (deviation**2 - sigmas**2) / sigmas**3,
@@ -247,7 +263,7 @@ class MultimodalPGPE(_SymmetricPairs, Learner):
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
         self.alpha_weights = check_positive(alpha_weights, "alpha_weights")
-        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
+        self.sigma_min, self.sigma_max = check_sigma_bounds(sigma_min, sigma_max)
         shape = (self.n_runs, self.n_params, self.n_modes)
         if init_mean is None:
             init_mean = (np.arange(self.n_modes) + 0.5) / self.n_modes
@@ -284,10 +300,9 @@ class MultimodalPGPE(_SymmetricPairs, Learner):
         if pair is None:
             return
         centre = self._chosen(self.means)
-        self.logits, self.means, self.sigmas = mixture_pgpe_step(
-            self.logits, self.means, self.sigmas, centre + self.epsilon, centre - self.epsilon,
-            *pair, alpha=self.alpha, alpha_sigma=self.alpha_sigma, alpha_weights=self.alpha_weights,
-            sigma_min=self.sigma_min, sigma_max=self.sigma_max)
+        self.logits, self.means, self.sigmas = _mixture_pgpe_step(
+            self.logits, self.means, self.sigmas, centre + self.epsilon, centre - self.epsilon, *pair,
+            self.alpha, self.alpha_sigma, self.alpha_weights, self.sigma_min, self.sigma_max)
 
     def density(self, grid) -> np.ndarray:
         """The mixture's density on ``grid``, ``(n_runs, n_params, len(grid))``."""

@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_probability, check_same_shape
+from rlviz._validation import (as_finite_array, as_positive_array, check_positive, check_probability,
+                               check_same_shape, check_sigma_bounds)
 from rlviz.learners.base import Learner, _check_per_run
 from rlviz.learners.gaussian_pg import _normal_pdf
 
@@ -71,6 +72,18 @@ def pgpe_normalised_returns(r_plus, r_minus, baseline, best):
     r_minus = as_finite_array(r_minus, "r_minus")
     baseline = as_finite_array(baseline, "baseline")
     best = as_finite_array(best, "best")
+    try:
+        np.broadcast_shapes(r_plus.shape, r_minus.shape, baseline.shape, best.shape)
+    except ValueError:
+        raise ValueError(f"r_plus, r_minus, baseline and best must have one shape; got {r_plus.shape}, "
+                         f"{r_minus.shape}, {baseline.shape} and {best.shape}") from None
+    if (best < np.maximum(r_plus, r_minus)).any():
+        raise ValueError("best must be >= r_plus and r_minus (the best return so far includes this pair)")
+    return _normalised_returns(r_plus, r_minus, baseline, best)
+
+
+def _normalised_returns(r_plus, r_minus, baseline, best):
+    # pgpe_normalised_returns without the checks, for the learners' inner loop.
     mean_return = 0.5 * (r_plus + r_minus)
     t_den = 2.0 * best - r_plus - r_minus
     s_den = best - baseline
@@ -94,7 +107,7 @@ def pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, *, alpha=0.4, alpha_sigm
     alpha, alpha_sigma : float
         Learning rates of the mean (the paper's 0.4) and of sigma.
     sigma_min, sigma_max : float
-        Sigma is kept in this interval.
+        Sigma is kept in this interval (both finite, ``0 < sigma_min <= sigma_max``).
 
     Returns
     -------
@@ -119,7 +132,7 @@ def pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, *, alpha=0.4, alpha_sigm
     (0.52, 0.197)
     """
     mean = as_finite_array(mean, "mean", ndim_min=2, ndim_max=2)
-    sigma = as_finite_array(sigma, "sigma", ndim_min=2, ndim_max=2)
+    sigma = as_positive_array(sigma, "sigma", ndim_min=2, ndim_max=2)
     epsilon = as_finite_array(epsilon, "epsilon", ndim_min=2, ndim_max=2)
     r_t = as_finite_array(r_t, "r_t", ndim_min=1, ndim_max=1)
     r_s = as_finite_array(r_s, "r_s", ndim_min=1, ndim_max=1)
@@ -127,9 +140,15 @@ def pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, *, alpha=0.4, alpha_sigm
     check_same_shape(mean, "mean", epsilon, "epsilon")
     _check_per_run(r_t, "r_t", mean.shape[0])
     _check_per_run(r_s, "r_s", mean.shape[0])
+    alpha = check_positive(alpha, "alpha")
+    alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
+    sigma_min, sigma_max = check_sigma_bounds(sigma_min, sigma_max)
+    return _pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, alpha, alpha_sigma, sigma_min, sigma_max)
+
+
+def _pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, alpha, alpha_sigma, sigma_min, sigma_max):
+    # pgpe_symmetric_step without the checks, for the learner's inner loop.
     r_t, r_s = r_t[:, None], r_s[:, None]
-    check_positive(alpha, "alpha")
-    check_positive(alpha_sigma, "alpha_sigma")
     new_mean = np.clip(mean + alpha * r_t * epsilon, 0.0, 1.0)
     new_sigma = sigma + alpha_sigma * r_s * (epsilon**2 - sigma**2) / sigma
     return new_mean, np.clip(new_sigma, sigma_min, sigma_max)
@@ -168,7 +187,7 @@ class _SymmetricPairs:
             self.best = np.maximum(r_plus, r_minus)
             self.baseline = 0.5 * (r_plus + r_minus)
         self.best = np.maximum(self.best, np.maximum(r_plus, r_minus))
-        r_t, r_s = pgpe_normalised_returns(r_plus, r_minus, self.baseline, self.best)
+        r_t, r_s = _normalised_returns(r_plus, r_minus, self.baseline, self.best)
         self.baseline = (self.baseline_decay * self.baseline
                          + (1.0 - self.baseline_decay) * 0.5 * (r_plus + r_minus))
         return r_t, r_s
@@ -239,7 +258,7 @@ class PGPE(_SymmetricPairs, Learner):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
-        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
+        self.sigma_min, self.sigma_max = check_sigma_bounds(sigma_min, sigma_max)
         self.mean = self._initial_means(init_mean)
         self.sigma = np.full((self.n_runs, self.n_params), check_positive(init_sigma, "init_sigma"))
         self._init_pairs(baseline_decay)
@@ -256,9 +275,8 @@ class PGPE(_SymmetricPairs, Learner):
         pair = self._pair_returns(returns)
         if pair is None:
             return
-        self.mean, self.sigma = pgpe_symmetric_step(
-            self.mean, self.sigma, self.epsilon, *pair, alpha=self.alpha,
-            alpha_sigma=self.alpha_sigma, sigma_min=self.sigma_min, sigma_max=self.sigma_max)
+        self.mean, self.sigma = _pgpe_symmetric_step(self.mean, self.sigma, self.epsilon, *pair, self.alpha,
+                                                     self.alpha_sigma, self.sigma_min, self.sigma_max)
 
     def density(self, grid) -> np.ndarray:
         """The search Gaussian's density on ``grid``, ``(n_runs, n_params, len(grid))``."""

@@ -66,7 +66,7 @@ def epochs_to_reach(returns, target: float, *, window: int = 50) -> int | None:
     True
     """
     target = float(as_finite_array(target, "target", ndim_max=0))
-    curve = smoothed_median_return(returns, window=window)
+    curve = smoothed_median_return(as_epochs_by_runs(returns, "returns"), window=window)
     reached = np.flatnonzero(curve >= target)
     return int(reached[0]) + 1 if reached.size else None
 

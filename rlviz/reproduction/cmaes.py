@@ -114,6 +114,9 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
         raise TypeError(f"objective must be a callable params -> returns (or a dict with 'returns'), "
                         f"not {type(objective).__name__}")
     n_params = check_positive_int(n_params, "n_params")
+    accepted = getattr(objective, "n_params", None)  # e.g. the clutch's (2, 4)
+    if accepted is not None and n_params not in accepted:
+        raise ValueError(f"n_params must be one of {tuple(accepted)} for this objective; got {n_params}")
     n_runs = check_positive_int(n_runs, "n_runs")
     n_epochs = check_positive_int(n_epochs, "n_epochs")
     seed = check_positive_int(seed, "seed", minimum=0)
