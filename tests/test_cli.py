@@ -254,3 +254,18 @@ def test_a_second_run_into_a_folder_in_use_exits_2_naming_the_holder_and_keeps_i
         _one_line_exit_2(result, f"in use by process {os.getpid()}")
         assert part.read_text() == "being written"  # not removed: its run is alive
     assert not (out / ".rlviz.lock").exists()
+
+
+def test_an_unknown_command_exits_2_and_lists_the_commands():
+    result = _run("sgd")
+    assert result.returncode == 2 and "unknown command 'sgd'" in result.stderr and "reproduce" in result.stderr
+
+
+def test_the_computation_imports_no_drawing():
+    # Layers read top-down: importing the reproduction's computation loads no plot, app, stream or output.
+    code = ("import sys, rlviz.reproduction, rlviz.learners; "
+            "bad = [m for m in sys.modules if m.startswith(('rlviz.plots', 'rlviz.apps', 'rlviz.streams', "
+            "'rlviz.reproduction.outputs', 'rlviz.reproduction.cli')) or m == 'matplotlib.pyplot']; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr

@@ -258,3 +258,41 @@ def test_the_gain_needs_continuations_of_the_same_runs_and_epochs():
     four = {name: values[:, :1] for name, values in two.items()}
     with pytest.raises(ValueError, match="same shape"):
         extra_parameter_gain(two, four, last=2)
+
+
+# -- one record ---------------------------------------------------------------
+
+def test_every_run_cmaes_included_yields_the_same_history_record():
+    from rlviz.learners import TrainingHistory
+
+    experiment = run_experiment("pgpe", n_runs=2, n_epochs=6)
+    (lockstep,) = run_lockstep([ExperimentSpec("pgpe", 0.5)], n_runs=2, n_epochs=6)
+    cmaes = run_cmaes(clutch_objective(gamma=0.5), n_runs=2, n_epochs=6)
+    for history in (experiment, lockstep, cmaes):
+        assert type(history) is TrainingHistory
+        assert history.returns.shape == history["returns"].shape == (6, 2)
+        assert history.engagement_time.shape == history["engagement_time"].shape == (6, 2)
+        assert history.final_center.shape == (2, 2)
+        assert TrainingHistory.from_arrays(history.arrays()).arrays().keys() == history.arrays().keys()
+    np.testing.assert_array_equal(experiment.returns, lockstep.returns)
+    assert cmaes.learner == "cmaes" and cmaes.sigma.shape == (6, 2)
+    with pytest.raises(AttributeError, match="outcome"):
+        experiment.no_such_outcome
+
+
+def test_train_takes_several_learners_and_evaluates_them_in_one_call():
+    from rlviz.learners import make_learner, train
+
+    calls = []
+
+    def objective(samples):
+        calls.append([len(s) for s in samples])
+        return [1.0 - np.abs(s - 0.7).sum(axis=1) for s in samples]
+
+    learners = [make_learner("pgpe", n_runs=3, seed=1), make_learner("pg", n_runs=2, seed=1)]
+    together = train(learners, objective, n_epochs=5, snapshot_epochs=())
+    assert calls == [[3, 2]] * 5
+    alone = train(make_learner("pgpe", n_runs=3, seed=1), lambda p: 1.0 - np.abs(p - 0.7).sum(axis=1),
+                  n_epochs=5, snapshot_epochs=())
+    np.testing.assert_array_equal(together[0].params, alone.params)
+    np.testing.assert_array_equal(together[0].returns, alone.returns)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from rlviz.reproduction import io as rio
+from rlviz.reproduction.outputs import save_figure
 
 
 def test_atomic_path_renames_only_on_success(tmp_path):
@@ -102,8 +103,8 @@ def _figure():
 
 @pytest.mark.parametrize("suffix", ["png", "svg"])
 def test_figures_are_byte_identical(tmp_path, suffix):
-    first = rio.save_figure(_figure(), tmp_path / f"first.{suffix}").read_bytes()
-    second = rio.save_figure(_figure(), tmp_path / f"second.{suffix}").read_bytes()
+    first = save_figure(_figure(), tmp_path / f"first.{suffix}").read_bytes()
+    second = save_figure(_figure(), tmp_path / f"second.{suffix}").read_bytes()
     plt.close("all")
     assert first == second
     if suffix == "svg":
@@ -113,7 +114,7 @@ def test_figures_are_byte_identical(tmp_path, suffix):
 def test_save_figure_rejects_another_format(tmp_path):
     fig = _figure()
     with pytest.raises(ValueError, match="png or .svg"):
-        rio.save_figure(fig, tmp_path / "x.pdf")
+        save_figure(fig, tmp_path / "x.pdf")
     plt.close(fig)
 
 

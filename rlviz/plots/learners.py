@@ -13,9 +13,13 @@ from typing import NamedTuple
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
 
 from rlviz._validation import as_finite_array, check_positive_int
+from rlviz.plots.clutch import draw_reward_landscape
 
 __all__ = [
     "SliceArtists",
@@ -458,11 +462,6 @@ def landscape_background(landscape, *, size_px: int = 360) -> np.ndarray:
     (size_px, size_px, 4) uint8 ndarray
         Row 0 is the top of the square (d = 1).
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from rlviz.plots.clutch import draw_reward_landscape
-
     fig = Figure(figsize=(size_px / 100, size_px / 100), dpi=100)
     canvas = FigureCanvasAgg(fig)
     ax = fig.add_axes((0, 0, 1, 1))
@@ -484,8 +483,6 @@ def draw_landscape_background(background: np.ndarray, *, ax: plt.Axes | None = N
     With ``image=False`` only the axes and the legend are set up (the caller
     shows the picture itself, e.g. blended with a density).
     """
-    from matplotlib.patches import Patch
-
     if ax is None:
         _, ax = plt.subplots(figsize=(5.6, 4.6))
     if image:

@@ -13,8 +13,10 @@ from __future__ import annotations
 
 from typing import Mapping, NamedTuple, Sequence
 
+import matplotlib.pyplot as plt
 import numpy as np
 
+from rlviz.plots.clutch import draw_reward_landscape
 from rlviz.studies.boxes import BoxStatistics, box_statistics, quartiles_over_runs, running_mean
 
 __all__ = [
@@ -43,8 +45,6 @@ def learner_colour(label: str) -> str:
 
 
 def _new_axes(nrows: int = 1, *, figsize=(6.4, 4.8), sharex=False):
-    import matplotlib.pyplot as plt
-
     fig, axes = plt.subplots(nrows, 1, figsize=figsize, sharex=sharex, squeeze=False,
                              layout="constrained")
     return fig, list(axes[:, 0])
@@ -75,8 +75,6 @@ def plot_final_parameters(final_params, landscape, *, ax=None, title: str | None
     -------
     matplotlib.figure.Figure
     """
-    from rlviz.plots.clutch import draw_reward_landscape
-
     final_params = np.asarray(final_params, dtype=float)
     if final_params.ndim != 2 or final_params.shape[1] != 2:
         raise ValueError(f"final_params must have shape (n_runs, 2) for (a, d); got {final_params.shape}")
@@ -109,7 +107,7 @@ def plot_boxplots(engagement_time, velocity, returns, *, bin_size: int = 100, ax
     engagement time (s, to be minimised); bottom: return (to be maximised).
     Velocity and time are drawn over the engagements that happened (see
     :mod:`rlviz.reproduction.analysis`).  The statistics are those of
-    :func:`rlviz.reproduction.analysis.box_statistics`, drawn by
+    :func:`rlviz.studies.boxes.box_statistics`, drawn by
     :func:`plot_box_statistics`.
 
     Parameters
@@ -230,7 +228,7 @@ def plot_return_comparison(returns_by_learner: Mapping[str, np.ndarray], *, wind
     """Median and quartiles over runs of each learner's return against epoch.
 
     Each run's return is first averaged over a trailing window (see
-    :func:`rlviz.reproduction.analysis.running_mean`); the line is the median
+    :func:`rlviz.studies.boxes.running_mean`); the line is the median
     over runs, the band spans the quartiles (drawn by :func:`plot_return_curves`).
 
     Parameters
@@ -385,8 +383,6 @@ def plot_four_params(returns_by_variant: Mapping[str, np.ndarray], final_signals
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
     if axes is None:
         fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.2), layout="constrained")
     else:

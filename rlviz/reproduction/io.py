@@ -11,8 +11,8 @@ the folder's lock (:func:`folder_lock`), so that it never deletes the
 temporaries of a run still writing.
 
 The same inputs give byte-identical files: ``.npz`` archives carry a fixed
-timestamp (numpy's own writer stamps each member with the current time), SVG
-figures carry no date and a fixed id salt, PNG figures no date.
+timestamp (numpy's own writer stamps each member with the current time);
+figures are saved the same way by :func:`rlviz.reproduction.outputs.save_figure`.
 
 A finished *piece* of work (one learner's runs under one setting) is one
 ``.npz`` file holding its arrays and, as a JSON string, the settings that
@@ -47,7 +47,6 @@ __all__ = [
     "prepare_folder",
     "remove_stale_parts",
     "save_arrays",
-    "save_figure",
     "save_piece",
     "write_bytes",
     "write_csv",
@@ -408,21 +407,3 @@ def write_csv(path, columns: Mapping[str, np.ndarray], *, formats: Mapping[str, 
         np.savetxt(buffer, np.column_stack([v.astype(float) for v in values]), fmt=fmt, delimiter=",")
     return write_text(path, buffer.getvalue())
 
-
-def save_figure(fig, path) -> Path:
-    """Save a matplotlib figure atomically, in the format its suffix names (PNG or SVG).
-
-    The files carry no creation date and SVG ids come from a fixed salt, so the
-    same figure gives the same bytes.
-    """
-    import matplotlib
-
-    path = Path(path)
-    fmt = path.suffix.lstrip(".").lower()
-    if fmt not in {"png", "svg"}:
-        raise ValueError(f"path must end in .png or .svg; got {str(path)!r}")
-    metadata = {"Date": None} if fmt == "svg" else {}
-    with matplotlib.rc_context({"svg.hashsalt": "rlviz", "svg.fonttype": "path"}):
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=fmt, metadata=metadata, dpi=110 if fmt == "png" else None)
-    return path

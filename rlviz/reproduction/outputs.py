@@ -39,6 +39,7 @@ import os
 from pathlib import Path
 from typing import Callable
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -56,7 +57,7 @@ from rlviz.streams._recording import save_recording
 from rlviz.streams.reproduction import log_reproduction, reproduction_blueprint
 from rlviz.studies.boxes import box_statistics
 
-__all__ = ["ReproductionSummary", "landscape", "read_summary", "reproduce", "write_comparison",
+__all__ = ["ReproductionSummary", "landscape", "read_summary", "reproduce", "save_figure", "write_comparison",
            "write_four_params", "write_recording", "write_sweep"]
 
 #: Trailing window of the smoothed median return (the table's learning speed and the comparison figure).
@@ -81,8 +82,25 @@ def landscape(out, gamma: float, *, n_grid: int = _LANDSCAPE_GRID):
     return RewardLandscape(gamma=gamma, **arrays)
 
 
+def save_figure(fig, path) -> Path:
+    """Save a matplotlib figure atomically, in the format its suffix names (PNG or SVG).
+
+    The files carry no creation date and SVG ids come from a fixed salt, so the
+    same figure gives the same bytes.
+    """
+    path = Path(path)
+    fmt = path.suffix.lstrip(".").lower()
+    if fmt not in {"png", "svg"}:
+        raise ValueError(f"path must end in .png or .svg; got {str(path)!r}")
+    metadata = {"Date": None} if fmt == "svg" else {}
+    with matplotlib.rc_context({"svg.hashsalt": "rlviz", "svg.fonttype": "path"}):
+        with rio.atomic_path(path) as tmp:
+            fig.savefig(tmp, format=fmt, metadata=metadata, dpi=110 if fmt == "png" else None)
+    return path
+
+
 def _save(fig, folder: Path, stem: str) -> list[Path]:
-    paths = [rio.save_figure(fig, folder / f"{stem}.{fmt}") for fmt in ("png", "svg")]
+    paths = [save_figure(fig, folder / f"{stem}.{fmt}") for fmt in ("png", "svg")]
     plt.close(fig)
     return paths
 

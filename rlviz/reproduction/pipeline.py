@@ -39,6 +39,8 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+import rlviz.clutch
+import rlviz.learners
 from rlviz._validation import check_positive_int, check_probability
 from rlviz.learners.experiment import MAX_ENGAGEMENTS, ExperimentSpec, clutch_objective, run_lockstep
 from rlviz.learners.history import TrainingHistory
@@ -241,9 +243,6 @@ def code_fingerprint() -> str:
     Recorded in every piece's settings, so that a rerun after the model or a
     learner has changed recomputes instead of resuming from stale results.
     """
-    import rlviz.clutch
-    import rlviz.learners
-
     digest = hashlib.sha256()
     folders = [Path(rlviz.clutch.__file__).parent, Path(rlviz.learners.__file__).parent]
     files = [p for folder in folders for p in sorted(folder.glob("*.py"))]
