@@ -18,6 +18,7 @@ dependencies:
       - gymnasium==1.4.0
       - voila==0.5.13
       - jupyter-server-mathjax==0.2.6
+      - tqdm==4.70.1
       - pytest==9.2.0
       - nbval==0.11.0
       - pytest-xdist==3.8.0

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from rlviz.reproduction import outputs, pipeline
-from rlviz.reproduction.pipeline import ReproductionSettings, load_histories, reproduce
+from rlviz.reproduction.outputs import reproduce
+from rlviz.reproduction.pipeline import ReproductionSettings, load_histories
 
 SMALL = dict(learners=("pgpe", "carla", "cmaes"), n_runs=2, n_epochs=20)
 
@@ -13,7 +14,7 @@ SMALL = dict(learners=("pgpe", "carla", "cmaes"), n_runs=2, n_epochs=20)
 def counted(monkeypatch):
     """Count the lockstep groups and CMA-ES runs computed; skip the (slow) figures and files."""
     calls = {"lockstep": [], "cmaes": 0}
-    real_lockstep, real_cmaes = pipeline.run_lockstep, pipeline._cmaes_runs
+    real_lockstep, real_cmaes = pipeline.run_lockstep, pipeline.run_cmaes
 
     def lockstep(specs, **kwargs):
         calls["lockstep"].append([spec.learner for spec in specs])
@@ -24,7 +25,7 @@ def counted(monkeypatch):
         return real_cmaes(*args, **kwargs)
 
     monkeypatch.setattr(pipeline, "run_lockstep", lockstep)
-    monkeypatch.setattr(pipeline, "_cmaes_runs", cmaes)
+    monkeypatch.setattr(pipeline, "run_cmaes", cmaes)
     for name in ("write_comparison", "write_sweep", "write_four_params", "write_recording"):
         monkeypatch.setattr(outputs, name, lambda *args, **kwargs: [])
     return calls
@@ -120,3 +121,47 @@ def test_bad_settings_are_refused(bad, message):
 def test_labels_name_each_number_of_modes():
     settings = ReproductionSettings(learners=("pg", "mmpgpe"), n_modes=(2, 3, 2))
     assert pipeline.learner_labels(settings) == ["pg", "mmpgpe2", "mmpgpe3"]
+
+
+def test_minus_zero_gamma_is_zero():
+    settings = ReproductionSettings(gammas=(-0.0,))
+    assert settings.gammas == (0.0,) and str(settings.comparison_gamma) == "0.0"
+    assert [p.key for p in pipeline._comparison_pieces(settings)][0] == "pg_gamma0"
+
+
+def _flip_a_byte(path):
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x40
+    path.write_bytes(bytes(data))
+
+
+def _nan_returns(path):
+    from rlviz.reproduction import io as rio
+
+    with np.load(path) as archive:
+        arrays = {name: archive[name] for name in archive.files if name != "settings_json"}
+        settings = __import__("json").loads(str(archive["settings_json"]))
+    arrays["returns"] = np.full_like(arrays["returns"], np.nan)
+    rio.save_piece(path, arrays, settings)
+
+
+def _wrong_shape(path):
+    from rlviz.reproduction import io as rio
+
+    with np.load(path) as archive:
+        arrays = {name: archive[name] for name in archive.files if name != "settings_json"}
+        settings = __import__("json").loads(str(archive["settings_json"]))
+    arrays["returns"] = arrays["returns"][:-1]
+    rio.save_piece(path, arrays, settings)
+
+
+@pytest.mark.parametrize("damage", [_flip_a_byte, _nan_returns, _wrong_shape])
+def test_a_damaged_piece_is_recomputed_not_a_traceback(tmp_path, counted, damage):
+    settings = ReproductionSettings(**SMALL)
+    reproduce(tmp_path, settings)
+    runs = tmp_path / "runs"
+    fresh = (runs / "carla_gamma0.5.npz").read_bytes()
+    damage(runs / "carla_gamma0.5.npz")
+    reproduce(tmp_path, settings)
+    assert counted["lockstep"] == [["pgpe", "carla"], ["carla"]] and counted["cmaes"] == 1
+    assert (runs / "carla_gamma0.5.npz").read_bytes() == fresh
