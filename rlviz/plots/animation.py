@@ -24,7 +24,7 @@ A lesson shows an animation by ending a cell with the result of
     jshtml(fig, draw, frames=range(0, 200, 5), title="The mean moving over epochs")
 
 The output is an HTML block marked ``<div class="rlviz-animation" ...>``, which
-the static site builder (:mod:`rlviz.static_site`) and its tests count, so a
+the static site builder (:mod:`rlviz.site`) and its tests count, so a
 lesson that promises an animation is checked to carry one (a cell that calls
 ``jshtml(...)`` must hold one in its committed output).  Keep animations small
 (a few dozen frames of a small figure; ``frame_format="jpeg"`` for heatmaps):
