@@ -11,6 +11,10 @@
   (the :class:`rlviz.apps.clutch.EngagementExplorer` update path, Agg), budget 30 ms.
 - "landscape": the 201 x 201 (a, d) landscape from scratch (cache cleared), budget 2 s.
 - "small batch": 25 engagements (one epoch of the 25 runs of Gagliolo et al.), budget 2 ms.
+- "vector env": ``gymnasium.make_vec("rlviz/WetClutch-v0", num_envs=8)`` (the native
+  vector env, one batched simulator call per step) against Gymnasium's sync vector
+  env over 8 single envs, 20 steps each, both in ``AutoresetMode.SAME_STEP`` so
+  that every step engages all 8.  Target: ratio <= 0.2 (at least 5x faster).
 """
 
 from __future__ import annotations
@@ -58,6 +62,20 @@ def cases() -> list[Case]:
 
     small = params[:25]
 
+    import gymnasium as gym
+    from gymnasium.vector import AutoresetMode
+
+    n_envs, n_steps = 8, 20
+    native = gym.make_vec("rlviz/WetClutch-v0", num_envs=n_envs, autoreset_mode=AutoresetMode.SAME_STEP)
+    sync = gym.make_vec("rlviz/WetClutch-v0", num_envs=n_envs, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": AutoresetMode.SAME_STEP})
+    vec_actions = params[: n_envs * n_steps].reshape(n_steps, n_envs, 4)
+
+    def run_steps(envs):
+        envs.reset(seed=0)
+        for actions in vec_actions:
+            envs.step(actions)
+
     return [
         Case(f"clutch: batched simulator on 10^4 vectors vs the reference loop on {N_LOOP} of them "
              f"(per-engagement speed-up = {N_BATCH // N_LOOP} / ratio; >= 100x needs ratio <= 0.2)",
@@ -68,4 +86,7 @@ def cases() -> list[Case]:
              budget_s=2.0, rounds=5),
         Case("clutch: one epoch of 25 engagements (budget 2 ms)", lambda: simulate_engagements(small),
              budget_s=0.002, rounds=50),
+        Case(f"clutch: make_vec native vector env vs Gymnasium's sync vector env, {n_envs} envs x {n_steps} "
+             "steps (times per engagement; target ratio <= 0.2)",
+             lambda: run_steps(native), lambda: run_steps(sync), max_ratio=0.2, per=n_envs * n_steps, rounds=7),
     ]

@@ -129,10 +129,19 @@ from rlviz.clutch import (  # noqa: E402
     simulate_engagements,
     simulate_engagements_stepwise,
 )
-from rlviz.clutch import _register_gymnasium_env  # noqa: E402
-from rlviz.clutch.env import WetClutchEnv  # noqa: E402
+from rlviz.clutch.registration import register_when_gymnasium_loads  # noqa: E402
 
-_register_gymnasium_env()  # gymnasium.make("rlviz/WetClutch-v0") after `import rlviz`
+# gymnasium.make("rlviz/WetClutch-v0") after `import rlviz`; Gymnasium itself loads only when used
+register_when_gymnasium_loads()
+
+
+def __getattr__(name):
+    # WetClutchEnv subclasses gymnasium.Env: import it (and Gymnasium) on first use only
+    if name in ("WetClutchEnv", "WetClutchVectorEnv"):
+        from rlviz.clutch import env
+
+        return getattr(env, name)
+    raise AttributeError(f"module 'rlviz' has no attribute {name!r}")
 
 # --- the clutch learners and experiments (rlviz.learners) ---
 from rlviz.learners import (

@@ -7,7 +7,8 @@ One concept per module: :mod:`~rlviz.clutch.signal` (the open-loop current),
 :mod:`~rlviz.clutch.dynamics` (the reconstructed filling-phase model and its
 integrations), :mod:`~rlviz.clutch.reward` (the paper's reward and return),
 :mod:`~rlviz.clutch.landscape` (R over the (a, d) square) and
-:mod:`~rlviz.clutch.env` (the Gymnasium environment, imported on demand).
+:mod:`~rlviz.clutch.env` (the Gymnasium environments, imported on demand;
+:mod:`~rlviz.clutch.registration` registers them when Gymnasium loads).
 """
 
 from rlviz.clutch.dynamics import (
@@ -38,10 +39,3 @@ __all__ = [
     "simulate_engagements_stepwise",
 ]
 
-
-def _register_gymnasium_env() -> None:
-    """Register ``rlviz/WetClutch-v0`` (the class is imported only by ``gymnasium.make``)."""
-    from gymnasium.envs.registration import register, registry
-
-    if "rlviz/WetClutch-v0" not in registry:
-        register(id="rlviz/WetClutch-v0", entry_point="rlviz.clutch.env:WetClutchEnv")
