@@ -30,18 +30,22 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile --nbval-lax --nbval-current-env \
 		--doctest-modules rlviz tests lessons
 
-## The library's tests only (no lessons).
+## The quick loop: the library's tests and doctests, without the lessons, the browser
+## and the tests marked slow (`make test` runs them all).
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile --doctest-modules rlviz tests
+	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile --doctest-modules -m "not slow" \
+		--ignore=tests/browser rlviz tests
 
 ## Benchmarks: each case printed as a ratio against its baseline, measured in one run.
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 
-## Re-execute every lesson in place from a clean kernel (outputs committed).
+## Re-execute every lesson in place from a clean kernel (outputs committed), then keep each
+## figure once, as a PNG (no widget state, no HTML copy): see rlviz/lean_notebooks.py.
 lessons: $(STAMP)
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
 		--ExecutePreprocessor.timeout=600 lessons/[0-9]*.ipynb
+	$(BIN)/python -m rlviz.lean_notebooks lessons/[0-9]*.ipynb
 
 ## The learner explorer (Voila) at http://127.0.0.1:8866 (with a token), localhost only by default.
 explorer: $(STAMP)

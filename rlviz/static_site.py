@@ -162,6 +162,13 @@ def _static_notebook(notebook):
             continue
         for output in cell.get("outputs", []):
             data = output.get("data")
+            if data and output.get("metadata", {}).get("rlviz", {}).get("live_widget") and "image/png" in data:
+                # a lean notebook (rlviz.lean_notebooks): the widget's saved figure, then the note
+                n_live += 1
+                png = "".join(data["image/png"]).strip()
+                data["text/html"] = (f'<img src="data:image/png;base64,{png}" alt="a figure of the live widget,'
+                                     f' as saved" style="max-width: 100%;">{_LIVE_NOTE}')
+                continue
             if not data or _WIDGET_VIEW not in data:
                 continue
             n_live += 1

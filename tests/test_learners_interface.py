@@ -246,8 +246,21 @@ def test_sigma_bounds_in_the_wrong_order_raise():
 
 
 def test_every_learner_is_a_learner():
-    for factory in FACTORIES.values():
-        assert isinstance(factory(n_runs=1, seed=0), Learner)
+    # A Learner: sample() -> (n_runs, k) in [0, 1], update(returns) with one return per run,
+    # density over a grid (a probability density per run and parameter), state and center.
+    for name, factory in FACTORIES.items():
+        learner = factory(n_runs=3, seed=0)
+        assert isinstance(learner, Learner), name
+        params = learner.sample()
+        assert params.shape == (3, 2) and ((params >= 0) & (params <= 1)).all(), name
+        learner.update(smooth_objective(params))
+        density = learner.density(GRID)
+        assert density.shape == (3, 2, GRID.size) and (density >= 0).all(), name
+        np.testing.assert_allclose(np.trapezoid(density, GRID, axis=-1), 1.0, atol=0.02, err_msg=name)
+        assert learner.center.shape == (3, 2) and isinstance(learner.state, dict) and learner.state, name
+        learner.sample()
+        with pytest.raises(ValueError, match=r"returns must have shape \(n_runs,\) = \(3,\)"):
+            learner.update(np.zeros(2))  # one return per run, not two
 
 
 def test_one_initial_mean_per_run():

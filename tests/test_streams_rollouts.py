@@ -75,8 +75,21 @@ def test_a_recording_is_written_and_read_back(tmp_path, rollouts):
 
 
 def test_the_blueprint_has_one_column_per_group():
-    blueprint = rollout_blueprint(["before", "after", "later"])
+    groups = ["before", "after", "later"]
+    blueprint = rollout_blueprint(groups)
     assert isinstance(blueprint, rr.blueprint.Blueprint)
+    rollouts, curves = blueprint.root_container.contents  # the two tabs
+    assert isinstance(rollouts, rr.blueprint.Horizontal)
+    assert len(rollouts.contents) == len(groups)
+    for group, column in zip(groups, rollouts.contents):
+        # one column per group, in order: three time series, all of that group's entities
+        assert isinstance(column, rr.blueprint.Vertical) and len(column.contents) == 3
+        for view in column.contents:
+            assert isinstance(view, rr.blueprint.TimeSeriesView)
+            assert view.origin == f"/rollouts/{group}" and view.name.startswith(f"{group}: ")
+            assert all(str(path).startswith(f"/rollouts/{group}/") for path in view.contents)
+    assert curves.origin == "/training"
+    assert len(rollout_blueprint(["only"]).root_container.contents[0].contents) == 1
 
 
 # --- bad input -------------------------------------------------------------------------
