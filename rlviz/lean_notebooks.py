@@ -20,7 +20,10 @@ output:
 - everything else (printed text, tables, the self-playing animations of
   :func:`rlviz.plots.animation.jshtml`, plain PNG figures) as it was,
 
-and drops the saved widget state from the notebook's metadata.  ``make
+drops the saved widget state from the notebook's metadata, and stores every
+PNG with a palette of 256 colours (matplotlib's figures use far fewer; a
+colour map's steps are finer than the eye's), which makes them about three
+times smaller.  ``make
 lessons`` runs it after executing the lessons::
 
     python -m rlviz.lean_notebooks lessons/[0-9]*.ipynb          # in place
@@ -33,8 +36,10 @@ what a viewer without a kernel cannot show, and a size above the budget.
 from __future__ import annotations
 
 import argparse
+import base64
 import copy
 import hashlib
+import io
 import re
 import sys
 from pathlib import Path
@@ -94,6 +99,33 @@ def _embeds(html: str, image: str) -> bool:
     return any(_payload(m) == _payload(image) for m in _DATA_URL.findall(html))
 
 
+def _palette_png(png_base64: str) -> str:
+    """The PNG with 256 colours at most (unchanged if it already has a palette or would not shrink)."""
+    from PIL import Image
+
+    raw = base64.b64decode(_payload(png_base64))
+    with Image.open(io.BytesIO(raw)) as image:
+        if image.mode in ("P", "L", "1"):
+            return png_base64
+        rgba = image.convert("RGBA")
+    opaque = rgba.getextrema()[3][0] == 255
+    if opaque:
+        paletted = rgba.convert("RGB").quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    else:
+        paletted = rgba.quantize(256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+    with io.BytesIO() as out:
+        paletted.save(out, format="PNG", optimize=True)
+        smaller = out.getvalue()
+    return base64.b64encode(smaller).decode("ascii") if len(smaller) < len(raw) else png_base64
+
+
+def _compact(output):
+    data = output.get("data", {})
+    if "image/png" in data:
+        data["image/png"] = _palette_png(_text(data["image/png"]))
+    return output
+
+
 def _lean_outputs(output, widget_state: dict) -> list:
     data = output.get("data")
     if not data or WIDGET_VIEW not in data:
@@ -131,12 +163,13 @@ def lean_notebook(notebook):
     -------
     nbformat.NotebookNode
         The copy: widget views replaced by the images they saved, duplicate
-        HTML fallbacks dropped, no saved widget state (see the module's notes).
+        HTML fallbacks dropped, no saved widget state, PNGs with a palette
+        (see the module's notes).
         The input is not modified; leaning a lean notebook changes nothing.
 
     Examples
     --------
-    >>> png = "iVBORw0KGgo="
+    >>> png = "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAAAAAA6fptVAAAACklEQVR4nGNgAAAAAgABSK+kcQAAAABJRU5ErkJggg=="
     >>> figure = nbformat.v4.new_output("display_data", data={
     ...     "image/png": png, "text/plain": "Canvas(...)",
     ...     "text/html": f"<img src='data:image/png;base64,{png}'/>",
@@ -158,7 +191,8 @@ def lean_notebook(notebook):
     widget_state = lean.metadata.pop("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
     for cell in lean.cells:
         if cell.cell_type == "code":
-            cell.outputs = [new for output in cell.get("outputs", []) for new in _lean_outputs(output, widget_state)]
+            cell.outputs = [_compact(new) for output in cell.get("outputs", [])
+                            for new in _lean_outputs(output, widget_state)]
     return lean
 
 

@@ -105,6 +105,7 @@ def comparison(mdp):
     return {name: episodes_to_reach(runs.mean(axis=0), episodes, target=TARGET) for name, runs in curves.items()}
 
 
+@pytest.mark.slow
 def test_actor_critic_reaches_the_target_in_fewer_episodes_than_reinforce(comparison):
     for name in ("actor-critic, MC critic", "actor-critic, bootstrapped critic", "actor-critic, n-step critic"):
         assert comparison[name] < comparison["REINFORCE"], comparison

@@ -83,6 +83,7 @@ def tiny_run(tmp_path_factory):
     return out, result
 
 
+@pytest.mark.slow
 def test_a_run_writes_figures_data_table_and_recording(tiny_run):
     out, result = tiny_run
     names = set(_files(out))
@@ -98,6 +99,7 @@ def test_a_run_writes_figures_data_table_and_recording(tiny_run):
     assert "100%" in result.stderr  # the progress bar
 
 
+@pytest.mark.slow  # shares the tiny_run fixture (a whole reproduction)
 def test_the_csv_holds_every_epoch_of_every_run(tiny_run):
     out, _ = tiny_run
     csv = out / "runs" / "pgpe_gamma0.5.csv"
@@ -109,6 +111,7 @@ def test_the_csv_holds_every_epoch_of_every_run(tiny_run):
         np.testing.assert_allclose(data[:, 6], piece["returns"].ravel(), atol=1e-9)
 
 
+@pytest.mark.slow  # shares the tiny_run fixture (a whole reproduction)
 def test_the_recording_holds_every_learner(tiny_run):
     from rlviz.streams._recording import read_recording
 
@@ -118,6 +121,7 @@ def test_the_recording_holds_every_learner(tiny_run):
         assert f"/{label}/return" in entities and f"/median_return/{label}" in entities
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_files(tiny_run, tmp_path):
     out, _ = tiny_run
     again = tmp_path / "again"
@@ -143,6 +147,7 @@ def test_the_same_seed_gives_the_same_files(tiny_run, tmp_path):
     assert scalars(out / "reproduction.rrd") == scalars(again / "reproduction.rrd")
 
 
+@pytest.mark.slow
 def test_another_seed_gives_other_runs(tiny_run, tmp_path):
     out, _ = tiny_run
     other = tmp_path / "other"
@@ -150,6 +155,7 @@ def test_another_seed_gives_other_runs(tiny_run, tmp_path):
     assert (out / "runs" / "pgpe_gamma0.5.npz").read_bytes() != (other / "runs" / "pgpe_gamma0.5.npz").read_bytes()
 
 
+@pytest.mark.slow
 def test_a_rerun_resumes_from_the_finished_runs(tiny_run, tmp_path):
     out, _ = tiny_run
     folder = tmp_path / "resumed"
@@ -168,6 +174,7 @@ def test_a_rerun_resumes_from_the_finished_runs(tiny_run, tmp_path):
     assert [name for name in first if first[name] != resumed[name] and not name.endswith(".rrd")] == []
 
 
+@pytest.mark.slow
 def test_ctrl_c_leaves_no_half_written_file_and_a_rerun_finishes(tmp_path):
     out = tmp_path / "interrupted"
     args = ["reproduce", "--out", str(out), "--runs", "2", "--epochs", "1500", "--learners", "pgpe", "cmaes"]

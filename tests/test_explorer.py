@@ -222,6 +222,7 @@ def test_density_rgba_refuses_negative_density():
 
 # --- the explorer as an animation for lessons and the static site ----------------------
 
+@pytest.mark.slow
 def test_learner_animation_has_one_frame_per_recorded_epoch():
     import re
 

@@ -44,6 +44,33 @@ def _png(colour: str) -> str:
     return base64.b64encode(buffer.getvalue()).decode()
 
 
+def _palette(png: str) -> str:
+    from rlviz.lean_notebooks import _palette_png
+
+    return _palette_png(png)
+
+
+def test_pngs_get_a_palette_that_keeps_the_figure():
+    import numpy as np
+    from PIL import Image
+
+    fig = Figure(figsize=(4, 3), dpi=100)
+    ax = fig.add_subplot()
+    ax.imshow(np.linspace(0, 1, 400).reshape(20, 20), cmap="viridis")
+    ax.plot([0, 19], [19, 0], color="red")
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
+    original = base64.b64encode(buffer.getvalue()).decode()
+    paletted = _palette(original)
+    assert len(paletted) < len(original) / 1.5
+    before, after = (np.asarray(Image.open(io.BytesIO(base64.b64decode(p))).convert("RGB"), dtype=int)
+                     for p in (original, paletted))
+    difference = np.abs(before - after).max(axis=2)
+    # no visible change: a few antialiased edge pixels move, the rest at most a colour step
+    assert before.shape == after.shape and difference.mean() < 1.0 and np.percentile(difference, 99) <= 12
+    assert _palette(paletted) == paletted  # already a palette: kept as it is
+
+
 def _executed_with_widgets():
     """What an executed ipympl lesson holds: a bare figure (3 copies), a VBox of sliders and a canvas."""
     figure, canvas_in_box = _png("red"), _png("blue")
@@ -89,11 +116,11 @@ def test_leaning_keeps_one_png_per_figure_and_nothing_else_twice():
     assert lean_problems(lean) == []
     assert "widgets" not in lean.metadata
     bare, text = lean.cells[1].outputs
-    assert set(bare.data) == {"image/png", "text/plain"} and bare.data["image/png"] == figure
+    assert set(bare.data) == {"image/png", "text/plain"} and bare.data["image/png"] == _palette(figure)
     assert bare.execution_count == 1 and text.text == "R = 0.25\n"
     (box,) = lean.cells[2].outputs
     # the widget's saved figure becomes its PNG output, marked as a live widget for the site
-    assert set(box.data) == {"image/png"} and box.data["image/png"] == canvas_in_box
+    assert set(box.data) == {"image/png"} and box.data["image/png"] == _palette(canvas_in_box)
     assert box.metadata["rlviz"]["live_widget"] is True
     assert sorted(where for _, where, _ in stored_images(lean)) == ["image/png", "image/png"]
     nbformat.validate(lean)
@@ -143,6 +170,7 @@ def test_the_site_shows_a_lean_notebooks_figures_and_its_live_widget_note(tmp_pa
     path = tmp_path / "01_test.ipynb"
     nbformat.write(lean_notebook(notebook), path)
     html, page = render_lesson(path)
-    assert f"data:image/png;base64,{figure}" in html and f"data:image/png;base64,{canvas_in_box}" in html
+    assert f"data:image/png;base64,{_palette(figure)}" in html
+    assert f"data:image/png;base64,{_palette(canvas_in_box)}" in html
     assert html.count("rlviz-live-widget") == 1 and page.n_live_widgets == 1
     assert WIDGET_VIEW not in html

@@ -75,6 +75,7 @@ def test_sampler_agrees_with_a_plain_reference(seed, n_grid):
     assert np.allclose(carla_sample(density, grid, u), reference_sample(density, grid, u), atol=1e-9)
 
 
+@pytest.mark.slow
 def test_samples_follow_the_density():
     density = carla_update(carla_update(np.ones(GRID.size), GRID, 0.3, 1.0), GRID, 0.8, 0.5)
     u = np.random.default_rng(0).random(200_000)

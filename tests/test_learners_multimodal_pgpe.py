@@ -98,6 +98,7 @@ def test_pair_is_symmetric_around_the_chosen_mode():
     assert np.allclose((plus + minus)[inside], 2 * centre[inside])
 
 
+@pytest.mark.slow
 def test_modes_are_chosen_in_proportion_to_their_weights():
     learner = MultimodalPGPE(1, n_modes=2, n_runs=20000, seed=0)
     learner.logits = np.log(np.array([0.8, 0.2]))[None, None, :] * np.ones((20000, 1, 2))

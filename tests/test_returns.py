@@ -167,6 +167,7 @@ def test_gae_advantages_match_reference(rollout, gamma, lambda_):
     close(got, ref_gae(rewards, values, gamma, lambda_, terminated, truncated, next_values))
 
 
+@pytest.mark.slow
 @given(hnp.arrays(float, st.integers(1, 25), elements=finite), unit, st.integers(1, 30))
 def test_simple_convention_is_one_terminating_episode(rewards, gamma, n):
     values = rewards[::-1].copy()

@@ -30,22 +30,36 @@ lesson that promises an animation is checked to carry one (a cell that calls
 (a few dozen frames of a small figure; ``frame_format="jpeg"`` for heatmaps):
 they are stored in the committed notebook.
 
-For the clutch learners a ready-made one exists: the explorer's columns played
-over epochs, :func:`rlviz.apps.explorer.learner_animation`::
+For the clutch learners two ready-made ones exist: a recorded run's
+distributions (:func:`distribution_animation`, lessons 08-10) and the
+explorer's columns played over epochs
+(:func:`rlviz.apps.explorer.learner_animation`)::
 
     # NBVAL_IGNORE_OUTPUT
-    from rlviz.apps.explorer import learner_animation
+    from rlviz.plots.animation import distribution_animation
 
-    learner_animation(("carla",), gamma=0.5)
+    distribution_animation(run, landscape, slices=(0,), frames=range(0, 400, 14))
+
+Sized for a page
+----------------
+A player shows its frames at their pixel size, so a frame's text is as large
+on the page as ``fontsize * dpi / 72`` pixels.  :data:`PAGE_DPI` (96) and
+:data:`PAGE_WIDTH_IN` (9.0 inches, 864 pixels: the width of a lesson's
+output on the static site and in JupyterLab) give frames that fill the page
+with 10-point text at about 13 pixels.  ``frame_format="webp"`` keeps such
+frames small (about a third of a JPEG of the same quality for these plots),
+so that a lesson with an animation stays within its 400 KB.
 """
 
 from __future__ import annotations
 
+import base64
 import hashlib
 import html as html_lib
+import io
 import numbers
 import re
-from typing import Callable, Iterable
+from typing import Callable, Iterable, Mapping
 
 import matplotlib
 from matplotlib.animation import FuncAnimation
@@ -53,7 +67,13 @@ from matplotlib.figure import Figure
 
 from rlviz._validation import check_positive
 
-__all__ = ["ANIMATION_CLASS", "JSAnimation", "count_animations", "jshtml"]
+__all__ = ["ANIMATION_CLASS", "PAGE_DPI", "PAGE_WIDTH_IN", "JSAnimation", "count_animations",
+           "distribution_animation", "jshtml"]
+
+#: Resolution of an animation frame meant for a page (CSS pixels per inch).
+PAGE_DPI = 96
+#: Width of an animation frame that fills a lesson's output on the site and in JupyterLab (inches).
+PAGE_WIDTH_IN = 9.0
 
 #: The CSS class of the ``<div>`` that wraps every animation made by :func:`jshtml`.
 ANIMATION_CLASS = "rlviz-animation"
@@ -120,12 +140,27 @@ def _frame_list(frames) -> list:
     return frame_values
 
 
-_FRAME_FORMATS = ("png", "jpeg")
+_FRAME_FORMATS = ("png", "jpeg", "webp")
+_EMBEDDED_FRAME = re.compile(r'(frames\[\d+\] = ")data:image/png;base64,([^"]*)"')
+
+
+def _reencode_frames(player: str, frame_format: str, quality: int) -> str:
+    """Re-encode the player's PNG frames (matplotlib writes only PNG, JPEG, TIFF, SVG) with Pillow."""
+    from PIL import Image
+
+    def reencode(match):
+        png = base64.b64decode(re.sub(r"\\\n|\s", "", match.group(2)))
+        with Image.open(io.BytesIO(png)) as image, io.BytesIO() as out:
+            image.convert("RGB").save(out, format=frame_format.upper(), quality=quality, method=6)
+            data = base64.b64encode(out.getvalue()).decode("ascii")
+        return f'{match.group(1)}data:image/{frame_format};base64,{data}"'
+
+    return _EMBEDDED_FRAME.sub(reencode, player)
 
 
 def jshtml(fig, update: Callable, frames: int | Iterable, *, interval: float = 100.0,
            loop: bool = True, autoplay: bool = True, title: str | None = None,
-           frame_format: str = "png") -> JSAnimation:
+           frame_format: str = "png", quality: int = 70) -> JSAnimation:
     """Render an animation of ``fig`` into an HTML player that needs no kernel.
 
     ``update(frame)`` is called once per frame value and changes the figure's
@@ -150,9 +185,13 @@ def jshtml(fig, update: Callable, frames: int | Iterable, *, interval: float = 1
         Start playing as soon as the page shows it (the reader can pause).
     title : str, optional
         A caption shown above the player (also its accessible label).
-    frame_format : {"png", "jpeg"}, keyword-only
-        How frames are embedded: PNG is exact (best for line plots); JPEG is
-        several times smaller for heatmaps and smooth colour fields.
+    frame_format : {"png", "jpeg", "webp"}, keyword-only
+        How frames are embedded: PNG is exact (best for small line plots);
+        JPEG is several times smaller for heatmaps and smooth colour fields;
+        WebP (every current browser shows it) is smaller still, and keeps
+        text and lines sharper than JPEG at the same size.
+    quality : int, keyword-only
+        WebP quality, 1 to 100 (used only with ``frame_format="webp"``).
 
     Returns
     -------
@@ -190,6 +229,8 @@ def jshtml(fig, update: Callable, frames: int | Iterable, *, interval: float = 1
         raise TypeError(f"title must be a string or None, not {type(title).__name__}")
     if frame_format not in _FRAME_FORMATS:
         raise ValueError(f"frame_format must be one of {_FRAME_FORMATS}; got {frame_format!r}")
+    if isinstance(quality, bool) or not isinstance(quality, numbers.Integral) or not 1 <= quality <= 100:
+        raise ValueError(f"quality must be an integer in [1, 100]; got {quality!r}")
 
     def draw(frame):
         update(frame)
@@ -199,8 +240,11 @@ def jshtml(fig, update: Callable, frames: int | Iterable, *, interval: float = 1
     animation = FuncAnimation(fig, draw, frames=frame_values, interval=interval, repeat=loop,
                               blit=False, cache_frame_data=False)
     try:
-        with matplotlib.rc_context({"animation.frame_format": frame_format}):
+        rendered = "png" if frame_format == "webp" else frame_format
+        with matplotlib.rc_context({"animation.frame_format": rendered}):
             player = animation.to_jshtml(default_mode="loop" if loop else "once")
+        if frame_format == "webp":
+            player = _reencode_frames(player, frame_format, int(quality))
     finally:
         import matplotlib.pyplot as plt
 
@@ -257,3 +301,104 @@ def count_animations(html: str) -> list[int]:
         match = _N_FRAMES.search(tag)
         counts.append(int(match.group(1)) if match else 0)
     return counts
+
+
+def distribution_animation(runs, landscape, *, frames, slices=(), pairs: bool = False, run: int = 0,
+                           titles: Iterable[str] | None = None, title: str | None = None,
+                           interval: float = 150.0, width: float = PAGE_WIDTH_IN, quality: int = 60) -> JSAnimation:
+    """A recorded run's distributions over the epochs, as a self-playing animation sized for the page.
+
+    The figure is made of the learners' plot functions
+    (:func:`rlviz.plots.learners.draw_distribution_slice`,
+    :func:`rlviz.plots.learners.draw_distribution_on_landscape` and their
+    ``update_*``): first one panel per parameter in ``slices`` (the density
+    before and after each epoch's update, of the first run given), then one
+    panel per run over the (a, d) reward landscape.
+
+    Parameters
+    ----------
+    runs : TrainingHistory or ExperimentResult, or mapping of str to them
+        One recorded run, or several ``{panel title: run}`` shown side by side
+        on the landscape; each with snapshots at every epoch in ``frames`` and
+        the next.
+    landscape : RewardLandscape
+        Drawn (once) under the distributions (:func:`rlviz.reward_landscape`).
+    frames : iterable of int, keyword-only
+        The epochs shown, in order.
+    slices : sequence of int, keyword-only
+        Parameters (0 = a, 1 = d) whose density gets its own panel.
+    pairs : bool, keyword-only
+        Draw PGPE's symmetric pairs on the landscape.
+    run : int, keyword-only
+        Which of the recorded runs is shown.
+    titles : sequence of str, optional
+        The panels' titles (default: "density of a", ..., and the runs' names).
+    title : str, optional
+        The caption above the player.
+    interval : float, keyword-only
+        Milliseconds per frame.
+    width : float, keyword-only
+        Figure width in inches at :data:`PAGE_DPI` (default: the page's width).
+    quality : int, keyword-only
+        WebP quality of the frames.
+
+    Returns
+    -------
+    JSAnimation
+
+    Examples
+    --------
+    >>> from rlviz import reward_landscape, run_experiment
+    >>> result = run_experiment("pgpe", n_params=2, n_runs=1, n_epochs=4, seed=0,
+    ...                         snapshot_epochs=range(5))
+    >>> distribution_animation(result, reward_landscape(gamma=0.5, n_grid=21), slices=(0,), frames=range(4))
+    <rlviz animation: 4 frames>
+    """
+    from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice, epoch_caption,
+                                      landscape_background, update_distribution_on_landscape,
+                                      update_distribution_slice)
+
+    named = dict(runs) if isinstance(runs, Mapping) else {"over (a, d)": runs}
+    if not named:
+        raise ValueError("runs must hold at least one recorded run")
+    slices = [int(p) for p in slices]
+    first = next(iter(named.values()))
+    n_panels = len(slices) + len(named)
+    default_titles = [f"density of {'ad'[p] if p < 2 else p}" for p in slices] + list(named)
+    titles = default_titles if titles is None else list(titles)
+    if len(titles) != n_panels:
+        raise ValueError(f"titles must name the {n_panels} panels; got {len(titles)}")
+    frame_values = _frame_list(frames)
+    width = check_positive(width, "width")
+
+    # A plain Figure, not a widget canvas: each frame is rendered once, straight into the player.
+    fig = Figure(figsize=(width, 3.3), dpi=PAGE_DPI)
+    axes = fig.subplots(1, n_panels, squeeze=False)[0]
+    slice_artists = [draw_distribution_slice(first, frame_values[0], run=run, param=p, ax=ax, caption=False)
+                     for p, ax in zip(slices, axes)]
+    background = landscape_background(landscape, size_px=200)
+    planes = [(draw_distribution_on_landscape(history, frame_values[0], run=run, ax=ax, pairs=pairs,
+                                              caption=False, background=background), history)
+              for ax, history in zip(axes[len(slices):], named.values())]
+    for ax, text in zip(axes, titles):
+        ax.set_title(text, fontsize=10)
+        ax.set_xticks([0, 0.5, 1])  # few labels: text is most of a frame's cost
+    for ax in axes[len(slices):]:
+        ax.set_yticks([0, 0.5, 1])
+    for ax in list(axes[1:len(slices)]) + list(axes[len(slices) + 1:]):
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()  # the first panel of each kind explains its lines
+        ax.set_ylabel("")
+    caption = fig.suptitle("", fontsize=10)
+    # Fixed margins, no layout engine: matplotlib then draws each frame once, not twice.
+    fig.subplots_adjust(left=0.07, right=0.985, bottom=0.15, top=0.84, wspace=0.3)
+
+    def show(epoch):
+        for p, artists in zip(slices, slice_artists):
+            update_distribution_slice(artists, first, epoch, run=run, param=p)
+        for artists, history in planes:
+            update_distribution_on_landscape(artists, history, epoch, run=run)
+        caption.set_text(epoch_caption(first, epoch, run=run) if len(named) == 1 else f"epoch {epoch}")
+
+    return jshtml(fig, show, frames=frame_values, interval=interval, title=title, frame_format="webp",
+                  quality=quality)
