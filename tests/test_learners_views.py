@@ -102,7 +102,11 @@ def test_play_runs_on_the_kernels_event_loop(history, landscape):
 
     async def play_for_a_moment():
         player.play.playing = True
-        await asyncio.sleep(0.3)
+        # the kernel's timer advances the epochs by itself; wait for a few (however busy the machine)
+        for _ in range(3000):
+            if player.epoch > 5:
+                break
+            await asyncio.sleep(0.01)
         player.play.playing = False
         await asyncio.sleep(0.05)
 
@@ -228,10 +232,10 @@ def test_exploration_signals_plot():
 
 def test_player_frames_are_blitted_and_change_the_pixels(history, landscape):
     player = LearnerPlayer(history, landscape, pairs=True)
-    player.fig.canvas.draw()  # the first full draw keeps the background
-    assert player._blitter.background is not None
+    player.fig.canvas.draw()
     before = np.asarray(player.fig.canvas.buffer_rgba()).copy()
-    player.update(epoch=8)
+    player.update(epoch=8)  # the first update keeps the background
+    assert player._blitter.background is not None
     after = np.asarray(player.fig.canvas.buffer_rgba()).copy()
     assert (before != after).any()
     # The blitted frame equals a full draw of the same epoch.

@@ -13,10 +13,9 @@ from __future__ import annotations
 import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from rlviz._validation import check_probability
-from rlviz.apps._canvas import canvas_widget
+from rlviz.apps._canvas import Blitter, canvas_widget
 from rlviz.clutch.dynamics import simulate_engagements
 from rlviz.clutch.landscape import reward_landscape
 from rlviz.clutch.reward import engagement_return, engagement_reward
@@ -28,77 +27,6 @@ __all__ = ["EngagementExplorer", "LandscapeExplorer"]
 
 # Trace spacing of the live figure (s): 1200 points over 3 s, finer than its pixels.
 _TRACE_DT = 2.5e-3
-
-
-class _Blitter:
-    """Redraw only the artists that move, over a cached picture of the rest.
-
-    A full draw of the four panels costs about 45 ms, three quarters of it in
-    ticks and labels that never change (the axes' limits are fixed); restoring
-    a cached background and drawing the moving artists on it takes a few ms.
-    The background is captured again whenever the canvas changes size (e.g.
-    when the notebook sets the screen's pixel ratio).  Artists are animated
-    only while the background is taken, so ``savefig`` still draws everything.
-
-    Two things keep a blitted picture the one a full draw gives, pixel for
-    pixel.  Whatever a full draw paints over a moving artist (the spines, the
-    labels and legend drawn above the traces) is redrawn with it, in the full
-    draw's order, so the traces do not cover the frame they run into.  And the
-    background is drawn off screen (Agg's own draw, which a web canvas does
-    not send), so one update sends one frame, the finished picture, never the
-    empty background before it.
-    """
-
-    def __init__(self, fig: plt.Figure, artists):
-        self.fig = fig
-        self.artists = _drawn_over(fig, artists)
-        self.background = None
-        self._size = None
-
-    def _canvas_size(self):
-        renderer = self.fig.canvas.get_renderer()
-        return renderer.width, renderer.height
-
-    def capture(self) -> None:
-        for artist in self.artists:
-            artist.set_animated(True)
-        try:
-            FigureCanvasAgg.draw(self.fig.canvas)
-            self.background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
-            self._size = self._canvas_size()
-        finally:
-            for artist in self.artists:
-                artist.set_animated(False)
-
-    def redraw(self) -> None:
-        canvas = self.fig.canvas
-        if self.background is None or self._canvas_size() != self._size:
-            self.capture()
-        canvas.restore_region(self.background)
-        for artist in self.artists:
-            self.fig.draw_artist(artist)
-        canvas.blit(self.fig.bbox)
-
-
-def _drawn_over(fig: plt.Figure, moving) -> list:
-    """``moving`` and everything a full draw paints after them, in the full draw's order.
-
-    Within an axes a full draw paints its children sorted by zorder (ties in
-    the order they were added); from the first moving child on, every child
-    must be redrawn.  Figure-level moving artists (e.g. a suptitle) come after
-    all axes, as in a full draw.
-    """
-    moving_ids = {id(artist) for artist in moving}
-    ordered = []
-    for ax in fig.axes:
-        children = sorted((c for c in ax.get_children() if c is not ax.patch and c.get_visible()),
-                          key=lambda c: c.get_zorder())
-        first = next((i for i, c in enumerate(children) if id(c) in moving_ids), None)
-        if first is not None:
-            ordered.extend(children[first:])
-    in_axes = {id(artist) for artist in ordered}
-    ordered.extend(artist for artist in moving if id(artist) not in in_axes)
-    return ordered
 
 
 class EngagementExplorer:
@@ -144,7 +72,7 @@ class EngagementExplorer:
         self.fig = fig
         self.artists = draw_engagement_traces(traces, t_e, v, gamma=self.gamma, fig=fig)
         moving = [*self.artists.lines.values(), *self.artists.markers, self.artists.touch, self.artists.caption]
-        self._blitter = _Blitter(fig, moving)
+        self._blitter = Blitter(fig, moving)
         self.sliders = {
             name: widgets.FloatSlider(value=self.params[name], min=0.0, max=1.0, step=0.01, description=name,
                                       continuous_update=True, readout_format=".2f",

@@ -18,49 +18,13 @@ from __future__ import annotations
 import numpy as np
 
 from rlviz._validation import check_positive, check_positive_int
-from rlviz.apps._canvas import canvas_widget
+from rlviz.apps._canvas import Blitter, canvas_widget
 from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice,
                                   draw_return_curve, epoch_caption, trailing_mean,
                                   update_distribution_on_landscape, update_distribution_slice,
                                   update_return_curve)
 
 __all__ = ["LearnerPlayer", "SpreadingRateExplorer"]
-
-
-class _Blitter:
-    """Redraw only the artists that move (matplotlib's blitting), on Agg and ipympl canvases.
-
-    A full draw of the player's figure is mostly text (ticks, labels,
-    legends); between frames only a few lines, markers and one image change.
-    After each full draw the figure without the moving artists is kept as a
-    background; a frame restores it, draws the moving artists on top and
-    blits.  Any full draw (first display, a resize, a rescaled axis) takes a
-    new background.
-    """
-
-    def __init__(self, canvas, artists):
-        self.canvas = canvas
-        self.artists = [artist for artist in artists if artist is not None]
-        for artist in self.artists:
-            artist.set_animated(True)
-        self.background = None
-        canvas.mpl_connect("draw_event", self._on_draw)
-
-    def _on_draw(self, event) -> None:
-        self.background = self.canvas.copy_from_bbox(self.canvas.figure.bbox)
-        self._draw_moving()
-
-    def _draw_moving(self) -> None:
-        for artist in self.artists:
-            self.canvas.figure.draw_artist(artist)
-
-    def frame(self, *, full: bool = False) -> None:
-        if full or self.background is None:
-            self.canvas.draw_idle()
-            return
-        self.canvas.restore_region(self.background)
-        self._draw_moving()
-        self.canvas.blit(self.canvas.figure.bbox)
 
 
 class LearnerPlayer:
@@ -162,7 +126,7 @@ class LearnerPlayer:
         if self.joint is not None:
             moving += [self.joint.density, self.joint.trail, self.joint.pair, self.joint.partner,
                        self.joint.sample, self.joint.center]
-        self._blitter = _Blitter(self.fig.canvas, moving)
+        self._blitter = Blitter(self.fig, moving)
         self.slider = widgets.IntSlider(value=0, min=0, max=self.n_shown - 1, description="epoch",
                                         continuous_update=True, layout=widgets.Layout(width="420px"))
         # step=0: the browser's Play never moves the epoch itself; it only
@@ -228,7 +192,6 @@ class LearnerPlayer:
         if not 0 <= epoch < self.n_shown:
             raise ValueError(f"epoch must be in [0, {self.n_shown - 1}]; got {epoch}")
         self.epoch = epoch  # set first: moving the slider below then echoes back as a no-op
-        ylim = self.slice.ax.get_ylim()
         update_distribution_slice(self.slice, self.history, epoch, run=self.run, param=self.param)
         if self.joint is not None:
             update_distribution_on_landscape(self.joint, self.history, epoch, run=self.run)
@@ -238,8 +201,8 @@ class LearnerPlayer:
             self.slider.value = epoch  # keeps the controls in step when called from code
         if self.play.value != epoch:
             self.play.value = epoch
-        # A rescaled density axis needs its ticks redrawn: a full draw; otherwise blit.
-        self._blitter.frame(full=self.slice.ax.get_ylim() != ylim)
+        # A rescaled density axis changes the background: the blitter then takes it again.
+        self._blitter.redraw()
 
     def step(self) -> None:
         """Advance one epoch (wraps to 0 at the end)."""

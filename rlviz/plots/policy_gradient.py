@@ -24,6 +24,7 @@ from typing import NamedTuple
 import matplotlib.pyplot as plt
 import numpy as np
 
+from rlviz.apps._canvas import Blitter
 from rlviz.policy_gradient import TOTAL_RETURN, gradient_bias_variance
 
 __all__ = [
@@ -260,11 +261,10 @@ def variance_lab_frame(estimates: dict, exact, *, component, edges) -> VarianceL
 class VarianceLabArtists:
     """The live figure of the gradient-variance lab and the artists its updates move.
 
-    The moving artists are *animated*: a full draw of the figure leaves them
-    out and then draws them over it (:func:`redraw_variance_lab`), keeping a
-    copy of the figure without them (``background``).  An update then
-    restores that copy and draws only the moving artists, so the axes, ticks
-    and labels, which no update changes, are not rendered again.
+    An update redraws only the moving artists (:func:`redraw_variance_lab`,
+    with :class:`rlviz.apps._canvas.Blitter`), over a kept picture of the
+    figure without them (``background``), so the axes, ticks and labels,
+    which no update changes, are not rendered again.
     """
 
     fig: plt.Figure
@@ -281,8 +281,12 @@ class VarianceLabArtists:
     info: plt.Text
     variance_limits: tuple | None = None   # fixed y range of the variance panel, if set
     exact_line: plt.Line2D | None = None
-    background: object = None              # the figure without the moving artists
-    background_key: tuple | None = None    # what the background was drawn for
+    blitter: object = None                 # redraws the moving artists (rlviz.apps._canvas.Blitter)
+
+    @property
+    def background(self):
+        """The kept picture of the figure without the moving artists (None before the first redraw)."""
+        return None if self.blitter is None else self.blitter.background
 
     @property
     def moving(self) -> list:
@@ -297,41 +301,13 @@ def _densities(values: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return counts / (len(values) * np.diff(edges))
 
 
-def _static_key(artists: VarianceLabArtists) -> tuple:
-    """What the background depends on: the figure's size and resolution and the fixed axis ranges."""
-    fig = artists.fig
-    return (fig.dpi, tuple(fig.bbox.bounds), artists.ax_hist.get_xlim(), artists.ax_var.get_ylim())
-
-
-def _capture_background(artists: VarianceLabArtists, event) -> None:
-    """After a full draw: keep the figure without its moving artists, then draw them over it."""
-    canvas = event.canvas
-    # Skip files being saved (they draw animated artists themselves) and draws that do not
-    # render into the canvas's own buffer (e.g. a layout pass).
-    if canvas.is_saving() or event.renderer is not getattr(canvas, "renderer", None):
-        return
-    artists.background = canvas.copy_from_bbox(artists.fig.bbox)
-    artists.background_key = _static_key(artists)
-    for artist in artists.moving:
-        artist.draw(event.renderer)
-
-
 def redraw_variance_lab(artists: VarianceLabArtists) -> None:
-    """Show the lab's artists after an update: blit them over the kept background if it is still valid.
+    """Show the lab's artists after an update: blit them over the kept background.
 
-    A change of size, resolution or axis range (or no full draw yet) asks for
-    a full draw instead (``draw_idle``), which keeps a new background.
+    The background is taken again (off screen) when the figure's size,
+    resolution or an axis range changed (see :class:`rlviz.apps._canvas.Blitter`).
     """
-    canvas = artists.fig.canvas
-    if artists.background is None or artists.background_key != _static_key(artists):
-        artists.background = None
-        canvas.draw_idle()
-        return
-    canvas.restore_region(artists.background)
-    renderer = canvas.get_renderer()
-    for artist in artists.moving:
-        artist.draw(renderer)
-    canvas.blit(artists.fig.bbox)
+    artists.blitter.redraw()
 
 
 def draw_variance_lab(estimates: dict, exact, *, component, selected: str, edges, label: str | None = None,
@@ -390,9 +366,9 @@ def draw_variance_lab(estimates: dict, exact, *, component, selected: str, edges
                         family="monospace")
     artists = VarianceLabArtists(fig, ax_hist, ax_var, edges, reference, selected_patch, mean_line, bars,
                                  names, tuple(component), exact, info, exact_line=exact_line)
-    for artist in artists.moving:
-        artist.set_animated(True)
-    fig.canvas.mpl_connect("draw_event", lambda event: _capture_background(artists, event))
+    # The histogram's y axis has no ticks: its limits move only the moving artists.
+    artists.blitter = Blitter(fig, artists.moving,
+                              depends_on=lambda: (ax_hist.get_xlim(), ax_var.get_ylim()))
     update_variance_lab(artists, estimates, selected=selected)
     return artists
 
