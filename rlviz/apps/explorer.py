@@ -70,7 +70,7 @@ class ExplorerApp:
 
     def __init__(self, *, learners: Sequence[str] = ("pgpe", "carla"), gamma: float = 0.5,
                  n_runs: int = 10, n_epochs: int = 2000, seed: int = 0, stride: int = 10,
-                 n_grid: int = 101, run: int = 0, _offscreen: bool = False):
+                 n_grid: int = 101, run: int = 0):
         import ipywidgets as widgets
         import matplotlib.pyplot as plt
 
@@ -90,10 +90,8 @@ class ExplorerApp:
         self._landscapes: dict = {}
         self._columns: list = []
         self._returns_panel = None
+        self._artists = None
         self._updating = False
-        # Off screen (for an animation) the frames are rendered by the animation
-        # writer: drawing again on every epoch would double the cost.
-        self._offscreen = bool(_offscreen)
 
         # --- controls ---------------------------------------------------------
         self.learner_buttons = {
@@ -128,16 +126,9 @@ class ExplorerApp:
         self.status.add_class("rlviz-epoch")
         self.message = widgets.HTML()
 
-        if self._offscreen:
-            from matplotlib.backends.backend_agg import FigureCanvasAgg
-            from matplotlib.figure import Figure
-
-            self.figure = Figure(figsize=self._figsize(), dpi=80, layout="constrained")
-            FigureCanvasAgg(self.figure)
-        else:
-            with plt.ioff():
-                # 80 dpi keeps four columns within a laptop's screen and each frame cheap to render.
-                self.figure = plt.figure(figsize=self._figsize(), dpi=80, layout="constrained")
+        with plt.ioff():
+            # 80 dpi keeps four columns within a laptop's screen and each frame cheap to render.
+            self.figure = plt.figure(figsize=_figsize(len(self.learners)), dpi=80, layout="constrained")
         canvas = self.figure.canvas
         for attribute, value in (("header_visible", False), ("toolbar_position", "left")):
             if hasattr(canvas, attribute):
@@ -190,17 +181,12 @@ class ExplorerApp:
 
     # --- data -----------------------------------------------------------------------
     def experiment(self, name: str, gamma: float | None = None):
-        """The (cached) :func:`rlviz.run_experiment` result behind a column."""
-        from rlviz.learners import run_experiment
-
+        """The (cached) :func:`explorer_experiment` result behind a column."""
         gamma = self.gamma if gamma is None else gamma
         key = (name, gamma)
         if key not in self._experiments:
-            _, hyperparameters = LEARNER_CHOICES[name]
-            self._experiments[key] = run_experiment(
-                name, n_params=2, n_runs=self.n_runs, n_epochs=self.n_epochs, gamma=gamma,
-                seed=self.seed, snapshot_epochs=np.arange(0, self.n_epochs + 1, self.stride),
-                snapshot_grid=np.linspace(0.0, 1.0, 61), **hyperparameters)
+            self._experiments[key] = explorer_experiment(name, gamma=gamma, n_runs=self.n_runs,
+                                                         n_epochs=self.n_epochs, seed=self.seed, stride=self.stride)
         return self._experiments[key]
 
     def landscape(self, gamma: float | None = None):
@@ -214,85 +200,34 @@ class ExplorerApp:
 
     def return_curve(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """Epochs and the mean over runs of the trailing mean return (window of 50 epochs)."""
-        from rlviz.reproduction.analysis import running_mean
-
-        result = self.experiment(name)
-        smoothed = running_mean(result.returns, window=min(_RETURN_WINDOW, self.n_epochs))
-        return np.arange(self.n_epochs), smoothed.mean(axis=1)
+        return explorer_return_curve(self.experiment(name), self.n_epochs)
 
     # --- drawing ----------------------------------------------------------------------
-    def _figsize(self) -> tuple[float, float]:
-        return (0.6 + 3.3 * len(self.learners), 7.6)
-
     def _suptitle(self) -> str:
         return f"gamma = {self.gamma}, run {self.run} of {self.n_runs} shown"
 
     def _build(self) -> None:
         """Lay the figure out for the chosen learners and gamma (not called on epoch moves)."""
-        from rlviz.clutch import CLUTCH
-        from rlviz.plots.explorer import draw_distribution_panel, draw_engagement_panel, draw_return_panel
-        from rlviz.plots.reproduction import learner_colour
+        from rlviz.plots.explorer import freeze_layout
 
         self.message.value = "<i>computing the learners' runs ...</i>"
-        fig = self.figure
-        fig.clear()
-        fig.set_layout_engine("constrained")
-        fig.set_size_inches(*self._figsize(), forward=True)
-        n = len(self.learners)
-        grid = fig.add_gridspec(3, n, height_ratios=[3.0, 1.5, 1.5])
-        landscape = self.landscape()
-        self._columns = []
-        for column, name in enumerate(self.learners):
-            label, _ = LEARNER_CHOICES[name]
-            self.experiment(name)
-            top = fig.add_subplot(grid[0, column])
-            distribution = draw_distribution_panel(top, landscape, title=label)
-            if column:  # one legend and one d label for the row
-                top.set_ylabel("")
-                if top.get_legend() is not None:
-                    top.get_legend().remove()
-            middle = fig.add_subplot(grid[1, column])
-            engagement = draw_engagement_panel(middle, horizon=CLUTCH.horizon, ylabel=column == 0)
-            self._columns.append((name, distribution, engagement))
-        bottom = fig.add_subplot(grid[2, :])
-        curves = {LEARNER_CHOICES[name][0]: self.return_curve(name) for name in self.learners}
-        colours = {LEARNER_CHOICES[name][0]: learner_colour(_COLOUR_KEYS[name]) for name in self.learners}
-        self._returns_panel = draw_return_panel(bottom, curves, colours=colours)
-        bottom.set_xlim(0, self.n_epochs)
-        fig.suptitle(self._suptitle(), fontsize="medium")
+        self.figure.set_size_inches(*_figsize(len(self.learners)), forward=True)
+        self._artists = _draw_figure(self.figure, {name: self.experiment(name) for name in self.learners},
+                                     self.landscape(), n_epochs=self.n_epochs, suptitle=self._suptitle())
+        self._columns, self._returns_panel = self._artists.columns, self._artists.returns
         self._draw_epoch()
-        # Lay the figure out once, then freeze it: recomputing the constrained layout
-        # on every frame would cost a quarter of each frame's drawing time.
-        fig.canvas.draw()
-        fig.set_layout_engine("none")
+        freeze_layout(self.figure)
         self.message.value = ""
 
     def _draw_epoch(self) -> None:
         """Move every artist to ``self.epoch`` and ask the canvas to redraw."""
-        from rlviz.clutch import CLUTCH, simulate_engagements
-        from rlviz.plots.explorer import update_distribution_panel, update_engagement_panel, update_return_panel
+        from rlviz.plots.explorer import update_explorer_figure
 
-        snapshot = self.epoch // self.stride
-        sample_epoch = min(self.epoch, self.n_epochs - 1)  # the final distribution draws no sample
-        for name, distribution, engagement in self._columns:
-            result = self.experiment(name)
-            marginals = result.densities[snapshot, self.run]
-            joint = marginals[1][:, None] * marginals[0][None, :]
-            step = result.snapshot_grid[1] - result.snapshot_grid[0]
-            extent = (result.snapshot_grid[0] - step / 2, result.snapshot_grid[-1] + step / 2,
-                      result.snapshot_grid[0] - step / 2, result.snapshot_grid[-1] + step / 2)
-            sample = result.params[sample_epoch, self.run]
-            update_distribution_panel(distribution, joint, sample, result.centers[snapshot], extent=extent)
-            engagement_time, velocity, traces = simulate_engagements(sample, return_traces=True)
-            update_engagement_panel(
-                engagement, traces.time, traces.current[:, 0], traces.position[:, 0] / CLUTCH.stroke,
-                engagement_time=float(result.engagement_time[sample_epoch, self.run]),
-                velocity=float(result.velocity[sample_epoch, self.run]),
-                ret=float(result.returns[sample_epoch, self.run]))
-        update_return_panel(self._returns_panel, self.epoch)
+        frames = {name: column_frame(self.experiment(name), self.epoch, stride=self.stride, run=self.run)
+                  for name in self.learners}
+        update_explorer_figure(self._artists, frames, self.epoch)
         self.status.value = f"epoch <b>{self.epoch}</b> of {self.n_epochs}"
-        if not self._offscreen:
-            self.figure.canvas.draw_idle()
+        self.figure.canvas.draw_idle()
 
     # --- callbacks (plain methods, called by the widgets and by tests) -------------------
     def set_epoch(self, epoch: int) -> None:
@@ -356,6 +291,67 @@ class ExplorerApp:
         display(self.widget)
 
 
+def _figsize(n_columns: int) -> tuple[float, float]:
+    return (0.6 + 3.3 * n_columns, 7.6)
+
+
+def explorer_experiment(name: str, *, gamma: float, n_runs: int, n_epochs: int, seed: int, stride: int):
+    """One column's :func:`rlviz.run_experiment`: the paper's two-parameter problem, snapshots every ``stride``."""
+    from rlviz.learners import run_experiment
+
+    _, hyperparameters = LEARNER_CHOICES[name]
+    return run_experiment(name, n_params=2, n_runs=n_runs, n_epochs=n_epochs, gamma=gamma, seed=seed,
+                          snapshot_epochs=np.arange(0, n_epochs + 1, stride),
+                          snapshot_grid=np.linspace(0.0, 1.0, 61), **hyperparameters)
+
+
+def explorer_return_curve(result, n_epochs: int) -> tuple[np.ndarray, np.ndarray]:
+    """Epochs and the mean over runs of the trailing mean return (window of 50 epochs)."""
+    from rlviz.reproduction.analysis import running_mean
+
+    smoothed = running_mean(result.returns, window=min(_RETURN_WINDOW, n_epochs))
+    return np.arange(n_epochs), smoothed.mean(axis=1)
+
+
+def column_frame(result, epoch: int, *, stride: int, run: int):
+    """What a learner's column shows at ``epoch``: its joint density, sample, centres and the sample's engagement.
+
+    Returns
+    -------
+    rlviz.plots.explorer.ColumnFrame
+    """
+    from rlviz.clutch import CLUTCH, simulate_engagements
+    from rlviz.plots.explorer import ColumnFrame
+
+    n_epochs = result.returns.shape[0]
+    snapshot = epoch // stride
+    sample_epoch = min(epoch, n_epochs - 1)  # the final distribution draws no sample
+    marginals = result.densities[snapshot, run]
+    grid = result.snapshot_grid
+    step = grid[1] - grid[0]
+    extent = (grid[0] - step / 2, grid[-1] + step / 2, grid[0] - step / 2, grid[-1] + step / 2)
+    sample = result.params[sample_epoch, run]
+    _, _, traces = simulate_engagements(sample, return_traces=True)
+    return ColumnFrame(joint_density=marginals[1][:, None] * marginals[0][None, :], extent=extent, sample=sample,
+                       centers=result.centers[snapshot], time=traces.time, current=traces.current[:, 0],
+                       position_fraction=traces.position[:, 0] / CLUTCH.stroke,
+                       engagement_time=float(result.engagement_time[sample_epoch, run]),
+                       velocity=float(result.velocity[sample_epoch, run]), ret=float(result.returns[sample_epoch, run]))
+
+
+def _draw_figure(fig, results: dict, landscape, *, n_epochs: int, suptitle: str):
+    """The explorer's figure for these learners' results (their columns, their return curves)."""
+    from rlviz.clutch import CLUTCH
+    from rlviz.plots.explorer import draw_explorer_figure
+    from rlviz.plots.reproduction import learner_colour
+
+    labels = {name: LEARNER_CHOICES[name][0] for name in results}
+    curves = {labels[name]: explorer_return_curve(result, n_epochs) for name, result in results.items()}
+    colours = {labels[name]: learner_colour(_COLOUR_KEYS[name]) for name in results}
+    return draw_explorer_figure(fig, landscape, labels, curves, colours=colours, horizon=CLUTCH.horizon,
+                                n_epochs=n_epochs, suptitle=suptitle)
+
+
 def learner_animation(learners: Sequence[str] = ("pgpe",), *, gamma: float = 0.5, n_runs: int = 10,
                       n_epochs: int = 1000, stride: int = 40, seed: int = 0, run: int = 0,
                       n_grid: int = 61, interval: float = 150.0, title: str | None = None):
@@ -387,13 +383,42 @@ def learner_animation(learners: Sequence[str] = ("pgpe",), *, gamma: float = 0.5
     >>> animation
     <rlviz animation: 3 frames>
     """
-    from rlviz.plots.animation import jshtml
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    app = ExplorerApp(learners=learners, gamma=gamma, n_runs=n_runs, n_epochs=n_epochs, seed=seed,
-                      stride=stride, n_grid=n_grid, run=run, _offscreen=True)
+    from rlviz.clutch import reward_landscape
+    from rlviz.plots.animation import PAGE_DPI, jshtml
+    from rlviz.plots.explorer import freeze_layout, update_explorer_figure
+
+    # The app's checks, without the app: the same arguments are refused the same way.
+    learners = ExplorerApp._check_learners(learners)
+    n_runs, n_epochs, stride = (check_positive_int(n_runs, "n_runs"), check_positive_int(n_epochs, "n_epochs"),
+                                check_positive_int(stride, "stride"))
+    if n_epochs % stride:
+        raise ValueError(f"n_epochs ({n_epochs}) must be a multiple of stride ({stride})")
+    gamma = check_probability(gamma, "gamma")
+    seed = check_positive_int(seed, "seed", minimum=0)
+    run = check_positive_int(run, "run", minimum=0)
+    if run >= n_runs:
+        raise ValueError(f"run must be in [0, n_runs) = [0, {n_runs}); got {run}")
+    results = {name: explorer_experiment(name, gamma=gamma, n_runs=n_runs, n_epochs=n_epochs, seed=seed,
+                                         stride=stride) for name in learners}
+    # A plain figure sized for the page: at PAGE_DPI its text is as large as the page's.
+    fig = Figure(figsize=_figsize(len(learners)), dpi=PAGE_DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    artists = _draw_figure(fig, results, reward_landscape(gamma=gamma, n_grid=check_positive_int(n_grid, "n_grid",
+                                                                                                minimum=2)),
+                           n_epochs=n_epochs, suptitle=f"gamma = {gamma}, run {run} of {n_runs} shown")
+
+    def show(epoch):
+        frames = {name: column_frame(result, epoch, stride=stride, run=run) for name, result in results.items()}
+        update_explorer_figure(artists, frames, epoch)
+
+    show(0)
+    freeze_layout(fig)
     if title is None:
-        names = ", ".join(LEARNER_CHOICES[name][0] for name in app.learners)
-        title = f"{names}: the distribution over (a, d) every {stride} epochs, gamma = {app.gamma}"
+        names = ", ".join(LEARNER_CHOICES[name][0] for name in learners)
+        title = f"{names}: the distribution over (a, d) every {stride} epochs, gamma = {gamma}"
     # JPEG: the landscape's smooth colours make PNG frames four times larger.
-    return jshtml(app.figure, app.set_epoch, frames=range(0, app.n_epochs + 1, app.stride),
-                  interval=interval, title=title, frame_format="jpeg")
+    return jshtml(fig, show, frames=range(0, n_epochs + 1, stride), interval=interval, title=title,
+                  frame_format="jpeg")

@@ -305,7 +305,7 @@ def count_animations(html: str) -> list[int]:
 
 def distribution_animation(runs, landscape, *, frames, slices=(), pairs: bool = False, run: int = 0,
                            titles: Iterable[str] | None = None, title: str | None = None,
-                           interval: float = 150.0, width: float = PAGE_WIDTH_IN, quality: int = 60) -> JSAnimation:
+                           interval: float = 150.0, width: float = PAGE_WIDTH_IN, quality: int = 35) -> JSAnimation:
     """A recorded run's distributions over the epochs, as a self-playing animation sized for the page.
 
     The figure is made of the learners' plot functions
@@ -372,7 +372,7 @@ def distribution_animation(runs, landscape, *, frames, slices=(), pairs: bool = 
     width = check_positive(width, "width")
 
     # A plain Figure, not a widget canvas: each frame is rendered once, straight into the player.
-    fig = Figure(figsize=(width, 3.3), dpi=PAGE_DPI)
+    fig = Figure(figsize=(width, 3.1), dpi=PAGE_DPI)
     axes = fig.subplots(1, n_panels, squeeze=False)[0]
     slice_artists = [draw_distribution_slice(first, frame_values[0], run=run, param=p, ax=ax, caption=False)
                      for p, ax in zip(slices, axes)]

@@ -3,8 +3,10 @@
 Each ``draw_*`` builder draws one panel on a given ``ax`` and returns a small
 object holding the artists it made; the matching ``update_*`` function moves
 those artists to a new epoch (``set_data``, ``set_offsets``), so an animation
-changes artists instead of redrawing axes.  The app
-(:mod:`rlviz.apps.explorer`) arranges the panels and calls the updates.
+changes artists instead of redrawing axes.  :func:`draw_explorer_figure`
+arranges them (one column per learner, the return curves below) and
+:func:`update_explorer_figure` moves the whole figure to an epoch; the app
+(:mod:`rlviz.apps.explorer`) and its self-playing animation both use them.
 """
 
 from __future__ import annotations
@@ -18,15 +20,20 @@ from matplotlib.colors import to_rgb
 from rlviz._validation import as_finite_array
 
 __all__ = [
+    "ColumnFrame",
     "DistributionPanel",
     "EngagementPanel",
+    "ExplorerArtists",
     "ReturnPanel",
     "density_rgba",
     "draw_distribution_panel",
     "draw_engagement_panel",
+    "draw_explorer_figure",
     "draw_return_panel",
     "update_distribution_panel",
     "update_engagement_panel",
+    "update_explorer_figure",
+    "freeze_layout",
     "update_return_panel",
 ]
 
@@ -256,3 +263,91 @@ def update_return_panel(panel: ReturnPanel, epoch: float) -> None:
         epochs, values = panel.curves[label]
         index = int(np.clip(np.searchsorted(epochs, epoch, side="right") - 1, 0, len(epochs) - 1))
         marker.set_data([epochs[index]], [values[index]])
+
+
+@dataclass
+class ColumnFrame:
+    """What one learner's column shows at one epoch (computed by :func:`rlviz.apps.explorer.column_frame`)."""
+
+    joint_density: np.ndarray     # (n_grid, n_grid), rows d, columns a
+    extent: tuple                 # (a0, a1, d0, d1) of the density's cells
+    sample: np.ndarray            # (2,) this epoch's (a, d)
+    centers: np.ndarray           # (n_runs, 2) every run's centre
+    time: np.ndarray              # (T,) s, the sample's engagement
+    current: np.ndarray           # (T,) fraction of the maximum current
+    position_fraction: np.ndarray  # (T,) piston position / stroke
+    engagement_time: float
+    velocity: float
+    ret: float
+
+
+@dataclass
+class ExplorerArtists:
+    """The explorer's figure: one (distribution, engagement) column per learner, the return curves below."""
+
+    fig: object
+    columns: list                 # [(name, DistributionPanel, EngagementPanel)]
+    returns: ReturnPanel
+
+
+def draw_explorer_figure(fig, landscape, columns: Mapping[str, str], curves: Mapping[str, tuple], *,
+                         colours: Mapping[str, str] | None = None, horizon: float = 3.0,
+                         n_epochs: float, suptitle: str = "") -> ExplorerArtists:
+    """Lay out the explorer's figure on ``fig`` (cleared first), frozen after one constrained layout.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    landscape : RewardLandscape
+        Drawn under every column's distribution.
+    columns : mapping of name -> label
+        One column per learner, in order; ``label`` titles it.
+    curves : mapping of label -> (epochs, values)
+        The return curves of the bottom panel (see :func:`draw_return_panel`).
+    colours : mapping of label -> colour, optional
+    horizon : float
+        Seconds on the engagement panels' time axis.
+    n_epochs : float
+        The return panel's epoch range.
+    suptitle : str
+
+    Returns
+    -------
+    ExplorerArtists
+    """
+    fig.clear()
+    fig.set_layout_engine("constrained")
+    grid = fig.add_gridspec(3, len(columns), height_ratios=[3.0, 1.5, 1.5])
+    drawn = []
+    for column, (name, label) in enumerate(columns.items()):
+        top = fig.add_subplot(grid[0, column])
+        distribution = draw_distribution_panel(top, landscape, title=label)
+        if column:  # one legend and one d label for the row
+            top.set_ylabel("")
+            if top.get_legend() is not None:
+                top.get_legend().remove()
+        middle = fig.add_subplot(grid[1, column])
+        engagement = draw_engagement_panel(middle, horizon=horizon, ylabel=column == 0)
+        drawn.append((name, distribution, engagement))
+    bottom = fig.add_subplot(grid[2, :])
+    returns = draw_return_panel(bottom, curves, colours=colours)
+    bottom.set_xlim(0, n_epochs)
+    fig.suptitle(suptitle, fontsize="medium")
+    return ExplorerArtists(fig=fig, columns=drawn, returns=returns)
+
+
+def freeze_layout(fig) -> None:
+    """Lay the figure out once (one draw), then keep it: a constrained layout per frame costs a quarter of it."""
+    fig.canvas.draw()
+    fig.set_layout_engine("none")
+
+
+def update_explorer_figure(artists: ExplorerArtists, frames: Mapping[str, ColumnFrame], epoch: float) -> None:
+    """Move every column to its :class:`ColumnFrame` and the return panel's cursor to ``epoch``."""
+    for name, distribution, engagement in artists.columns:
+        frame = frames[name]
+        update_distribution_panel(distribution, frame.joint_density, frame.sample, frame.centers,
+                                  extent=frame.extent)
+        update_engagement_panel(engagement, frame.time, frame.current, frame.position_fraction,
+                                engagement_time=frame.engagement_time, velocity=frame.velocity, ret=frame.ret)
+    update_return_panel(artists.returns, epoch)
