@@ -141,7 +141,8 @@ def _lean_outputs(output, widget_state: dict) -> list:
         return [output]
     pngs = _widget_pngs(view.get("model_id", ""), widget_state, set())
     if not pngs:
-        # nothing to show without a kernel: keep the repr (the check reports it)
+        # no saved figure: keep the repr, marked, so that the site can say the widget is live
+        output.setdefault("metadata", {})["rlviz"] = {"live_widget": True}
         return [output] if data else []
     outputs = []
     for i, png in enumerate(pngs):

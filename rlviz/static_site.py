@@ -162,12 +162,13 @@ def _static_notebook(notebook):
             continue
         for output in cell.get("outputs", []):
             data = output.get("data")
-            if data and output.get("metadata", {}).get("rlviz", {}).get("live_widget") and "image/png" in data:
-                # a lean notebook (rlviz.lean_notebooks): the widget's saved figure, then the note
+            if data and output.get("metadata", {}).get("rlviz", {}).get("live_widget"):
+                # a lean notebook (rlviz.lean_notebooks): the widget's saved figure, if any, then the note
                 n_live += 1
-                png = "".join(data["image/png"]).strip()
+                png = "".join(data.get("image/png", "")).strip()
+                data.pop("text/plain", None)  # "VBox(children=...)" means nothing to a reader
                 data["text/html"] = (f'<img src="data:image/png;base64,{png}" alt="a figure of the live widget,'
-                                     f' as saved" style="max-width: 100%;">{_LIVE_NOTE}')
+                                     f' as saved" style="max-width: 100%;">' if png else "") + _LIVE_NOTE
                 continue
             if not data or _WIDGET_VIEW not in data:
                 continue

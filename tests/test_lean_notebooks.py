@@ -137,6 +137,13 @@ def test_a_widget_with_several_figures_keeps_each_once():
     assert [bool(o.metadata.get("rlviz")) for o in outputs] == [True, False]
 
 
+def test_a_widget_that_saved_no_figure_keeps_its_repr_marked_live():
+    notebook, _, _ = _executed_with_widgets()
+    del notebook.metadata["widgets"][WIDGET_STATE]["state"]["bb03"]  # its canvas never drew
+    (box,) = lean_notebook(notebook).cells[2].outputs
+    assert set(box.data) == {"text/plain"} and box.metadata["rlviz"]["live_widget"] is True
+
+
 def test_the_same_image_in_two_outputs_is_found():
     png = _png("black")
     outputs = [nbformat.v4.new_output("display_data", data={"image/png": png}) for _ in range(2)]
