@@ -20,9 +20,9 @@ import numpy as np
 from rlviz._validation import check_positive, check_positive_int
 from rlviz.apps._canvas import Blitter, canvas_widget
 from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice,
-                                  draw_return_curve, epoch_caption, trailing_mean,
+                                  draw_return_curve, draw_spreading_rate, epoch_caption,
                                   update_distribution_on_landscape, update_distribution_slice,
-                                  update_return_curve)
+                                  update_return_curve, update_spreading_rate)
 
 __all__ = ["LearnerPlayer", "SpreadingRateExplorer"]
 
@@ -248,24 +248,10 @@ class SpreadingRateExplorer:
             raise ValueError(f"index must be in [0, {len(self.lambdas) - 1}]; got {index}")
         self.results: dict = {}
         with plt.ioff():
-            self.fig, (self.ax_density, self.ax_curve) = plt.subplots(1, 2, figsize=(10, 3.9))
-        grid = np.linspace(0.0, 1.0, 201)
-        (self.line_a,) = self.ax_density.plot(grid, grid * 0, lw=2, label="a (pulse length)")
-        (self.line_d,) = self.ax_density.plot(grid, grid * 0, lw=2, label="d (hold level)")
-        self.ax_density.set_xlim(0, 1)
-        self.ax_density.set_xlabel("parameter value")
-        self.ax_density.set_ylabel("density")
-        self.ax_density.set_title("run 0's automata after the last epoch", fontsize=9)
-        self.ax_density.legend(fontsize=8, loc="upper left")
-        (self.median,) = self.ax_curve.plot([], [], color="tab:purple", lw=1.8)
-        self.ax_curve.set_xlim(0, self.n_epochs)
-        self.ax_curve.set_ylim(0, 0.65)
-        self.ax_curve.set_xlabel("epoch")
-        self.ax_curve.set_ylabel(f"return (median of {self.n_runs} runs)")
-        self.ax_curve.set_title("trailing mean of 20 epochs", fontsize=9)
-        self.title = self.fig.suptitle("", fontsize=10)
-        self.fig.tight_layout()
-        self.fig.subplots_adjust(top=0.78)  # room for the two-line title
+            self.artists = draw_spreading_rate(n_epochs=self.n_epochs, n_runs=self.n_runs)
+        self.fig, self.ax_density, self.ax_curve = self.artists.fig, self.artists.ax_density, self.artists.ax_curve
+        self.line_a, self.line_d, self.median, self.title = (self.artists.line_a, self.artists.line_d,
+                                                             self.artists.median, self.artists.title)
         self.slider = widgets.SelectionSlider(options=[(f"{v:g}", i) for i, v in enumerate(self.lambdas)],
                                               value=index,
                                               description="lambda", continuous_update=False)
@@ -287,14 +273,5 @@ class SpreadingRateExplorer:
         """Show the spreading rate ``lambdas[index]``."""
         if not 0 <= index < len(self.lambdas):
             raise ValueError(f"index must be in [0, {len(self.lambdas) - 1}]; got {index}")
-        result = self.result(index)
-        final = result.densities[-1, 0]
-        self.line_a.set_ydata(final[0])
-        self.line_d.set_ydata(final[1])
-        self.ax_density.set_ylim(0, 1.05 * float(final.max()))
-        trailing = trailing_mean(result.returns, 20)
-        self.median.set_data(np.arange(self.n_epochs), np.median(trailing, axis=1))
-        last = result.returns[-50:].mean()
-        self.title.set_text(f"continuous action reinforcement learning automata (CARLA)\nspreading rate "
-                            f"lambda = {self.lambdas[index]:g}: mean return of the last 50 epochs {last:.3f}")
+        update_spreading_rate(self.artists, self.result(index), lambda_=self.lambdas[index])
         self.fig.canvas.draw_idle()

@@ -32,6 +32,9 @@ __all__ = [
     "draw_exploration_signals",
     "landscape_background",
     "draw_landscape_background",
+    "SpreadingRateArtists",
+    "draw_spreading_rate",
+    "update_spreading_rate",
 ]
 
 _PARAM_NAMES = ("a", "b", "c", "d")
@@ -498,3 +501,53 @@ def draw_landscape_background(background: np.ndarray, *, ax: plt.Axes | None = N
     ax.add_artist(ax.legend(handles=[Patch(facecolor="#d9d9d9", hatch="///", edgecolor="0.35",
                                            label="never engages")], loc="upper right", fontsize=7))
     return ax
+
+
+class SpreadingRateArtists(NamedTuple):
+    """The spreading-rate figure: both marginals after the last epoch, and the median return curve."""
+
+    fig: plt.Figure
+    ax_density: plt.Axes
+    ax_curve: plt.Axes
+    line_a: plt.Line2D
+    line_d: plt.Line2D
+    median: plt.Line2D
+    title: plt.Text
+
+
+def draw_spreading_rate(*, n_epochs: int, n_runs: int, fig: plt.Figure | None = None) -> SpreadingRateArtists:
+    """The empty figure of :class:`rlviz.apps.learners.SpreadingRateExplorer` (filled by :func:`update_spreading_rate`)."""
+    if fig is None:
+        fig = plt.figure(figsize=(10, 3.9))
+    ax_density, ax_curve = fig.subplots(1, 2)
+    grid = np.linspace(0.0, 1.0, 201)
+    (line_a,) = ax_density.plot(grid, grid * 0, lw=2, label="a (pulse length)")
+    (line_d,) = ax_density.plot(grid, grid * 0, lw=2, label="d (hold level)")
+    ax_density.set_xlim(0, 1)
+    ax_density.set_xlabel("parameter value")
+    ax_density.set_ylabel("density")
+    ax_density.set_title("run 0's automata after the last epoch", fontsize=9)
+    ax_density.legend(fontsize=8, loc="upper left")
+    (median,) = ax_curve.plot([], [], color="tab:purple", lw=1.8)
+    ax_curve.set_xlim(0, n_epochs)
+    ax_curve.set_ylim(0, 0.65)
+    ax_curve.set_xlabel("epoch")
+    ax_curve.set_ylabel(f"return (median of {n_runs} runs)")
+    ax_curve.set_title("trailing mean of 20 epochs", fontsize=9)
+    title = fig.suptitle("", fontsize=10)
+    fig.tight_layout()
+    fig.subplots_adjust(top=0.78)  # room for the two-line title
+    return SpreadingRateArtists(fig, ax_density, ax_curve, line_a, line_d, median, title)
+
+
+def update_spreading_rate(artists: SpreadingRateArtists, result, *, lambda_: float) -> None:
+    """Show one spreading rate's run (an :class:`rlviz.learners.ExperimentResult` of CARLA)."""
+    final = result.densities[-1, 0]
+    artists.line_a.set_ydata(final[0])
+    artists.line_d.set_ydata(final[1])
+    artists.ax_density.set_ylim(0, 1.05 * float(final.max()))
+    trailing = trailing_mean(result.returns, 20)
+    artists.median.set_data(np.arange(result.returns.shape[0]), np.median(trailing, axis=1))
+    last = result.returns[-50:].mean()
+    artists.title.set_text(f"continuous action reinforcement learning automata (CARLA)\nspreading rate "
+                           f"lambda = {lambda_:g}: mean return of the last 50 epochs {last:.3f}")
