@@ -121,6 +121,7 @@ def test_set_gamma_redraws_the_landscape_and_the_runs(app):
     assert "gamma = 0.9" in app.figure.get_suptitle()
 
 
+@pytest.mark.slow
 def test_set_learners_lays_out_every_learner_on_one_timeline(app):
     app.set_learners(["carla", "pg", "mmpgpe", "pgpe"])
     assert [name for name, _, _ in app._columns] == list(LEARNER_CHOICES)  # menu order
@@ -138,6 +139,7 @@ def test_set_run_shows_another_run(app):
     assert "run 2 of 3" in app.figure.get_suptitle()
 
 
+@pytest.mark.slow
 def test_widgets_call_the_methods(app):
     app.epoch_slider.value = 20
     assert app.epoch == 20

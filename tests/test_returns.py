@@ -130,6 +130,7 @@ def close(a, b):
 # ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @given(rollouts(), unit)
 def test_discounted_returns_match_reference(rollout, gamma):
     rewards, values, next_values, terminated, truncated = rollout
@@ -137,6 +138,7 @@ def test_discounted_returns_match_reference(rollout, gamma):
     close(got, ref_monte_carlo(rewards, gamma, terminated, truncated, next_values))
 
 
+@pytest.mark.slow
 @given(rollouts(), unit)
 def test_td_errors_match_reference(rollout, gamma):
     rewards, values, next_values, terminated, truncated = rollout
@@ -144,6 +146,7 @@ def test_td_errors_match_reference(rollout, gamma):
     close(got, ref_td_errors(rewards, values, gamma, terminated, truncated, next_values))
 
 
+@pytest.mark.slow
 @given(rollouts(), unit, st.integers(1, 30))
 def test_n_step_returns_match_reference(rollout, gamma, n):
     rewards, values, next_values, terminated, truncated = rollout
@@ -151,6 +154,7 @@ def test_n_step_returns_match_reference(rollout, gamma, n):
     close(got, ref_n_step(rewards, values, gamma, n, terminated, truncated, next_values))
 
 
+@pytest.mark.slow
 @given(rollouts(max_steps=15), unit, unit)
 def test_lambda_returns_match_reference(rollout, gamma, lambda_):
     rewards, values, next_values, terminated, truncated = rollout
@@ -159,6 +163,7 @@ def test_lambda_returns_match_reference(rollout, gamma, lambda_):
     close(got, ref_lambda(rewards, values, gamma, lambda_, terminated, truncated, next_values))
 
 
+@pytest.mark.slow
 @given(rollouts(), unit, unit)
 def test_gae_advantages_match_reference(rollout, gamma, lambda_):
     rewards, values, next_values, terminated, truncated = rollout
