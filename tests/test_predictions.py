@@ -103,7 +103,7 @@ def test_static_views_fold_the_answer_away(lesson):
 
 
 def test_the_static_site_keeps_the_folded_fallback():
-    from rlviz.static_site import _static_notebook
+    from rlviz.site.pages import _static_notebook
 
     bundle = predict("09")._repr_mimebundle_()
     notebook = nbformat.v4.new_notebook()

@@ -7,7 +7,8 @@ One concept per module: :mod:`~rlviz.clutch.signal` (the open-loop current),
 :mod:`~rlviz.clutch.dynamics` (the reconstructed filling-phase model and its
 integrations), :mod:`~rlviz.clutch.reward` (the paper's reward and return),
 :mod:`~rlviz.clutch.landscape` (R over the (a, d) square) and
-:mod:`~rlviz.clutch.env` (the Gymnasium environment, imported on demand).
+:mod:`~rlviz.clutch.env` (the Gymnasium environments, imported on demand;
+:mod:`~rlviz.clutch.registration` registers them when Gymnasium loads).
 
 The filling-phase model is a reconstruction (the paper does not publish its
 own); ``rlviz/clutch/MODEL.md`` documents it, its constants, and what it does not
@@ -42,10 +43,3 @@ __all__ = [
     "simulate_engagements_stepwise",
 ]
 
-
-def _register_gymnasium_env() -> None:
-    """Register ``rlviz/WetClutch-v0`` (the class is imported only by ``gymnasium.make``)."""
-    from gymnasium.envs.registration import register, registry
-
-    if "rlviz/WetClutch-v0" not in registry:
-        register(id="rlviz/WetClutch-v0", entry_point="rlviz.clutch.env:WetClutchEnv")

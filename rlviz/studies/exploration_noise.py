@@ -35,7 +35,7 @@ import dataclasses
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_probability
-from rlviz.learners.exploration import signal_roughness
+from rlviz.clutch.exploration import signal_roughness
 from rlviz.learners.stepwise_pg import (CONTROL_DT, simulate_currents, step_mean_currents,
                                         stepwise_pg_gradients)
 
