@@ -36,7 +36,7 @@ import dataclasses
 import numpy as np
 
 from rlviz._validation import (as_finite_array, check_positive, check_positive_int,
-                               check_probability)
+                               check_probability, check_sigma_bounds)
 from rlviz.learners.base import Learner
 from rlviz.learners.gaussian_pg import _normal_pdf
 
@@ -119,7 +119,7 @@ class IngredientPG(Learner):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
-        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
+        self.sigma_min, self.sigma_max = check_sigma_bounds(sigma_min, sigma_max)
         if sigma_rule not in _SIGMA_RULES:
             raise ValueError(f"sigma_rule must be one of {_SIGMA_RULES}; got {sigma_rule!r}")
         for flag, name in ((moving_baseline, "moving_baseline"), (normalise, "normalise"),
