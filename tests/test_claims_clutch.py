@@ -317,3 +317,157 @@ def test_pair_step_fails_for_a_step_toward_the_worse_member():
         claims.check_pair_step(plus, minus, before, 2 * before - after, epsilon, r_plus, r_minus)
     with pytest.raises(AssertionError, match="symmetric"):
         claims.check_pair_step(plus, plus, before, after, epsilon, r_plus, r_minus)
+
+
+# -- lesson 07: Figure 6 and the landscape ----------------------------------------------------
+
+FIGURE6 = [0.5, 0.5, 0.5, 0.5]
+
+
+def test_figure6_engages_just_above_one_second():
+    t_e, _, traces = rlviz.simulate_engagements(FIGURE6, return_traces=True)
+    claims.check_figure6_engagement(t_e, traces.time, traces.position[:, 0])
+
+
+@pytest.mark.parametrize("signal", [[1.0, 0.5, 0.5, 0.5], [0.5, 0.5, 0.3, 0.3]])
+def test_figure6_claim_fails_for_another_signal(signal):
+    """Counterfactual: a longer pulse (earlier) and a lower hold (later or never)."""
+    t_e, _, traces = rlviz.simulate_engagements(signal, return_traces=True)
+    with pytest.raises(AssertionError, match="Figure 6"):
+        claims.check_figure6_engagement(t_e, traces.time, traces.position[:, 0])
+
+
+def test_figure6_claim_fails_if_the_plates_were_reached_before_t_e():
+    t_e, _, traces = rlviz.simulate_engagements(FIGURE6, return_traces=True)
+    early = np.where(traces.time > 0.5, 2.5e-3, traces.position[:, 0])     # a piston through the plates at 0.5 s
+    with pytest.raises(AssertionError, match="before"):
+        claims.check_figure6_engagement(t_e, traces.time, early)
+
+
+@pytest.fixture(scope="module")
+def landscape():
+    return rlviz.reward_landscape(gamma=0.5, n_grid=201)
+
+
+def test_landscape_shape(landscape):
+    claims.check_landscape_shape(landscape)
+
+
+def test_landscape_claim_fails_if_every_signal_engaged(landscape):
+    everywhere = dataclasses.replace(landscape, engaged=np.ones_like(landscape.engaged))
+    with pytest.raises(AssertionError, match="never engages"):
+        claims.check_landscape_shape(everywhere)
+
+
+def test_landscape_claim_fails_if_long_pulses_paid(landscape):
+    mirrored = dataclasses.replace(landscape, returns=landscape.returns[:, ::-1])    # a long pulse is best
+    with pytest.raises(AssertionError, match="long pulse"):
+        claims.check_landscape_shape(mirrored)
+
+
+def test_landscape_claim_fails_for_a_band_that_does_not_run_diagonally(landscape):
+    """Counterfactual: every hold level has the best row's profile, so the best pulse ignores the hold."""
+    row, _ = landscape.best_index
+    flat = dataclasses.replace(landscape, returns=np.tile(landscape.returns[row], (landscape.d.size, 1)))
+    with pytest.raises(AssertionError, match="diagonally"):
+        claims.check_landscape_shape(flat)
+
+
+# -- lesson 11: the short reproduction, the comparison table and CMA-ES -------------------------
+
+@pytest.fixture(scope="module")
+def short_run():
+    return rlviz.run_experiment("mmpgpe", n_modes=2, n_runs=25, n_epochs=400, seed=0, snapshot_epochs=[0])
+
+
+def test_the_short_reproductions_median_climbs(short_run):
+    claims.check_median_climbs(short_run.returns)
+
+
+def test_median_climbs_claim_fails_for_a_frozen_learner():
+    frozen = rlviz.run_experiment("mmpgpe", n_runs=25, n_epochs=400, seed=0, snapshot_epochs=[0],
+                                  **FROZEN["mmpgpe"])
+    with pytest.raises(AssertionError, match="does not climb"):
+        claims.check_median_climbs(frozen.returns)
+
+
+def test_median_climbs_claim_fails_when_the_epochs_are_shuffled(short_run):
+    """Counterfactual: the same returns in a random order of epochs (no learning curve)."""
+    shuffled = np.random.default_rng(0).permutation(short_run.returns, axis=0)
+    with pytest.raises(AssertionError, match="does not climb"):
+        claims.check_median_climbs(shuffled)
+
+
+@pytest.fixture(scope="module")
+def reproduction():
+    from rlviz.reproduction.outputs import read_summary
+
+    return read_summary(DATA / "reproduction_summary.npz")
+
+
+def test_speed_order_of_the_table(reproduction):
+    claims.check_speed_order(reproduction.epochs_to_target)
+
+
+@pytest.mark.parametrize("swap", [("pg", "pgpe"), ("carla", "mmpgpe3"), ("cmaes", "pg")])
+def test_speed_order_claim_fails_when_two_learners_swap(reproduction, swap):
+    epochs = dict(reproduction.epochs_to_target)
+    epochs[swap[0]], epochs[swap[1]] = epochs[swap[1]], epochs[swap[0]]
+    with pytest.raises(AssertionError):
+        claims.check_speed_order(epochs)
+
+
+def test_cmaes_by_mean(reproduction):
+    claims.check_cmaes_by_mean(reproduction.final)
+
+
+def test_cmaes_claim_fails_when_the_median_ranks_it_first_and_the_mean_does_not(reproduction):
+    """Counterfactual: a CMA-ES failing twice as often, with the same median (failures stay below half).
+
+    Ranked by the median it still comes first; the claim, made by the mean, must fail.
+    """
+    from rlviz.reproduction.analysis import rank_learners
+
+    final = dict(reproduction.final)
+    cma = final["cmaes"]
+    fail = 2 * (1 - cma.engaged_fraction)
+    final["cmaes"] = dataclasses.replace(cma, engaged_fraction=1 - fail,
+                                         mean_return=cma.mean_return / cma.engaged_fraction * (1 - fail))
+    assert rank_learners(final, by="median")[0] == "cmaes"
+    with pytest.raises(AssertionError, match="by the mean"):
+        claims.check_cmaes_by_mean(final)
+
+
+def test_cmaes_claim_fails_on_a_table_whose_mean_is_the_median(reproduction):
+    final = {label: dataclasses.replace(f, mean_return=f.returns) for label, f in reproduction.final.items()}
+    with pytest.raises(AssertionError, match="overstate"):
+        claims.check_cmaes_by_mean(final)
+
+
+def test_cmaes_claim_fails_if_it_engaged_as_often_as_pgpe(reproduction):
+    final = dict(reproduction.final)
+    final["cmaes"] = dataclasses.replace(final["cmaes"], engaged_fraction=final["pgpe"].engaged_fraction)
+    with pytest.raises(AssertionError, match="engages"):
+        claims.check_cmaes_by_mean(final)
+
+
+def _final_signal_returns(reproduction, label):
+    return rlviz.engagement_return(*rlviz.simulate_engagements(reproduction.final_center[label]), gamma=0.5)
+
+
+def test_cmaes_runs(reproduction):
+    claims.check_cmaes_runs(_final_signal_returns(reproduction, "cmaes"), reproduction.final["pgpe"].mean_return)
+
+
+def test_cmaes_runs_claim_fails_if_no_run_lost_the_ridge(reproduction):
+    """Counterfactual: PGPE's own runs, which all keep an engaging mean."""
+    with pytest.raises(AssertionError, match="never engages"):
+        claims.check_cmaes_runs(_final_signal_returns(reproduction, "pgpe"), reproduction.final["pgpe"].mean_return)
+
+
+def test_cmaes_runs_claim_fails_if_the_kept_runs_did_not_beat_pgpe(reproduction):
+    """Counterfactual: PG's final signals, three of them lost."""
+    R = _final_signal_returns(reproduction, "pg").copy()
+    R[:3] = 0.0
+    with pytest.raises(AssertionError, match="not above PGPE"):
+        claims.check_cmaes_runs(R, reproduction.final["pgpe"].mean_return)

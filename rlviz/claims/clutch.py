@@ -14,6 +14,12 @@ import numpy as np
 
 __all__ = [
     "check_ablation",
+    "check_cmaes_by_mean",
+    "check_cmaes_runs",
+    "check_figure6_engagement",
+    "check_landscape_shape",
+    "check_median_climbs",
+    "check_speed_order",
     "check_carla_memory_is_causal",
     "check_deviations",
     "check_each_gamma_prefers_its_solution",
@@ -210,6 +216,136 @@ def check_held_out(entry, *, n_se: float = 2.0) -> None:
     if gap > n_se * math.hypot(se[best], se[chosen]):
         _fail(f"on held-out seeds the chosen value {values[chosen]:g} ({means[chosen]:.3f}) is beaten by "
               f"{values[best]:g} ({means[best]:.3f}) by more than {n_se:g} standard errors")
+
+
+# -- lesson 07: the model's Figure 6 and its landscape ----------------------------------------
+
+def check_figure6_engagement(t_e, time, position, *, stroke: float = 2e-3,
+                             window=(1.0, 1.3)) -> None:
+    """07 c6: the paper's Figure 6 signal engages just above 1 s, and only then reaches the plates.
+
+    ``t_e`` is the engagement time (s) of the signal (0.5, 0.5, 0.5, 0.5); ``time`` and
+    ``position`` its traces (``position`` in m).  ``t_e`` must lie in ``window`` and the
+    position stay below ``stroke`` before it.
+    """
+    t_e = float(np.asarray(t_e, float).ravel()[0])
+    time, position = np.asarray(time, float).ravel(), np.asarray(position, float).ravel()
+    lo, hi = window
+    if not lo < t_e < hi:
+        _fail(f"Figure 6's engagement is at t_e = {t_e:.3f} s, not just above 1 s ({lo:g} to {hi:g} s)")
+    before = position[time < t_e]
+    if before.size and not before.max() < stroke:
+        _fail(f"the piston reaches the plates ({before.max() * 1e3:.3f} mm) before t_e = {t_e:.3f} s")
+
+
+def check_landscape_shape(landscape, *, no_engagement=(0.2, 0.3), long_pulse_max: float = 0.25) -> None:
+    """07 c16: what the (a, d) map shows.
+
+    About a quarter of the square never engages (a share within ``no_engagement``); a
+    long pulse (a = 1) slams the piston into the plates (R below ``long_pulse_max``);
+    the grid's best lies at a long pulse and a low hold (a in [0.8, 0.95], d <= 0.15) with
+    R in [0.55, 0.65]; and the band runs diagonally: the best pulse for a hold level is
+    shorter, on average, for holds above 0.5 than for holds below 0.2 (by more than one
+    grid step).
+    """
+    share = landscape.no_engagement_fraction
+    if not no_engagement[0] < share < no_engagement[1]:
+        _fail(f"{share:.0%} of the square never engages, not about a quarter")
+    long_best = float(landscape.returns[:, -1].max())
+    if not long_best < long_pulse_max:
+        _fail(f"a long pulse (a = 1) reaches R = {long_best:.3f}, not below {long_pulse_max:g}")
+    a_best, d_best, R_best = landscape.best
+    if not (0.8 <= a_best <= 0.95 and d_best <= 0.15 and 0.55 <= R_best <= 0.65):
+        _fail(f"the grid's best (a = {a_best:.3f}, d = {d_best:.3f}, R = {R_best:.3f}) is not at a long "
+              f"pulse with a low hold")
+    best_a = landscape.a[np.argmax(landscape.returns, axis=1)]
+    d = landscape.d
+    high, low = best_a[d > 0.5].mean(), best_a[d < 0.2].mean()
+    step = float(np.abs(np.diff(landscape.a)).max()) if landscape.a.size > 1 else 0.0
+    if not high < low - step:
+        _fail(f"the band does not run diagonally: the best pulse is {high:.3f} for holds above 0.5 and "
+              f"{low:.3f} for holds below 0.2")
+
+
+# -- lesson 11: the reproduction and the comparison table ----------------------------------------
+
+def check_median_climbs(returns, *, bin_size: int = 100, margin: float = 0.1) -> None:
+    """11 c7: the median return of the last bin beats the first bin's by ``margin``.
+
+    ``returns`` is ``(n_epochs, n_runs)``; each bin pools ``bin_size`` epochs of all runs
+    (the boxes of Figures 8 and 9).
+    """
+    from rlviz.reproduction import box_statistics
+
+    median = box_statistics(np.asarray(returns, float), bin_size=bin_size).median
+    if not median[-1] > median[0] + margin:
+        _fail(f"the median return does not climb by {margin:g}: first bin {median[0]:.3f}, "
+              f"last {median[-1]:.3f}")
+
+
+def check_speed_order(epochs, *, pgpe_family=("pgpe", "mmpgpe2", "mmpgpe3"), pg: str = "pg",
+                      carla: str = "carla", cmaes: str = "cmaes", within: int = 700) -> None:
+    """11 c24: who reaches the target first.
+
+    ``epochs`` maps a learner to its epochs to the target (None: never).  Every PGPE
+    learner must get there within ``within`` epochs and before PG; CARLA after all of
+    them (or never); CMA-ES before all of them.
+    """
+    never = float("inf")
+    at = {label: (never if e is None else float(e)) for label, e in epochs.items()}
+    slow = [label for label in pgpe_family if not at[label] < within]
+    if slow:
+        _fail(f"{slow} do not reach the target within {within} epochs: {[epochs[k] for k in slow]}")
+    if not all(at[label] < at[pg] for label in pgpe_family):
+        _fail(f"PG ({epochs[pg]}) reaches the target no later than the PGPE family "
+              f"({[epochs[k] for k in pgpe_family]})")
+    if not at[carla] > max(at[label] for label in pgpe_family):
+        _fail(f"CARLA ({epochs[carla]}) is not slower than the PGPE family")
+    if not at[cmaes] < min(at[label] for label in pgpe_family):
+        _fail(f"CMA-ES ({epochs[cmaes]}) does not reach the target before the PGPE family")
+
+
+def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "mmpgpe2", "mmpgpe3")) -> None:
+    """11 c24: judged by the mean return (the paper's J), CMA-ES ends highest, and the median overstates it.
+
+    ``finals`` maps a learner to its :class:`rlviz.reproduction.analysis.FinalMedians`.
+    By the mean, CMA-ES must rank first (:func:`~rlviz.reproduction.analysis.rank_learners`);
+    it must engage less often than every PGPE learner; and the median must hide its
+    failed engagements (R = 0): CMA-ES's lead over the best PGPE learner must be larger by
+    the median than by the mean.
+    """
+    from rlviz.reproduction.analysis import rank_learners
+
+    ranking = rank_learners(finals, by="mean")
+    if ranking[0] != cmaes:
+        _fail(f"by the mean return {ranking[0]!r} ends highest ({finals[ranking[0]].mean_return:.3f}), "
+              f"not CMA-ES ({finals[cmaes].mean_return:.3f})")
+    rate = finals[cmaes].engaged_fraction
+    if not all(rate < finals[label].engaged_fraction for label in pgpe_family):
+        _fail(f"CMA-ES engages {rate:.0%} of the time, not less often than the PGPE family "
+              f"({[round(finals[k].engaged_fraction, 3) for k in pgpe_family]})")
+    lead_mean = finals[cmaes].mean_return - max(finals[k].mean_return for k in pgpe_family)
+    lead_median = finals[cmaes].returns - max(finals[k].returns for k in pgpe_family)
+    if not lead_median > lead_mean:
+        _fail(f"the median does not overstate CMA-ES's lead: {lead_median:.3f} by the median, "
+              f"{lead_mean:.3f} by the mean")
+
+
+def check_cmaes_runs(final_returns, pgpe_mean: float, *, min_lost: int = 3) -> None:
+    """11 c26: CMA-ES's runs that keep an engaging mean beat PGPE's mean return; several lose it.
+
+    ``final_returns`` is the return of each CMA-ES run's final mean signal (0 where it
+    never engages); every positive one must exceed ``pgpe_mean`` and at least ``min_lost``
+    must be 0.
+    """
+    R = np.asarray(final_returns, float)
+    kept = R[R > 0]
+    if kept.size and not kept.min() > pgpe_mean:
+        _fail(f"a CMA-ES run that keeps engaging ends at R = {kept.min():.3f}, not above PGPE's mean "
+              f"return {pgpe_mean:.3f}")
+    lost = int((R <= 0).sum())
+    if not lost >= min_lost:
+        _fail(f"only {lost} of {R.size} CMA-ES runs end where the clutch never engages, not {min_lost} or more")
 
 
 # -- lesson 12: the exchange rate ----------------------------------------------------------
