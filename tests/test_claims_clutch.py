@@ -421,23 +421,6 @@ def test_cmaes_by_mean(reproduction):
     claims.check_cmaes_by_mean(reproduction.final)
 
 
-def test_cmaes_claim_fails_when_the_median_ranks_it_first_and_the_mean_does_not(reproduction):
-    """Counterfactual: a CMA-ES failing twice as often, with the same median (failures stay below half).
-
-    Ranked by the median it still comes first; the claim, made by the mean, must fail.
-    """
-    from rlviz.reproduction.analysis import rank_learners
-
-    final = dict(reproduction.final)
-    cma = final["cmaes"]
-    fail = 2 * (1 - cma.engaged_fraction)
-    final["cmaes"] = dataclasses.replace(cma, engaged_fraction=1 - fail,
-                                         mean_return=cma.mean_return / cma.engaged_fraction * (1 - fail))
-    assert rank_learners(final, by="median")[0] == "cmaes"
-    with pytest.raises(AssertionError, match="by the mean"):
-        claims.check_cmaes_by_mean(final)
-
-
 def test_cmaes_claim_fails_on_a_table_whose_mean_is_the_median(reproduction):
     final = {label: dataclasses.replace(f, mean_return=f.returns) for label, f in reproduction.final.items()}
     with pytest.raises(AssertionError, match="overstate"):
@@ -471,3 +454,42 @@ def test_cmaes_runs_claim_fails_if_the_kept_runs_did_not_beat_pgpe(reproduction)
     R[:3] = 0.0
     with pytest.raises(AssertionError, match="not above PGPE"):
         claims.check_cmaes_runs(R, reproduction.final["pgpe"].mean_return)
+
+
+@pytest.fixture(scope="module")
+def final_epochs(reproduction):
+    """The last 100 epochs of CMA-ES's and PGPE's 25 runs, re-run as the reproduction ran them."""
+    from rlviz.learners import clutch_objective
+    from rlviz.reproduction.cmaes import run_cmaes
+
+    n = dict(n_runs=reproduction.n_runs, n_epochs=reproduction.n_epochs, seed=reproduction.seed)
+    cmaes = np.asarray(run_cmaes(clutch_objective(gamma=reproduction.gamma), n_params=2, **n).returns)[-100:]
+    pgpe = rlviz.run_experiment("pgpe", gamma=reproduction.gamma, snapshot_epochs=[0], **n).returns[-100:]
+    for label, R in (("cmaes", cmaes), ("pgpe", pgpe)):      # the same runs as the stored table
+        assert np.isclose(R.mean(), reproduction.final[label].mean_return)
+    return cmaes, pgpe
+
+
+def test_cmaes_lead_by_the_mean_is_within_noise(final_epochs):
+    claims.check_cmaes_lead_within_noise(*final_epochs)
+
+
+def test_cmaes_lead_claim_fails_when_judged_by_the_median(final_epochs):
+    """Counterfactual: the same runs judged by the median return, as the median column does: a clear lead."""
+    with pytest.raises(AssertionError, match="median return CMA-ES is clearly better"):
+        claims.check_cmaes_lead_within_noise(*final_epochs, by="median")
+
+
+def test_cmaes_lead_claim_fails_for_a_cmaes_that_never_failed(final_epochs):
+    """Counterfactual: CMA-ES's failed engagements paid what its engaged ones did (no cliff to fall off)."""
+    cmaes, pgpe = final_epochs
+    engaged_mean = np.nanmean(np.where(cmaes > 0, cmaes, np.nan))
+    never_failed = np.where(cmaes > 0, cmaes, engaged_mean)
+    with pytest.raises(AssertionError, match="clearly better"):
+        claims.check_cmaes_lead_within_noise(never_failed, pgpe)
+
+
+def test_cmaes_lead_claim_fails_for_a_clearly_worse_cmaes(final_epochs):
+    cmaes, pgpe = final_epochs
+    with pytest.raises(AssertionError, match="clearly worse"):
+        claims.check_cmaes_lead_within_noise(cmaes - 0.2, pgpe)

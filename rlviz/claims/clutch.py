@@ -15,6 +15,7 @@ import numpy as np
 __all__ = [
     "check_ablation",
     "check_cmaes_by_mean",
+    "check_cmaes_lead_within_noise",
     "check_cmaes_runs",
     "check_figure6_engagement",
     "check_landscape_shape",
@@ -31,6 +32,7 @@ __all__ = [
     "check_pair_step",
     "check_per_step_noise",
     "check_weights_move_to_rewarded_mode",
+    "mean_difference_interval",
     "rewarded_modes",
 ]
 
@@ -306,20 +308,14 @@ def check_speed_order(epochs, *, pgpe_family=("pgpe", "mmpgpe2", "mmpgpe3"), pg:
 
 
 def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "mmpgpe2", "mmpgpe3")) -> None:
-    """11 c24: judged by the mean return (the paper's J), CMA-ES ends highest, and the median overstates it.
+    """11 c24: CMA-ES fails to engage more often, and the median overstates its lead.
 
     ``finals`` maps a learner to its :class:`rlviz.reproduction.analysis.FinalMedians`.
-    By the mean, CMA-ES must rank first (:func:`~rlviz.reproduction.analysis.rank_learners`);
-    it must engage less often than every PGPE learner; and the median must hide its
+    CMA-ES must engage less often than every PGPE learner, and the median must hide its
     failed engagements (R = 0): CMA-ES's lead over the best PGPE learner must be larger by
-    the median than by the mean.
+    the median than by the mean (the estimate of the paper's J, an expected return).
+    Whether the lead by the mean is real is :func:`check_cmaes_lead_within_noise`'s question.
     """
-    from rlviz.reproduction.analysis import rank_learners
-
-    ranking = rank_learners(finals, by="mean")
-    if ranking[0] != cmaes:
-        _fail(f"by the mean return {ranking[0]!r} ends highest ({finals[ranking[0]].mean_return:.3f}), "
-              f"not CMA-ES ({finals[cmaes].mean_return:.3f})")
     rate = finals[cmaes].engaged_fraction
     if not all(rate < finals[label].engaged_fraction for label in pgpe_family):
         _fail(f"CMA-ES engages {rate:.0%} of the time, not less often than the PGPE family "
@@ -329,6 +325,59 @@ def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "m
     if not lead_median > lead_mean:
         _fail(f"the median does not overstate CMA-ES's lead: {lead_median:.3f} by the median, "
               f"{lead_mean:.3f} by the mean")
+
+
+def mean_difference_interval(returns_a, returns_b, *, by: str = "mean", n_boot: int = 2000, seed: int = 0,
+                             level: float = 0.95) -> tuple[float, float, float]:
+    """The difference of two learners' final returns, with a bootstrap interval over runs.
+
+    ``returns_a`` and ``returns_b`` are ``(n_epochs, n_runs)`` (the last epochs of each run).
+    The statistic (``by``: ``"mean"`` or ``"median"``) pools all epochs of the runs, as the
+    table does; runs are resampled with replacement (percentile interval, ``n_boot``
+    resamples, ``np.random.default_rng(seed)``).
+
+    Returns
+    -------
+    difference, low, high : float
+        The statistic of ``a`` minus that of ``b``, and the ``level`` interval.
+
+    Examples
+    --------
+    >>> mean_difference_interval(np.ones((3, 4)), np.zeros((3, 4)), n_boot=10)
+    (1.0, 1.0, 1.0)
+    """
+    if by not in ("mean", "median"):
+        raise ValueError(f"by must be 'mean' or 'median'; got {by!r}")
+    a, b = (np.asarray(x, float) for x in (returns_a, returns_b))
+    if a.ndim != 2 or b.ndim != 2:
+        raise ValueError(f"returns_a and returns_b must be (n_epochs, n_runs); got {a.shape} and {b.shape}")
+    stat = np.mean if by == "mean" else np.median
+    rng = np.random.default_rng(seed)
+
+    def resampled(x):
+        runs = x.T[rng.integers(0, x.shape[1], (n_boot, x.shape[1]))]        # (n_boot, n_runs, n_epochs)
+        return stat(runs.reshape(n_boot, -1), axis=1)
+
+    boot = resampled(a) - resampled(b)
+    tail = 50.0 * (1.0 - level)
+    low, high = np.percentile(boot, [tail, 100.0 - tail])
+    return float(stat(a) - stat(b)), float(low), float(high)
+
+
+def check_cmaes_lead_within_noise(cmaes_returns, pgpe_returns, *, by: str = "mean", n_boot: int = 2000,
+                                  seed: int = 0) -> None:
+    """11 c26: by the mean return, CMA-ES is neither clearly better nor clearly worse than PGPE.
+
+    The 95 % bootstrap interval over runs of the difference of final returns
+    (:func:`mean_difference_interval`, by the mean: the estimate of the paper's J) must
+    contain 0: the clear lead its median shows is not a clear lead in J.  ``by="median"``
+    is the alternative the claim rules out (there the lead is clear, and this fails).
+    """
+    diff, low, high = mean_difference_interval(cmaes_returns, pgpe_returns, by=by, n_boot=n_boot, seed=seed)
+    if not low <= 0.0 <= high:
+        better = "better" if low > 0 else "worse"
+        _fail(f"by the {by} return CMA-ES is clearly {better} than PGPE: {diff:+.3f} "
+              f"(95 % interval {low:+.3f} to {high:+.3f})")
 
 
 def check_cmaes_runs(final_returns, pgpe_mean: float, *, min_lost: int = 3) -> None:
