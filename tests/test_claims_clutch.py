@@ -470,16 +470,19 @@ def final_epochs(reproduction):
     return cmaes, pgpe
 
 
+@pytest.mark.slow      # re-runs CMA-ES and PGPE, 25 runs x 2000 epochs each (about 20 s)
 def test_cmaes_lead_by_the_mean_is_within_noise(final_epochs):
     claims.check_cmaes_lead_within_noise(*final_epochs)
 
 
+@pytest.mark.slow      # re-runs CMA-ES and PGPE, 25 runs x 2000 epochs each (about 20 s)
 def test_cmaes_lead_claim_fails_when_judged_by_the_median(final_epochs):
     """Counterfactual: the same runs judged by the median return, as the median column does: a clear lead."""
     with pytest.raises(AssertionError, match="median return CMA-ES is clearly better"):
         claims.check_cmaes_lead_within_noise(*final_epochs, by="median")
 
 
+@pytest.mark.slow      # re-runs CMA-ES and PGPE, 25 runs x 2000 epochs each (about 20 s)
 def test_cmaes_lead_claim_fails_for_a_cmaes_that_never_failed(final_epochs):
     """Counterfactual: CMA-ES's failed engagements paid what its engaged ones did (no cliff to fall off)."""
     cmaes, pgpe = final_epochs
@@ -489,6 +492,7 @@ def test_cmaes_lead_claim_fails_for_a_cmaes_that_never_failed(final_epochs):
         claims.check_cmaes_lead_within_noise(never_failed, pgpe)
 
 
+@pytest.mark.slow      # re-runs CMA-ES and PGPE, 25 runs x 2000 epochs each (about 20 s)
 def test_cmaes_lead_claim_fails_for_a_clearly_worse_cmaes(final_epochs):
     cmaes, pgpe = final_epochs
     with pytest.raises(AssertionError, match="clearly worse"):
