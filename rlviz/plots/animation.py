@@ -305,7 +305,7 @@ def count_animations(html: str) -> list[int]:
 
 def distribution_animation(runs, landscape, *, frames, slices=(), pairs: bool = False, run: int = 0,
                            titles: Iterable[str] | None = None, title: str | None = None,
-                           interval: float = 150.0, width: float = PAGE_WIDTH_IN, quality: int = 35) -> JSAnimation:
+                           interval: float = 150.0, width: float = PAGE_WIDTH_IN, quality: int = 25) -> JSAnimation:
     """A recorded run's distributions over the epochs, as a self-playing animation sized for the page.
 
     The figure is made of the learners' plot functions
