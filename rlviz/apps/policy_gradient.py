@@ -14,7 +14,7 @@ import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive_int
 from rlviz.apps._canvas import canvas_widget
-from rlviz.plots.policy_gradient import (_histogram_edges, component_label, draw_variance_lab,
+from rlviz.plots.policy_gradient import (histogram_edges, component_label, draw_variance_lab,
                                          redraw_variance_lab, show_variance_lab_frame, variance_lab_frame)
 from rlviz.studies.gradient_pool import (CONSTANT_BASELINE, REWARD_TO_GO, TD_ADVANTAGE, TOTAL_RETURN,
                                          VALUE_BASELINE, GradientPool, batch_estimates)
@@ -83,7 +83,7 @@ class GradientVarianceLab:
         self.batch_size = self._check_batch_size(batch_size)
         # Fixed bin edges: the spread of single-episode estimates of the total return, the widest.
         single = batch_estimates(pool, batch_size=1, max_batches=self.max_batches)
-        edges = _histogram_edges([single[TOTAL_RETURN][(slice(None),) + self.component]], 50)
+        edges = histogram_edges([single[TOTAL_RETURN][(slice(None),) + self.component]], 50)
         # Everything the slider can show, computed once: a slider move then only moves artists.
         self.frames = {n: variance_lab_frame(batch_estimates(pool, batch_size=n, max_batches=self.max_batches),
                                              self.exact, component=self.component, edges=edges)

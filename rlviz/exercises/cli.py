@@ -32,7 +32,7 @@ def _list() -> int:
 def check_everything(lessons: Path | None = None, *, predictions: bool = True) -> list[str]:
     """Every problem found with the exercises and predictions (an empty list when all holds)."""
     from rlviz.exercises import EXERCISES, PREDICTIONS, judge
-    from rlviz.exercises.notebooks import check_lesson, exercise_cells, exercise_ids, lesson_notebooks, _read
+    from rlviz.exercises.notebooks import check_lesson, exercise_cells, exercise_ids, lesson_notebooks, read_notebook
 
     problems: list[str] = []
     notebooks = lesson_notebooks(lessons)
@@ -41,7 +41,7 @@ def check_everything(lessons: Path | None = None, *, predictions: bool = True) -
     seen = set()
     for path in notebooks:
         problems += check_lesson(path)
-        seen.update(exercise_ids(exercise_cells(_read(path))))
+        seen.update(exercise_ids(exercise_cells(read_notebook(path))))
     for eid in sorted(set(EXERCISES) - seen):
         problems.append(f"exercise {eid} is in the checker but no lesson checks it")
     for eid, exercise in EXERCISES.items():

@@ -33,7 +33,7 @@ def lesson_notebooks(folder: Path | None = None) -> list[Path]:
     return sorted(Path(folder or LESSONS).glob("[0-9][0-9]_*.ipynb"))
 
 
-def _read(path):
+def read_notebook(path):
     import nbformat
 
     return nbformat.read(str(path), as_version=4)
@@ -144,7 +144,7 @@ def grade(path) -> list[tuple[str, str, str]]:
     Only the "Check yourself" cells run (in a fresh namespace); an exercise whose
     cell raised before checking gets the status ``"error"``.
     """
-    notebook = _read(path)
+    notebook = read_notebook(path)
     sources = exercise_cells(notebook)
     ids = exercise_ids(sources)
     run = run_exercise_cells(sources)
@@ -168,7 +168,7 @@ def check_lesson(path) -> list[str]:
     """
     problems = []
     name = Path(path).name
-    notebook = _read(path)
+    notebook = read_notebook(path)
     asks = [c for c in notebook.cells if c.cell_type == "code" and f'rlviz.exercises.predict("{name[:2]}")' in c.source]
     if len(asks) != 1:
         problems.append(f"{name}: {len(asks)} prediction cells (rlviz.exercises.predict(\"{name[:2]}\")), expected 1")

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz.exercises.predictions import Prediction, _register
+from rlviz.exercises.predictions import Prediction, register_prediction
 
 
 def _rlviz():
@@ -31,7 +31,7 @@ def _verify_01():
     return 1 if a_practise > 0 else 0
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="01",
     question="Under the always-beach policy, what are V(s_0) and the advantage of practising on day 0?",
     choices=("V(s_0) = 0 and A(s_0, practise) = 0",
@@ -63,7 +63,7 @@ def _verify_02():
     return 2
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="02",
     question="tau_1 goes pink -> blue and ends with -1; tau_2 goes green -> blue and ends with +1. "
              "What do batch Monte Carlo and batch bootstrapping estimate for pink?",
@@ -93,7 +93,7 @@ def _verify_03():
     return 0 if best == 1 else 2 if best == _NS[-1] else 1
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="03",
     question="n-step TD on the 19-state random walk, n from 1 to 512, each at its best step size: "
              "for which n will the error after 10 episodes be smallest?",
@@ -121,7 +121,7 @@ def _verify_04():
     return {(False, False): 0, (True, True): 1, (False, True): 2, (True, False): 3}[tuple(better)]
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="04",
     question="As gamma grows from 0.3 to 0.99, which behaviour is best from home: take the small reward, "
              "or walk to the large one?",
@@ -159,7 +159,7 @@ def _verify_05():
     return _ESTIMATORS.index(min(variance, key=variance.get))
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="05",
     question="Five unbiased estimators of the same gradient, from batches of 8 episodes: which has the lowest variance?",
     choices=_ESTIMATORS,
@@ -191,7 +191,7 @@ def _verify_06():
     return 0 if reinforce < 0.8 * ac else 2
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="06",
     question="Same step size, same batches of 10 episodes: which reaches 75 % of the best expected return "
              "in fewer episodes, REINFORCE or actor-critic with a bootstrapped critic?",
@@ -214,7 +214,7 @@ def _verify_07():
     return 0 if fraction == 0 else 1 if fraction < 0.5 else 2
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="07",
     question="Over the whole square of signals (a, d) in [0, 1]^2, how much of it never engages the clutch?",
     choices=("None of it", "A minority (less than half)", "Most of it"),
@@ -237,7 +237,7 @@ def _verify_08():
     return 0 if sigma[0, 0] > 0.1 else 1 if sigma[0, 0] < 0.1 else 2
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="08",
     question="One Gaussian policy-gradient step: the return is below the baseline and the action a_0 lay "
              "within one sigma of mu. Does sigma grow?",
@@ -269,7 +269,7 @@ def _verify_09():
     return 2
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="09",
     question="After one PGPE update from a pair whose mean return is below the baseline, does sigma grow?",
     choices=("Yes, always", "No, it always shrinks", "It depends on whether the perturbation was smaller than sigma"),
@@ -299,7 +299,7 @@ def _verify_10():
     return 0 if after[i] > density[i] else 1
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="10",
     question="CARLA: this epoch's reward is below the median of the rewards remembered. "
              "What happens to the density at the action taken?",
@@ -324,7 +324,7 @@ def _verify_11():
     return 2 if climb < 0 else 1 if climb > 0.1 else 0
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="11",
     question="After only 400 of the paper's 2000 epochs, how far has the median return of multimodal PGPE climbed?",
     choices=("Barely: most of the learning comes later", "Clearly: most of the climb happens in the first few "
@@ -353,7 +353,7 @@ def _verify_12():
     return {(True, True): 0, (False, False): 1, (True, False): 2}.get((smoother, later), 3)
 
 
-_register(Prediction(
+register_prediction(Prediction(
     lesson="12",
     question="With gamma = 0.8 instead of 0.2, how does the best engagement change?",
     choices=("Smoother and later", "Rougher and earlier", "Smoother and earlier", "Rougher and later"),

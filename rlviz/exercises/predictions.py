@@ -56,7 +56,7 @@ class Prediction:
 PREDICTIONS: dict[str, Prediction] = {}
 
 
-def _register(prediction: Prediction) -> None:
+def register_prediction(prediction: Prediction) -> None:
     PREDICTIONS[prediction.lesson] = prediction
 
 

@@ -75,7 +75,7 @@ def component_label(component, state_names=None, action_names=None) -> str:
     return f"∂J/∂θ[{s_name}, {a_name}]"
 
 
-def _histogram_edges(values_list, bins: int) -> np.ndarray:
+def histogram_edges(values_list, bins: int) -> np.ndarray:
     everything = np.concatenate([np.ravel(v) for v in values_list])
     lo, hi = np.percentile(everything, [0.1, 99.9])
     if hi <= lo:
@@ -110,7 +110,7 @@ def draw_estimator_histograms(estimates: dict, exact, *, component, bins: int = 
     exact = np.asarray(exact, dtype=float)
     names = list(estimates)
     values = {name: np.asarray(estimates[name])[(slice(None),) + tuple(component)] for name in names}
-    edges = _histogram_edges(list(values.values()), bins)
+    edges = histogram_edges(list(values.values()), bins)
     nrows = int(np.ceil(len(names) / ncols))
     if fig is None:
         fig = plt.figure(figsize=(3.2 * ncols, 2.5 * nrows), layout="constrained")
