@@ -1,0 +1,929 @@
+"""Bad input across the public API: a clear error naming the argument, or a finite result.
+
+A table of public functions (imported from ``rlviz``, ``rlviz.learners`` and
+``rlviz.clutch`` only), each with a small valid baseline call and the arguments
+that may be corrupted.  One argument at a time is replaced by a bad value:
+NaN, +-inf, huge finite values, zero and negatives where a positive is needed,
+bools, complex numbers, strings, None, wrong shapes, empty and 0-d arrays, and
+huge counts where a limit must be documented.  Each outcome must be
+
+- a ``ValueError`` or ``TypeError`` whose message names the corrupted argument
+  (the name the caller used), or
+- a result whose arrays are all finite and real,
+
+and never another exception, a warning (every warning is an error here), a
+hang or a large allocation (each case runs under an address-space limit and an
+alarm).  Integral 0-d arrays and numpy integers given for counts must be
+accepted.
+
+Three parts: the systematic sweep (``test_bad_input``: every table entry x
+argument x bad value of its kind), the cases listed in issue 14
+(``test_listed_case``), and a hypothesis sweep over random corruptions
+(``test_random_corruption``).  ``test_case_count`` runs last and prints how
+many cases were checked.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import re
+import resource
+import signal
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import rlviz
+import rlviz.clutch
+import rlviz.learners
+from rlviz import (
+    CARLA,
+    PGPE,
+    GaussianPG,
+    MultimodalPGPE,
+    WetClutchEnv,
+)
+
+COUNT = dict.fromkeys(["baseline", "sweep", "accept", "listed", "hypothesis"], 0)
+FINDINGS: list = []  # one line per case that did not hold, written out by test_case_count
+
+# Every case runs with at most this much more address space than the process has
+# when the module is imported, and is interrupted after this many seconds: a size
+# that is not refused up front fails fast with a MemoryError (or CaseTimeout)
+# instead of eating the machine.
+EXTRA_ADDRESS_SPACE = 1 << 30
+CASE_SECONDS = 2
+
+HUGE_COUNTS = (10**9, 10**30)
+# Counts of arguments that document no limit are kept below this bound in the
+# hypothesis sweep (a larger one could legitimately allocate a lot).
+SMALL_COUNT_BOUND = 64
+
+
+class CaseTimeout(Exception):
+    """Raised by the alarm when a case runs longer than CASE_SECONDS."""
+
+
+def _vm_bytes() -> int:
+    with open("/proc/self/status") as status:
+        for line in status:
+            if line.startswith("VmSize:"):
+                return int(line.split()[1]) * 1024
+    raise RuntimeError("no VmSize")
+
+
+def _on_alarm(signum, frame):
+    raise CaseTimeout(f"case ran longer than {CASE_SECONDS} s")
+
+
+def guarded_call(fn, kwargs, seconds=None):
+    """Call ``fn(**kwargs)`` under a memory limit and an alarm, every warning an error."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    limit = _vm_bytes() + EXTRA_ADDRESS_SPACE
+    if hard != resource.RLIM_INFINITY:
+        limit = min(limit, hard)
+    previous = signal.signal(signal.SIGALRM, _on_alarm)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+    signal.alarm(seconds or CASE_SECONDS)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            return fn(**kwargs)
+    finally:
+        signal.alarm(0)
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+        signal.signal(signal.SIGALRM, previous)
+
+
+# --------------------------------------------------------------------------------------
+# the outcome check
+# --------------------------------------------------------------------------------------
+
+def _non_finite(value, path="result", inf_ok=(), seen=None):
+    """Paths inside ``value`` holding NaN, inf or complex numbers.
+
+    +inf is allowed where a name in ``inf_ok`` appears in the path (documented:
+    the engagement time is inf where the clutch never engages).
+    """
+    seen = set() if seen is None else seen
+    if id(value) in seen:
+        return []
+    seen.add(id(value))
+    if value is None or isinstance(value, (str, bytes, bool, int, np.bool_, np.integer, type)):
+        return []
+    if callable(value) and not hasattr(value, "__dict__"):
+        return []
+    if isinstance(value, (float, complex, np.floating, np.complexfloating)):
+        value = np.asarray(value)
+    if isinstance(value, np.ndarray):
+        if value.dtype == object:
+            return [p for i, v in enumerate(value.ravel()) for p in _non_finite(v, f"{path}[{i}]", inf_ok, seen)]
+        if np.issubdtype(value.dtype, np.complexfloating):
+            return [f"{path} is complex"]
+        if np.issubdtype(value.dtype, np.floating):
+            inf_allowed = any(name in path for name in inf_ok)
+            bad = np.isnan(value) | (np.isneginf(value) if inf_allowed else ~np.isfinite(value))
+            if bad.any():
+                return [f"{path} has {int(bad.sum())} non-finite of {value.size}"]
+        return []
+    if isinstance(value, dict):
+        return [p for k, v in value.items() for p in _non_finite(v, f"{path}[{k!r}]", inf_ok, seen)]
+    if isinstance(value, (list, tuple)):
+        return [p for i, v in enumerate(value) for p in _non_finite(v, f"{path}[{i}]", inf_ok, seen)]
+    if dataclasses.is_dataclass(value):
+        return [p for f in dataclasses.fields(value)
+                for p in _non_finite(getattr(value, f.name), f"{path}.{f.name}", inf_ok, seen)]
+    if hasattr(value, "__dict__") and type(value).__module__.startswith("rlviz"):
+        return [p for k, v in vars(value).items() if not k.startswith("__")
+                for p in _non_finite(v, f"{path}.{k}", inf_ok, seen)]
+    return []
+
+
+def names_argument(message: str, names) -> bool:
+    return any(re.search(rf"(?<![A-Za-z0-9_]){re.escape(n)}(?![A-Za-z0-9_])", message) for n in names)
+
+
+def outcome(spec, arg, value, mode="either", part="sweep"):
+    COUNT[part] += 1
+    problem = _outcome(spec, arg, value, mode)
+    if problem is not None and part != "hypothesis":  # (hypothesis retries while shrinking)
+        FINDINGS.append(f"{spec.name}\t{arg}\t{_label(value)}\t{problem}")
+    return problem
+
+
+def _outcome(spec, arg, value, mode):
+    """Run one case; return None if it holds, else a one-line description of what happened.
+
+    ``mode`` "either": a clear error or a finite result; "error": only a clear error;
+    a number: only a finite result equal to it.
+    """
+    kwargs = spec.build()
+    kwargs[arg] = value
+    names = spec.aliases.get(arg, (arg,))
+    try:
+        result = guarded_call(spec.fn, kwargs)
+    except (ValueError, TypeError) as exc:
+        message = str(exc)
+        if names_argument(message, names):
+            return None
+        return f"unclear {type(exc).__name__}: {message[:160]}"
+    except Warning as exc:
+        return f"warning {type(exc).__name__}: {str(exc)[:160]}"
+    except BaseException as exc:  # noqa: BLE001 - any other outcome is the finding
+        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+            raise
+        return f"{type(exc).__name__}: {str(exc)[:160]}"
+    bad = _non_finite(result, inf_ok=spec.inf_ok)
+    if bad:
+        return "silently non-finite: " + "; ".join(bad[:3])
+    if mode == "error":
+        return f"accepted, returned {_label(result) if isinstance(result, np.ndarray) else type(result).__name__}"
+    if not isinstance(mode, str) and not np.allclose(np.asarray(result, dtype=float), mode):
+        return f"returned {result!r}, not {mode}"
+    return None
+
+
+def accepted(spec, arg, value):
+    """Run a case that must be accepted; return None if it gave a finite result."""
+    COUNT["accept"] += 1
+    kwargs = spec.build()
+    kwargs[arg] = value
+    try:
+        result = guarded_call(spec.fn, kwargs)
+    except BaseException as exc:  # noqa: BLE001
+        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+            raise
+        problem = f"refused with {type(exc).__name__}: {str(exc)[:160]}"
+        FINDINGS.append(f"{spec.name}\t{arg}\t{_label(value)}\tmust be accepted: {problem}")
+        return problem
+    bad = _non_finite(result, inf_ok=spec.inf_ok)
+    problem = ("non-finite: " + "; ".join(bad[:3])) if bad else None
+    if problem is not None:
+        FINDINGS.append(f"{spec.name}\t{arg}\t{_label(value)}\tmust be accepted: {problem}")
+    return problem
+
+
+# --------------------------------------------------------------------------------------
+# the table
+# --------------------------------------------------------------------------------------
+
+def rng():
+    return np.random.default_rng(0)
+
+
+def _walk():
+    return rlviz.walk_forward_mdp(2)
+
+
+def _walk_episodes():
+    return rlviz.sample_batch(_walk(), np.zeros((4, 2)), n_episodes=3, rng=rng())
+
+
+def _tabular_episodes():
+    return rlviz.two_trajectory_episodes()[0]
+
+
+def _objective():
+    return rlviz.learners.clutch_objective(gamma=0.5)
+
+
+def _bump(params):
+    r = np.exp(-4.0 * ((np.asarray(params) - 0.6) ** 2).sum(axis=1))
+    return np.ones(len(r)), np.full(len(r), 0.1), r
+
+
+def _clutch_evaluate(params):
+    t_e, v = rlviz.simulate_engagements(params)
+    return t_e, v, rlviz.engagement_return(t_e, v, gamma=0.5)
+
+
+def _env_step(action, n_params=4):
+    env = WetClutchEnv(n_params=n_params)
+    env.reset(seed=0)
+    return env.step(action)
+
+
+def _learner_update(learner, returns):
+    obj = {"pg": GaussianPG, "pgpe": PGPE, "mmpgpe": MultimodalPGPE, "carla": CARLA}[learner](2, n_runs=2)
+    obj.sample()
+    obj.update(returns)
+    return obj
+
+
+def _learner_sample(learner):
+    return learner.sample()
+
+
+@dataclass
+class Spec:
+    """A public function, a valid baseline call and the kinds of its corruptible arguments."""
+
+    name: str
+    fn: object
+    baseline: object  # a callable returning fresh kwargs (arrays are mutable)
+    kinds: dict
+    huge: tuple = ()  # counts that must be refused quickly when huge (10**9, 10**30)
+    inf_ok: tuple = ()  # result paths where +inf is documented (never engaged)
+    aliases: dict = field(default_factory=dict)
+    slow: bool = False
+
+    def build(self):
+        return self.baseline()
+
+
+def S(name, fn, kinds, baseline, **kw):
+    return Spec(name, fn, baseline, kinds, **kw)
+
+
+R4 = lambda: np.array([1.0, 0.0, 2.0, -1.0])  # noqa: E731
+V4 = lambda: np.array([0.5, 0.1, 0.3, 0.2])  # noqa: E731
+G = lambda: np.linspace(0.0, 1.0, 11)  # noqa: E731
+EP = ("episodes", "episode")
+ET = ("engagement_time",)
+
+SPECS = [
+    # --- returns ---
+    S("discounted_returns", rlviz.discounted_returns, {"rewards": "array", "gamma": "prob"},
+      lambda: dict(rewards=R4(), gamma=0.9)),
+    S("td_errors", rlviz.td_errors, {"rewards": "array", "values": "array", "gamma": "prob"},
+      lambda: dict(rewards=R4(), values=V4(), gamma=0.9)),
+    S("n_step_returns", rlviz.n_step_returns,
+      {"rewards": "array", "values": "array", "gamma": "prob", "n": "count"},
+      lambda: dict(rewards=R4(), values=V4(), gamma=0.9, n=2), huge=("n",)),
+    S("lambda_returns", rlviz.lambda_returns,
+      {"rewards": "array", "values": "array", "gamma": "prob", "lambda_": "prob"},
+      lambda: dict(rewards=R4(), values=V4(), gamma=0.9, lambda_=0.5)),
+    S("gae_advantages", rlviz.gae_advantages,
+      {"rewards": "array", "values": "array", "gamma": "prob", "lambda_": "prob"},
+      lambda: dict(rewards=R4(), values=V4(), gamma=0.9, lambda_=0.5)),
+    # --- value estimation ---
+    S("batch_monte_carlo_values", rlviz.batch_monte_carlo_values,
+      {"episodes": "episodes", "n_states": "count", "gamma": "prob"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, gamma=1.0), aliases={"episodes": EP}),
+    S("batch_td_values", rlviz.batch_td_values,
+      {"episodes": "episodes", "n_states": "count", "gamma": "prob", "tol": "pos",
+       "max_iterations": "count", "method": "choice"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, gamma=1.0), aliases={"episodes": EP}),
+    S("batch_td_values(refit)", rlviz.batch_td_values,
+      {"tol": "pos", "max_iterations": "count", "initial_values": "array"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, gamma=1.0, method="refit",
+                   initial_values=np.zeros(3))),
+    S("batch_n_step_values", rlviz.batch_n_step_values,
+      {"episodes": "episodes", "n_states": "count", "gamma": "prob", "n": "count", "tol": "pos"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, gamma=1.0, n=2), huge=("n",),
+      aliases={"episodes": EP}),
+    S("batch_n_step_values(refit)", rlviz.batch_n_step_values, {"tol": "pos", "n_refits": "count"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, gamma=1.0, n=2, method="refit")),
+    S("certainty_equivalence_values", rlviz.certainty_equivalence_values,
+      {"episodes": "episodes", "n_states": "count", "gamma": "prob"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, gamma=1.0), aliases={"episodes": EP}),
+    S("batch_td_weights", rlviz.batch_td_weights,
+      {"episodes": "episodes", "features": "array", "gamma": "prob", "tol": "pos"},
+      lambda: dict(episodes=_tabular_episodes(), features=np.eye(3), gamma=1.0), aliases={"episodes": EP}),
+    S("monte_carlo_dataset", rlviz.monte_carlo_dataset,
+      {"episodes": "episodes", "n_states": "count", "gamma": "prob"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, gamma=1.0), aliases={"episodes": EP}),
+    S("bootstrapped_dataset", rlviz.bootstrapped_dataset,
+      {"episodes": "episodes", "values": "array", "gamma": "prob", "n": "count"},
+      lambda: dict(episodes=_tabular_episodes(), values=np.array([5.0, 0.0, 1.0]), gamma=1.0, n=1),
+      huge=("n",), aliases={"episodes": EP}),
+    S("fit_tabular_values", rlviz.fit_tabular_values,
+      {"states": "index_array", "targets": "array", "n_states": "count"},
+      lambda: dict(states=np.array([0, 1, 1]), targets=np.array([1.0, 2.0, 4.0]), n_states=3)),
+    S("fit_linear_weights", rlviz.fit_linear_weights, {"inputs": "array", "targets": "array"},
+      lambda: dict(inputs=np.array([[1.0, 0.0], [1.0, 1.0]]), targets=np.array([1.0, 3.0]))),
+    S("td_prediction", rlviz.td_prediction,
+      {"episodes": "episodes", "n_states": "count", "gamma": "prob", "alpha": "prob", "n": "count",
+       "initial_values": "array"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, gamma=1.0, alpha=0.5, n=1,
+                   initial_values=np.zeros(3)), huge=("n",), aliases={"episodes": EP}),
+    S("bias_variance", rlviz.bias_variance, {"estimates": "array", "true_values": "array"},
+      lambda: dict(estimates=np.array([[1.0, 0.0], [3.0, 0.0]]), true_values=np.array([1.0, 0.0]))),
+    S("random_walk_rms_errors", rlviz.random_walk_rms_errors,
+      {"alpha": "prob", "n": "count", "n_runs": "count", "n_episodes": "count", "n_states": "count"},
+      lambda: dict(alpha=[0.1], n=[1], rng=rng(), n_runs=2, n_episodes=2, n_states=5)),
+    # --- MDPs and problems ---
+    S("state_values", rlviz.state_values, {"policy": "prob_array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.9)),
+    S("discounted_visitation", rlviz.discounted_visitation, {"policy": "prob_array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.9)),
+    S("sample_episodes", rlviz.sample_episodes,
+      {"policy": "prob_array", "n_episodes": "count", "max_steps": "count", "rng": "rng"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), n_episodes=2, rng=rng(), max_steps=50)),
+    S("random_walk_mdp", rlviz.random_walk_mdp, {"n_states": "count"}, lambda: dict(n_states=5)),
+    S("random_walk_true_values", rlviz.random_walk_true_values, {"n_states": "count"},
+      lambda: dict(n_states=5)),
+    S("effective_horizon", rlviz.effective_horizon, {"gamma": "prob"}, lambda: dict(gamma=0.9)),
+    S("instrument_mdp", rlviz.instrument_mdp, {"days": "count", "learn_probability": "prob"},
+      lambda: dict(days=5, learn_probability=0.1)),
+    S("near_far_mdp", rlviz.near_far_mdp, {"distance": "count", "near_reward": "real", "far_reward": "real"},
+      lambda: dict(distance=3)),
+    S("walk_forward_mdp", rlviz.walk_forward_mdp,
+      {"n_positions": "count", "p_step": "prob", "p_lunge": "prob", "effort": "real", "progress": "real"},
+      lambda: dict(n_positions=2)),
+    # --- policies, policy gradients, actor-critic ---
+    S("softmax_probabilities", rlviz.softmax_probabilities, {"theta": "array"},
+      lambda: dict(theta=np.zeros((3, 2)))),
+    S("softmax_log_prob", rlviz.softmax_log_prob,
+      {"theta": "array", "states": "index_array", "actions": "index_array"},
+      lambda: dict(theta=np.zeros((3, 2)), states=np.array([0, 2]), actions=np.array([1, 0]))),
+    S("linear_gaussian_log_prob", rlviz.linear_gaussian_log_prob,
+      {"weights": "array", "features": "array", "actions": "array", "sigma": "pos"},
+      lambda: dict(weights=np.array([0.5, -0.2]), features=np.array([[1.0, 0.0], [0.0, 1.0]]),
+                   actions=np.array([0.1, 0.2]), sigma=0.5)),
+    S("sample_linear_gaussian_actions", rlviz.sample_linear_gaussian_actions,
+      {"weights": "array", "features": "array", "sigma": "pos", "rng": "rng"},
+      lambda: dict(weights=np.array([0.5, -0.2]), features=np.array([[1.0, 0.0], [0.0, 1.0]]),
+                   sigma=0.5, rng=rng())),
+    S("policy_objective", rlviz.policy_objective, {"theta": "array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), theta=np.zeros((4, 2)), gamma=0.9)),
+    S("exact_policy_gradient", rlviz.exact_policy_gradient, {"theta": "array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), theta=np.zeros((4, 2)), gamma=0.9)),
+    S("reward_to_go_gradient", rlviz.reward_to_go_gradient, {"theta": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), gamma=0.9)),
+    S("td_advantage_gradient", rlviz.td_advantage_gradient,
+      {"theta": "array", "values": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), values=np.zeros(4), gamma=0.9)),
+    S("gae_advantage_gradient", rlviz.gae_advantage_gradient,
+      {"theta": "array", "values": "array", "gamma": "prob", "lambda_": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), values=np.zeros(4), gamma=0.9,
+                   lambda_=0.5)),
+    S("ascent_step", rlviz.ascent_step, {"theta": "array", "gradient": "array", "alpha": "nonneg"},
+      lambda: dict(theta=np.zeros(2), gradient=np.array([1.0, -2.0]), alpha=0.5)),
+    S("sample_batch", rlviz.sample_batch,
+      {"theta": "array", "n_episodes": "count", "max_steps": "count", "rng": "rng"},
+      lambda: dict(mdp=_walk(), theta=np.zeros((4, 2)), n_episodes=2, rng=rng(), max_steps=50)),
+    S("train_reinforce", rlviz.train_reinforce,
+      {"baseline": "flag", "gamma": "prob", "alpha": "pos", "n_episodes": "count", "n_iterations": "count"},
+      lambda: dict(mdp=_walk(), baseline=True, gamma=0.9, alpha=0.1, n_episodes=2, n_iterations=2, rng=rng())),
+    S("train_actor_critic", rlviz.train_actor_critic,
+      {"critic": "choice", "gamma": "prob", "alpha": "pos", "n_episodes": "count", "n_iterations": "count",
+       "n": "count"},
+      lambda: dict(mdp=_walk(), critic="monte_carlo", gamma=0.9, alpha=0.1, n_episodes=2, n_iterations=2,
+                   rng=rng())),
+    S("episodes_to_reach", rlviz.episodes_to_reach,
+      {"objective": "array", "episodes": "array", "target": "real"},
+      lambda: dict(objective=np.array([0.1, 0.5, 0.9]), episodes=np.array([2.0, 4.0, 6.0]), target=0.5)),
+    # --- the clutch ---
+    S("clutch_signal", rlviz.clutch_signal, {"params": "unit_array", "t": "array"},
+      lambda: dict(params=np.array([0.5, 0.5]), t=np.linspace(0.0, 1.0, 5))),
+    S("engagement_reward", rlviz.engagement_reward, {"v": "array", "c": "pos"},
+      lambda: dict(v=np.array([0.1, 0.0]), c=1e-3)),
+    S("engagement_return", rlviz.engagement_return,
+      {"t_e": "array", "v": "array", "gamma": "prob", "c": "pos"},
+      lambda: dict(t_e=np.array([1.0, 2.0]), v=np.array([0.1, 0.0]), gamma=0.5, c=1e-3)),
+    S("simulate_engagements", rlviz.simulate_engagements,
+      {"params": "unit_array", "return_traces": "flag", "trace_dt": "pos"},
+      lambda: dict(params=np.array([[0.5, 0.5]])), inf_ok=("result[0]",), huge=("trace_dt",)),
+    S("reward_landscape", rlviz.reward_landscape, {"gamma": "prob", "n_grid": "count", "c": "pos"},
+      lambda: dict(n_grid=5), inf_ok=ET, huge=("n_grid",)),
+    S("WetClutchEnv", WetClutchEnv, {"n_params": "count", "gamma": "prob", "c": "pos"},
+      lambda: dict(n_params=4)),
+    S("WetClutchEnv.step", _env_step, {"action": "unit_array"},
+      lambda: dict(action=np.full(4, 0.5)), inf_ok=("'t_e'",)),
+    # --- the learners ---
+    S("GaussianPG", GaussianPG,
+      {"n_params": "count", "n_runs": "count", "alpha": "pos", "alpha_sigma": "pos", "init_mean": "unit_array",
+       "init_sigma": "pos", "learn_sigma": "flag", "sigma_min": "pos", "sigma_max": "pos"},
+      lambda: dict(n_params=2, n_runs=2), huge=("n_runs",)),
+    S("PGPE", PGPE,
+      {"n_params": "count", "n_runs": "count", "alpha": "pos", "init_sigma": "pos", "sigma_min": "pos",
+       "sigma_max": "pos", "baseline_decay": "prob"},
+      lambda: dict(n_params=2, n_runs=2), huge=("n_runs",)),
+    S("MultimodalPGPE", MultimodalPGPE,
+      {"n_params": "count", "n_modes": "count", "n_runs": "count", "alpha": "pos", "alpha_weights": "pos",
+       "sigma_min": "pos", "sigma_max": "pos"},
+      lambda: dict(n_params=2, n_runs=2), huge=("n_runs", "n_modes")),
+    S("CARLA", CARLA,
+      {"n_params": "count", "n_runs": "count", "alpha": "pos", "lambda_": "pos", "n_grid": "count",
+       "memory": "count"},
+      lambda: dict(n_params=2, n_runs=2, n_grid=21, memory=10), huge=("n_runs", "n_grid", "memory")),
+    S("Learner.update", _learner_update, {"returns": "array"},
+      lambda: dict(learner="pgpe", returns=np.array([0.5, 0.2]))),
+    S("Learner.update(carla)", _learner_update, {"returns": "array"},
+      lambda: dict(learner="carla", returns=np.array([0.5, 0.2]))),
+    S("gaussian_pg_step", rlviz.learners.gaussian_pg_step,
+      {"mean": "unit_array", "sigma": "pos_array", "action": "array", "returns": "array", "baseline": "array",
+       "alpha": "pos", "alpha_sigma": "pos", "sigma_min": "pos", "sigma_max": "pos", "learn_sigma": "flag"},
+      lambda: dict(mean=np.full((1, 2), 0.5), sigma=np.full((1, 2), 0.1), action=np.full((1, 2), 0.55),
+                   returns=np.array([0.8]), baseline=np.array([0.3]))),
+    S("pgpe_symmetric_step", rlviz.learners.pgpe_symmetric_step,
+      {"mean": "unit_array", "sigma": "pos_array", "epsilon": "array", "r_t": "array", "r_s": "array",
+       "alpha": "pos", "alpha_sigma": "pos", "sigma_min": "pos", "sigma_max": "pos"},
+      lambda: dict(mean=np.full((1, 2), 0.5), sigma=np.full((1, 2), 0.1), epsilon=np.full((1, 2), 0.05),
+                   r_t=np.array([0.5]), r_s=np.array([0.2]))),
+    S("pgpe_normalised_returns", rlviz.learners.pgpe_normalised_returns,
+      {"r_plus": "array", "r_minus": "array", "baseline": "array", "best": "array"},
+      lambda: dict(r_plus=np.array([0.5]), r_minus=np.array([0.3]), baseline=np.array([0.2]),
+                   best=np.array([0.5]))),
+    S("mixture_pgpe_step", rlviz.learners.mixture_pgpe_step,
+      {"logits": "array", "means": "unit_array", "sigmas": "pos_array", "theta_plus": "array",
+       "theta_minus": "array", "r_t": "array", "r_s": "array", "alpha": "pos", "alpha_weights": "pos",
+       "sigma_min": "pos", "sigma_max": "pos"},
+      lambda: dict(logits=np.zeros((1, 2, 2)), means=np.full((1, 2, 2), 0.5), sigmas=np.full((1, 2, 2), 0.1),
+                   theta_plus=np.full((1, 2), 0.6), theta_minus=np.full((1, 2), 0.4), r_t=np.array([0.3]),
+                   r_s=np.array([0.1]))),
+    S("mixture_responsibilities", rlviz.learners.mixture_responsibilities,
+      {"theta": "array", "weights": "prob_array", "means": "array", "sigmas": "pos_array"},
+      lambda: dict(theta=np.array([0.5]), weights=np.array([[0.5, 0.5]]), means=np.array([[0.4, 0.6]]),
+                   sigmas=np.array([[0.1, 0.1]]))),
+    S("gaussian_log_likelihood_gradient", rlviz.learners.gaussian_log_likelihood_gradient,
+      {"action": "array", "mean": "array", "sigma": "pos_array"},
+      lambda: dict(action=np.array([0.5]), mean=np.array([0.4]), sigma=np.array([0.1]))),
+    S("carla_update", rlviz.learners.carla_update,
+      {"density": "pos_array", "grid": "array", "action": "unit_array", "beta": "prob_array", "alpha": "pos",
+       "lambda_": "pos"},
+      lambda: dict(density=np.ones((1, 11)), grid=G(), action=np.array([0.5]), beta=np.array([0.5]))),
+    S("carla_sample", rlviz.learners.carla_sample,
+      {"density": "pos_array", "grid": "array", "u": "prob_array"},
+      lambda: dict(density=np.ones((1, 11)), grid=G(), u=np.array([0.3]))),
+    S("carla_reinforcement", rlviz.learners.carla_reinforcement, {"returns": "array", "memory": "array"},
+      lambda: dict(returns=np.array([0.5]), memory=np.array([[0.1, 0.5, 0.9]]))),
+    S("signal_roughness", rlviz.learners.signal_roughness, {"signals": "array"},
+      lambda: dict(signals=np.linspace(0.0, 1.0, 20).reshape(2, 10))),
+    S("make_learner", rlviz.make_learner,
+      {"learner": "choice", "n_params": "count", "n_runs": "count"},
+      lambda: dict(learner="pgpe", n_params=2, n_runs=2), huge=("n_runs",)),
+    S("run_experiment", rlviz.run_experiment,
+      {"learner": "choice", "n_params": "count", "n_runs": "count", "n_epochs": "count", "gamma": "prob",
+       "seed": "seed", "snapshot_grid": "unit_array", "alpha": "pos"},
+      lambda: dict(learner="pgpe", n_runs=2, n_epochs=3, snapshot_epochs=[0, 2],
+                   snapshot_grid=np.linspace(0.0, 1.0, 5)), inf_ok=ET, huge=("n_runs", "n_epochs")),
+    S("run_experiment(carla)", rlviz.run_experiment, {"alpha": "pos", "lambda_": "pos", "n_grid": "count"},
+      lambda: dict(learner="carla", n_runs=2, n_epochs=3, n_grid=21), inf_ok=ET, huge=("n_grid",)),
+    S("train", rlviz.train, {"n_epochs": "count", "objective": "callable"},
+      lambda: dict(learner=PGPE(2, n_runs=2), objective=_objective(), n_epochs=3), inf_ok=ET, huge=("n_epochs",)),
+    # --- the reproduction ---
+    S("epochs_to_reach", rlviz.epochs_to_reach,
+      {"returns": "array", "target": "real", "window": "count"},
+      lambda: dict(returns=np.linspace(0.0, 1.0, 60).reshape(20, 3), target=0.5, window=5)),
+    S("box_statistics", rlviz.box_statistics, {"values": "array", "bin_size": "count"},
+      lambda: dict(values=np.linspace(0.0, 1.0, 60).reshape(20, 3), bin_size=5)),
+    S("final_medians", rlviz.final_medians,
+      {"engagement_time": "array", "velocity": "array", "returns": "array", "last": "count"},
+      lambda: dict(engagement_time=np.ones((20, 3)), velocity=np.full((20, 3), 0.1),
+                   returns=np.full((20, 3), 0.5), last=5)),
+    S("continue_in_four_params", rlviz.continue_in_four_params,
+      {"final_ad": "unit_array", "learner": "choice", "gamma": "prob", "n_epochs": "count", "seed": "seed"},
+      lambda: dict(final_ad=np.full((2, 2), 0.5), n_epochs=3), inf_ok=ET, huge=("n_epochs",)),
+    S("run_cmaes", rlviz.run_cmaes,
+      {"evaluate": "callable", "n_params": "count", "n_runs": "count", "n_epochs": "count", "x0": "prob",
+       "sigma0": "pos", "popsize": "count"},
+      lambda: dict(evaluate=_bump, n_runs=2, n_epochs=3), inf_ok=ET, huge=("n_runs", "n_epochs"), slow=True),
+]
+SPEC = {s.name: s for s in SPECS}
+
+
+# --------------------------------------------------------------------------------------
+# bad values by kind
+# --------------------------------------------------------------------------------------
+
+NAN, INF = float("nan"), float("inf")
+SCALAR_BAD = [NAN, INF, -INF, True, False, 1 + 2j, "0.5", None, np.array([0.5, 0.5]), [0.5]]
+BAD = {
+    "real": SCALAR_BAD + [1e308, -1e308],
+    "pos": SCALAR_BAD + [0.0, -1.0, -1e-300, 1e308],
+    "nonneg": SCALAR_BAD + [-1.0, 1e308],
+    "prob": SCALAR_BAD + [-0.1, 1.5, 1e308, -1e308],
+    "count": [0, -1, 2.5, NAN, INF, True, "3", None, 1 + 0j, np.array([2, 3]), np.array(2.5)],
+    "seed": [-1, 2.5, NAN, True, "0", 1 + 0j],
+    "flag": ["yes", None, 2, 1.5, "False"],
+    "choice": ["no such thing", None, 3, ""],
+    "rng": ["rng", 1.5, None],
+    "callable": [None, 3, "f"],
+}
+
+
+def _array_bad(base):
+    base = np.asarray(base, dtype=float)
+    out = []
+    for v in (NAN, INF, -INF, 1e308, -1e308):
+        a = base.copy()
+        a.flat[0] = v
+        out.append(a)
+    out += [np.full(base.shape, 1e308), base.astype(complex) + 1j, base.astype(str), None,
+            np.empty((0,) * max(base.ndim, 1)), np.array(0.5), base[..., np.newaxis],
+            base.reshape(-1)[:-1] if base.size > 1 else np.zeros(3), [[["x"]]]]
+    return out
+
+
+def _index_bad(base):
+    base = np.asarray(base)
+    out = []
+    for v in (-1, 10**9):
+        a = base.copy()
+        a.flat[0] = v
+        out.append(a)
+    out += [base + 0.5, np.array([NAN] * base.size), base.astype(bool), base.astype(str), None,
+            np.empty(0, dtype=int), base.astype(complex)]
+    return out
+
+
+def _extra_bad(kind, base):
+    base = np.asarray(base, dtype=float)
+    a, b = base.copy(), base.copy()
+    if kind in ("pos_array",):
+        a.flat[0], b.flat[0] = -1.0, 0.0
+        return [a, b]
+    if kind in ("unit_array", "prob_array"):
+        a.flat[0], b.flat[0] = -0.5, 1.5
+        return [a, b]
+    return []
+
+
+def bad_values(spec, arg):
+    kind = spec.kinds[arg]
+    if kind in BAD:
+        values = list(BAD[kind])
+        if kind == "count" and arg in spec.huge:
+            values += list(HUGE_COUNTS)
+        if kind == "pos" and arg in spec.huge:  # a step size: tiny means a huge allocation
+            values += [1e-9, 1e-300]
+        return values
+    base = spec.build().get(arg)
+    if kind == "index_array":
+        return _index_bad(base)
+    if kind == "episodes":
+        return _episodes_bad(base)
+    return _array_bad(base) + _extra_bad(kind, base)
+
+
+def _episodes_bad(base):
+    states, rewards = base[0]
+    out = []
+    for v in (NAN, INF, 1e308):
+        r = np.asarray(rewards, dtype=float).copy()
+        r[0] = v
+        out.append([(states, r)] + list(base[1:]))
+    out += [[(states, np.full(len(rewards), 1e308))] + list(base[1:]),
+            [(np.array([-1] + list(states[1:])), rewards)] + list(base[1:]),
+            [(states, np.asarray(rewards)[:-1])] + list(base[1:]),
+            [(states, np.asarray(rewards) + 1j)] + list(base[1:]),
+            [(np.asarray(states) + 0.5, rewards)] + list(base[1:]),
+            [], None, "episodes", [(states,)], [(states, rewards, rewards)]]
+    return out
+
+
+def _label(v):
+    if isinstance(v, np.ndarray):
+        flat = v.ravel()
+        head = ",".join(map(str, flat[:2])) + ("..." if flat.size > 2 else "")
+        return f"arr{v.dtype.kind}{list(v.shape)}[{head}]"
+    if isinstance(v, list) and len(v) > 1:
+        return f"list{len(v)}"
+    return repr(v)[:30]
+
+
+def _cases():
+    cases = []
+    for spec in SPECS:
+        for arg in spec.kinds:
+            for i, v in enumerate(bad_values(spec, arg)):
+                marks = [pytest.mark.slow] if spec.slow else []
+                cases.append(pytest.param(spec.name, arg, i, id=f"{spec.name}-{arg}-{i}:{_label(v)}",
+                                          marks=marks))
+    return cases
+
+
+CASES = _cases()
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _warm_up():
+    """Run every baseline once, outside the per-case alarm: lazy imports (scipy.signal, cma)
+    happen here, not inside a timed case."""
+    for spec in SPECS:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                spec.fn(**spec.build())
+        except Exception:  # noqa: BLE001 - test_baseline_call_is_valid_and_finite reports it
+            pass
+
+
+@pytest.mark.parametrize("name", [s.name for s in SPECS])
+def test_baseline_call_is_valid_and_finite(name):
+    spec = SPEC[name]
+    COUNT["baseline"] += 1
+    result = guarded_call(spec.fn, spec.build(), seconds=60)
+    assert not _non_finite(result, inf_ok=spec.inf_ok)
+    names = _signature_names(spec.fn)
+    assert names is None or set(spec.kinds) <= names
+
+
+def _signature_names(fn):
+    """The parameter names of ``fn``, or None if it takes ``**kwargs``."""
+    import inspect
+
+    parameters = inspect.signature(fn).parameters.values()
+    if any(p.kind is p.VAR_KEYWORD for p in parameters):
+        return None
+    return {p.name for p in parameters}
+
+
+@pytest.mark.parametrize(("name", "arg", "index"), CASES)
+def test_bad_input(name, arg, index):
+    spec = SPEC[name]
+    value = bad_values(spec, arg)[index]
+    problem = outcome(spec, arg, value)
+    assert problem is None, f"{name}({arg}={_label(value)}): {problem}"
+
+
+# --------------------------------------------------------------------------------------
+# counts given as numpy integers or integral 0-d arrays must be accepted
+# --------------------------------------------------------------------------------------
+
+ACCEPT = [(s.name, a) for s in SPECS for a, k in s.kinds.items()
+          if k == "count" and isinstance(s.build().get(a), int) and not isinstance(s.build().get(a), bool)]
+
+
+@pytest.mark.parametrize(("name", "arg"), ACCEPT, ids=[f"{n}-{a}" for n, a in ACCEPT])
+@pytest.mark.parametrize("wrap", [np.array, np.int64], ids=["0d-array", "np.int64"])
+def test_integral_counts_are_accepted(name, arg, wrap):
+    spec = SPEC[name]
+    value = wrap(spec.build()[arg])
+    problem = accepted(spec, arg, value)
+    assert problem is None, f"{name}({arg}={value!r}): {problem}"
+
+
+# --------------------------------------------------------------------------------------
+# the cases listed in issue 14 (one per line of its "Inputs" section)
+# --------------------------------------------------------------------------------------
+
+def _fresh(name, **overrides):
+    spec = SPEC[name]
+    return lambda: {**spec.build(), **overrides}
+
+
+# (function, argument, value, other overrides, mode): mode "error" needs a ValueError or
+# TypeError naming the argument; "either" also allows a finite result (the issue's
+# "compute these without overflow, or refuse"); a number is the finite result required.
+LISTED = [
+    # silent NaN or inf from finite input
+    ("discounted_returns", "rewards", np.full(4, 1e308),
+     dict(gamma=1.0, terminated=np.array([0, 1, 0, 1], bool)), "either"),
+    ("gae_advantages", "rewards", np.full(4, 1e308), dict(gamma=1.0, values=np.zeros(4)), "either"),
+    ("lambda_returns", "rewards", np.full(4, 1e308), dict(gamma=1.0, values=np.zeros(4), lambda_=1.0),
+     "either"),
+    ("batch_td_values", "episodes", [(np.array([1, 2, 3]), np.full(3, 1e308))], dict(n_states=5), "either"),
+    ("td_prediction", "episodes", [(np.array([1, 2, 3]), np.full(3, 1e308))],
+     dict(n_states=5, initial_values=None), "either"),
+    ("engagement_reward", "c", 1e308, dict(v=[1e308]), 0.5),
+    ("batch_monte_carlo_values", "episodes", [(np.array([1, 2, 3]), np.full(3, 1e308))], dict(n_states=5),
+     "either"),
+    ("run_experiment(carla)", "alpha", 1e308, dict(n_runs=3, n_epochs=200, n_grid=201), "either"),
+    # tol is not checked
+    ("batch_td_values(refit)", "tol", NAN, {}, "error"),
+    ("batch_td_values(refit)", "tol", -1.0, {}, "error"),
+    ("batch_td_values(refit)", "tol", "1e-9", {}, "error"),
+    ("batch_td_values(refit)", "tol", None, {}, "error"),
+    ("batch_td_values(refit)", "tol", INF, {}, "error"),
+    # unbounded allocations
+    ("simulate_engagements", "trace_dt", 1e-9, dict(return_traces=True), "error"),
+    ("reward_landscape", "n_grid", 10**6, {}, "error"),
+    ("CARLA", "n_grid", 10**9, {}, "error"),
+    ("run_experiment", "n_runs", 10**9, {}, "error"),
+    # complex input
+    ("discounted_returns", "rewards", [1 + 5j, 2], dict(gamma=1.0), "error"),
+    ("discounted_returns", "rewards", np.array([1 + 5j, 2]), dict(gamma=1.0), "error"),
+    ("simulate_engagements", "params", np.array([[0.5 + 1j, 0.5]]), {}, "error"),
+    ("WetClutchEnv.step", "action", np.full(4, 0.5 + 1j), {}, "error"),
+    # bools and loose types
+    ("td_prediction", "alpha", True, {}, "error"),
+    ("clutch_signal", "t", True, {}, "error"),
+    ("simulate_engagements", "return_traces", "yes", {}, "error"),
+    ("simulate_engagements", "return_traces", None, {}, "error"),
+    ("simulate_engagements", "return_traces", 2, {}, "error"),
+    ("WetClutchEnv", "n_params", 2.0, {}, "error"),
+    # errors that name the wrong argument
+    ("run_experiment", "snapshot_grid", [NAN, 1.0], {}, "error"),
+    ("continue_in_four_params", "final_ad", np.full((2, 2), 1.5), {}, "error"),
+    ("epochs_to_reach", "returns", np.full((100, 3), NAN), dict(target=0.5), "error"),
+    ("batch_monte_carlo_values", "episodes", [(np.array([0, 1]), np.array([1e308, 1e308]))],
+     dict(n_states=3), "either"),
+    ("run_cmaes", "n_params", 3, dict(evaluate=_clutch_evaluate), "error"),
+    ("run_cmaes", "evaluate", None, {}, "error"),
+    # huge n: n_step_returns accepts it, so must these (or all refuse it, clearly)
+    ("batch_n_step_values", "n", 10**30, {}, "either"),
+    ("td_prediction", "n", 10**30, {}, "either"),
+    ("n_step_returns", "n", 10**30, {}, "either"),
+    # the learners' public steps
+    ("gaussian_pg_step", "sigma", np.zeros((1, 2)), {}, "error"),
+    ("gaussian_pg_step", "sigma", np.full((1, 2), -0.1), {}, "error"),
+    ("gaussian_pg_step", "sigma_min", NAN, {}, "error"),
+    ("gaussian_pg_step", "sigma_min", 1.0, dict(sigma_max=0.5), "error"),
+    ("pgpe_symmetric_step", "sigma_max", NAN, {}, "error"),
+    ("carla_update", "density", np.zeros(11), dict(action=0.5, beta=0.0), "error"),
+    ("carla_update", "density", np.full((1, 11), -1.0), {}, "error"),
+    ("carla_update", "beta", np.array([-0.5]), {}, "error"),
+]
+# Fail on the code this test was written against (issue 14 lists them); strict, so
+# that each fix turns its entry into an XPASS failure: then delete the entry here.
+LISTED_FAILING_TODAY = {
+    0: "discounted_returns(rewards): warning RuntimeWarning: invalid value encountered in subtract",
+    1: "gae_advantages(rewards): silently non-finite: result has 1 non-finite of 4",
+    2: "lambda_returns(rewards): silently non-finite: result has 3 non-finite of 4",
+    3: "batch_td_values(episodes): warning RuntimeWarning: invalid value encountered in add",
+    4: "td_prediction(episodes): warning RuntimeWarning: invalid value encountered in add",
+    5: "engagement_reward(c): warning RuntimeWarning: overflow encountered in add",
+    6: "batch_monte_carlo_values(episodes): unclear ValueError: targets must be finite (no NaN or infinity);",
+    7: "run_experiment(carla)(alpha): warning RuntimeWarning: overflow encountered in reduce",
+    8: "batch_td_values(refit)(tol): CaseTimeout: case ran longer than 2 s",
+    9: "batch_td_values(refit)(tol): CaseTimeout: case ran longer than 2 s",
+    10: "batch_td_values(refit)(tol): unclear UFuncTypeError: ufunc 'less' did not contain a loop with",
+    11: "batch_td_values(refit)(tol): unclear TypeError: '<' not supported between instances of 'float",
+    12: "batch_td_values(refit)(tol): accepted, returned arrf[3][0.0,0.0...]",
+    13: "simulate_engagements(trace_dt): MemoryError: Unable to allocate 22.4 GiB for an array with shape",
+    14: "reward_landscape(n_grid): MemoryError: Unable to allocate 7.28 TiB for an array with shape",
+    15: "CARLA(n_grid): MemoryError: Unable to allocate 7.45 GiB for an array with shape",
+    16: "run_experiment(n_runs): CaseTimeout: case ran longer than 2 s",
+    18: "discounted_returns(rewards): warning ComplexWarning: Casting complex values to real discards",
+    19: "simulate_engagements(params): warning ComplexWarning: Casting complex values to real discards",
+    20: "WetClutchEnv.step(action): warning ComplexWarning: Casting complex values to real discards",
+    21: "td_prediction(alpha): accepted, returned arrf[3][0.0,1.0...]",
+    22: "clutch_signal(t): accepted, returned arrf[][0.30000000000000004]",
+    23: "simulate_engagements(return_traces): accepted, returned tuple",
+    24: "simulate_engagements(return_traces): accepted, returned tuple",
+    25: "simulate_engagements(return_traces): accepted, returned tuple",
+    26: "WetClutchEnv(n_params): accepted, returned WetClutchEnv",
+    27: "run_experiment(snapshot_grid): unclear ValueError: grid must be finite (no NaN or infinity); fo",
+    28: "continue_in_four_params(final_ad): unclear ValueError: init_mean must lie inside [0, 1]",
+    29: "epochs_to_reach(returns): unclear ValueError: values must be finite (no NaN or infinity);",
+    30: "batch_monte_carlo_values(episodes): unclear ValueError: targets must be finite (no NaN or infinity);",
+    31: "run_cmaes(n_params): unclear ValueError: params must be parameter vectors of length 4",
+    32: "run_cmaes(evaluate): unclear TypeError: 'NoneType' object is not callable",
+    33: "batch_n_step_values(n): OverflowError: Python int too large to convert to C long",
+    34: "td_prediction(n): OverflowError: Python int too large to convert to C long",
+    36: "gaussian_pg_step(sigma): warning RuntimeWarning: divide by zero encountered in divide",
+    37: "gaussian_pg_step(sigma): accepted, returned tuple",
+    38: "gaussian_pg_step(sigma_min): silently non-finite: result[1] has 2 non-finite of 2",
+    39: "gaussian_pg_step(sigma_min): accepted, returned tuple",
+    40: "pgpe_symmetric_step(sigma_max): silently non-finite: result[1] has 2 non-finite of 2",
+    41: "carla_update(density): warning RuntimeWarning: invalid value encountered in divide",
+    42: "carla_update(density): accepted, returned arrf[1, 11][1.0204083184778732,1.020408318477",
+    43: "carla_update(beta): accepted, returned arrf[1, 11][1.0204083184778732,1.020408318477",
+}
+
+# The issue's "too strict the other way": integral 0-d arrays for n, n_episodes, max_steps.
+LISTED_ACCEPT = [
+    ("n_step_returns", "n", np.array(2)),
+    ("td_prediction", "n", np.array(1)),
+    ("sample_episodes", "n_episodes", np.array(2)),
+    ("sample_episodes", "max_steps", np.array(50)),
+    ("sample_batch", "n_episodes", np.array(2)),
+]
+
+
+def _listed_params():
+    params = []
+    for i, (name, arg, value, extra, mode) in enumerate(LISTED):
+        cid = f"{i}-{name}-{arg}={_label(value)}"
+        marks = []
+        if i in LISTED_FAILING_TODAY:
+            marks.append(pytest.mark.xfail(strict=True, reason=LISTED_FAILING_TODAY[i]))
+        if SPEC[name].slow:
+            marks.append(pytest.mark.slow)
+        params.append(pytest.param(i, id=cid, marks=marks))
+    return params
+
+
+@pytest.mark.parametrize("index", _listed_params())
+def test_listed_case(index):
+    name, arg, value, extra, mode = LISTED[index]
+    spec = dataclasses.replace(SPEC[name], baseline=_fresh(name, **extra))
+    problem = outcome(spec, arg, value, mode=mode, part="listed")
+    assert problem is None, f"{name}({arg}={_label(value)}, {extra}): {problem}"
+
+
+@pytest.mark.parametrize(("name", "arg", "value"), LISTED_ACCEPT,
+                         ids=[f"{n}-{a}" for n, a, _ in LISTED_ACCEPT])
+def test_listed_integral_0d_counts_are_accepted(name, arg, value):
+    problem = accepted(SPEC[name], arg, value)
+    assert problem is None, f"{name}({arg}={value!r}): {problem}"
+
+
+# --------------------------------------------------------------------------------------
+# the hypothesis sweep: random corruptions of random arguments
+# --------------------------------------------------------------------------------------
+
+FAST_SPECS = [s for s in SPECS if not s.slow]
+SPECIALS = [NAN, INF, -INF, 1e308, -1e308, 1e300, -0.0, 5e-324]
+
+
+@st.composite
+def corruption(draw):
+    spec = draw(st.sampled_from(FAST_SPECS))
+    arg = draw(st.sampled_from(sorted(spec.kinds)))
+    kind = spec.kinds[arg]
+    base = spec.build().get(arg)
+    if kind in ("count", "seed"):
+        bound = 10**40 if arg in spec.huge else SMALL_COUNT_BOUND
+        value = draw(st.one_of(st.integers(-bound, bound), st.floats(), st.booleans(), st.none(),
+                               st.text(max_size=3), st.complex_numbers(max_magnitude=10)))
+    elif kind in ("real", "pos", "nonneg", "prob"):
+        value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),
+                               st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers()))
+    elif kind in ("flag", "choice", "rng", "callable"):
+        value = draw(st.one_of(st.none(), st.integers(-3, 3), st.floats(), st.text(max_size=4)))
+    elif kind == "episodes":
+        states, rewards = base[0]
+        r = np.asarray(rewards, dtype=float).copy()
+        r[draw(st.integers(0, len(r) - 1))] = draw(st.one_of(st.sampled_from(SPECIALS), st.floats()))
+        value = [(states, r)] + list(base[1:])
+    elif kind == "index_array":
+        a = np.asarray(base).copy()
+        a[draw(st.integers(0, a.size - 1))] = draw(st.integers(-10**6, 10**6))
+        value = a
+    else:
+        a = np.asarray(base, dtype=float)
+        how = draw(st.sampled_from(["element", "scale", "reshape"]))
+        if how == "element":
+            a = a.copy()
+            a.flat[draw(st.integers(0, a.size - 1))] = draw(st.one_of(st.sampled_from(SPECIALS), st.floats()))
+        elif how == "scale":
+            with np.errstate(all="ignore"):  # building the case is not under test
+                    a = a * draw(st.sampled_from([1e308, -1e308, 1e200, 0.0, -1.0, 1e-308]))
+        else:
+            shape = draw(st.lists(st.integers(0, 4), min_size=0, max_size=3))
+            a = np.resize(a, shape) if a.size else np.zeros(shape)
+        value = a
+    return spec, arg, value
+
+
+@settings(max_examples=400, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(case=corruption())
+def test_random_corruption(case):
+    spec, arg, value = case
+    problem = outcome(spec, arg, value, part="hypothesis")
+    assert problem is None, f"{spec.name}({arg}={_label(value)}): {problem}"
+
+
+def test_case_count(capsys):
+    """Runs last: print how many cases this module checked and how many did not hold.
+
+    With ``RLVIZ_BAD_INPUTS_REPORT=path`` the cases that did not hold are also
+    written there, one per line (function, argument, value, outcome; tab-separated).
+    """
+    total = sum(COUNT.values())
+    parts = ", ".join(f"{n} {k}" for k, n in COUNT.items())
+    with capsys.disabled():
+        print(f"\n[test_bad_inputs] {total} cases checked ({parts}); "
+              f"{len(FINDINGS)} outside hypothesis did not hold")
+    path = os.environ.get("RLVIZ_BAD_INPUTS_REPORT")
+    if path:
+        with open(path, "w") as report:
+            report.write("".join(line + "\n" for line in FINDINGS))
+    assert total > 0
+
+
+# Functions whose sizes have no documented limit: their counts are swept only up to
+# SMALL_COUNT_BOUND in the hypothesis sweep, never with HUGE_COUNTS.
+NO_DOCUMENTED_LIMIT = sorted({f"{s.name}.{a}" for s in SPECS for a, k in s.kinds.items()
+                              if k == "count" and a not in s.huge})
+assert math.isfinite(CASE_SECONDS)
