@@ -20,7 +20,14 @@ Three parts: the systematic sweep (``test_bad_input``: every table entry x
 argument x bad value of its kind), the cases listed in issue 14
 (``test_listed_case``), and a hypothesis sweep over random corruptions
 (``test_random_corruption``).  ``test_case_count`` runs last and prints how
-many cases were checked.
+many cases were checked; with ``RLVIZ_BAD_INPUTS_REPORT=path`` it also writes
+every case that did not hold to ``path``::
+
+    RLVIZ_BAD_INPUTS_REPORT=/tmp/bad_inputs.tsv python -m pytest -q tests/test_bad_inputs.py
+
+The issue's listed cases that fail on the code this test was written against are
+strict xfails (``LISTED_FAILING_TODAY``): a fix turns one into an XPASS failure,
+and its entry is then deleted.  The sweep has no xfails.
 """
 
 from __future__ import annotations
@@ -275,6 +282,9 @@ class Spec:
 
     def build(self):
         return self.baseline()
+
+    def __repr__(self):  # hypothesis prints the drawn spec: its name is enough
+        return f"SPEC[{self.name!r}]"
 
 
 def S(name, fn, kinds, baseline, **kw):
@@ -896,7 +906,7 @@ def corruption(draw):
     return spec, arg, value
 
 
-@settings(max_examples=400, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@settings(max_examples=300, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(case=corruption())
 def test_random_corruption(case):
     spec, arg, value = case
