@@ -99,7 +99,10 @@ def guarded_call(fn, kwargs, seconds=None):
     resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
     signal.alarm(seconds or CASE_SECONDS)
     try:
-        with warnings.catch_warnings():
+        # numpy's default error handling for every case: a case interrupted by the
+        # alarm inside a library that changes np.seterr must not leak into the next.
+        with warnings.catch_warnings(), np.errstate(divide="warn", over="warn", under="ignore",
+                                                    invalid="warn"):
             warnings.simplefilter("error")
             return fn(**kwargs)
     finally:
