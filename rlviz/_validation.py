@@ -367,7 +367,10 @@ def as_epochs_by_runs(x, name: str, *, finite: bool = True) -> np.ndarray:
     """Return ``x`` as an ``(n_epochs, n_runs)`` float array (time on axis 0, one column per run).
 
     With ``finite=False``, infinities are allowed (an engagement time of ``inf``
-    marks an engagement that never happened) but NaN is not.
+    marks an engagement that never happened) but NaN is not.  There must be at
+    least one epoch and one run, and finite entries of magnitude above
+    :data:`MAX_RETURN` (1e100) are refused: a mean or running sum of them could
+    overflow.
 
     Examples
     --------
@@ -378,13 +381,20 @@ def as_epochs_by_runs(x, name: str, *, finite: bool = True) -> np.ndarray:
         ...
     ValueError: returns must have shape (n_epochs, n_runs); got shape (2,)
     """
+    refuse_bool_or_complex(x, name)
     arr = as_numeric_array(x, name)
     if arr.ndim != 2:
         raise ValueError(f"{name} must have shape (n_epochs, n_runs); got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"{name} must hold at least one epoch and one run; got shape {arr.shape}")
     if finite:
-        return as_finite_array(arr, name)
-    if np.isnan(arr).any():
+        arr = as_finite_array(arr, name)
+    elif np.isnan(arr).any():
         raise ValueError(f"{name} must not contain NaN")
+    huge = np.isfinite(arr) & (np.abs(arr) > MAX_RETURN)
+    if huge.any():
+        raise ValueError(f"{name} must lie within [-{MAX_RETURN:g}, {MAX_RETURN:g}] where finite; found "
+                         f"{int(huge.sum())} value(s) outside")
     return arr
 
 
@@ -417,7 +427,7 @@ def as_positive_array(x, name: str, **kwargs) -> np.ndarray:
         ...
     ValueError: sigma must be > 0 everywhere; found 1 value(s) <= 0
     """
-    arr = as_finite_array(x, name, **kwargs)
+    arr = as_real_array(x, name, **kwargs)
     bad = arr <= 0
     if bad.any():
         raise ValueError(f"{name} must be > 0 everywhere; found {int(bad.sum())} value(s) <= 0")
@@ -438,3 +448,69 @@ def check_at_most(x, name: str, maximum: float) -> float:
     if value > maximum:
         raise ValueError(f"{name} must be at most {maximum:g}; got {value:g}")
     return value
+
+
+# ----------------------------------------------------------------------------
+# Magnitude limits of the clutch learners' public step functions.  The clutch's
+# parameters live in [0, 1] and its returns in [0, 1]; these ranges are many
+# orders of magnitude wider, yet narrow enough that no product or power the
+# updates form (a deviation over sigma cubed, a return times a score) can
+# overflow a float, so an input outside them is refused instead of coming back
+# as inf or NaN.
+# ----------------------------------------------------------------------------
+
+#: Largest magnitude of a mean, action, parameter, grid point, logit or sigma.
+MAX_PARAMETER = 1e6
+#: Smallest sigma (or CARLA bell width lambda_) a public step function accepts.
+MIN_SIGMA = 1e-50
+#: Largest magnitude of a return, baseline, reward memory or density value.
+MAX_RETURN = 1e100
+#: Largest learning rate a public step function accepts.
+MAX_RATE = 1e6
+
+
+def as_bounded_array(x, name: str, bound: float, **kwargs) -> np.ndarray:
+    """:func:`as_real_array`, and every entry within ``[-bound, bound]`` (a documented range).
+
+    Examples
+    --------
+    >>> as_bounded_array([0.5, 1e308], "mean", MAX_PARAMETER)
+    Traceback (most recent call last):
+        ...
+    ValueError: mean must lie within [-1e+06, 1e+06]; found 1 value(s) outside
+    """
+    arr = as_real_array(x, name, **kwargs)
+    outside = np.abs(arr) > bound
+    if outside.any():
+        raise ValueError(f"{name} must lie within [-{bound:g}, {bound:g}]; found {int(outside.sum())} "
+                         "value(s) outside")
+    return arr
+
+
+def as_sigma_array(x, name: str, **kwargs) -> np.ndarray:
+    """:func:`as_positive_array` within ``[MIN_SIGMA, MAX_PARAMETER]`` (a standard deviation or width).
+
+    Examples
+    --------
+    >>> as_sigma_array([[1e-300, 0.2]], "sigma")
+    Traceback (most recent call last):
+        ...
+    ValueError: sigma must lie within [1e-50, 1e+06]; found 1 value(s) outside
+    """
+    arr = as_positive_array(x, name, **kwargs)
+    outside = (arr < MIN_SIGMA) | (arr > MAX_PARAMETER)
+    if outside.any():
+        raise ValueError(f"{name} must lie within [{MIN_SIGMA:g}, {MAX_PARAMETER:g}]; found "
+                         f"{int(outside.sum())} value(s) outside")
+    return arr
+
+
+def check_rate(x, name: str) -> float:
+    """A learning rate: finite, > 0 and at most :data:`MAX_RATE`.
+
+    Examples
+    --------
+    >>> check_rate(0.4, "alpha")
+    0.4
+    """
+    return check_at_most(check_positive(x, name), name, MAX_RATE)

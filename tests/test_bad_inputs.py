@@ -245,12 +245,7 @@ def _objective():
 
 def _bump(params):
     r = np.exp(-4.0 * ((np.asarray(params) - 0.6) ** 2).sum(axis=1))
-    return np.ones(len(r)), np.full(len(r), 0.1), r
-
-
-def _clutch_evaluate(params):
-    t_e, v = rlviz.simulate_engagements(params)
-    return t_e, v, rlviz.engagement_return(t_e, v, gamma=0.5)
+    return {"returns": r, "engagement_time": np.ones(len(r)), "velocity": np.full(len(r), 0.1)}
 
 
 def _env_step(action, n_params=4):
@@ -511,7 +506,7 @@ SPECS = [
     S("run_experiment(carla)", rlviz.run_experiment, {"alpha": "pos", "lambda_": "pos", "n_grid": "count"},
       lambda: dict(learner="carla", n_runs=2, n_epochs=3, n_grid=21), inf_ok=ET, huge=("n_grid",)),
     S("train", rlviz.train, {"n_epochs": "count", "objective": "callable"},
-      lambda: dict(learner=PGPE(2, n_runs=2), objective=_objective(), n_epochs=3), inf_ok=ET, huge=("n_epochs",)),
+      lambda: dict(learners=PGPE(2, n_runs=2), objective=_objective(), n_epochs=3), inf_ok=ET, huge=("n_epochs",)),
     # --- the reproduction ---
     S("epochs_to_reach", rlviz.epochs_to_reach,
       {"returns": "array", "target": "real", "window": "count"},
@@ -526,9 +521,9 @@ SPECS = [
       {"final_ad": "unit_array", "learner": "choice", "gamma": "prob", "n_epochs": "count", "seed": "seed"},
       lambda: dict(final_ad=np.full((2, 2), 0.5), n_epochs=3), inf_ok=ET, huge=("n_epochs",)),
     S("run_cmaes", rlviz.run_cmaes,
-      {"evaluate": "callable", "n_params": "count", "n_runs": "count", "n_epochs": "count", "x0": "prob",
+      {"objective": "callable", "n_params": "count", "n_runs": "count", "n_epochs": "count", "x0": "prob",
        "sigma0": "pos", "popsize": "count"},
-      lambda: dict(evaluate=_bump, n_runs=2, n_epochs=3), inf_ok=ET, huge=("n_runs", "n_epochs"), slow=True),
+      lambda: dict(objective=_bump, n_runs=2, n_epochs=3), inf_ok=ET, huge=("n_runs", "n_epochs"), slow=True),
 ]
 SPEC = {s.name: s for s in SPECS}
 
@@ -760,8 +755,8 @@ LISTED = [
     ("epochs_to_reach", "returns", np.full((100, 3), NAN), dict(target=0.5), "error"),
     ("batch_monte_carlo_values", "episodes", [(np.array([0, 1]), np.array([1e308, 1e308]))],
      dict(n_states=3), "either"),
-    ("run_cmaes", "n_params", 3, dict(evaluate=_clutch_evaluate), "error"),
-    ("run_cmaes", "evaluate", None, {}, "error"),
+    ("run_cmaes", "n_params", 3, dict(objective=_objective()), "error"),
+    ("run_cmaes", "objective", None, {}, "error"),
     # huge n: n_step_returns accepts it, so must these (or all refuse it, clearly)
     ("batch_n_step_values", "n", 10**30, {}, "either"),
     ("td_prediction", "n", 10**30, {}, "either"),
@@ -779,48 +774,12 @@ LISTED = [
 # Fail on the code this test was written against (issue 14 lists them); strict, so
 # that each fix turns its entry into an XPASS failure: then delete the entry here.
 LISTED_FAILING_TODAY = {
-    0: "discounted_returns(rewards): warning RuntimeWarning: invalid value encountered in subtract",
-    1: "gae_advantages(rewards): silently non-finite: result has 1 non-finite of 4",
-    2: "lambda_returns(rewards): silently non-finite: result has 3 non-finite of 4",
     3: "batch_td_values(episodes): warning RuntimeWarning: invalid value encountered in add",
     4: "td_prediction(episodes): warning RuntimeWarning: invalid value encountered in add",
-    5: "engagement_reward(c): warning RuntimeWarning: overflow encountered in add",
     6: "batch_monte_carlo_values(episodes): unclear ValueError: targets must be finite (no NaN or infinity);",
-    7: "run_experiment(carla)(alpha): warning RuntimeWarning: overflow encountered in reduce",
-    8: "batch_td_values(refit)(tol): CaseTimeout: case ran longer than 2 s",
-    9: "batch_td_values(refit)(tol): CaseTimeout: case ran longer than 2 s",
-    10: "batch_td_values(refit)(tol): unclear UFuncTypeError: ufunc 'less' did not contain a loop with",
-    11: "batch_td_values(refit)(tol): unclear TypeError: '<' not supported between instances of 'float",
-    12: "batch_td_values(refit)(tol): accepted, returned arrf[3][0.0,0.0...]",
-    13: "simulate_engagements(trace_dt): MemoryError: Unable to allocate 22.4 GiB for an array with shape",
-    14: "reward_landscape(n_grid): MemoryError: Unable to allocate 7.28 TiB for an array with shape",
-    15: "CARLA(n_grid): MemoryError: Unable to allocate 7.45 GiB for an array with shape",
-    16: "run_experiment(n_runs): CaseTimeout: case ran longer than 2 s",
-    18: "discounted_returns(rewards): warning ComplexWarning: Casting complex values to real discards",
-    19: "simulate_engagements(params): warning ComplexWarning: Casting complex values to real discards",
     20: "WetClutchEnv.step(action): warning ComplexWarning: Casting complex values to real discards",
-    21: "td_prediction(alpha): accepted, returned arrf[3][0.0,1.0...]",
-    22: "clutch_signal(t): accepted, returned arrf[][0.30000000000000004]",
-    23: "simulate_engagements(return_traces): accepted, returned tuple",
-    24: "simulate_engagements(return_traces): accepted, returned tuple",
-    25: "simulate_engagements(return_traces): accepted, returned tuple",
     26: "WetClutchEnv(n_params): accepted, returned WetClutchEnv",
-    27: "run_experiment(snapshot_grid): unclear ValueError: grid must be finite (no NaN or infinity); fo",
-    28: "continue_in_four_params(final_ad): unclear ValueError: init_mean must lie inside [0, 1]",
-    29: "epochs_to_reach(returns): unclear ValueError: values must be finite (no NaN or infinity);",
     30: "batch_monte_carlo_values(episodes): unclear ValueError: targets must be finite (no NaN or infinity);",
-    31: "run_cmaes(n_params): unclear ValueError: params must be parameter vectors of length 4",
-    32: "run_cmaes(evaluate): unclear TypeError: 'NoneType' object is not callable",
-    33: "batch_n_step_values(n): OverflowError: Python int too large to convert to C long",
-    34: "td_prediction(n): OverflowError: Python int too large to convert to C long",
-    36: "gaussian_pg_step(sigma): warning RuntimeWarning: divide by zero encountered in divide",
-    37: "gaussian_pg_step(sigma): accepted, returned tuple",
-    38: "gaussian_pg_step(sigma_min): silently non-finite: result[1] has 2 non-finite of 2",
-    39: "gaussian_pg_step(sigma_min): accepted, returned tuple",
-    40: "pgpe_symmetric_step(sigma_max): silently non-finite: result[1] has 2 non-finite of 2",
-    41: "carla_update(density): warning RuntimeWarning: invalid value encountered in divide",
-    42: "carla_update(density): accepted, returned arrf[1, 11][1.0204083184778732,1.020408318477",
-    43: "carla_update(beta): accepted, returned arrf[1, 11][1.0204083184778732,1.020408318477",
 }
 
 # The issue's "too strict the other way": integral 0-d arrays for n, n_episodes, max_steps.
@@ -876,8 +835,13 @@ def corruption(draw):
     kind = spec.kinds[arg]
     base = spec.build().get(arg)
     if kind in ("count", "seed"):
-        bound = 10**40 if arg in spec.huge else SMALL_COUNT_BOUND
-        value = draw(st.one_of(st.integers(-bound, bound), st.floats(), st.booleans(), st.none(),
+        # A count with a documented limit is drawn small or far beyond any limit: sizes in
+        # between (e.g. 2000 epochs, the paper's) are valid work that may take longer than
+        # CASE_SECONDS, which says nothing about bad input; HUGE_COUNTS and the limits'
+        # own tests cover the refusal.
+        integers = (st.one_of(st.integers(-10**40, SMALL_COUNT_BOUND), st.integers(10**9, 10**40))
+                    if arg in spec.huge else st.integers(-SMALL_COUNT_BOUND, SMALL_COUNT_BOUND))
+        value = draw(st.one_of(integers, st.floats(), st.booleans(), st.none(),
                                st.text(max_size=3), st.complex_numbers(max_magnitude=10)))
     elif kind in ("real", "pos", "nonneg", "prob"):
         value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),

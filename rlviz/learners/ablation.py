@@ -35,8 +35,8 @@ import dataclasses
 
 import numpy as np
 
-from rlviz._validation import (as_finite_array, check_positive, check_positive_int,
-                               check_probability)
+from rlviz._validation import (as_count, as_real_array, check_positive, check_probability,
+                               check_sigma_bounds)
 from rlviz.learners.base import Learner
 from rlviz.learners.gaussian_pg import _normal_pdf
 
@@ -119,7 +119,7 @@ class IngredientPG(Learner):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
-        self.sigma_min, self.sigma_max = self._check_sigma_bounds(sigma_min, sigma_max)
+        self.sigma_min, self.sigma_max = check_sigma_bounds(sigma_min, sigma_max)
         if sigma_rule not in _SIGMA_RULES:
             raise ValueError(f"sigma_rule must be one of {_SIGMA_RULES}; got {sigma_rule!r}")
         for flag, name in ((moving_baseline, "moving_baseline"), (normalise, "normalise"),
@@ -266,7 +266,7 @@ def clutch_returns(learner: Learner, *, n_epochs: int, gamma: float = 0.5) -> np
 
     if not isinstance(learner, Learner):
         raise TypeError(f"learner must be a rlviz.learners Learner, not {type(learner).__name__}")
-    n_epochs = check_positive_int(n_epochs, "n_epochs")
+    n_epochs = as_count(n_epochs, "n_epochs")
     gamma = check_probability(gamma, "gamma")
     returns = np.empty((n_epochs, learner.n_runs))
     for epoch in range(n_epochs):
@@ -337,17 +337,17 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
     >>> s["x"]["epochs"], round(s["x"]["final"], 3)
     (51.0, 0.955)
     """
-    block = check_positive_int(block, "block")
-    for value, name in ((check_positive_int(last, "last"), "last"),
-                        (check_positive_int(window, "window"), "window")):
+    block = as_count(block, "block")
+    for value, name in ((as_count(last, "last"), "last"),
+                        (as_count(window, "window"), "window")):
         if value % block:
             raise ValueError(f"{name} must be a multiple of block = {block}; got {value}")
-    n_boot = check_positive_int(n_boot, "n_boot")
+    n_boot = as_count(n_boot, "n_boot")
     level = check_probability(level, "level", open_low=True, open_high=True)
     rng = np.random.default_rng(seed)
     out = {}
     for label, returns in table.items():
-        returns = as_finite_array(returns, f"table[{label!r}]", ndim_min=2, ndim_max=2)
+        returns = as_real_array(returns, f"table[{label!r}]", ndim_min=2, ndim_max=2)
         n_rows, n_runs = returns.shape
         n_epochs = n_rows * block
         per_run_curve = _trailing_mean(returns, window // block)
@@ -403,8 +403,8 @@ def block_means(returns, block: int = BLOCK) -> np.ndarray:
     >>> block_means(np.arange(20.0)[:, None]).ravel().tolist()
     [4.5, 14.5]
     """
-    returns = as_finite_array(returns, "returns", ndim_min=2, ndim_max=2)
-    block = check_positive_int(block, "block")
+    returns = as_real_array(returns, "returns", ndim_min=2, ndim_max=2)
+    block = as_count(block, "block")
     n = returns.shape[0] // block
     return returns[:n * block].reshape(n, block, returns.shape[1]).mean(axis=1)
 

@@ -33,7 +33,7 @@ import numbers
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int
+from rlviz._validation import as_real_array, as_count
 
 __all__ = ["MAX_RUNS", "Learner", "RunStreams"]
 
@@ -54,7 +54,7 @@ _BLOCK_EPOCHS = 256
 
 
 def _check_n_runs(n_runs) -> int:
-    n_runs = check_positive_int(n_runs, "n_runs")
+    n_runs = as_count(n_runs, "n_runs")
     if n_runs > MAX_RUNS:
         raise ValueError(f"n_runs must be at most {MAX_RUNS} (rlviz.learners.base.MAX_RUNS); got {n_runs}")
     return n_runs
@@ -160,7 +160,7 @@ class Learner(abc.ABC):
     title: str = ""
 
     def __init__(self, n_params: int = 2, *, n_runs: int = 1, seed=0):
-        self.n_params = check_positive_int(n_params, "n_params")
+        self.n_params = as_count(n_params, "n_params")
         self.n_runs = _check_n_runs(n_runs)
         self._streams = RunStreams(seed, self.n_runs, kinds=self._stream_kinds + ("init",))
         self._pending: np.ndarray | None = None
@@ -183,7 +183,7 @@ class Learner(abc.ABC):
             if init_mean != "random":
                 raise ValueError(f"init_mean must be a number, an array or 'random'; got {init_mean!r}")
             return self._streams.draw("init", int(np.prod(tail))).reshape(shape)
-        init = as_finite_array(init_mean, "init_mean", ndim_max=len(shape))
+        init = as_real_array(init_mean, "init_mean", ndim_max=len(shape))
         try:
             values = np.broadcast_to(init, shape)
         except ValueError:
@@ -219,7 +219,7 @@ class Learner(abc.ABC):
         self.epoch += 1
 
     def _check_returns(self, returns) -> np.ndarray:
-        returns = as_finite_array(returns, "returns", ndim_min=1, ndim_max=1)
+        returns = as_real_array(returns, "returns", ndim_min=1, ndim_max=1)
         if returns.shape != (self.n_runs,):
             raise ValueError(
                 f"returns must have shape (n_runs,) = ({self.n_runs},), one return per run; "
@@ -229,7 +229,7 @@ class Learner(abc.ABC):
 
     @staticmethod
     def _check_grid(grid) -> np.ndarray:
-        grid = as_finite_array(grid, "grid", ndim_min=1, ndim_max=1)
+        grid = as_real_array(grid, "grid", ndim_min=1, ndim_max=1)
         if grid.size < 2:
             raise ValueError(f"grid must have at least 2 points; got {grid.size}")
         return grid

@@ -30,13 +30,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_at_most, check_positive, check_positive_int
-from rlviz.learners.base import Learner, _check_per_run
+from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, MIN_SIGMA, as_bounded_array, as_count, as_real_array,
+                               check_at_most, check_positive)
+from rlviz.learners.base import Learner
 
-__all__ = ["CARLA", "MAX_ALPHA", "MAX_GRID", "carla_reinforcement", "carla_update", "carla_sample"]
+__all__ = ["CARLA", "MAX_ALPHA", "MAX_GRID", "MAX_MEMORY", "carla_reinforcement", "carla_update", "carla_sample"]
 
 #: The most grid points a CARLA density holds (its memory is n_runs x n_params x n_grid floats).
 MAX_GRID = 100_001
+#: The most rewards each run of a CARLA remembers (its memory is n_runs x memory floats).
+MAX_MEMORY = 100_000
 #: The largest bell height: a bell 10^6 times the uniform density already replaces the density in one
 #: update; far larger ones overflow (a NaN density).
 MAX_ALPHA = 1e6
@@ -50,7 +53,9 @@ def carla_reinforcement(returns, memory):
     returns : (n_runs,) array_like
         This epoch's reward :math:`r_t` of each run.
     memory : (n_runs, n) array_like
-        The rewards remembered for the comparison, this epoch's included.
+        The rewards remembered for the comparison, this epoch's included
+        (``n >= 1``).  Rewards and memory are at most ``MAX_RETURN`` (1e100,
+        :mod:`rlviz._validation`) in magnitude.
 
     Returns
     -------
@@ -74,10 +79,17 @@ def carla_reinforcement(returns, memory):
     >>> carla_reinforcement([0.4, 0.1], [[0.0, 0.2, 0.4], [0.0, 0.2, 0.1]]).tolist()
     [1.0, 0.0]
     """
-    returns = as_finite_array(returns, "returns", ndim_min=1, ndim_max=1)
-    memory = as_finite_array(memory, "memory", ndim_min=2, ndim_max=2)
-    _check_per_run(returns, "returns", memory.shape[0])
-    return _reinforcement(returns, memory)
+    returns = as_bounded_array(returns, "returns", MAX_RETURN, ndim_min=1, ndim_max=1)
+    memory = as_bounded_array(memory, "memory", MAX_RETURN, ndim_min=2, ndim_max=2)
+    if memory.shape[1] == 0:
+        raise ValueError(f"memory must hold at least one reward per run; got shape {memory.shape}")
+    if returns.shape != memory.shape[:1]:
+        raise ValueError(f"returns must have shape (n_runs,) = ({memory.shape[0]},), one value per row of "
+                         f"memory; got shape {returns.shape}")
+    # A spread of a few subnormals can make the ratio overflow to inf: it is then
+    # clipped to 1, the value the ratio saturates at anyway.
+    with np.errstate(over="ignore"):
+        return _reinforcement(returns, memory)
 
 
 def _median(memory):
@@ -123,7 +135,9 @@ def carla_update(density, grid, action, beta, *, alpha=0.4, lambda_=0.02):
     alpha : float
         The bell's height per unit of :math:`\\beta` (the learning rate), at most :data:`MAX_ALPHA`.
     lambda_ : float
-        The spreading rate: the bell's standard deviation.
+        The spreading rate: the bell's standard deviation (``MIN_SIGMA`` to ``MAX_PARAMETER``,
+        1e-50 to 1e6, :mod:`rlviz._validation`); ``density`` at most ``MAX_RETURN`` (1e100),
+        ``grid`` and ``action`` at most ``MAX_PARAMETER`` in magnitude.
 
     Returns
     -------
@@ -149,8 +163,8 @@ def carla_update(density, grid, action, beta, *, alpha=0.4, lambda_=0.02):
     """
     grid = _check_carla_grid(grid)
     density = _check_density(density, grid)
-    action = as_finite_array(action, "action")
-    beta = as_finite_array(beta, "beta")
+    action = as_bounded_array(action, "action", MAX_PARAMETER)
+    beta = as_bounded_array(beta, "beta", MAX_RETURN)
     if (beta < 0).any():
         raise ValueError("beta must be >= 0 (the reinforcement of carla_reinforcement lies in [0, 1])")
     try:
@@ -159,12 +173,19 @@ def carla_update(density, grid, action, beta, *, alpha=0.4, lambda_=0.02):
         raise ValueError(f"action and beta must broadcast against the densities' leading axes "
                          f"{density.shape[:-1]}; got {action.shape} and {beta.shape}") from None
     alpha = check_at_most(check_positive(alpha, "alpha"), "alpha", MAX_ALPHA)
-    lambda_ = check_positive(lambda_, "lambda_")
+    lambda_ = _check_lambda(lambda_)
     return _update(density, grid, action, beta, alpha, lambda_)
 
 
+def _check_lambda(lambda_):
+    lambda_ = check_at_most(check_positive(lambda_, "lambda_"), "lambda_", MAX_PARAMETER)
+    if lambda_ < MIN_SIGMA:
+        raise ValueError(f"lambda_ must be at least {MIN_SIGMA:g} (rlviz._validation.MIN_SIGMA); got {lambda_:g}")
+    return lambda_
+
+
 def _check_density(density, grid):
-    density = as_finite_array(density, "density", ndim_min=1)
+    density = as_bounded_array(density, "density", MAX_RETURN, ndim_min=1)
     if density.shape[-1] != grid.size:
         raise ValueError(f"density must have len(grid) = {grid.size} values on its last axis; "
                          f"got shape {density.shape}")
@@ -215,7 +236,7 @@ def carla_sample(density, grid, u):
     """
     grid = _check_carla_grid(grid)
     density = _check_density(density, grid)
-    u = as_finite_array(u, "u")
+    u = as_real_array(u, "u")
     if ((u < 0) | (u >= 1)).any():
         raise ValueError("u must lie in [0, 1)")
     batch = np.broadcast_shapes(density.shape[:-1], u.shape)
@@ -257,12 +278,15 @@ def _sample(density, grid, u):
 
 
 def _check_carla_grid(grid):
-    grid = as_finite_array(grid, "grid", ndim_min=1, ndim_max=1)
+    grid = as_bounded_array(grid, "grid", MAX_PARAMETER, ndim_min=1, ndim_max=1)
     if grid.size < 2:
         raise ValueError(f"grid must have at least 2 points; got {grid.size}")
     spacing = np.diff(grid)
     if not np.allclose(spacing, spacing[0], rtol=1e-9, atol=1e-12) or spacing[0] <= 0:
         raise ValueError("grid must be equally spaced and increasing")
+    if spacing[0] < MIN_SIGMA:
+        raise ValueError(f"grid must be spaced at least {MIN_SIGMA:g} apart (rlviz._validation.MIN_SIGMA); "
+                         f"got {spacing[0]:g}")
     return grid
 
 
@@ -288,11 +312,11 @@ class CARLA(Learner):
         the clutch paper's experiments), at most :data:`MAX_ALPHA`.
     lambda_ : float
         The spreading rate: the bell's standard deviation, in units of the
-        parameter's [0, 1] range.
+        parameter's [0, 1] range (``MIN_SIGMA`` to ``MAX_PARAMETER``, 1e-50 to 1e6).
     n_grid : int
         Points of the grid (2 to :data:`MAX_GRID`).
     memory : int
-        How many of the most recent rewards the median and maximum of
+        How many (1 to :data:`MAX_MEMORY`) of the most recent rewards the median and maximum of
         :func:`carla_reinforcement` are taken over (this epoch's included).  A
         window, rather than every reward ever seen, lets the comparison follow a
         learner that improves; a reconstruction choice.
@@ -327,11 +351,13 @@ class CARLA(Learner):
                  lambda_: float = 0.02, n_grid: int = 201, memory: int = 100):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
         self.alpha = check_at_most(check_positive(alpha, "alpha"), "alpha", MAX_ALPHA)
-        self.lambda_ = check_positive(lambda_, "lambda_")
-        self.n_grid = check_positive_int(n_grid, "n_grid", minimum=2)
+        self.lambda_ = _check_lambda(lambda_)
+        self.n_grid = as_count(n_grid, "n_grid", minimum=2)
         if self.n_grid > MAX_GRID:
             raise ValueError(f"n_grid must be at most {MAX_GRID} (rlviz.learners.carla.MAX_GRID); got {self.n_grid}")
-        self.memory = check_positive_int(memory, "memory")
+        self.memory = as_count(memory, "memory")
+        if self.memory > MAX_MEMORY:
+            raise ValueError(f"memory must be at most {MAX_MEMORY} (rlviz.learners.carla.MAX_MEMORY); got {self.memory}")
         self.grid = np.linspace(0.0, 1.0, self.n_grid)
         self.densities = np.ones((self.n_runs, self.n_params, self.n_grid))
         self._memory = np.zeros((self.n_runs, self.memory))

@@ -27,7 +27,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability
+from rlviz._validation import MAX_PARAMETER, as_bounded_array, as_count, as_real_array, check_probability
 from rlviz.clutch import engagement_return, simulate_engagements
 from rlviz.learners.base import Learner
 from rlviz.learners.carla import CARLA
@@ -99,7 +99,7 @@ def _snapshot_epochs(snapshot_epochs, n_epochs: int) -> np.ndarray:
         step = max(1, n_epochs // 20)
         epochs = np.unique(np.append(np.arange(0, n_epochs + 1, step), n_epochs))
         return epochs.astype(int)
-    epochs = as_finite_array(snapshot_epochs, "snapshot_epochs", ndim_max=1).reshape(-1)
+    epochs = as_real_array(snapshot_epochs, "snapshot_epochs", ndim_max=1).reshape(-1)
     if (epochs != np.round(epochs)).any() or (epochs < 0).any() or (epochs > n_epochs).any():
         raise ValueError(f"snapshot_epochs must be integers in [0, n_epochs] = [0, {n_epochs}]")
     return np.unique(epochs.astype(int))
@@ -108,7 +108,7 @@ def _snapshot_epochs(snapshot_epochs, n_epochs: int) -> np.ndarray:
 def _snapshot_grid(snapshot_grid) -> np.ndarray:
     if snapshot_grid is None:
         return np.linspace(0.0, 1.0, _DEFAULT_SNAPSHOT_GRID)
-    grid = as_finite_array(snapshot_grid, "snapshot_grid", ndim_min=1, ndim_max=1)
+    grid = as_bounded_array(snapshot_grid, "snapshot_grid", MAX_PARAMETER, ndim_min=1, ndim_max=1)
     if grid.size < 2:
         raise ValueError(f"snapshot_grid must have at least 2 points; got {grid.size}")
     return grid
@@ -208,7 +208,7 @@ def train(learners, objective: Callable, *, n_epochs: int, snapshot_epochs=None,
             raise TypeError(f"learner must be a rlviz.learners Learner, not {type(learner).__name__}")
     if not callable(objective):
         raise TypeError(f"objective must be callable, not {type(objective).__name__}")
-    n_epochs = check_positive_int(n_epochs, "n_epochs")
+    n_epochs = as_count(n_epochs, "n_epochs")
     for learner in group:
         _check_size(n_epochs, learner.n_runs)
     epochs = _snapshot_epochs(snapshot_epochs, n_epochs)
@@ -330,12 +330,12 @@ def run_experiment(learner: str, *, n_params: int = 2, n_runs: int = 25, n_epoch
     >>> result.params.shape, result.returns.shape, result.engagement_time.shape
     ((40, 3, 2), (40, 3), (40, 3))
     """
-    n_params = check_positive_int(n_params, "n_params")
+    n_params = as_count(n_params, "n_params")
     if n_params not in (2, 4):
         raise ValueError(f"n_params must be 2 (a, d) or 4 (a, b, c, d); got {n_params}")
     gamma = check_probability(gamma, "gamma")
-    n_epochs = check_positive_int(n_epochs, "n_epochs")
-    _check_size(n_epochs, check_positive_int(n_runs, "n_runs"))
+    n_epochs = as_count(n_epochs, "n_epochs")
+    _check_size(n_epochs, as_count(n_runs, "n_runs"))
     epochs = _snapshot_epochs(snapshot_epochs, n_epochs)
     grid = _snapshot_grid(snapshot_grid)
     built = make_learner(learner, n_params=n_params, n_runs=n_runs, seed=seed, **hyperparameters)
@@ -392,7 +392,7 @@ def learner_for(spec: ExperimentSpec, *, n_runs: int, seed: int) -> Learner:
     """
     kwargs = dict(spec.hyperparameters)
     if spec.init_mean is not None:
-        init = as_finite_array(spec.init_mean, "init_mean")
+        init = as_real_array(spec.init_mean, "init_mean")
         if init.shape != (n_runs, spec.n_params):
             raise ValueError(f"init_mean must have shape (n_runs, n_params) = ({n_runs}, {spec.n_params}); "
                              f"got {init.shape}")
@@ -431,9 +431,9 @@ def run_lockstep(specs: Sequence[ExperimentSpec], *, n_runs: int = 25, n_epochs:
     >>> [r.returns.shape for r in runs]
     [(4, 3), (4, 3)]
     """
-    n_runs = check_positive_int(n_runs, "n_runs")
-    n_epochs = check_positive_int(n_epochs, "n_epochs")
-    seed = check_positive_int(seed, "seed", minimum=0)
+    n_runs = as_count(n_runs, "n_runs")
+    n_epochs = as_count(n_epochs, "n_epochs")
+    seed = as_count(seed, "seed", minimum=0)
     specs = list(specs)
     if not specs:
         raise ValueError("specs must hold at least one experiment")

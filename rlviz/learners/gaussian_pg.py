@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import (as_finite_array, as_positive_array, check_positive, check_same_shape,
+from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_real_array, as_sigma_array,
+                               check_flag, check_positive, check_rate, check_same_shape,
                                check_sigma_bounds)
 from rlviz.learners.base import Learner, _check_per_run
 
@@ -32,7 +33,10 @@ def gaussian_log_likelihood_gradient(action, mean, sigma):
     Parameters
     ----------
     action, mean, sigma : array_like
-        Broadcastable arrays; ``sigma > 0``.
+        Broadcastable arrays; ``|action|, |mean| <= MAX_PARAMETER`` and
+        ``MIN_SIGMA <= sigma <= MAX_PARAMETER`` (:mod:`rlviz._validation`: 1e6
+        and 1e-50, ranges far wider than the clutch's [0, 1] inside which no
+        power of the gradient overflows).
 
     Returns
     -------
@@ -55,11 +59,9 @@ def gaussian_log_likelihood_gradient(action, mean, sigma):
     >>> round(float(grad_mean), 6), abs(round(float(grad_sigma), 6))
     (5.0, 0.0)
     """
-    action = as_finite_array(action, "action")
-    mean = as_finite_array(mean, "mean")
-    sigma = as_finite_array(sigma, "sigma")
-    if (sigma <= 0).any():
-        raise ValueError("sigma must be > 0 everywhere")
+    action = as_bounded_array(action, "action", MAX_PARAMETER)
+    mean = as_bounded_array(mean, "mean", MAX_PARAMETER)
+    sigma = as_sigma_array(sigma, "sigma")
     deviation = action - mean
     return deviation / sigma**2, (deviation**2 - sigma**2) / sigma**3
 
@@ -93,7 +95,11 @@ def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha
     ------
     ValueError
         If an array is not finite or of the wrong shape, if ``sigma`` is not > 0,
-        or if a learning rate or bound is not a finite positive number.
+        or if a learning rate or bound is not a finite positive number; if
+        ``|mean|``, ``|action|`` or ``sigma`` exceeds ``MAX_PARAMETER`` (1e6),
+        ``sigma`` is below ``MIN_SIGMA`` (1e-50), ``|returns|`` or ``|baseline|``
+        exceeds ``MAX_RETURN`` (1e100) or a learning rate exceeds ``MAX_RATE``
+        (1e6): the documented ranges inside which the step cannot overflow.
 
     Returns
     -------
@@ -123,18 +129,19 @@ def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha
     >>> round(float(m[0, 0]), 3), round(float(s[0, 0]), 3)
     (0.54, 0.115)
     """
-    mean = as_finite_array(mean, "mean", ndim_min=2, ndim_max=2)
-    sigma = as_positive_array(sigma, "sigma", ndim_min=2, ndim_max=2)
-    action = as_finite_array(action, "action", ndim_min=2, ndim_max=2)
-    returns = as_finite_array(returns, "returns", ndim_min=1, ndim_max=1)
-    baseline = as_finite_array(baseline, "baseline", ndim_min=1, ndim_max=1)
+    mean = as_bounded_array(mean, "mean", MAX_PARAMETER, ndim_min=2, ndim_max=2)
+    sigma = as_sigma_array(sigma, "sigma", ndim_min=2, ndim_max=2)
+    action = as_bounded_array(action, "action", MAX_PARAMETER, ndim_min=2, ndim_max=2)
+    returns = as_bounded_array(returns, "returns", MAX_RETURN, ndim_min=1, ndim_max=1)
+    baseline = as_bounded_array(baseline, "baseline", MAX_RETURN, ndim_min=1, ndim_max=1)
     check_same_shape(mean, "mean", sigma, "sigma")
     check_same_shape(mean, "mean", action, "action")
     _check_per_run(returns, "returns", mean.shape[0])
     _check_per_run(baseline, "baseline", mean.shape[0])
-    alpha = check_positive(alpha, "alpha")
+    alpha = check_rate(alpha, "alpha")
+    learn_sigma = check_flag(learn_sigma, "learn_sigma")
     if learn_sigma:
-        alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
+        alpha_sigma = check_rate(alpha_sigma, "alpha_sigma")
         sigma_min, sigma_max = check_sigma_bounds(sigma_min, sigma_max)
     return _gaussian_pg_step(mean, sigma, action, returns, baseline, alpha, alpha_sigma, sigma_min, sigma_max,
                              bool(learn_sigma))

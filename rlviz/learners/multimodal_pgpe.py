@@ -20,12 +20,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import (as_finite_array, as_positive_array, check_positive, check_positive_int,
-                               check_same_shape, check_sigma_bounds)
+from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_count, as_real_array,
+                               as_sigma_array, check_positive, check_rate, check_same_shape,
+                               check_sigma_bounds)
 from rlviz.learners.base import Learner, _check_per_run
 from rlviz.learners.pgpe import _SymmetricPairs
 
-__all__ = ["MultimodalPGPE", "mixture_responsibilities", "mixture_pgpe_step"]
+__all__ = ["MAX_MODES", "MultimodalPGPE", "mixture_responsibilities", "mixture_pgpe_step"]
+
+#: The most modes per parameter a :class:`MultimodalPGPE` holds (the paper uses 2 to 4).
+MAX_MODES = 1000
 
 _LOG_SQRT_2PI = 0.5 * np.log(2.0 * np.pi)
 
@@ -43,7 +47,10 @@ def mixture_responsibilities(theta, weights, means, sigmas):
     theta : (..., k) array_like
         Draws, one value per parameter dimension.
     weights, means, sigmas : (..., k, K) array_like
-        The mixture of each dimension.
+        The mixture of each dimension; ``theta`` and ``means`` within
+        ``MAX_PARAMETER`` (1e6) in magnitude, ``sigmas`` in ``[MIN_SIGMA,
+        MAX_PARAMETER]`` (:mod:`rlviz._validation`), so that no standardised
+        distance overflows.
 
     Returns
     -------
@@ -57,12 +64,17 @@ def mixture_responsibilities(theta, weights, means, sigmas):
     >>> g.round(3).tolist()
     [[0.5, 0.5]]
     """
-    theta = as_finite_array(theta, "theta", ndim_min=1)
-    weights = as_finite_array(weights, "weights", ndim_min=2)
-    means = as_finite_array(means, "means", ndim_min=2)
-    sigmas = as_positive_array(sigmas, "sigmas", ndim_min=2)
+    theta = as_bounded_array(theta, "theta", MAX_PARAMETER, ndim_min=1)
+    weights = as_real_array(weights, "weights", ndim_min=2)
+    means = as_bounded_array(means, "means", MAX_PARAMETER, ndim_min=2)
+    sigmas = as_sigma_array(sigmas, "sigmas", ndim_min=2)
     if (weights < 0).any():
         raise ValueError("weights must be >= 0 (a mixture's weights)")
+    try:
+        np.broadcast_shapes(theta.shape + (1,), weights.shape, means.shape, sigmas.shape)
+    except ValueError:
+        raise ValueError(f"theta (..., k), weights, means and sigmas (..., k, K) must broadcast together; got "
+                         f"{theta.shape}, {weights.shape}, {means.shape} and {sigmas.shape}") from None
     return _responsibilities(theta, weights, means, sigmas)
 
 
@@ -153,13 +165,13 @@ def mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, 
     >>> round(float(m[0, 0, 0]), 3), round(float(s[0, 0, 0]), 3), float(z[0, 0, 0])
     (0.52, 0.197, 0.0)
     """
-    logits = as_finite_array(logits, "logits", ndim_min=3, ndim_max=3)
-    means = as_finite_array(means, "means", ndim_min=3, ndim_max=3)
-    sigmas = as_positive_array(sigmas, "sigmas", ndim_min=3, ndim_max=3)
-    theta_plus = as_finite_array(theta_plus, "theta_plus", ndim_min=2, ndim_max=2)
-    theta_minus = as_finite_array(theta_minus, "theta_minus", ndim_min=2, ndim_max=2)
-    r_t = as_finite_array(r_t, "r_t", ndim_min=1, ndim_max=1)
-    r_s = as_finite_array(r_s, "r_s", ndim_min=1, ndim_max=1)
+    logits = as_bounded_array(logits, "logits", MAX_PARAMETER, ndim_min=3, ndim_max=3)
+    means = as_bounded_array(means, "means", MAX_PARAMETER, ndim_min=3, ndim_max=3)
+    sigmas = as_sigma_array(sigmas, "sigmas", ndim_min=3, ndim_max=3)
+    theta_plus = as_bounded_array(theta_plus, "theta_plus", MAX_PARAMETER, ndim_min=2, ndim_max=2)
+    theta_minus = as_bounded_array(theta_minus, "theta_minus", MAX_PARAMETER, ndim_min=2, ndim_max=2)
+    r_t = as_bounded_array(r_t, "r_t", MAX_RETURN, ndim_min=1, ndim_max=1)
+    r_s = as_bounded_array(r_s, "r_s", MAX_RETURN, ndim_min=1, ndim_max=1)
     check_same_shape(means, "means", logits, "logits")
     check_same_shape(means, "means", sigmas, "sigmas")
     check_same_shape(theta_plus, "theta_plus", means[..., 0], "means[..., 0]")
@@ -167,7 +179,7 @@ def mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, 
     _check_per_run(r_t, "r_t", means.shape[0])
     _check_per_run(r_s, "r_s", means.shape[0])
     for value, name in [(alpha, "alpha"), (alpha_sigma, "alpha_sigma"), (alpha_weights, "alpha_weights")]:
-        check_positive(value, name)
+        check_rate(value, name)
     sigma_min, sigma_max = check_sigma_bounds(sigma_min, sigma_max)
     return _mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, alpha, alpha_sigma,
                               alpha_weights, sigma_min, sigma_max)
@@ -204,7 +216,7 @@ class MultimodalPGPE(_SymmetricPairs, Learner):
     n_params : int
         Number of signal parameters ``k``.
     n_modes : int
-        Number of modes ``K`` per parameter (>= 1; K = 1 is :class:`PGPE`).
+        Number of modes ``K`` per parameter (1 to :data:`MAX_MODES`; K = 1 is :class:`PGPE`).
     n_runs : int
         Independent runs.
     seed : int or numpy.random.SeedSequence
@@ -259,7 +271,10 @@ class MultimodalPGPE(_SymmetricPairs, Learner):
                  init_mean=None, init_sigma=None, sigma_min: float = 0.005, sigma_max: float = 0.5,
                  baseline_decay: float = 0.9):
         super().__init__(n_params, n_runs=n_runs, seed=seed)
-        self.n_modes = check_positive_int(n_modes, "n_modes")
+        self.n_modes = as_count(n_modes, "n_modes")
+        if self.n_modes > MAX_MODES:
+            raise ValueError(f"n_modes must be at most {MAX_MODES} (rlviz.learners.multimodal_pgpe.MAX_MODES); "
+                             f"got {self.n_modes}")
         self.alpha = check_positive(alpha, "alpha")
         self.alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
         self.alpha_weights = check_positive(alpha_weights, "alpha_weights")

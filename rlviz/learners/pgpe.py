@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import (as_finite_array, as_positive_array, check_positive, check_probability,
-                               check_same_shape, check_sigma_bounds)
+from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_sigma_array, check_positive,
+                               check_probability, check_rate, check_same_shape, check_sigma_bounds)
 from rlviz.learners.base import Learner, _check_per_run
 from rlviz.learners.gaussian_pg import _normal_pdf
 
@@ -41,6 +41,9 @@ def pgpe_normalised_returns(r_plus, r_minus, baseline, best):
     best : (n_runs,) array_like
         The best return so far :math:`m`, already including this pair (so
         :math:`m \\ge r^+, r^-`).
+
+    All four have one shape and magnitude at most ``MAX_RETURN`` (1e100,
+    :mod:`rlviz._validation`; the clutch's returns lie in [0, 1]).
 
     Returns
     -------
@@ -70,15 +73,12 @@ def pgpe_normalised_returns(r_plus, r_minus, baseline, best):
     >>> round(float(r_t[0]), 3), round(float(r_s[0]), 3)
     (0.5, 0.2)
     """
-    r_plus = as_finite_array(r_plus, "r_plus")
-    r_minus = as_finite_array(r_minus, "r_minus")
-    baseline = as_finite_array(baseline, "baseline")
-    best = as_finite_array(best, "best")
-    try:
-        np.broadcast_shapes(r_plus.shape, r_minus.shape, baseline.shape, best.shape)
-    except ValueError:
-        raise ValueError(f"r_plus, r_minus, baseline and best must have one shape; got {r_plus.shape}, "
-                         f"{r_minus.shape}, {baseline.shape} and {best.shape}") from None
+    r_plus = as_bounded_array(r_plus, "r_plus", MAX_RETURN, ndim_min=1, ndim_max=1)
+    r_minus = as_bounded_array(r_minus, "r_minus", MAX_RETURN, ndim_min=1, ndim_max=1)
+    baseline = as_bounded_array(baseline, "baseline", MAX_RETURN, ndim_min=1, ndim_max=1)
+    best = as_bounded_array(best, "best", MAX_RETURN, ndim_min=1, ndim_max=1)
+    for value, name in ((r_minus, "r_minus"), (baseline, "baseline"), (best, "best")):
+        check_same_shape(r_plus, "r_plus", value, name)
     if (best < np.maximum(r_plus, r_minus)).any():
         raise ValueError("best must be >= r_plus and r_minus (the best return so far includes this pair)")
     return _normalised_returns(r_plus, r_minus, baseline, best)
@@ -111,6 +111,12 @@ def pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, *, alpha=0.4, alpha_sigm
     sigma_min, sigma_max : float
         Sigma is kept in this interval (both finite, ``0 < sigma_min <= sigma_max``).
 
+    ``|mean|``, ``|epsilon|`` and ``sigma`` are at most ``MAX_PARAMETER`` (1e6),
+    ``sigma`` at least ``MIN_SIGMA`` (1e-50), ``|r_t|, |r_s|`` at most
+    ``MAX_RETURN`` (1e100) and the learning rates at most ``MAX_RATE`` (1e6)
+    (:mod:`rlviz._validation`): far wider than the clutch's [0, 1], and narrow
+    enough that the step cannot overflow.
+
     Returns
     -------
     mean, sigma : (n_runs, k) ndarray
@@ -133,17 +139,17 @@ def pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, *, alpha=0.4, alpha_sigm
     >>> round(float(m[0, 0]), 3), round(float(s[0, 0]), 3)
     (0.52, 0.197)
     """
-    mean = as_finite_array(mean, "mean", ndim_min=2, ndim_max=2)
-    sigma = as_positive_array(sigma, "sigma", ndim_min=2, ndim_max=2)
-    epsilon = as_finite_array(epsilon, "epsilon", ndim_min=2, ndim_max=2)
-    r_t = as_finite_array(r_t, "r_t", ndim_min=1, ndim_max=1)
-    r_s = as_finite_array(r_s, "r_s", ndim_min=1, ndim_max=1)
+    mean = as_bounded_array(mean, "mean", MAX_PARAMETER, ndim_min=2, ndim_max=2)
+    sigma = as_sigma_array(sigma, "sigma", ndim_min=2, ndim_max=2)
+    epsilon = as_bounded_array(epsilon, "epsilon", MAX_PARAMETER, ndim_min=2, ndim_max=2)
+    r_t = as_bounded_array(r_t, "r_t", MAX_RETURN, ndim_min=1, ndim_max=1)
+    r_s = as_bounded_array(r_s, "r_s", MAX_RETURN, ndim_min=1, ndim_max=1)
     check_same_shape(mean, "mean", sigma, "sigma")
     check_same_shape(mean, "mean", epsilon, "epsilon")
     _check_per_run(r_t, "r_t", mean.shape[0])
     _check_per_run(r_s, "r_s", mean.shape[0])
-    alpha = check_positive(alpha, "alpha")
-    alpha_sigma = check_positive(alpha_sigma, "alpha_sigma")
+    alpha = check_rate(alpha, "alpha")
+    alpha_sigma = check_rate(alpha_sigma, "alpha_sigma")
     sigma_min, sigma_max = check_sigma_bounds(sigma_min, sigma_max)
     return _pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, alpha, alpha_sigma, sigma_min, sigma_max)
 

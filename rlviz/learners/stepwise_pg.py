@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_rng
+from rlviz._validation import as_real_array, check_positive, as_count, check_rng
 
 __all__ = ["CONTROL_DT", "simulate_currents", "step_mean_currents", "step_mean_jacobian",
            "stepwise_pg_gradients"]
@@ -48,7 +48,7 @@ CONTROL_DT = 0.01
 
 
 def _check_ad(params) -> np.ndarray:
-    params = as_finite_array(params, "params", ndim_min=1, ndim_max=2)
+    params = as_real_array(params, "params", ndim_min=1, ndim_max=2)
     params = np.atleast_2d(params)
     if params.shape[-1] != 2:
         raise ValueError(f"params must be (a, d) vectors, shape (2,) or (N, 2); got {params.shape}")
@@ -174,7 +174,7 @@ def simulate_currents(currents, *, control_dt: float = CONTROL_DT, dt: float = 1
     """
     from rlviz.clutch import CLUTCH
 
-    currents = as_finite_array(currents, "currents", ndim_min=2, ndim_max=2)
+    currents = as_real_array(currents, "currents", ndim_min=2, ndim_max=2)
     if ((currents < 0) | (currents > 1)).any():
         raise ValueError("currents must lie in [0, 1] (a fraction of the maximum valve current)")
     control_dt, dt = check_positive(control_dt, "control_dt"), check_positive(dt, "dt")
@@ -256,7 +256,7 @@ def stepwise_pg_gradients(params, *, sigma_u: float, n: int, rng: np.random.Gene
     if theta.shape[0] != 1:
         raise ValueError(f"params must be one (a, d) vector; got shape {np.shape(params)}")
     sigma_u = check_positive(sigma_u, "sigma_u")
-    n = check_positive_int(n, "n")
+    n = as_count(n, "n")
     check_rng(rng)
     mean = step_mean_currents(theta, control_dt=control_dt)
     jacobian = step_mean_jacobian(theta, control_dt=control_dt)[0]

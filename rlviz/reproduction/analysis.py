@@ -20,7 +20,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from rlviz._validation import as_epochs_by_runs, as_finite_array, check_positive_int, check_probability
+from rlviz._validation import as_epochs_by_runs, as_real_array, as_count, check_probability
 from rlviz.studies.boxes import (BoxStatistics, box_statistics, quartiles_over_runs, running_mean,
                                  smoothed_median_return)
 
@@ -65,7 +65,7 @@ def epochs_to_reach(returns, target: float, *, window: int = 50) -> int | None:
     >>> epochs_to_reach([[0.1], [0.2]], 0.5, window=1) is None
     True
     """
-    target = float(as_finite_array(target, "target", ndim_max=0))
+    target = float(as_real_array(target, "target", ndim_max=0))
     curve = smoothed_median_return(as_epochs_by_runs(returns, "returns"), window=window)
     reached = np.flatnonzero(curve >= target)
     return int(reached[0]) + 1 if reached.size else None
@@ -113,7 +113,7 @@ def final_medians(engagement_time, velocity, returns, *, last: int = 100) -> Fin
     >>> final_medians(t_e, v, np.array([[0.2, 0.0], [0.3, 0.25]]), last=2).engagement_time
     1.1
     """
-    last = check_positive_int(last, "last")
+    last = as_count(last, "last")
     t_e = as_epochs_by_runs(engagement_time, "engagement_time", finite=False)
     v = as_epochs_by_runs(velocity, "velocity")
     r = as_epochs_by_runs(returns, "returns")

@@ -37,7 +37,9 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int
+from rlviz._validation import as_count, as_real_array, check_positive, check_probability
+from rlviz.learners.base import MAX_RUNS
+from rlviz.learners.experiment import MAX_ENGAGEMENTS
 from rlviz.learners.history import TrainingHistory
 
 __all__ = ["import_cma", "run_cmaes"]
@@ -76,7 +78,9 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
         (:func:`rlviz.learners.clutch_objective` gives the clutch's).  All runs'
         candidates of a generation are evaluated in one call.
     n_params, n_runs, n_epochs, seed : int
-        As for ``run_experiment``; ``n_epochs`` counts evaluations.
+        As for ``run_experiment``; ``n_epochs`` counts evaluations.  ``n_runs`` is
+        at most ``MAX_RUNS`` and ``n_epochs * n_runs`` at most ``MAX_ENGAGEMENTS``,
+        as for the learners.
     x0, sigma0 : float
         Initial mean (every coordinate) and step size.
     popsize : int, optional
@@ -113,16 +117,20 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
     if not callable(objective):
         raise TypeError(f"objective must be a callable params -> returns (or a dict with 'returns'), "
                         f"not {type(objective).__name__}")
-    n_params = check_positive_int(n_params, "n_params")
+    n_params = as_count(n_params, "n_params")
     accepted = getattr(objective, "n_params", None)  # e.g. the clutch's (2, 4)
     if accepted is not None and n_params not in accepted:
         raise ValueError(f"n_params must be one of {tuple(accepted)} for this objective; got {n_params}")
-    n_runs = check_positive_int(n_runs, "n_runs")
-    n_epochs = check_positive_int(n_epochs, "n_epochs")
-    seed = check_positive_int(seed, "seed", minimum=0)
-    check_positive(sigma0, "sigma0")
-    if not 0.0 <= float(x0) <= 1.0:
-        raise ValueError(f"x0 must lie in [0, 1]; got {x0}")
+    n_runs = as_count(n_runs, "n_runs")
+    if n_runs > MAX_RUNS:
+        raise ValueError(f"n_runs must be at most {MAX_RUNS} (rlviz.learners.base.MAX_RUNS); got {n_runs}")
+    n_epochs = as_count(n_epochs, "n_epochs")
+    if n_epochs * n_runs > MAX_ENGAGEMENTS:
+        raise ValueError(f"n_epochs x n_runs = {n_epochs} x {n_runs} exceeds the limit of {MAX_ENGAGEMENTS:.0e} "
+                         "evaluations (rlviz.learners.experiment.MAX_ENGAGEMENTS)")
+    seed = as_count(seed, "seed", minimum=0)
+    sigma0 = check_positive(sigma0, "sigma0")
+    x0 = check_probability(x0, "x0")
     cma = import_cma()
     options = {
         "bounds": [0.0, 1.0], "seed": np.nan, "verbose": -9, "verb_log": 0, "verb_disp": 0,
@@ -131,7 +139,7 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
         "tolstagnation": 10**9, "tolfunrel": 0.0, "maxiter": 10**9,
     }
     if popsize is not None:
-        options["popsize"] = check_positive_int(popsize, "popsize", minimum=2)
+        options["popsize"] = as_count(popsize, "popsize", minimum=2)
     strategies = []
     for rng in _run_streams(seed, n_runs):
         run_options = dict(options, randn=lambda *shape, rng=rng: rng.standard_normal(shape))
@@ -187,7 +195,7 @@ def _evaluate(objective, params: np.ndarray) -> dict:
     if "returns" not in result:
         raise ValueError("an objective returning a dict must include 'returns'")
     arrays = {key: np.asarray(value, dtype=float) for key, value in result.items()}
-    arrays["returns"] = as_finite_array(result["returns"], "the objective's returns")
+    arrays["returns"] = as_real_array(result["returns"], "the objective's returns")
     for key, value in arrays.items():
         if value.shape != (len(params),):
             raise ValueError(f"the objective's {key!r} must have shape ({len(params)},), one value per "

@@ -22,7 +22,7 @@ import dataclasses
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_same_shape
+from rlviz._validation import as_real_array, check_same_shape
 from rlviz.learners.experiment import ExperimentSpec, run_lockstep
 from rlviz.reproduction.analysis import final_medians
 
@@ -37,7 +37,7 @@ def four_param_start(final_ad) -> np.ndarray:
     >>> four_param_start([[0.8, 0.1]])
     array([[0.8, 0. , 0.1, 0.1]])
     """
-    final_ad = as_finite_array(final_ad, "final_ad", ndim_min=2, ndim_max=2)
+    final_ad = as_real_array(final_ad, "final_ad", ndim_min=2, ndim_max=2)
     if final_ad.shape[1] != 2:
         raise ValueError(f"final_ad must have shape (n_runs, 2) for (a, d); got {final_ad.shape}")
     a, d = final_ad[:, 0], final_ad[:, 1]
@@ -123,7 +123,7 @@ def continue_in_four_params(final_ad, *, learner: str = "pgpe", gamma: float = 0
     >>> two.params.shape, four.params.shape
     ((6, 2, 2), (6, 2, 4))
     """
-    start = as_finite_array(final_ad, "final_ad", ndim_min=2, ndim_max=2)
+    start = as_real_array(final_ad, "final_ad", ndim_min=2, ndim_max=2)
     if start.shape[1] != 2:
         raise ValueError(f"final_ad must have shape (n_runs, 2) for (a, d); got {start.shape}")
     if ((start < 0) | (start > 1)).any():

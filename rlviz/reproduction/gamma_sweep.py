@@ -25,7 +25,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from rlviz._validation import check_positive_int, check_probability
+from rlviz._validation import as_count, check_probability
 from rlviz.learners.experiment import ExperimentSpec, run_lockstep
 
 __all__ = ["GammaTradeoff", "converged_per_run", "gamma_sweep", "load_tradeoff", "tradeoff_points"]
@@ -55,7 +55,7 @@ def converged_per_run(engagement_time, velocity, returns, *, last: int = 100):
     >>> t.tolist(), mean.round(3).tolist()
     ([2.5, 1.5], [0.1, 0.15])
     """
-    last = check_positive_int(last, "last")
+    last = as_count(last, "last")
     t_e = np.asarray(engagement_time, dtype=float)[-last:]
     v = np.asarray(velocity, dtype=float)[-last:]
     r = np.asarray(returns, dtype=float)[-last:]

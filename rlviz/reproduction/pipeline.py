@@ -41,7 +41,7 @@ import numpy as np
 
 import rlviz.clutch
 import rlviz.learners
-from rlviz._validation import check_positive_int, check_probability
+from rlviz._validation import as_count, check_probability
 from rlviz.learners.experiment import MAX_ENGAGEMENTS, ExperimentSpec, clutch_objective, run_lockstep
 from rlviz.learners.history import TrainingHistory
 from rlviz.reproduction import io as rio
@@ -147,12 +147,12 @@ class ReproductionSettings:
             if name not in LEARNER_CHOICES:
                 raise ValueError(f"unknown learner {name!r}; choose from {', '.join(LEARNER_CHOICES)}")
         object.__setattr__(self, "learners", tuple(dict.fromkeys(learners)))
-        modes = tuple(check_positive_int(k, "n_modes") for k in self.n_modes)
+        modes = tuple(as_count(k, "n_modes") for k in self.n_modes)
         if not modes:
             raise ValueError("n_modes must hold at least one number of modes")
         object.__setattr__(self, "n_modes", tuple(dict.fromkeys(modes)))
-        n_runs = check_positive_int(self.n_runs, "n_runs")
-        n_epochs = check_positive_int(self.n_epochs, "n_epochs")
+        n_runs = as_count(self.n_runs, "n_runs")
+        n_epochs = as_count(self.n_epochs, "n_epochs")
         if n_runs * n_epochs > MAX_ENGAGEMENTS:
             raise ValueError(f"runs x epochs = {n_runs} x {n_epochs} exceeds the limit of {MAX_ENGAGEMENTS:.0e} "
                              "engagements per learner")
@@ -163,7 +163,7 @@ class ReproductionSettings:
         object.__setattr__(self, "gammas", tuple(dict.fromkeys(gammas)))
         if self.n_params not in (2, 4):
             raise ValueError(f"n_params must be 2 or 4; got {self.n_params!r}")
-        check_positive_int(self.seed, "seed", minimum=0)
+        as_count(self.seed, "seed", minimum=0)
         if self.n_params == 4 and not set(self.learners) & set(CONTINUABLE):
             raise ValueError("four parameters continue a learner from its two-parameter solution: "
                              f"learners must include one of {', '.join(CONTINUABLE)}")

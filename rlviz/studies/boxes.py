@@ -22,7 +22,7 @@ import dataclasses
 
 import numpy as np
 
-from rlviz._validation import as_epochs_by_runs, check_positive_int
+from rlviz._validation import as_epochs_by_runs, as_count
 
 __all__ = ["BoxStatistics", "box_statistics", "quartiles_over_runs", "running_mean", "smoothed_median_return"]
 
@@ -152,7 +152,7 @@ def box_statistics(values, *, bin_size: int = 100, mask=None) -> BoxStatistics:
     >>> stats.median, stats.start, stats.stop
     (array([1.5, 5.5]), array([0, 2]), array([2, 4]))
     """
-    bin_size = check_positive_int(bin_size, "bin_size")
+    bin_size = as_count(bin_size, "bin_size")
     raw = as_epochs_by_runs(values, "values", finite=False)
     if mask is None:
         keep = np.ones(raw.shape, dtype=bool)
@@ -205,7 +205,7 @@ def running_mean(values, *, window: int) -> np.ndarray:
     >>> running_mean([[1.0], [3.0], [5.0]], window=2)[:, 0]
     array([1., 2., 4.])
     """
-    window = check_positive_int(window, "window")
+    window = as_count(window, "window")
     x = as_epochs_by_runs(values, "values")
     cumulative = np.concatenate([np.zeros((1, x.shape[1])), np.cumsum(x, axis=0)])
     epochs = np.arange(x.shape[0])
