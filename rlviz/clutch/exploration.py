@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_real_array, check_positive, as_count, check_rng
+from rlviz._validation import as_finite_array, as_real_array, check_positive, check_positive_int, check_rng
 from rlviz.clutch.signal import clutch_signal
 
 __all__ = ["action_noise_signals", "parameter_noise_signals", "signal_roughness"]
@@ -57,10 +57,10 @@ def action_noise_signals(params, t, *, sigma: float, rng: np.random.Generator, n
     >>> u.shape
     (5, 2)
     """
-    t = as_real_array(t, "t", ndim_min=1, ndim_max=1)
+    t = as_finite_array(t, "t", ndim_min=1, ndim_max=1)
     check_positive(sigma, "sigma")
     check_rng(rng)
-    n_draws = as_count(n_draws, "n_draws")
+    n_draws = check_positive_int(n_draws, "n_draws")
     base = clutch_signal(params, t)
     noisy = base[:, None] + sigma * rng.standard_normal((t.size, n_draws))
     return np.clip(noisy, current_min, 1.0)
@@ -98,11 +98,11 @@ def parameter_noise_signals(params, t, *, sigma: float, rng: np.random.Generator
     >>> u.shape
     (5, 2)
     """
-    t = as_real_array(t, "t", ndim_min=1, ndim_max=1)
-    mean = as_real_array(params, "params", ndim_min=1, ndim_max=1)
+    t = as_finite_array(t, "t", ndim_min=1, ndim_max=1)
+    mean = as_finite_array(params, "params", ndim_min=1, ndim_max=1)
     check_positive(sigma, "sigma")
     check_rng(rng)
-    n_draws = as_count(n_draws, "n_draws")
+    n_draws = check_positive_int(n_draws, "n_draws")
     theta = _clip01(mean + sigma * rng.standard_normal((n_draws, mean.size)))
     return clutch_signal(theta, t)
 
