@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_count, as_real_array,
-                               as_sigma_array, check_positive, check_rate, check_same_shape,
+from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_count, as_sigma_array,
+                               check_positive, check_rate, check_same_shape,
                                check_sigma_bounds)
 from rlviz.learners.base import Learner, _check_per_run
 from rlviz.learners.pgpe import _SymmetricPairs
@@ -47,7 +47,8 @@ def mixture_responsibilities(theta, weights, means, sigmas):
     theta : (..., k) array_like
         Draws, one value per parameter dimension.
     weights, means, sigmas : (..., k, K) array_like
-        The mixture of each dimension; ``theta`` and ``means`` within
+        The mixture of each dimension (``weights`` >= 0, not all 0, at most
+        ``MAX_RETURN``); ``theta`` and ``means`` within
         ``MAX_PARAMETER`` (1e6) in magnitude, ``sigmas`` in ``[MIN_SIGMA,
         MAX_PARAMETER]`` (:mod:`rlviz._validation`), so that no standardised
         distance overflows.
@@ -65,11 +66,11 @@ def mixture_responsibilities(theta, weights, means, sigmas):
     [[0.5, 0.5]]
     """
     theta = as_bounded_array(theta, "theta", MAX_PARAMETER, ndim_min=1)
-    weights = as_real_array(weights, "weights", ndim_min=2)
+    weights = as_bounded_array(weights, "weights", MAX_RETURN, ndim_min=2)
     means = as_bounded_array(means, "means", MAX_PARAMETER, ndim_min=2)
     sigmas = as_sigma_array(sigmas, "sigmas", ndim_min=2)
-    if (weights < 0).any():
-        raise ValueError("weights must be >= 0 (a mixture's weights)")
+    if (weights < 0).any() or (weights.sum(axis=-1) <= 0).any():
+        raise ValueError("weights must be >= 0 with some mass in every mixture (a mixture's weights)")
     try:
         np.broadcast_shapes(theta.shape + (1,), weights.shape, means.shape, sigmas.shape)
     except ValueError:

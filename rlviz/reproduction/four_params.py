@@ -124,8 +124,8 @@ def continue_in_four_params(final_ad, *, learner: str = "pgpe", gamma: float = 0
     ((6, 2, 2), (6, 2, 4))
     """
     start = as_real_array(final_ad, "final_ad", ndim_min=2, ndim_max=2)
-    if start.shape[1] != 2:
-        raise ValueError(f"final_ad must have shape (n_runs, 2) for (a, d); got {start.shape}")
+    if start.shape[1] != 2 or start.shape[0] == 0:
+        raise ValueError(f"final_ad must have shape (n_runs, 2) for (a, d), n_runs >= 1; got {start.shape}")
     if ((start < 0) | (start > 1)).any():
         raise ValueError("final_ad must lie in [0, 1] (the signal's parameters)")
     extra = tuple(sorted(hyperparameters.items()))
