@@ -119,3 +119,73 @@ def test_cmaes_refuses_a_missing_objective_and_a_signal_the_clutch_has_not():
         run_cmaes(None, n_runs=1, n_epochs=2)
     with pytest.raises(ValueError, match="n_params must be one of \\(2, 4\\)"):
         run_cmaes(rlviz.learners.clutch_objective(gamma=0.5), n_params=3, n_runs=1, n_epochs=2)
+
+
+# The documented magnitude ranges (rlviz._validation): an input beyond them is refused
+# by name, and one just inside them gives a finite step (the alternative the limit rules out).
+
+def _gaussian_step(**kwargs):
+    arguments = dict(mean=M, sigma=S, action=A, returns=[1.0], baseline=[0.5])
+    arguments.update(kwargs)
+    return gaussian_pg_step(arguments.pop("mean"), arguments.pop("sigma"), arguments.pop("action"),
+                            arguments.pop("returns"), arguments.pop("baseline"), **arguments)
+
+
+@pytest.mark.parametrize("name, outside, inside", [
+    ("mean", [[1e308, 0.5]], [[1e6, 0.5]]),
+    ("action", [[-1e308, 0.4]], [[-1e6, 0.4]]),
+    ("sigma", [[1e-300, 0.2]], [[1e-50, 0.2]]),
+    ("sigma", [[1e308, 0.2]], [[1e6, 0.2]]),
+    ("returns", [1e308], [1e100]),
+    ("alpha", 1e308, 1e6),
+])
+def test_gaussian_pg_step_refuses_magnitudes_that_would_overflow(name, outside, inside):
+    with pytest.raises(ValueError, match=rf"^{name} must"):
+        _gaussian_step(**{name: outside})
+    with np.errstate(all="raise"):
+        mean, sigma = _gaussian_step(**{name: inside})
+    assert np.isfinite(mean).all() and np.isfinite(sigma).all()
+
+
+def test_complex_inputs_are_refused_not_cast():
+    with pytest.raises(TypeError, match="r_t must be real numbers, not complex"):
+        pgpe_symmetric_step(M, S, [[0.1, 0.1]], [0.5 + 1j], [0.2])
+    with pytest.raises(TypeError, match="sigmas must be real numbers"):
+        mixture_responsibilities([0.5], [[0.5, 0.5]], [[0.4, 0.6]], [[0.1 + 1j, 0.1]])
+
+
+def test_normalised_returns_need_one_shape():
+    with pytest.raises(ValueError, match="r_minus"):
+        pgpe_normalised_returns([0.5], [0.3, 0.2, 0.1], [0.2], [0.5])
+
+
+def test_mixture_weights_need_mass():
+    with pytest.raises(ValueError, match="weights must be >= 0 with some mass"):
+        mixture_responsibilities([0.5], [[0.0, 0.0]], [[0.4, 0.6]], [[0.1, 0.1]])
+
+
+def test_carla_reinforcement_needs_a_memory_and_saturates_without_warning():
+    with pytest.raises(ValueError, match="memory must hold at least one reward"):
+        carla_reinforcement([0.5], np.zeros((1, 0)))
+    with np.errstate(all="raise"):
+        beta = carla_reinforcement([1e100], [[0.0, 0.0, 1e-300]])
+    assert beta.tolist() == [1.0]
+
+
+@pytest.mark.parametrize("build, message", [
+    (lambda: rlviz.MultimodalPGPE(2, n_modes=10**9), "n_modes must be at most"),
+    (lambda: CARLA(2, memory=10**9), "memory must be at most"),
+    (lambda: CARLA(2, lambda_=1e-300), "lambda_ must be at least"),
+    (lambda: run_cmaes(lambda p: p[:, 0], n_runs=10**9, n_epochs=2), "n_runs must be at most"),
+    (lambda: run_cmaes(lambda p: p[:, 0], n_runs=2, n_epochs=10**9), "exceeds the limit"),
+    (lambda: run_cmaes(lambda p: p[:, 0], n_runs=2, n_epochs=2, x0=None), "x0"),
+])
+def test_sizes_and_widths_beyond_the_documented_limits_are_refused(build, message):
+    with pytest.raises((ValueError, TypeError), match=message):
+        build()
+
+
+def test_integral_0d_counts_are_accepted():
+    learner = GaussianPG(np.array(2), n_runs=np.int64(3))
+    assert (learner.n_params, learner.n_runs) == (2, 3)
+    assert CARLA(2, n_grid=np.array(21), memory=np.array(5)).memory == 5

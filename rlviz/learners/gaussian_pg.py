@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_real_array, as_sigma_array,
+from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_sigma_array,
                                check_flag, check_positive, check_rate, check_same_shape,
                                check_sigma_bounds)
 from rlviz.learners.base import Learner, _check_per_run
