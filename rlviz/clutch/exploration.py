@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_rng
+from rlviz._validation import as_finite_array, as_real_array, check_positive, check_positive_int, check_rng
 from rlviz.clutch.signal import clutch_signal
 
 __all__ = ["action_noise_signals", "parameter_noise_signals", "signal_roughness"]
@@ -125,7 +125,7 @@ def signal_roughness(signals):
     >>> signal_roughness(np.array([[0.0], [1.0], [0.0]])).tolist()
     [1.0]
     """
-    signals = as_finite_array(signals, "signals", ndim_min=2, ndim_max=2)
+    signals = as_real_array(signals, "signals", ndim_min=2, ndim_max=2)
     if signals.shape[0] < 2:
         raise ValueError("signals must have at least 2 time steps")
     return np.abs(np.diff(signals, axis=0)).mean(axis=0)
