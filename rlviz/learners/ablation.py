@@ -38,7 +38,7 @@ import numpy as np
 from rlviz._validation import (as_count, as_real_array, check_positive, check_probability,
                                check_sigma_bounds)
 from rlviz.learners.base import Learner
-from rlviz.learners.gaussian_pg import _normal_pdf
+from rlviz.learners.gaussian_pg import normal_pdf
 
 __all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "AblationRow", "IngredientPG", "ablation_summary",
            "ablation_table", "block_means", "clutch_returns", "load_ablation", "save_ablation",
@@ -210,7 +210,7 @@ class IngredientPG(Learner):
     def density(self, grid) -> np.ndarray:
         """The search Gaussian's density on ``grid``, ``(n_runs, n_params, len(grid))``."""
         grid = self._check_grid(grid)
-        return _normal_pdf(grid, self.mean[..., None], self.sigma[..., None])
+        return normal_pdf(grid, self.mean[..., None], self.sigma[..., None])
 
     @property
     def state(self) -> dict:

@@ -41,7 +41,7 @@ __all__ = ["MAX_RUNS", "Learner", "RunStreams"]
 MAX_RUNS = 100_000
 
 
-def _check_per_run(values: np.ndarray, name: str, n_runs: int) -> None:
+def check_per_run(values: np.ndarray, name: str, n_runs: int) -> None:
     """Raise unless ``values`` holds one number per run, shape ``(n_runs,)``."""
     if values.shape != (n_runs,):
         raise ValueError(f"{name} must have shape (n_runs,) = ({n_runs},), one value per run; "

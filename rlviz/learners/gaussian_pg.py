@@ -20,7 +20,7 @@ import numpy as np
 from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_sigma_array,
                                check_flag, check_positive, check_rate, check_same_shape,
                                check_sigma_bounds)
-from rlviz.learners.base import Learner, _check_per_run
+from rlviz.learners.base import Learner, check_per_run
 
 __all__ = ["GaussianPG", "gaussian_log_likelihood_gradient", "gaussian_pg_step"]
 
@@ -136,8 +136,8 @@ def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha
     baseline = as_bounded_array(baseline, "baseline", MAX_RETURN, ndim_min=1, ndim_max=1)
     check_same_shape(mean, "mean", sigma, "sigma")
     check_same_shape(mean, "mean", action, "action")
-    _check_per_run(returns, "returns", mean.shape[0])
-    _check_per_run(baseline, "baseline", mean.shape[0])
+    check_per_run(returns, "returns", mean.shape[0])
+    check_per_run(baseline, "baseline", mean.shape[0])
     alpha = check_rate(alpha, "alpha")
     learn_sigma = check_flag(learn_sigma, "learn_sigma")
     if learn_sigma:
@@ -263,7 +263,7 @@ class GaussianPG(Learner):
         applied on the edge of the square (see the class Notes).
         """
         grid = self._check_grid(grid)
-        return _normal_pdf(grid, self.mean[..., None], self.sigma[..., None])
+        return normal_pdf(grid, self.mean[..., None], self.sigma[..., None])
 
     @property
     def state(self) -> dict:
@@ -274,5 +274,5 @@ class GaussianPG(Learner):
         return self.mean.copy()
 
 
-def _normal_pdf(x, mean, sigma):
+def normal_pdf(x, mean, sigma):
     return np.exp(-0.5 * ((x - mean) / sigma) ** 2) / (sigma * _SQRT_2PI)

@@ -23,8 +23,8 @@ import numpy as np
 from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_count, as_sigma_array,
                                check_positive, check_rate, check_same_shape,
                                check_sigma_bounds)
-from rlviz.learners.base import Learner, _check_per_run
-from rlviz.learners.pgpe import _SymmetricPairs
+from rlviz.learners.base import Learner, check_per_run
+from rlviz.learners.pgpe import SymmetricPairs
 
 __all__ = ["MAX_MODES", "MultimodalPGPE", "mixture_responsibilities", "mixture_pgpe_step"]
 
@@ -177,8 +177,8 @@ def mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s, 
     check_same_shape(means, "means", sigmas, "sigmas")
     check_same_shape(theta_plus, "theta_plus", means[..., 0], "means[..., 0]")
     check_same_shape(theta_minus, "theta_minus", means[..., 0], "means[..., 0]")
-    _check_per_run(r_t, "r_t", means.shape[0])
-    _check_per_run(r_s, "r_s", means.shape[0])
+    check_per_run(r_t, "r_t", means.shape[0])
+    check_per_run(r_s, "r_s", means.shape[0])
     for value, name in [(alpha, "alpha"), (alpha_sigma, "alpha_sigma"), (alpha_weights, "alpha_weights")]:
         check_rate(value, name)
     sigma_min, sigma_max = check_sigma_bounds(sigma_min, sigma_max)
@@ -209,7 +209,7 @@ def _mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s,
     return new_logits, new_means, new_sigmas
 
 
-class MultimodalPGPE(_SymmetricPairs, Learner):
+class MultimodalPGPE(SymmetricPairs, Learner):
     """Multimodal PGPE: K Gaussian modes per parameter, weights on the simplex (eq. 9).
 
     Parameters

@@ -23,8 +23,8 @@ import numpy as np
 
 from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_sigma_array, check_positive,
                                check_probability, check_rate, check_same_shape, check_sigma_bounds)
-from rlviz.learners.base import Learner, _check_per_run
-from rlviz.learners.gaussian_pg import _normal_pdf
+from rlviz.learners.base import Learner, check_per_run
+from rlviz.learners.gaussian_pg import normal_pdf
 
 __all__ = ["PGPE", "pgpe_normalised_returns", "pgpe_symmetric_step"]
 
@@ -146,8 +146,8 @@ def pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, *, alpha=0.4, alpha_sigm
     r_s = as_bounded_array(r_s, "r_s", MAX_RETURN, ndim_min=1, ndim_max=1)
     check_same_shape(mean, "mean", sigma, "sigma")
     check_same_shape(mean, "mean", epsilon, "epsilon")
-    _check_per_run(r_t, "r_t", mean.shape[0])
-    _check_per_run(r_s, "r_s", mean.shape[0])
+    check_per_run(r_t, "r_t", mean.shape[0])
+    check_per_run(r_s, "r_s", mean.shape[0])
     alpha = check_rate(alpha, "alpha")
     alpha_sigma = check_rate(alpha_sigma, "alpha_sigma")
     sigma_min, sigma_max = check_sigma_bounds(sigma_min, sigma_max)
@@ -162,7 +162,7 @@ def _pgpe_symmetric_step(mean, sigma, epsilon, r_t, r_s, alpha, alpha_sigma, sig
     return new_mean, np.clip(new_sigma, sigma_min, sigma_max)
 
 
-class _SymmetricPairs:
+class SymmetricPairs:
     """Bookkeeping shared by PGPE and its multimodal extension.
 
     Epochs are counted as engagements (the paper's epoch): epoch ``2j`` applies
@@ -201,7 +201,7 @@ class _SymmetricPairs:
         return r_t, r_s
 
 
-class PGPE(_SymmetricPairs, Learner):
+class PGPE(SymmetricPairs, Learner):
     """Unimodal PGPE with symmetric sampling and reward normalisation (Sehnke et al. 2010).
 
     Parameters
@@ -310,7 +310,7 @@ class PGPE(_SymmetricPairs, Learner):
     def density(self, grid) -> np.ndarray:
         """The search Gaussian's density on ``grid``, ``(n_runs, n_params, len(grid))``."""
         grid = self._check_grid(grid)
-        return _normal_pdf(grid, self.mean[..., None], self.sigma[..., None])
+        return normal_pdf(grid, self.mean[..., None], self.sigma[..., None])
 
     @property
     def state(self) -> dict:
