@@ -249,7 +249,7 @@ def _fields(episode, where: str, require_actions: bool):
 
 
 def as_episode_batch(episodes, n_states: int, n_actions: int | None = None, *, require_actions: bool = False,
-                     name: str = "episodes") -> EpisodeBatch:
+                     name: str = "episodes", n_states_from: str | None = None) -> EpisodeBatch:
     """Check a sequence of episodes once and stack it into an :class:`EpisodeBatch`.
 
     Parameters
@@ -265,6 +265,10 @@ def as_episode_batch(episodes, n_states: int, n_actions: int | None = None, *, r
         Refuse ``(states, rewards)`` pairs (the policy-gradient estimators need actions).
     name : str
         The argument's name in error messages.
+    n_states_from : str, optional
+        Where ``n_states`` comes from (e.g. ``"the length of values"``), named
+        too when a state index is out of range: the mismatch may be either
+        argument's.
 
     Returns
     -------
@@ -281,7 +285,7 @@ def as_episode_batch(episodes, n_states: int, n_actions: int | None = None, *, r
     """
     if isinstance(episodes, EpisodeBatch):
         _check_indices(episodes.flat_states, episodes.final_states, episodes.actions[episodes.mask],
-                       n_states, n_actions, lambda _: name)
+                       n_states, n_actions, lambda _: name, n_states_from)
         return episodes
     if _is_single_episode(episodes):
         raise TypeError(f"{name} must be a sequence of episodes (a list of Episode or (states, rewards) "
@@ -312,7 +316,7 @@ def as_episode_batch(episodes, n_states: int, n_actions: int | None = None, *, r
     bad = ~np.isfinite(flat_rewards)
     if bad.any():
         raise ValueError(f"{episode_of(np.argmax(bad))} rewards must be finite (no NaN or infinity)")
-    _check_indices(flat_states, final_states, flat_actions, n_states, n_actions, episode_of)
+    _check_indices(flat_states, final_states, flat_actions, n_states, n_actions, episode_of, n_states_from)
     n_episodes, t_max = len(fields), int(lengths.max())
     mask = np.arange(t_max)[:, None] < lengths[None, :]
     states = np.zeros((t_max, n_episodes), dtype=np.intp)
@@ -326,11 +330,13 @@ def as_episode_batch(episodes, n_states: int, n_actions: int | None = None, *, r
                         flat_states, flat_rewards)
 
 
-def _check_indices(states, final_states, actions, n_states, n_actions, episode_of) -> None:
+def _check_indices(states, final_states, actions, n_states, n_actions, episode_of, n_states_from=None) -> None:
     out = (states < 0) | (states >= n_states)
     if out.any():
         first = int(np.argmax(out))
-        raise ValueError(f"{episode_of(first)} states must be indices in [0, {n_states}); found {states[first]}")
+        source = f" ({n_states_from})" if n_states_from else ""
+        raise ValueError(f"{episode_of(first)} states must be indices in [0, {n_states}){source}; "
+                         f"found {states[first]}")
     bad_final = (final_states < -1) | (final_states >= n_states)
     if bad_final.any():
         raise ValueError(f"final_state must be a state index in [0, {n_states}); "

@@ -15,7 +15,7 @@ import numpy as np
 
 from rlviz._validation import as_count, as_real_array, check_probability
 from rlviz.episodes import EpisodeBatch, as_episode_batch
-from rlviz.value_datasets import as_initial_values, check_finite_sums, n_step_target_parts
+from rlviz.value_datasets import EPISODE_REWARDS, as_initial_values, check_finite_sums, n_step_target_parts
 
 __all__ = ["td_prediction", "td_prediction_runs", "td_sweep", "as_step_sizes"]
 
@@ -69,15 +69,16 @@ def td_sweep(runs: list[EpisodeBatch], n_states: int, *, gamma: float, alphas: n
         history = np.empty((n_episodes + 1, n_runs, n_states, n_alphas))
         history[0] = table.reshape(n_runs, n_states, n_alphas)
         ends_at = [np.flatnonzero(row >= 0) for row in episode_end]
-    for i in range(n_steps):
-        s = state[i]
-        current = table[s]
-        target = partial[i][:, None] + discount[i][:, None] * table[boot[i]]
-        table[s] = current + step_size[i] * (target - current)
-        if record and ends_at[i].size:
-            finished = ends_at[i]
-            history[episode_end[i, finished], finished] = table.reshape(n_runs, n_states, n_alphas)[finished]
-    check_finite_sums(table, "rewards")
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused after the loop
+        for i in range(n_steps):
+            s = state[i]
+            current = table[s]
+            target = partial[i][:, None] + discount[i][:, None] * table[boot[i]]
+            table[s] = current + step_size[i] * (target - current)
+            if record and ends_at[i].size:
+                finished = ends_at[i]
+                history[episode_end[i, finished], finished] = table.reshape(n_runs, n_states, n_alphas)[finished]
+    check_finite_sums(table, f"{EPISODE_REWARDS} and initial_values")
     values = np.moveaxis(table.reshape(n_runs, n_states, n_alphas), 2, 0)          # (K, R, S)
     if record:
         history = np.moveaxis(history, 3, 1)  # (E + 1, K, R, S)

@@ -27,11 +27,11 @@ import numpy as np
 from rlviz._validation import (
     as_count,
     as_real_array,
-    check_nonnegative,
+    check_positive,
     check_probability,
 )
+from rlviz.discounted_sums import n_step_sums
 from rlviz.episodes import EpisodeBatch, as_episode_batch
-from rlviz.returns import n_step_returns
 
 __all__ = [
     "TargetParts",
@@ -41,12 +41,17 @@ __all__ = [
     "fit_tabular_values",
     "fit_linear_weights",
     "tabular_means",
+    "finite_tabular_means",
     "iterate_fits",
     "as_state_indices",
     "as_initial_values",
     "check_refit_controls",
     "check_finite_sums",
+    "EPISODE_REWARDS",
 ]
+
+# How the error messages name rewards that came inside the caller's ``episodes``.
+EPISODE_REWARDS = "the episodes' rewards"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,12 +81,14 @@ def n_step_target_parts(batch: EpisodeBatch, *, gamma: float, n: int | None) -> 
     Unchecked: ``batch`` comes from :func:`rlviz.as_episode_batch`.  Any
     ``n`` at least the longest episode is Monte Carlo, so ``n`` is clipped to
     it (an ``n`` of ``10**30`` is accepted, as by :func:`rlviz.n_step_returns`).
+    Raises a ``ValueError`` naming the episodes' rewards if their sums overflow.
     """
     t_max = batch.states.shape[0]
     window = t_max if n is None else min(n, t_max)
-    # Rewards-only window sums: n_step_returns with zero values bootstraps nothing.
-    partial = batch.unpad(n_step_returns(batch.rewards, np.zeros_like(batch.rewards), gamma=gamma, n=window,
-                                         terminated=batch.ends()))
+    # Rewards-only window sums (the n-step sums with zero values bootstrap nothing).
+    no_cut = np.zeros(batch.rewards.shape, dtype=bool)
+    sums = n_step_sums(batch.rewards, np.zeros_like(batch.rewards), gamma, window, batch.ends(), no_cut)
+    partial = check_finite_sums(batch.unpad(sums), EPISODE_REWARDS)
     lengths = batch.lengths
     states = batch.flat_states
     episode = np.repeat(np.arange(len(lengths)), lengths)
@@ -141,8 +148,7 @@ def monte_carlo_dataset(episodes, n_states: int, *, gamma: float) -> tuple[np.nd
             f"episodes[{int(np.flatnonzero(batch.truncated)[0])}] is truncated: a Monte Carlo target "
             "needs the episode's full return; drop it or use a bootstrapped estimator"
         )
-    return batch.flat_states.copy(), check_finite_sums(n_step_target_parts(batch, gamma=gamma, n=None).partial,
-                                                       "rewards")
+    return batch.flat_states.copy(), n_step_target_parts(batch, gamma=gamma, n=None).partial
 
 
 def bootstrapped_dataset(episodes, values, *, gamma: float, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
@@ -178,11 +184,15 @@ def bootstrapped_dataset(episodes, values, *, gamma: float, n: int = 1) -> tuple
     (array([0, 1]), array([ 0., -1.]))
     """
     values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
+    if values.size == 0:
+        raise ValueError("values must hold the estimate of at least one state; got an empty array")
     gamma = check_probability(gamma, "gamma")
     n = as_count(n, "n")
-    parts = n_step_target_parts(as_episode_batch(episodes, values.shape[0]), gamma=gamma, n=n)
-    return parts.states.copy(), check_finite_sums(parts.partial + parts.discount * values[parts.boot],
-                                                  "rewards and values")
+    batch = as_episode_batch(episodes, values.shape[0], n_states_from="the length of values")
+    parts = n_step_target_parts(batch, gamma=gamma, n=n)
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused just below
+        targets = parts.partial + parts.discount * values[parts.boot]
+    return parts.states.copy(), check_finite_sums(targets, f"{EPISODE_REWARDS} and values")
 
 
 def fit_tabular_values(states, targets, n_states: int) -> np.ndarray:
@@ -214,7 +224,21 @@ def fit_tabular_values(states, targets, n_states: int) -> np.ndarray:
     targets = as_real_array(targets, "targets", ndim_min=1, ndim_max=1)
     if targets.shape != states.shape:
         raise ValueError(f"states and targets must have the same length; got {states.size} and {targets.size}")
-    return tabular_means(states, targets, np.zeros(n_states))
+    return finite_tabular_means(states, targets, n_states)
+
+
+def finite_tabular_means(states: np.ndarray, targets: np.ndarray, n_states: int) -> np.ndarray:
+    """:func:`tabular_means` (0 where unvisited) of finite targets, finite even where their sum overflows.
+
+    Unchecked.  The mean of finite numbers is finite; only if the plain sums
+    overflow are the targets summed again as :math:`y_i / N(s_i)`.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        means = tabular_means(states, targets, np.zeros(n_states))
+    if not np.isfinite(means).all():
+        counts = np.bincount(states, minlength=n_states)
+        means = np.bincount(states, weights=targets / counts[states], minlength=n_states)
+    return means
 
 
 def tabular_means(states: np.ndarray, targets: np.ndarray, unvisited: np.ndarray) -> np.ndarray:
@@ -293,8 +317,12 @@ def as_initial_values(initial_values, n_states: int) -> np.ndarray:
 
 
 def check_refit_controls(tol, max_iterations) -> tuple[float, int]:
-    """``tol`` (finite, >= 0) and ``max_iterations`` (int >= 1) of a refit loop, checked once."""
-    return check_nonnegative(tol, "tol"), as_count(max_iterations, "max_iterations")
+    """``tol`` (finite, > 0) and ``max_iterations`` (int >= 1) of a refit loop, checked once.
+
+    ``tol = 0`` is refused: rounding keeps the last digits of a refit moving, so
+    the loop would run all ``max_iterations`` fits and then fail.
+    """
+    return check_positive(tol, "tol"), as_count(max_iterations, "max_iterations")
 
 
 def check_finite_sums(x: np.ndarray, names: str) -> np.ndarray:

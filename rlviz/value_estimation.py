@@ -32,8 +32,10 @@ from rlviz.mdp import FiniteMDP, state_values
 from rlviz.value_datasets import (
     TargetParts,
     as_initial_values,
+    EPISODE_REWARDS,
     check_finite_sums,
     check_refit_controls,
+    finite_tabular_means,
     iterate_fits,
     monte_carlo_dataset,
     n_step_target_parts,
@@ -94,7 +96,7 @@ def batch_monte_carlo_values(episodes, n_states: int, *, gamma: float) -> np.nda
     """
     n_states = as_count(n_states, "n_states")
     states, targets = monte_carlo_dataset(episodes, n_states, gamma=gamma)
-    return tabular_means(states, targets, np.zeros(n_states))
+    return finite_tabular_means(states, targets, n_states)
 
 
 def _check_method(method) -> str:
@@ -178,17 +180,18 @@ def tabular_fixed_point(parts: TargetParts, n_states: int, *, method: str, tol: 
     """The refit loop (or its limit by a linear solve) on precomputed n-step target parts.
 
     Unchecked (the public estimators check their arguments once); raises a
-    ``ValueError`` naming ``rewards`` if the values overflow the float range.
+    ``ValueError`` naming the episodes' rewards if the values overflow the float range.
     """
     if n_refits is not None or method == "refit":
         values = initial_values
-        if n_refits is not None:
-            for _ in range(n_refits):
-                values = _refit_tabular(parts, values)
-        else:
-            values = iterate_fits(lambda v: _refit_tabular(parts, v), values, tol=tol,
-                                  max_iterations=max_iterations)
-        return check_finite_sums(values, "rewards")
+        with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused below
+            if n_refits is not None:
+                for _ in range(n_refits):
+                    values = _refit_tabular(parts, values)
+            else:
+                values = iterate_fits(lambda v: _refit_tabular(parts, v), values, tol=tol,
+                                      max_iterations=max_iterations)
+        return check_finite_sums(values, EPISODE_REWARDS)
     counts = np.bincount(parts.states, minlength=n_states).astype(float)
     visited = counts > 0
     mean_partial = np.bincount(parts.states, weights=parts.partial, minlength=n_states)
@@ -205,7 +208,7 @@ def tabular_fixed_point(parts: TargetParts, n_states: int, *, method: str, tol: 
     except np.linalg.LinAlgError:
         raise ValueError("the bootstrapped fixed point is not unique for these episodes "
                          "(with gamma = 1 some visited states never reach an episode's end)") from None
-    return check_finite_sums(values, "rewards")
+    return check_finite_sums(values, EPISODE_REWARDS)
 
 
 def _refit_tabular(parts: TargetParts, values: np.ndarray) -> np.ndarray:
@@ -310,9 +313,9 @@ def certainty_equivalence_values(episodes, n_states: int, *, gamma: float) -> np
     rewards = np.where(unvisited, 0.0, reward_sums / np.maximum(visits, 1))
     initial = np.zeros(n_states + 1)
     initial[states[0]] = 1.0
-    model = FiniteMDP(transitions[:, None, :], check_finite_sums(rewards, "rewards")[:, None], initial,
+    model = FiniteMDP(transitions[:, None, :], check_finite_sums(rewards, EPISODE_REWARDS)[:, None], initial,
                       terminal=unvisited)
-    return check_finite_sums(state_values(model, np.ones((n_states + 1, 1)), gamma=gamma)[:n_states], "rewards")
+    return check_finite_sums(state_values(model, np.ones((n_states + 1, 1)), gamma=gamma)[:n_states], EPISODE_REWARDS)
 
 
 # ----------------------------------------------------------------------------
@@ -320,7 +323,10 @@ def certainty_equivalence_values(episodes, n_states: int, *, gamma: float) -> np
 # ----------------------------------------------------------------------------
 
 def _as_features(features) -> np.ndarray:
-    return as_real_array(features, "features", ndim_min=2, ndim_max=2)
+    features = as_real_array(features, "features", ndim_min=2, ndim_max=2)
+    if 0 in features.shape:
+        raise ValueError(f"features must have a row per state and at least one column; got shape {features.shape}")
+    return features
 
 
 def batch_monte_carlo_weights(episodes, features, *, gamma: float) -> np.ndarray:
@@ -402,16 +408,20 @@ def batch_n_step_weights(episodes, features, *, gamma: float, n: int, method: st
     n = as_count(n, "n")
     method = _check_method(method)
     tol, max_iterations = check_refit_controls(tol, max_iterations)
-    parts = n_step_target_parts(as_episode_batch(episodes, features.shape[0]), gamma=gamma, n=n)
+    batch = as_episode_batch(episodes, features.shape[0], n_states_from="the number of rows of features")
+    parts = n_step_target_parts(batch, gamma=gamma, n=n)
     inputs = features[parts.states]
     bootstrap = parts.discount[:, None] * features[parts.boot]
-    if method == "refit":
-        weights = iterate_fits(lambda w: np.linalg.lstsq(inputs, parts.partial + bootstrap @ w, rcond=None)[0],
-                               np.zeros(features.shape[1]), tol=tol, max_iterations=max_iterations)
-    else:
-        system = inputs.T @ (inputs - bootstrap)
-        weights = np.linalg.lstsq(system, inputs.T @ parts.partial, rcond=None)[0]
-    return check_finite_sums(weights, "rewards")
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused below
+        if method == "refit":
+            check_finite_sums(inputs.T @ inputs, "features")
+            weights = iterate_fits(lambda w: np.linalg.lstsq(inputs, parts.partial + bootstrap @ w, rcond=None)[0],
+                                   np.zeros(features.shape[1]), tol=tol, max_iterations=max_iterations)
+        else:
+            system = check_finite_sums(inputs.T @ (inputs - bootstrap), "features")
+            weights = np.linalg.lstsq(system, check_finite_sums(inputs.T @ parts.partial,
+                                                                f"{EPISODE_REWARDS} and features"), rcond=None)[0]
+    return check_finite_sums(weights, f"{EPISODE_REWARDS} and features")
 
 
 def batch_td_weights(episodes, features, *, gamma: float, method: str = "solve",

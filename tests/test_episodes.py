@@ -113,9 +113,10 @@ def test_values_that_overflow_are_named_too():
     lambda e: rlviz.td_prediction(e, 5, gamma=1.0, alpha=0.5, n=3),
 ])
 def test_value_estimates_that_overflow_are_refused_naming_the_rewards(estimate):
+    # The caller's argument is ``episodes``: the message names the rewards they carry.
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        with pytest.raises(ValueError, match="^rewards are too large"):
+        with pytest.raises(ValueError, match="^the episodes' rewards are too large"):
             estimate([(np.array([1, 2, 3]), np.full(3, 1e308))])
         assert np.isfinite(estimate([(np.array([1, 2, 3]), np.full(3, 1e300))])).all()
 
@@ -126,7 +127,8 @@ def test_value_estimates_that_overflow_are_refused_naming_the_rewards(estimate):
 @pytest.mark.parametrize("tol, error, message", [
     (float("nan"), ValueError, "tol must be finite"),
     (float("inf"), ValueError, "tol must be finite"),
-    (-1e-3, ValueError, "tol must be >= 0"),
+    (-1e-3, ValueError, "tol must be > 0"),
+    (0.0, ValueError, "tol must be > 0"),        # would never stop before max_iterations
     ("small", TypeError, "tol must be a real number"),
     (None, TypeError, "tol must be a real number"),
     (True, TypeError, "tol must be a real number"),
