@@ -238,9 +238,8 @@ def check_same_shape(a: np.ndarray, a_name: str, b: np.ndarray, b_name: str) -> 
 def check_real_numbers(x, name: str) -> None:
     """Raise ``TypeError`` if ``x`` holds complex numbers or booleans rather than real numbers.
 
-    numpy would silently drop an imaginary part (with only a ``ComplexWarning``)
-    and read ``True`` as 1; for a physical quantity both are mistakes of the
-    caller.  Call it before converting ``x`` with :func:`as_finite_array`.
+    The same check as :func:`refuse_bool_or_complex` (one implementation, two
+    names).  Call it before converting ``x`` with :func:`as_finite_array`.
 
     Examples
     --------
@@ -254,27 +253,7 @@ def check_real_numbers(x, name: str) -> None:
         ...
     TypeError: t must be numbers, not booleans
     """
-    if isinstance(x, (str, bytes)):
-        return  # as_numeric_array names that case
-    if isinstance(x, (list, tuple)):
-        try:
-            flat = np.asarray(x, dtype=object).ravel()
-        except ValueError:
-            return  # ragged nesting: the caller's shape check names it
-        if any(isinstance(e, (complex, np.complexfloating)) for e in flat):
-            raise TypeError(f"{name} must be real numbers, not complex")
-        if flat.size and all(isinstance(e, (bool, np.bool_)) for e in flat):
-            raise TypeError(f"{name} must be numbers, not booleans")
-        return
-    if isinstance(x, (bool, np.bool_)):
-        raise TypeError(f"{name} must be numbers, not booleans")
-    if isinstance(x, (complex, np.complexfloating)):
-        raise TypeError(f"{name} must be real numbers, not complex")
-    dtype = getattr(x, "dtype", None)
-    if dtype is not None and dtype.kind == "c":
-        raise TypeError(f"{name} must be real numbers, not complex")
-    if dtype is not None and dtype.kind == "b":
-        raise TypeError(f"{name} must be numbers, not booleans")
+    refuse_bool_or_complex(x, name)
 
 
 def check_flag(x, name: str) -> bool:
@@ -324,23 +303,36 @@ def refuse_bool_or_complex(x, name: str) -> None:
     """Raise ``TypeError`` if ``x`` holds booleans or complex numbers, where real numbers are expected.
 
     numpy would cast them silently (``True`` to 1.0, ``1+5j`` to 1.0 with only
-    a ``ComplexWarning``).
+    a ``ComplexWarning``); for a number the caller means, both are mistakes.
+    Booleans mixed with numbers (``[True, 2.0]``) are numbers to numpy and are
+    let through; so are strings and ragged nestings, which the numeric
+    conversion after this check names.
 
     Examples
     --------
+    >>> refuse_bool_or_complex([0.5, 1], "rewards")
     >>> refuse_bool_or_complex([1 + 5j, 2], "rewards")
     Traceback (most recent call last):
         ...
     TypeError: rewards must be real numbers, not complex
+    >>> refuse_bool_or_complex(np.array([True, False]), "rewards")
+    Traceback (most recent call last):
+        ...
+    TypeError: rewards must be numbers, not booleans
     """
-    if isinstance(x, (bool, np.bool_)):
-        raise TypeError(f"{name} must be a number, not bool")
     if isinstance(x, (str, bytes)):
-        return
+        return                      # the numeric conversion names it
     try:
-        kind = np.asarray(x).dtype.kind
+        arr = np.asarray(x)
     except (TypeError, ValueError):
-        return                      # ragged or odd input: the numeric check names it
+        return                      # ragged or odd input: the numeric conversion names it
+    kind = arr.dtype.kind
+    if kind == "O":                 # e.g. a list mixing None with numbers: look at the elements
+        flat = arr.ravel()
+        if any(isinstance(e, (complex, np.complexfloating)) for e in flat):
+            kind = "c"
+        elif flat.size and all(isinstance(e, (bool, np.bool_)) for e in flat):
+            kind = "b"
     if kind == "b":
         raise TypeError(f"{name} must be numbers, not booleans")
     if kind == "c":
@@ -357,7 +349,7 @@ def as_real_array(x, name: str, *, ndim_min: int = 0, ndim_max: int | None = Non
     >>> as_real_array(True, "alpha")
     Traceback (most recent call last):
         ...
-    TypeError: alpha must be a number, not bool
+    TypeError: alpha must be numbers, not booleans
     """
     refuse_bool_or_complex(x, name)
     return as_finite_array(x, name, ndim_min=ndim_min, ndim_max=ndim_max)

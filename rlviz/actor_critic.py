@@ -266,7 +266,12 @@ def ascent_step(theta, gradient, *, alpha: float) -> np.ndarray:
     theta = as_real_array(theta, "theta")
     gradient = as_real_array(gradient, "gradient")
     check_same_shape(theta, "theta", gradient, "gradient")
-    return theta + alpha * gradient
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused just below
+        stepped = theta + alpha * gradient
+    if not np.isfinite(stepped).all():
+        raise ValueError("alpha, theta and gradient are too large: the step theta + alpha * gradient "
+                         f"overflows the float range (> {np.finfo(float).max:.3g})")
+    return stepped
 
 
 class LearningCurve(NamedTuple):

@@ -50,6 +50,8 @@ _SUM_TOL = 1e-8
 def _check_rows_sum_to_one(p: np.ndarray, name: str, what: str) -> None:
     if (p < 0).any():
         raise ValueError(f"{name} must be non-negative probabilities; found min {p.min():g}")
+    if (p > 1).any():                       # (and the sums below cannot overflow)
+        raise ValueError(f"{name} must be probabilities in [0, 1]; found max {p.max():g}")
     sums = p.sum(axis=-1)
     bad = np.abs(sums - 1.0) > _SUM_TOL
     if bad.any():

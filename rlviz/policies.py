@@ -236,10 +236,12 @@ def _gaussian_residuals(weights, features, actions, sigma) -> tuple[np.ndarray, 
     weights, features = _as_weights_features(weights, features)
     sigma = check_positive(sigma, "sigma")
     actions = as_real_array(actions, "actions")
-    mean = features @ weights
-    if actions.shape != mean.shape:
-        raise ValueError(f"actions must have shape {mean.shape} (one per feature row); got {actions.shape}")
-    return actions - mean, features, sigma
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused by the callers
+        mean = features @ weights
+        if actions.shape != mean.shape:
+            raise ValueError(f"actions must have shape {mean.shape} (one per feature row); got {actions.shape}")
+        residuals = actions - mean
+    return residuals, features, sigma
 
 
 def linear_gaussian_mean(weights, features) -> np.ndarray:
@@ -293,7 +295,17 @@ def linear_gaussian_log_prob(weights, features, actions, *, sigma: float) -> np.
     array([-0.9189])
     """
     residuals, _, sigma = _gaussian_residuals(weights, features, actions, sigma)
-    return -0.5 * (residuals / sigma) ** 2 - np.log(sigma) - 0.5 * np.log(2.0 * np.pi)
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused just below
+        log_prob = -0.5 * (residuals / sigma) ** 2 - np.log(sigma) - 0.5 * np.log(2.0 * np.pi)
+    return _refuse_gaussian_overflow(log_prob, "log-density")
+
+
+def _refuse_gaussian_overflow(x: np.ndarray, what: str) -> np.ndarray:
+    """``x``, or a ``ValueError`` naming the arguments when an action lies too far from its mean."""
+    if not np.isfinite(x).all():
+        raise ValueError(f"weights, features and actions are too large for sigma: an action's distance from its "
+                         f"mean w^T phi(s) makes the {what} overflow the float range; rescale them")
+    return x
 
 
 def linear_gaussian_score(weights, features, actions, *, sigma: float) -> np.ndarray:
@@ -325,7 +337,9 @@ def linear_gaussian_score(weights, features, actions, *, sigma: float) -> np.nda
     array([[2., 4.]])
     """
     residuals, features, sigma = _gaussian_residuals(weights, features, actions, sigma)
-    return (residuals / sigma**2)[..., None] * features
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused just below
+        score = (residuals / sigma**2)[..., None] * features
+    return _refuse_gaussian_overflow(score, "score")
 
 
 def sample_linear_gaussian_actions(weights, features, *, sigma: float,

@@ -152,6 +152,9 @@ def walk_forward_mdp(n_positions: int = 5, *, p_step: float = 0.85, p_lunge: flo
                          f"got p_lunge={p_lunge}, p_step={p_step}")
     effort = check_nonnegative(effort, "effort")
     progress = check_nonnegative(progress, "progress")
+    if not np.isfinite(2.0 * progress + effort + 1.0):      # the largest |reward| of a move
+        raise ValueError(f"progress and effort are too large: a move's reward overflows the float range; "
+                         f"got progress={progress:g}, effort={effort:g}")
 
     goal, fallen = n_positions, n_positions + 1
     n_states = n_positions + 2

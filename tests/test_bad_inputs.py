@@ -422,7 +422,9 @@ SPECS = [
                    rng=rng())),
     S("episodes_to_reach", rlviz.episodes_to_reach,
       {"objective": "array", "episodes": "array", "target": "real"},
-      lambda: dict(objective=np.array([0.1, 0.5, 0.9]), episodes=np.array([2.0, 4.0, 6.0]), target=0.5)),
+      lambda: dict(objective=np.array([0.1, 0.5, 0.9]), episodes=np.array([2.0, 4.0, 6.0]), target=0.5),
+      # +inf is the documented "never reached" (a target above the whole curve), not an overflow
+      inf_ok=("result",)),
     # --- the clutch ---
     S("clutch_signal", rlviz.clutch_signal, {"params": "unit_array", "t": "array"},
       lambda: dict(params=np.array([0.5, 0.5]), t=np.linspace(0.0, 1.0, 5))),
@@ -782,8 +784,6 @@ LISTED_FAILING_TODAY = {
     7: "run_experiment(carla)(alpha): warning RuntimeWarning: overflow encountered in reduce",
     15: "CARLA(n_grid): MemoryError: Unable to allocate 7.45 GiB for an array with shape",
     16: "run_experiment(n_runs): CaseTimeout: case ran longer than 2 s",
-    20: "WetClutchEnv.step(action): warning ComplexWarning: Casting complex values to real discards",
-    26: "WetClutchEnv(n_params): accepted, returned WetClutchEnv",
     27: "run_experiment(snapshot_grid): unclear ValueError: grid must be finite (no NaN or infinity); fo",
     28: "continue_in_four_params(final_ad): unclear ValueError: init_mean must lie inside [0, 1]",
     29: "epochs_to_reach(returns): unclear ValueError: values must be finite (no NaN or infinity);",

@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rlviz._validation import as_numeric_array, check_positive, check_probability
+from rlviz._validation import as_count, as_numeric_array, check_positive, check_probability, refuse_bool_or_complex
 from rlviz.clutch.dynamics import CLUTCH, simulate_engagements
 from rlviz.clutch.reward import engagement_return, engagement_reward
 from rlviz.clutch.signal import check_clutch_params
@@ -96,7 +96,8 @@ class WetClutchEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, n_params: int = 4, gamma: float = 0.5, c: float = 1e-3, render_mode: str | None = None):
-        if n_params not in (2, 4) or isinstance(n_params, bool):
+        n_params = as_count(n_params, "n_params")
+        if n_params not in (2, 4):
             raise ValueError(f"n_params must be 2 (a, d) or 4 (a, b, c, d); got {n_params!r}")
         if render_mode is not None:
             raise ValueError(f"render_mode must be None (this environment does not render); got {render_mode!r}")
@@ -113,6 +114,7 @@ class WetClutchEnv(gym.Env):
         return 0, {}
 
     def step(self, action):
+        refuse_bool_or_complex(action, "action")
         action = as_numeric_array(action, "action")
         if action.shape != (self.n_params,):
             raise ValueError(f"action must have shape ({self.n_params},) (the signal's parameters); got {action.shape}")

@@ -16,7 +16,7 @@ import functools
 
 import numpy as np
 
-from rlviz._validation import check_positive_int, check_probability
+from rlviz._validation import as_count, check_probability
 from rlviz.clutch.dynamics import simulate_engagements
 from rlviz.clutch.reward import engagement_return
 
@@ -123,7 +123,7 @@ def reward_landscape(*, gamma: float = 0.5, n_grid: int = 201, c: float = 1e-3) 
     True
     """
     gamma = check_probability(gamma, "gamma")
-    n_grid = check_positive_int(n_grid, "n_grid", minimum=2)
+    n_grid = as_count(n_grid, "n_grid", minimum=2)
     if n_grid > MAX_GRID:
         raise ValueError(f"n_grid must be at most MAX_GRID = {MAX_GRID} ({MAX_GRID}^2 engagements); got {n_grid}")
     values, t_e, v = _engagements_on_grid(n_grid)

@@ -12,11 +12,12 @@ from __future__ import annotations
 import numpy as np
 
 from rlviz._validation import (
-    as_finite_array,
     as_numeric_array,
+    as_real_array,
     check_positive,
     check_probability,
     check_same_shape,
+    refuse_bool_or_complex,
 )
 
 __all__ = ["engagement_reward", "engagement_return"]
@@ -50,7 +51,7 @@ def engagement_reward(v, *, c: float = 1e-3) -> np.ndarray:
     >>> engagement_reward([1e308], c=1e308)   # computed without overflow
     array([0.5])
     """
-    v_arr = as_finite_array(v, "v")
+    v_arr = as_real_array(v, "v")
     c = check_positive(c, "c")
     if (v_arr < 0).any():
         raise ValueError(f"v must be >= 0 (the piston's speed at engagement, m/s); got min {v_arr.min():g}")
@@ -96,6 +97,8 @@ def engagement_return(t_e, v, *, gamma: float, c: float = 1e-3) -> np.ndarray:
     >>> engagement_return([1.0, 2.0, np.inf], [1e-3, 0.0, 0.0], gamma=0.5)
     array([0.25, 0.25, 0.  ])
     """
+    refuse_bool_or_complex(t_e, "t_e")
+    refuse_bool_or_complex(v, "v")
     t_arr = as_numeric_array(t_e, "t_e")       # inf marks "never engages"
     v_arr = as_numeric_array(v, "v")
     check_same_shape(t_arr, "t_e", v_arr, "v")

@@ -79,9 +79,11 @@ def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
     """
     estimates = as_real_array(estimates, "estimates", ndim_min=2)
     true_values = as_real_array(true_values, "true_values", ndim_min=1, ndim_max=1)
+    if true_values.size == 0:
+        raise ValueError("true_values must hold the value of at least one state; got an empty array")
     if estimates.shape[-1] != true_values.shape[0]:
-        raise ValueError(f"estimates must end in an axis of n_states = {true_values.shape[0]}; "
-                         f"got shape {estimates.shape}")
+        raise ValueError(f"estimates must end in an axis of n_states = {true_values.shape[0]} (the length of "
+                         f"true_values); got shape {estimates.shape}")
     if where is None:
         weight = np.ones_like(estimates)
     else:
@@ -93,13 +95,17 @@ def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
     count = weight.sum(axis=-2)                                   # (..., n_states)
     usable = count >= 2
     safe = np.maximum(count, 1)
-    mean = (weight * estimates).sum(axis=-2) / safe
-    variance = (weight * (estimates - mean[..., None, :]) ** 2).sum(axis=-2) / safe
-    bias_squared = (mean - true_values) ** 2
-    n_usable = np.maximum(usable.sum(axis=-1), 1)
-    bias_squared = np.where(usable, bias_squared, 0.0).sum(axis=-1) / n_usable
-    variance = np.where(usable, variance, 0.0).sum(axis=-1) / n_usable
-    mse = bias_squared + variance
+    with np.errstate(over="ignore", invalid="ignore"):           # overflow: refused below
+        mean = (weight * estimates).sum(axis=-2) / safe
+        variance = (weight * (estimates - mean[..., None, :]) ** 2).sum(axis=-2) / safe
+        bias_squared = (mean - true_values) ** 2
+        n_usable = np.maximum(usable.sum(axis=-1), 1)
+        bias_squared = np.where(usable, bias_squared, 0.0).sum(axis=-1) / n_usable
+        variance = np.where(usable, variance, 0.0).sum(axis=-1) / n_usable
+        mse = bias_squared + variance
+    if not np.isfinite(mse).all():
+        raise ValueError("estimates and true_values are too large: their squared errors overflow the float "
+                         f"range (> {np.finfo(float).max:.3g}); rescale them")
     return BiasVariance(bias_squared, variance, mse, np.sqrt(mse))
 
 
