@@ -197,7 +197,7 @@ def critic_advantages(episodes, values, *, gamma: float) -> np.ndarray:
     """
     values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
     gamma = check_probability(gamma, "gamma")
-    batch = stack_episodes(episodes, values.shape[0], None)
+    batch = stack_episodes(episodes, values.shape[0], None, n_states_from="the length of values")
     return td_error_grid(batch, values, gamma=gamma)
 
 
@@ -235,7 +235,7 @@ def actor_gradient(episodes, theta, advantages, *, gamma: float) -> np.ndarray:
     """
     theta = check_theta(theta)
     gamma = check_probability(gamma, "gamma")
-    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
+    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1], n_states_from="the shape (S, A) of theta")
     advantages = as_step_weights(batch, advantages, "advantages")
     return _actor_gradient(batch, softmax_probabilities(theta), advantages, gamma)
 

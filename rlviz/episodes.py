@@ -266,9 +266,9 @@ def as_episode_batch(episodes, n_states: int, n_actions: int | None = None, *, r
     name : str
         The argument's name in error messages.
     n_states_from : str, optional
-        Where ``n_states`` comes from (e.g. ``"the length of values"``), named
-        too when a state index is out of range: the mismatch may be either
-        argument's.
+        Where ``n_states`` (and ``n_actions``) come from (e.g. ``"the length of
+        values"``), named too when an index is out of range: the mismatch may
+        be either argument's.
 
     Returns
     -------
@@ -334,22 +334,25 @@ def _check_indices(states, final_states, actions, n_states, n_actions, episode_o
     out = (states < 0) | (states >= n_states)
     if out.any():
         first = int(np.argmax(out))
-        source = f" ({n_states_from})" if n_states_from else ""
+        source = f" ({n_states_from or f'n_states = {n_states}'})"
         raise ValueError(f"{episode_of(first)} states must be indices in [0, {n_states}){source}; "
                          f"found {states[first]}")
     bad_final = (final_states < -1) | (final_states >= n_states)
     if bad_final.any():
-        raise ValueError(f"final_state must be a state index in [0, {n_states}); "
+        source = f" ({n_states_from or f'n_states = {n_states}'})"
+        raise ValueError(f"final_state must be a state index in [0, {n_states}){source}; "
                          f"got {final_states[bad_final][0]}")
     if n_actions is not None and actions.size:
         out = (actions < 0) | (actions >= n_actions)
         if out.any():
-            raise ValueError(f"actions must be action indices in 0..{n_actions - 1}; got {actions[out][0]}")
+            source = f" ({n_states_from or f'n_actions = {n_actions}'})"
+            raise ValueError(f"actions must be action indices in 0..{n_actions - 1}{source}; got {actions[out][0]}")
     elif actions.size and actions.min() < 0:
         raise ValueError(f"actions must be action indices >= 0; got {actions.min()}")
 
 
-def stack_episodes(episodes, n_states: int, n_actions: int | None) -> EpisodeBatch:
+def stack_episodes(episodes, n_states: int, n_actions: int | None, *,
+                   n_states_from: str | None = None) -> EpisodeBatch:
     """Check a batch of :class:`rlviz.Episode` and stack it: :func:`as_episode_batch` with actions required.
 
     Examples
@@ -364,7 +367,7 @@ def stack_episodes(episodes, n_states: int, n_actions: int | None) -> EpisodeBat
     >>> batch.mask.tolist()
     [[True, True], [True, False]]
     """
-    return as_episode_batch(episodes, n_states, n_actions, require_actions=True)
+    return as_episode_batch(episodes, n_states, n_actions, require_actions=True, n_states_from=n_states_from)
 
 
 # ----------------------------------------------------------------------------
@@ -474,7 +477,7 @@ def rollout_columns(episodes, values, *, gamma: float, lambda_: float = 1.0) -> 
     values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
     gamma = check_probability(gamma, "gamma")
     lambda_ = check_probability(lambda_, "lambda_")
-    batch = stack_episodes(episodes, values.shape[0], None)
+    batch = stack_episodes(episodes, values.shape[0], None, n_states_from="the length of values")
     grids = {
         "state": batch.states.astype(float),
         "action": batch.actions.astype(float),

@@ -63,7 +63,8 @@ def _as_indices(x, name: str, size: int, what: str) -> np.ndarray:
     arr = arr.astype(int)
     bad = (arr < 0) | (arr >= size)
     if bad.any():
-        raise ValueError(f"{name} must be {what} indices in 0..{size - 1}; got {arr[bad].ravel()[0]}")
+        raise ValueError(f"{name} must be {what} indices in 0..{size - 1}; got {arr[bad].ravel()[0]} "
+                         f"(theta has {size} {what}s)")
     return arr
 
 
@@ -80,7 +81,7 @@ def check_states_actions(theta: np.ndarray, states, actions) -> tuple[np.ndarray
     >>> check_states_actions(np.zeros((2, 3)), [0], [3])
     Traceback (most recent call last):
         ...
-    ValueError: actions must be action indices in 0..2; got 3
+    ValueError: actions must be action indices in 0..2; got 3 (theta has 3 actions)
     """
     states = _as_indices(states, "states", theta.shape[0], "state")
     actions = _as_indices(actions, "actions", theta.shape[1], "action")
@@ -239,7 +240,8 @@ def _gaussian_residuals(weights, features, actions, sigma) -> tuple[np.ndarray, 
     with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused by the callers
         mean = features @ weights
         if actions.shape != mean.shape:
-            raise ValueError(f"actions must have shape {mean.shape} (one per feature row); got {actions.shape}")
+            raise ValueError(f"actions must have shape {mean.shape} (one per row of features); "
+                             f"got {actions.shape}")
         residuals = actions - mean
     return residuals, features, sigma
 

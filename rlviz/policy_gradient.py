@@ -114,7 +114,7 @@ def _prepare(episodes, theta, gamma):
     """The checks every estimator starts with: logits, discount, and the batch, stacked once."""
     theta = check_theta(theta)
     gamma = check_probability(gamma, "gamma")
-    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
+    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1], n_states_from="the shape (S, A) of theta")
     return theta, gamma, batch, softmax_probabilities(theta)
 
 
@@ -151,7 +151,7 @@ def score_weighted_gradient(episodes, theta, weights) -> np.ndarray:
            [ 0.,  0.]])
     """
     theta = check_theta(theta)
-    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
+    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1], n_states_from="the shape (S, A) of theta")
     grid = as_step_weights(batch, weights, "weights")
     return per_episode_gradients(batch, softmax_probabilities(theta), grid).mean(axis=0)
 

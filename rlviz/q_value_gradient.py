@@ -38,7 +38,7 @@ def _prepared(episodes, theta, q, gamma):
     if q.shape != theta.shape:
         raise ValueError(f"q must have the shape of theta, (n_states, n_actions) = {theta.shape}; got {q.shape}")
     gamma = check_probability(gamma, "gamma")
-    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
+    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1], n_states_from="the shape (S, A) of theta")
     return batch, softmax_probabilities(theta), q, gamma
 
 
@@ -68,7 +68,7 @@ def q_value_episode_gradients(episodes: Sequence, theta, q, *, gamma: float) -> 
 
     Examples
     --------
-    >>> from rlviz.mdp import Episode
+    >>> from rlviz.episodes import Episode
     >>> won = Episode(np.array([0]), np.array([0]), np.array([1.0]), True, False, 1)
     >>> q_value_episode_gradients([won], np.zeros((2, 2)), [[1.0, 0.0], [0.0, 0.0]], gamma=1.0)[0]
     array([[ 0.5, -0.5],
@@ -96,7 +96,8 @@ def q_value_gradient(episodes: Sequence, theta, q, *, gamma: float) -> np.ndarra
 
     Examples
     --------
-    >>> from rlviz.mdp import action_values, sample_episodes
+    >>> from rlviz.mdp import action_values
+    >>> from rlviz.sampling import sample_episodes
     >>> from rlviz.walk_forward import walk_forward_mdp
     >>> from rlviz.exact_gradient import exact_policy_gradient
     >>> mdp, theta = walk_forward_mdp(2), np.zeros((4, 2))

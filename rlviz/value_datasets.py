@@ -291,7 +291,12 @@ def fit_linear_weights(inputs, targets) -> np.ndarray:
     if inputs.shape[0] != targets.shape[0]:
         raise ValueError(f"inputs and targets must have the same length; got {inputs.shape[0]} "
                          f"and {targets.shape[0]}")
-    return np.linalg.lstsq(inputs, targets, rcond=None)[0]
+    with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused just below
+        weights = np.linalg.lstsq(inputs, targets, rcond=None)[0]
+    if not np.isfinite(weights).all():
+        raise ValueError("inputs and targets are out of scale: the least-squares weights overflow the float "
+                         "range (inputs too small or targets too large); rescale them")
+    return weights
 
 
 def as_state_indices(states, n_states: int, name: str) -> np.ndarray:
@@ -302,7 +307,8 @@ def as_state_indices(states, n_states: int, name: str) -> np.ndarray:
     if states.size and not np.issubdtype(states.dtype, np.integer):
         raise TypeError(f"{name} must be integer state indices; got dtype {states.dtype}")
     if states.size and (states.min() < 0 or states.max() >= n_states):
-        raise ValueError(f"{name} must be indices in [0, {n_states})")
+        raise ValueError(f"{name} must be indices in [0, n_states) = [0, {n_states}); "
+                         f"found {states.min() if states.min() < 0 else states.max()}")
     return states.astype(np.intp)
 
 
@@ -312,7 +318,8 @@ def as_initial_values(initial_values, n_states: int) -> np.ndarray:
         return np.zeros(n_states)
     initial = as_real_array(initial_values, "initial_values", ndim_min=1, ndim_max=1)
     if initial.shape != (n_states,):
-        raise ValueError(f"initial_values must have shape ({n_states},); got {initial.shape}")
+        raise ValueError(f"initial_values must have shape ({n_states},) (a value per state, n_states = "
+                         f"{n_states}); got {initial.shape}")
     return initial
 
 

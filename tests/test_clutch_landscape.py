@@ -83,7 +83,7 @@ def test_refuses_a_grid_above_its_documented_limit_up_front(monkeypatch):
         raise AssertionError("the limit must be checked before any simulation")
 
     monkeypatch.setattr(landscape, "_engagements_on_grid", no_work)
-    with pytest.raises(ValueError, match="n_grid must be at most MAX_GRID = 1001"):
+    with pytest.raises(ValueError, match="n_grid must be at most MAX_GRID = 401"):
         landscape.reward_landscape(n_grid=10**6)
     with pytest.raises(ValueError, match="n_grid must be at most"):
         landscape.reward_landscape(n_grid=landscape.MAX_GRID + 1)

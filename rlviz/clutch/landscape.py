@@ -22,9 +22,10 @@ from rlviz.clutch.reward import engagement_return
 
 __all__ = ["MAX_GRID", "RewardLandscape", "reward_landscape"]
 
-#: Largest ``n_grid`` of :func:`reward_landscape`: 1001 x 1001 = 10^6 engagements
-#: (about half a minute and 50 MB); larger grids are refused before any work.
-MAX_GRID = 1001
+#: Largest ``n_grid`` of :func:`reward_landscape`: 401 x 401 = 1.6 * 10^5 engagements
+#: (under a second; the lessons use at most 201); larger grids are refused before any work,
+#: so that no slider or typo starts a computation of many seconds.
+MAX_GRID = 401
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,7 +97,7 @@ def reward_landscape(*, gamma: float = 0.5, n_grid: int = 201, c: float = 1e-3) 
     gamma : float, keyword-only
         Discount per second of engagement time, in [0, 1] (the paper uses 0.5).
     n_grid : int, keyword-only
-        Grid points per axis over [0, 1], from 2 to ``MAX_GRID`` (1001).
+        Grid points per axis over [0, 1], from 2 to ``MAX_GRID`` (401).
     c : float, keyword-only
         Velocity scale of the reward (m/s).
 

@@ -115,7 +115,7 @@ def gradient_pool(episodes, theta, values, *, gamma: float, n: int = 2,
     """
     theta = check_theta(theta)
     gamma = check_probability(gamma, "gamma")
-    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
+    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1], n_states_from="the shape (S, A) of theta")
     pi = softmax_probabilities(theta)
     values = as_state_values(values, theta.shape[0])
     n = as_count(n, "n")
