@@ -38,7 +38,7 @@ def _prepared(episodes, theta, q, gamma):
     if q.shape != theta.shape:
         raise ValueError(f"q must have the shape of theta, (n_states, n_actions) = {theta.shape}; got {q.shape}")
     gamma = check_probability(gamma, "gamma")
-    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1])
+    batch = stack_episodes(episodes, theta.shape[0], theta.shape[1], n_states_from="the shape (S, A) of theta")
     return batch, softmax_probabilities(theta), q, gamma
 
 

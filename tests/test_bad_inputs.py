@@ -417,7 +417,9 @@ SPECS = [
                    rng=rng())),
     S("episodes_to_reach", rlviz.episodes_to_reach,
       {"objective": "array", "episodes": "array", "target": "real"},
-      lambda: dict(objective=np.array([0.1, 0.5, 0.9]), episodes=np.array([2.0, 4.0, 6.0]), target=0.5)),
+      lambda: dict(objective=np.array([0.1, 0.5, 0.9]), episodes=np.array([2.0, 4.0, 6.0]), target=0.5),
+      # +inf is the documented "never reached" (a target above the whole curve), not an overflow
+      inf_ok=("result",)),
     # --- the clutch ---
     S("clutch_signal", rlviz.clutch_signal, {"params": "unit_array", "t": "array"},
       lambda: dict(params=np.array([0.5, 0.5]), t=np.linspace(0.0, 1.0, 5))),
@@ -774,12 +776,6 @@ LISTED = [
 # Fail on the code this test was written against (issue 14 lists them); strict, so
 # that each fix turns its entry into an XPASS failure: then delete the entry here.
 LISTED_FAILING_TODAY = {
-    3: "batch_td_values(episodes): warning RuntimeWarning: invalid value encountered in add",
-    4: "td_prediction(episodes): warning RuntimeWarning: invalid value encountered in add",
-    6: "batch_monte_carlo_values(episodes): unclear ValueError: targets must be finite (no NaN or infinity);",
-    20: "WetClutchEnv.step(action): warning ComplexWarning: Casting complex values to real discards",
-    26: "WetClutchEnv(n_params): accepted, returned WetClutchEnv",
-    30: "batch_monte_carlo_values(episodes): unclear ValueError: targets must be finite (no NaN or infinity);",
 }
 
 # The issue's "too strict the other way": integral 0-d arrays for n, n_episodes, max_steps.

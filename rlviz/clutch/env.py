@@ -16,7 +16,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from rlviz._validation import as_numeric_array, check_positive, check_probability
+from rlviz._validation import as_count, as_numeric_array, check_positive, check_probability, refuse_bool_or_complex
 from rlviz.clutch.dynamics import CLUTCH, simulate_engagements
 from rlviz.clutch.reward import engagement_return, engagement_reward
 from rlviz.clutch.signal import check_clutch_params
@@ -117,6 +117,7 @@ class WetClutchEnv(gym.Env):
         return 0, {}
 
     def step(self, action):
+        refuse_bool_or_complex(action, "action")
         action = as_numeric_array(action, "action")
         if action.shape != (self.n_params,):
             raise ValueError(f"action must have shape ({self.n_params},) (the signal's parameters); got {action.shape}")
@@ -126,7 +127,8 @@ class WetClutchEnv(gym.Env):
 
 
 def _check_settings(n_params, gamma, c, render_mode):
-    if n_params not in (2, 4) or isinstance(n_params, bool):
+    n_params = as_count(n_params, "n_params")
+    if n_params not in (2, 4):
         raise ValueError(f"n_params must be 2 (a, d) or 4 (a, b, c, d); got {n_params!r}")
     if render_mode is not None:
         raise ValueError(f"render_mode must be None (this environment does not render); got {render_mode!r}")

@@ -16,15 +16,16 @@ import functools
 
 import numpy as np
 
-from rlviz._validation import check_positive_int, check_probability
+from rlviz._validation import as_count, check_probability
 from rlviz.clutch.dynamics import simulate_engagements
 from rlviz.clutch.reward import engagement_return
 
 __all__ = ["MAX_GRID", "RewardLandscape", "reward_landscape"]
 
-#: Largest ``n_grid`` of :func:`reward_landscape`: 1001 x 1001 = 10^6 engagements
-#: (about half a minute and 50 MB); larger grids are refused before any work.
-MAX_GRID = 1001
+#: Largest ``n_grid`` of :func:`reward_landscape`: 401 x 401 = 1.6 * 10^5 engagements
+#: (under a second; the lessons use at most 201); larger grids are refused before any work,
+#: so that no slider or typo starts a computation of many seconds.
+MAX_GRID = 401
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,7 +97,7 @@ def reward_landscape(*, gamma: float = 0.5, n_grid: int = 201, c: float = 1e-3) 
     gamma : float, keyword-only
         Discount per second of engagement time, in [0, 1] (the paper uses 0.5).
     n_grid : int, keyword-only
-        Grid points per axis over [0, 1], from 2 to ``MAX_GRID`` (1001).
+        Grid points per axis over [0, 1], from 2 to ``MAX_GRID`` (401).
     c : float, keyword-only
         Velocity scale of the reward (m/s).
 
@@ -123,7 +124,7 @@ def reward_landscape(*, gamma: float = 0.5, n_grid: int = 201, c: float = 1e-3) 
     True
     """
     gamma = check_probability(gamma, "gamma")
-    n_grid = check_positive_int(n_grid, "n_grid", minimum=2)
+    n_grid = as_count(n_grid, "n_grid", minimum=2)
     if n_grid > MAX_GRID:
         raise ValueError(f"n_grid must be at most MAX_GRID = {MAX_GRID} ({MAX_GRID}^2 engagements); got {n_grid}")
     values, t_e, v = _engagements_on_grid(n_grid)
