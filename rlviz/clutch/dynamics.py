@@ -35,7 +35,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rlviz._validation import check_flag, check_positive, check_positive_int
-from rlviz.clutch.signal import _shape_of, check_clutch_params, clutch_signal
+from rlviz.clutch.signal import params_shape, check_clutch_params, clutch_signal
 
 __all__ = [
     "ClutchConstants",
@@ -173,7 +173,7 @@ class _Segments(NamedTuple):
 
 
 def _segments(full: np.ndarray, const: ClutchConstants = CLUTCH) -> _Segments:
-    shape = _shape_of(full)
+    shape = params_shape(full)
     n = full.shape[0]
     pulse = shape.pulse_s
     ramp = shape.ramp_s  # ramps under 0.1 microsecond are already 0 (a jump)
@@ -757,7 +757,7 @@ def simulate_engagement_reference(params, *, dt: float = 1e-3, return_traces: bo
     dt = _check_step(dt)
     return_traces = check_flag(return_traces, "return_traces")
     const = CLUTCH
-    shape = _shape_of(full)
+    shape = params_shape(full)
     pulse, ramp = float(shape.pulse_s[0]), float(shape.ramp_s[0])
     u_c, u_d = float(shape.ramp_start[0]), float(shape.hold[0])
     decay = math.exp(-dt / const.tau_p)
@@ -839,7 +839,7 @@ def simulate_engagements_stepwise(params, *, dt: float = 1e-5, chunk_elements: i
     dt = _check_step(dt)
     chunk_elements = check_positive_int(chunk_elements, "chunk_elements", minimum=16)
     const = CLUTCH
-    shape = _shape_of(full)
+    shape = params_shape(full)
     n_vec = full.shape[0]
     n_steps = int(round(const.horizon / dt))
     decay = math.exp(-dt / const.tau_p)

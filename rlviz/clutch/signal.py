@@ -155,10 +155,10 @@ def signal_shape(params) -> SignalShape:
     >>> [round(float(x[0]), 3) for x in shape]
     [0.2, 0.5, 0.3, 0.3]
     """
-    return _shape_of(check_clutch_params(params)[0])
+    return params_shape(check_clutch_params(params)[0])
 
 
-def _shape_of(full: np.ndarray) -> SignalShape:
+def params_shape(full: np.ndarray) -> SignalShape:
     """:func:`signal_shape` of already checked (N, 4) parameters."""
     a, b, c, d = full.T
     return SignalShape(
@@ -208,7 +208,7 @@ def clutch_signal(params, t) -> np.ndarray:
     array([0.2, 1. ])
     """
     full, single = check_clutch_params(params)
-    shape = _shape_of(full)
+    shape = params_shape(full)
     check_real_numbers(t, "t")
     t_arr = as_finite_array(t, "t", ndim_max=1)
     if (t_arr < 0).any():
