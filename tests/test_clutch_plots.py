@@ -212,6 +212,19 @@ def test_explorer_update_sends_one_finished_frame():
     reference = _kernel_picture(canvas).copy()
     np.testing.assert_array_equal(browser.picture, reference)
 
+
+def test_explorer_after_a_slider_move_at_the_lessons_resolution_is_a_full_draw():
+    # The lesson shows the explorer at its own size and resolution (750 x 630 pixels):
+    # the frame a drag leaves is, pixel for pixel, what a full draw of that state gives.
+    app = EngagementExplorer()
+    app.sliders["a"].value = 0.8  # through the slider's callback, as a drag
+    app.sliders["d"].value = 0.3
+    blitted = np.asarray(app.fig.canvas.get_renderer().buffer_rgba()).copy()
+    assert blitted.shape[:2] == (630, 750)
+    app.fig.canvas.draw()
+    np.testing.assert_array_equal(blitted, np.asarray(app.fig.canvas.get_renderer().buffer_rgba()))
+    app.close()
+
 def test_landscape_explorer_follows_the_optimum():
     app = LandscapeExplorer(gamma=0.5, n_grid=41)
     early, late = app.update(gamma=0.2), app.update(gamma=0.95)

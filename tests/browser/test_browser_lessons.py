@@ -184,12 +184,15 @@ def test_clutch_explorer_after_a_drag_is_a_fresh_render(lab_context, lab_server,
         fresh = np.asarray(Image.open(reference_path).convert("RGB"))
         save_image(shown, screenshot_path("slider_07_wet_clutch_shown"))
         save_image(fresh, screenshot_path("slider_07_wet_clutch_fresh"))
-        # The canvas sits at the top left of its element, which may be a pixel taller.
+        # The element may be a pixel or two larger than the canvas: an element at a fractional
+        # position on the page is captured over the whole pixels it touches, so the canvas sits
+        # at its top left or a pixel lower or to the right.  The canvas is compared where it
+        # sits (the offset that matches best); a scaled or changed picture matches at none.
         margin = np.subtract(shown.shape[:2], fresh.shape[:2])
         assert ((0 <= margin) & (margin <= 2)).all(), (
             f"the browser shows the figure at {shown.shape[:2]} pixels, the kernel renders {fresh.shape[:2]}")
-        shown = shown[:fresh.shape[0], :fresh.shape[1]]
-        stale = changed_fraction(shown, fresh)
+        stale = min(changed_fraction(shown[dy:dy + fresh.shape[0], dx:dx + fresh.shape[1]], fresh)
+                    for dy in range(margin[0] + 1) for dx in range(margin[1] + 1))
         assert stale < 0.001, (
             f"{relative_path}: after a drag {stale:.2%} of the explorer's pixels differ from a fresh render of "
             "the same state (compare slider_07_wet_clutch_shown.png with slider_07_wet_clutch_fresh.png)")
