@@ -46,7 +46,7 @@ from pathlib import Path
 
 import nbformat
 
-__all__ = ["MAX_NOTEBOOK_BYTES", "lean_notebook", "lean_problems", "main", "stored_images"]
+__all__ = ["MAX_NOTEBOOK_BYTES", "lean_notebook", "lean_problems", "main", "stored_images", "widget_pngs"]
 
 #: The budget of one committed lesson, in bytes.
 MAX_NOTEBOOK_BYTES = 400 * 1024
@@ -71,8 +71,9 @@ def _digest(text: str) -> str:
     return hashlib.sha1(_payload(text).encode()).hexdigest()
 
 
-def _widget_pngs(model_id: str, state: dict, seen: set) -> list[str]:
+def widget_pngs(model_id: str, state: dict, seen: set | None = None) -> list[str]:
     """Base64 PNGs of the figures saved in a widget's tree (ipympl canvases, Output widgets), in order."""
+    seen = set() if seen is None else seen
     if model_id in seen or model_id not in state:
         return []
     seen.add(model_id)
@@ -91,7 +92,7 @@ def _widget_pngs(model_id: str, state: dict, seen: set) -> list[str]:
         for ref in value if isinstance(value, list) else [value]:
             match = _MODEL_REF.match(ref) if isinstance(ref, str) else None
             if match:
-                pngs += _widget_pngs(match.group(1), state, seen)
+                pngs += widget_pngs(match.group(1), state, seen)
     return pngs
 
 
@@ -139,7 +140,7 @@ def _lean_outputs(output, widget_state: dict) -> list:
         if html is not None and _embeds(_text(html), _text(image)):
             del data["text/html"]  # ipympl's fallback: the same PNG again
         return [output]
-    pngs = _widget_pngs(view.get("model_id", ""), widget_state, set())
+    pngs = widget_pngs(view.get("model_id", ""), widget_state, set())
     if not pngs:
         # no saved figure: keep the repr, marked, so that the site can say the widget is live
         output.setdefault("metadata", {})["rlviz"] = {"live_widget": True}
@@ -217,7 +218,7 @@ def stored_images(notebook) -> list[tuple[int, str, str]]:
                 images += [(index, "text/html", d) for d in sorted(digests)]
     state = notebook.metadata.get("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
     for model_id in state:
-        images += [(-1, "widget state", _digest(png)) for png in _widget_pngs(model_id, {model_id: state[model_id]}, set())]
+        images += [(-1, "widget state", _digest(png)) for png in widget_pngs(model_id, {model_id: state[model_id]}, set())]
     return images
 
 

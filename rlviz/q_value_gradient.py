@@ -27,7 +27,7 @@ import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive_int, check_probability
 from rlviz.policies import softmax_probabilities
-from rlviz.policy_gradient import stack_episodes
+from rlviz.policy_gradient import per_episode_gradients, stack_episodes
 
 __all__ = ["q_value_episode_gradients", "q_value_gradient", "q_value_batch_estimates"]
 
@@ -75,18 +75,8 @@ def q_value_episode_gradients(episodes: Sequence, theta, q, *, gamma: float) -> 
            [ 0. ,  0. ]])
     """
     batch, pi, q, gamma = _prepared(episodes, theta, q, gamma)
-    n_states, n_actions = pi.shape
-    n_episodes = batch.n_episodes
     discounts = (gamma ** np.arange(batch.states.shape[0]))[:, None]
-    weights = np.where(batch.mask, discounts * q[batch.states, batch.actions], 0.0)
-    episode = np.broadcast_to(np.arange(n_episodes)[None, :], batch.states.shape)
-    row = episode * n_states + batch.states
-    per_state = np.bincount(row.ravel(), weights=weights.ravel(), minlength=n_episodes * n_states)
-    chosen = np.bincount((row * n_actions + batch.actions).ravel(), weights=weights.ravel(),
-                         minlength=n_episodes * n_states * n_actions)
-    gradient = chosen.reshape(n_episodes, n_states, n_actions)
-    gradient -= per_state.reshape(n_episodes, n_states, 1) * pi[None]
-    return gradient
+    return per_episode_gradients(batch, pi, discounts * q[batch.states, batch.actions])
 
 
 def q_value_gradient(episodes: Sequence, theta, q, *, gamma: float) -> np.ndarray:

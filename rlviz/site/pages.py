@@ -34,6 +34,7 @@ from pathlib import Path
 
 import nbformat
 
+from rlviz.lean_notebooks import widget_pngs
 from rlviz.plots.animation import count_animations
 from rlviz.site.typesetter import install_mathjax, mathjax_url, offline_page
 
@@ -41,7 +42,6 @@ __all__ = ["LessonPage", "build_site", "lesson_notebooks", "lesson_title", "rend
 
 _WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 _WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
-_MODEL_REF = re.compile(r"^IPY_MODEL_([0-9a-f]+)$")
 _LESSON_LINK = re.compile(r'href="((?:\./)?(?:\.\./lessons/)?)(\d{2}_[A-Za-z0-9_]+)\.ipynb(#[^"]*)?"')
 
 _LIVE_NOTE = ('<div class="rlviz-live-widget" style="border-left: 4px solid #4c72b0; padding: 0.4em 0.8em;'
@@ -124,30 +124,9 @@ def _summary(notebook, *, max_chars: int = 240) -> str:
     return ""
 
 
-def _widget_images(model_id: str, state: dict, seen: set | None = None) -> list[str]:
-    """PNG data URLs of the figures saved in a widget's tree (ipympl canvases, Output widgets)."""
-    seen = set() if seen is None else seen
-    if model_id in seen or model_id not in state:
-        return []
-    seen.add(model_id)
-    model = state[model_id]
-    model_state = model.get("state", {})
-    images = []
-    if model.get("model_name") == "MPLCanvasModel":
-        url = model_state.get("_data_url")
-        if isinstance(url, str) and url:
-            images.append(url if url.startswith("data:") else f"data:image/png;base64,{url}")
-    for output in model_state.get("outputs", []) or []:
-        png = output.get("data", {}).get("image/png") if isinstance(output, dict) else None
-        if png:
-            images.append(f"data:image/png;base64,{''.join(png).strip()}")
-    for value in model_state.values():
-        refs = value if isinstance(value, list) else [value]
-        for ref in refs:
-            match = _MODEL_REF.match(ref) if isinstance(ref, str) else None
-            if match:
-                images += _widget_images(match.group(1), state, seen)
-    return images
+def _widget_images(model_id: str, state: dict) -> list[str]:
+    """PNG data URLs of the figures saved in a widget's tree (see :func:`rlviz.lean_notebooks.widget_pngs`)."""
+    return [f"data:image/png;base64,{png}" for png in widget_pngs(model_id, state)]
 
 
 def _static_notebook(notebook):
