@@ -182,11 +182,11 @@ def test_each_row_is_bit_identical_alone_and_in_a_batch(n_params):
 
 
 def test_blocks_of_the_batch_are_independent(monkeypatch):
-    import rlviz.clutch.dynamics as dynamics
+    import rlviz.clutch.engagement as engagement
 
     params = np.random.default_rng(3).uniform(size=(300, 4))
     whole = simulate_engagements(params)
-    monkeypatch.setattr(dynamics, "_BLOCK", 7)
+    monkeypatch.setattr(engagement, "_BLOCK", 7)
     np.testing.assert_array_equal(simulate_engagements(params)[0], whole[0])
     np.testing.assert_array_equal(simulate_engagements(params)[1], whole[1])
 
@@ -271,13 +271,13 @@ def test_stepwise_rejects_a_bad_step():
 def test_results_do_not_depend_on_the_event_search_grid(monkeypatch):
     # Events are found on a coarse grid and refined exactly: a four times finer
     # grid must give the same verdicts and times, cliff edge included.
-    import rlviz.clutch.dynamics as dynamics
+    import rlviz.clutch.engagement as engagement
 
     values = np.linspace(0, 1, 81)
     a, d = np.meshgrid(values, values)
     params = np.stack([a.ravel(), d.ravel()], axis=1)
     coarse = simulate_engagements(params)
-    monkeypatch.setattr(dynamics, "_SEARCH_STEP_S", dynamics._SEARCH_STEP_S / 4)
+    monkeypatch.setattr(engagement, "_SEARCH_STEP_S", engagement._SEARCH_STEP_S / 4)
     fine = simulate_engagements(params)
     np.testing.assert_array_equal(np.isfinite(coarse[0]), np.isfinite(fine[0]))
     engaged = np.isfinite(coarse[0])
@@ -310,12 +310,12 @@ def test_rejects_boolean_parameters():
 
 
 def test_refuses_a_trace_step_below_its_documented_limit_up_front(monkeypatch):
-    import rlviz.clutch.dynamics as dynamics
+    import rlviz.clutch.engagement as engagement
 
     def no_work(*args, **kwargs):
         raise AssertionError("the limit must be checked before any simulation")
 
-    monkeypatch.setattr(dynamics, "_engage_block", no_work)
+    monkeypatch.setattr(engagement, "_engage_block", no_work)
     with pytest.raises(ValueError, match="trace_dt must be at least 1e-05 s"):
         simulate_engagements([0.5, 0.5], return_traces=True, trace_dt=1e-9)
     with pytest.raises(ValueError, match="more than MAX_TRACE_VALUES"):
@@ -328,7 +328,7 @@ def test_the_finest_allowed_trace_step_works():
 
 
 def dynamics_limit():
-    from rlviz.clutch.dynamics import TRACE_DT_MIN_S
+    from rlviz.clutch.engagement import TRACE_DT_MIN_S
 
     return TRACE_DT_MIN_S
 

@@ -10,7 +10,17 @@ import pytest  # noqa: E402
 
 import rlviz  # noqa: E402
 from rlviz.apps.learners import LearnerPlayer  # noqa: E402
-from rlviz.plots import learners as plots  # noqa: E402
+from rlviz.plots import learner_distributions  # noqa: E402
+from rlviz.plots.exploration import draw_exploration_signals  # noqa: E402
+from rlviz.plots.landscape_picture import landscape_background  # noqa: E402
+from rlviz.plots.learner_distributions import (  # noqa: E402
+    draw_distribution_on_landscape,
+    draw_distribution_slice,
+    epoch_caption,
+    update_distribution_on_landscape,
+    update_distribution_slice,
+)
+from rlviz.plots.learning_curves import draw_return_curve, trailing_mean, update_return_curve  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -24,11 +34,11 @@ def landscape():
 
 
 def test_slice_shows_the_densities_before_and_after(history):
-    artists = plots.draw_distribution_slice(history, 5, param=1)
+    artists = draw_distribution_slice(history, 5, param=1)
     assert np.array_equal(artists.before.get_ydata(), history.densities[5, 0, 1])
     assert np.array_equal(artists.after.get_ydata(), history.densities[6, 0, 1])
     assert artists.action.get_xdata()[0] == history.params[5, 0, 1]
-    plots.update_distribution_slice(artists, history, 9, param=1)
+    update_distribution_slice(artists, history, 9, param=1)
     assert np.array_equal(artists.after.get_ydata(), history.densities[10, 0, 1])
     assert artists.title.get_text().startswith("epoch 9:")
     plt.close("all")
@@ -38,9 +48,9 @@ def test_joint_overlay_follows_the_epoch(history, landscape):
     from rlviz.plots.clutch import draw_reward_landscape
 
     ax = draw_reward_landscape(landscape, colorbar=False).ax
-    artists = plots.draw_distribution_on_landscape(history, 3, ax=ax)
+    artists = draw_distribution_on_landscape(history, 3, ax=ax)
     first = artists.density.get_array().copy()
-    plots.update_distribution_on_landscape(artists, history, 30)
+    update_distribution_on_landscape(artists, history, 30)
     assert not np.array_equal(first, artists.density.get_array())
     assert tuple(artists.sample.get_xydata()[0]) == tuple(history.params[30, 0])
     assert len(artists.trail.get_xdata()) == 30
@@ -50,12 +60,12 @@ def test_joint_overlay_follows_the_epoch(history, landscape):
 def test_epoch_without_snapshots_raises():
     sparse = rlviz.run_experiment("pg", n_runs=1, n_epochs=10, snapshot_epochs=[0, 10])
     with pytest.raises(ValueError, match="needs snapshots at epochs 3 and 4"):
-        plots.draw_distribution_slice(sparse, 3)
+        draw_distribution_slice(sparse, 3)
 
 
 def test_return_curve_marker_moves(history):
-    artists = plots.draw_return_curve(history.returns, epoch=3)
-    plots.update_return_curve(artists, 17)
+    artists = draw_return_curve(history.returns, epoch=3)
+    update_return_curve(artists, 17)
     assert artists.marker.get_xdata()[0] == 17
     plt.close("all")
 
@@ -71,7 +81,7 @@ def test_player_update_and_step_move_the_artists(history, landscape):
     assert player.epoch == 13 and player.slider.value == 13
     player.slider.value = 20  # a reader dragging the slider
     assert player.epoch == 20
-    assert player.caption.value == plots.epoch_caption(history, 20)
+    assert player.caption.value == epoch_caption(history, 20)
     with pytest.raises(ValueError, match="epoch must be in"):
         player.update(epoch=40)
     plt.close("all")
@@ -208,13 +218,13 @@ def test_exploration_bad_input():
 
 def test_symmetric_pair_is_drawn_through_the_mean(history, landscape):
     ax = plt.subplots()[1]
-    artists = plots.draw_distribution_on_landscape(history, 6, ax=ax, pairs=True)
+    artists = draw_distribution_on_landscape(history, 6, ax=ax, pairs=True)
     plus, minus = history.params[6, 0], history.params[7, 0]
     assert np.allclose(artists.partner.get_xydata()[0], minus)
     mean = history.states[6]["mean"][0]
     assert ((plus > 0) & (plus < 1) & (minus > 0) & (minus < 1)).all(), "this pair was not clipped"
     assert np.allclose((plus + minus) / 2, mean)
-    plots.update_distribution_on_landscape(artists, history, 7)
+    update_distribution_on_landscape(artists, history, 7)
     assert np.allclose(artists.partner.get_xydata()[0], plus)
     plt.close("all")
 
@@ -224,8 +234,8 @@ def test_exploration_signals_plot():
 
     t = np.linspace(0, 1, 101)
     rng = np.random.default_rng(1)
-    axes = plots.draw_exploration_signals(t, action_noise_signals([0.5, 0.5], t, sigma=0.05, rng=rng, n_draws=4),
-                                          parameter_noise_signals([0.5, 0.5], t, sigma=0.05, rng=rng, n_draws=4))
+    axes = draw_exploration_signals(t, action_noise_signals([0.5, 0.5], t, sigma=0.05, rng=rng, n_draws=4),
+                                    parameter_noise_signals([0.5, 0.5], t, sigma=0.05, rng=rng, n_draws=4))
     assert len(axes[0].lines) == 3 and len(axes[1].lines) == 3
     plt.close("all")
 
@@ -245,15 +255,15 @@ def test_player_frames_are_blitted_and_change_the_pixels(history, landscape):
 
 
 def test_blended_frame_is_the_overlay_blended_pixel_by_pixel(history, landscape):
-    background = plots.landscape_background(landscape, size_px=60)
-    artists = plots.draw_distribution_on_landscape(history, 11, ax=plt.subplots()[1], background=background,
-                                                   color="tab:green")
+    background = landscape_background(landscape, size_px=60)
+    artists = draw_distribution_on_landscape(history, 11, ax=plt.subplots()[1], background=background,
+                                             color="tab:green")
     frame = artists.density.get_array()
     assert frame.dtype == np.uint8 and frame.shape == (60, 60, 4)
     # The reference: the joint density's overlay (_overlay_rgba), read at each pixel's
     # nearest grid point, blended over the picture with its own alpha.
     marginals = history.densities[12, 0]
-    overlay = plots._overlay_rgba(marginals[1][:, None] * marginals[0][None, :], "tab:green")
+    overlay = learner_distributions._overlay_rgba(marginals[1][:, None] * marginals[0][None, :], "tab:green")
     centres = (np.arange(60) + 0.5) / 60
     nearest = np.clip(np.searchsorted(history.snapshot_grid, centres), 0, history.snapshot_grid.size - 1)
     pixel = overlay[nearest[:, None], nearest[None, :]]
@@ -267,21 +277,21 @@ def test_blended_frame_is_the_overlay_blended_pixel_by_pixel(history, landscape)
 
 def test_trailing_mean_is_the_mean_of_the_last_window_epochs():
     returns = np.random.default_rng(0).random((30, 3))
-    trailing = plots.trailing_mean(returns, 7)
+    trailing = trailing_mean(returns, 7)
     for t in range(30):
         assert np.allclose(trailing[t], returns[max(0, t - 6):t + 1].mean(axis=0))
-    assert np.allclose(plots.trailing_mean(returns, 1), returns)
+    assert np.allclose(trailing_mean(returns, 1), returns)
 
 
 @pytest.mark.parametrize("window", [0, -3])
 def test_trailing_window_below_one_raises(window):
     with pytest.raises(ValueError, match="window must be an integer >= 1"):
-        plots.draw_return_curve(np.zeros((5, 2)), window=window)
+        draw_return_curve(np.zeros((5, 2)), window=window)
 
 
 def test_return_curve_rejects_non_finite_returns():
     with pytest.raises(ValueError, match="returns must be finite"):
-        plots.draw_return_curve(np.array([[0.1], [np.nan]]))
+        draw_return_curve(np.array([[0.1], [np.nan]]))
 
 
 def test_player_slice_has_a_fixed_title_and_the_caption_moves(history, landscape):

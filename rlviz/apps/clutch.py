@@ -16,7 +16,7 @@ import numpy as np
 
 from rlviz._validation import check_probability
 from rlviz.apps._canvas import Blitter, canvas_widget
-from rlviz.clutch.dynamics import simulate_engagements
+from rlviz.clutch.engagement import simulate_engagements
 from rlviz.clutch.landscape import reward_landscape
 from rlviz.clutch.reward import engagement_return, engagement_reward
 from rlviz.clutch.signal import check_clutch_params

@@ -2,9 +2,10 @@
 
 The run is computed once (:func:`rlviz.run_experiment` with a snapshot at every
 epoch shown); moving the epoch slider only moves the figure's artists
-(:mod:`rlviz.plots.learners`): the draw of that epoch, the density it came
-from and the density after its update on one parameter, the joint density on
-the (a, d) landscape, and the return so far.  The ``widgets.Play`` button
+(:mod:`rlviz.plots.learner_distributions`, :mod:`rlviz.plots.learning_curves`):
+the draw of that epoch, the density it came from and the density after its
+update on one parameter, the joint density on the (a, d) landscape, and the
+return so far.  The ``widgets.Play`` button
 only says whether to play: the epochs are advanced by the kernel itself, on a
 timer of the Play's interval (:meth:`LearnerPlayer.play_step`).  A Play
 jslinked to the slider would advance in the browser instead, but ipywidgets
@@ -19,10 +20,11 @@ import numpy as np
 
 from rlviz._validation import check_positive, check_positive_int
 from rlviz.apps._canvas import Blitter, canvas_widget
-from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice,
-                                  draw_return_curve, draw_spreading_rate, epoch_caption,
-                                  update_distribution_on_landscape, update_distribution_slice,
-                                  update_return_curve, update_spreading_rate)
+from rlviz.plots.learner_distributions import (draw_distribution_on_landscape, draw_distribution_slice,
+                                               epoch_caption, update_distribution_on_landscape,
+                                               update_distribution_slice)
+from rlviz.plots.learning_curves import (draw_return_curve, draw_spreading_rate, update_return_curve,
+                                         update_spreading_rate)
 
 __all__ = ["LearnerPlayer", "SpreadingRateExplorer"]
 
@@ -50,7 +52,7 @@ class LearnerPlayer:
         The figure's title.
     pairs : bool
         Draw PGPE's symmetric pairs on the landscape (see
-        :func:`rlviz.plots.learners.draw_distribution_on_landscape`).
+        :func:`rlviz.plots.learner_distributions.draw_distribution_on_landscape`).
     dpi : float
         Resolution of the live figure.  Every frame is rendered and sent to
         the browser as an image, so fewer pixels mean more frames per second;
@@ -61,7 +63,7 @@ class LearnerPlayer:
     widget : ipywidgets.VBox
         The controls, the epoch's caption and the figure; display it in a notebook.
     caption : ipywidgets.Label
-        :func:`rlviz.plots.learners.epoch_caption` of the epoch shown: the
+        :func:`rlviz.plots.learner_distributions.epoch_caption` of the epoch shown: the
         browser lays out this text, so changing it every frame costs the
         figure nothing.
     epoch : int
@@ -73,7 +75,7 @@ class LearnerPlayer:
         import ipywidgets as widgets
         import matplotlib.pyplot as plt
 
-        from rlviz.plots.learners import landscape_background
+        from rlviz.plots.landscape_picture import landscape_background
 
         covered = np.intersect1d(history.snapshot_epochs, history.snapshot_epochs - 1)
         consecutive = covered[covered == np.arange(covered.size)]

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from rlviz.apps._canvas import canvas_widget
-from rlviz.clutch.dynamics import simulate_engagements
+from rlviz.clutch.engagement import simulate_engagements
 from rlviz.plots.clutch import draw_engagement_traces, update_engagement_traces
 from rlviz.plots.reproduction import draw_tradeoff, learner_colour, plot_box_statistics, update_tradeoff
 

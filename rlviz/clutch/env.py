@@ -17,7 +17,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from rlviz._validation import as_count, as_numeric_array, check_positive, check_probability, refuse_bool_or_complex
-from rlviz.clutch.dynamics import CLUTCH, simulate_engagements
+from rlviz.clutch.engagement import simulate_engagements
+from rlviz.clutch.model import CLUTCH
 from rlviz.clutch.reward import engagement_return, engagement_reward
 from rlviz.clutch.signal import check_clutch_params
 

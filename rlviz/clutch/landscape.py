@@ -17,7 +17,7 @@ import functools
 import numpy as np
 
 from rlviz._validation import as_count, check_probability
-from rlviz.clutch.dynamics import simulate_engagements
+from rlviz.clutch.engagement import simulate_engagements
 from rlviz.clutch.reward import engagement_return
 
 __all__ = ["MAX_GRID", "RewardLandscape", "reward_landscape"]

@@ -309,8 +309,8 @@ def distribution_animation(runs, landscape, *, frames, slices=(), pairs: bool = 
     """A recorded run's distributions over the epochs, as a self-playing animation sized for the page.
 
     The figure is made of the learners' plot functions
-    (:func:`rlviz.plots.learners.draw_distribution_slice`,
-    :func:`rlviz.plots.learners.draw_distribution_on_landscape` and their
+    (:func:`rlviz.plots.learner_distributions.draw_distribution_slice`,
+    :func:`rlviz.plots.learner_distributions.draw_distribution_on_landscape` and their
     ``update_*``): first one panel per parameter in ``slices`` (the density
     before and after each epoch's update, of the first run given), then one
     panel per run over the (a, d) reward landscape.
@@ -354,9 +354,10 @@ def distribution_animation(runs, landscape, *, frames, slices=(), pairs: bool = 
     >>> distribution_animation(result, reward_landscape(gamma=0.5, n_grid=21), slices=(0,), frames=range(4))
     <rlviz animation: 4 frames>
     """
-    from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice, epoch_caption,
-                                      landscape_background, update_distribution_on_landscape,
-                                      update_distribution_slice)
+    from rlviz.plots.landscape_picture import landscape_background
+    from rlviz.plots.learner_distributions import (draw_distribution_on_landscape, draw_distribution_slice,
+                                                   epoch_caption, update_distribution_on_landscape,
+                                                   update_distribution_slice)
 
     named = dict(runs) if isinstance(runs, Mapping) else {"over (a, d)": runs}
     if not named:

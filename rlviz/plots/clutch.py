@@ -15,8 +15,8 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
-from rlviz.clutch.dynamics import CLUTCH, EngagementTraces
 from rlviz.clutch.landscape import RewardLandscape
+from rlviz.clutch.model import CLUTCH, EngagementTraces
 from rlviz.clutch.reward import engagement_return, engagement_reward
 
 __all__ = [

@@ -22,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 
 from rlviz._validation import check_probability
-from rlviz.clutch.dynamics import CLUTCH, simulate_engagements
+from rlviz.clutch.engagement import simulate_engagements
+from rlviz.clutch.model import CLUTCH
 from rlviz.clutch.reward import engagement_return
 from rlviz.clutch.signal import check_clutch_params
 from rlviz.streams._recording import save_recording, show_recording

@@ -1,10 +1,11 @@
-"""Drawing the clutch learners: a distribution on one parameter, on the (a, d) landscape, and learning curves.
+"""A clutch learner's search distribution, epoch by epoch: on one parameter and over (a, d).
 
 Every ``draw_*`` function takes data (a :class:`rlviz.learners.TrainingHistory`
-or :class:`rlviz.learners.ExperimentResult`, an epoch, a run) and an optional
-``ax``, and returns its artists; the matching ``update_*`` function moves those
-artists to another epoch without redrawing, so a widget's Play button only
-calls ``set_data`` and ``draw_idle``.
+or :class:`rlviz.learners.ExperimentResult` with snapshots of the distribution,
+an epoch, a run) and an optional ``ax``, and returns its artists; the matching
+``update_*`` function moves those artists to another epoch without redrawing, so
+a widget's Play button only calls ``set_data`` and ``draw_idle``.
+:func:`epoch_caption` says in one line what an epoch did.
 """
 
 from __future__ import annotations
@@ -13,33 +14,20 @@ from typing import NamedTuple
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
-from matplotlib.figure import Figure
-from matplotlib.patches import Patch
 
-from rlviz._validation import as_finite_array, check_positive_int
-from rlviz.plots.clutch import draw_reward_landscape
+from rlviz.plots.landscape_picture import draw_landscape_background
 
 __all__ = [
-    "SliceArtists",
-    "JointArtists",
-    "CurveArtists",
     "epoch_caption",
-    "trailing_mean",
+    "SliceArtists",
     "draw_distribution_slice",
     "update_distribution_slice",
+    "JointArtists",
     "draw_distribution_on_landscape",
     "update_distribution_on_landscape",
-    "draw_return_curve",
-    "update_return_curve",
-    "draw_exploration_signals",
-    "landscape_background",
-    "draw_landscape_background",
-    "SpreadingRateArtists",
-    "draw_spreading_rate",
-    "update_spreading_rate",
 ]
+
 
 _PARAM_NAMES = ("a", "b", "c", "d")
 
@@ -229,12 +217,13 @@ def draw_distribution_on_landscape(history, epoch: int, *, run: int = 0, ax: plt
 
     Either draw the landscape first on ``ax``
     (:func:`rlviz.plots.clutch.draw_reward_landscape`) and call this, or pass
-    ``background`` (:func:`landscape_background`): then the density is blended
-    into that picture and the whole panel is one image per frame, which keeps
-    an animation fast.  The joint density (the outer product of the marginals;
-    every learner here factorises over parameters) is laid over it as a
-    translucent image, with this epoch's draw, the last ``trail`` draws and
-    the distribution's centre.
+    ``background``
+    (:func:`rlviz.plots.landscape_picture.landscape_background`): then the
+    density is blended into that picture and the whole panel is one image per
+    frame, which keeps an animation fast.  The joint density (the outer product
+    of the marginals; every learner here factorises over parameters) is laid
+    over it as a translucent image, with this epoch's draw, the last ``trail``
+    draws and the distribution's centre.
 
     Parameters
     ----------
@@ -253,7 +242,8 @@ def draw_distribution_on_landscape(history, epoch: int, *, run: int = 0, ax: plt
         pair is drawn hollow and joined to it by a dashed line (through the
         mean, when neither member was clipped).
     background : (n, n, 4) uint8 ndarray, optional
-        A picture of the landscape from :func:`landscape_background`.
+        A picture of the landscape from
+        :func:`rlviz.plots.landscape_picture.landscape_background`.
     caption : bool
         Title the panel with :func:`epoch_caption` (updated every epoch); off,
         the title says what the panel shows.
@@ -326,225 +316,3 @@ def update_distribution_on_landscape(artists: JointArtists, history, epoch: int,
             oa, od = history.params[other, run]
             artists.partner.set_data([oa], [od])
             artists.pair.set_data([a, oa], [d, od])
-
-
-class CurveArtists(NamedTuple):
-    """What :func:`draw_return_curve` drew."""
-
-    ax: plt.Axes
-    median: object
-    band: object
-    marker: object
-
-
-def trailing_mean(returns, window: int) -> np.ndarray:
-    """Each run's mean return over the last ``window`` epochs (fewer at the start).
-
-    Parameters
-    ----------
-    returns : (n_epochs, n_runs) array_like
-    window : int
-        Epochs averaged (>= 1).
-
-    Returns
-    -------
-    (n_epochs, n_runs) ndarray
-        Row ``t`` is the mean of rows ``max(0, t - window + 1) .. t``.
-
-    Examples
-    --------
-    >>> trailing_mean([[1.0], [3.0], [5.0], [7.0]], 2).ravel().tolist()
-    [1.0, 2.0, 4.0, 6.0]
-    """
-    returns = as_finite_array(returns, "returns", ndim_min=2, ndim_max=2)
-    window = check_positive_int(window, "window")
-    cumulative = np.cumsum(returns, axis=0)
-    dropped = np.zeros_like(cumulative)
-    dropped[window:] = cumulative[:-window]
-    counts = np.minimum(np.arange(1, returns.shape[0] + 1), window)[:, None]
-    return (cumulative - dropped) / counts
-
-
-def draw_return_curve(returns, *, ax: plt.Axes | None = None, window: int = 20, label: str = "",
-                      color: str | None = None, epoch: int | None = None) -> CurveArtists:
-    """Median and quartiles over runs of the trailing-mean return, against the epoch.
-
-    Parameters
-    ----------
-    returns : (n_epochs, n_runs) array_like
-    ax : Axes, optional
-    window : int
-        Each run's return is averaged over the last ``window`` epochs first
-        (fewer at the start).
-    label, color : str
-    epoch : int, optional
-        Mark this epoch with a vertical line (moved by :func:`update_return_curve`).
-
-    Returns
-    -------
-    CurveArtists
-    """
-    trailing = trailing_mean(returns, window)
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6, 3))
-    q1, median, q3 = np.percentile(trailing, [25, 50, 75], axis=1)
-    epochs = np.arange(trailing.shape[0])
-    (line,) = ax.plot(epochs, median, color=color, lw=1.8, label=label or None)
-    band = ax.fill_between(epochs, q1, q3, color=line.get_color(), alpha=0.25, lw=0)
-    marker = ax.axvline(0 if epoch is None else epoch, color="0.3", lw=1, ls=":")
-    marker.set_visible(epoch is not None)
-    ax.set_xlabel("epoch (one engagement per run)")
-    ax.set_ylabel(f"return R (mean of last {window})")
-    ax.xaxis.set_major_locator(plt.MaxNLocator(4))
-    ax.yaxis.set_major_locator(plt.MaxNLocator(4))
-    if label:
-        ax.legend(fontsize=8)
-    return CurveArtists(ax, line, band, marker)
-
-
-def update_return_curve(artists: CurveArtists, epoch: int) -> None:
-    """Move the epoch marker of :func:`draw_return_curve`."""
-    artists.marker.set_xdata([epoch, epoch])
-    artists.marker.set_visible(True)
-
-
-def draw_exploration_signals(t, action_noise, parameter_noise, *, axes=None, n_shown: int = 3):
-    """Per-timestep action noise next to parameter noise: the valve currents each explores.
-
-    Parameters
-    ----------
-    t : (T,) array_like
-        Times (s).
-    action_noise, parameter_noise : (T, n) array_like
-        From :func:`rlviz.learners.action_noise_signals` and
-        :func:`rlviz.learners.parameter_noise_signals`.
-    axes : pair of Axes, optional
-        Drawn on; a new figure with two panels otherwise.
-    n_shown : int
-        How many signals of each kind to draw.
-
-    Returns
-    -------
-    tuple of Axes
-    """
-    t = np.asarray(t, dtype=float)
-    if axes is None:
-        _, axes = plt.subplots(1, 2, figsize=(10, 3.2), sharey=True)
-    panels = [(action_noise, "PG, multi-stage: a random action at every step"),
-              (parameter_noise, "PGPE: random parameters, once per engagement")]
-    for ax, (signals, title) in zip(axes, panels):
-        signals = np.asarray(signals, dtype=float)
-        for k in range(min(n_shown, signals.shape[1])):
-            ax.plot(t, signals[:, k], lw=1.0, alpha=0.85)
-        ax.set_title(title, fontsize=9)
-        ax.set_xlabel("time t (s)")
-        ax.set_xlim(t[0], t[-1])
-    axes[0].set_ylabel("valve current u (fraction of max)")
-    axes[0].set_ylim(0, 1.08)
-    return tuple(axes)
-
-
-def landscape_background(landscape, *, size_px: int = 360) -> np.ndarray:
-    """The reward landscape rendered once to an RGBA image of its [0, 1]^2 square.
-
-    :func:`rlviz.plots.clutch.draw_reward_landscape` draws contours with labels
-    and a hatched no-engagement region, which take most of a frame's time when
-    an animation redraws the figure at every epoch.  Rendering them once, off
-    screen, and showing the picture with :func:`draw_landscape_background`
-    keeps each frame to one image and the learner's artists.
-
-    Parameters
-    ----------
-    landscape : RewardLandscape
-        From :func:`rlviz.reward_landscape`.
-    size_px : int
-        Width and height of the picture in pixels.
-
-    Returns
-    -------
-    (size_px, size_px, 4) uint8 ndarray
-        Row 0 is the top of the square (d = 1).
-    """
-    fig = Figure(figsize=(size_px / 100, size_px / 100), dpi=100)
-    canvas = FigureCanvasAgg(fig)
-    ax = fig.add_axes((0, 0, 1, 1))
-    artists = draw_reward_landscape(landscape, ax=ax, colorbar=False, show_optimum=False)
-    if ax.get_legend() is not None:
-        ax.get_legend().remove()
-    artists.title.set_text("")
-    ax.set_axis_off()
-    ax.set_xlim(0, 1)
-    ax.set_ylim(0, 1)
-    canvas.draw()
-    return np.asarray(canvas.buffer_rgba()).copy()
-
-
-def draw_landscape_background(background: np.ndarray, *, ax: plt.Axes | None = None,
-                              image: bool = True) -> plt.Axes:
-    """Show :func:`landscape_background`'s picture on ``ax`` with the landscape's axes and legend.
-
-    With ``image=False`` only the axes and the legend are set up (the caller
-    shows the picture itself, e.g. blended with a density).
-    """
-    if ax is None:
-        _, ax = plt.subplots(figsize=(5.6, 4.6))
-    if image:
-        ax.imshow(background, extent=(0, 1, 0, 1), origin="upper", aspect="auto", interpolation="nearest",
-                  zorder=1)
-    ax.set_xlim(0, 1)
-    ax.set_ylim(0, 1)
-    ax.set_xlabel("a  (pulse length 0.4 a s)")
-    ax.set_ylabel("d  (hold current 0.1 + 0.4 d)")
-    ax.add_artist(ax.legend(handles=[Patch(facecolor="#d9d9d9", hatch="///", edgecolor="0.35",
-                                           label="never engages")], loc="upper right", fontsize=7))
-    return ax
-
-
-class SpreadingRateArtists(NamedTuple):
-    """The spreading-rate figure: both marginals after the last epoch, and the median return curve."""
-
-    fig: plt.Figure
-    ax_density: plt.Axes
-    ax_curve: plt.Axes
-    line_a: plt.Line2D
-    line_d: plt.Line2D
-    median: plt.Line2D
-    title: plt.Text
-
-
-def draw_spreading_rate(*, n_epochs: int, n_runs: int, fig: plt.Figure | None = None) -> SpreadingRateArtists:
-    """The empty figure of :class:`rlviz.apps.learners.SpreadingRateExplorer` (filled by :func:`update_spreading_rate`)."""
-    if fig is None:
-        fig = plt.figure(figsize=(10, 3.9))
-    ax_density, ax_curve = fig.subplots(1, 2)
-    grid = np.linspace(0.0, 1.0, 201)
-    (line_a,) = ax_density.plot(grid, grid * 0, lw=2, label="a (pulse length)")
-    (line_d,) = ax_density.plot(grid, grid * 0, lw=2, label="d (hold level)")
-    ax_density.set_xlim(0, 1)
-    ax_density.set_xlabel("parameter value")
-    ax_density.set_ylabel("density")
-    ax_density.set_title("run 0's automata after the last epoch", fontsize=9)
-    ax_density.legend(fontsize=8, loc="upper left")
-    (median,) = ax_curve.plot([], [], color="tab:purple", lw=1.8)
-    ax_curve.set_xlim(0, n_epochs)
-    ax_curve.set_ylim(0, 0.65)
-    ax_curve.set_xlabel("epoch")
-    ax_curve.set_ylabel(f"return (median of {n_runs} runs)")
-    ax_curve.set_title("trailing mean of 20 epochs", fontsize=9)
-    title = fig.suptitle("", fontsize=10)
-    fig.tight_layout()
-    fig.subplots_adjust(top=0.78)  # room for the two-line title
-    return SpreadingRateArtists(fig, ax_density, ax_curve, line_a, line_d, median, title)
-
-
-def update_spreading_rate(artists: SpreadingRateArtists, result, *, lambda_: float) -> None:
-    """Show one spreading rate's run (an :class:`rlviz.learners.ExperimentResult` of CARLA)."""
-    final = result.densities[-1, 0]
-    artists.line_a.set_ydata(final[0])
-    artists.line_d.set_ydata(final[1])
-    artists.ax_density.set_ylim(0, 1.05 * float(final.max()))
-    trailing = trailing_mean(result.returns, 20)
-    artists.median.set_data(np.arange(result.returns.shape[0]), np.median(trailing, axis=1))
-    last = result.returns[-50:].mean()
-    artists.title.set_text(f"continuous action reinforcement learning automata (CARLA)\nspreading rate "
-                           f"lambda = {lambda_:g}: mean return of the last 50 epochs {last:.3f}")
