@@ -26,7 +26,8 @@ def counted(monkeypatch):
 
     monkeypatch.setattr(pipeline, "run_lockstep", lockstep)
     monkeypatch.setattr(pipeline, "run_cmaes", cmaes)
-    for name in ("write_comparison", "write_sweep", "write_four_params", "write_recording"):
+    for name in ("write_comparison", "write_sweep", "write_four_params", "comparison_figures", "sweep_figures",
+                 "four_params_figures", "recording"):
         monkeypatch.setattr(outputs, name, lambda *args, **kwargs: [])
     return calls
 

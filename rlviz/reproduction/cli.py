@@ -19,6 +19,7 @@ from tqdm.auto import tqdm
 
 from rlviz.learners.experiment import MAX_ENGAGEMENTS
 from rlviz.reproduction import io as rio
+from rlviz.reproduction.jobs import available_workers
 from rlviz.reproduction.outputs import reproduce
 from rlviz.reproduction.pipeline import LEARNER_CHOICES, ReproductionSettings
 
@@ -114,6 +115,10 @@ def build_parser() -> argparse.ArgumentParser:
                              "beside the same continuation in two (default: 2)")
     parser.add_argument("--seed", type=_seed, default=0,
                         help="root seed; the same seed gives the same files (default: 0)")
+    parser.add_argument("--jobs", type=_positive_int, default=available_workers(), metavar="N",
+                        help="processes working side by side: the learners and CMA-ES compute at once, then "
+                             "the figures are drawn at once; the files are the same for any N (default: the "
+                             f"CPU cores this process may use, here {available_workers()})")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
 
@@ -185,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     # After the runs, the figures take a few seconds more: say what is being written.
     log = None if args.quiet else (lambda line: sys.stderr.write(f"wrote {line}\n"))
     try:
-        written = reproduce(out, settings, progress=_progress(args.quiet), log=log)
+        written = reproduce(out, settings, progress=_progress(args.quiet), log=log, workers=args.jobs)
     except rio.FolderLocked as exc:
         return fail(f"--out: {exc}")
     except KeyboardInterrupt:

@@ -34,6 +34,7 @@ paths.  Layout of the output folder::
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 from pathlib import Path
@@ -51,14 +52,16 @@ from rlviz.reproduction.analysis import (BoxStatistics, FinalMedians, final_medi
                                          running_mean, summarise_learning, summary_table)
 from rlviz.reproduction.four_params import extra_parameter_gain
 from rlviz.reproduction.gamma_sweep import tradeoff_points
+from rlviz.reproduction.jobs import run_jobs
 from rlviz.reproduction.pipeline import (PAPER_LEARNERS, TITLES, ReproductionSettings, code_fingerprint,
                                          compute)
 from rlviz.streams._recording import save_recording
 from rlviz.streams.reproduction import log_reproduction, reproduction_blueprint
 from rlviz.studies.boxes import box_statistics, smoothed_median_return
 
-__all__ = ["ReproductionSummary", "landscape", "read_summary", "reproduce", "save_figure", "write_comparison",
-           "write_four_params", "write_recording", "write_sweep"]
+__all__ = ["FileJob", "ReproductionSummary", "comparison_figures", "four_params_figures", "landscape", "read_summary",
+           "recording", "reproduce", "save_figure", "sweep_figures", "write_comparison", "write_files",
+           "write_four_params", "write_sweep"]
 
 #: Trailing window of the smoothed median return (the table's learning speed and the comparison figure).
 WINDOW = 50
@@ -100,7 +103,10 @@ def save_figure(fig, path) -> Path:
 
 
 def _save(fig, folder: Path, stem: str) -> list[Path]:
-    paths = [save_figure(fig, folder / f"{stem}.{fmt}") for fmt in ("png", "svg")]
+    paths = [save_figure(fig, folder / f"{stem}.png")]
+    # The layout is computed for the PNG; the SVG keeps it rather than computing it again.
+    fig.set_layout_engine("none")
+    paths.append(save_figure(fig, folder / f"{stem}.svg"))
     plt.close(fig)
     return paths
 
@@ -109,49 +115,94 @@ def _bin_size(n_epochs: int) -> int:
     return min(BIN_SIZE, n_epochs)
 
 
-def write_comparison(out, settings, histories: dict, *, log: Callable[[str], None]) -> list[Path]:
-    """Figures 7 to 9 for every learner, the return comparison, the table and ``summary.npz``."""
-    out = Path(out)
-    figures = out / "figures"
-    titles = TITLES
-    gamma = settings.comparison_gamma
-    n_epochs = settings.n_epochs
-    bin_size = _bin_size(n_epochs)
-    written = []
+@dataclasses.dataclass(frozen=True)
+class FileJob:
+    """Files that one job writes (a figure as PNG and SVG, or the recording), and the line that says so.
 
-    land = landscape(out, gamma)
-    labels = list(histories)
+    ``job(report=...)`` writes them and returns their paths; it is picklable, so that
+    :func:`write_files` can run several side by side.
+    """
+
+    line: str
+    job: Callable
+
+
+def write_files(jobs: list[FileJob], *, workers: int = 1, log: Callable[[str], None]) -> list[Path]:
+    """Run the file jobs on up to ``workers`` processes; the paths written, in the jobs' order.
+
+    Each job's line is logged as it finishes.  The files are the same bytes for any
+    number of workers: every job draws from its own arguments alone.
+    """
+    results = run_jobs([file_job.job for file_job in jobs], workers=workers,
+                       on_done=lambda index, paths: log(jobs[index].line))
+    return [path for paths in results for path in paths]
+
+
+def _final_parameters_figure(folder: Path, final_centers: dict, land: RewardLandscape, *, heading: str,
+                             report) -> list[Path]:
+    labels = list(final_centers)
     ncols = min(3, len(labels))
     nrows = math.ceil(len(labels) / ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols, 4.0 * nrows), squeeze=False,
                              layout="constrained")
     for ax, label in zip(axes.ravel(), labels):
-        plot_final_parameters(histories[label]["final_center"], land, ax=ax, title=titles[label],
-                              limits=FIGURE7_LIMITS)
+        plot_final_parameters(final_centers[label], land, ax=ax, title=TITLES[label], limits=FIGURE7_LIMITS)
     for ax in axes.ravel()[len(labels):]:
         ax.set_visible(False)
-    fig.suptitle(f"Final (a, d) of {settings.n_runs} runs after {n_epochs} epochs on the reward "
-                 f"landscape (γ = {gamma:g})")
-    written += _save(fig, figures, "final_parameters")
-    log("figures/final_parameters.{png,svg}")
+    fig.suptitle(heading)
+    return _save(fig, folder, "final_parameters")
 
+
+def _boxplots_figure(folder: Path, label: str, engagement_time, velocity, returns, *, bin_size: int, title: str,
+                     report) -> list[Path]:
+    fig = plot_boxplots(engagement_time, velocity, returns, bin_size=bin_size, colour=learner_colour(label),
+                        title=title)
+    return _save(fig, folder, f"boxplots_{label}")
+
+
+def _return_comparison_figure(folder: Path, returns: dict, *, target: float, heading: str, report) -> list[Path]:
+    fig = plot_return_comparison(returns, window=WINDOW, titles=TITLES, target=target)
+    fig.axes[0].set_title(heading, fontsize="medium")
+    return _save(fig, folder, "return_comparison")
+
+
+def comparison_figures(out, settings, histories: dict) -> list[FileJob]:
+    """Figures 7 to 9 for every learner, and the return comparison, as file jobs (see :func:`write_files`)."""
+    figures = Path(out) / "figures"
+    gamma, n_epochs, n_runs = settings.comparison_gamma, settings.n_epochs, settings.n_runs
+    bin_size = _bin_size(n_epochs)
+    labels = list(histories)
+    jobs = [FileJob("figures/final_parameters.{png,svg}", functools.partial(
+        _final_parameters_figure, figures, {label: histories[label]["final_center"] for label in labels},
+        landscape(out, gamma),
+        heading=f"Final (a, d) of {n_runs} runs after {n_epochs} epochs on the reward landscape (γ = {gamma:g})"))]
     for label in labels:
         h = histories[label]
-        fig = plot_boxplots(h["engagement_time"], h["velocity"], h["returns"], bin_size=bin_size,
-                            colour=learner_colour(label),
-                            title=f"{titles[label]}: {settings.n_runs} runs, boxes of {bin_size} epochs")
-        written += _save(fig, figures, f"boxplots_{label}")
-    log("figures/boxplots_<learner>.{png,svg}")
+        jobs.append(FileJob(f"figures/boxplots_{label}.{{png,svg}}", functools.partial(
+            _boxplots_figure, figures, label, h["engagement_time"], h["velocity"], h["returns"], bin_size=bin_size,
+            title=f"{TITLES[label]}: {n_runs} runs, boxes of {bin_size} epochs")))
+    target, _ = _learning_summary(histories, bin_size)
+    jobs.append(FileJob("figures/return_comparison.{png,svg}", functools.partial(
+        _return_comparison_figure, figures, {label: h["returns"] for label, h in histories.items()}, target=target,
+        heading=f"Return of every learner, γ = {gamma:g}: median (line) and quartiles (band) over {n_runs} runs")))
+    return jobs
 
-    paper = [label for label in labels if label.rstrip("0123456789") in PAPER_LEARNERS]
-    target, rows = summarise_learning(histories, window=WINDOW, last=bin_size, reference=paper or None)
-    fig = plot_return_comparison({label: h["returns"] for label, h in histories.items()}, window=WINDOW,
-                                 titles=titles, target=target)
-    fig.axes[0].set_title(f"Return of every learner, γ = {gamma:g}: median (line) and quartiles (band) "
-                          f"over {settings.n_runs} runs", fontsize="medium")
-    written += _save(fig, figures, "return_comparison")
-    log("figures/return_comparison.{png,svg}")
 
+def _learning_summary(histories: dict, bin_size: int):
+    paper = [label for label in histories if label.rstrip("0123456789") in PAPER_LEARNERS]
+    return summarise_learning(histories, window=WINDOW, last=bin_size, reference=paper or None)
+
+
+def write_comparison(out, settings, histories: dict, *, log: Callable[[str], None]) -> list[Path]:
+    """The comparison's table and ``summary.npz`` (its figures: :func:`comparison_figures`)."""
+    out = Path(out)
+    titles = TITLES
+    gamma = settings.comparison_gamma
+    n_epochs = settings.n_epochs
+    bin_size = _bin_size(n_epochs)
+    written = []
+    labels = list(histories)
+    target, rows = _learning_summary(histories, bin_size)
     table = summary_table(target, [type(row)(titles[row.label], row.epochs_to_target, row.final) for row in rows],
                           n_epochs=n_epochs)
     text = "\n".join([
@@ -202,19 +253,29 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
     return written
 
 
+def _tradeoff_figure(folder: Path, curve, *, title: str, report) -> list[Path]:
+    artists = draw_tradeoff(curve.gammas, curve.engagement_time, curve.velocity,
+                            run_engagement_time=curve.run_engagement_time, run_velocity=curve.run_velocity,
+                            title=title)
+    return _save(artists.fig, folder, "gamma_tradeoff")
+
+
+def sweep_figures(out, settings, label: str, histories_by_gamma: dict) -> list[FileJob]:
+    """The trade-off curve of the gamma sweep, as a file job (see :func:`write_files`)."""
+    curve = tradeoff_points(histories_by_gamma, last=_bin_size(settings.n_epochs))
+    title = (f"The γ trade-off (numbers: γ)\n{TITLES[label]}, {settings.n_runs} runs x "
+             f"{settings.n_epochs} epochs per γ")
+    return [FileJob("figures/gamma_tradeoff.{png,svg}",
+                    functools.partial(_tradeoff_figure, Path(out) / "figures", curve, title=title))]
+
+
 def write_sweep(out, settings, label: str, histories_by_gamma: dict, *, log: Callable[[str], None]) -> list[Path]:
-    """The trade-off curve of the gamma sweep: figure, table and ``gamma_sweep.npz``."""
+    """The gamma sweep's table and ``gamma_sweep.npz`` (its figure: :func:`sweep_figures`)."""
     out = Path(out)
     titles = TITLES
     last = _bin_size(settings.n_epochs)
     curve = tradeoff_points(histories_by_gamma, last=last)
     written = []
-    artists = draw_tradeoff(curve.gammas, curve.engagement_time, curve.velocity,
-                            run_engagement_time=curve.run_engagement_time, run_velocity=curve.run_velocity,
-                            title=f"The γ trade-off (numbers: γ)\n{titles[label]}, {settings.n_runs} runs x "
-                                  f"{settings.n_epochs} epochs per γ")
-    written += _save(artists.fig, out / "figures", "gamma_tradeoff")
-    log("figures/gamma_tradeoff.{png,svg}")
     lines = [f"# The effect of γ on the trade-off ({titles[label]})", "",
              f"{settings.n_runs} runs x {settings.n_epochs} epochs per γ, seed {settings.seed}.  Converged values: "
              f"medians over the last {last} epochs of each run, then over runs.", "",
@@ -232,9 +293,43 @@ def write_sweep(out, settings, label: str, histories_by_gamma: dict, *, log: Cal
     return written
 
 
+def _four_params_variants(settings, label: str, continued: dict) -> dict:
+    histories = list(continued.values())
+    variants = {f"{TITLES[label]}, continued in (a, d)": histories[0],
+                f"{TITLES[label]}, continued in (a, b, c, d)": histories[1]}
+    if len(histories) > 2:
+        variants["CMA-ES in (a, b, c, d), from scratch"] = histories[2]
+    return variants
+
+
+def _four_params_figure(folder: Path, returns: dict, signals: dict, *, heading: str, report) -> list[Path]:
+    fig = plot_four_params(returns, signals, window=WINDOW)
+    fig.axes[0].set_xlabel("epoch (after the two-parameter solution, for the continuations)")
+    fig.suptitle(heading)
+    return _save(fig, folder, "four_params")
+
+
+def four_params_figures(out, settings, label: str, continued: dict) -> list[FileJob]:
+    """What the two extra parameters buy, as a file job (see :func:`write_files`).
+
+    Each variant's signal is that of its median run (by final mean return).
+    """
+    last = _bin_size(settings.n_epochs)
+    t = np.linspace(0.0, 3.0, 601)
+    variants = _four_params_variants(settings, label, continued)
+    signals = {}
+    for name, h in variants.items():
+        final_mean = np.asarray(h["returns"])[-last:].mean(axis=0)
+        median_run = int(np.argsort(final_mean, kind="stable")[(len(final_mean) - 1) // 2])
+        signals[name] = (t, clutch_signal(h["final_center"][median_run], t).ravel())
+    return [FileJob("figures/four_params.{png,svg}", functools.partial(
+        _four_params_figure, Path(out) / "figures", {name: h["returns"] for name, h in variants.items()}, signals,
+        heading=f"What the two extra parameters buy (γ = {settings.comparison_gamma:g})"))]
+
+
 def write_four_params(out, settings, label: str, start: dict, continued: dict, *,
                       log: Callable[[str], None]) -> list[Path]:
-    """What the two extra parameters buy: figure and ``four_params.md``.
+    """What the two extra parameters buy: ``four_params.md`` (its figure: :func:`four_params_figures`).
 
     ``continued`` holds the two continuations (two, then four parameters) and,
     when CMA-ES is among the learners, CMA-ES run from scratch in four parameters.
@@ -246,19 +341,8 @@ def write_four_params(out, settings, label: str, start: dict, continued: dict, *
     cmaes4 = histories[2] if len(histories) > 2 else None
     last = _bin_size(settings.n_epochs)
     gain = extra_parameter_gain(two, four, last=last)
-    t = np.linspace(0.0, 3.0, 601)
-    variants = {f"{titles[label]}, continued in (a, d)": two, f"{titles[label]}, continued in (a, b, c, d)": four}
-    if cmaes4 is not None:
-        variants["CMA-ES in (a, b, c, d), from scratch"] = cmaes4
-    signals = {}
-    for name, h in variants.items():
-        final_mean = np.asarray(h["returns"])[-last:].mean(axis=0)
-        median_run = int(np.argsort(final_mean, kind="stable")[(len(final_mean) - 1) // 2])
-        signals[name] = (t, clutch_signal(h["final_center"][median_run], t).ravel())
-    fig = plot_four_params({name: h["returns"] for name, h in variants.items()}, signals, window=WINDOW)
-    fig.axes[0].set_xlabel("epoch (after the two-parameter solution, for the continuations)")
-    fig.suptitle(f"What the two extra parameters buy (γ = {settings.comparison_gamma:g})")
-    written = _save(fig, out / "figures", "four_params")
+    variants = _four_params_variants(settings, label, continued)
+    written = []
     b, c = four["final_center"][:, 1], four["final_center"][:, 2]
     lines = [
         f"# Four parameters, started from the two-parameter solutions ({titles[label]})", "",
@@ -286,13 +370,11 @@ def write_four_params(out, settings, label: str, start: dict, continued: dict, *
             f"({', '.join(f'{x:.3f}' for x in centre)}).")
     lines.append("")
     written.append(rio.write_text(out / "four_params.md", "\n".join(lines)))
-    log("figures/four_params.{png,svg}, four_params.md")
+    log("four_params.md")
     return written
 
 
-def write_recording(out, settings, histories: dict, *, log: Callable[[str], None]) -> list[Path]:
-    """``reproduction.rrd``: every run of every learner on one epoch timeline."""
-    path = Path(out) / "reproduction.rrd"
+def _recording(path: Path, histories: dict, *, report) -> list[Path]:
     medians = {label: smoothed_median_return(np.asarray(h["returns"]), window=50) for label, h in histories.items()}
     # Written in a temporary folder named like every other temporary (see rio.atomic_folder), so
     # that a run killed while writing leaves nothing that the next run's clean-up does not find.
@@ -301,8 +383,12 @@ def write_recording(out, settings, histories: dict, *, log: Callable[[str], None
                        folder / path.name, application_id="rlviz_reproduction",
                        blueprint=reproduction_blueprint(list(histories)))
         os.replace(folder / path.name, path)
-    log("reproduction.rrd")
     return [path]
+
+
+def recording(out, settings, histories: dict) -> list[FileJob]:
+    """``reproduction.rrd``, every run of every learner on one epoch timeline, as a file job."""
+    return [FileJob("reproduction.rrd", functools.partial(_recording, Path(out) / "reproduction.rrd", histories))]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -364,7 +450,7 @@ def read_summary(path) -> ReproductionSummary:
 
 
 def reproduce(out, settings: ReproductionSettings | None = None, *, progress=None,
-              log: Callable[[str], None] | None = None) -> list[Path]:
+              log: Callable[[str], None] | None = None, workers: int = 1) -> list[Path]:
     """Run (or resume) the reproduction and write every file into ``out``.
 
     Parameters
@@ -377,11 +463,15 @@ def reproduce(out, settings: ReproductionSettings | None = None, *, progress=Non
         A progress bar counting engagements (see :func:`rlviz.reproduction.pipeline.compute`).
     log : callable, optional
         Receives one line per file group written.
+    workers : int, optional
+        Processes working side by side (see :func:`rlviz.reproduction.jobs.run_jobs`): the
+        learners and CMA-ES compute at once, then the figures and the recording are drawn
+        at once.  The files are the same bytes for any number (the ``.rrd``'s ids excepted).
 
     Returns
     -------
     list of Path
-        The files written, in order.
+        The files written: the pieces, the tables and summaries, then the figures and the recording.
 
     Raises
     ------
@@ -404,16 +494,25 @@ def reproduce(out, settings: ReproductionSettings | None = None, *, progress=Non
         rio.remove_stale_parts(out)
         for folder in (out / "runs", out / "figures"):
             folder.mkdir(exist_ok=True)
-        computed = compute(out, settings, progress=progress)
-        if progress is not None:
-            progress.close()
-        written = list(computed.pieces)
-        written += write_comparison(out, settings, computed.histories, log=log)
-        if computed.sweep is not None:
-            written += write_sweep(out, settings, computed.sweep_label, computed.sweep, log=log)
-        if computed.continued is not None:
-            label = computed.continued_label
-            written += write_four_params(out, settings, label, computed.histories[label], computed.continued,
-                                         log=log)
-        written += write_recording(out, settings, computed.histories, log=log)
+        try:
+            computed = compute(out, settings, progress=progress, workers=workers)
+            if progress is not None:
+                progress.close()
+            written = list(computed.pieces)
+            written += write_comparison(out, settings, computed.histories, log=log)
+            jobs = comparison_figures(out, settings, computed.histories)
+            if computed.sweep is not None:
+                written += write_sweep(out, settings, computed.sweep_label, computed.sweep, log=log)
+                jobs += sweep_figures(out, settings, computed.sweep_label, computed.sweep)
+            if computed.continued is not None:
+                label = computed.continued_label
+                written += write_four_params(out, settings, label, computed.histories[label], computed.continued,
+                                             log=log)
+                jobs += four_params_figures(out, settings, label, computed.continued)
+            jobs += recording(out, settings, computed.histories)
+            written += write_files(jobs, workers=workers, log=log)
+        except BaseException:
+            # A worker stopped mid-file leaves its temporary behind; this run still holds the lock.
+            rio.remove_stale_parts(out)
+            raise
     return written

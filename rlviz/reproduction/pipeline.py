@@ -48,6 +48,7 @@ from rlviz.reproduction import io as rio
 from rlviz.reproduction.analysis import summarise_learning
 from rlviz.reproduction.cmaes import run_cmaes
 from rlviz.reproduction.four_params import four_param_start
+from rlviz.reproduction.jobs import run_jobs
 
 __all__ = [
     "LEARNER_CHOICES",
@@ -296,13 +297,32 @@ def _write_piece_csv(path: Path, history: TrainingHistory) -> None:
     rio.write_csv(path, columns, formats={"epoch": "%d", "run": "%d"})
 
 
-class _Work:
-    """Loads finished pieces, computes the missing ones in lockstep groups (for speed), reports progress."""
+def _compute_group(members: Sequence[_Piece], *, n_runs: int, n_epochs: int, seed: int, init_means: dict,
+                   report) -> list[TrainingHistory]:
+    """One job of :meth:`_Work.ensure`: a CMA-ES piece alone, or a group of learners' pieces in lockstep."""
+    report(0)
+    if members[0].kind in _STANDALONE:
+        piece = members[0]
+        return [run_cmaes(clutch_objective(gamma=piece.gamma), n_params=piece.n_params, n_runs=n_runs,
+                          n_epochs=n_epochs, seed=seed, on_epoch=report)]
+    specs = [_spec(p.label, p.gamma, n_params=p.n_params, init_mean=init_means.get(p.key),
+                   extra=_CONTINUATION_HYPERPARAMETERS if p.kind.startswith("continue") else ())
+             for p in members]
+    return run_lockstep(specs, n_runs=n_runs, n_epochs=n_epochs, seed=seed, on_epoch=report)
 
-    def __init__(self, folder: Path, settings: ReproductionSettings, progress):
+
+class _Work:
+    """Loads finished pieces, computes the missing ones in lockstep groups (for speed), reports progress.
+
+    The groups are independent jobs (:func:`rlviz.reproduction.jobs.run_jobs`): with
+    ``workers`` > 1 they run side by side, and each is saved as soon as it is finished.
+    """
+
+    def __init__(self, folder: Path, settings: ReproductionSettings, progress, workers: int = 1):
         self.folder = folder
         self.settings = settings
         self.progress = progress
+        self.workers = workers
 
     def ensure(self, pieces: Sequence[_Piece], *, init_means: dict | None = None) -> dict[str, TrainingHistory]:
         """The history of every piece: loaded when saved with the same settings, computed otherwise."""
@@ -326,36 +346,45 @@ class _Work:
         if self.progress is not None and todo:
             self.progress.total = (self.progress.total or 0) + n_runs * n_epochs * len(missing)
             self.progress.refresh()
-        for members in todo:
-            on_epoch = self._reporter(members)
-            if members[0].kind in _STANDALONE:
-                piece = members[0]
-                results = [run_cmaes(clutch_objective(gamma=piece.gamma), n_params=piece.n_params, n_runs=n_runs,
-                                     n_epochs=n_epochs, seed=self.settings.seed, on_epoch=on_epoch)]
-            else:
-                specs = [_spec(p.label, p.gamma, n_params=p.n_params, init_mean=(init_means or {}).get(p.key),
-                               extra=_CONTINUATION_HYPERPARAMETERS if p.kind.startswith("continue") else ())
-                         for p in members]
-                results = run_lockstep(specs, n_runs=n_runs, n_epochs=n_epochs, seed=self.settings.seed,
-                                       on_epoch=on_epoch)
-            for piece, history in zip(members, results):
+        jobs = [functools.partial(_compute_group, members, n_runs=n_runs, n_epochs=n_epochs, seed=self.settings.seed,
+                                  init_means=dict(init_means or {}))
+                for members in todo]
+        progress = _GroupProgress(self.progress, todo, n_runs=n_runs, n_epochs=n_epochs)
+
+        def finished(index, results):
+            progress.done(index)
+            for piece, history in zip(todo[index], results):
                 history = dataclasses.replace(history, learner=piece.label)
                 _save_piece(self.folder, piece, history)
                 done[piece.key] = history
+
+        run_jobs(jobs, workers=self.workers, on_report=progress.report, on_done=finished)
         return {piece.key: done[piece.key] for piece in pieces}
 
-    def _reporter(self, members: Sequence[_Piece]):
-        if self.progress is None:
-            return None
-        self.progress.set_description(", ".join(p.key for p in members))
-        finished = [0]
-        rows = len(members) * self.settings.n_runs
 
-        def on_epoch(epoch):
-            self.progress.update((epoch - finished[0]) * rows)
-            finished[0] = epoch
+class _GroupProgress:
+    """Forwards the epochs each group has done to a tqdm-like bar, naming the groups at work."""
 
-        return on_epoch
+    def __init__(self, bar, groups: Sequence[Sequence[_Piece]], *, n_runs: int, n_epochs: int):
+        self.bar, self.n_epochs = bar, n_epochs
+        self.names = [", ".join(p.key for p in members) for members in groups]
+        self.rows = [len(members) * n_runs for members in groups]
+        self.epochs = [0] * len(groups)
+        self.working: list[int] = []
+
+    def report(self, index: int, epoch) -> None:
+        if self.bar is None:
+            return
+        if index not in self.working:
+            self.working.append(index)
+            self.bar.set_description(" | ".join(self.names[i] for i in self.working))
+        self.bar.update((epoch - self.epochs[index]) * self.rows[index])
+        self.epochs[index] = epoch
+
+    def done(self, index: int) -> None:
+        if self.bar is not None:
+            self.report(index, self.n_epochs)
+            self.working.remove(index)
 
 
 def load_histories(out, settings: ReproductionSettings | None = None) -> dict[str, TrainingHistory]:
@@ -401,7 +430,7 @@ class Computed:
     pieces: list
 
 
-def compute(out, settings: ReproductionSettings | None = None, *, progress=None) -> Computed:
+def compute(out, settings: ReproductionSettings | None = None, *, progress=None, workers: int = 1) -> Computed:
     """Compute (or resume) every piece of the reproduction into ``out/runs``.
 
     Parameters
@@ -413,6 +442,10 @@ def compute(out, settings: ReproductionSettings | None = None, *, progress=None)
     progress : tqdm-like, optional
         A progress bar (``total``, ``update(n)``, ``set_description(text)``, ``refresh()``)
         counting engagements; none by default.
+    workers : int, optional
+        Processes computing side by side (see :func:`rlviz.reproduction.jobs.run_jobs`): the
+        learners' lockstep group and CMA-ES are independent jobs.  The pieces are the same
+        bytes for any number.
 
     Returns
     -------
@@ -420,7 +453,7 @@ def compute(out, settings: ReproductionSettings | None = None, *, progress=None)
     """
     settings = settings or ReproductionSettings()
     runs_folder = Path(out) / "runs"
-    work = _Work(runs_folder, settings, progress)
+    work = _Work(runs_folder, settings, progress, workers=workers)
     files = []
 
     def piece_files(pieces):

@@ -1,0 +1,58 @@
+"""Jobs side by side: the same results and files as one after another, errors and reports come through."""
+
+import functools
+import os
+
+import pytest
+
+from rlviz.reproduction.jobs import run_jobs
+from rlviz.reproduction.outputs import reproduce
+from rlviz.reproduction.pipeline import ReproductionSettings
+
+
+def _pid_and_square(x, *, report):
+    report(x)
+    return os.getpid(), x * x
+
+
+def _fail(*, report):
+    raise ArithmeticError("this job fails")
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_results_come_in_the_order_given_and_every_job_is_done_once(workers):
+    done, reports = [], []
+    results = run_jobs([functools.partial(_pid_and_square, x) for x in range(5)], workers=workers,
+                       on_report=lambda i, value: reports.append((i, value)),
+                       on_done=lambda i, result: done.append(i))
+    assert [square for _, square in results] == [0, 1, 4, 9, 16]
+    assert sorted(done) == [0, 1, 2, 3, 4]
+    pids = {pid for pid, _ in results}
+    # One worker: here; two: two other processes, never this one.
+    assert pids == {os.getpid()} if workers == 1 else (os.getpid() not in pids and len(pids) <= 2)
+    assert set(reports) <= {(i, i) for i in range(5)} and (workers == 2 or len(reports) == 5)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_failing_job_raises_its_own_exception(workers):
+    with pytest.raises(ArithmeticError, match="this job fails"):
+        run_jobs([functools.partial(_pid_and_square, 2), _fail], workers=workers)
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, True, "2"])
+def test_workers_must_be_a_whole_number_of_at_least_one(workers):
+    with pytest.raises(ValueError, match="workers"):
+        run_jobs([], workers=workers)
+
+
+@pytest.mark.slow
+def test_side_by_side_writes_the_same_bytes_as_one_by_one(tmp_path):
+    settings = ReproductionSettings(learners=("pgpe", "carla", "cmaes"), n_runs=2, n_epochs=30, gammas=(0.3, 0.5),
+                                    n_params=4)
+    files = {}
+    for workers in (1, 2):
+        out = tmp_path / f"workers{workers}"
+        written = reproduce(out, settings, workers=workers)
+        files[workers] = {p.relative_to(out).as_posix(): p.read_bytes() for p in written if p.suffix != ".rrd"}
+    assert len(files[1]) > 20
+    assert files[1] == files[2]
