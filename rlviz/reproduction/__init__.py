@@ -13,6 +13,7 @@ Computation (imported by this package):
 - :mod:`~rlviz.reproduction.cmaes`: CMA-ES on the same objective (optional ``cma`` package);
 - :mod:`~rlviz.reproduction.gamma_sweep`: the trade-off curve over gamma;
 - :mod:`~rlviz.reproduction.four_params`: continuing from the two-parameter solution in four parameters;
+- :mod:`~rlviz.reproduction.jobs`: independent jobs (learners, CMA-ES, figures) side by side on worker processes;
 - :mod:`~rlviz.reproduction.io`: atomic, deterministic, resumable files, and the output folder's lock;
 - :mod:`~rlviz.reproduction.pipeline`: the pieces of work, computed or resumed.
 
