@@ -138,7 +138,7 @@ register_when_gymnasium_loads()
 def __getattr__(name):
     # WetClutchEnv subclasses gymnasium.Env: import it (and Gymnasium) on first use only
     if name in ("WetClutchEnv", "WetClutchVectorEnv"):
-        from rlviz.clutch import env
+        from rlviz.clutch import env  # here: it imports Gymnasium (about 0.3 s)
 
         return getattr(env, name)
     raise AttributeError(f"module 'rlviz' has no attribute {name!r}")

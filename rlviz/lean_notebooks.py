@@ -45,6 +45,7 @@ import sys
 from pathlib import Path
 
 import nbformat
+from PIL import Image
 
 __all__ = ["MAX_NOTEBOOK_BYTES", "lean_notebook", "lean_problems", "main", "stored_images", "widget_pngs"]
 
@@ -102,8 +103,6 @@ def _embeds(html: str, image: str) -> bool:
 
 def _palette_png(png_base64: str) -> str:
     """The PNG with 256 colours at most (unchanged if it already has a palette or would not shrink)."""
-    from PIL import Image
-
     raw = base64.b64decode(_payload(png_base64))
     with Image.open(io.BytesIO(raw)) as image:
         if image.mode in ("P", "L", "1"):

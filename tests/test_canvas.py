@@ -17,7 +17,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.backends.backend_webagg_core import FigureCanvasWebAggCore
 from matplotlib.figure import Figure
 
-from rlviz.apps._canvas import Blitter, _send_whole_frames
+from rlviz.apps._canvas import _send_whole_frames
+from rlviz.plots.blitting import Blitter
 
 
 def test_the_versions_the_patch_was_written_for():

@@ -10,9 +10,11 @@ critic can be changed there.
 
 from __future__ import annotations
 
-import numpy as np
-
 from typing import NamedTuple
+
+import ipywidgets as widgets
+import matplotlib.pyplot as plt
+import numpy as np
 
 from rlviz._validation import as_count, check_positive, check_probability, check_rng
 from rlviz.actor_critic import (
@@ -205,9 +207,6 @@ class ActorCriticStepper:
 
     def __init__(self, mdp: FiniteMDP, theta=None, *, critic: str = "bootstrapped", gamma: float = 1.0,
                  alpha: float = 5.0, n_episodes: int = 10, n: int = 3, seed: int = 0, state_rows=None):
-        import ipywidgets as widgets
-        import matplotlib.pyplot as plt
-
         self.mdp = check_mdp(mdp)
         self.theta0 = check_mdp_theta(mdp, np.zeros((mdp.n_states, mdp.n_actions)) if theta is None else theta)
         self.options = dict(gamma=gamma, alpha=alpha, n_episodes=n_episodes, n=n)
@@ -264,8 +263,6 @@ class ActorCriticStepper:
 
     def reset(self, *, critic: str | None = None) -> None:
         """Start again from the initial policy and seed (optionally with another critic)."""
-        import matplotlib.pyplot as plt
-
         self.learner = self._new_learner(self.critic if critic is None else critic)
         self.records = []
         fig = self.artists.fig

@@ -15,11 +15,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from rlviz._validation import check_probability
-from rlviz.apps._canvas import Blitter, canvas_widget
+from rlviz.apps._canvas import canvas_widget
 from rlviz.clutch.dynamics import simulate_engagements
 from rlviz.clutch.landscape import reward_landscape
 from rlviz.clutch.reward import engagement_return, engagement_reward
 from rlviz.clutch.signal import check_clutch_params
+from rlviz.plots.blitting import Blitter
 from rlviz.plots.clutch import (draw_engagement_traces, draw_reward_landscape, update_engagement_traces,
                                 update_reward_landscape)
 

@@ -20,9 +20,20 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import ipywidgets as widgets
+import matplotlib.pyplot as plt
 import numpy as np
+from IPython.display import display
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from rlviz._validation import check_positive_int, check_probability
+from rlviz.clutch import CLUTCH, reward_landscape, simulate_engagements
+from rlviz.learners import run_experiment
+from rlviz.plots.animation import PAGE_DPI, jshtml
+from rlviz.plots.explorer import ColumnFrame, draw_explorer_figure, freeze_layout, update_explorer_figure
+from rlviz.plots.reproduction import learner_colour
+from rlviz.reproduction.analysis import running_mean
 
 __all__ = ["LEARNER_CHOICES", "ExplorerApp", "learner_animation"]
 
@@ -71,9 +82,6 @@ class ExplorerApp:
     def __init__(self, *, learners: Sequence[str] = ("pgpe", "carla"), gamma: float = 0.5,
                  n_runs: int = 10, n_epochs: int = 2000, seed: int = 0, stride: int = 10,
                  n_grid: int = 101, run: int = 0):
-        import ipywidgets as widgets
-        import matplotlib.pyplot as plt
-
         self.n_runs = check_positive_int(n_runs, "n_runs")
         self.n_epochs = check_positive_int(n_epochs, "n_epochs")
         self.stride = check_positive_int(stride, "stride")
@@ -191,8 +199,6 @@ class ExplorerApp:
 
     def landscape(self, gamma: float | None = None):
         """The (cached) reward landscape R(a, d) at ``gamma``."""
-        from rlviz.clutch import reward_landscape
-
         gamma = self.gamma if gamma is None else gamma
         if gamma not in self._landscapes:
             self._landscapes[gamma] = reward_landscape(gamma=gamma, n_grid=self.n_grid)
@@ -208,8 +214,6 @@ class ExplorerApp:
 
     def _build(self) -> None:
         """Lay the figure out for the chosen learners and gamma (not called on epoch moves)."""
-        from rlviz.plots.explorer import freeze_layout
-
         self.message.value = "<i>computing the learners' runs ...</i>"
         self.figure.set_size_inches(*_figsize(len(self.learners)), forward=True)
         self._artists = _draw_figure(self.figure, {name: self.experiment(name) for name in self.learners},
@@ -221,8 +225,6 @@ class ExplorerApp:
 
     def _draw_epoch(self) -> None:
         """Move every artist to ``self.epoch`` and ask the canvas to redraw."""
-        from rlviz.plots.explorer import update_explorer_figure
-
         frames = {name: column_frame(self.experiment(name), self.epoch, stride=self.stride, run=self.run)
                   for name in self.learners}
         update_explorer_figure(self._artists, frames, self.epoch)
@@ -286,8 +288,6 @@ class ExplorerApp:
         self.set_learners(chosen)
 
     def _ipython_display_(self):
-        from IPython.display import display
-
         display(self.widget)
 
 
@@ -297,8 +297,6 @@ def _figsize(n_columns: int) -> tuple[float, float]:
 
 def explorer_experiment(name: str, *, gamma: float, n_runs: int, n_epochs: int, seed: int, stride: int):
     """One column's :func:`rlviz.run_experiment`: the paper's two-parameter problem, snapshots every ``stride``."""
-    from rlviz.learners import run_experiment
-
     _, hyperparameters = LEARNER_CHOICES[name]
     return run_experiment(name, n_params=2, n_runs=n_runs, n_epochs=n_epochs, gamma=gamma, seed=seed,
                           snapshot_epochs=np.arange(0, n_epochs + 1, stride),
@@ -307,8 +305,6 @@ def explorer_experiment(name: str, *, gamma: float, n_runs: int, n_epochs: int, 
 
 def explorer_return_curve(result, n_epochs: int) -> tuple[np.ndarray, np.ndarray]:
     """Epochs and the mean over runs of the trailing mean return (window of 50 epochs)."""
-    from rlviz.reproduction.analysis import running_mean
-
     smoothed = running_mean(result.returns, window=min(_RETURN_WINDOW, n_epochs))
     return np.arange(n_epochs), smoothed.mean(axis=1)
 
@@ -320,9 +316,6 @@ def column_frame(result, epoch: int, *, stride: int, run: int):
     -------
     rlviz.plots.explorer.ColumnFrame
     """
-    from rlviz.clutch import CLUTCH, simulate_engagements
-    from rlviz.plots.explorer import ColumnFrame
-
     n_epochs = result.returns.shape[0]
     snapshot = epoch // stride
     sample_epoch = min(epoch, n_epochs - 1)  # the final distribution draws no sample
@@ -341,10 +334,6 @@ def column_frame(result, epoch: int, *, stride: int, run: int):
 
 def _draw_figure(fig, results: dict, landscape, *, n_epochs: int, suptitle: str):
     """The explorer's figure for these learners' results (their columns, their return curves)."""
-    from rlviz.clutch import CLUTCH
-    from rlviz.plots.explorer import draw_explorer_figure
-    from rlviz.plots.reproduction import learner_colour
-
     labels = {name: LEARNER_CHOICES[name][0] for name in results}
     curves = {labels[name]: explorer_return_curve(result, n_epochs) for name, result in results.items()}
     colours = {labels[name]: learner_colour(_COLOUR_KEYS[name]) for name in results}
@@ -383,13 +372,6 @@ def learner_animation(learners: Sequence[str] = ("pgpe",), *, gamma: float = 0.5
     >>> animation
     <rlviz animation: 3 frames>
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from rlviz.clutch import reward_landscape
-    from rlviz.plots.animation import PAGE_DPI, jshtml
-    from rlviz.plots.explorer import freeze_layout, update_explorer_figure
-
     # The app's checks, without the app: the same arguments are refused the same way.
     learners = ExplorerApp._check_learners(learners)
     n_runs, n_epochs, stride = (check_positive_int(n_runs, "n_runs"), check_positive_int(n_epochs, "n_epochs"),

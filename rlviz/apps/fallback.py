@@ -22,6 +22,10 @@ from __future__ import annotations
 import base64
 import io
 
+import ipywidgets as widgets
+from IPython import get_ipython
+from PIL import Image
+
 __all__ = ["VIEWER_NOTE", "figures_in", "register", "static_bundle"]
 
 _WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
@@ -56,8 +60,6 @@ def _shows_rerun_viewer(widget) -> bool:
 def _png(figure) -> str:
     # A palette of 256 colours: a plot's flat colours survive, and the saved notebook stays lean
     # (a third to a quarter of the full-colour PNG).
-    from PIL import Image
-
     with io.BytesIO() as buffer:
         figure.savefig(buffer, format="png", dpi="figure")
         buffer.seek(0)
@@ -93,14 +95,8 @@ def register() -> bool:
 
     Idempotent; does nothing outside IPython (scripts, tests).
     """
-    try:
-        from IPython import get_ipython
-    except ImportError:  # pragma: no cover - IPython comes with ipywidgets
-        return False
     shell = get_ipython()
     if shell is None:
         return False
-    import ipywidgets as widgets
-
     shell.display_formatter.mimebundle_formatter.for_type(widgets.Box, static_bundle)
     return True

@@ -15,12 +15,20 @@ full browser-kernel round trip before the next epoch is even asked for (about
 
 from __future__ import annotations
 
+import asyncio
+import time
+
+import ipywidgets as widgets
+import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.legend import Legend
 
 from rlviz._validation import check_positive, check_positive_int
-from rlviz.apps._canvas import Blitter, canvas_widget
+from rlviz.apps._canvas import canvas_widget
+from rlviz.learners import run_experiment
+from rlviz.plots.blitting import Blitter
 from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice,
-                                  draw_return_curve, draw_spreading_rate, epoch_caption,
+                                  draw_return_curve, draw_spreading_rate, epoch_caption, landscape_background,
                                   update_distribution_on_landscape, update_distribution_slice,
                                   update_return_curve, update_spreading_rate)
 
@@ -70,11 +78,6 @@ class LearnerPlayer:
 
     def __init__(self, history, landscape=None, *, run: int = 0, param: int = 0, n_shown: int | None = None,
                  interval_ms: int = 50, title: str | None = None, pairs: bool = False, dpi: float = 80):
-        import ipywidgets as widgets
-        import matplotlib.pyplot as plt
-
-        from rlviz.plots.learners import landscape_background
-
         covered = np.intersect1d(history.snapshot_epochs, history.snapshot_epochs - 1)
         consecutive = covered[covered == np.arange(covered.size)]
         if consecutive.size == 0:
@@ -106,8 +109,6 @@ class LearnerPlayer:
         axes[-1].set_title("this run's return", fontsize=9)
         # One legend for the whole figure, below the panels: inside an axes a legend
         # would be painted over by the moving artists and cost a redraw every frame.
-        from matplotlib.legend import Legend
-
         handles = []
         for ax in axes:
             for legend in [child for child in ax.get_children() if isinstance(child, Legend)]:
@@ -150,8 +151,6 @@ class LearnerPlayer:
             self.update(epoch=change["new"])
 
     def _on_playing(self, change) -> None:
-        import asyncio
-
         if not change["new"] or (self._play_task is not None and not self._play_task.done()):
             return
         try:
@@ -161,9 +160,6 @@ class LearnerPlayer:
         self._play_task = asyncio.ensure_future(self._play_loop())
 
     async def _play_loop(self) -> None:
-        import asyncio
-        import time
-
         while self.play.playing:
             started = time.perf_counter()
             if not self.play_step():
@@ -235,9 +231,6 @@ class SpreadingRateExplorer:
 
     def __init__(self, lambdas=(0.01, 0.02, 0.05, 0.1, 0.2), *, n_epochs: int = 600, n_runs: int = 5,
                  seed: int = 0, gamma: float = 0.5, index: int = 1):
-        import ipywidgets as widgets
-        import matplotlib.pyplot as plt
-
         self.lambdas = [check_positive(value, "lambdas") for value in lambdas]
         if not self.lambdas:
             raise ValueError("lambdas must hold at least one spreading rate")
@@ -261,8 +254,6 @@ class SpreadingRateExplorer:
 
     def result(self, index: int):
         """The run at the ``index``-th spreading rate (computed on first use)."""
-        from rlviz.learners import run_experiment
-
         if index not in self.results:
             self.results[index] = run_experiment(
                 "carla", n_runs=self.n_runs, n_epochs=self.n_epochs, gamma=self.gamma, seed=self.seed,

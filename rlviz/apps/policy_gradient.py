@@ -10,6 +10,8 @@ those (:func:`rlviz.plots.policy_gradient.redraw_variance_lab`).
 
 from __future__ import annotations
 
+import ipywidgets as widgets
+import matplotlib.pyplot as plt
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive_int
@@ -66,9 +68,6 @@ class GradientVarianceLab:
     def __init__(self, pool: GradientPool, exact, *, component=(0, 0), batch_size: int = 4,
                  baseline: str = "V(s_t)", max_batch_size: int = 64, max_batches: int = 2000,
                  state_names=None, action_names=None):
-        import ipywidgets as widgets
-        import matplotlib.pyplot as plt
-
         if not isinstance(pool, GradientPool):
             raise TypeError(f"pool must be a GradientPool, not {type(pool).__name__}")
         self.pool = pool

@@ -12,6 +12,10 @@ import math
 
 import numpy as np
 
+from rlviz.learners import mixture_responsibilities
+from rlviz.learners.carla_memory import carla_betas
+from rlviz.studies import box_statistics
+
 __all__ = [
     "check_ablation",
     "check_cmaes_by_mean",
@@ -89,8 +93,6 @@ def rewarded_modes(params, returns, states):
     rewarded : (n_params,) ndarray of int
         The mode with the largest advantage, per parameter.
     """
-    from rlviz.learners import mixture_responsibilities
-
     params, returns = np.asarray(params, float), np.asarray(returns, float)
     n_pairs = params.shape[0] // 2
     gammas, advantages = [], []
@@ -134,8 +136,6 @@ def check_carla_memory_is_causal(rewards, betas, *, memory: int = 100) -> None:
     ``betas[t]`` must be :func:`rlviz.learners.carla_memory.carla_betas` of ``rewards``
     (the memory of epoch t holds rewards 0..t only), so the first is 0.
     """
-    from rlviz.learners.carla_memory import carla_betas
-
     causal = carla_betas(rewards, memory=memory)
     betas = np.asarray(betas, float)
     if betas.shape != causal.shape or not np.allclose(betas, causal):
@@ -277,8 +277,6 @@ def check_median_climbs(returns, *, bin_size: int = 100, margin: float = 0.1) ->
     ``returns`` is ``(n_epochs, n_runs)``; each bin pools ``bin_size`` epochs of all runs
     (the boxes of Figures 8 and 9).
     """
-    from rlviz.reproduction import box_statistics
-
     median = box_statistics(np.asarray(returns, float), bin_size=bin_size).median
     if not median[-1] > median[0] + margin:
         _fail(f"the median return does not climb by {margin:g}: first bin {median[0]:.3f}, "

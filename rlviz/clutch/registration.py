@@ -32,7 +32,7 @@ def register_wet_clutch() -> None:
 
     Registering twice is a no-op.
     """
-    from gymnasium.envs.registration import register, registry
+    from gymnasium.envs.registration import register, registry  # here: Gymnasium loads only when used
 
     if ENV_ID not in registry:
         register(

@@ -21,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import re
+import warnings
 from pathlib import Path
 from typing import Callable
 
@@ -188,8 +189,6 @@ def _as_answer(answer, shape: tuple) -> tuple[np.ndarray | None, str]:
 
 @contextlib.contextmanager
 def _warnings_as_errors():
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         yield

@@ -15,12 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
+from rlviz.exercises import EXERCISES, PREDICTIONS, judge
+from rlviz.exercises.notebooks import (check_lesson, exercise_cells, exercise_ids, grade, lesson_notebooks,
+                                      read_notebook)
+
 __all__ = ["main", "check_everything"]
 
 
 def _list() -> int:
-    from rlviz.exercises import EXERCISES
-
     for exercise in EXERCISES.values():
         print(f"{exercise.id}  lesson {exercise.lesson}  {exercise.title}")
         for mistake in exercise.mistakes:
@@ -31,9 +33,6 @@ def _list() -> int:
 
 def check_everything(lessons: Path | None = None, *, predictions: bool = True) -> list[str]:
     """Every problem found with the exercises and predictions (an empty list when all holds)."""
-    from rlviz.exercises import EXERCISES, PREDICTIONS, judge
-    from rlviz.exercises.notebooks import check_lesson, exercise_cells, exercise_ids, lesson_notebooks, read_notebook
-
     problems: list[str] = []
     notebooks = lesson_notebooks(lessons)
     if not notebooks:
@@ -66,8 +65,6 @@ def check_everything(lessons: Path | None = None, *, predictions: bool = True) -
 
 
 def _check(lessons: Path | None) -> int:
-    from rlviz.exercises import EXERCISES, PREDICTIONS
-
     problems = check_everything(lessons)
     for problem in problems:
         print(f"FAIL {problem}")
@@ -81,8 +78,6 @@ def _check(lessons: Path | None) -> int:
 
 
 def _grade(paths) -> int:
-    from rlviz.exercises.notebooks import grade
-
     status = 0
     for path in paths:
         path = Path(path)

@@ -10,7 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz.clutch import engagement_return, engagement_reward, reward_landscape
 from rlviz.exercises.checker import Exercise, Mistake, register
+from rlviz.learners import (carla_reinforcement, carla_update, gaussian_pg_step, pgpe_normalised_returns,
+                            pgpe_symmetric_step)
+from rlviz.studies import box_statistics
 
 # --- 07: the clutch's return and its landscape ---------------------------------------
 
@@ -18,9 +22,7 @@ _RETURN = dict(gamma=0.5, t_engage=np.array([0.62, 0.75]), v_mm=np.array([0.4, 0
 
 
 def _engagement_return(t, v_m, gamma):
-    import rlviz
-
-    return rlviz.engagement_return(t, v_m, gamma=gamma)
+    return engagement_return(t, v_m, gamma=gamma)
 
 
 def _returns_by_hand():
@@ -29,9 +31,7 @@ def _returns_by_hand():
 
 
 def _reward_only():
-    import rlviz
-
-    return rlviz.engagement_reward(_RETURN["v_mm"] * 1e-3)
+    return engagement_reward(_RETURN["v_mm"] * 1e-3)
 
 
 register(Exercise(
@@ -59,9 +59,7 @@ _LANDSCAPE = dict(gamma=0.5, n_grid=41)
 
 
 def _landscape():
-    import rlviz
-
-    return rlviz.reward_landscape(gamma=_LANDSCAPE["gamma"], n_grid=_LANDSCAPE["n_grid"])
+    return reward_landscape(gamma=_LANDSCAPE["gamma"], n_grid=_LANDSCAPE["n_grid"])
 
 
 def _best_cell():
@@ -104,8 +102,6 @@ _GPG = dict(mu=np.array([0.6, 0.4]), sig=np.array([0.1, 0.2]), a0=np.array([0.7,
 
 
 def _gpg_step():
-    from rlviz.learners import gaussian_pg_step
-
     p = _GPG
     mu, sigma = gaussian_pg_step(p["mu"][None], p["sig"][None], p["a0"][None], [p["R0"]], [p["b"]],
                                  alpha=p["alpha"], alpha_sigma=p["alpha_sigma"])
@@ -154,8 +150,6 @@ _PAIR = dict(r_plus=0.42, r_minus=0.30, best=0.5, baseline=0.33, mu=0.6, sigma=0
 
 
 def _pgpe(r_t=None, r_s=None, *, eps_factor=True):
-    from rlviz.learners import pgpe_normalised_returns, pgpe_symmetric_step
-
     p = _PAIR
     lib_t, lib_s = pgpe_normalised_returns([p["r_plus"]], [p["r_minus"]], [p["baseline"]], [p["best"]])
     r_t = lib_t[0] if r_t is None else r_t
@@ -215,8 +209,6 @@ def _beta(centre=np.median, spread_from=None):
 
 
 def _beta_reference():
-    from rlviz.learners import carla_reinforcement
-
     return carla_reinforcement([_BETA["reward"]], _BETA["remembered"][None])[0]
 
 
@@ -248,8 +240,6 @@ def _bell():
 
 
 def _density_reference():
-    from rlviz.learners import carla_update
-
     p = _DENSITY
     return carla_update(p["density"], p["grid"], p["action"], p["beta"], alpha=p["alpha"], lambda_=p["lambda_"])
 
@@ -290,9 +280,7 @@ def _box_returns():
 
 
 def _box_reference():
-    import rlviz
-
-    boxes = rlviz.box_statistics(_box_returns(), bin_size=100)
+    boxes = box_statistics(_box_returns(), bin_size=100)
     return [boxes.q1[-1], boxes.median[-1], boxes.q3[-1]]
 
 
@@ -324,14 +312,12 @@ _TRADE = dict(t_fast=0.55, v_fast_mm=0.45, t_smooth=0.85, v_smooth_mm=0.05)
 
 
 def _crossover_gamma():
-    import rlviz
-
     p = _TRADE
     t = np.array([p["t_fast"], p["t_smooth"]])
     v = np.array([p["v_fast_mm"], p["v_smooth_mm"]]) * 1e-3
 
     def lead(g):  # how much the fast engagement out-earns the smooth one, in logs
-        R = rlviz.engagement_return(t, v, gamma=g)
+        R = engagement_return(t, v, gamma=g)
         return np.log(R[0]) - np.log(R[1])
 
     lo, hi = 1e-6, 1.0 - 1e-9    # the fast one wins at small gamma, the smooth one near 1

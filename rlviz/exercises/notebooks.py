@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+import rlviz
 from rlviz.exercises.checker import EXERCISES, NOT_ATTEMPTED, PLACEHOLDER, Verdict, recording, solution_source
 
 __all__ = ["LESSONS", "lesson_notebooks", "exercise_cells", "run_exercise_cells", "fill_solutions", "grade",
@@ -34,6 +35,8 @@ def lesson_notebooks(folder: Path | None = None) -> list[Path]:
 
 
 def read_notebook(path):
+    # Imported here: nbformat takes about 2 s to import (jsonschema), and only reading a notebook needs it
+    # (`python -m rlviz exercises` lists the exercises without it).
     import nbformat
 
     return nbformat.read(str(path), as_version=4)
@@ -83,8 +86,6 @@ def run_exercise_cells(sources) -> SectionRun:
     A cell that raises is reported in ``error`` (the student's code may be broken);
     the cells after it still run.
     """
-    import rlviz
-
     namespace = {"np": np, "rlviz": rlviz, "__name__": "__exercise__"}
     buffer, error = io.StringIO(), None
     with recording() as verdicts, contextlib.redirect_stdout(buffer):

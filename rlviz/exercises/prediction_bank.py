@@ -9,23 +9,28 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz.clutch import reward_landscape
+from rlviz.exact_gradient import exact_policy_gradient
 from rlviz.exercises.predictions import Prediction, register_prediction
-
-
-def _rlviz():
-    import rlviz
-
-    return rlviz
+from rlviz.learners import (carla_reinforcement, carla_update, gaussian_pg_step, pgpe_symmetric_step,
+                            run_experiment)
+from rlviz.mdp import advantage_values, state_values
+from rlviz.policies import softmax_probabilities
+from rlviz.problems import instrument_mdp, instrument_policy, near_far_mdp, two_trajectory_episodes
+from rlviz.sampling import sample_episodes
+from rlviz.studies import (batch_estimates, box_statistics, episodes_to_reach, gradient_bias_variance,
+                           gradient_pool, learning_curves, random_walk_rms_errors)
+from rlviz.value_estimation import batch_monte_carlo_values, batch_td_values
+from rlviz.walk_forward import walk_forward_mdp
 
 
 # --- 01 -------------------------------------------------------------------------------
 
 def _verify_01():
-    rlviz = _rlviz()
-    mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
-    beach = rlviz.instrument_policy(practise=0.0)
-    v0 = rlviz.state_values(mdp, beach, gamma=1.0)[0]
-    a_practise = rlviz.advantage_values(mdp, beach, gamma=1.0)[0, mdp.action_names.index("practise")]
+    mdp = instrument_mdp(days=30, learn_probability=0.1)
+    beach = instrument_policy(practise=0.0)
+    v0 = state_values(mdp, beach, gamma=1.0)[0]
+    a_practise = advantage_values(mdp, beach, gamma=1.0)[0, mdp.action_names.index("practise")]
     if v0 > 0:
         return 2
     return 1 if a_practise > 0 else 0
@@ -51,11 +56,10 @@ register_prediction(Prediction(
 # --- 02 -------------------------------------------------------------------------------
 
 def _verify_02():
-    rlviz = _rlviz()
-    episodes, names = rlviz.two_trajectory_episodes()
+    episodes, names = two_trajectory_episodes()
     pink = names.index("pink")
-    mc = rlviz.batch_monte_carlo_values(episodes, len(names), gamma=1.0)[pink]
-    td = rlviz.batch_td_values(episodes, len(names), gamma=1.0)[pink]
+    mc = batch_monte_carlo_values(episodes, len(names), gamma=1.0)[pink]
+    td = batch_td_values(episodes, len(names), gamma=1.0)[pink]
     if np.isclose(mc, -1) and np.isclose(td, -1):
         return 0
     if np.isclose(mc, -1) and np.isclose(td, 0):
@@ -86,9 +90,8 @@ _NS = 2 ** np.arange(10)
 
 
 def _verify_03():
-    rlviz = _rlviz()
     alphas = np.linspace(0.0, 1.0, 21)
-    errors = rlviz.random_walk_rms_errors(alpha=alphas, n=_NS, rng=np.random.default_rng(1), n_runs=30)
+    errors = random_walk_rms_errors(alpha=alphas, n=_NS, rng=np.random.default_rng(1), n_runs=30)
     best = _NS[np.argmin(errors.min(axis=1))]
     return 0 if best == 1 else 2 if best == _NS[-1] else 1
 
@@ -112,11 +115,10 @@ register_prediction(Prediction(
 # --- 04 -------------------------------------------------------------------------------
 
 def _verify_04():
-    rlviz = _rlviz()
-    mdp = rlviz.near_far_mdp(distance=4, near_reward=1.0, far_reward=10.0)
+    mdp = near_far_mdp(distance=4, near_reward=1.0, far_reward=10.0)
     take, walk = np.zeros((mdp.n_states, 2)), np.zeros((mdp.n_states, 2))
     take[:, 0] = walk[:, 1] = 1.0
-    better = [rlviz.state_values(mdp, walk, gamma=g)[0] > rlviz.state_values(mdp, take, gamma=g)[0]
+    better = [state_values(mdp, walk, gamma=g)[0] > state_values(mdp, take, gamma=g)[0]
               for g in (0.3, 0.99)]
     return {(False, False): 0, (True, True): 1, (False, True): 2, (True, False): 3}[tuple(better)]
 
@@ -145,17 +147,16 @@ _ESTIMATORS = ("total return", "reward-to-go", "reward-to-go − average return"
 
 
 def _verify_05():
-    rlviz = _rlviz()
-    mdp = rlviz.walk_forward_mdp(4, progress=0.25)
+    mdp = walk_forward_mdp(4, progress=0.25)
     gamma = 0.9
     theta = np.zeros((mdp.n_states, mdp.n_actions))
-    pi = rlviz.softmax_probabilities(theta)
-    values = rlviz.state_values(mdp, pi, gamma=gamma)
-    exact = rlviz.exact_policy_gradient(mdp, theta, gamma=gamma)
-    episodes = rlviz.sample_episodes(mdp, pi, n_episodes=4000, rng=np.random.default_rng(0))
-    pool = rlviz.gradient_pool(episodes, theta, values, gamma=gamma, n=2, lambda_=0.5)
-    estimates = rlviz.batch_estimates(pool, batch_size=8)
-    variance = {name: rlviz.gradient_bias_variance(estimates[name], exact).total_variance for name in _ESTIMATORS}
+    pi = softmax_probabilities(theta)
+    values = state_values(mdp, pi, gamma=gamma)
+    exact = exact_policy_gradient(mdp, theta, gamma=gamma)
+    episodes = sample_episodes(mdp, pi, n_episodes=4000, rng=np.random.default_rng(0))
+    pool = gradient_pool(episodes, theta, values, gamma=gamma, n=2, lambda_=0.5)
+    estimates = batch_estimates(pool, batch_size=8)
+    variance = {name: gradient_bias_variance(estimates[name], exact).total_variance for name in _ESTIMATORS}
     return _ESTIMATORS.index(min(variance, key=variance.get))
 
 
@@ -178,13 +179,12 @@ register_prediction(Prediction(
 # --- 06 -------------------------------------------------------------------------------
 
 def _verify_06():
-    rlviz = _rlviz()
-    walk = rlviz.walk_forward_mdp(5)
+    walk = walk_forward_mdp(5)
     training = dict(gamma=1.0, alpha=8.0, n_episodes=10, n_iterations=40)
-    curves = rlviz.learning_curves(walk, seeds=range(6), **training)
+    curves = learning_curves(walk, seeds=range(6), **training)
     episodes = training["n_episodes"] * np.arange(training["n_iterations"] + 1)
     target = 0.75 * 0.85 ** 5
-    reach = {name: rlviz.episodes_to_reach(runs.mean(axis=0), episodes, target=target) for name, runs in curves.items()}
+    reach = {name: episodes_to_reach(runs.mean(axis=0), episodes, target=target) for name, runs in curves.items()}
     ac, reinforce = reach["actor-critic, bootstrapped critic"], reach["REINFORCE"]
     if ac < 0.8 * reinforce:
         return 1
@@ -210,7 +210,7 @@ register_prediction(Prediction(
 # --- 07 -------------------------------------------------------------------------------
 
 def _verify_07():
-    fraction = _rlviz().reward_landscape(gamma=0.5, n_grid=101).no_engagement_fraction
+    fraction = reward_landscape(gamma=0.5, n_grid=101).no_engagement_fraction
     return 0 if fraction == 0 else 1 if fraction < 0.5 else 2
 
 
@@ -231,8 +231,6 @@ register_prediction(Prediction(
 # --- 08 -------------------------------------------------------------------------------
 
 def _verify_08():
-    from rlviz.learners import gaussian_pg_step
-
     _, sigma = gaussian_pg_step([[0.5]], [[0.1]], [[0.55]], [0.2], [0.4])   # R_0 < b, |a_0 - mu| < sigma
     return 0 if sigma[0, 0] > 0.1 else 1 if sigma[0, 0] < 0.1 else 2
 
@@ -256,8 +254,6 @@ register_prediction(Prediction(
 # --- 09 -------------------------------------------------------------------------------
 
 def _verify_09():
-    from rlviz.learners import pgpe_symmetric_step
-
     def new_sigma(epsilon):
         return pgpe_symmetric_step([[0.5]], [[0.1]], [[epsilon]], [0.0], [-0.5])[1][0, 0]
 
@@ -287,8 +283,6 @@ register_prediction(Prediction(
 # --- 10 -------------------------------------------------------------------------------
 
 def _verify_10():
-    from rlviz.learners import carla_reinforcement, carla_update
-
     grid = np.linspace(0.0, 1.0, 101)
     density = np.ones_like(grid)
     beta = carla_reinforcement([0.2], [[0.1, 0.3, 0.5, 0.2, 0.4]])[0]        # below the median
@@ -317,9 +311,8 @@ register_prediction(Prediction(
 # --- 11 -------------------------------------------------------------------------------
 
 def _verify_11():
-    rlviz = _rlviz()
-    result = rlviz.run_experiment("mmpgpe", n_runs=5, n_epochs=400, seed=0, n_modes=2)
-    boxes = rlviz.box_statistics(result.returns, bin_size=100)
+    result = run_experiment("mmpgpe", n_runs=5, n_epochs=400, seed=0, n_modes=2)
+    boxes = box_statistics(result.returns, bin_size=100)
     climb = boxes.median[-1] - boxes.median[0]
     return 2 if climb < 0 else 1 if climb > 0.1 else 0
 
@@ -342,7 +335,7 @@ register_prediction(Prediction(
 # --- 12 -------------------------------------------------------------------------------
 
 def _optimum(gamma):
-    land = _rlviz().reward_landscape(gamma=gamma, n_grid=101)
+    land = reward_landscape(gamma=gamma, n_grid=101)
     row, col = land.best_index
     return land.engagement_time[row, col], land.velocity[row, col]
 

@@ -87,6 +87,7 @@ def static_html(prediction: Prediction) -> str:
 
 
 def _widgets():
+    # Imported here: `import rlviz` loads this module, and ipywidgets (with IPython) only a shown question needs.
     import ipywidgets
 
     return ipywidgets

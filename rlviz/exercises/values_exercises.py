@@ -9,7 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz.actor_critic import critic_advantages
+from rlviz.episodes import Episode
 from rlviz.exercises.checker import Exercise, Mistake, register
+from rlviz.mdp import action_values, advantage_values, state_values
+from rlviz.problems import instrument_mdp, instrument_policy, near_far_mdp, two_trajectory_episodes
+from rlviz.returns import discounted_returns, gae_advantages, n_step_returns
+from rlviz.value_estimation import batch_monte_carlo_values, batch_td_values
 
 # --- 01: value, Q-function and advantage ---------------------------------------------
 
@@ -17,20 +23,18 @@ _INSTRUMENT = dict(days=30, learn_probability=0.1, practise=0.5)
 
 
 def _instrument():
-    import rlviz
-
-    mdp = rlviz.instrument_mdp(days=_INSTRUMENT["days"], learn_probability=_INSTRUMENT["learn_probability"])
-    policy = rlviz.instrument_policy(practise=_INSTRUMENT["practise"])
-    return rlviz, mdp, policy, rlviz.state_values(mdp, policy, gamma=1.0), mdp.action_names.index("TV")
+    mdp = instrument_mdp(days=_INSTRUMENT["days"], learn_probability=_INSTRUMENT["learn_probability"])
+    policy = instrument_policy(practise=_INSTRUMENT["practise"])
+    return mdp, policy, state_values(mdp, policy, gamma=1.0), mdp.action_names.index("TV")
 
 
 def _q_a_tv():
-    rlviz, mdp, policy, _, tv = _instrument()
-    return [rlviz.action_values(mdp, policy, gamma=1.0)[0, tv], rlviz.advantage_values(mdp, policy, gamma=1.0)[0, tv]]
+    mdp, policy, _, tv = _instrument()
+    return [action_values(mdp, policy, gamma=1.0)[0, tv], advantage_values(mdp, policy, gamma=1.0)[0, tv]]
 
 
 def _q_a_same_state():
-    _, _, _, V, _ = _instrument()
+    _, _, V, _ = _instrument()
     return [V[0], 0.0]
 
 
@@ -40,7 +44,7 @@ def _q_a_sign():
 
 
 def _q_a_no_next():
-    _, mdp, _, V, tv = _instrument()
+    mdp, _, V, tv = _instrument()
     return [mdp.rewards[0, tv], mdp.rewards[0, tv] - V[0]]
 
 
@@ -68,27 +72,25 @@ register(Exercise(
 
 
 def _trajectories():
-    import rlviz
-
-    episodes, names = rlviz.two_trajectory_episodes()
-    return rlviz, episodes, names
+    episodes, names = two_trajectory_episodes()
+    return episodes, names
 
 
 def _pink(episodes):
-    rlviz, _, names = _trajectories()
+    _, names = _trajectories()
     pink = names.index("pink")
     n = len(names)
-    return [rlviz.batch_monte_carlo_values(episodes, n, gamma=1.0)[pink],
-            rlviz.batch_td_values(episodes, n, gamma=1.0)[pink]]
+    return [batch_monte_carlo_values(episodes, n, gamma=1.0)[pink],
+            batch_td_values(episodes, n, gamma=1.0)[pink]]
 
 
 def _pink_three():
-    _, episodes, _ = _trajectories()
+    episodes, _ = _trajectories()
     return _pink(episodes + [episodes[1]])
 
 
 def _pink_two_blue():
-    _, episodes, _ = _trajectories()
+    episodes, _ = _trajectories()
     return [_pink_three()[0], _pink(episodes)[1]]
 
 
@@ -145,10 +147,8 @@ def _n_step(r, v, gamma, n, *, power=None, past_end=False, bootstrap_shift=0):
 
 
 def _targets():
-    import rlviz
-
     e = _EPISODE
-    return rlviz.n_step_returns(e["r"], e["v"], gamma=e["gamma"], n=_N)
+    return n_step_returns(e["r"], e["v"], gamma=e["gamma"], n=_N)
 
 
 def _mistaken_targets(**kwargs):
@@ -199,17 +199,13 @@ _LAMBDA = 0.8
 
 
 def _advantages():
-    import rlviz
-
     e = _EPISODE
-    return rlviz.gae_advantages(e["r"], e["v"], gamma=e["gamma"], lambda_=_LAMBDA)
+    return gae_advantages(e["r"], e["v"], gamma=e["gamma"], lambda_=_LAMBDA)
 
 
 def _gae_swapped():
-    import rlviz
-
     e = _EPISODE
-    return rlviz.gae_advantages(e["r"], e["v"], gamma=_LAMBDA, lambda_=e["gamma"])
+    return gae_advantages(e["r"], e["v"], gamma=_LAMBDA, lambda_=e["gamma"])
 
 
 register(Exercise(
@@ -244,13 +240,11 @@ _NEAR_FAR = dict(gamma=0.8, distance=4, near_reward=1.0, far_reward=10.0)
 
 
 def _near_far_values():
-    import rlviz
-
     p = _NEAR_FAR
-    mdp = rlviz.near_far_mdp(distance=p["distance"], near_reward=p["near_reward"], far_reward=p["far_reward"])
+    mdp = near_far_mdp(distance=p["distance"], near_reward=p["near_reward"], far_reward=p["far_reward"])
     take, walk = np.zeros((mdp.n_states, 2)), np.zeros((mdp.n_states, 2))
     take[:, 0] = walk[:, 1] = 1.0
-    return [rlviz.state_values(mdp, take, gamma=p["gamma"])[0], rlviz.state_values(mdp, walk, gamma=p["gamma"])[0]]
+    return [state_values(mdp, take, gamma=p["gamma"])[0], state_values(mdp, walk, gamma=p["gamma"])[0]]
 
 
 def _near_far_formula(*, take_once=False, walk_once=False, period=None):
@@ -290,9 +284,7 @@ _PG = dict(gamma=0.9, rewards=np.array([0.0, 0.25, 0.0, 0.25, -1.0]), baseline=0
 
 
 def _discounted(rewards, gamma):
-    import rlviz
-
-    return rlviz.discounted_returns(rewards, gamma=gamma)
+    return discounted_returns(rewards, gamma=gamma)
 
 
 def _psi(*, discount_t=True, drop_now=False, total=False):
@@ -365,16 +357,13 @@ _STEP3 = dict(gamma=0.9, states=np.array([0, 1, 2, 3]), rewards=np.array([0.0, 0
 
 
 def _step3_episode():
-    import rlviz
-
     p = _STEP3
-    return rlviz, rlviz.Episode(p["states"], np.zeros(len(p["states"]), dtype=int), p["rewards"], True, False,
-                                p["final_state"])
+    return Episode(p["states"], np.zeros(len(p["states"]), dtype=int), p["rewards"], True, False, p["final_state"])
 
 
 def _step3():
-    rlviz, episode = _step3_episode()
-    return rlviz.critic_advantages([episode], _STEP3["values"], gamma=_STEP3["gamma"])[:, 0]
+    episode = _step3_episode()
+    return critic_advantages([episode], _STEP3["values"], gamma=_STEP3["gamma"])[:, 0]
 
 
 def _step3_mistake(*, past_end=False, gamma=None, sign=1.0, same_state=False):

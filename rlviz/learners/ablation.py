@@ -31,12 +31,14 @@ confidence intervals over runs.  The 25 runs x 2000 epochs table is stored in
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 
 import numpy as np
 
 from rlviz._validation import (as_count, as_real_array, check_positive, check_probability,
                                check_sigma_bounds)
+from rlviz.clutch import engagement_return, simulate_engagements
 from rlviz.learners.base import Learner
 from rlviz.learners.gaussian_pg import normal_pdf
 
@@ -262,8 +264,6 @@ def clutch_returns(learner: Learner, *, n_epochs: int, gamma: float = 0.5) -> np
     >>> clutch_returns(IngredientPG(2, n_runs=3, seed=0), n_epochs=4).shape
     (4, 3)
     """
-    from rlviz.clutch import engagement_return, simulate_engagements
-
     if not isinstance(learner, Learner):
         raise TypeError(f"learner must be a rlviz.learners Learner, not {type(learner).__name__}")
     n_epochs = as_count(n_epochs, "n_epochs")
@@ -426,8 +426,6 @@ def load_ablation(path) -> tuple[dict, dict]:
 
 
 def _main(argv=None) -> None:
-    import argparse
-
     parser = argparse.ArgumentParser(
         prog="python -m rlviz.learners.ablation",
         description="Run the PG -> PGPE ablation on the clutch and store its returns.")

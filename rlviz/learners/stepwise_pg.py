@@ -39,6 +39,8 @@ import math
 import numpy as np
 
 from rlviz._validation import as_real_array, check_positive, as_count, check_rng
+from rlviz.clutch import CLUTCH, engagement_return
+from rlviz.clutch.signal import CURRENT_MIN, CURRENT_SPAN, PULSE_MAX_S
 
 __all__ = ["CONTROL_DT", "simulate_currents", "step_mean_currents", "step_mean_jacobian",
            "stepwise_pg_gradients"]
@@ -58,15 +60,11 @@ def _check_ad(params) -> np.ndarray:
 
 
 def _n_steps(control_dt: float) -> int:
-    from rlviz.clutch import CLUTCH
-
     return int(math.ceil(CLUTCH.horizon / control_dt - 1e-9))
 
 
 def _pulse_fraction(params, control_dt):
     """The fraction of each control step spent in the pulse, (N, K), and the pulse length (N,)."""
-    from rlviz.clutch.signal import PULSE_MAX_S
-
     pulse = PULSE_MAX_S * params[:, 0]
     starts = control_dt * np.arange(_n_steps(control_dt))
     return np.clip((pulse[:, None] - starts) / control_dt, 0.0, 1.0), pulse
@@ -95,8 +93,6 @@ def step_mean_currents(params, *, control_dt: float = CONTROL_DT) -> np.ndarray:
     >>> u[0, :20].tolist() == [1.0] * 20, round(float(u[0, 20]), 6)
     (True, 0.3)
     """
-    from rlviz.clutch.signal import CURRENT_MIN, CURRENT_SPAN
-
     params = _check_ad(params)
     control_dt = check_positive(control_dt, "control_dt")
     fraction, _ = _pulse_fraction(params, control_dt)
@@ -119,8 +115,6 @@ def step_mean_jacobian(params, *, control_dt: float = CONTROL_DT) -> np.ndarray:
     >>> np.flatnonzero(J[0, :, 0]).tolist(), round(float(J[0, 22, 0]), 3)
     ([22], 28.0)
     """
-    from rlviz.clutch.signal import CURRENT_MIN, CURRENT_SPAN, PULSE_MAX_S
-
     params = _check_ad(params)
     control_dt = check_positive(control_dt, "control_dt")
     fraction, pulse = _pulse_fraction(params, control_dt)
@@ -172,8 +166,6 @@ def simulate_currents(currents, *, control_dt: float = CONTROL_DT, dt: float = 1
     >>> bool(np.isclose(t_e[0], simulate_engagement_reference([0.5, 0.5])[0]))
     True
     """
-    from rlviz.clutch import CLUTCH
-
     currents = as_real_array(currents, "currents", ndim_min=2, ndim_max=2)
     if ((currents < 0) | (currents > 1)).any():
         raise ValueError("currents must lie in [0, 1] (a fraction of the maximum valve current)")
@@ -250,8 +242,6 @@ def stepwise_pg_gradients(params, *, sigma_u: float, n: int, rng: np.random.Gene
     >>> g.shape, u.shape, R.shape
     ((3, 2), (3, 300), (3,))
     """
-    from rlviz.clutch import engagement_return
-
     theta = _check_ad(params)
     if theta.shape[0] != 1:
         raise ValueError(f"params must be one (a, d) vector; got shape {np.shape(params)}")

@@ -62,10 +62,15 @@ import re
 from typing import Callable, Iterable, Mapping
 
 import matplotlib
+import matplotlib.pyplot as plt
 from matplotlib.animation import FuncAnimation
 from matplotlib.figure import Figure
+from PIL import Image
 
 from rlviz._validation import check_positive
+from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice, epoch_caption,
+                                  landscape_background, update_distribution_on_landscape,
+                                  update_distribution_slice)
 
 __all__ = ["ANIMATION_CLASS", "PAGE_DPI", "PAGE_WIDTH_IN", "JSAnimation", "count_animations",
            "distribution_animation", "jshtml"]
@@ -146,8 +151,6 @@ _EMBEDDED_FRAME = re.compile(r'(frames\[\d+\] = ")data:image/png;base64,([^"]*)"
 
 def _reencode_frames(player: str, frame_format: str, quality: int) -> str:
     """Re-encode the player's PNG frames (matplotlib writes only PNG, JPEG, TIFF, SVG) with Pillow."""
-    from PIL import Image
-
     def reencode(match):
         png = base64.b64decode(re.sub(r"\\\n|\s", "", match.group(2)))
         with Image.open(io.BytesIO(png)) as image, io.BytesIO() as out:
@@ -246,8 +249,6 @@ def jshtml(fig, update: Callable, frames: int | Iterable, *, interval: float = 1
         if frame_format == "webp":
             player = _reencode_frames(player, frame_format, int(quality))
     finally:
-        import matplotlib.pyplot as plt
-
         plt.close(fig)
 
     n_embedded = player.count('] = "data:image/')
@@ -354,10 +355,6 @@ def distribution_animation(runs, landscape, *, frames, slices=(), pairs: bool = 
     >>> distribution_animation(result, reward_landscape(gamma=0.5, n_grid=21), slices=(0,), frames=range(4))
     <rlviz animation: 4 frames>
     """
-    from rlviz.plots.learners import (draw_distribution_on_landscape, draw_distribution_slice, epoch_caption,
-                                      landscape_background, update_distribution_on_landscape,
-                                      update_distribution_slice)
-
     named = dict(runs) if isinstance(runs, Mapping) else {"over (a, d)": runs}
     if not named:
         raise ValueError("runs must hold at least one recorded run")

@@ -18,6 +18,7 @@ import numpy as np
 from matplotlib.colors import to_rgb
 
 from rlviz._validation import as_finite_array
+from rlviz.plots.clutch import draw_reward_landscape
 
 __all__ = [
     "ColumnFrame",
@@ -109,8 +110,6 @@ def draw_distribution_panel(ax, landscape, *, title: str = "", colour: str = "wh
     DistributionPanel
         Start empty; :func:`update_distribution_panel` fills them.
     """
-    from rlviz.plots.clutch import draw_reward_landscape
-
     artists = draw_reward_landscape(landscape, ax=ax, colorbar=False)
     # The cloud goes over R(a, d) but under the grey no-engagement cover, which
     # otherwise turns pink under a broad distribution and looks like a result.

@@ -23,8 +23,9 @@ from typing import NamedTuple
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import MaxNLocator, NullLocator
 
-from rlviz.apps._canvas import Blitter
+from rlviz.plots.blitting import Blitter
 from rlviz.studies import gradient_bias_variance
 from rlviz.studies.gradient_pool import TOTAL_RETURN
 
@@ -263,7 +264,7 @@ class VarianceLabArtists:
     """The live figure of the gradient-variance lab and the artists its updates move.
 
     An update redraws only the moving artists (:func:`redraw_variance_lab`,
-    with :class:`rlviz.apps._canvas.Blitter`), over a kept picture of the
+    with :class:`rlviz.plots.blitting.Blitter`), over a kept picture of the
     figure without them (``background``), so the axes, ticks and labels,
     which no update changes, are not rendered again.
     """
@@ -282,7 +283,7 @@ class VarianceLabArtists:
     info: plt.Text
     variance_limits: tuple | None = None   # fixed y range of the variance panel, if set
     exact_line: plt.Line2D | None = None
-    blitter: object = None                 # redraws the moving artists (rlviz.apps._canvas.Blitter)
+    blitter: object = None                 # redraws the moving artists (rlviz.plots.blitting.Blitter)
 
     @property
     def background(self):
@@ -306,7 +307,7 @@ def redraw_variance_lab(artists: VarianceLabArtists) -> None:
     """Show the lab's artists after an update: blit them over the kept background.
 
     The background is taken again (off screen) when the figure's size,
-    resolution or an axis range changed (see :class:`rlviz.apps._canvas.Blitter`).
+    resolution or an axis range changed (see :class:`rlviz.plots.blitting.Blitter`).
     """
     artists.blitter.redraw()
 
@@ -339,8 +340,6 @@ def draw_variance_lab(estimates: dict, exact, *, component, selected: str, edges
     what is drawn; the solid line is the exact gradient, the dashed one the
     mean of the estimates), short tick labels, no minor ticks.
     """
-    from matplotlib.ticker import MaxNLocator, NullLocator
-
     exact = np.asarray(exact, dtype=float)
     edges = np.asarray(edges, dtype=float)
     if fig is None:

@@ -48,7 +48,7 @@ __all__ = ["import_cma", "run_cmaes"]
 def import_cma():
     """Import the optional ``cma`` package, or raise an ``ImportError`` saying how to install it."""
     try:
-        import cma
+        import cma  # here: optional, and about 1.5 s to import
     except ImportError:  # pragma: no cover - exercised only where cma is absent
         raise ImportError(
             "CMA-ES needs the optional package 'cma': pip install 'rlviz[test]' "

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import nbformat
+from nbconvert import HTMLExporter
 
 from rlviz.lean_notebooks import widget_pngs
 from rlviz.plots.animation import count_animations
@@ -206,8 +207,6 @@ def render_lesson(notebook_path, *, nav_html: str = "") -> tuple[str, LessonPage
     ValueError
         If the notebook has never been executed (no outputs at all).
     """
-    from nbconvert import HTMLExporter
-
     notebook_path = Path(notebook_path)
     if not notebook_path.is_file():
         raise ValueError(f"notebook_path {str(notebook_path)!r} is not a file")

@@ -41,6 +41,9 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
+from IPython.display import display
+
+from rlviz.apps import fallback
 
 __all__ = [
     "VIEWER_HEIGHT",
@@ -173,7 +176,7 @@ def new_recording(application_id: str, *, recording_id: str | None = None):
     -------
     rerun.RecordingStream
     """
-    import rerun as rr
+    import rerun as rr  # here: Rerun takes about 0.5 s to import
 
     if not isinstance(application_id, str) or not application_id:
         raise TypeError("application_id must be a non-empty string")
@@ -244,7 +247,7 @@ def send_series(rec, path: str, sequence, values, *, timeline: str) -> None:
     timeline : str, keyword-only
         The sequence timeline's name.
     """
-    import rerun as rr
+    import rerun as rr  # here: Rerun takes about 0.5 s to import
 
     values = np.asarray(values, dtype=float)
     values = np.where(np.isfinite(values), values, np.nan)
@@ -275,10 +278,7 @@ def show_recording(log: Callable, *, application_id: str, blueprint=None,
         The viewer widget, already displayed.
     """
     configure_viewer_assets()
-    from IPython.display import display
-    from rerun.notebook import Viewer
-
-    from rlviz.apps import fallback
+    from rerun.notebook import Viewer  # here: Rerun takes about 0.5 s to import
 
     fallback.register()  # the saved notebook says what stood here
     rec = new_recording(application_id, recording_id=recording_id)
@@ -303,7 +303,7 @@ def read_recording(path) -> dict[str, list]:
         ``{entity_path: [pyarrow.RecordBatch, ...]}`` for the recording's data
         (the blueprint's own entities are left out).
     """
-    from rerun.chunk import RrdReader
+    from rerun.chunk import RrdReader  # here: Rerun takes about 0.5 s to import
 
     path = Path(path)
     if not path.is_file():

@@ -19,6 +19,7 @@ here.
 
 from __future__ import annotations
 
+import matplotlib
 import numpy as np
 
 from rlviz._validation import check_probability
@@ -55,8 +56,6 @@ def _member(i: int) -> str:
 
 
 def _colors(n: int) -> np.ndarray:
-    import matplotlib
-
     cmap = matplotlib.colormaps["viridis"]
     return (np.array([cmap(x) for x in np.linspace(0.0, 0.9, max(n, 1))])[:, :3] * 255).astype(np.uint8)
 
@@ -92,7 +91,7 @@ def log_engagement_sweep(rec, params, *, gamma: float = 0.5, trace_dt: float = 1
     dict
         ``t_e``, ``v``, ``R`` (N,) arrays of what was logged.
     """
-    import rerun as rr
+    import rerun as rr  # here: Rerun takes about 0.5 s to import
 
     full, _ = check_clutch_params(params)
     gamma = check_probability(gamma, "gamma")
@@ -161,7 +160,7 @@ def engagement_sweep_blueprint(*, active_tab: int = 0):
     Two tabs of 2 x 2 panels (:data:`SWEEP_TABS`), no legends: a trace's
     colour is its member's (dark e00 to yellow), as the table says.
     """
-    import rerun.blueprint as rrb
+    import rerun.blueprint as rrb  # here: Rerun takes about 0.5 s to import
 
     traces, members = SWEEP_TABS.values()
     tabs = dict(zip(SWEEP_TABS, (

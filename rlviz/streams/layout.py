@@ -34,7 +34,7 @@ def series_view(name: str, contents, *, y_range=None):
     y_range : (float, float), optional
         A fixed range of the value axis (so that panels side by side compare).
     """
-    import rerun.blueprint as rrb
+    import rerun.blueprint as rrb  # here: Rerun takes about 0.5 s to import
 
     axis = None if y_range is None else rrb.ScalarAxis(range=tuple(float(v) for v in y_range))
     return rrb.TimeSeriesView(origin="/", contents=contents, name=name, axis_y=axis,
@@ -43,7 +43,7 @@ def series_view(name: str, contents, *, y_range=None):
 
 def bar_view(name: str, origin: str):
     """A bar-chart view of ``origin`` with its legend hidden (the title names the bars)."""
-    import rerun.blueprint as rrb
+    import rerun.blueprint as rrb  # here: Rerun takes about 0.5 s to import
 
     return rrb.BarChartView(origin=origin, name=name, plot_legend=rrb.PlotLegend(visible=False))
 
@@ -67,7 +67,7 @@ def grid_blueprint(tabs: Mapping[str, Sequence], *, columns: int, active_tab: in
     -------
     rerun.blueprint.Blueprint
     """
-    import rerun.blueprint as rrb
+    import rerun.blueprint as rrb  # here: Rerun takes about 0.5 s to import
 
     if not tabs or not all(len(views) for views in tabs.values()):
         raise ValueError("tabs must be a non-empty mapping of non-empty sequences of views")

@@ -43,7 +43,7 @@ def log_reproduction(rec, histories: Mapping[str, Mapping[str, np.ndarray]], *,
     titles : mapping of label to str, optional
         Series names shown in the viewer.
     """
-    import rerun as rr
+    import rerun as rr  # here: Rerun takes about 0.5 s to import
 
     missing = sorted(set(histories) - set(median_returns))
     if missing:
@@ -66,7 +66,7 @@ def log_reproduction(rec, histories: Mapping[str, Mapping[str, np.ndarray]], *,
 
 def reproduction_blueprint(labels):
     """The default layout: the median returns of all learners, then one column per learner."""
-    import rerun.blueprint as rrb
+    import rerun.blueprint as rrb  # here: Rerun takes about 0.5 s to import
 
     columns = [rrb.Vertical(rrb.TimeSeriesView(origin=f"{label}/return", name=f"{label}: return"),
                             rrb.TimeSeriesView(origin=f"{label}/velocity_mm_per_s", name=f"{label}: v (mm/s)"),

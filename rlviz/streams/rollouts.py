@@ -30,6 +30,7 @@ import numpy as np
 
 from rlviz._validation import as_real_array
 from rlviz.episodes import ROLLOUT_FIELDS, rollout_columns
+from rlviz.streams._recording import save_recording, show_recording
 
 __all__ = [
     "APPLICATION_ID",
@@ -81,7 +82,7 @@ def log_rollouts(rec, episodes: Sequence, values, *, gamma: float, lambda_: floa
     dict
         The columns logged (from :func:`rlviz.episodes.rollout_columns`).
     """
-    import rerun as rr
+    import rerun as rr  # here: Rerun takes about 0.5 s to import
 
     entity = _check_entity(entity, "entity")
     columns = rollout_columns(episodes, values, gamma=gamma, lambda_=lambda_)
@@ -117,7 +118,7 @@ def log_training_curves(rec, curves: dict, episodes, *, entity: str = "training"
     band : (float, float)
         Percentiles of the band.
     """
-    import rerun as rr
+    import rerun as rr  # here: Rerun takes about 0.5 s to import
 
     entity = _check_entity(entity, "entity")
     episodes = np.asarray(episodes)
@@ -156,7 +157,7 @@ def rollout_blueprint(groups: Sequence[str] = ("before", "after"), *, entity: st
     -------
     rerun.blueprint.Blueprint
     """
-    import rerun.blueprint as rrb
+    import rerun.blueprint as rrb  # here: Rerun takes about 0.5 s to import
 
     columns = []
     for group in groups:
@@ -219,8 +220,6 @@ def save_rollout_recording(path, groups: dict, *, gamma: float, lambda_: float =
     -------
     Path
     """
-    from rlviz.streams._recording import save_recording
-
     log, blueprint = _logger(groups, gamma=gamma, lambda_=lambda_, curves=curves, episodes=episodes,
                              entity=entity, training=training)
     return save_recording(log, path, application_id=APPLICATION_ID, blueprint=blueprint)
@@ -237,8 +236,6 @@ def show_rollout_recording(groups: dict, *, gamma: float, lambda_: float = 1.0, 
     -------
     rerun.notebook.Viewer
     """
-    from rlviz.streams._recording import show_recording
-
     log, blueprint = _logger(groups, gamma=gamma, lambda_=lambda_, curves=curves, episodes=episodes,
                              entity=entity, training=training)
     return show_recording(log, application_id=APPLICATION_ID, blueprint=blueprint, height=height)

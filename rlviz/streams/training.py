@@ -59,7 +59,7 @@ def log_training(rec, results: Mapping[str, object], *, density_run: int = 0) ->
     density_run : int
         The run whose distribution is logged at each snapshot.
     """
-    import rerun as rr
+    import rerun as rr  # here: Rerun takes about 0.5 s to import
 
     _check_results(results)
     for label, result in results.items():

@@ -171,6 +171,7 @@ def gradient_bias_variance(estimates, exact, *, confidence: float = 0.99) -> Gra
     >>> result.unbiased, round(result.total_variance, 1)
     (True, 2.0)
     """
+    # Imported here: scipy.stats takes over a second to import, and `import rlviz` loads this module.
     from scipy.stats import norm
 
     estimates = as_real_array(estimates, "estimates", ndim_min=1)

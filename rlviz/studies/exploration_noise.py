@@ -35,6 +35,7 @@ import dataclasses
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_probability
+from rlviz.clutch import engagement_return
 from rlviz.clutch.exploration import signal_roughness
 from rlviz.learners.stepwise_pg import (CONTROL_DT, simulate_currents, step_mean_currents,
                                         stepwise_pg_gradients)
@@ -44,8 +45,6 @@ __all__ = ["METHODS", "ExplorationComparison", "compare_exploration", "matched_c
 
 
 def _returns(currents, gamma, control_dt):
-    from rlviz.clutch import engagement_return
-
     t_e, v = simulate_currents(currents, control_dt=control_dt)
     return engagement_return(t_e, v, gamma=gamma)
 

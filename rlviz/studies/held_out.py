@@ -18,6 +18,8 @@ with::
 
 from __future__ import annotations
 
+import argparse
+
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive_int, check_probability
@@ -111,8 +113,6 @@ def load_held_out(path) -> dict:
 
 
 def _main(argv=None) -> None:
-    import argparse
-
     parser = argparse.ArgumentParser(prog="python -m rlviz.studies.held_out",
                                      description="Check the tuned clutch hyperparameters on held-out seeds.")
     parser.add_argument("path", help="the .npz file to write (lessons/data/held_out.npz)")

@@ -28,8 +28,9 @@ from typing import NamedTuple, Sequence
 import numpy as np
 
 from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_probability, check_rng
-from rlviz.studies.actor_critic import METHODS, episodes_to_reach, learning_curves
 from rlviz.mdp import FiniteMDP
+from rlviz.studies.actor_critic import METHODS, episodes_to_reach, learning_curves
+from rlviz.walk_forward import walk_forward_mdp
 
 __all__ = [
     "StepSizeStudy",
@@ -197,6 +198,7 @@ def mean_curve_interval(curves, *, confidence: float = 0.95):
     >>> mean.tolist(), bool(low[1] < 2.0 < high[1])
     ([0.0, 2.0], True)
     """
+    # Imported here: scipy.stats takes over a second to import, and only this interval needs it.
     from scipy.stats import norm
 
     curves = as_finite_array(curves, "curves", ndim_min=2, ndim_max=2)
@@ -285,8 +287,6 @@ def load_study(path) -> StepSizeStudy:
 
 def lesson_study() -> StepSizeStudy:
     """Run :data:`LESSON_SWEEP` (about 6 minutes on one core)."""
-    from rlviz.walk_forward import walk_forward_mdp
-
     settings = dict(LESSON_SWEEP)
     mdp = walk_forward_mdp(settings.pop("n_positions"))
     return step_size_sweep(mdp, **settings)
