@@ -174,7 +174,7 @@ def simulate_engagements_stepwise(params, *, dt: float = 1e-5, chunk_elements: i
     >>> bool(abs(t_e[0] - t_ref) < 1e-9 and abs(v[0] - v_ref) < 1e-12)
     True
     """
-    from scipy.signal import lfilter
+    from scipy.signal import lfilter  # scipy.signal takes over a second to import; only this path needs it
 
     full, _ = check_clutch_params(params)
     dt = _check_step(dt)

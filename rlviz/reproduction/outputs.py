@@ -55,7 +55,7 @@ from rlviz.reproduction.gamma_sweep import tradeoff_points
 from rlviz.reproduction.jobs import run_jobs
 from rlviz.reproduction.pipeline import (PAPER_LEARNERS, TITLES, ReproductionSettings, code_fingerprint,
                                          compute)
-from rlviz.streams._recording import save_recording
+from rlviz.streams import save_recording
 from rlviz.streams.reproduction import log_reproduction, reproduction_blueprint
 from rlviz.studies.boxes import box_statistics, smoothed_median_return
 
