@@ -400,7 +400,7 @@ def test_median_climbs_claim_fails_when_the_epochs_are_shuffled(short_run):
 
 @pytest.fixture(scope="module")
 def reproduction():
-    from rlviz.reproduction.outputs import read_summary
+    from rlviz.reproduction.summary import read_summary
 
     return read_summary(DATA / "reproduction_summary.npz")
 

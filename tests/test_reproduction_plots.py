@@ -11,7 +11,7 @@ from rlviz.plots.reproduction import (draw_tradeoff, plot_box_statistics, plot_b
                                       plot_four_params, plot_return_comparison, update_tradeoff)
 from rlviz.reproduction.analysis import box_statistics, quartiles_over_runs, running_mean
 from rlviz.reproduction.gamma_sweep import load_tradeoff
-from rlviz.reproduction.outputs import read_summary
+from rlviz.reproduction.summary import read_summary
 
 DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
 

@@ -30,7 +30,7 @@ class BoxPlotExplorer:
     Parameters
     ----------
     summary : ReproductionSummary
-        From :func:`rlviz.reproduction.outputs.read_summary`.
+        From :func:`rlviz.reproduction.summary.read_summary`.
     titles : mapping of label to str, optional
         Menu and title names.
     label : str, optional

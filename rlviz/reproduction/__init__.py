@@ -15,7 +15,8 @@ Computation (imported by this package):
 - :mod:`~rlviz.reproduction.four_params`: continuing from the two-parameter solution in four parameters;
 - :mod:`~rlviz.reproduction.jobs`: independent jobs (learners, CMA-ES, figures) side by side on worker processes;
 - :mod:`~rlviz.reproduction.io`: atomic, deterministic, resumable files, and the output folder's lock;
-- :mod:`~rlviz.reproduction.pipeline`: the pieces of work, computed or resumed.
+- :mod:`~rlviz.reproduction.pipeline`: the pieces of work, computed or resumed;
+- :mod:`~rlviz.reproduction.summary`: ``summary.npz``, the comparison's statistics, written and read back.
 
 Output (imported by nothing here): :mod:`~rlviz.reproduction.outputs` puts the
 computation and the drawing (:mod:`rlviz.plots.reproduction`,

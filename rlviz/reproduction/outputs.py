@@ -48,8 +48,7 @@ from rlviz.clutch import RewardLandscape, clutch_signal, engagement_return, rewa
 from rlviz.plots.reproduction import (draw_tradeoff, learner_colour, plot_boxplots, plot_final_parameters,
                                       plot_four_params, plot_return_comparison)
 from rlviz.reproduction import io as rio
-from rlviz.reproduction.analysis import (BoxStatistics, FinalMedians, final_medians, quartiles_over_runs,
-                                         running_mean, summarise_learning, summary_table)
+from rlviz.reproduction.analysis import final_medians, summarise_learning, summary_table
 from rlviz.reproduction.four_params import extra_parameter_gain
 from rlviz.reproduction.gamma_sweep import tradeoff_points
 from rlviz.reproduction.jobs import run_jobs
@@ -57,16 +56,13 @@ from rlviz.reproduction.pipeline import (PAPER_LEARNERS, TITLES, ReproductionSet
                                          compute)
 from rlviz.streams import save_recording
 from rlviz.streams.reproduction import log_reproduction, reproduction_blueprint
-from rlviz.studies.boxes import box_statistics, smoothed_median_return
+from rlviz.reproduction.summary import BIN_SIZE, WINDOW, summary_arrays
+from rlviz.studies.boxes import smoothed_median_return
 
-__all__ = ["FileJob", "ReproductionSummary", "comparison_figures", "four_params_figures", "landscape", "read_summary",
+__all__ = ["FileJob", "comparison_figures", "four_params_figures", "landscape",
            "recording", "reproduce", "save_figure", "sweep_figures", "write_comparison", "write_files",
            "write_four_params", "write_sweep"]
 
-#: Trailing window of the smoothed median return (the table's learning speed and the comparison figure).
-WINDOW = 50
-#: Epochs per box and the "last epochs" of the final medians: the clutch paper's 100.
-BIN_SIZE = 100
 _LANDSCAPE_GRID = 201
 #: Figure 7 zooms on the ridge and the edge of the no-engagement region (a, then d).
 FIGURE7_LIMITS = ((0.55, 1.0), (0.0, 0.5))
@@ -229,25 +225,8 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
     written.append(rio.write_text(out / "table.md", text))
     log("table.md")
 
-    summary = {"target": np.asarray(target), "labels": np.asarray(labels), "gamma": np.asarray(gamma),
-               "n_runs": np.asarray(settings.n_runs), "n_epochs": np.asarray(n_epochs),
-               "seed": np.asarray(settings.seed), "window": np.asarray(WINDOW)}
-    for label, row in zip(labels, rows):
-        h = histories[label]
-        t_e = np.asarray(h["engagement_time"])
-        engaged = np.isfinite(t_e)
-        summary[f"{label}__final_center"] = h["final_center"]
-        summary[f"{label}__box_velocity_mm"] = box_statistics(h["velocity"] * 1e3, bin_size=bin_size,
-                                                              mask=engaged).as_array()
-        summary[f"{label}__box_engagement_time"] = box_statistics(t_e, bin_size=bin_size, mask=engaged).as_array()
-        summary[f"{label}__box_returns"] = box_statistics(h["returns"], bin_size=bin_size).as_array()
-        summary[f"{label}__return_quartiles"] = np.stack(
-            quartiles_over_runs(running_mean(h["returns"], window=WINDOW))).astype(np.float32)
-        summary[f"{label}__epochs_to_target"] = np.asarray(-1 if row.epochs_to_target is None
-                                                           else row.epochs_to_target)
-        summary[f"{label}__final"] = np.array([row.final.velocity, row.final.engagement_time,
-                                               row.final.returns, row.final.engaged_fraction,
-                                               row.final.mean_return])
+    summary = summary_arrays(histories, rows, target=target, gamma=gamma, n_runs=settings.n_runs, n_epochs=n_epochs,
+                             seed=settings.seed, bin_size=bin_size)
     written.append(rio.save_arrays(out / "summary.npz", summary))
     log("summary.npz")
     return written
@@ -389,64 +368,6 @@ def _recording(path: Path, histories: dict, *, report) -> list[Path]:
 def recording(out, settings, histories: dict) -> list[FileJob]:
     """``reproduction.rrd``, every run of every learner on one epoch timeline, as a file job."""
     return [FileJob("reproduction.rrd", functools.partial(_recording, Path(out) / "reproduction.rrd", histories))]
-
-
-@dataclasses.dataclass(frozen=True)
-class ReproductionSummary:
-    """What ``summary.npz`` holds: the comparison's statistics, without the per-epoch arrays.
-
-    Attributes
-    ----------
-    labels : list of str
-        The learners, in order (``pg``, ``pgpe``, ``mmpgpe2``, ...).
-    target : float
-        The table's target return (90 % of the best smoothed median of the clutch paper's learners).
-    gamma : float
-    n_runs, n_epochs, seed, window : int
-    final_center : dict of label to (n_runs, 2) ndarray
-        Figure 7's points.
-    boxes : dict of label to (velocity_mm, engagement_time, returns) BoxStatistics
-        Figures 8 and 9.
-    return_quartiles : dict of label to (3, n_epochs) ndarray
-        Lower quartile, median and upper quartile over runs of the trailing mean return.
-    epochs_to_target : dict of label to int or None
-    final : dict of label to FinalMedians
-        Each learner's final mean and median return and engagement rate (and medians of v and t_e);
-        :func:`rlviz.reproduction.analysis.rank_learners` orders them.
-    """
-
-    labels: list
-    target: float
-    gamma: float
-    n_runs: int
-    n_epochs: int
-    seed: int
-    window: int
-    final_center: dict
-    boxes: dict
-    return_quartiles: dict
-    epochs_to_target: dict
-    final: dict
-
-
-def read_summary(path) -> ReproductionSummary:
-    """Read the ``summary.npz`` written by :func:`write_comparison`."""
-    with np.load(path, allow_pickle=False) as archive:
-        labels = [str(label) for label in archive["labels"]]
-        get = {name: archive[name] for name in archive.files}
-    boxes, final, epochs = {}, {}, {}
-    for label in labels:
-        boxes[label] = tuple(BoxStatistics.from_array(get[f"{label}__box_{name}"])
-                             for name in ("velocity_mm", "engagement_time", "returns"))
-        final[label] = FinalMedians(*(float(x) for x in get[f"{label}__final"]))
-        reached = int(get[f"{label}__epochs_to_target"])
-        epochs[label] = None if reached < 0 else reached
-    return ReproductionSummary(
-        labels=labels, target=float(get["target"]), gamma=float(get["gamma"]), n_runs=int(get["n_runs"]),
-        n_epochs=int(get["n_epochs"]), seed=int(get["seed"]), window=int(get["window"]),
-        final_center={label: get[f"{label}__final_center"] for label in labels}, boxes=boxes,
-        return_quartiles={label: get[f"{label}__return_quartiles"].astype(float) for label in labels},
-        epochs_to_target=epochs, final=final)
 
 
 def reproduce(out, settings: ReproductionSettings | None = None, *, progress=None,
