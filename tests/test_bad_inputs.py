@@ -17,7 +17,7 @@ alarm).  Integral 0-d arrays and numpy integers given for counts must be
 accepted.
 
 Three parts: the systematic sweep (``test_bad_input``: every table entry x
-argument x bad value of its kind), the cases listed in issue 14
+argument x bad value of its kind, one test per entry and argument), the cases listed in issue 14
 (``test_listed_case``), and a hypothesis sweep over random corruptions
 (``test_random_corruption``).  ``test_case_count`` runs last and prints how
 many cases were checked; with ``RLVIZ_BAD_INPUTS_REPORT=path`` it also writes
@@ -32,6 +32,7 @@ and its entry is then deleted.  The sweep has no xfails.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import os
@@ -631,14 +632,9 @@ def _label(v):
 
 
 def _cases():
-    cases = []
-    for spec in SPECS:
-        for arg in spec.kinds:
-            for i, v in enumerate(bad_values(spec, arg)):
-                marks = [pytest.mark.slow] if spec.slow else []
-                cases.append(pytest.param(spec.name, arg, i, id=f"{spec.name}-{arg}-{i}:{_label(v)}",
-                                          marks=marks))
-    return cases
+    """One test per (function, argument); it runs every bad value of the argument's kind as its own case."""
+    return [pytest.param(spec.name, arg, id=f"{spec.name}-{arg}", marks=[pytest.mark.slow] if spec.slow else [])
+            for spec in SPECS for arg in spec.kinds]
 
 
 CASES = _cases()
@@ -677,12 +673,19 @@ def _signature_names(fn):
     return {p.name for p in parameters}
 
 
-@pytest.mark.parametrize(("name", "arg", "index"), CASES)
-def test_bad_input(name, arg, index):
+@pytest.mark.parametrize(("name", "arg"), CASES)
+def test_bad_input(name, arg):
+    # Each case gets its own copy of its value, as fresh as a new build: a case that changed
+    # its input in place cannot change the next one's.  Every case that does not hold is listed.
     spec = SPEC[name]
-    value = bad_values(spec, arg)[index]
-    problem = outcome(spec, arg, value)
-    assert problem is None, f"{name}({arg}={_label(value)}): {problem}"
+    values = bad_values(spec, arg)
+    problems = []
+    for index, pristine in enumerate(values):
+        value = copy.deepcopy(pristine)
+        problem = outcome(spec, arg, value)
+        if problem is not None:
+            problems.append(f"{name}({arg}={_label(pristine)}) [case {index}]: {problem}")
+    assert not problems, f"{len(problems)} of {len(values)} cases did not hold:\n" + "\n".join(problems)
 
 
 # --------------------------------------------------------------------------------------

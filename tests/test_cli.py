@@ -1,5 +1,13 @@
-"""The command line ``python -m rlviz reproduce``, run as a user runs it: in a subprocess."""
+"""The command line ``python -m rlviz reproduce``.
 
+A few tests run it as a user runs it, in a subprocess (the entry point, a name that is not UTF-8,
+a second process holding the folder, whole reproductions); the many argument errors call the same
+``main`` in this process, which checks the same exit status and output without starting an
+interpreter for each.
+"""
+
+import contextlib
+import io
 import os
 import signal
 import subprocess
@@ -15,9 +23,28 @@ TINY = ["--runs", "2", "--epochs", "30", "--learners", "pgpe", "carla", "cmaes",
 
 
 def _run(*args, timeout=180):
+    """``python -m rlviz ARGS`` in a subprocess."""
     env = dict(os.environ, MPLBACKEND="Agg")
     return subprocess.run([sys.executable, "-m", "rlviz", *args], capture_output=True, text=True, cwd=ROOT,
                           env=env, timeout=timeout)
+
+
+def _call(*args):
+    """``python -m rlviz ARGS`` in this process: the entry point's ``main``, its output captured.
+
+    The exit status is what ``sys.exit(main())`` would give: main's return value, or the code of a
+    ``SystemExit`` it raises (argparse's errors and ``--help``).
+    """
+    from rlviz.__main__ import main
+
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        try:
+            code = main(list(args))
+        except SystemExit as exc:
+            code = exc.code
+    assert code is None or isinstance(code, int), code
+    return subprocess.CompletedProcess(list(args), code or 0, stdout.getvalue(), stderr.getvalue())
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -33,7 +60,7 @@ def test_help_explains_every_option():
 
 
 def test_no_command_shows_the_commands_and_exits_2():
-    result = _run()
+    result = _run()  # in a subprocess: the entry point's exit status
     assert result.returncode == 2 and "reproduce" in result.stderr
 
 
@@ -52,7 +79,7 @@ def test_no_command_shows_the_commands_and_exits_2():
 ])
 def test_bad_arguments_give_one_line_and_exit_2(tmp_path, args, message):
     out = tmp_path / "out"
-    result = _run("reproduce", "--out", str(out), *args)
+    result = _call("reproduce", "--out", str(out), *args)
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and message in result.stderr
     assert "Traceback" not in result.stderr and result.stdout == ""
@@ -62,7 +89,7 @@ def test_bad_arguments_give_one_line_and_exit_2(tmp_path, args, message):
 def test_an_output_path_that_is_a_file_exits_2(tmp_path):
     path = tmp_path / "results"
     path.write_text("not a folder")
-    result = _run("reproduce", "--out", str(path), *TINY)
+    result = _call("reproduce", "--out", str(path), *TINY)
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert "is a file" in result.stderr and "Traceback" not in result.stderr
     assert path.read_text() == "not a folder"
@@ -71,7 +98,7 @@ def test_an_output_path_that_is_a_file_exits_2(tmp_path):
 def test_an_output_path_under_a_file_exits_2(tmp_path):
     path = tmp_path / "results"
     path.write_text("not a folder")
-    result = _run("reproduce", "--out", str(path / "inside"), *TINY)
+    result = _call("reproduce", "--out", str(path / "inside"), *TINY)
     assert result.returncode == 2 and result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
 
 
@@ -207,7 +234,7 @@ def _one_line_exit_2(result, *fragments):
 
 @pytest.mark.parametrize("out", ["/proc", "/sys", "/proc/rlviz-results"])
 def test_an_unwritable_system_folder_exits_2(out):
-    _one_line_exit_2(_run("reproduce", "--out", out, *TINY), "--out", "cannot write")
+    _one_line_exit_2(_call("reproduce", "--out", out, *TINY), "--out", "cannot write")
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
@@ -216,13 +243,13 @@ def test_a_read_only_folder_exits_2(tmp_path):
     folder.mkdir()
     folder.chmod(0o555)
     try:
-        _one_line_exit_2(_run("reproduce", "--out", str(folder), *TINY), "cannot write")
+        _one_line_exit_2(_call("reproduce", "--out", str(folder), *TINY), "cannot write")
     finally:
         folder.chmod(0o755)
 
 
 def test_a_name_too_long_exits_2(tmp_path):
-    _one_line_exit_2(_run("reproduce", "--out", str(tmp_path / ("x" * 300)), *TINY), "cannot write",
+    _one_line_exit_2(_call("reproduce", "--out", str(tmp_path / ("x" * 300)), *TINY), "cannot write",
                      "too long")
 
 
@@ -236,13 +263,15 @@ def test_a_name_that_is_not_utf8_exits_2_before_any_work(tmp_path):
 
 
 def test_an_empty_output_name_exits_2(tmp_path):
-    _one_line_exit_2(_run("reproduce", "--out", "", *TINY), "must be named")
+    _one_line_exit_2(_call("reproduce", "--out", "", *TINY), "must be named")
 
 
 @pytest.mark.parametrize("args", [["--epochs", "100000000000"], ["--runs", "100000000"],
                                   ["--runs", "5000", "--epochs", "2001"]])
 def test_sizes_beyond_the_documented_limit_exit_2_at_once(tmp_path, args):
-    result = _run("reproduce", "--out", str(tmp_path / "out"), *args, timeout=60)
+    start = time.perf_counter()
+    result = _call("reproduce", "--out", str(tmp_path / "out"), *args)
+    assert time.perf_counter() - start < 60
     _one_line_exit_2(result, "exceeds the limit of 1e+07 engagements")
     assert not (tmp_path / "out").exists()
 
@@ -257,14 +286,14 @@ def test_a_second_run_into_a_folder_in_use_exits_2_naming_the_holder_and_keeps_i
     part = out / ".table.md.x1y2.part"  # the temporary of the run holding the folder
     with folder_lock(out):
         part.write_text("being written")
-        result = _run("reproduce", "--out", str(out), *TINY)
+        result = _run("reproduce", "--out", str(out), *TINY)  # another process
         _one_line_exit_2(result, f"in use by process {os.getpid()}")
         assert part.read_text() == "being written"  # not removed: its run is alive
     assert not (out / ".rlviz.lock").exists()
 
 
 def test_an_unknown_command_exits_2_and_lists_the_commands():
-    result = _run("sgd")
+    result = _call("sgd")
     assert result.returncode == 2 and "unknown command 'sgd'" in result.stderr and "reproduce" in result.stderr
 
 

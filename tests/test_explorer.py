@@ -17,9 +17,35 @@ ROOT = Path(__file__).resolve().parents[1]
 SMALL = dict(n_runs=3, n_epochs=60, stride=10, n_grid=31)
 
 
-@pytest.fixture
-def app():
+def _new_app():
     return ExplorerApp(learners=("pgpe", "carla"), gamma=0.5, **SMALL)
+
+
+@pytest.fixture(scope="module")
+def _shared_app():
+    return _new_app()
+
+
+@pytest.fixture
+def app(_shared_app):
+    """The explorer at epoch 0, run 0, for the tests that move only the epoch and the run.
+
+    One app serves them all (building one lays out and draws its whole figure, about a second);
+    each test gets it back at epoch 0 and run 0, as a new app starts.
+    """
+    if _shared_app.run != 0:
+        _shared_app.set_run(0)
+    if _shared_app.epoch != 0:
+        _shared_app.set_epoch(0)
+    assert (_shared_app.learners, _shared_app.gamma) == (["pgpe", "carla"], 0.5)
+    assert (_shared_app.epoch, _shared_app.run, _shared_app.epoch_slider.value, _shared_app.play.value) == (0, 0, 0, 0)
+    return _shared_app
+
+
+@pytest.fixture
+def fresh_app():
+    """A new explorer, for the tests that change its gamma or its learners."""
+    return _new_app()
 
 
 def _column(app, name):
@@ -110,7 +136,8 @@ def test_set_epoch_rounds_down_to_a_recorded_epoch(app):
     assert app.epoch == 30 and app.epoch_slider.value == 30 and app.play.value == 30
 
 
-def test_set_gamma_redraws_the_landscape_and_the_runs(app):
+def test_set_gamma_redraws_the_landscape_and_the_runs(fresh_app):
+    app = fresh_app
     top = _column(app, "pgpe")[1].ax
     landscape_before = np.array(top.images[0].get_array())
     app.set_gamma(0.9)
@@ -122,7 +149,8 @@ def test_set_gamma_redraws_the_landscape_and_the_runs(app):
 
 
 @pytest.mark.slow
-def test_set_learners_lays_out_every_learner_on_one_timeline(app):
+def test_set_learners_lays_out_every_learner_on_one_timeline(fresh_app):
+    app = fresh_app
     app.set_learners(["carla", "pg", "mmpgpe", "pgpe"])
     assert [name for name, _, _ in app._columns] == list(LEARNER_CHOICES)  # menu order
     assert len(app._returns_panel.markers) == 4
@@ -140,7 +168,8 @@ def test_set_run_shows_another_run(app):
 
 
 @pytest.mark.slow
-def test_widgets_call_the_methods(app):
+def test_widgets_call_the_methods(fresh_app):
+    app = fresh_app
     app.epoch_slider.value = 20
     assert app.epoch == 20
     app.run_slider.value = 1
@@ -151,7 +180,8 @@ def test_widgets_call_the_methods(app):
     assert [name for name, _, _ in app._columns] == ["pg", "pgpe", "carla"]
 
 
-def test_switching_off_the_last_learner_keeps_it(app):
+def test_switching_off_the_last_learner_keeps_it(fresh_app):
+    app = fresh_app
     app.learner_buttons["pgpe"].value = False
     assert [name for name, _, _ in app._columns] == ["carla"]
     app.learner_buttons["carla"].value = False
