@@ -31,10 +31,11 @@ test: $(STAMP)
 		--doctest-modules rlviz tests lessons
 
 ## The quick loop: the library's tests and doctests, without the lessons, the browser
-## and the tests marked slow (`make test` runs them all).
+## and the tests marked slow (`make test` runs them all); without nbval, which only the
+## lessons need (it takes seconds to load in every process).
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile --doctest-modules -m "not slow" \
-		--ignore=tests/browser rlviz tests
+		-p no:nbval --ignore=tests/browser rlviz tests
 
 ## Benchmarks: each case printed as a ratio against its baseline, measured in one run.
 bench: $(STAMP)

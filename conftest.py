@@ -1,6 +1,7 @@
-"""Shared test configuration: one BLAS thread per test process, a headless matplotlib and
-deterministic hypothesis."""
+"""Shared test configuration: one BLAS thread per test process, a headless matplotlib,
+deterministic hypothesis and a quick exit."""
 
+import gc
 import os
 import sys
 
@@ -20,6 +21,14 @@ if _BLAS_THREADS not in os.environ and "numpy" not in sys.modules:
     finally:
         del os.environ[_BLAS_THREADS]
 
+# jsonschema (which nbformat validates notebooks with) checks the "iri" formats with
+# rfc3987_syntax when that is installed, and rfc3987_syntax builds its 38 grammars as it is
+# imported: about 3 s for every process that imports nbformat.  nbformat's schemas (draft 4)
+# have no such format and rlviz checks no IRI, so the test processes do without it.  (When the
+# nbval plugin is loaded, as in `make test`, it has imported nbformat before this file runs, and
+# this changes nothing.)
+sys.modules.setdefault("rfc3987_syntax", None)
+
 import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
@@ -30,3 +39,10 @@ from hypothesis import settings  # noqa: E402
 # so that CI is reproducible; deadline off because the machine is shared and noisy.
 settings.register_profile("rlviz", derandomize=True, deadline=None, max_examples=100)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "rlviz"))
+
+
+def pytest_unconfigure(config):
+    # A test process ends with hundreds of thousands of objects (figures, runs, modules); the
+    # interpreter's last garbage collections over them take a second or two, and the run waits for
+    # every worker to exit.  Frozen, they are left to the operating system.
+    gc.freeze()

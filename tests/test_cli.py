@@ -1,9 +1,9 @@
 """The command line ``python -m rlviz reproduce``.
 
-A few tests run it as a user runs it, in a subprocess (the entry point, a name that is not UTF-8,
-a second process holding the folder, whole reproductions); the many argument errors call the same
-``main`` in this process, which checks the same exit status and output without starting an
-interpreter for each.
+A few tests run it as a user runs it, in a subprocess (the entry point's exit status, a name that
+is not UTF-8, a second process holding the folder, whole reproductions); the help and the many
+argument errors call the same ``main`` in this process, which checks the same exit status and
+output without starting an interpreter for each.
 """
 
 import contextlib
@@ -52,7 +52,7 @@ def _files(folder: Path) -> dict[str, bytes]:
 
 
 def test_help_explains_every_option():
-    result = _run("reproduce", "--help")
+    result = _call("reproduce", "--help")
     assert result.returncode == 0
     for option in ["--out", "--runs", "--epochs", "--learners", "--gamma", "--params", "--seed", "--modes"]:
         assert option in result.stdout

@@ -81,6 +81,7 @@ def test_vectorised_stepping_is_the_plain_reference_loop(random_vectors):
             assert v_vec[i] == pytest.approx(v_ref, abs=1e-9)
 
 
+@pytest.mark.slow  # the converged integration (fine_step) takes seconds
 def test_reference_at_1ms_is_close_to_the_converged_solution(random_vectors, fine_step):
     # The 1 ms reference is an approximation (a zero-order hold of the current
     # and explicit Euler), good on the whole but not at every vector.

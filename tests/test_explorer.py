@@ -31,12 +31,16 @@ def app(_shared_app):
     """The explorer at epoch 0, run 0, for the tests that move only the epoch and the run.
 
     One app serves them all (building one lays out and draws its whole figure, about a second);
-    each test gets it back at epoch 0 and run 0, as a new app starts.
+    each test gets it back at epoch 0 and run 0, as a new app starts.  Its artists are moved back
+    without rendering the figure (a quarter of a second each time): the app drew that state when
+    it was built, and each test renders what its own moves show.
     """
-    if _shared_app.run != 0:
-        _shared_app.set_run(0)
-    if _shared_app.epoch != 0:
-        _shared_app.set_epoch(0)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(_shared_app.figure.canvas, "draw_idle", lambda *args, **kwargs: None)
+        if _shared_app.run != 0:
+            _shared_app.set_run(0)
+        if _shared_app.epoch != 0:
+            _shared_app.set_epoch(0)
     assert (_shared_app.learners, _shared_app.gamma) == (["pgpe", "carla"], 0.5)
     assert (_shared_app.epoch, _shared_app.run, _shared_app.epoch_slider.value, _shared_app.play.value) == (0, 0, 0, 0)
     return _shared_app

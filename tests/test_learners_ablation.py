@@ -61,6 +61,7 @@ def test_summary_of_a_known_table():
     assert never["epochs"] == np.inf and never["epochs_ci"] == (np.inf, np.inf)
 
 
+@pytest.mark.slow  # a few seconds of training; the learners themselves are checked above
 def test_stored_ablation_matches_a_fresh_subsample():
     """The first 3 runs' first 300 epochs of every stored row, recomputed (stale data fails here)."""
     ablation, deviations = load_ablation(DATA / "ablation.npz")
@@ -74,6 +75,7 @@ def test_stored_ablation_matches_a_fresh_subsample():
     assert 0 < target < max(s["final"] for s in summary.values())
 
 
+@pytest.mark.slow  # two runs of 2000 epochs
 def test_stored_held_out_check_matches_a_fresh_subsample():
     stored = load_held_out(DATA / "held_out.npz")
     cls, parameter, chosen, values = CANDIDATES["pgpe sigma_min"]

@@ -5,7 +5,6 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-from scipy.stats import norm
 
 from rlviz.policies import (
     linear_gaussian_log_prob,
@@ -85,6 +84,8 @@ def test_sampling_is_deterministic_given_the_seed():
 
 
 def test_gaussian_log_prob_matches_scipy():
+    from scipy.stats import norm  # here: scipy.stats takes about a second to import
+
     w = np.array([0.5, -1.0])
     phi = np.array([[1.0, 2.0], [0.0, 1.0], [3.0, 0.5]])
     actions = np.array([0.3, -2.0, 1.0])

@@ -40,6 +40,8 @@ def _makes_animation(cell) -> bool:
 
 
 # --- every lesson in lessons/ ------------------------------------------------------
+# Slow: building every lesson's page takes seconds; the builder's rules are checked below on
+# two small notebooks made here, in the quick loop too.
 
 @pytest.fixture(scope="module")
 def built_site(tmp_path_factory):
@@ -49,6 +51,7 @@ def built_site(tmp_path_factory):
     return out, {page.notebook.name: page for page in build_site(LESSONS, out)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lesson", lesson_notebooks(LESSONS), ids=lambda p: p.stem)
 def test_every_lesson_page_builds_with_its_animations(lesson, built_site):
     out, pages = built_site
@@ -89,6 +92,7 @@ def html_escape_free(text: str) -> str:
     return html.unescape(text)
 
 
+@pytest.mark.slow
 def test_index_links_every_lesson(built_site):
     out, pages = built_site
     index = (out / "index.html").read_text(encoding="utf-8")
@@ -97,6 +101,7 @@ def test_index_links_every_lesson(built_site):
     assert len(re.findall(r"<tr>", index)) == len(lesson_notebooks(LESSONS))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stem", ["08_gaussian_policy_gradient", "09_pgpe", "10_carla"])
 def test_learner_lessons_show_their_learner_moving_without_a_kernel(stem, built_site):
     # These lessons animate their learners with Play/Step widgets, which a page cannot run;

@@ -282,8 +282,12 @@ class ExplorerApp:
         if self._updating:
             return
         chosen = [name for name, button in self.learner_buttons.items() if button.value]
-        if not chosen:  # keep at least one column: undo the last toggle
-            change["owner"].value = True
+        if not chosen:  # keep at least one column: undo the last toggle (the figure already shows it)
+            self._updating = True
+            try:
+                change["owner"].value = True
+            finally:
+                self._updating = False
             return
         self.set_learners(chosen)
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import functools
 import html as html_lib
 import re
 import sys
@@ -185,6 +186,15 @@ def _navigation(index_href: str, previous: LessonPage | None, following: LessonP
             f'{link(previous, True)}<a href="{index_href}">All lessons</a>{link(following, False)}</nav>')
 
 
+@functools.cache
+def _html_exporter() -> HTMLExporter:
+    """nbconvert's exporter of the pages, made once: it compiles its templates on first use (about
+    a tenth of a second a page otherwise) and keeps nothing of one notebook for the next."""
+    exporter = HTMLExporter(template_name="lab", mathjax_url=mathjax_url())
+    exporter.exclude_output_prompt = True
+    return exporter
+
+
 def render_lesson(notebook_path, *, nav_html: str = "") -> tuple[str, LessonPage]:
     """Render one executed lesson to a self-contained HTML page.
 
@@ -215,9 +225,7 @@ def render_lesson(notebook_path, *, nav_html: str = "") -> tuple[str, LessonPage
     title = lesson_title(notebook) or notebook_path.stem
     static, n_live = _static_notebook(notebook)
     static.metadata["title"] = title
-    exporter = HTMLExporter(template_name="lab", mathjax_url=mathjax_url())
-    exporter.exclude_output_prompt = True
-    body, _ = exporter.from_notebook_node(static)
+    body, _ = _html_exporter().from_notebook_node(static)
     body = offline_page(body)
     # Links from one lesson to another point at the other lesson's page.
     body = _LESSON_LINK.sub(lambda m: f'href="{m.group(2)}.html{m.group(3) or ""}"', body)
