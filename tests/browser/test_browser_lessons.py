@@ -64,22 +64,32 @@ def _run_lesson(lab_context, lab_server, relative_path):
 def test_lesson_runs_all_cells_without_errors(lesson, lab_context, lab_server, executed_pages):
     relative_path = _relative(lesson)
     page, state = _run_lesson(lab_context, lab_server, relative_path)
-    # A long page with live Rerun viewers (drawn by a software rasterizer here) takes a while to capture.
-    page.screenshot(path=screenshot_path(f"lab_{lesson.stem}"), full_page=True, timeout=180_000)
-    problems = error_outputs(state) + [f"widget failed to render: {t}" for t in widget_render_errors(page)]
-    expected_viewers = rerun_viewers_shown(state)
-    drawn_viewers = rerun_viewers_drawn(page, expected_viewers)
-    if drawn_viewers < expected_viewers:
-        problems.append(f"only {drawn_viewers} of {expected_viewers} Rerun viewers drew "
-                        "(the others' web assets did not load)")
-    viewers = page.locator(".rerun_notebook")
-    for i in range(viewers.count()):
-        viewers.nth(i).scroll_into_view_if_needed()
-        viewers.nth(i).screenshot(path=screenshot_path(f"lab_{lesson.stem}_rerun_{i}"))
-    if lesson.stem[:2] in SLIDER_LESSONS:
-        executed_pages[relative_path] = (page, state)
-    else:
-        _close_lesson(page, lab_server, relative_path)
+    keep = False
+    try:
+        # A long page with live Rerun viewers (drawn by a software rasterizer here) takes a while to capture.
+        page.screenshot(path=screenshot_path(f"lab_{lesson.stem}"), full_page=True, timeout=180_000)
+        problems = error_outputs(state) + [f"widget failed to render: {t}" for t in widget_render_errors(page)]
+        expected_viewers = rerun_viewers_shown(state)
+        drawn_viewers = rerun_viewers_drawn(page, expected_viewers)
+        if drawn_viewers < expected_viewers:
+            problems.append(f"only {drawn_viewers} of {expected_viewers} Rerun viewers drew "
+                            "(the others' web assets did not load)")
+        viewers = page.locator(".rerun_notebook")
+        for i in range(viewers.count()):
+            # Scrolled by the page itself and captured by its box: Playwright's own scroll and element
+            # screenshot wait for the element to stop moving, which a live viewer on a page whose
+            # outputs are still settling may not do within their timeout.
+            viewers.nth(i).evaluate("el => el.scrollIntoView({block: 'center'})")
+            page.wait_for_timeout(300)
+            box = viewers.nth(i).bounding_box()
+            if box and box["width"] > 0 and box["height"] > 0:
+                page.screenshot(path=screenshot_path(f"lab_{lesson.stem}_rerun_{i}"), clip=box)
+        keep = lesson.stem[:2] in SLIDER_LESSONS and not problems
+        if keep:
+            executed_pages[relative_path] = (page, state)
+    finally:
+        if not keep:  # a failed lesson's kernel must not slow down the next one
+            _close_lesson(page, lab_server, relative_path)
     assert not problems, f"{relative_path} in JupyterLab:\n" + "\n".join(problems)
     assert state["cells"], f"{relative_path} has no code cells"
 
