@@ -19,12 +19,14 @@ _SWEEP_GAMMAS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
 
 
 def _fresh_reproduction(settings):
+    from rlviz.reproduction.jobs import available_workers
     from rlviz.reproduction.outputs import reproduce
 
     def run():
         folder = Path(tempfile.mkdtemp(prefix="rlviz_bench_"))
         try:
-            reproduce(folder / "out", settings)
+            # As the command line runs it: on every usable core (its --jobs default).
+            reproduce(folder / "out", settings, workers=available_workers())
         finally:
             shutil.rmtree(folder, ignore_errors=True)
 
