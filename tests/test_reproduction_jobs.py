@@ -39,9 +39,10 @@ def test_a_failing_job_raises_its_own_exception(workers):
         run_jobs([functools.partial(_pid_and_square, 2), _fail], workers=workers)
 
 
-@pytest.mark.parametrize("workers", [0, -1, 1.5, True, "2"])
-def test_workers_must_be_a_whole_number_of_at_least_one(workers):
-    with pytest.raises(ValueError, match="workers"):
+@pytest.mark.parametrize("workers, error", [(0, ValueError), (-1, ValueError), (1.5, TypeError),
+                                            (True, TypeError), ("2", TypeError)])
+def test_workers_must_be_a_whole_number_of_at_least_one(workers, error):
+    with pytest.raises(error, match="workers"):
         run_jobs([], workers=workers)
 
 

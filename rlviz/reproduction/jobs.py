@@ -27,6 +27,8 @@ import sys
 import time
 from typing import Callable, Sequence
 
+from rlviz._validation import as_count
+
 __all__ = ["available_workers", "run_jobs"]
 
 #: Seconds between two reports a worker forwards (a report every epoch would flood the queue).
@@ -108,8 +110,7 @@ def run_jobs(jobs: Sequence[Callable], *, workers: int = 1,
     [9, 16]
     """
     jobs = list(jobs)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be a whole number >= 1; got {workers!r}")
+    workers = as_count(workers, "workers")
     on_report = on_report or (lambda index, value: None)
     on_done = on_done or (lambda index, result: None)
     workers = min(workers, len(jobs))
