@@ -208,8 +208,10 @@ def test_ctrl_c_leaves_no_half_written_file_and_a_rerun_finishes(tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
     process = subprocess.Popen([sys.executable, "-m", "rlviz", *args], cwd=ROOT, env=env, text=True,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    first_line = process.stderr.readline()  # the progress bar's first line: the work has started
-    assert "pgpe_gamma0.5" in first_line
+    # The progress bar's first line: the work has started. The two tasks run side by side on several
+    # cores, so either may report first.
+    first_line = process.stderr.readline()
+    assert first_line.startswith(("pgpe_gamma0.5:", "cmaes_gamma0.5:")), first_line
     time.sleep(0.5)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=60)
