@@ -32,9 +32,10 @@ test: $(STAMP)
 
 ## The quick loop: the library's tests and doctests, without the lessons, the browser
 ## and the tests marked slow (`make test` runs them all); without nbval, which only the
-## lessons need (it takes seconds to load in every process).
+## lessons need (it takes seconds to load in every process); 25 examples per property
+## test instead of 100 (the "quick" profile in conftest.py).
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile --doctest-modules -m "not slow" \
+	HYPOTHESIS_PROFILE=quick $(BIN)/python -m pytest -n $(JOBS) --dist loadfile --doctest-modules -m "not slow" \
 		-p no:nbval --ignore=tests/browser rlviz tests
 
 ## Benchmarks: each case printed as a ratio against its baseline, measured in one run.

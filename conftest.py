@@ -38,6 +38,9 @@ from hypothesis import settings  # noqa: E402
 # Derandomised property tests: the same examples on every run and every machine,
 # so that CI is reproducible; deadline off because the machine is shared and noisy.
 settings.register_profile("rlviz", derandomize=True, deadline=None, max_examples=100)
+# `make test-fast`, the quick loop, draws a quarter of the examples (the same derandomised way);
+# `make test` and CI draw all 100.
+settings.register_profile("quick", parent=settings.get_profile("rlviz"), max_examples=25)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "rlviz"))
 
 
