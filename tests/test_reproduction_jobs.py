@@ -2,9 +2,12 @@
 
 import functools
 import os
+import sys
+import threading
 
 import pytest
 
+from rlviz.reproduction import jobs
 from rlviz.reproduction.jobs import run_jobs
 from rlviz.reproduction.outputs import reproduce
 from rlviz.reproduction.pipeline import ReproductionSettings
@@ -39,6 +42,22 @@ def test_a_failing_job_raises_its_own_exception(workers):
         run_jobs([functools.partial(_pid_and_square, 2), _fail], workers=workers)
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork is used on Linux only")
+def test_workers_are_forked_from_one_thread_and_spawned_once_another_thread_runs():
+    assert jobs._context().get_start_method() == "fork"
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)  # as Rerun's sender or a kernel's threads would be
+    other.start()
+    try:
+        assert jobs._context().get_start_method() == "spawn"
+        results = run_jobs([functools.partial(_pid_and_square, x) for x in range(3)], workers=2)
+    finally:
+        stop.set()
+        other.join()
+    assert [square for _, square in results] == [0, 1, 4]
+    assert os.getpid() not in {pid for pid, _ in results}
+
+
 @pytest.mark.parametrize("workers, error", [(0, ValueError), (-1, ValueError), (1.5, TypeError),
                                             (True, TypeError), ("2", TypeError)])
 def test_workers_must_be_a_whole_number_of_at_least_one(workers, error):
@@ -51,9 +70,20 @@ def test_side_by_side_writes_the_same_bytes_as_one_by_one(tmp_path):
     settings = ReproductionSettings(learners=("pgpe", "carla", "cmaes"), n_runs=2, n_epochs=30, gammas=(0.3, 0.5),
                                     n_params=4)
     files = {}
-    for workers in (1, 2):
-        out = tmp_path / f"workers{workers}"
-        written = reproduce(out, settings, workers=workers)
-        files[workers] = {p.relative_to(out).as_posix(): p.read_bytes() for p in written if p.suffix != ".rrd"}
-    assert len(files[1]) > 20
-    assert files[1] == files[2]
+    for workers, start in ((1, None), (2, "fork"), (2, "spawn")):
+        out = tmp_path / f"workers{workers}{start}"
+        stop = threading.Event()
+        other = threading.Thread(target=stop.wait)  # another thread alive: the workers are spawned
+        if start == "spawn":
+            other.start()
+        try:
+            written = reproduce(out, settings, workers=workers)
+        finally:
+            stop.set()
+            if other.is_alive():
+                other.join()
+        files[workers, start] = {p.relative_to(out).as_posix(): p.read_bytes() for p in written
+                                 if p.suffix != ".rrd"}
+    assert len(files[1, None]) > 20
+    assert files[1, None] == files[2, "fork"]
+    assert files[1, None] == files[2, "spawn"]

@@ -12,6 +12,10 @@ A job is a picklable callable that takes one keyword argument, ``report``:
 a function of one number (for example the epochs done) that the job may call
 as it goes, forwarded to ``on_report(index, value)`` in this process.
 
+Workers are forked on Linux when this process runs one thread (the command line),
+and spawned otherwise (in a notebook's kernel, or once Rerun has started its
+threads), since a fork from a threaded process may copy a held lock.
+
 Ctrl-C: the workers ignore SIGINT; this process gets the ``KeyboardInterrupt``,
 terminates them and re-raises it (the caller then removes what they may have
 left half-written: see :func:`rlviz.reproduction.io.remove_stale_parts`).
@@ -24,6 +28,7 @@ import os
 import queue
 import signal
 import sys
+import threading
 import time
 from typing import Callable, Sequence
 
@@ -46,9 +51,12 @@ def available_workers() -> int:
 
 
 def _context():
-    # fork shares the parent's imported modules, so a worker starts in milliseconds; where fork is
-    # not the safe default (macOS, Windows), spawn.
-    method = "fork" if sys.platform.startswith("linux") else "spawn"
+    # fork shares the parent's imported modules, so a worker starts in milliseconds.  It is safe only
+    # while this process has one thread: a fork copies a lock another thread holds (Rerun's sender,
+    # a Jupyter kernel's) and the child may wait on it forever.  So fork on Linux from
+    # a single-threaded process (the command line), and spawn otherwise, and on macOS and Windows.
+    single_threaded = threading.active_count() == 1
+    method = "fork" if sys.platform.startswith("linux") and single_threaded else "spawn"
     return multiprocessing.get_context(method)
 
 
