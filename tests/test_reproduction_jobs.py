@@ -2,7 +2,6 @@
 
 import functools
 import os
-import sys
 import threading
 
 import pytest
@@ -42,9 +41,13 @@ def test_a_failing_job_raises_its_own_exception(workers):
         run_jobs([functools.partial(_pid_and_square, 2), _fail], workers=workers)
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork is used on Linux only")
-def test_workers_are_forked_from_one_thread_and_spawned_once_another_thread_runs():
-    assert jobs._context().get_start_method() == "fork"
+@pytest.mark.parametrize("platform, n_threads, method", [("linux", 1, "fork"), ("linux", 2, "spawn"),
+                                                         ("darwin", 1, "spawn"), ("win32", 1, "spawn")])
+def test_workers_are_forked_only_on_linux_from_one_thread(platform, n_threads, method):
+    assert jobs._start_method(platform, n_threads) == method
+
+
+def test_with_another_thread_alive_the_workers_are_spawned_and_do_the_jobs():
     stop = threading.Event()
     other = threading.Thread(target=stop.wait)  # as Rerun's sender or a kernel's threads would be
     other.start()

@@ -55,9 +55,11 @@ def _context():
     # while this process has one thread: a fork copies a lock another thread holds (Rerun's sender,
     # a Jupyter kernel's) and the child may wait on it forever.  So fork on Linux from
     # a single-threaded process (the command line), and spawn otherwise, and on macOS and Windows.
-    single_threaded = threading.active_count() == 1
-    method = "fork" if sys.platform.startswith("linux") and single_threaded else "spawn"
-    return multiprocessing.get_context(method)
+    return multiprocessing.get_context(_start_method(sys.platform, threading.active_count()))
+
+
+def _start_method(platform: str, n_threads: int) -> str:
+    return "fork" if platform.startswith("linux") and n_threads == 1 else "spawn"
 
 
 def _start_worker(reports) -> None:
