@@ -1,5 +1,7 @@
 """The reproduction's pieces: computed once, resumed piece by piece, recomputed when settings change."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -166,3 +168,30 @@ def test_a_damaged_piece_is_recomputed_not_a_traceback(tmp_path, counted, damage
     reproduce(tmp_path, settings)
     assert counted["lockstep"] == [["pgpe", "carla"], ["carla"]] and counted["cmaes"] == 1
     assert (runs / "carla_gamma0.5.npz").read_bytes() == fresh
+
+
+class _Bar:
+    def __init__(self):
+        self.n, self.description = 0, ""
+
+    def update(self, n):
+        self.n += n
+
+    def set_description(self, text):
+        self.description = text
+
+
+def test_the_progress_counts_every_engagement_and_names_only_the_groups_at_work():
+    groups = [[SimpleNamespace(key="pgpe_gamma0.5"), SimpleNamespace(key="carla_gamma0.5")],
+              [SimpleNamespace(key="cmaes_gamma0.5")]]
+    bar = _Bar()
+    progress = pipeline._GroupProgress(bar, groups, n_runs=3, n_epochs=10)
+    progress.report(1, 4)
+    assert bar.description == "cmaes_gamma0.5" and bar.n == 4 * 3
+    progress.report(0, 5)
+    assert bar.description == "cmaes_gamma0.5 | pgpe_gamma0.5, carla_gamma0.5" and bar.n == 12 + 5 * 6
+    progress.done(1)  # CMA-ES ends: its last epochs are counted and its name goes
+    assert bar.description == "pgpe_gamma0.5, carla_gamma0.5" and bar.n == 42 + 6 * 3
+    progress.done(0)
+    assert bar.n == 10 * 3 + 10 * 6
+    pipeline._GroupProgress(None, groups, n_runs=3, n_epochs=10).done(0)  # no bar: nothing to do

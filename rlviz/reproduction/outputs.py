@@ -272,7 +272,7 @@ def write_sweep(out, settings, label: str, histories_by_gamma: dict, *, log: Cal
     return written
 
 
-def _four_params_variants(settings, label: str, continued: dict) -> dict:
+def _four_params_variants(label: str, continued: dict) -> dict:
     histories = list(continued.values())
     variants = {f"{TITLES[label]}, continued in (a, d)": histories[0],
                 f"{TITLES[label]}, continued in (a, b, c, d)": histories[1]}
@@ -295,7 +295,7 @@ def four_params_figures(out, settings, label: str, continued: dict) -> list[File
     """
     last = _bin_size(settings.n_epochs)
     t = np.linspace(0.0, 3.0, 601)
-    variants = _four_params_variants(settings, label, continued)
+    variants = _four_params_variants(label, continued)
     signals = {}
     for name, h in variants.items():
         final_mean = np.asarray(h["returns"])[-last:].mean(axis=0)
@@ -320,7 +320,7 @@ def write_four_params(out, settings, label: str, start: dict, continued: dict, *
     cmaes4 = histories[2] if len(histories) > 2 else None
     last = _bin_size(settings.n_epochs)
     gain = extra_parameter_gain(two, four, last=last)
-    variants = _four_params_variants(settings, label, continued)
+    variants = _four_params_variants(label, continued)
     written = []
     b, c = four["final_center"][:, 1], four["final_center"][:, 2]
     lines = [
@@ -354,7 +354,7 @@ def write_four_params(out, settings, label: str, start: dict, continued: dict, *
 
 
 def _recording(path: Path, histories: dict, *, report) -> list[Path]:
-    medians = {label: smoothed_median_return(np.asarray(h["returns"]), window=50) for label, h in histories.items()}
+    medians = {label: smoothed_median_return(np.asarray(h["returns"]), window=WINDOW) for label, h in histories.items()}
     # Written in a temporary folder named like every other temporary (see rio.atomic_folder), so
     # that a run killed while writing leaves nothing that the next run's clean-up does not find.
     with rio.atomic_folder(path) as folder:

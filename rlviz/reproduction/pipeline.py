@@ -377,7 +377,7 @@ class _GroupProgress:
             return
         if index not in self.working:
             self.working.append(index)
-            self.bar.set_description(" | ".join(self.names[i] for i in self.working))
+            self._describe()
         self.bar.update((epoch - self.epochs[index]) * self.rows[index])
         self.epochs[index] = epoch
 
@@ -385,6 +385,11 @@ class _GroupProgress:
         if self.bar is not None:
             self.report(index, self.n_epochs)
             self.working.remove(index)
+            if self.working:  # name only the groups still at work
+                self._describe()
+
+    def _describe(self) -> None:
+        self.bar.set_description(" | ".join(self.names[i] for i in self.working))
 
 
 def load_histories(out, settings: ReproductionSettings | None = None) -> dict[str, TrainingHistory]:
