@@ -47,6 +47,7 @@ def test_workers_are_forked_only_on_linux_from_one_thread(platform, n_threads, m
     assert jobs._start_method(platform, n_threads) == method
 
 
+@pytest.mark.slow  # spawned workers import rlviz afresh: about 2 s
 def test_with_another_thread_alive_the_workers_are_spawned_and_do_the_jobs():
     stop = threading.Event()
     other = threading.Thread(target=stop.wait)  # as Rerun's sender or a kernel's threads would be
