@@ -149,9 +149,16 @@ def test_an_animation_plays_by_itself_on_a_built_page(tmp_path, context):
     page.goto(built.page.as_uri(), wait_until="load")
     image = page.locator(f".{ANIMATION_CLASS} img").first
     image.wait_for(state="visible")
+    # Poll rather than compare two fixed moments: the loop's period is 1 s (20 frames of 50 ms),
+    # so a screenshot plus a fixed sleep that happen to total 1 s would read the same frame twice.
     first_frame, before = _frames_shown(page)[0], image_of(image)
-    time.sleep(0.6)
-    assert _frames_shown(page)[0] != first_frame, "the animation did not start by itself"
-    assert changed_fraction(before, image_of(image)) > 0.005, "the animation's image did not change"
+    frames, changed, deadline = {first_frame}, 0.0, time.monotonic() + 5.0
+    while (len(frames) < 2 or changed <= 0.005) and time.monotonic() < deadline:
+        time.sleep(0.1)
+        frames.add(_frames_shown(page)[0])
+        if len(frames) > 1 and changed <= 0.005:
+            changed = changed_fraction(before, image_of(image))
+    assert len(frames) > 1, "the animation did not start by itself"
+    assert changed > 0.005, "the animation's image did not change"
     assert not page_errors, page_errors
     page.close()
