@@ -1,6 +1,7 @@
 """Jobs side by side: the same results and files as one after another, errors and reports come through."""
 
 import functools
+import multiprocessing
 import os
 import threading
 
@@ -76,16 +77,10 @@ def test_side_by_side_writes_the_same_bytes_as_one_by_one(tmp_path):
     files = {}
     for workers, start in ((1, None), (2, "fork"), (2, "spawn")):
         out = tmp_path / f"workers{workers}{start}"
-        stop = threading.Event()
-        other = threading.Thread(target=stop.wait)  # another thread alive: the workers are spawned
-        if start == "spawn":
-            other.start()
-        try:
+        with pytest.MonkeyPatch.context() as patch:
+            if start:  # each start method by name (which one a process gets is tested above)
+                patch.setattr(jobs, "_context", functools.partial(multiprocessing.get_context, start))
             written = reproduce(out, settings, workers=workers)
-        finally:
-            stop.set()
-            if other.is_alive():
-                other.join()
         files[workers, start] = {p.relative_to(out).as_posix(): p.read_bytes() for p in written
                                  if p.suffix != ".rrd"}
     assert len(files[1, None]) > 20

@@ -197,7 +197,6 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
     n_epochs = settings.n_epochs
     bin_size = _bin_size(n_epochs)
     written = []
-    labels = list(histories)
     target, rows = _learning_summary(histories, bin_size)
     table = summary_table(target, [type(row)(titles[row.label], row.epochs_to_target, row.final) for row in rows],
                           n_epochs=n_epochs)

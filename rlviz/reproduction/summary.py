@@ -110,5 +110,3 @@ def read_summary(path) -> ReproductionSummary:
         final_center={label: get[f"{label}__final_center"] for label in labels}, boxes=boxes,
         return_quartiles={label: get[f"{label}__return_quartiles"].astype(float) for label in labels},
         epochs_to_target=epochs, final=final)
-
-
