@@ -11,7 +11,7 @@ EXPLORER_IP ?= 127.0.0.1
 EXPLORER_PORT ?= 8866
 SITE_DIR ?= build/site
 
-.PHONY: lab test test-fast bench lessons clean explorer site test-browser
+.PHONY: lab test test-fast bench lessons clean explorer site test-browser test-portability
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 11))' || \
@@ -37,6 +37,12 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	HYPOTHESIS_PROFILE=quick $(BIN)/python -m pytest -n $(JOBS) --dist loadfile --doctest-modules -m "not slow" \
 		-p no:nbval --ignore=tests/browser rlviz tests
+
+## The lessons and the claim tests under other CPUs' BLAS kernels and numpy SIMD levels, one
+## setting after another, then a table of what passed where (about 5 min a setting; not part
+## of make test or CI, which keep the machine's own settings).
+test-portability: $(STAMP)
+	$(BIN)/python tests/portability.py $(if $(ONLY),--only $(ONLY),)
 
 ## Benchmarks: each case printed as a ratio against its baseline, measured in one run.
 bench: $(STAMP)

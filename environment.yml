@@ -19,6 +19,7 @@ dependencies:
       - voila==0.5.13
       - jupyter-server-mathjax==0.2.6
       - tqdm==4.70.1
+      - threadpoolctl==3.8.0
       - pytest==9.2.0
       - nbval==0.11.0
       - pytest-xdist==3.8.0

@@ -438,62 +438,76 @@ def _final_signal_returns(reproduction, label):
     return rlviz.engagement_return(*rlviz.simulate_engagements(reproduction.final_center[label]), gamma=0.5)
 
 
-def test_cmaes_runs(reproduction):
-    claims.check_cmaes_runs(_final_signal_returns(reproduction, "cmaes"), reproduction.final["pgpe"].mean_return)
+@pytest.fixture(scope="module")
+def seeds_study():
+    from rlviz.reproduction.cmaes_seeds import load_comparison
+
+    return load_comparison(DATA / "cmaes_seeds.npz")
 
 
-def test_cmaes_runs_claim_fails_if_no_run_lost_the_ridge(reproduction):
+def test_cmaes_runs(seeds_study):
+    claims.check_cmaes_runs(seeds_study.cmaes_final_signal, seeds_study.pgpe_mean.mean())
+
+
+def test_cmaes_runs_claim_fails_if_no_run_lost_the_ridge(reproduction, seeds_study):
     """Counterfactual: PGPE's own runs, which all keep an engaging mean."""
     with pytest.raises(AssertionError, match="never engages"):
-        claims.check_cmaes_runs(_final_signal_returns(reproduction, "pgpe"), reproduction.final["pgpe"].mean_return)
+        claims.check_cmaes_runs(_final_signal_returns(reproduction, "pgpe"), seeds_study.pgpe_mean.mean())
 
 
-def test_cmaes_runs_claim_fails_if_the_kept_runs_did_not_beat_pgpe(reproduction):
-    """Counterfactual: PG's final signals, three of them lost."""
+def test_cmaes_runs_claim_fails_if_the_kept_runs_did_not_beat_pgpe(reproduction, seeds_study):
+    """Counterfactual: PG's final signals, a third of them lost."""
     R = _final_signal_returns(reproduction, "pg").copy()
-    R[:3] = 0.0
+    R[:9] = 0.0
     with pytest.raises(AssertionError, match="not above PGPE"):
-        claims.check_cmaes_runs(R, reproduction.final["pgpe"].mean_return)
+        claims.check_cmaes_runs(R, seeds_study.pgpe_mean.mean())
 
 
-@pytest.fixture(scope="module")
-def final_epochs(reproduction):
-    """The last 100 epochs of CMA-ES's and PGPE's 25 runs, re-run as the reproduction ran them."""
-    from rlviz.learners import clutch_objective
-    from rlviz.reproduction.cmaes import run_cmaes
-
-    n = dict(n_runs=reproduction.n_runs, n_epochs=reproduction.n_epochs, seed=reproduction.seed)
-    cmaes = np.asarray(run_cmaes(clutch_objective(gamma=reproduction.gamma), n_params=2, **n).returns)[-100:]
-    pgpe = rlviz.run_experiment("pgpe", gamma=reproduction.gamma, snapshot_epochs=[0], **n).returns[-100:]
-    for label, R in (("cmaes", cmaes), ("pgpe", pgpe)):      # the same runs as the stored table
-        assert np.isclose(R.mean(), reproduction.final[label].mean_return)
-    return cmaes, pgpe
+def test_cmaes_engages_less_on_every_seed(seeds_study):
+    claims.check_cmaes_engages_less(seeds_study.cmaes_engaged, seeds_study.pgpe_engaged)
 
 
-@pytest.mark.slow      # re-runs CMA-ES and PGPE, 25 runs x 2000 epochs each (about 20 s)
-def test_cmaes_lead_by_the_mean_is_within_noise(final_epochs):
-    claims.check_cmaes_lead_within_noise(*final_epochs)
+def test_cmaes_engages_less_claim_fails_for_pgpe_against_itself_shifted(seeds_study):
+    """Counterfactual: PGPE's engaged shares in CMA-ES's role, against PGPE's own seeds in another order."""
+    with pytest.raises(AssertionError, match="does not engage less often"):
+        claims.check_cmaes_engages_less(seeds_study.pgpe_engaged, np.roll(seeds_study.pgpe_engaged, 1, axis=0))
 
 
-@pytest.mark.slow      # re-runs CMA-ES and PGPE, 25 runs x 2000 epochs each (about 20 s)
-def test_cmaes_lead_claim_fails_when_judged_by_the_median(final_epochs):
-    """Counterfactual: the same runs judged by the median return, as the median column does: a clear lead."""
-    with pytest.raises(AssertionError, match="median return CMA-ES is clearly better"):
-        claims.check_cmaes_lead_within_noise(*final_epochs, by="median")
+def test_cmaes_is_behind_pgpe_by_the_mean_over_the_stored_seeds(seeds_study):
+    from rlviz.reproduction.cmaes_seeds import lead_interval
+
+    lead, low, high, _ = lead_interval(seeds_study)
+    claims.check_cmaes_behind_by_the_mean(lead, low, high)
 
 
-@pytest.mark.slow      # re-runs CMA-ES and PGPE, 25 runs x 2000 epochs each (about 20 s)
-def test_cmaes_lead_claim_fails_for_a_cmaes_that_never_failed(final_epochs):
-    """Counterfactual: CMA-ES's failed engagements paid what its engaged ones did (no cliff to fall off)."""
-    cmaes, pgpe = final_epochs
-    engaged_mean = np.nanmean(np.where(cmaes > 0, cmaes, np.nan))
-    never_failed = np.where(cmaes > 0, cmaes, engaged_mean)
-    with pytest.raises(AssertionError, match="clearly better"):
-        claims.check_cmaes_lead_within_noise(never_failed, pgpe)
+def test_cmaes_lead_claim_fails_on_the_tables_one_seed(seeds_study):
+    """Counterfactual: one seed's 25 runs, as the table has them, do not settle the question."""
+    from rlviz.reproduction.cmaes_seeds import lead_interval
+
+    one = seeds_study.first_seeds(1)
+    with pytest.raises(AssertionError, match="not clearly behind"):
+        claims.check_cmaes_behind_by_the_mean(*lead_interval(one)[:3])
 
 
-@pytest.mark.slow      # re-runs CMA-ES and PGPE, 25 runs x 2000 epochs each (about 20 s)
-def test_cmaes_lead_claim_fails_for_a_clearly_worse_cmaes(final_epochs):
-    cmaes, pgpe = final_epochs
-    with pytest.raises(AssertionError, match="clearly worse"):
-        claims.check_cmaes_lead_within_noise(cmaes - 0.2, pgpe)
+def test_cmaes_lead_claim_fails_for_a_cmaes_that_never_failed(seeds_study):
+    """Counterfactual: CMA-ES's lost runs paid what its kept runs did (no cliff to fall off)."""
+    from rlviz.reproduction.cmaes_seeds import lead_interval
+
+    kept = seeds_study.cmaes_final_signal > 0
+    never_failed = np.where(kept, seeds_study.cmaes_mean, seeds_study.cmaes_mean[kept].mean())
+    with pytest.raises(AssertionError, match="not clearly behind"):
+        claims.check_cmaes_behind_by_the_mean(*lead_interval(dataclasses.replace(seeds_study,
+                                                                               cmaes_mean=never_failed))[:3])
+
+
+@pytest.mark.slow      # re-runs CMA-ES and PGPE on one seed, 25 runs x 2000 epochs each (about 15 s)
+def test_the_stored_seeds_study_is_what_the_library_computes(seeds_study):
+    """Seed 0 re-run: PGPE bit for bit (its runs do not depend on the CPU); CMA-ES's 25-run mean
+    within 4 standard errors of the stored one (another CPU's BLAS is another draw of CMA-ES's runs)."""
+    from rlviz.reproduction.cmaes_seeds import cmaes_comparison
+
+    again = cmaes_comparison(seeds=seeds_study.seeds[:1], n_runs=seeds_study.n_runs, n_epochs=seeds_study.n_epochs,
+                             gamma=seeds_study.gamma, last=seeds_study.last)
+    np.testing.assert_array_equal(again.pgpe_mean[0], seeds_study.pgpe_mean[0])
+    se = seeds_study.cmaes_mean.std(ddof=1) / np.sqrt(seeds_study.n_runs)
+    assert abs(again.cmaes_mean[0].mean() - seeds_study.cmaes_mean[0].mean()) < 4 * se

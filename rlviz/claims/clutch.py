@@ -19,7 +19,8 @@ from rlviz.studies import box_statistics
 __all__ = [
     "check_ablation",
     "check_cmaes_by_mean",
-    "check_cmaes_lead_within_noise",
+    "check_cmaes_engages_less",
+    "check_cmaes_behind_by_the_mean",
     "check_cmaes_runs",
     "check_figure6_engagement",
     "check_landscape_shape",
@@ -312,7 +313,7 @@ def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "m
     CMA-ES must engage less often than every PGPE learner, and the median must hide its
     failed engagements (R = 0): CMA-ES's lead over the best PGPE learner must be larger by
     the median than by the mean (the estimate of the paper's J, an expected return).
-    Whether the lead by the mean is real is :func:`check_cmaes_lead_within_noise`'s question.
+    Whether CMA-ES leads by the mean over many runs is :func:`check_cmaes_behind_by_the_mean`'s question.
     """
     rate = finals[cmaes].engaged_fraction
     if not all(rate < finals[label].engaged_fraction for label in pgpe_family):
@@ -362,37 +363,52 @@ def mean_difference_interval(returns_a, returns_b, *, by: str = "mean", n_boot: 
     return float(stat(a) - stat(b)), float(low), float(high)
 
 
-def check_cmaes_lead_within_noise(cmaes_returns, pgpe_returns, *, by: str = "mean", n_boot: int = 2000,
-                                  seed: int = 0) -> None:
-    """11 c26: by the mean return, CMA-ES is neither clearly better nor clearly worse than PGPE.
+def check_cmaes_behind_by_the_mean(lead: float, low: float, high: float) -> None:
+    """11 c26: over many runs, CMA-ES's mean return (the estimate of the paper's J) is below PGPE's.
 
-    The 95 % bootstrap interval over runs of the difference of final returns
-    (:func:`mean_difference_interval`, by the mean: the estimate of the paper's J) must
-    contain 0: the clear lead its median shows is not a clear lead in J.  ``by="median"``
-    is the alternative the claim rules out (there the lead is clear, and this fails).
+    ``lead, low, high`` are CMA-ES's lead over PGPE by the mean return and its 95 %
+    interval (:func:`rlviz.reproduction.cmaes_seeds.lead_interval` over the stored seeds).
+    The whole interval must lie below 0.  One seed's 25 runs do not settle it (their
+    interval contains 0), and a CMA-ES whose runs never fell off the cliff would lead.
     """
-    diff, low, high = mean_difference_interval(cmaes_returns, pgpe_returns, by=by, n_boot=n_boot, seed=seed)
-    if not low <= 0.0 <= high:
-        better = "better" if low > 0 else "worse"
-        _fail(f"by the {by} return CMA-ES is clearly {better} than PGPE: {diff:+.3f} "
+    if not high < 0.0:
+        _fail(f"CMA-ES is not clearly behind PGPE by the mean return: {lead:+.3f} "
               f"(95 % interval {low:+.3f} to {high:+.3f})")
 
 
-def check_cmaes_runs(final_returns, pgpe_mean: float, *, min_lost: int = 3) -> None:
-    """11 c26: CMA-ES's runs that keep an engaging mean beat PGPE's mean return; several lose it.
+def check_cmaes_engages_less(cmaes_engaged, pgpe_engaged) -> None:
+    """11 c26: on every root seed, CMA-ES's final epochs engage less often than PGPE's.
+
+    ``cmaes_engaged`` and ``pgpe_engaged`` are ``(n_seeds, n_runs)``: each run's share of
+    final epochs whose clutch engaged (:class:`rlviz.reproduction.cmaes_seeds.CMAESComparison`).
+    Each seed's mean over runs must be lower for CMA-ES, so the table's one seed is no accident.
+    """
+    a, b = np.asarray(cmaes_engaged, float), np.asarray(pgpe_engaged, float)
+    if a.ndim != 2 or a.shape != b.shape:
+        raise ValueError(f"cmaes_engaged and pgpe_engaged must be (n_seeds, n_runs) of one shape; got "
+                         f"{a.shape} and {b.shape}")
+    worse = a.mean(axis=1) < b.mean(axis=1)
+    if not worse.all():
+        _fail(f"CMA-ES does not engage less often than PGPE on {int((~worse).sum())} of {worse.size} seeds: "
+              f"{np.round(a.mean(axis=1), 3).tolist()} against {np.round(b.mean(axis=1), 3).tolist()}")
+
+
+def check_cmaes_runs(final_returns, pgpe_mean: float, *, min_lost_share: float = 0.1) -> None:
+    """11 c26: CMA-ES's runs that keep an engaging mean beat PGPE's mean return; many lose it.
 
     ``final_returns`` is the return of each CMA-ES run's final mean signal (0 where it
-    never engages); every positive one must exceed ``pgpe_mean`` and at least ``min_lost``
-    must be 0.
+    never engages), over every stored seed; every positive one must exceed ``pgpe_mean``
+    and at least ``min_lost_share`` of them must be 0.
     """
-    R = np.asarray(final_returns, float)
+    R = np.asarray(final_returns, float).ravel()
     kept = R[R > 0]
     if kept.size and not kept.min() > pgpe_mean:
         _fail(f"a CMA-ES run that keeps engaging ends at R = {kept.min():.3f}, not above PGPE's mean "
               f"return {pgpe_mean:.3f}")
-    lost = int((R <= 0).sum())
-    if not lost >= min_lost:
-        _fail(f"only {lost} of {R.size} CMA-ES runs end where the clutch never engages, not {min_lost} or more")
+    lost = float((R <= 0).mean())
+    if not lost >= min_lost_share:
+        _fail(f"only {lost:.0%} of {R.size} CMA-ES runs end where the clutch never engages, "
+              f"not {min_lost_share:.0%} or more")
 
 
 # -- lesson 12: the exchange rate ----------------------------------------------------------

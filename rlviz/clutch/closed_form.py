@@ -35,6 +35,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rlviz import portable_math as pm  # exp and log with the same bits on every CPU
+
 from rlviz.clutch.model import CLUTCH, ClutchConstants
 from rlviz.clutch.signal import params_shape
 
@@ -94,33 +96,33 @@ def segments(full: np.ndarray, const: ClutchConstants = CLUTCH) -> Segments:
     tau, tau_x = const.tau_p, const.tau_x
     kappa = 1.0 / tau_x - 1.0 / tau
     p_start = np.zeros((n, 3))
-    p_start[:, 1] = const.p_max * (1.0 - np.exp(-pulse / tau))
+    p_start[:, 1] = const.p_max * (1.0 - pm.exp(-pulse / tau))
     p_ramp_end = const.p_max * (shape.hold - slope_ramp * tau) + (
         p_start[:, 1] - const.p_max * (shape.ramp_start - slope_ramp * tau)
-    ) * np.exp(-ramp / tau)
+    ) * pm.exp(-ramp / tau)
     p_start[:, 2] = np.where(has_ramp, p_ramp_end, p_start[:, 1])
 
     p_a = const.p_max * (u0 - slope * tau)
     p_b = const.p_max * slope
     pi0 = p_a - p_b * start
     pi1 = p_b
-    pi2 = (p_start - p_a) * np.exp(start / tau)
+    pi2 = (p_start - p_a) * pm.exp(start / tau)
     rho0 = (const.area * pi0 - const.preload) / const.damping
     rho1 = const.area * pi1 / const.damping
     rho2 = const.area * pi2 / const.damping
     za = rho0 * tau_x - rho1 * tau_x**2
     zb = rho1 * tau_x
     zc = rho2 / kappa
-    e1 = np.exp(start / tau_x)
-    f_start = za * e1 + zb * start * e1 + zc * np.exp(kappa * start)
+    e1 = pm.exp(start / tau_x)
+    f_start = za * e1 + zb * start * e1 + zc * pm.exp(kappa * start)
     zd = np.empty((n, 3))
     z_start = 0.0
     for j in range(3):
         zd[:, j] = z_start - f_start[:, j]
         if j < 2:
             t_next = start[:, j + 1]
-            e1n = np.exp(t_next / tau_x)
-            z_start = za[:, j] * e1n + zb[:, j] * t_next * e1n + zc[:, j] * np.exp(kappa * t_next) + zd[:, j]
+            e1n = pm.exp(t_next / tau_x)
+            z_start = za[:, j] * e1n + zb[:, j] * t_next * e1n + zc[:, j] * pm.exp(kappa * t_next) + zd[:, j]
     return Segments(start, u0, slope, pi0, pi1, pi2, za, zb, zc, zd)
 
 
@@ -138,8 +140,8 @@ def closed_form_at(seg: Segments, rows: np.ndarray, t: np.ndarray, const: Clutch
     flat = 3 * rows
     flat += t >= seg.start[rows, 1]
     flat += t >= seg.start[rows, 2]
-    e1 = np.exp(t / const.tau_x)
-    ep = np.exp(-t / const.tau_p)
+    e1 = pm.exp(t / const.tau_x)
+    ep = pm.exp(-t / const.tau_p)
     pi1 = seg.pi1.take(flat)
     pi2_ep = seg.pi2.take(flat) * ep
     p = seg.pi0.take(flat) + pi1 * t + pi2_ep
@@ -207,25 +209,25 @@ def piston_departures(seg: Segments, const: ClutchConstants = CLUTCH):
     with np.errstate(divide="ignore", invalid="ignore"):
         for j in (0, 2):
             rises = (rho2[:, j] < 0) & (rho0[:, j] > 0)
-            t_root = tau * np.log(np.where(rises, -rho2[:, j] / rho0[:, j], 1.0))
+            t_root = tau * pm.log(np.where(rises, -rho2[:, j] / rho0[:, j], 1.0))
             ok = rises & (t_root > seg.start[:, j]) & (t_root <= end[:, j])
             times[ok, j] = t_root[ok]
         r0, r1, r2 = rho0[:, 1], rho1[:, 1], rho2[:, 1]
         same_sign = r1 * r2 > 0
-        t_stat = np.where(same_sign, -tau * np.log(np.where(same_sign, r1 * tau / r2, 1.0)), np.nan)
+        t_stat = np.where(same_sign, -tau * pm.log(np.where(same_sign, r1 * tau / r2, 1.0)), np.nan)
         convex = r2 > 0
         lo = np.where(convex, np.where(r1 > 0, np.fmax(seg.start[:, 1], t_stat), np.inf), seg.start[:, 1])
         hi = np.where(convex, end[:, 1], np.where(r1 < 0, np.fmin(end[:, 1], t_stat), end[:, 1]))
         lo_f = np.where(np.isfinite(lo), lo, 0.0)
         hi_f = np.where(np.isfinite(hi), hi, 0.0)
-        q_lo = r0 + r1 * lo_f + r2 * np.exp(-lo_f / tau)
-        q_hi = r0 + r1 * hi_f + r2 * np.exp(-hi_f / tau)
+        q_lo = r0 + r1 * lo_f + r2 * pm.exp(-lo_f / tau)
+        q_hi = r0 + r1 * hi_f + r2 * pm.exp(-hi_f / tau)
     cand = np.nonzero(np.isfinite(lo) & (lo < hi) & (q_lo < 0) & (q_hi > 0))[0]
     if cand.size:
         a, b, c = r0[cand], r1[cand], r2[cand]
 
         def q_ramp(tt):
-            e = np.exp(-tt / tau)
+            e = pm.exp(-tt / tau)
             return a + b * tt + c * e, b - c / tau * e
 
         times[cand, 1] = solve_bracketed(q_ramp, lo_f[cand], hi_f[cand], q_lo[cand])
@@ -234,9 +236,9 @@ def piston_departures(seg: Segments, const: ClutchConstants = CLUTCH):
         has = np.isfinite(times[:, j])
         if has.any():
             tt = times[has, j]
-            e1 = np.exp(tt / const.tau_x)
+            e1 = pm.exp(tt / const.tau_x)
             z_at[has, j] = (seg.za[has, j] + seg.zb[has, j] * tt) * e1 + seg.zc[has, j] * (
-                e1 * np.exp(-tt / tau)) + seg.zd[has, j]
+                e1 * pm.exp(-tt / tau)) + seg.zd[has, j]
     return times, z_at
 
 

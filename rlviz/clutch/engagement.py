@@ -15,6 +15,8 @@ import functools
 
 import numpy as np
 
+from rlviz import portable_math as pm  # exp and log with the same bits on every CPU
+
 from rlviz._validation import check_flag, check_positive
 from rlviz.clutch.closed_form import (
     Segments,
@@ -65,8 +67,8 @@ def _grid(horizon: float, step: float, tau_x: float, tau_p: float):
     fine = np.linspace(0.0, settle, int(round(settle / step)) + 1)
     coarse = np.linspace(settle, horizon, max(int(round((horizon - settle) / 0.1)), 1) + 1)[1:]
     t = np.concatenate([fine, coarse]) if horizon > settle else fine
-    e1 = np.exp(t / tau_x)
-    ek = np.exp((1.0 / tau_x - 1.0 / tau_p) * t)
+    e1 = pm.exp(t / tau_x)
+    ek = pm.exp((1.0 / tau_x - 1.0 / tau_p) * t)
     te1 = t * e1
     for arr in (t, e1, ek, te1):
         arr.setflags(write=False)
@@ -253,14 +255,14 @@ def _traces(full: np.ndarray, t_e: np.ndarray, trace_dt: float, const: ClutchCon
     n = full.shape[0]
     n_steps = int(round(const.horizon / trace_dt))
     t_grid = np.linspace(0.0, const.horizon, n_steps + 1)
-    e1 = np.exp(t_grid / const.tau_x)
-    z = z_on_grid(seg, np.arange(n), t_grid, e1, t_grid * e1, e1 * np.exp(-t_grid / const.tau_p))
+    e1 = pm.exp(t_grid / const.tau_x)
+    z = z_on_grid(seg, np.arange(n), t_grid, e1, t_grid * e1, e1 * pm.exp(-t_grid / const.tau_p))
     dep_t, dep_z = piston_departures(seg, const)
     dep_index = np.searchsorted(t_grid, dep_t.ravel()).reshape(dep_t.shape)
     z_min = running_min(z, None, dep_index, dep_z, 0)
     flat = segment_index(seg, t_grid[None, :]) + 3 * np.arange(n)[:, None]
     p = seg.pi0.take(flat) + seg.pi1.take(flat) * t_grid
-    p += seg.pi2.take(flat) * np.exp(-t_grid / const.tau_p)
+    p += seg.pi2.take(flat) * pm.exp(-t_grid / const.tau_p)
     q = (const.area * p - const.preload) / const.damping
     x = np.clip((z - z_min) / e1, 0.0, const.stroke)
     vel = np.where(x > 0, q - x / const.tau_x, np.maximum(q, 0.0))

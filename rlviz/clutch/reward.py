@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz import portable_math as pm
+
 from rlviz._validation import (
     as_numeric_array,
     as_real_array,
@@ -112,5 +114,5 @@ def engagement_return(t_e, v, *, gamma: float, c: float = 1e-3) -> np.ndarray:
     v_used = np.where(engaged, v_arr, 0.0)
     r = engagement_reward(v_used, c=c)
     with np.errstate(under="ignore"):
-        discount = np.power(gamma, np.where(engaged, t_arr, 0.0))
+        discount = pm.power(gamma, np.where(engaged, t_arr, 0.0))   # the same bits on every CPU
     return np.where(engaged, discount * r, 0.0)

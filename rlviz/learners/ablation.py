@@ -40,6 +40,7 @@ from rlviz._validation import (as_count, as_real_array, check_positive, check_pr
                                check_sigma_bounds)
 from rlviz.clutch import engagement_return, simulate_engagements
 from rlviz.learners.base import Learner
+from rlviz.provenance import with_provenance
 from rlviz.learners.gaussian_pg import normal_pdf
 
 __all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "AblationRow", "IngredientPG", "ablation_summary",
@@ -386,9 +387,9 @@ def save_ablation(path, *, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0
     rows = ABLATION_ROWS + DEVIATION_ROWS[1:]
     table = ablation_table(rows, n_runs=n_runs, n_epochs=n_epochs, seed=seed, gamma=gamma)
     labels = list(table)
-    np.savez_compressed(path, labels=np.array(labels),
-                        returns=np.stack([block_means(table[k]) for k in labels]),
-                        block=BLOCK, n_ablation=len(ABLATION_ROWS), seed=seed, gamma=gamma)
+    np.savez_compressed(path, **with_provenance(dict(
+        labels=np.array(labels), returns=np.stack([block_means(table[k]) for k in labels]),
+        block=BLOCK, n_ablation=len(ABLATION_ROWS), seed=seed, gamma=gamma)))
 
 
 #: The stored table keeps each run's mean return over blocks of this many epochs.

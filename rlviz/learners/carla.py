@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz import portable_math as pm  # exp and log with the same bits on every CPU
+
 from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, MIN_SIGMA, as_bounded_array, as_count, as_real_array,
                                check_at_most, check_positive)
 from rlviz.learners.base import Learner
@@ -196,7 +198,7 @@ def _check_density(density, grid):
 
 def _update(density, grid, action, beta, alpha, lambda_):
     # carla_update without the checks, for the learner's inner loop.
-    bell = np.exp(-0.5 * ((grid - action[..., None]) / lambda_) ** 2)
+    bell = pm.exp(-0.5 * ((grid - action[..., None]) / lambda_) ** 2)
     return _normalise(density + alpha * beta[..., None] * bell, grid[1] - grid[0])
 
 
@@ -380,7 +382,7 @@ class CARLA(Learner):
         reinforced = self.beta > 0
         densities = self.densities.copy()
         if reinforced.any():
-            bell = np.exp(-0.5 * ((self.grid - params[reinforced][..., None]) / self.lambda_) ** 2)
+            bell = pm.exp(-0.5 * ((self.grid - params[reinforced][..., None]) / self.lambda_) ** 2)
             densities[reinforced] += self.alpha * self.beta[reinforced, None, None] * bell
         self.densities = _normalise(densities, self.grid[1] - self.grid[0])
 

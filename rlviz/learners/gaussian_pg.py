@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz import portable_math as pm  # exp and log with the same bits on every CPU
+
 from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_sigma_array,
                                check_flag, check_positive, check_rate, check_same_shape,
                                check_sigma_bounds)
@@ -63,7 +65,7 @@ def gaussian_log_likelihood_gradient(action, mean, sigma):
     mean = as_bounded_array(mean, "mean", MAX_PARAMETER)
     sigma = as_sigma_array(sigma, "sigma")
     deviation = action - mean
-    return deviation / sigma**2, (deviation**2 - sigma**2) / sigma**3
+    return deviation / sigma**2, (deviation**2 - sigma**2) / (sigma**2 * sigma)
 
 
 def gaussian_pg_step(mean, sigma, action, returns, baseline, *, alpha=0.4, alpha_sigma=0.1,
@@ -275,4 +277,4 @@ class GaussianPG(Learner):
 
 
 def normal_pdf(x, mean, sigma):
-    return np.exp(-0.5 * ((x - mean) / sigma) ** 2) / (sigma * _SQRT_2PI)
+    return pm.exp(-0.5 * ((x - mean) / sigma) ** 2) / (sigma * _SQRT_2PI)

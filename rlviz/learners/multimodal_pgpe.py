@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz import portable_math as pm  # exp and log with the same bits on every CPU
+
 from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_count, as_sigma_array,
                                check_positive, check_rate, check_same_shape,
                                check_sigma_bounds)
@@ -31,11 +33,11 @@ __all__ = ["MAX_MODES", "MultimodalPGPE", "mixture_responsibilities", "mixture_p
 #: The most modes per parameter a :class:`MultimodalPGPE` holds (the paper uses 2 to 4).
 MAX_MODES = 1000
 
-_LOG_SQRT_2PI = 0.5 * np.log(2.0 * np.pi)
+_LOG_SQRT_2PI = 0.5 * float(pm.log(2.0 * np.pi))
 
 
 def _softmax(logits):
-    shifted = np.exp(logits - logits.max(axis=-1, keepdims=True))
+    shifted = pm.exp(logits - logits.max(axis=-1, keepdims=True))
     return shifted / shifted.sum(axis=-1, keepdims=True)
 
 
@@ -82,9 +84,9 @@ def mixture_responsibilities(theta, weights, means, sigmas):
 def _responsibilities(theta, weights, means, sigmas):
     # mixture_responsibilities without the checks, for the learner's inner loop.
     with np.errstate(divide="ignore"):
-        log_w = np.log(weights)
+        log_w = pm.log(weights)
     z = (theta[..., None] - means) / sigmas
-    log_joint = log_w - 0.5 * z**2 - np.log(sigmas) - _LOG_SQRT_2PI
+    log_joint = log_w - 0.5 * z**2 - pm.log(sigmas) - _LOG_SQRT_2PI
     return _softmax(log_joint)
 
 
@@ -196,7 +198,7 @@ def _mixture_pgpe_step(logits, means, sigmas, theta_plus, theta_minus, r_t, r_s,
         gamma = _responsibilities(theta, weights, means, sigmas)
         deviation = theta[..., None] - means
         return (gamma * deviation / sigmas**2,
-                gamma * (deviation**2 - sigmas**2) / sigmas**3,
+                gamma * (deviation**2 - sigmas**2) / (sigmas**2 * sigmas),
                 gamma - weights)
 
     plus, minus = score(theta_plus), score(theta_minus)
@@ -324,7 +326,7 @@ class MultimodalPGPE(SymmetricPairs, Learner):
         """The mixture's density on ``grid``, ``(n_runs, n_params, len(grid))``."""
         grid = self._check_grid(grid)
         z = (grid - self.means[..., None]) / self.sigmas[..., None]
-        components = np.exp(-0.5 * z**2 - _LOG_SQRT_2PI) / self.sigmas[..., None]
+        components = pm.exp(-0.5 * z**2 - _LOG_SQRT_2PI) / self.sigmas[..., None]
         return (self.weights[..., None] * components).sum(axis=-2)
 
     @property

@@ -47,6 +47,7 @@ import numpy as np
 from rlviz.clutch import RewardLandscape, clutch_signal, engagement_return, reward_landscape, simulate_engagements
 from rlviz.plots.reproduction import (draw_tradeoff, learner_colour, plot_boxplots, plot_final_parameters,
                                       plot_four_params, plot_return_comparison)
+from rlviz.provenance import with_provenance
 from rlviz.reproduction import io as rio
 from rlviz.reproduction.analysis import final_medians, summarise_learning, summary_table
 from rlviz.reproduction.four_params import extra_parameter_gain
@@ -226,7 +227,7 @@ def write_comparison(out, settings, histories: dict, *, log: Callable[[str], Non
 
     summary = summary_arrays(histories, rows, target=target, gamma=gamma, n_runs=settings.n_runs, n_epochs=n_epochs,
                              seed=settings.seed, bin_size=bin_size)
-    written.append(rio.save_arrays(out / "summary.npz", summary))
+    written.append(rio.save_arrays(out / "summary.npz", with_provenance(summary)))
     log("summary.npz")
     return written
 
@@ -266,7 +267,7 @@ def write_sweep(out, settings, label: str, histories_by_gamma: dict, *, log: Cal
     written.append(rio.write_text(out / "gamma_sweep.md", "\n".join(lines) + "\n"))
     arrays = dict(curve.as_arrays(), learner=np.asarray(label), n_runs=np.asarray(settings.n_runs),
                   n_epochs=np.asarray(settings.n_epochs), seed=np.asarray(settings.seed))
-    written.append(rio.save_arrays(out / "gamma_sweep.npz", arrays))
+    written.append(rio.save_arrays(out / "gamma_sweep.npz", with_provenance(arrays)))
     log("gamma_sweep.md, gamma_sweep.npz")
     return written
 

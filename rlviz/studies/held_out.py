@@ -26,6 +26,7 @@ from rlviz._validation import as_finite_array, check_positive_int, check_probabi
 from rlviz.learners.ablation import clutch_returns
 from rlviz.learners.carla import CARLA
 from rlviz.learners.pgpe import PGPE
+from rlviz.provenance import with_provenance
 
 __all__ = ["CANDIDATES", "HELD_OUT_SEEDS", "TUNING_SEED", "final_returns", "load_held_out",
            "save_held_out"]
@@ -90,7 +91,7 @@ def save_held_out(path, *, n_runs: int = 25, n_epochs: int = 2000) -> None:
         arrays[name + "__chosen"] = np.array(chosen)
         arrays[name + "__finals"] = final_returns(cls, parameter, values, seeds,
                                                   n_runs=n_runs, n_epochs=n_epochs)
-    np.savez_compressed(path, seeds=np.array(seeds), **arrays)
+    np.savez_compressed(path, **with_provenance(dict(seeds=np.array(seeds), **arrays)))
 
 
 def load_held_out(path) -> dict:

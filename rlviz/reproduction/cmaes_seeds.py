@@ -1,0 +1,210 @@
+"""CMA-ES against PGPE over several seeds: a comparison of the methods, not of one draw.
+
+Lesson 11's table compares the learners on one root seed (25 runs).  For PGPE that
+is enough: its 25-run mean return moves by about 0.01 from one seed to another.
+CMA-ES is different in two ways.  Its runs end in two groups, those that keep an
+engaging mean (R of about 0.64, above any PGPE run) and those that fall off the
+landscape's cliff (R = 0); and which runs fall is chaotic: CMA-ES computes through
+``cma`` and numpy's linear algebra, whose OpenBLAS kernel depends on the CPU, so
+the same seed on another CPU is another draw of its 25 runs (the learners and the
+simulator give the same bits everywhere, :mod:`rlviz.portable_math`).  The mean
+over 25 runs of such a two-group quantity has a standard error of about 0.04, so
+one draw cannot say which of CMA-ES and PGPE has the higher expected return J (the
+clutch paper's objective).
+
+:func:`cmaes_comparison` runs both on several root seeds; :func:`lead_interval`
+gives CMA-ES's lead (mean over runs of each run's mean return over its last epochs,
+CMA-ES minus PGPE) with a bootstrap interval over runs, and
+:func:`smallest_detectable_lead` the lead such a comparison detects with 80 %
+power.  The stored study is ``lessons/data/cmaes_seeds.npz``, regenerated with::
+
+    python -m rlviz.reproduction.cmaes_seeds lessons/data/cmaes_seeds.npz
+
+(16 seeds x 25 runs x 2000 epochs of each learner, about 4 minutes on one core).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+from statistics import NormalDist
+
+import numpy as np
+
+from rlviz._validation import as_count, check_probability
+from rlviz.clutch import engagement_return, simulate_engagements
+from rlviz.learners import clutch_objective, run_experiment
+from rlviz.provenance import with_provenance
+from rlviz.reproduction.cmaes import run_cmaes
+
+__all__ = ["SEEDS", "CMAESComparison", "cmaes_comparison", "lead_interval", "load_comparison",
+           "save_comparison", "smallest_detectable_lead"]
+
+_PER_RUN = ("cmaes_mean", "pgpe_mean", "cmaes_engaged", "pgpe_engaged", "cmaes_final_signal")
+
+#: The root seeds of the stored study: the table's seed 0 and fifteen more (400 runs of each learner).
+SEEDS = tuple(range(16))
+
+
+@dataclasses.dataclass(frozen=True)
+class CMAESComparison:
+    """Per-run results of CMA-ES and PGPE on several root seeds.
+
+    Every array is ``(n_seeds, n_runs)``; row ``i`` is root seed ``seeds[i]``.
+
+    Attributes
+    ----------
+    seeds : tuple of int
+    gamma : float
+    n_epochs, last : int
+        Each run's length, and the final epochs its statistics cover.
+    cmaes_mean, pgpe_mean : ndarray
+        Each run's mean return over its last ``last`` epochs (failed engagements count R = 0).
+    cmaes_engaged, pgpe_engaged : ndarray
+        The share of those epochs whose clutch engaged.
+    cmaes_final_signal : ndarray
+        The return of each CMA-ES run's final search mean, as a signal (0: it never engages).
+    """
+
+    seeds: tuple
+    gamma: float
+    n_epochs: int
+    last: int
+    cmaes_mean: np.ndarray
+    pgpe_mean: np.ndarray
+    cmaes_engaged: np.ndarray
+    pgpe_engaged: np.ndarray
+    cmaes_final_signal: np.ndarray
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.cmaes_mean.shape[1])
+
+    def first_seeds(self, n_seeds: int) -> "CMAESComparison":
+        """The same study cut to its first ``n_seeds`` root seeds (1: the table's own seed)."""
+        n_seeds = as_count(n_seeds, "n_seeds")
+        if n_seeds > len(self.seeds):
+            raise ValueError(f"n_seeds must be at most {len(self.seeds)}, the study's seeds; got {n_seeds}")
+        return dataclasses.replace(self, seeds=self.seeds[:n_seeds],
+                                   **{name: getattr(self, name)[:n_seeds] for name in _PER_RUN})
+
+    def as_arrays(self) -> dict[str, np.ndarray]:
+        return {"seeds": np.asarray(self.seeds), "gamma": np.asarray(self.gamma),
+                "n_epochs": np.asarray(self.n_epochs), "last": np.asarray(self.last),
+                **{name: getattr(self, name) for name in _PER_RUN}}
+
+
+def cmaes_comparison(*, seeds=SEEDS, n_runs: int = 25, n_epochs: int = 2000, gamma: float = 0.5,
+                     last: int = 100) -> CMAESComparison:
+    """Run CMA-ES and PGPE (the reproduction's settings) on each root seed of ``seeds``.
+
+    Run ``j`` of seed ``s`` is the reproduction's run ``j`` when ``s`` is its seed, so
+    ``seeds[0] = 0`` repeats lesson 11's table (on the CPU that computes it).
+
+    Examples
+    --------
+    >>> small = cmaes_comparison(seeds=(0,), n_runs=2, n_epochs=60, last=10)
+    >>> small.cmaes_mean.shape, bool(((small.pgpe_mean >= 0) & (small.pgpe_mean <= 1)).all())
+    ((1, 2), True)
+    """
+    seeds = tuple(as_count(s, "seeds", minimum=0) for s in seeds)
+    if not seeds:
+        raise ValueError("seeds must hold at least one root seed")
+    n_runs, n_epochs = as_count(n_runs, "n_runs"), as_count(n_epochs, "n_epochs")
+    last = as_count(last, "last")
+    if last > n_epochs:
+        raise ValueError(f"last must be at most n_epochs = {n_epochs}; got {last}")
+    gamma = check_probability(gamma, "gamma")
+    rows = {name: [] for name in _PER_RUN}
+    for seed in seeds:
+        cmaes = run_cmaes(clutch_objective(gamma=gamma), n_params=2, n_runs=n_runs, n_epochs=n_epochs, seed=seed)
+        pgpe = run_experiment("pgpe", gamma=gamma, n_runs=n_runs, n_epochs=n_epochs, seed=seed, snapshot_epochs=[0])
+        for name, history in (("cmaes", cmaes), ("pgpe", pgpe)):
+            rows[f"{name}_mean"].append(np.asarray(history.returns)[-last:].mean(axis=0))
+            rows[f"{name}_engaged"].append(np.isfinite(np.asarray(history["engagement_time"])[-last:]).mean(axis=0))
+        t_e, v = simulate_engagements(cmaes.final_center)
+        rows["cmaes_final_signal"].append(engagement_return(t_e, v, gamma=gamma))
+    return CMAESComparison(seeds=seeds, gamma=gamma, n_epochs=n_epochs, last=last,
+                           **{name: np.stack(values) for name, values in rows.items()})
+
+
+def lead_interval(comparison: CMAESComparison, *, level: float = 0.95, n_boot: int = 4000,
+                  seed: int = 0) -> tuple[float, float, float, float]:
+    """CMA-ES's lead over PGPE by the mean return, with a bootstrap interval over runs.
+
+    The lead is :math:`\\bar R_{\\text{CMA-ES}} - \\bar R_{\\text{PGPE}}`, the mean over every
+    run of every seed of each run's final mean return (the estimate of the difference of
+    the paper's J).  Runs are resampled with replacement within each seed, for each learner
+    independently (percentile interval, ``np.random.default_rng(seed)``).
+
+    Returns
+    -------
+    lead, low, high, standard_error : float
+        The lead, the ``level`` interval, and the bootstrap standard error.
+
+    Examples
+    --------
+    >>> same = CMAESComparison((0,), 0.5, 10, 5, *(np.full((1, 4), 0.5),) * 2, *(np.ones((1, 4)),) * 3)
+    >>> lead_interval(same, n_boot=10)
+    (0.0, 0.0, 0.0, 0.0)
+    """
+    level = check_probability(level, "level")
+    n_boot = as_count(n_boot, "n_boot", minimum=10)
+    rng = np.random.default_rng(seed)
+
+    def resampled_means(x):
+        n_seeds, n_runs = x.shape
+        picks = rng.integers(0, n_runs, (n_boot, n_seeds, n_runs))
+        return np.take_along_axis(np.broadcast_to(x, (n_boot, n_seeds, n_runs)), picks, axis=2).mean(axis=(1, 2))
+
+    a, b = comparison.cmaes_mean, comparison.pgpe_mean
+    boot = resampled_means(a) - resampled_means(b)
+    tail = 50.0 * (1.0 - level)
+    low, high = np.percentile(boot, [tail, 100.0 - tail])
+    return float(a.mean() - b.mean()), float(low), float(high), float(boot.std(ddof=1))
+
+
+def smallest_detectable_lead(standard_error: float, *, level: float = 0.95, power: float = 0.8) -> float:
+    """The lead a two-sided test at ``level`` detects with probability ``power``.
+
+    :math:`(z_{(1+\\text{level})/2} + z_{\\text{power}})\\,\\text{SE}`, about 2.8 SE for
+    95 % and 80 %.
+
+    Examples
+    --------
+    >>> round(smallest_detectable_lead(0.01), 4)
+    0.028
+    """
+    z = NormalDist()
+    return float((z.inv_cdf(0.5 + 0.5 * check_probability(level, "level"))
+                  + z.inv_cdf(check_probability(power, "power"))) * float(standard_error))
+
+
+def save_comparison(path, comparison: CMAESComparison) -> None:
+    """Store ``comparison`` (with the machine that computed it, :mod:`rlviz.provenance`) in ``path``."""
+    np.savez_compressed(path, **with_provenance(comparison.as_arrays()))
+
+
+def load_comparison(path) -> CMAESComparison:
+    """Read :func:`save_comparison`'s file."""
+    with np.load(path, allow_pickle=False) as data:
+        return CMAESComparison(
+            seeds=tuple(int(s) for s in data["seeds"]), gamma=float(data["gamma"]), n_epochs=int(data["n_epochs"]),
+            last=int(data["last"]), **{name: data[name] for name in _PER_RUN})
+
+
+def _main(argv=None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m rlviz.reproduction.cmaes_seeds",
+                                     description="CMA-ES against PGPE on several root seeds (lesson 11).")
+    parser.add_argument("path", help="the .npz file to write (lessons/data/cmaes_seeds.npz)")
+    args = parser.parse_args(argv)
+    comparison = cmaes_comparison()
+    save_comparison(args.path, comparison)
+    lead, low, high, se = lead_interval(comparison)
+    print(f"CMA-ES - PGPE by the mean return over {comparison.cmaes_mean.size} runs: {lead:+.3f} "
+          f"(95 % interval {low:+.3f} to {high:+.3f}; detectable lead {smallest_detectable_lead(se):.3f})")
+
+
+if __name__ == "__main__":
+    _main()
