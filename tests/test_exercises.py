@@ -164,7 +164,7 @@ def test_grading_survives_a_cell_that_raises(tmp_path):
             cell.source = cell.source.replace("my_advantages = ...", "my_advantages = values[states + 10]")
     nbformat.write(notebook, tmp_path / "student.ipynb")
     assert grade(tmp_path / "student.ipynb") == [("06.1", "error", "the cell raised before checking: "
-                                                  "IndexError: index 10 is out of bounds for axis 0 with size 6")]
+                                                  "IndexError: index 11 is out of bounds for axis 0 with size 6")]
 
 
 def test_cli_lists_every_exercise_with_its_mistakes(capsys):

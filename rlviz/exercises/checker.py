@@ -10,14 +10,23 @@ each a function that computes what that mistake gives on the same data.
 - within tolerance of the reference: "correct", with the value;
 - equal to a known mistake (the whole answer, or each of its wrong entries):
   that mistake, named, with what to fix;
-- anything else: which entries are right, and the next hint (never the answer).
+- the reference written with too few significant figures: "give more digits";
+- anything else: which entries are right, and the hints (never the answer).
+
+The verdict depends on the answer alone: the same answer gets the same words
+whenever and however often it is judged.  The tolerance is relative to each
+entry: to its value, or, for an update exercise (an :class:`Exercise` with a
+``start``), to the entry's own change from its starting value, so that a small
+step is judged as closely as a large one.
 
 :func:`check` prints the verdict (the lesson cells call it); :func:`show_solution`
-prints the worked solution, from ``lessons/solutions/``, only when asked.
+prints the worked solution, from the package's ``lessons/solutions/``, only when
+asked (and says that it is withheld in a copy written by ``--handout``).
 """
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import dataclasses
 import re
@@ -27,11 +36,18 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Exercise", "Mistake", "Verdict", "judge", "check", "show_solution", "solution_source",
-           "register", "EXERCISES", "recording"]
+__all__ = ["Exercise", "Mistake", "Verdict", "judge", "check", "show_solution", "solution_source", "handed_out",
+           "register", "EXERCISES", "recording", "HANDOUT_MARKER", "SOLUTIONS", "TOO_FEW_DIGITS"]
 
-#: Tolerance of a numeric answer: a hand computation with four significant figures passes.
-RTOL, ATOL = 1e-3, 5e-4
+#: Tolerance of a numeric answer: a hand computation with four significant figures passes (RTOL, relative to
+#: the entry, or to its change from the start in an update exercise); ATOL only absorbs rounding noise around 0.
+RTOL, ATOL = 1e-3, 1e-9
+#: The most entries an answer may hold before it is read (a larger one is malformed, never converted).
+MAX_ENTRIES = 100_000
+#: The mistake name given to an answer that is the reference written with too few significant figures.
+TOO_FEW_DIGITS = "too_few_digits"
+#: The file that ``python -m rlviz exercises --handout`` writes beside the lessons: the solutions are withheld there.
+HANDOUT_MARKER = "SOLUTIONS-WITHHELD.txt"
 
 NOT_ATTEMPTED = "not attempted"
 CORRECT = "correct"
@@ -86,6 +102,10 @@ class Exercise:
         the tests check that the cell and this agree.
     entries : tuple of str, optional
         Names of the answer's entries (flattened), for feedback entry by entry.
+    start : callable () -> array, optional
+        For an update exercise (a new value from an old one): the starting value
+        of each entry (NaN where an entry has none).  Each entry is then judged
+        relative to its own change from the start, not to its size.
     """
 
     id: str
@@ -97,6 +117,7 @@ class Exercise:
     hints: tuple
     given: dict = dataclasses.field(default_factory=dict)
     entries: tuple | None = None
+    start: Callable[[], object] | None = None
 
     @property
     def lesson(self) -> str:
@@ -126,7 +147,6 @@ class Verdict:
 
 #: Every exercise, by id, in lesson order (filled by :func:`register`).
 EXERCISES: dict[str, Exercise] = {}
-_unknown_attempts: dict[str, int] = {}
 _recorders: list[list] = []
 
 
@@ -149,11 +169,22 @@ def _exercise(exercise_id) -> Exercise:
 
 
 def _contains_ellipsis(answer) -> bool:
-    if answer is Ellipsis:
-        return True
-    if isinstance(answer, (tuple, list)):
-        return any(_contains_ellipsis(a) for a in answer)
+    # Iterative, each container once: a self-referential list or a deep nesting is read, never recursed into.
+    stack, seen, visited = [answer], set(), 0
+    while stack and visited <= MAX_ENTRIES:
+        item = stack.pop()
+        visited += 1
+        if item is Ellipsis:
+            return True
+        if isinstance(item, (tuple, list)) and id(item) not in seen:
+            seen.add(id(item))
+            stack.extend(item)
     return False
+
+
+def _all_ellipsis(answer) -> bool:
+    return answer is Ellipsis or (isinstance(answer, (tuple, list)) and len(answer) > 0
+                                  and all(part is Ellipsis for part in answer))
 
 
 def _shape_text(shape: tuple) -> str:
@@ -172,10 +203,14 @@ def _as_answer(answer, shape: tuple) -> tuple[np.ndarray | None, str]:
         return None, "a bool"
     if isinstance(answer, (dict, set)):
         return None, f"a {type(answer).__name__}"
+    if isinstance(answer, (tuple, list)) and _too_many_entries(answer):
+        return None, f"a {type(answer).__name__} of more than {MAX_ENTRIES} entries (or one that holds itself)"
     try:
         with _warnings_as_errors():
             array = np.asarray(answer, dtype=float)
-    except (TypeError, ValueError, Warning):  # Warning: e.g. complex numbers
+    except OverflowError:  # an int beyond float's range, e.g. 10**400
+        return None, "a number too large for a float"
+    except Exception:  # noqa: BLE001 - TypeError, ValueError, Warning (complex), RecursionError, a broken __array__
         return None, f"a {type(answer).__name__} that cannot be read as real numbers (ragged, complex or not numeric)"
     if array.shape != tuple(shape):
         if array.size == int(np.prod(shape)) and array.size == 1:
@@ -187,6 +222,21 @@ def _as_answer(answer, shape: tuple) -> tuple[np.ndarray | None, str]:
     return array, ""
 
 
+def _too_many_entries(answer) -> bool:
+    stack, seen, count = [answer], set(), 0
+    while stack:
+        item = stack.pop()
+        count += 1
+        if count > MAX_ENTRIES:
+            return True
+        if isinstance(item, (tuple, list)):
+            if id(item) in seen:
+                return True
+            seen.add(id(item))
+            stack.extend(item)
+    return False
+
+
 @contextlib.contextmanager
 def _warnings_as_errors():
     with warnings.catch_warnings():
@@ -194,8 +244,30 @@ def _warnings_as_errors():
         yield
 
 
-def _close(a, b) -> np.ndarray:
-    return np.isclose(a, b, rtol=RTOL, atol=ATOL)
+def _tolerance(exercise: Exercise, reference: np.ndarray) -> np.ndarray:
+    """How far each entry may be from the reference: RTOL of the entry, or of its change from the start."""
+    size = np.abs(reference)
+    if exercise.start is not None:
+        start = np.asarray(exercise.start(), dtype=float).reshape(reference.shape)
+        size = np.where(np.isnan(start), size, np.abs(reference - start))
+    return RTOL * size + ATOL
+
+
+def _close(a, b, tolerance) -> np.ndarray:
+    return np.abs(np.asarray(a) - np.asarray(b)) <= tolerance
+
+
+def _too_few_digits(value: float, reference: float) -> bool:
+    """``value`` is ``reference`` rounded (or cut) to 2, 3 or 4 significant figures."""
+    if value == 0.0 or reference == 0.0 or np.sign(value) != np.sign(reference):
+        return False
+    exponent = np.floor(np.log10(abs(reference)))
+    for figures in (2, 3, 4):
+        unit = 10.0 ** (exponent - figures + 1)  # one unit in the last figure
+        steps = value / unit
+        if abs(steps - np.round(steps)) < 1e-6 and abs(value - reference) < unit * (1 + 1e-9):
+            return True
+    return False
 
 
 def _format(value: np.ndarray) -> str:
@@ -211,10 +283,9 @@ def _entry_names(exercise: Exercise) -> list[str]:
     return [f"entry {i}" for i in range(size)]
 
 
-def _next_hint(exercise: Exercise) -> str:
-    k = _unknown_attempts.get(exercise.id, 0) + 1
-    _unknown_attempts[exercise.id] = k
-    return exercise.hints[min(k, len(exercise.hints) - 1)]
+def _hints_after_a_wrong_answer(exercise: Exercise) -> str:
+    # All the hints after the first, in their order: the same words for the same answer, whenever it is judged.
+    return " ".join(exercise.hints[1:] or exercise.hints[:1])
 
 
 def judge(exercise_id: str, answer) -> Verdict:
@@ -230,7 +301,7 @@ def judge(exercise_id: str, answer) -> Verdict:
     exercise = _exercise(exercise_id)
     eid = exercise.id
     if _contains_ellipsis(answer):
-        if answer is Ellipsis or all(part is Ellipsis for part in answer):
+        if _all_ellipsis(answer):
             text = f"Exercise {eid} is not attempted yet. First hint: {exercise.hints[0]}"
         else:
             text = (f"Exercise {eid} is not attempted yet: part of the answer is still `...`. "
@@ -242,47 +313,70 @@ def judge(exercise_id: str, answer) -> Verdict:
                        f"Exercise {eid}: expected {_shape_text(exercise.shape)}: {exercise.answer}; "
                        f"got {problem}.")
     reference = np.asarray(exercise.reference(), dtype=float).reshape(exercise.shape)
-    right = _close(array, reference)
+    tolerance = _tolerance(exercise, reference)
+    right = _close(array, reference, tolerance)
     if right.all():
         return Verdict(eid, CORRECT, f"Exercise {eid}: correct. {exercise.answer} = {_format(array)}.")
-    candidates = [(m, np.asarray(m.compute(), dtype=float).reshape(exercise.shape)) for m in exercise.mistakes]
-    for mistake, value in candidates:
-        if _close(array, value).all():
+    # Each mistake's value with its own tolerance (relative to that value, as the reference's is to it).
+    candidates = []
+    for mistake in exercise.mistakes:
+        value = np.asarray(mistake.compute(), dtype=float).reshape(exercise.shape)
+        candidates.append((mistake, value, _tolerance(exercise, value)))
+    for mistake, value, near in candidates:
+        if _close(array, value, near).all():
             return Verdict(eid, MISTAKE, f"Exercise {eid}: not yet. It looks like you {mistake.title}. "
                                          f"{mistake.feedback}", (mistake.name,))
     # Entry by entry: every wrong entry explained by some mistake (a mix of two, or one mistake
-    # made on some entries only).
+    # made on some entries only), or by too few significant figures.
     names = _entry_names(exercise)
-    flat, flat_right = array.ravel(), right.ravel()
+    flat, flat_right, flat_reference = array.ravel(), right.ravel(), reference.ravel()
+    flat_tolerance = tolerance.ravel()
     explained: dict[str, list[str]] = {}
     for i in np.flatnonzero(~flat_right):
-        for mistake, value in candidates:
+        for mistake, value, near in candidates:
             v = value.ravel()[i]
-            if not _close(v, reference.ravel()[i]) and _close(flat[i], v):
+            if not _close(v, flat_reference[i], flat_tolerance[i]) and _close(flat[i], v, near.ravel()[i]):
                 explained.setdefault(mistake.name, []).append(names[i])
                 break
         else:
-            explained = {}
-            break
+            if not _too_few_digits(float(flat[i]), float(flat_reference[i])):
+                explained = {}
+                break
+            explained.setdefault(TOO_FEW_DIGITS, []).append(names[i])
     ok = [names[i] for i in np.flatnonzero(flat_right)]
     right_part = f" Right so far: {', '.join(ok)}." if ok and flat.size > 1 else ""
     if explained:
         by_name = {m.name: m for m in exercise.mistakes}
-        parts = [f"In {', '.join(where)} it looks like you {by_name[name].title}. {by_name[name].feedback}"
+        parts = [_digits_feedback(where, exercise) if name == TOO_FEW_DIGITS else
+                 f"In {', '.join(where)} it looks like you {by_name[name].title}. {by_name[name].feedback}"
                  for name, where in explained.items()]
         return Verdict(eid, MISTAKE, f"Exercise {eid}: not yet.{right_part} " + " ".join(parts),
                        tuple(explained))
     return Verdict(eid, WRONG, f"Exercise {eid}: not yet, and not a mistake the checker knows.{right_part} "
-                               f"Hint: {_next_hint(exercise)}")
+                               f"Hint: {_hints_after_a_wrong_answer(exercise)}")
+
+
+def _digits_feedback(where: list[str], exercise: Exercise) -> str:
+    what = f"{', '.join(where)} {'is' if len(where) == 1 else 'are'}" if exercise.shape != () else "the answer is"
+    judged = ("each entry's change from its starting value is judged to a part in a thousand"
+              if exercise.start is not None else "each entry is judged to a part in a thousand")
+    return (f"{what[0].upper() + what[1:]} right to the digits given, but given with too few significant "
+            f"figures ({judged}): let Python compute it, or type every digit.")
 
 
 def check(exercise_id: str, answer) -> None:
     """Print the verdict on ``answer`` to exercise ``exercise_id``; never raises on a bad answer.
 
     The lesson's "Check yourself" cells call this.  A blank answer (``...``)
-    prints "not attempted yet" and a first hint.
+    prints "not attempted yet" and a first hint.  Only a wrong ``exercise_id`` raises.
     """
-    verdict = judge(exercise_id, answer)
+    exercise = _exercise(exercise_id)
+    try:
+        verdict = judge(exercise.id, answer)
+    except Exception as error:  # noqa: BLE001 - a bad answer gets a sentence, never a traceback
+        verdict = Verdict(exercise.id, MALFORMED,
+                          f"Exercise {exercise.id}: expected {_shape_text(exercise.shape)}: {exercise.answer}; "
+                          f"the answer could not be read ({type(error).__name__}).")
     for recorder in _recorders:
         recorder.append(verdict)
     print(verdict.message)
@@ -301,40 +395,57 @@ def recording():
 
 # --- worked solutions ---------------------------------------------------------------
 
-def _solution_dirs() -> list[Path]:
-    here = Path(__file__).resolve().parents[2]
-    cwd = Path.cwd()
-    return [cwd / "solutions", cwd / "lessons" / "solutions", here / "lessons" / "solutions"]
+#: The package's worked solutions (the only place they are read from: never the current folder).
+SOLUTIONS = Path(__file__).resolve().parents[2] / "lessons" / "solutions"
+
+
+def _solutions_in(path: Path) -> dict:
+    # The file's ``SOLUTIONS = {...}`` read as a literal: nothing in it runs.
+    for node in ast.parse(path.read_text(), str(path)).body:
+        if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "SOLUTIONS" for t in node.targets):
+            return ast.literal_eval(node.value)
+    return {}
 
 
 def solution_source(exercise_id: str) -> str:
-    """The worked solution's code (from ``lessons/solutions/LL_*.py``), as text.
+    """The worked solution's code (from the package's ``lessons/solutions/LL_*.py``), as text.
 
     Raises
     ------
     FileNotFoundError
-        If no solutions folder is found (e.g. the lessons were copied without it).
+        If the package holds no solution of the exercise (e.g. it was installed without them).
     """
     exercise = _exercise(exercise_id)
-    for folder in _solution_dirs():
-        for path in sorted(folder.glob(f"{exercise.lesson}_*.py")):
-            namespace: dict = {}
-            exec(compile(path.read_text(), str(path), "exec"), namespace)
-            solutions = namespace.get("SOLUTIONS", {})
-            if exercise.id in solutions:
-                return solutions[exercise.id].strip("\n")
-    raise FileNotFoundError(f"no worked solution of exercise {exercise.id} found in "
-                            + ", ".join(str(d) for d in _solution_dirs()))
+    for path in sorted(SOLUTIONS.glob(f"{exercise.lesson}_*.py")):
+        solutions = _solutions_in(path)
+        if exercise.id in solutions:
+            return solutions[exercise.id].strip("\n")
+    raise FileNotFoundError(f"no worked solution of exercise {exercise.id} found in {SOLUTIONS}")
+
+
+def handed_out(folder=None) -> bool:
+    """Whether ``folder`` (default: the current one, where a notebook's kernel starts) or its parent is a hand-out copy."""
+    folder = Path.cwd() if folder is None else Path(folder)
+    return any((place / HANDOUT_MARKER).is_file() for place in (folder, folder.parent))
 
 
 def show_solution(exercise_id: str) -> None:
-    """Print the worked solution of ``exercise_id``; for self-learners, after trying."""
+    """Print the worked solution of ``exercise_id``; for self-learners, after trying.
+
+    In a copy of the lessons written by ``python -m rlviz exercises --handout``
+    it says that the solutions are withheld instead.
+    """
+    exercise = _exercise(exercise_id)
+    if handed_out():
+        print(f"The worked solutions are withheld in this copy of the lessons (exercise {exercise.id}): "
+              f"ask your instructor.")
+        return
     try:
-        text = solution_source(exercise_id)
+        text = solution_source(exercise.id)
     except FileNotFoundError as error:
         print(error)
         return
-    print(f"Worked solution of exercise {exercise_id}:\n\n{text}")
+    print(f"Worked solution of exercise {exercise.id}:\n\n{text}")
 
 
 #: An answer line of a committed exercise cell: ``name = ...`` (optionally with a comment).

@@ -108,15 +108,21 @@ def _gpg_step():
     return np.stack([mu[0], sigma[0]])
 
 
-def _gpg_mistake(*, baseline=True, sign=1.0, raw_score=False, divide_sigma=True):
+def _gpg_mistake(*, baseline=True, sign=1.0, raw_score=False, divide_sigma=True, sigma_step=True, sequential=False):
     p = _GPG
     adv = p["R0"] - (p["b"] if baseline else 0.0)
     dev = sign * (p["a0"] - p["mu"])
     scale_mu = 1.0 / p["sig"] ** 2 if raw_score else 1.0
     scale_sigma = 1.0 / p["sig"] ** 3 if raw_score else (1.0 / p["sig"] if divide_sigma else 1.0)
     mu = p["mu"] + p["alpha"] * adv * dev * scale_mu
-    sigma = p["sig"] + p["alpha_sigma"] * adv * (dev**2 - p["sig"] ** 2) * scale_sigma
+    if sequential:  # sigma's step taken from the new mean
+        dev = sign * (p["a0"] - mu)
+    sigma = p["sig"] + sigma_step * p["alpha_sigma"] * adv * (dev**2 - p["sig"] ** 2) * scale_sigma
     return np.stack([mu, sigma])
+
+
+def _gpg_start():
+    return np.stack([_GPG["mu"], _GPG["sig"]])
 
 
 register(Exercise(
@@ -135,12 +141,18 @@ register(Exercise(
                 "mu + alpha (R_0 - b)(a_0 - mu)."),
         Mistake("sigma_not_divided", "forgot to divide sigma's step by sigma", lambda: _gpg_mistake(divide_sigma=False),
                 "sigma's step is alpha_sigma (R_0 - b) ((a_0 - mu)^2 - sigma^2) / sigma."),
+        Mistake("sigma_unchanged", "left sigma unchanged", lambda: _gpg_mistake(sigma_step=False),
+                "sigma takes a step too: alpha_sigma (R_0 - b) ((a_0 - mu)^2 - sigma^2) / sigma, which is not 0 "
+                "where a_0 is not one sigma from mu."),
+        Mistake("sequential_update", "took sigma's step from the new mean", lambda: _gpg_mistake(sequential=True),
+                "Both steps use the policy that drew a_0: (a_0 - mu)^2 with the old mu, not the updated one."),
     ),
     hints=("mu + alpha (R_0 - b)(a_0 - mu) and sigma + alpha_sigma (R_0 - b)((a_0 - mu)^2 - sigma^2) / sigma, "
            "component by component.",
            "R_0 > b here, so the mean moves towards a_0 in both components.",
            "Is a_0 more or less than one sigma from mu in each component? That decides whether sigma grows."),
     given=dict(_GPG),
+    start=_gpg_start,
 ))
 
 # --- 09: one PGPE update from a symmetric pair ---------------------------------------
@@ -194,6 +206,7 @@ register(Exercise(
            "r^+ > r^-, so the mean moves towards mu + epsilon.",
            "epsilon < sigma and r_S > 0 here: does sigma shrink or grow?"),
     given=dict(_PAIR),
+    start=lambda: [np.nan, np.nan, _PAIR["mu"], _PAIR["sigma"]],
 ))
 
 # --- 10: CARLA's reinforcement and density update -------------------------------------
@@ -327,10 +340,11 @@ def _crossover_gamma():
     return 0.5 * (lo + hi)
 
 
-def _crossover_formula(*, scale=1e-3, invert=False, flip_exponent=False):
+def _crossover_formula(*, scale=1e-3, invert=False, flip_exponent=False, drop_c=False):
     p = _TRADE
-    r_fast = 1e-3 / (p["v_fast_mm"] * scale + 1e-3)
-    r_smooth = 1e-3 / (p["v_smooth_mm"] * scale + 1e-3)
+    c = 0.0 if drop_c else 1e-3
+    r_fast = 1.0 / (p["v_fast_mm"] * scale + c)
+    r_smooth = 1.0 / (p["v_smooth_mm"] * scale + c)
     ratio = r_smooth / r_fast
     exponent = p["t_fast"] - p["t_smooth"]
     g = ratio ** exponent if flip_exponent else ratio ** (1.0 / exponent)
@@ -349,6 +363,10 @@ register(Exercise(
                 "Solve gamma^x = q for gamma: gamma = q^(1/x)."),
         Mistake("velocity_in_mm", "used the velocities in mm/s where r = c / (v + c) takes m/s",
                 lambda: _crossover_formula(scale=1.0), "c = 1e-3 m/s: convert the velocities first."),
+        Mistake("dropped_c", "dropped c from the reward (r = 1 / v in place of c / (v + c))",
+                lambda: _crossover_formula(drop_c=True),
+                "The reward is r = c / (v + c), with c = 1e-3 m/s beside v in the denominator: c sets where the "
+                "reward halves, so it does not cancel from r_smooth / r_fast."),
     ),
     hints=("Take logs of R = gamma^t_e c / (v + c) for both and set them equal: "
            "t_fast ln gamma + ln r_fast = t_smooth ln gamma + ln r_smooth.",

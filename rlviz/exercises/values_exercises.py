@@ -130,8 +130,9 @@ _EPISODE = dict(gamma=0.9, r=np.array([0.0, -0.5, 0.0, 2.0, 1.0]), v=np.array([1
 _N = 3
 
 
-def _n_step(r, v, gamma, n, *, power=None, past_end=False, bootstrap_shift=0):
-    # The n-step target written out, with switches for the usual mistakes.
+def _n_step(r, v, gamma, n, *, power=None, past_end=False, past_end_power=None, bootstrap_shift=0):
+    # The n-step target written out, with switches for the usual mistakes.  past_end bootstraps from the
+    # last state after the episode's end, discounted by gamma^steps (or gamma^past_end_power).
     T = len(r)
     out = np.zeros(T)
     for t in range(T):
@@ -142,7 +143,7 @@ def _n_step(r, v, gamma, n, *, power=None, past_end=False, bootstrap_shift=0):
         if b < T:
             out[t] += gamma**p * v[b]
         elif past_end:
-            out[t] += gamma**steps * v[T - 1]
+            out[t] += gamma ** (steps if past_end_power is None else past_end_power) * v[T - 1]
     return out
 
 
@@ -168,6 +169,10 @@ register(Exercise(
                 "The last reward is discounted by gamma^(n-1); the bootstrap, one step later, by gamma^n."),
         Mistake("bootstrapped_past_end", "bootstrapped past the episode's end", _mistaken_targets(past_end=True),
                 "When t + n >= T the episode has ended: after termination there is nothing to bootstrap from."),
+        Mistake("bootstrap_index_clamped", "clamped the bootstrap's index to the last state (v[min(t + 3, 4)])",
+                _mistaken_targets(past_end=True, past_end_power=_N),
+                "v[4] is the value of the last state the episode visited, not of a state after its end: when "
+                "t + n >= T the episode has ended, and the target is the rewards that exist, with no bootstrap."),
         Mistake("window_off_by_one", "bootstrapped from s_{t+n-1} (the reward window off by one)",
                 _mistaken_targets(bootstrap_shift=-1),
                 "n rewards r_t, ..., r_{t+n-1}, then the value of the state reached after them: s_{t+n}."),
@@ -319,8 +324,9 @@ register(Exercise(
 ))
 
 
-def _gradient(*, baseline_on_score=False, discount_t=True, baseline_discounted=True):
-    g, r, b, scores = _PG["gamma"], _PG["rewards"], _PG["baseline"], _PG["scores"]
+def _gradient(*, baseline_on_score=False, discount_t=True, baseline_discounted=True, baseline=True):
+    g, r, scores = _PG["gamma"], _PG["rewards"], _PG["scores"]
+    b = _PG["baseline"] if baseline else 0.0
     G = _discounted(r, g)
     d = g ** np.arange(len(r)) if discount_t else np.ones(len(r))
     if baseline_on_score:
@@ -343,6 +349,8 @@ register(Exercise(
         Mistake("baseline_not_discounted", "subtracted b after discounting (gamma^t G_t - b)",
                 lambda: _gradient(baseline_discounted=False),
                 "The baseline belongs with the return it is compared to: gamma^t (G_t - b)."),
+        Mistake("no_baseline", "left out the baseline", lambda: _gradient(baseline=False),
+                "This estimate subtracts the constant baseline b = 0.2 from every return: gamma^t (G_t - b)."),
     ),
     hints=("First G_t (as in 05.1), then weights gamma^t (G_t - b), then sum_t weights[t] * scores[t].",
            "The result has one entry per policy parameter: scores.T @ weights.",
@@ -352,8 +360,10 @@ register(Exercise(
 
 # --- 06: step 3 of the five-step algorithm -------------------------------------------
 
-_STEP3 = dict(gamma=0.9, states=np.array([0, 1, 2, 3]), rewards=np.array([0.0, 0.1, 0.0, -1.0]),
-              values=np.array([0.3, 0.35, 0.4, 0.2, 0.0, 0.5]), final_state=5)
+# The states are visited out of the table's order, and the table's entry of state 4 (never visited) is not 0:
+# an answer that reads the table at the time step (values[1:5] - values[:4]) is wrong.
+_STEP3 = dict(gamma=0.9, states=np.array([1, 3, 0, 2]), rewards=np.array([0.0, 0.1, 0.0, -1.0]),
+              values=np.array([0.3, 0.35, 0.4, 0.2, 0.6, 0.5]), final_state=5)
 
 
 def _step3_episode():
@@ -366,13 +376,16 @@ def _step3():
     return critic_advantages([episode], _STEP3["values"], gamma=_STEP3["gamma"])[:, 0]
 
 
-def _step3_mistake(*, past_end=False, gamma=None, sign=1.0, same_state=False):
+def _step3_mistake(*, past_end=False, gamma=None, sign=1.0, same_state=False, time_indexed=False):
     p = _STEP3
     g = p["gamma"] if gamma is None else gamma
     v = p["values"]
     next_v = np.append(v[p["states"][1:]], v[p["final_state"]] if past_end else 0.0)
     if same_state:
         next_v = v[p["states"]]
+    if time_indexed:  # values[t + 1] - values[t]: the time step used as the table's index, the end not handled
+        T = len(p["states"])
+        return p["rewards"] + g * v[1:T + 1] - v[:T]
     return sign * (p["rewards"] + g * next_v - v[p["states"]])
 
 
@@ -391,9 +404,15 @@ register(Exercise(
                 "The advantage is what happened minus what was expected: r_t + gamma V(s_{t+1}) - V(s_t)."),
         Mistake("same_state", "used V(s_t) where V(s_{t+1}) belongs", lambda: _step3_mistake(same_state=True),
                 "The bootstrap is the value of the state the step led to, s_{t+1}."),
+        Mistake("time_indexed", "read the table at the time step (values[t + 1] - values[t])",
+                lambda: _step3_mistake(time_indexed=True),
+                "t counts the steps; the table is indexed by the state visited at step t, s_t = states[t]: "
+                "V(s_t) = values[states[t]]. And after the last step (t = 3) the episode terminated: the value "
+                "after it is 0, whatever the table holds."),
     ),
-    hints=("A_t = r_t + gamma * values[s_{t+1}] - values[s_t], with s_{t+1} = states[t + 1] and V(s_4) = 0.",
+    hints=("A_t = r_t + gamma * V(s_{t+1}) - V(s_t) for the time steps t = 0..3, where V(s_t) = values[states[t]] "
+           "(t is the time step, states[t] the table's index) and the value after the last step is 0 (terminated).",
            "The last step fell: what is the value after a termination?",
-           "A_0 involves values[0] and values[1] only; work it out first."),
+           "A_0 involves values[states[0]] and values[states[1]] only; work it out first."),
     given=dict(_STEP3),
 ))
