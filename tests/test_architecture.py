@@ -34,7 +34,8 @@ LAYERS = (
     ("claims and exercises", ("rlviz.claims", "rlviz.exercises")),
     ("package", ("=rlviz",)),  # rlviz/__init__.py: every public name, for the lessons
     # they run a student's cells with the whole package at hand
-    ("exercise runner", ("rlviz.exercises.notebooks", "rlviz.exercises.cli")),
+    ("exercise runner", ("rlviz.exercises.notebooks", "rlviz.exercises.grading", "rlviz.exercises.grading_child",
+                         "rlviz.exercises.cli")),
     ("plots", ("rlviz.plots",)),
     ("apps and streams", ("rlviz.apps", "rlviz.streams")),
     ("pages", ("rlviz.site", "rlviz.lean_notebooks")),

@@ -13,7 +13,8 @@ import pytest
 import rlviz
 from rlviz.exercises import EXERCISES, check, judge, show_solution, solution_source
 from rlviz.exercises.cli import main as cli_main
-from rlviz.exercises.notebooks import check_lesson, exercise_cells, exercise_ids, fill_solutions, grade, lesson_notebooks
+from rlviz.exercises.grading import grade
+from rlviz.exercises.notebooks import check_lesson, exercise_cells, exercise_ids, fill_solutions, lesson_notebooks
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = lesson_notebooks(ROOT / "lessons")
@@ -152,8 +153,8 @@ def test_grading_a_students_notebook(tmp_path):
     student = tmp_path / "student.ipynb"
     nbformat.write(notebook, student)
     rows = grade(student)
-    assert [(eid, status) for eid, status, _ in rows] == [("03.1", "correct"), ("03.2", "mistake")]
-    assert "swapped lambda and gamma" in rows[1][2]
+    assert [(row.exercise, row.status, row.points) for row in rows] == [("03.1", "correct", 1.0), ("03.2", "mistake", 0.0)]
+    assert "swapped lambda and gamma" in rows[1].message and rows[1].mistakes == ("lambda_gamma_swapped",)
 
 
 def test_grading_survives_a_cell_that_raises(tmp_path):
@@ -162,9 +163,10 @@ def test_grading_survives_a_cell_that_raises(tmp_path):
     for cell in notebook.cells:
         if 'check("06.1"' in cell.source:
             cell.source = cell.source.replace("my_advantages = ...", "my_advantages = values[states + 10]")
-    nbformat.write(notebook, tmp_path / "student.ipynb")
-    assert grade(tmp_path / "student.ipynb") == [("06.1", "error", "the cell raised before checking: "
-                                                  "IndexError: index 11 is out of bounds for axis 0 with size 6")]
+    nbformat.write(notebook, tmp_path / "06_student.ipynb")
+    [row] = grade(tmp_path / "06_student.ipynb")
+    assert (row.exercise, row.status, row.message) == ("06.1", "error", "the cell raised before checking: "
+                                                       "IndexError: index 11 is out of bounds for axis 0 with size 6")
 
 
 def test_cli_lists_every_exercise_with_its_mistakes(capsys):
@@ -176,11 +178,12 @@ def test_cli_lists_every_exercise_with_its_mistakes(capsys):
             assert mistake.title in out
 
 
-def test_cli_grade_prints_each_verdict(capsys):
-    assert cli_main(["--grade", str(NOTEBOOKS[0])]) == 0
+def test_cli_grade_prints_each_verdict(capsys, tmp_path):
+    assert cli_main(["--grade", str(NOTEBOOKS[0]), "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "01.1  not attempted" in out and "0 of 1 correct" in out
-    assert cli_main(["--grade", "no/such/notebook.ipynb"]) == 2
+    assert (tmp_path / "grades.csv").is_file() and (tmp_path / "grades.json").is_file()
+    assert cli_main(["--grade", "no/such/notebook.ipynb", "--out", str(tmp_path)]) == 2
 
 
 def test_cli_check_fails_on_a_spoiled_lesson(tmp_path, capsys, monkeypatch):

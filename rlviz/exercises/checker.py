@@ -357,11 +357,11 @@ def judge(exercise_id: str, answer) -> Verdict:
 
 
 def _digits_feedback(where: list[str], exercise: Exercise) -> str:
-    what = f"{', '.join(where)} {'is' if len(where) == 1 else 'are'}" if exercise.shape != () else "the answer is"
+    place = f"In {', '.join(where)}, the" if exercise.shape != () else "The"
     judged = ("each entry's change from its starting value is judged to a part in a thousand"
               if exercise.start is not None else "each entry is judged to a part in a thousand")
-    return (f"{what[0].upper() + what[1:]} right to the digits given, but given with too few significant "
-            f"figures ({judged}): let Python compute it, or type every digit.")
+    return (f"{place} digits given are right but too few ({judged}): let Python compute the value, "
+            f"or type every digit.")
 
 
 def check(exercise_id: str, answer) -> None:

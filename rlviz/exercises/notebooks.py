@@ -11,7 +11,9 @@ from __future__ import annotations
 import ast
 import contextlib
 import dataclasses
+import hashlib
 import io
+import json
 import re
 from pathlib import Path
 
@@ -20,8 +22,8 @@ import numpy as np
 import rlviz
 from rlviz.exercises.checker import EXERCISES, NOT_ATTEMPTED, PLACEHOLDER, Verdict, recording, solution_source
 
-__all__ = ["LESSONS", "lesson_notebooks", "exercise_cells", "run_exercise_cells", "fill_solutions", "grade",
-           "SectionRun"]
+__all__ = ["LESSONS", "lesson_notebooks", "exercise_cells", "run_exercise_cells", "fill_solutions", "SectionRun",
+           "check_cell_locks", "lock_checksum", "lock_lessons", "without_magics", "locked_text", "check_line", "grading_cells", "METADATA_KEY"]
 
 #: The lessons folder of the repository this package sits in.
 LESSONS = Path(__file__).resolve().parents[2] / "lessons"
@@ -91,7 +93,7 @@ def run_exercise_cells(sources) -> SectionRun:
     with recording() as verdicts, contextlib.redirect_stdout(buffer):
         for source in sources:
             try:
-                exec(compile(_without_magics(source), "<exercise cell>", "exec"), namespace)
+                exec(compile(without_magics(source), "<exercise cell>", "exec"), namespace)
             except Exception as exc:  # noqa: BLE001 - a student's cell may raise anything
                 error = error or f"{type(exc).__name__}: {exc}"
     by_id: dict[str, Verdict] = {}
@@ -100,7 +102,8 @@ def run_exercise_cells(sources) -> SectionRun:
     return SectionRun(by_id, buffer.getvalue(), error, namespace)
 
 
-def _without_magics(source: str) -> str:
+def without_magics(source: str) -> str:
+    """``source`` with its IPython magics and shell lines (``%...``, ``!...``) blanked."""
     return "\n".join("" if line.lstrip().startswith(("%", "!")) else line for line in source.splitlines())
 
 
@@ -110,6 +113,116 @@ def _assigned_names(code: str) -> set[str]:
         if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
             names.add(node.id)
     return names
+
+
+# --- check cells locked (as nbgrader locks its read-only cells) ----------------------------
+
+#: The key of the lesson notebooks' metadata that holds the check cells' locks.
+METADATA_KEY = "rlviz"
+_SHOW_SOLUTION = re.compile(r"^\s*#?\s*rlviz\.exercises\.show_solution\(")
+_HEADING = re.compile(r"^#{1,2} ", re.MULTILINE)
+
+
+def check_line(source: str, exercise_id: str) -> int | None:
+    """The index of the line of ``source`` that starts with ``rlviz.exercises.check("<exercise_id>", ...``."""
+    start = re.compile(r"""^\s*rlviz\.exercises\.check\(\s*["']""" + re.escape(exercise_id) + r"""["']""")
+    for k, line in enumerate(source.splitlines()):
+        if start.match(line):
+            return k
+    return None
+
+
+def _placeholder_prefix(source: str) -> list[str]:
+    lines = source.splitlines()
+    for k, line in enumerate(lines):
+        if PLACEHOLDER.match(line):
+            return [line for line in lines[:k] if line.strip()]
+    return []
+
+
+def locked_text(source: str, exercise_id: str, prefix_lines: int) -> str | None:
+    """The locked part of a check cell: its first ``prefix_lines`` non-blank lines (the data it gives) and every line
+    from its check call on, except the ``show_solution`` line; None when the cell has no check call of the exercise.
+
+    The lines in between are the student's answer and may change freely.
+    """
+    at = check_line(source, exercise_id)
+    if at is None:
+        return None
+    lines = source.splitlines()
+    prefix = [line.rstrip() for line in lines[:at] if line.strip()][:prefix_lines]
+    suffix = [line.rstrip() for line in lines[at:] if line.strip() and not _SHOW_SOLUTION.match(line)]
+    return "\n".join(prefix + ["..."] + suffix)
+
+
+def lock_checksum(text: str) -> str:
+    """The checksum stored in a lock: ``"sha256:"`` and the hex digest of ``text``."""
+    return "sha256:" + hashlib.sha256(text.encode()).hexdigest()
+
+
+def _answer_expression(source: str, exercise_id: str) -> str:
+    # The second argument of the check call, as written in the lesson: what the grader evaluates.
+    lines = source.splitlines()
+    at = check_line(source, exercise_id)
+    for end in range(at + 1, len(lines) + 1):  # the call may span lines
+        try:
+            call = ast.parse("\n".join(lines[at:end]).strip())
+        except SyntaxError:
+            continue
+        for node in ast.walk(call):
+            if isinstance(node, ast.Call) and len(node.args) == 2:
+                return ast.unparse(node.args[1])
+    raise ValueError(f"the check call of exercise {exercise_id} has no answer argument")
+
+
+def grading_cells(notebook) -> list[int]:
+    """Indices of the code cells a grader runs: those of the "## Check yourself" sections (up to the next heading
+    of level 1 or 2, so that a note the student adds does not end the section), in order."""
+    indices, inside = [], False
+    for k, cell in enumerate(notebook.cells):
+        if cell.cell_type == "markdown":
+            if "## Check yourself" in cell.source:
+                inside = True
+            elif _HEADING.search(cell.source):
+                inside = False
+        elif inside and cell.cell_type == "code":
+            indices.append(k)
+    return indices
+
+
+def check_cell_locks(notebook) -> dict:
+    """The locks of a lesson's check cells, as stored in its metadata under :data:`METADATA_KEY`.
+
+    One record per exercise, in the lesson's order: its id, the check cell's id, the answer expression
+    the grader evaluates after that cell, the number of locked data lines before the answer, and the
+    checksum of the cell's :func:`locked_text`.
+    """
+    records = []
+    for source, cell in ((c.source, c) for c in notebook.cells if c.cell_type == "code"):
+        for eid in exercise_ids([source]):
+            prefix = len(_placeholder_prefix(source))
+            records.append({"exercise": eid, "cell_id": cell.get("id"), "answer": _answer_expression(source, eid),
+                            "prefix_lines": prefix, "checksum": lock_checksum(locked_text(source, eid, prefix))})
+    return {"check_cells": records}
+
+
+def lock_lessons(paths=None) -> list[Path]:
+    """Store :func:`check_cell_locks` in each lesson's metadata; returns the notebooks that changed.
+
+    Only the metadata changes: the notebook is not run, and its cells and outputs are written back as
+    they were (nbformat's own layout: one-space indent, sorted keys, a final newline).
+    """
+    changed = []
+    for path in (lesson_notebooks() if paths is None else [Path(p) for p in paths]):
+        text = Path(path).read_text()
+        data = json.loads(text)
+        locks = check_cell_locks(read_notebook(path))
+        if data["metadata"].get(METADATA_KEY) == locks:
+            continue
+        data["metadata"][METADATA_KEY] = locks
+        Path(path).write_text(json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n")
+        changed.append(Path(path))
+    return changed
 
 
 def fill_solutions(sources, exercise_ids_to_fill=None) -> list[str]:
@@ -137,26 +250,6 @@ def fill_solutions(sources, exercise_ids_to_fill=None) -> list[str]:
         if not done:
             raise ValueError(f"no `name = ...` line of exercise {eid} is assigned by its solution")
     return sources
-
-
-def grade(path) -> list[tuple[str, str, str]]:
-    """Grade a student's copy of a lesson: ``(exercise id, status, message)`` for each exercise it checks.
-
-    Only the "Check yourself" cells run (in a fresh namespace); an exercise whose
-    cell raised before checking gets the status ``"error"``.
-    """
-    notebook = read_notebook(path)
-    sources = exercise_cells(notebook)
-    ids = exercise_ids(sources)
-    run = run_exercise_cells(sources)
-    rows = []
-    for eid in ids:
-        if eid in run.verdicts:
-            v = run.verdicts[eid]
-            rows.append((eid, v.status, v.message))
-        else:
-            rows.append((eid, "error", f"the cell raised before checking: {run.error}"))
-    return rows
 
 
 def check_lesson(path) -> list[str]:
