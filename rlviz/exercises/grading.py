@@ -166,11 +166,23 @@ def _environment(folder: str) -> dict:
 
 
 def _kill(process: subprocess.Popen):
+    # Only while the process is not yet reaped (alive or a zombie), so that its group id is still its own.
     try:
         os.killpg(process.pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):
         pass
     process.wait()
+
+
+def _exit_status(process: subprocess.Popen, seconds: float = 5.0) -> int | None:
+    """Wait (up to ``seconds``) for the process to end, kill what is left of its group, and return its status."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None:
+            break  # ended, not reaped: its group can still be killed safely
+        time.sleep(0.02)
+    _kill(process)
+    return process.returncode
 
 
 def _run_cells(cells: list[str], answers: dict, limits: Limits, seconds: float) -> _Run:
@@ -234,23 +246,20 @@ def _run_cells(cells: list[str], answers: dict, limits: Limits, seconds: float) 
                         finished = True
                     elif message.get("answer") in wanted and message["answer"] not in run.answers:
                         run.answers[message["answer"]] = message
-            if run.ended is None:
-                try:
-                    code = process.wait(timeout=5)
-                except subprocess.TimeoutExpired:
-                    _kill(process)
-                    code = None
-                if not finished:
-                    if code is not None and code < 0:
-                        name = signal.Signals(-code).name
-                        why = " (its CPU time limit)" if name == "SIGXCPU" else ""
-                        run.ended, run.detail = "crashed", f"the process was killed by {name}{why}"
-                    else:
-                        run.ended, run.detail = "exited", f"the process exited (status {code})"
+                if finished:  # a process the student's cells started may hold the pipe open: do not wait for it
+                    break
+            if run.ended is None and not finished:
+                code = _exit_status(process)
+                if code is not None and code < 0:
+                    name = signal.Signals(-code).name if -code in signal.valid_signals() else f"signal {-code}"
+                    why = " (its CPU time limit)" if name == "SIGXCPU" else ""
+                    run.ended, run.detail = "crashed", f"the process was killed by {name}{why}"
+                else:
+                    run.ended, run.detail = "exited", f"the process exited (status {code})"
         finally:
             os.close(read_end)
-            if process.poll() is None:
-                _kill(process)
+            if process.returncode is None:
+                _kill(process)  # the process and whatever its cells started (one process group)
     return run
 
 
