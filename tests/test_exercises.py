@@ -205,3 +205,133 @@ def test_python_m_rlviz_dispatches_exercises():
                             cwd=ROOT, timeout=120)
     assert result.returncode == 0, result.stderr
     assert f"{len(EXERCISES)} exercises" in result.stdout
+
+
+# --- feedback matched to the answer, the same every time -----------------------------------------------------
+
+_R3, _V3, _G3 = np.array([0.0, -0.5, 0.0, 2.0, 1.0]), np.array([1.0, 0.8, 1.5, 2.2, 0.9]), 0.9
+
+
+def test_a_hint_depends_on_the_answer_only_never_on_the_order_of_gradings():
+    wrong = np.asarray(EXERCISES["03.1"].reference()) + 0.3771
+    other = np.asarray(EXERCISES["03.1"].reference()) - 0.5
+    first = judge("03.1", wrong).message
+    seen = [judge("03.1", other).message, judge("03.1", wrong).message, judge("03.2", np.zeros(5)).message,
+            judge("03.1", wrong).message]
+    assert seen[1] == seen[3] == first and seen[0] == first  # the same hints for the same (unknown) mistake
+    for hint in EXERCISES["03.1"].hints[1:]:
+        assert hint in first
+
+
+@pytest.mark.parametrize("answer", [[10**400] * 5, "self", "deep", "array_raises", "huge"],
+                         ids=["int beyond float", "self-referential list", "deep nesting", "broken __array__", "huge list"])
+def test_check_never_raises_on_a_bad_answer(answer, capsys):
+    if answer == "self":
+        answer = []
+        answer.append(answer)
+    elif answer == "deep":
+        answer = [0.0]
+        for _ in range(100_000):
+            answer = [answer]
+    elif answer == "array_raises":
+        class Broken:
+            def __array__(self, *args, **kwargs):
+                raise RuntimeError("no")
+
+            def __len__(self):
+                raise RuntimeError("no")
+        answer = Broken()
+    elif answer == "huge":
+        answer = [0.0] * 2_000_000
+    check("03.1", answer)
+    assert "expected a float array of shape (5,)" in capsys.readouterr().out
+
+
+# --- tolerances scaled to each entry's own change ---------------------------------------------------------------
+
+_MU, _SIG, _A0, _ADV = np.array([0.6, 0.4]), np.array([0.1, 0.2]), np.array([0.7, 0.3]), 0.45 - 0.3
+
+
+def _sigma_step(mu, alpha_sigma=0.1):
+    return _SIG + alpha_sigma * _ADV * ((_A0 - mu) ** 2 - _SIG**2) / _SIG
+
+
+def test_a_small_sigma_step_is_judged_as_closely_as_a_large_one():
+    new_mu = _MU + 0.4 * _ADV * (_A0 - _MU)
+    assert judge("08.1", (new_mu, _sigma_step(_MU))).status == "correct"
+    sequential = judge("08.1", (new_mu, _sigma_step(new_mu)))           # sigma's step from the new mean
+    assert sequential.status == "mistake" and sequential.mistakes == ("sequential_update",)
+    assert judge("08.1", (new_mu, _sigma_step(_MU, alpha_sigma=0.07))).status == "wrong"
+    # ... which the absolute tolerance of 5e-4 let through:
+    assert np.allclose(_sigma_step(new_mu), _sigma_step(_MU), rtol=1e-3, atol=5e-4)
+    assert np.allclose(_sigma_step(_MU, alpha_sigma=0.07), _sigma_step(_MU), rtol=1e-3, atol=5e-4)
+
+
+def test_sigma_left_unchanged_is_named_so():
+    verdict = judge("08.1", (_MU + 0.4 * _ADV * (_A0 - _MU), _SIG))
+    assert verdict.mistakes == ("sigma_unchanged",) and "left sigma unchanged" in verdict.message
+
+
+def test_a_pgpe_step_is_judged_relative_to_its_change():
+    reference = np.asarray(EXERCISES["09.1"].reference(), dtype=float)
+    nudged = reference.copy()
+    nudged[3] += 0.01 * (reference[3] - 0.1)   # sigma's step 1 % off: well inside 5e-4, outside a part in 1000
+    assert abs(nudged[3] - reference[3]) < 5e-4 and judge("09.1", nudged).status != "correct"
+
+
+# --- diagnoses that are right ---------------------------------------------------------------------------------
+
+def test_dropping_c_is_not_called_a_unit_mistake():
+    t_fast, v_fast, t_smooth, v_smooth = 0.55, 0.45, 0.85, 0.05
+    dropped = (v_fast / v_smooth) ** (1.0 / (t_fast - t_smooth))   # r = 1 / v: the units cancel
+    verdict = judge("12.1", dropped)
+    assert verdict.mistakes == ("dropped_c",) and "convert the velocities" not in verdict.message
+    in_mm = ((1e-3 + v_fast) / (1e-3 + v_smooth)) ** (1.0 / (t_fast - t_smooth))
+    assert judge("12.1", in_mm).mistakes == ("velocity_in_mm",)
+
+
+def test_an_answer_with_three_significant_figures_is_told_to_give_more_digits():
+    reference = np.asarray(EXERCISES["03.1"].reference())
+    typed = [float(f"{y:.3g}") for y in reference]
+    assert not np.allclose(typed, reference, rtol=1e-3, atol=1e-9)
+    verdict = judge("03.1", typed)
+    assert verdict.mistakes == ("too_few_digits",) and "too few" in verdict.message
+    off = list(typed)
+    off[0] = float(f"{reference[0] + 0.02:.3g}")   # three figures too, but not the reference's
+    assert judge("03.1", off).status == "wrong"
+    sigma = float(f"{_sigma_step(_MU)[1]:.4g}")    # 08.1's sigma[1] to four figures: its step is judged
+    verdict = judge("08.1", (_MU + 0.4 * _ADV * (_A0 - _MU), [_SIG[0], sigma]))
+    assert verdict.mistakes == ("too_few_digits",) and "In sigma[1]" in verdict.message
+
+
+def test_a_gradient_without_the_baseline_is_recognised():
+    gamma, rewards = 0.9, np.array([0.0, 0.25, 0.0, 0.25, -1.0])
+    scores = np.array([[0.5, -0.5], [-0.3, 0.3], [0.6, -0.6], [0.2, -0.2], [0.4, -0.4]])
+    returns = rlviz.discounted_returns(rewards, gamma=gamma)
+    verdict = judge("05.2", scores.T @ (gamma ** np.arange(5) * returns))
+    assert verdict.mistakes == ("no_baseline",)
+
+
+def test_the_clamped_bootstrap_index_is_recognised():
+    targets = [sum(_G3**k * _R3[t + k] for k in range(min(3, 5 - t))) + _G3**3 * _V3[min(t + 3, 4)] for t in range(5)]
+    verdict = judge("03.1", targets)
+    assert verdict.mistakes == ("bootstrap_index_clamped",) and "v[min(t + 3, 4)]" in verdict.message
+
+
+def test_a_time_indexed_table_is_wrong_in_06_and_the_hint_names_both_indices():
+    exercise = EXERCISES["06.1"]
+    gamma, rewards, values = exercise.given["gamma"], exercise.given["rewards"], exercise.given["values"]
+    time_indexed = rewards + gamma * values[1:5] - values[:4]
+    verdict = judge("06.1", time_indexed)
+    assert verdict.status == "mistake" and verdict.mistakes == ("time_indexed",)
+    assert not np.allclose(time_indexed, exercise.reference(), rtol=1e-3)
+    assert "states[t]" in exercise.hints[0] and "time step" in exercise.hints[0] and "V(s_4)" not in exercise.hints[0]
+
+
+def test_a_check_cell_changed_without_relocking_is_caught(tmp_path):
+    path = next(p for p in NOTEBOOKS if p.name.startswith("03"))
+    text = path.read_text().replace('rlviz.exercises.check(\\"03.1\\", my_targets)',
+                                    'rlviz.exercises.check(\\"03.1\\", my_targets)  # checked')
+    assert text != path.read_text()
+    (tmp_path / path.name).write_text(text)
+    assert any("out of date" in p for p in check_lesson(tmp_path / path.name))

@@ -23,6 +23,7 @@ from rlviz.exercises.notebooks import (METADATA_KEY, check_cell_locks, exercise_
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = {path.name[:2]: path for path in lesson_notebooks(ROOT / "lessons")}
+pytestmark = pytest.mark.skipif(os.name != "posix", reason="the grader's limits are POSIX")
 QUICK = Limits(cell_seconds=1.5, notebook_seconds=20, memory_mb=1024)
 SOLVED_03_1 = "my_targets = rlviz.n_step_returns(r, v, gamma=gamma, n=3)"
 
@@ -298,4 +299,17 @@ def test_every_lesson_filled_with_its_solutions_is_graded_correct(tmp_path):
     assert len(rows) == len(EXERCISES) and all(row.check_cell == "ok" for row in rows)
 
 
-pytestmark = pytest.mark.skipif(os.name != "posix", reason="the grader's limits are POSIX")
+
+
+
+def test_a_grader_without_the_lessons_says_so(tmp_path, monkeypatch):
+    monkeypatch.setattr("rlviz.exercises.grading.LESSONS", tmp_path / "no-lessons")
+    [row] = grade(LESSONS["03"], limits=QUICK)
+    assert row.status == "unreadable" and "grade from a checkout" in row.message
+
+
+def test_a_notebook_of_no_lesson_is_unreadable(tmp_path):
+    path = tmp_path / "notes.ipynb"
+    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x = 1")]), path)
+    [row] = grade(path, limits=QUICK)
+    assert (row.exercise, row.status) == ("", "unreadable") and "not a copy of a lesson" in row.message

@@ -364,6 +364,9 @@ def grade(path, *, limits: Limits | None = None) -> list[GradeRow]:
         return [_row(name, "", "unreadable", f"cannot be read as a notebook ({type(error).__name__}: {error})"[:300],
                      check_cell="")]
     lessons = _package_lessons()
+    if not lessons:
+        return [_row(name, "", "unreadable", f"no lessons to grade against in {LESSONS}: grade from a checkout of "
+                     "the repository", check_cell="")]
     lesson = _lesson_of(notebook, path, lessons)
     if lesson is None:
         return [_row(name, "", "unreadable", "not a copy of a lesson: no lesson number in its name and no "

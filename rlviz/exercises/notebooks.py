@@ -255,7 +255,8 @@ def fill_solutions(sources, exercise_ids_to_fill=None) -> list[str]:
 def check_lesson(path) -> list[str]:
     """Problems with one committed lesson's exercises (an empty list when all holds).
 
-    Checks that the lesson asks its prediction once and checks at least one exercise, that every exercise run as
+    Checks that the lesson asks its prediction once and checks at least one exercise, that its metadata holds the
+    current locks of its check cells (:func:`check_cell_locks`), that every exercise run as
     committed says "not attempted" (so the lesson holds no solution) and raises
     nothing, that the data its cells spell out agree with the checker's, and that
     each exercise filled with its worked solution is judged correct.
@@ -270,6 +271,9 @@ def check_lesson(path) -> list[str]:
     ids = exercise_ids(sources)
     if not ids:
         return [f"{name}: no exercise (no rlviz.exercises.check call in a Check yourself section)"]
+    if notebook.metadata.get(METADATA_KEY) != check_cell_locks(notebook):
+        problems.append(f"{name}: the locks of its check cells (metadata {METADATA_KEY!r}) are missing or out of date: "
+                        f"python -m rlviz exercises --lock")
     committed = run_exercise_cells(sources)
     if committed.error:
         problems.append(f"{name}: the committed exercise cells raise {committed.error}")
