@@ -313,3 +313,29 @@ def test_a_notebook_of_no_lesson_is_unreadable(tmp_path):
     nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x = 1")]), path)
     [row] = grade(path, limits=QUICK)
     assert (row.exercise, row.status) == ("", "unreadable") and "not a copy of a lesson" in row.message
+
+
+def test_lines_a_student_writes_on_the_report_pipe_cannot_break_the_grader(tmp_path):
+    path = student(tmp_path, "scribbler", edits=[("03.1", "my_targets = ...",
+                   "import os\n"
+                   "junk = [b'[' * 200_000 + b'\\n', b'not json\\n', b'[1, 2]\\n',\n"
+                   "        b'{\"answer\": \"03.2\", \"value\": {\"nothing\": 1}}\\n',\n"
+                   "        b'{\"answer\": \"03.2\", \"value\": ' + b'[' * 500 + b']' * 500 + b'}\\n']\n"
+                   "for fd in range(3, 40):\n"
+                   "    for line in junk:\n"
+                   "        try:\n            os.write(fd, line)\n        except OSError:\n            pass\n"
+                   + SOLVED_03_1)])
+    assert statuses(grade(path, limits=QUICK)) == [("03.1", "correct"), ("03.2", "not attempted")]
+
+
+def test_the_students_own_metadata_cannot_unlock_an_edited_cell(tmp_path):
+    def relock(nb):
+        nb.metadata[METADATA_KEY] = check_cell_locks(nb)
+
+    path = student(tmp_path, "relocked", edits=[("03.1", "gamma = 0.9", "gamma = 0.5")], edit=relock)
+    assert grade(path, limits=QUICK)[0].check_cell == "edited"
+
+
+def test_a_process_that_cannot_start_within_its_memory_says_so(tmp_path):
+    rows = grade(LESSONS["03"], limits=Limits(memory_mb=40))
+    assert [row.status for row in rows] == ["exited"] * 2 and "before its first cell" in rows[0].message

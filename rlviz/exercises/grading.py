@@ -40,6 +40,7 @@ from pathlib import Path
 
 import rlviz
 from rlviz.exercises.checker import CORRECT, EXERCISES, judge
+from rlviz.exercises.grading_child import MAX_DEPTH
 from rlviz.exercises.notebooks import (LESSONS, METADATA_KEY, check_cell_locks, check_line, grading_cells,
                                       lesson_notebooks, lock_checksum, locked_text, read_notebook, without_magics)
 
@@ -142,7 +143,6 @@ def _lesson_of(notebook, path: Path, lessons: dict[str, Path]) -> str | None:
 @dataclasses.dataclass
 class _Run:
     answers: dict = dataclasses.field(default_factory=dict)
-    cell_errors: dict = dataclasses.field(default_factory=dict)
     ended: str | None = None  # None: finished; else one of NOT_GRADED
     detail: str = ""
     cell: int | None = None  # the last cell started
@@ -186,7 +186,10 @@ def _exit_status(process: subprocess.Popen, seconds: float = 5.0) -> int | None:
 
 
 def _run_cells(cells: list[str], answers: dict, limits: Limits, seconds: float) -> _Run:
-    run, wanted = _Run(), {eid for items in answers.values() for eid, _, _ in items}
+    # Which cell's end each answer follows: an answer is taken only between the end of its cell and the next
+    # cell's start, when none of the student's code runs (a line the cells write themselves is ignored).
+    run, cell_of = _Run(), {eid: int(k) for k, items in answers.items() for eid, _, _ in items}
+    ended_cell = None
     read_end, write_end = os.pipe()
     root = str(Path(rlviz.__file__).resolve().parents[1])
     job = json.dumps({"fd": write_end, "cells": cells, "answers": answers}).encode()
@@ -231,20 +234,19 @@ def _run_cells(cells: list[str], answers: dict, limits: Limits, seconds: float) 
                 for line in lines:
                     try:
                         message = json.loads(line)
-                    except ValueError:
+                    except (ValueError, RecursionError):  # whatever the student's cells wrote on the pipe
                         continue
                     if not isinstance(message, dict):
                         continue
-                    if message.get("event") == "start" and isinstance(message.get("cell"), int):
+                    if message.get("event") == "start" and message.get("cell") in range(len(cells)):
                         cell, cell_deadline = message["cell"], time.monotonic() + limits.cell_seconds
-                        run.cell = cell
-                    elif message.get("event") == "end":
-                        cell_deadline = None
-                        if message.get("error"):
-                            run.cell_errors[message.get("cell")] = str(message["error"])
+                        run.cell, ended_cell = cell, None
+                    elif message.get("event") == "end" and cell_deadline is not None and message.get("cell") == cell:
+                        cell_deadline, ended_cell = None, cell
                     elif message.get("event") == "finished":
                         finished = True
-                    elif message.get("answer") in wanted and message["answer"] not in run.answers:
+                    elif (message.get("answer") in cell_of and ended_cell is not None
+                          and cell_of[message["answer"]] == ended_cell and message["answer"] not in run.answers):
                         run.answers[message["answer"]] = message
                 if finished:  # a process the student's cells started may hold the pipe open: do not wait for it
                     break
@@ -280,11 +282,14 @@ def _run_resuming(cells: list[str], answers: dict, limits: Limits, numbers: list
         if run.ended is None:
             break
         failed = first + (run.cell if run.cell is not None else 0)
-        last = len(cells) - 1 if run.notebook_time_out or remaining <= 0 else failed
+        # Out of time, or the process failed before its first cell (it would again): the rest is not graded.
+        last = len(cells) - 1 if run.notebook_time_out or remaining <= 0 or run.cell is None else failed
         for k in range(first, last + 1):
             for eid, _, _ in answers.get(str(k), []):
                 if eid not in answered:
-                    stopped[eid] = (run.ended, f"{run.detail} in notebook cell {numbers[failed]} (counting from 1)")
+                    where = (f"in notebook cell {numbers[failed]} (counting from 1)" if run.cell is not None else
+                             f"before its first cell (do Python and numpy fit in {limits.memory_mb} MiB?)")
+                    stopped[eid] = (run.ended, f"{run.detail} {where}")
         first = last + 1
     for items in answers.values():
         for eid, _, _ in items:
@@ -293,10 +298,14 @@ def _run_resuming(cells: list[str], answers: dict, limits: Limits, numbers: list
     return answered, stopped
 
 
-def _rebuild(value):
+def _rebuild(value, depth: int = 0):
     # The plain data handed over, back to what judge reads (see grading_child.plain).
+    if depth > 2 * MAX_DEPTH or (isinstance(value, dict) and value.get("too_large") is True):
+        holds_itself: list = []  # too big, too deep or holding itself: judge calls it that
+        holds_itself.append(holds_itself)
+        return holds_itself
     if isinstance(value, list):
-        return [_rebuild(v) for v in value]
+        return [_rebuild(v, depth + 1) for v in value]
     if isinstance(value, dict):
         if value.get("ellipsis") is True:
             return Ellipsis
@@ -308,10 +317,6 @@ def _rebuild(value):
             return complex(*value["complex"])
         if value.get("big_int") is True:
             return 10**400
-        if value.get("too_large") is True:  # too big, too deep or holding itself: judge calls it that
-            holds_itself: list = []
-            holds_itself.append(holds_itself)
-            return holds_itself
         return type(str(value.get("type", "object"))[:40] or "object", (), {})()
     return value
 
