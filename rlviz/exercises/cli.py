@@ -92,10 +92,11 @@ def print_summary(summary, n_notebooks: int) -> None:
     print(f"== class summary: {n_notebooks} notebook(s)")
     for item in summary:
         mistakes = ", ".join(f"{name} {count}" for name, count in item["mistakes"]) or "none named"
-        extra = "".join([f", {item['not_graded']} not graded" if item["not_graded"] else "",
-                         f", {item['check_cells_changed']} check cell(s) changed" if item["check_cells_changed"] else ""])
+        notes = [f"{item['not_graded']} not graded" if item["not_graded"] else "",
+                 f"{item['check_cells_changed']} check cell(s) changed" if item["check_cells_changed"] else ""]
+        extra = "; ".join(note for note in notes if note)
         print(f"{item['exercise']}  correct {item['correct']}/{item['notebooks']} ({item['share_correct']:.0%})"
-              f"  most common mistakes: {mistakes}{extra}")
+              f"  most common mistakes: {mistakes}" + (f"  ({extra})" if extra else ""))
 
 
 def _grade(paths, out: Path, limits: Limits) -> int:
@@ -110,6 +111,9 @@ def _grade(paths, out: Path, limits: Limits) -> int:
     rows = grade_class(notebooks, limits=limits,
                        progress=lambda path, graded: print(f"graded {path}", file=sys.stderr))
     print_summary(class_summary(rows), len(notebooks))
+    for row in rows:
+        if not row.exercise:
+            print(f"not graded at all: {row.notebook} ({row.message})")
     for path in notebooks:
         mine = [row for row in rows if row.notebook == str(path)]
         print(f"== {path}")
