@@ -3,9 +3,10 @@
 The lessons' "Check yourself" cells are blank (``...``); each calls
 :func:`check`, which judges the answer against the library's own computation
 and names the usual mistakes.  :func:`show_solution` prints a worked solution
-(from ``lessons/solutions/``) on request.  :func:`predict` shows a lesson's
-"predict, then reveal" question.  ``python -m rlviz exercises`` lists, checks
-and grades them (:mod:`rlviz.exercises.cli`).
+(from the package's ``lessons/solutions/``) on request.  :func:`predict` shows a
+lesson's "predict, then reveal" question.  ``python -m rlviz exercises`` lists,
+checks, hands out and grades them (:mod:`rlviz.exercises.cli`); grading a class
+runs each notebook in its own process (:mod:`rlviz.exercises.grading`).
 """
 
 from rlviz.exercises.checker import (
