@@ -24,7 +24,8 @@ from rlviz.exercises.notebooks import (METADATA_KEY, check_cell_locks, exercise_
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = {path.name[:2]: path for path in lesson_notebooks(ROOT / "lessons")}
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="the grader's limits are POSIX")
-QUICK = Limits(cell_seconds=1.5, notebook_seconds=20, memory_mb=1024)
+QUICK = Limits(cell_seconds=10, notebook_seconds=30, memory_mb=1024)
+LOOPING = Limits(cell_seconds=1.5, notebook_seconds=30, memory_mb=1024)  # for a cell that never ends
 SOLVED_03_1 = "my_targets = rlviz.n_step_returns(r, v, gamma=gamma, n=3)"
 
 
@@ -66,7 +67,7 @@ def test_an_infinite_loop_times_out_and_the_rest_is_graded(tmp_path):
     loop = student(tmp_path, "a_loop", edits=[("03.1", "my_targets = ...", "while True:\n    pass"),
                                                ("03.2", "my_advantages = ...", "my_advantages = [0.0] * 5")])
     solved = student(tmp_path, "b_solved", edits=[("03.1", "my_targets = ...", SOLVED_03_1)])
-    rows = grade_class([loop, solved], limits=QUICK)
+    rows = grade_class([loop, solved], limits=LOOPING)
     assert statuses(rows) == [("03.1", "timeout"), ("03.2", "wrong"), ("03.1", "correct"), ("03.2", "not attempted")]
     assert "a cell ran over 1.5 s" in rows[0].message
 
@@ -339,3 +340,23 @@ def test_the_students_own_metadata_cannot_unlock_an_edited_cell(tmp_path):
 def test_a_process_that_cannot_start_within_its_memory_says_so(tmp_path):
     rows = grade(LESSONS["03"], limits=Limits(memory_mb=40))
     assert [row.status for row in rows] == ["exited"] * 2 and "before its first cell" in rows[0].message
+
+
+def test_a_note_between_an_answer_cell_and_its_check_cell_changes_nothing(tmp_path):
+    def solve_and_note(nb):
+        cell = next(c for c in nb.cells if "my_mu = ..." in c.source)
+        cell.source = fill_solutions([cell.source + '\nrlviz.exercises.check("08.1", (my_mu, my_sigma))'])[0]
+        cell.source = cell.source.replace('rlviz.exercises.check("08.1", (my_mu, my_sigma))', "")
+        nb.cells.insert(nb.cells.index(cell) + 1, nbformat.v4.new_markdown_cell("Worked it out on paper first."))
+
+    [row] = grade(student(tmp_path, "noted", lesson="08", edit=solve_and_note), limits=QUICK)
+    assert (row.status, row.check_cell, row.points) == ("correct", "ok", 1.0)
+
+
+@pytest.mark.slow
+def test_the_notebook_time_limit_stops_a_slow_notebook_after_the_answers_it_gave(tmp_path):
+    # Each cell keeps within its own limit; the second one takes the notebook past its limit.
+    path = student(tmp_path, "slow", edits=[("03.1", "my_targets = ...", "import time\ntime.sleep(4)\n" + SOLVED_03_1),
+                                            ("03.2", "my_advantages = ...", "import time\ntime.sleep(6)\nmy_advantages = 0")])
+    first, second = grade(path, limits=Limits(cell_seconds=20, notebook_seconds=9))
+    assert (first.status, second.status) == ("correct", "timeout") and "the notebook ran over 9 s" in second.message
