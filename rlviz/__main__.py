@@ -12,8 +12,8 @@ import sys
 COMMANDS = {
     "reproduce": ("rlviz.reproduction.cli", "reproduce the clutch paper's experiments and write figures, "
                                             "tables and data"),
-    "exercises": ("rlviz.exercises.cli", "list the lessons' exercises, check them (--check) or grade a "
-                                         "student's notebook (--grade)"),
+    "exercises": ("rlviz.exercises.cli", "list the lessons' exercises, check them (--check), hand them out "
+                                         "(--handout) or grade a class's notebooks (--grade)"),
 }
 
 

@@ -217,7 +217,7 @@ def test_cli_grades_a_folder_prints_the_summary_first_and_exits_0(a_class, tmp_p
     out = capsys.readouterr().out
     assert out.startswith("== class summary: 3 notebook(s)\n03.1  correct 1/3 (33%)")
     assert "03.2  correct 0/3 (0%)  most common mistakes: lambda_gamma_swapped 1" in out
-    assert out.index("class summary") < out.index("03_ann.ipynb")
+    assert "class total: 1 of 6 points" in out and out.index("class total") < out.index("03_ann.ipynb")
     assert len(read_grades(tmp_path / "out" / "grades.csv")) == 6
 
 

@@ -114,6 +114,7 @@ def _grade(paths, out: Path, limits: Limits) -> int:
     for row in rows:
         if not row.exercise:
             print(f"not graded at all: {row.notebook} ({row.message})")
+    print(f"class total: {sum(row.points for row in rows):g} of {sum(row.max_points for row in rows):g} points")
     for path in notebooks:
         mine = [row for row in rows if row.notebook == str(path)]
         print(f"== {path}")
