@@ -335,3 +335,9 @@ def test_a_check_cell_changed_without_relocking_is_caught(tmp_path):
     assert text != path.read_text()
     (tmp_path / path.name).write_text(text)
     assert any("out of date" in p for p in check_lesson(tmp_path / path.name))
+
+
+def test_an_answer_that_holds_one_list_twice_is_read():
+    mu = [0.606, 0.394]
+    verdict = judge("08.1", (mu, mu))      # the same list twice: not a list that holds itself
+    assert verdict.status != "malformed"

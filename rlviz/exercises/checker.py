@@ -223,16 +223,14 @@ def _as_answer(answer, shape: tuple) -> tuple[np.ndarray | None, str]:
 
 
 def _too_many_entries(answer) -> bool:
-    stack, seen, count = [answer], set(), 0
+    # Counting bounds the walk: a list that holds itself counts without end, so it is "too many" too.
+    stack, count = [answer], 0
     while stack:
         item = stack.pop()
         count += 1
         if count > MAX_ENTRIES:
             return True
         if isinstance(item, (tuple, list)):
-            if id(item) in seen:
-                return True
-            seen.add(id(item))
             stack.extend(item)
     return False
 
