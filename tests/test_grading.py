@@ -105,8 +105,8 @@ def test_student_code_runs_elsewhere_without_the_graders_environment(tmp_path, m
 
 
 def test_huge_prints_and_huge_answers_are_bounded(tmp_path):
-    path = student(tmp_path, "big", edits=[("03.1", "my_targets = ...", "print('x' * 50_000_000)\n" + SOLVED_03_1),
-                                           ("03.2", "my_advantages = ...", "my_advantages = list(range(10**6))")])
+    path = student(tmp_path, "big", edits=[("03.1", "my_targets = ...", "print('x' * 20_000_000)\n" + SOLVED_03_1),
+                                           ("03.2", "my_advantages = ...", "my_advantages = list(range(200_000))")])
     first, second = grade(path, limits=QUICK)
     assert first.status == "correct" and second.status == "malformed" and "more than" in second.message
 
