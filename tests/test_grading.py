@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LESSONS = {path.name[:2]: path for path in lesson_notebooks(ROOT / "lessons")}
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="the grader's limits are POSIX")
 QUICK = Limits(cell_seconds=10, notebook_seconds=30, memory_mb=1024)
-LOOPING = Limits(cell_seconds=1.5, notebook_seconds=30, memory_mb=1024)  # for a cell that never ends
+LOOPING = Limits(cell_seconds=6, notebook_seconds=60, memory_mb=1024)  # a cell that never ends; 6 s: a loaded host takes over 1.5 s for a real cell
 SOLVED_03_1 = "my_targets = rlviz.n_step_returns(r, v, gamma=gamma, n=3)"
 
 
@@ -69,7 +69,7 @@ def test_an_infinite_loop_times_out_and_the_rest_is_graded(tmp_path):
     solved = student(tmp_path, "b_solved", edits=[("03.1", "my_targets = ...", SOLVED_03_1)])
     rows = grade_class([loop, solved], limits=LOOPING)
     assert statuses(rows) == [("03.1", "timeout"), ("03.2", "wrong"), ("03.1", "correct"), ("03.2", "not attempted")]
-    assert "a cell ran over 1.5 s" in rows[0].message
+    assert f"a cell ran over {LOOPING.cell_seconds:g} s" in rows[0].message
 
 
 @pytest.mark.parametrize("code,status,words", [
