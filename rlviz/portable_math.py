@@ -41,6 +41,7 @@ _P4 = -1.65339022054652515390e-06
 _P5 = 4.13813679705723846039e-08
 _EXP_OVERFLOW = 7.09782712893383973096e+02    # exp(x) = inf above this
 _EXP_UNDERFLOW = -7.45133219101941108420e+02  # exp(x) = 0 below this
+_EXP_SAFE = 7.08e+02                           # |x| below this: no overflow, no special value
 
 # fdlibm e_log.c: the coefficients of log(1 + f) = f - f**2/2 + s * (f**2/2 + R(s**2)), s = f / (2 + f).
 _LG1 = 6.666666666666735130e-01
@@ -79,21 +80,39 @@ def exp(x) -> np.ndarray:
     >>> bool(abs(float(exp(1.0)) - np.e) <= np.spacing(np.e)), float(exp(0.0))
     (True, 1.0)
     """
-    x = np.asarray(x, dtype=float)
-    finite = np.isfinite(x) & (x <= _EXP_OVERFLOW) & (x >= _EXP_UNDERFLOW)
-    xs = np.where(finite, x, 0.0)
+    shape = np.shape(x)
+    x = np.atleast_1d(np.asarray(x, dtype=float))    # 1-d at least: the in-place steps need arrays
+    # Fast path: every x finite and in range (a NaN fails the test); in-place arithmetic, since
+    # the simulator calls this on small arrays, where each numpy call's overhead is the cost.
+    in_range = x.size == 0 or bool(np.abs(x).max() <= _EXP_SAFE)
+    xs = x if in_range else np.where(np.isfinite(x) & (x <= _EXP_OVERFLOW) & (x >= _EXP_UNDERFLOW), x, 0.0)
     k = np.rint(xs * _INV_LN2)
-    hi = xs - k * _LN2_HI
+    hi = k * -_LN2_HI
+    hi += xs                                   # hi = x - k ln2_hi, exact
     lo = k * _LN2_LO
     r = hi - lo
     t = r * r
-    c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
-    y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+    c = t * _P5
+    c += _P4
+    c *= t
+    c += _P3
+    c *= t
+    c += _P2
+    c *= t
+    c += _P1
+    c *= t
+    np.subtract(r, c, out=c)                   # c = r - t (P1 + t (P2 + ...))
+    y = r * c
+    r = 2.0 - c
+    y /= r
+    np.subtract(lo, y, out=y)
+    y -= hi
+    np.subtract(1.0, y, out=y)                 # y = 1 - ((lo - r c / (2 - c)) - hi)
     out = np.ldexp(y, k.astype(np.int64))
-    if not finite.all():
-        out = np.where(finite, out, np.where(x > _EXP_OVERFLOW, np.inf, np.where(x < _EXP_UNDERFLOW, 0.0, np.nan)))
+    if not in_range:
+        out = np.where(x > _EXP_OVERFLOW, np.inf, np.where(x < _EXP_UNDERFLOW, 0.0, out))
         out = np.where(np.isnan(x), np.nan, out)
-    return out
+    return out.reshape(shape)
 
 
 def log(x) -> np.ndarray:
