@@ -480,13 +480,29 @@ def test_cmaes_is_behind_pgpe_by_the_mean_over_the_stored_seeds(seeds_study):
     claims.check_cmaes_behind_by_the_mean(lead, low, high)
 
 
-def test_cmaes_lead_claim_fails_on_the_tables_one_seed(seeds_study):
-    """Counterfactual: one seed's 25 runs, as the table has them, do not settle the question."""
+def test_cmaes_lead_claim_fails_for_a_cmaes_as_good_as_pgpe(seeds_study):
+    """Counterfactual: PGPE's own runs in CMA-ES's role (no difference to find)."""
     from rlviz.reproduction.cmaes_seeds import lead_interval
 
-    one = seeds_study.first_seeds(1)
+    same = dataclasses.replace(seeds_study, cmaes_mean=seeds_study.pgpe_mean)
     with pytest.raises(AssertionError, match="not clearly behind"):
-        claims.check_cmaes_behind_by_the_mean(*lead_interval(one)[:3])
+        claims.check_cmaes_behind_by_the_mean(*lead_interval(same)[:3])
+
+
+def test_one_seed_is_too_few_to_tell(seeds_study):
+    from rlviz.reproduction.cmaes_seeds import lead_interval, smallest_detectable_lead
+
+    lead = lead_interval(seeds_study)[0]
+    claims.check_one_seed_is_too_few(smallest_detectable_lead(lead_interval(seeds_study.first_seeds(1))[3]), lead)
+
+
+def test_one_seed_claim_fails_for_all_the_seeds_runs(seeds_study):
+    """Counterfactual: the 400 runs' own comparison, which does resolve the lead."""
+    from rlviz.reproduction.cmaes_seeds import lead_interval, smallest_detectable_lead
+
+    lead, _, _, se = lead_interval(seeds_study)
+    with pytest.raises(AssertionError, match="not too few"):
+        claims.check_one_seed_is_too_few(smallest_detectable_lead(se), lead)
 
 
 def test_cmaes_lead_claim_fails_for_a_cmaes_that_never_failed(seeds_study):

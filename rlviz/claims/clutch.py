@@ -22,6 +22,7 @@ __all__ = [
     "check_cmaes_engages_less",
     "check_cmaes_behind_by_the_mean",
     "check_cmaes_runs",
+    "check_one_seed_is_too_few",
     "check_figure6_engagement",
     "check_landscape_shape",
     "check_median_climbs",
@@ -368,8 +369,8 @@ def check_cmaes_behind_by_the_mean(lead: float, low: float, high: float) -> None
 
     ``lead, low, high`` are CMA-ES's lead over PGPE by the mean return and its 95 %
     interval (:func:`rlviz.reproduction.cmaes_seeds.lead_interval` over the stored seeds).
-    The whole interval must lie below 0.  One seed's 25 runs do not settle it (their
-    interval contains 0), and a CMA-ES whose runs never fell off the cliff would lead.
+    The whole interval must lie below 0.  A CMA-ES as good as PGPE (PGPE's own runs in its
+    role), or one whose runs never fell off the cliff, fails it.
     """
     if not high < 0.0:
         _fail(f"CMA-ES is not clearly behind PGPE by the mean return: {lead:+.3f} "
@@ -391,6 +392,19 @@ def check_cmaes_engages_less(cmaes_engaged, pgpe_engaged) -> None:
     if not worse.all():
         _fail(f"CMA-ES does not engage less often than PGPE on {int((~worse).sum())} of {worse.size} seeds: "
               f"{np.round(a.mean(axis=1), 3).tolist()} against {np.round(b.mean(axis=1), 3).tolist()}")
+
+
+def check_one_seed_is_too_few(detectable_one_seed: float, lead: float) -> None:
+    """11 c26: one seed's 25 runs are too few to tell CMA-ES from PGPE by the mean.
+
+    ``detectable_one_seed`` is the lead that one seed's comparison detects with 80 % power
+    (:func:`rlviz.reproduction.cmaes_seeds.smallest_detectable_lead` of its standard error),
+    ``lead`` the lead measured over every stored seed; the first must exceed the size of the
+    second.  Over all the seeds' runs (a smaller standard error) it does not.
+    """
+    if not detectable_one_seed > abs(lead):
+        _fail(f"the comparison detects a lead of {detectable_one_seed:.3f}, no more than the measured "
+              f"{lead:+.3f}: it is not too few runs")
 
 
 def check_cmaes_runs(final_returns, pgpe_mean: float, *, min_lost_share: float = 0.1) -> None:
