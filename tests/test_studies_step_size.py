@@ -1,12 +1,16 @@
 """The step-size study: seeds kept apart, the α chosen on selection seeds, intervals that cover."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from rlviz.studies.step_size import (
+    DATA_FILE,
     StepSizeStudy,
     best_alphas,
     crossover_alpha,
+    default_study_path,
     episodes_to_target_interval,
     load_study,
     mean_curve_interval,
@@ -79,3 +83,9 @@ def test_a_saved_study_loads_back(tmp_path):
     np.testing.assert_allclose(back.report_curves, study.report_curves, atol=1e-6)
     with pytest.raises(ValueError, match="swept step sizes"):
         back.curves("REINFORCE", 2.0)
+
+
+def test_the_default_output_path_is_the_file_the_lesson_reads():
+    lessons = Path(__file__).resolve().parents[1] / "lessons"
+    assert default_study_path() == (lessons / DATA_FILE).resolve()
+    assert default_study_path().parent.is_dir()

@@ -43,6 +43,7 @@ __all__ = [
     "load_study",
     "LESSON_SWEEP",
     "DATA_FILE",
+    "default_study_path",
 ]
 
 #: The lesson's sweep: the walk-forward task of :func:`rlviz.walk_forward_mdp` with 5
@@ -292,8 +293,27 @@ def lesson_study() -> StepSizeStudy:
     return step_size_sweep(mdp, **settings)
 
 
+def default_study_path() -> Path:
+    """Where ``python -m rlviz.studies.step_size`` writes without a path: the checkout's ``lessons/data/``.
+
+    The package sits in ``<repository>/rlviz/studies/``, so the repository is two folders up.
+
+    Raises
+    ------
+    FileNotFoundError
+        If that ``lessons/data`` folder does not exist (an installed copy of the package, not a
+        checkout): then give the path explicitly.
+    """
+    path = Path(__file__).resolve().parents[2] / "lessons" / DATA_FILE
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"no folder {path.parent}: rlviz is not running from a checkout of the "
+                                "repository; give the output path, e.g. "
+                                "python -m rlviz.studies.step_size step_size_study.npz")
+    return path
+
+
 if __name__ == "__main__":  # python -m rlviz.studies.step_size [path]
     import sys
 
-    out = sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[1] / "lessons" / DATA_FILE)
+    out = sys.argv[1] if len(sys.argv) > 1 else default_study_path()
     print("wrote", save_study(lesson_study(), out))
