@@ -56,6 +56,7 @@ from rlviz.value_estimation import (
     certainty_equivalence_values,
 )
 from rlviz.online_td import td_prediction, td_prediction_runs
+from rlviz.target_errors import NStepTargetErrors, n_step_target_errors
 
 # --- policies, policy gradients, walk-forward task, actor-critic ---
 from rlviz.policies import (

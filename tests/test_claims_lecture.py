@@ -14,7 +14,7 @@ import rlviz
 from rlviz.claims import lecture as claims
 from rlviz.feature_critics import feature_critic_study
 from rlviz.q_value_gradient import q_value_batch_estimates
-from rlviz.studies.step_size import DATA_FILE, best_alphas, load_study
+from rlviz.studies.step_size import DATA_FILE, best_alphas, load_study, resampled_best_alphas
 
 LESSONS = Path(__file__).resolve().parents[1] / "lessons"
 
@@ -103,7 +103,7 @@ def test_shared_features_trade_bias_for_variance_and_not_where_states_share_retu
 # --------------------------------------------------------------------------- lesson 03
 
 
-def _n_step_target_errors(critic_kind):
+def _n_step_target_errors(critic_kind, *, seed=0):
     rng = np.random.default_rng(0)
     mdp = rlviz.random_walk_mdp(19)
     walk = np.ones((mdp.n_states, 1))
@@ -111,21 +111,44 @@ def _n_step_target_errors(critic_kind):
     true_values = np.concatenate([[0.0], rlviz.random_walk_true_values(19), [0.0]])
     critic = (rlviz.td_prediction(episodes[:20], mdp.n_states, gamma=1.0, alpha=0.2)
               if critic_kind == "half-trained" else true_values)
-    fresh = rlviz.sample_episodes(mdp, walk, n_episodes=300, rng=rng)
-    states = np.concatenate([e.states for e in fresh])
-    rewards = np.concatenate([e.rewards for e in fresh])
-    terminated = np.zeros(len(rewards), dtype=bool)
-    terminated[np.cumsum([len(e.rewards) for e in fresh]) - 1] = True
-    at_state = states == 15
-    targets = [rlviz.n_step_returns(rewards, critic[states], gamma=1.0, n=n, terminated=terminated)[at_state]
-               for n in [1, 2, 4, 8, 16, 32, 64, len(rewards)]]
-    return (np.array([y.mean() - true_values[15] for y in targets]), np.array([y.std() for y in targets]))
+    fresh = rlviz.sample_episodes(mdp, walk, n_episodes=10_000, rng=np.random.default_rng(seed))
+    e = rlviz.n_step_target_errors(fresh, critic, state=15, true_value=true_values[15],
+                                   ns=[1, 2, 4, 8, 16, 32, 64, 10**6], gamma=1.0)
+    return e.bias, e.bias_se, e.spread
 
 
 def test_longer_targets_trade_bias_for_variance_only_with_a_wrong_critic():
     claims.check_n_step_bias_variance(*_n_step_target_errors("half-trained"))
-    with pytest.raises(AssertionError, match="bias"):          # the exact critic: no bias to remove
+    with pytest.raises(AssertionError, match="no bias to remove"):     # the exact critic
         claims.check_n_step_bias_variance(*_n_step_target_errors("exact"))
+
+
+@pytest.mark.slow
+def test_the_n_step_trade_off_holds_for_almost_every_sample_and_never_for_the_exact_critic():
+    # Power: over 20 fresh samples of 10 000 episodes the claim holds for at least 19, and its
+    # counterfactual (the exact critic) for none.
+    half = exact = 0
+    for seed in range(100, 120):
+        for kind in ("half-trained", "exact"):
+            try:
+                claims.check_n_step_bias_variance(*_n_step_target_errors(kind, seed=seed))
+            except AssertionError:
+                continue
+            half, exact = (half + 1, exact) if kind == "half-trained" else (half, exact + 1)
+    assert half >= 19 and exact == 0, (half, exact)
+
+
+def test_the_n_step_trade_off_fails_when_the_bias_rises_or_returns():
+    bias, se, spread = _n_step_target_errors("half-trained")
+    rising = bias.copy()
+    rising[1] = 1.5 * bias[0]                      # |bias| grows from n = 1 to 2, both measurable
+    with pytest.raises(AssertionError, match="does not fall"):
+        claims.check_n_step_bias_variance(rising, se, spread)
+    returning = bias.copy()
+    returning[-2] = 20 * se[-2]                    # vanished at n = 32, back at n = 64
+    returning[-3] = 0.0
+    with pytest.raises(AssertionError, match="comes back"):
+        claims.check_n_step_bias_variance(returning, se, spread)
 
 
 def test_an_intermediate_n_learns_best():
@@ -172,6 +195,19 @@ def test_lifetimes_are_geometric_with_the_survival_probability_gamma():
     claims.check_sample_mean_matches_value(s.returns, s.discounted_value)   # E[undiscounted] = V_gamma
     with pytest.raises(AssertionError, match="effective horizon"):
         claims.check_lifetime_is_geometric(s.lifetimes, gamma=0.8)
+
+
+def test_the_sampled_check_detects_an_error_of_the_size_it_states():
+    # Lesson 04's widest row: gamma = 0.95, always walk, 20 000 lives.
+    mdp, policies = _near_far()
+    s = rlviz.sample_death_state_returns(mdp, policies["walk"], gamma=0.95, n_episodes=20_000,
+                                         rng=np.random.default_rng(0))
+    claims.check_sample_mean_matches_value(s.returns, s.discounted_value)
+    error = claims.smallest_detected_error(s.returns)
+    assert error < 0.05 * s.discounted_value          # the lesson states it: below 5 % of V
+    for wrong in (s.discounted_value + error, s.discounted_value - error):
+        with pytest.raises(AssertionError, match="standard errors from V"):
+            claims.check_sample_mean_matches_value(s.returns, wrong)
 
 
 def test_walking_overtakes_taking_once_as_gamma_grows_and_never_when_the_far_reward_is_small():
@@ -367,29 +403,49 @@ def test_at_a_small_alpha_the_baseline_beats_every_critic_and_not_at_their_best(
         claims.check_reinforce_wins_at_small_alpha({name: study.curves(name, a) for name, a in best.items()})
 
 
-def test_the_critics_best_alphas_are_larger_and_a_shared_alpha_hides_it(study):
-    best = best_alphas(study)
-    claims.check_critics_tolerate_larger_steps(best)
-    with pytest.raises(AssertionError, match="not above"):
-        claims.check_critics_tolerate_larger_steps({name: 8.0 for name in best})
+def test_no_critics_best_alpha_is_smaller_and_not_for_reinforce_or_the_baseline_itself(study):
+    claims.check_critics_tolerate_larger_steps(resampled_best_alphas(study, rng=np.random.default_rng(0)))
+    base, critic = "REINFORCE − average return", "actor-critic, bootstrapped critic"
+    # Plain REINFORCE in a critic's role: a method whose best step is not that large.
+    m_reinforce, m_critic = study.methods.index("REINFORCE"), study.methods.index(critic)
+    curves = study.selection_curves.copy()
+    curves[m_critic] = study.selection_curves[m_reinforce]
+    with pytest.raises(AssertionError, match="only"):
+        claims.check_critics_tolerate_larger_steps(
+            resampled_best_alphas(study._replace(selection_curves=curves), rng=np.random.default_rng(0)))
+    # The baseline itself (its other seeds) in a critic's role: a method that tolerates no larger step.
+    curves = study.selection_curves.copy()
+    curves[m_critic] = study.report_curves[study.methods.index(base), :, :curves.shape[2]]
+    with pytest.raises(AssertionError, match="only"):
+        claims.check_critics_tolerate_larger_steps(
+            resampled_best_alphas(study._replace(selection_curves=curves), rng=np.random.default_rng(0)))
 
 
-def test_the_same_batch_critic_shrinks_the_gradient_and_a_fresh_batch_critic_or_the_exact_v_does_not():
+def test_the_same_batch_critic_shrinks_the_gradient_and_a_fresh_batch_critic_the_exact_v_or_a_scaled_baseline_do_not():
     walk = rlviz.walk_forward_mdp(5)
     theta0 = np.zeros((walk.n_states, walk.n_actions))
     pi0 = rlviz.softmax_probabilities(theta0)
+    values = rlviz.state_values(walk, pi0, gamma=1.0)
     exact = rlviz.exact_policy_gradient(walk, theta0, gamma=1.0)
-    shrink = dict(critic="bootstrapped", gamma=1.0, batch_size=10, n_batches=1000)
+    shrink = dict(critic="bootstrapped", gamma=1.0, batch_size=10, n_batches=10_000)
     same = rlviz.fitted_critic_estimates(walk, theta0, rng=np.random.default_rng(5), **shrink)
     fresh = rlviz.fitted_critic_estimates(walk, theta0, rng=np.random.default_rng(6), independent=True, **shrink)
-    pool = rlviz.gradient_pool(rlviz.sample_episodes(walk, pi0, n_episodes=10_000, rng=np.random.default_rng(7)),
-                               theta0, rlviz.state_values(walk, pi0, gamma=1.0), gamma=1.0)
-    exact_v = rlviz.batch_estimates(pool, batch_size=10)["advantage: TD error"]
-    claims.check_critic_shrinks_gradient(same, exact, reference=fresh)
+
+    def pooled(seed):
+        episodes = rlviz.sample_episodes(walk, pi0, n_episodes=100_000, rng=np.random.default_rng(seed))
+        return rlviz.batch_estimates(rlviz.gradient_pool(episodes, theta0, values, gamma=1.0), batch_size=10)
+
+    lesson_pool, other_pool = pooled(7), pooled(8)
+    baseline = lesson_pool["reward-to-go − average return"]
+    claims.check_critic_shrinks_gradient(same, exact, reference=baseline)
     with pytest.raises(AssertionError, match="not shrunk"):      # a critic fitted on a fresh batch
-        claims.check_critic_shrinks_gradient(fresh, exact, reference=same)
+        claims.check_critic_shrinks_gradient(fresh, exact, reference=baseline)
     with pytest.raises(AssertionError, match="not shrunk"):      # the exact V
-        claims.check_critic_shrinks_gradient(exact_v, exact, reference=fresh)
+        claims.check_critic_shrinks_gradient(lesson_pool["advantage: TD error"], exact, reference=baseline)
+    # No critic at all: 0.67 x REINFORCE − average return (other episodes) is shrunk and quieter too.
+    scaled = 0.67 * other_pool["reward-to-go − average return"]
+    with pytest.raises(AssertionError, match="shrunk copy"):
+        claims.check_critic_shrinks_gradient(scaled, exact, reference=baseline)
 
 
 # --------------------------------------------------------------------------- more of lessons 01-03

@@ -15,6 +15,7 @@ __all__ = [
     # lesson 01
     "check_advantage_mean_zero",
     "check_sample_mean_matches_value",
+    "smallest_detected_error",
     "check_practice_pays_under_the_beach_policy",
     "check_q_consistent_with_v",
     # lesson 02
@@ -72,6 +73,18 @@ def check_sample_mean_matches_value(returns, value, *, z: float = 4.0) -> None:
     if abs(returns.mean() - value) >= z * se:
         _fail(f"the mean sampled return {returns.mean():.4f} is {abs(returns.mean() - value) / se:.1f} "
               f"standard errors from V = {value:.4f}: not the return of this policy")
+
+
+def smallest_detected_error(returns, *, z: float = 4.0, margin: float = 2.0) -> float:
+    r"""The smallest error in a claimed value that :func:`check_sample_mean_matches_value` detects
+    with probability at least 97.7 %: :math:`(z + 2)\,\mathrm{se}` (``margin`` = 2 standard errors).
+
+    A claimed value off by this much lies more than ``z`` standard errors from the sample mean unless
+    the mean itself falls more than ``margin`` standard errors short, which a normal mean does with
+    probability :math:`\Phi(-2) = 2.3\,\%`.
+    """
+    returns = np.asarray(returns, float)
+    return float((z + margin) * returns.std(ddof=1) / np.sqrt(returns.size))
 
 
 def check_practice_pays_under_the_beach_policy(values, advantages, *, tv: int, practise: int) -> None:
@@ -168,13 +181,28 @@ def check_n_step_ends(rewards, values, one_step, longest, monte_carlo) -> None:
         _fail("the target with n = T is not the Monte Carlo return")
 
 
-def check_n_step_bias_variance(bias, spread) -> None:
-    """Lesson 03: over increasing n, the n-step target's |bias| falls and its spread rises."""
-    bias, spread = np.abs(np.asarray(bias, float)), np.asarray(spread, float)
-    if not (np.diff(bias) < 0).all():
-        _fail(f"the |bias| of the n-step target does not fall as n grows: {bias.round(4)}")
+def check_n_step_bias_variance(bias, bias_se, spread, *, z: float = 3.0) -> None:
+    """Lesson 03: over increasing n, the n-step target's spread rises, and its |bias| falls for as long as
+    it is measurable (more than ``z`` standard errors from 0), until the Monte Carlo target is unbiased.
+
+    In full: the 1-step target is measurably biased; at every step of n where the bias is measurable
+    at both n and the next n, |bias| falls; once the bias is within ``z`` standard errors of 0 it stays
+    there for every longer n; the longest (Monte Carlo) target is within ``z`` standard errors of 0 and
+    its squared bias below 1 % of the 1-step target's.  ``bias_se`` is the standard error of each bias
+    (:func:`rlviz.n_step_target_errors` treats episodes as the independent draws).
+    """
+    bias, se, spread = np.abs(np.asarray(bias, float)), np.asarray(bias_se, float), np.asarray(spread, float)
     if not (np.diff(spread) > 0).all():
         _fail(f"the spread of the n-step target does not grow with n: {spread.round(4)}")
+    measurable = bias > z * se
+    if not measurable[0]:
+        _fail(f"the 1-step target shows no bias ({bias[0]:.4f} ± {se[0]:.4f}): there is no bias to remove")
+    for k in range(bias.size - 1):
+        if measurable[k] and measurable[k + 1] and not bias[k + 1] < bias[k]:
+            _fail(f"the |bias| of the n-step target does not fall from the {k + 1}th n to the next: {bias.round(4)}")
+    first_unmeasurable = int(np.argmin(measurable)) if not measurable.all() else bias.size
+    if measurable[first_unmeasurable:].any():
+        _fail(f"the bias of the n-step target comes back after it had vanished: {bias.round(4)} ± {se.round(4)}")
     if not bias[-1] ** 2 < 0.01 * bias[0] ** 2:
         _fail("the longest target is not (nearly) unbiased")
 
@@ -304,25 +332,61 @@ def gradient_shrinkage(estimates, exact):
     return _projections(estimates, exact)
 
 
+def rescaled_noise(estimates, exact):
+    r"""The total variance of the estimate rescaled to unit length along the exact gradient,
+    :math:`\operatorname{tr}\operatorname{Var}(\hat g) / \rho^2` with :math:`\rho` the mean length of
+    :func:`gradient_shrinkage`, and its standard error (delta method, the covariance of the two
+    estimates neglected).
+
+    A step :math:`\alpha\hat g` with :math:`\alpha` scaled by :math:`1/\rho` moves as far on average as
+    an unshrunk estimate's; this is the noise it then carries.  A constant factor :math:`c\hat g` leaves it
+    unchanged.
+    """
+    estimates, exact = np.asarray(estimates, float), np.asarray(exact, float)
+    flat = estimates.reshape(estimates.shape[0], -1)
+    ratio, ratio_se, variance = _projections(estimates, exact)
+    squared = ((flat - flat.mean(axis=0)) ** 2).sum(axis=1)
+    variance_se = squared.std(ddof=1) / np.sqrt(squared.size)
+    noise = variance / ratio ** 2
+    return float(noise), float(noise * np.hypot(variance_se / variance, 2 * ratio_se / ratio))
+
+
 def check_critic_shrinks_gradient(same_batch, exact, *, reference, max_ratio: float = 0.85,
                                   z: float = 3.0) -> None:
     """Lesson 06: the critic fitted on the batch it judges shrinks the mean gradient (its length along
     the exact gradient is below ``max_ratio`` by ``z`` standard errors) and its noise (its total variance
-    is below that of ``reference``, an unshrunk estimator such as the exact-V TD error)."""
+    is below that of ``reference``, an unshrunk estimator such as REINFORCE − average return), and it is
+    not merely a shrunk copy of ``reference``: rescaled to the same mean length, it still varies less
+    (:func:`rescaled_noise`, by ``z`` standard errors of the difference)."""
     ratio, se, variance = _projections(same_batch, exact)
     if not ratio + z * se < max_ratio:
         _fail(f"the mean gradient is {ratio:.3f} ± {se:.3f} of the exact one: not shrunk below {max_ratio}")
     _, _, ref_variance = _projections(reference, exact)
     if not variance < ref_variance:
         _fail(f"the estimate does not vary less than the reference ({variance:.4g} against {ref_variance:.4g})")
+    noise, noise_se = rescaled_noise(same_batch, exact)
+    ref_noise, ref_noise_se = rescaled_noise(reference, exact)
+    if not ref_noise - noise > z * np.hypot(noise_se, ref_noise_se):
+        _fail(f"rescaled to the same mean length, the estimate does not vary less than the reference "
+              f"({noise:.4g} ± {noise_se:.2g} against {ref_noise:.4g} ± {ref_noise_se:.2g}): "
+              "it is no more than a shrunk copy")
 
 
-def check_critics_tolerate_larger_steps(best: dict) -> None:
-    """Lesson 06: every actor-critic's best α is larger than REINFORCE − average return's."""
-    base = best["REINFORCE − average return"]
-    for name, alpha in best.items():
-        if name.startswith("actor-critic") and not alpha > base:
-            _fail(f"{name}'s best step size {alpha:g} is not above REINFORCE − average return's {base:g}")
+def check_critics_tolerate_larger_steps(resampled: dict, *, share: float = 0.95) -> None:
+    """Lesson 06: no actor-critic's best α is smaller than REINFORCE − average return's, stably: in at
+    least ``share`` of the resamples of the selection seeds, each critic's best α is at least as large.
+
+    ``resampled[name]`` holds the method's best α in each resample
+    (:func:`rlviz.studies.step_size.resampled_best_alphas`; the same resamples for every method).
+    That a critic's best α is strictly larger is not claimed: it does not hold stably.
+    """
+    base = np.asarray(resampled["REINFORCE − average return"], float)
+    for name, alphas in resampled.items():
+        if name.startswith("actor-critic"):
+            at_least = float(np.mean(np.asarray(alphas, float) >= base))
+            if not at_least >= share:
+                _fail(f"{name}'s best step size is at least REINFORCE − average return's in only "
+                      f"{at_least:.0%} of the resampled seed sets, not {share:.0%}")
 
 
 def _auc(curves):

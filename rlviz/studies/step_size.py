@@ -36,6 +36,7 @@ __all__ = [
     "StepSizeStudy",
     "step_size_sweep",
     "best_alphas",
+    "resampled_best_alphas",
     "mean_curve_interval",
     "episodes_to_target_interval",
     "crossover_alpha",
@@ -178,6 +179,35 @@ def best_alphas(study: StepSizeStudy) -> dict:
     """
     scores = study.selection_curves.mean(axis=(2, 3))          # (M, K)
     return {name: float(study.alphas[int(np.argmax(scores[m]))]) for m, name in enumerate(study.methods)}
+
+
+def resampled_best_alphas(study: StepSizeStudy, *, rng: np.random.Generator, n_resamples: int = 2000) -> dict:
+    r"""Each method's best step size on resampled selection seeds: how stable the choice is.
+
+    Each resample draws as many selection seeds as the study has, with replacement, the same
+    seeds for every method (they train from the same seeds), and picks each method's
+    :math:`\alpha` as :func:`best_alphas` does on them.
+
+    Returns
+    -------
+    dict[str, (n_resamples,) ndarray]
+        The best :math:`\alpha` of each method in each resample.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> curves = np.zeros((1, 2, 3, 2)); curves[0, 1] += 1.0       # the second alpha always learns more
+    >>> study = StepSizeStudy(("m",), np.array([1.0, 2.0]), np.arange(3), np.arange(3, 6), curves, curves,
+    ...                       np.arange(2))
+    >>> resampled_best_alphas(study, rng=np.random.default_rng(0), n_resamples=4)["m"].tolist()
+    [2.0, 2.0, 2.0, 2.0]
+    """
+    rng = check_rng(rng)
+    n_resamples = check_positive_int(n_resamples, "n_resamples")
+    per_seed = study.selection_curves.mean(axis=3)                   # (M, K, n_seeds)
+    picks = rng.integers(0, per_seed.shape[2], size=(n_resamples, per_seed.shape[2]))
+    best = np.stack([np.argmax(per_seed[:, :, p].mean(axis=2), axis=1) for p in picks])   # (n_resamples, M)
+    return {name: np.asarray(study.alphas, float)[best[:, m]] for m, name in enumerate(study.methods)}
 
 
 def mean_curve_interval(curves, *, confidence: float = 0.95):
