@@ -266,8 +266,9 @@ def check_variance_order(variance: dict) -> None:
 
 
 def check_exact_q_below_reward_to_go(variance: dict, *, q_name: str = "exact Q(s_t, a_t)") -> None:
-    """Lesson 05 (C4): the exact :math:`Q^\\pi(s_t,a_t)` as :math:`\\Psi_t` varies clearly less than the reward-to-go,
-    and subtracting :math:`V^\\pi(s_t)` from it (the advantage) lowers it further."""
+    """Lesson 05 (C4): the exact :math:`Q^\\pi(s_t,a_t)` as :math:`\\Psi_t` varies clearly less than the reward-to-go
+    (below 0.8 of its total variance), and the TD-error advantage :math:`r_t + \\gamma V^\\pi(s_{t+1}) - V^\\pi(s_t)`
+    (with the exact :math:`V^\\pi`) varies less than :math:`Q` itself."""
     if not variance[q_name] < 0.8 * variance["reward-to-go"]:
         _fail(f"the estimator with Q in place of the sampled return does not vary clearly less than the "
               f"reward-to-go ({variance[q_name]:.4f} against {variance['reward-to-go']:.4f})")
