@@ -198,10 +198,12 @@ register_prediction(Prediction(
     choices=("REINFORCE", "Actor-critic", "About the same"),
     correct=1,
     explanations=(
-        "REINFORCE's estimate is unbiased but its variance is large: many of its steps go the wrong way.",
-        "Right: the critic's advantages credit each good step even in an episode that falls, "
-        "so every batch gives a cleaner direction.",
-        "The difference is large: compare the learning curves.",
+        "REINFORCE's estimate is unbiased, but in a batch where every episode fell its total return is 0 and it "
+        "learns nothing; it waits for the rare successes.",
+        "Right: the critic's advantages credit each good step even in an episode that falls, so a batch of "
+        "falls still moves the policy (lesson 05 counts it: every good step of a failed episode credited).",
+        "Not at this step size: compare the table of episodes needed (lesson 06 also shows that at a small "
+        "shared step size REINFORCE minus the average return beats every critic).",
     ),
     figure="the learning curves and the table of episodes needed",
     verify=_verify_06,
