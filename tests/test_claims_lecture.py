@@ -43,6 +43,11 @@ def test_sampled_returns_estimate_the_value_of_their_own_policy_only():
     wrong = np.array([m.rewards.sum() for m in rlviz.sample_episodes(mdp, other, n_episodes=4000, rng=rng)])
     with pytest.raises(AssertionError, match="standard errors"):
         claims.check_sample_mean_matches_value(wrong, v_half)
+    # A claimed V off by the error the lesson says the check detects.
+    error = claims.smallest_detected_error(returns)
+    for claimed in (v_half + error, v_half - error):
+        with pytest.raises(AssertionError, match="standard errors"):
+            claims.check_sample_mean_matches_value(returns, claimed)
 
 
 # --------------------------------------------------------------------------- lesson 02
