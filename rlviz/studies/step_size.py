@@ -36,6 +36,7 @@ __all__ = [
     "StepSizeStudy",
     "step_size_sweep",
     "best_alphas",
+    "resampled_best_alphas",
     "mean_curve_interval",
     "episodes_to_target_interval",
     "crossover_alpha",
@@ -43,6 +44,7 @@ __all__ = [
     "load_study",
     "LESSON_SWEEP",
     "DATA_FILE",
+    "default_study_path",
 ]
 
 #: The lesson's sweep: the walk-forward task of :func:`rlviz.walk_forward_mdp` with 5
@@ -179,6 +181,35 @@ def best_alphas(study: StepSizeStudy) -> dict:
     return {name: float(study.alphas[int(np.argmax(scores[m]))]) for m, name in enumerate(study.methods)}
 
 
+def resampled_best_alphas(study: StepSizeStudy, *, rng: np.random.Generator, n_resamples: int = 2000) -> dict:
+    r"""Each method's best step size on resampled selection seeds: how stable the choice is.
+
+    Each resample draws as many selection seeds as the study has, with replacement, the same
+    seeds for every method (they train from the same seeds), and picks each method's
+    :math:`\alpha` as :func:`best_alphas` does on them.
+
+    Returns
+    -------
+    dict[str, (n_resamples,) ndarray]
+        The best :math:`\alpha` of each method in each resample.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> curves = np.zeros((1, 2, 3, 2)); curves[0, 1] += 1.0       # the second alpha always learns more
+    >>> study = StepSizeStudy(("m",), np.array([1.0, 2.0]), np.arange(3), np.arange(3, 6), curves, curves,
+    ...                       np.arange(2))
+    >>> resampled_best_alphas(study, rng=np.random.default_rng(0), n_resamples=4)["m"].tolist()
+    [2.0, 2.0, 2.0, 2.0]
+    """
+    rng = check_rng(rng)
+    n_resamples = check_positive_int(n_resamples, "n_resamples")
+    per_seed = study.selection_curves.mean(axis=3)                   # (M, K, n_seeds)
+    picks = rng.integers(0, per_seed.shape[2], size=(n_resamples, per_seed.shape[2]))
+    best = np.stack([np.argmax(per_seed[:, :, p].mean(axis=2), axis=1) for p in picks])   # (n_resamples, M)
+    return {name: np.asarray(study.alphas, float)[best[:, m]] for m, name in enumerate(study.methods)}
+
+
 def mean_curve_interval(curves, *, confidence: float = 0.95):
     r"""The mean curve over seeds and its normal confidence interval, point by point.
 
@@ -292,8 +323,27 @@ def lesson_study() -> StepSizeStudy:
     return step_size_sweep(mdp, **settings)
 
 
+def default_study_path() -> Path:
+    """Where ``python -m rlviz.studies.step_size`` writes without a path: the checkout's ``lessons/data/``.
+
+    The package sits in ``<repository>/rlviz/studies/``, so the repository is two folders up.
+
+    Raises
+    ------
+    FileNotFoundError
+        If that ``lessons/data`` folder does not exist (an installed copy of the package, not a
+        checkout): then give the path explicitly.
+    """
+    path = Path(__file__).resolve().parents[2] / "lessons" / DATA_FILE
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"no folder {path.parent}: rlviz is not running from a checkout of the "
+                                "repository; give the output path, e.g. "
+                                "python -m rlviz.studies.step_size step_size_study.npz")
+    return path
+
+
 if __name__ == "__main__":  # python -m rlviz.studies.step_size [path]
     import sys
 
-    out = sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[1] / "lessons" / DATA_FILE)
+    out = sys.argv[1] if len(sys.argv) > 1 else default_study_path()
     print("wrote", save_study(lesson_study(), out))
