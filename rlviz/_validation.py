@@ -506,3 +506,105 @@ def check_rate(x, name: str) -> float:
     0.4
     """
     return check_at_most(check_positive(x, name), name, MAX_RATE)
+
+
+# ----------------------------------------------------------------------------
+# Checks at the entry of the lessons' claim checks (rlviz.claims): a check that
+# passed on no evidence (an empty array, NaN, a single sample) would be a
+# silent wrong answer, so its inputs are refused by name instead.
+# ----------------------------------------------------------------------------
+
+def as_evidence(x, name: str, *, ndim_min: int = 1, ndim_max: int | None = None, min_size: int = 1,
+                bound: float = MAX_RETURN) -> np.ndarray:
+    """:func:`as_bounded_array` with at least ``min_size`` entries: the numbers a claim is checked on.
+
+    Entries of magnitude above ``bound`` (default :data:`MAX_RETURN`, 1e100) are
+    refused, so that the check's sums and squares cannot overflow.
+
+    Examples
+    --------
+    >>> as_evidence([0.5, 0.2], "returns", min_size=2)
+    array([0.5, 0.2])
+    >>> as_evidence([], "returns")
+    Traceback (most recent call last):
+        ...
+    ValueError: returns must hold at least 1 value (a claim needs evidence); got shape (0,)
+    >>> as_evidence([1.0], "returns", min_size=2)
+    Traceback (most recent call last):
+        ...
+    ValueError: returns must hold at least 2 values (a claim needs evidence); got shape (1,)
+    """
+    arr = as_bounded_array(x, name, bound, ndim_min=ndim_min, ndim_max=ndim_max)
+    if arr.size < min_size:
+        plural = "value" if min_size == 1 else "values"
+        raise ValueError(f"{name} must hold at least {min_size} {plural} (a claim needs evidence); "
+                         f"got shape {arr.shape}")
+    return arr
+
+
+def as_flags(x, name: str, *, min_size: int = 1) -> np.ndarray:
+    """A 1-d array of booleans with at least ``min_size`` entries (no numbers cast to bool).
+
+    Examples
+    --------
+    >>> as_flags([True, False], "walk_better")
+    array([ True, False])
+    >>> as_flags([0.0, 1.0], "walk_better")
+    Traceback (most recent call last):
+        ...
+    TypeError: walk_better must be an array of booleans; got dtype float64
+    """
+    if isinstance(x, (str, bytes)) or x is None:
+        raise TypeError(f"{name} must be an array of booleans, not {type(x).__name__}")
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of booleans ({exc})") from None
+    if arr.dtype != bool:
+        raise TypeError(f"{name} must be an array of booleans; got dtype {arr.dtype}")
+    if arr.ndim != 1 or arr.size < min_size:
+        raise ValueError(f"{name} must be a 1-d array of at least {min_size} booleans; got shape {arr.shape}")
+    return arr
+
+
+def check_index(x, name: str, size: int) -> int:
+    """An integer index into an axis of ``size`` entries (0-based; no negative indices).
+
+    Examples
+    --------
+    >>> check_index(2, "tv", 3)
+    2
+    >>> check_index(3, "tv", 3)
+    Traceback (most recent call last):
+        ...
+    ValueError: tv must be an index in [0, 3); got 3
+    """
+    value = as_count(x, name, minimum=0)
+    if value >= size:
+        raise ValueError(f"{name} must be an index in [0, {size}); got {value}")
+    return value
+
+
+def check_mapping(x, name: str, *, required=(), min_size: int = 1) -> dict:
+    """A dict with at least ``min_size`` entries and every key of ``required``.
+
+    Examples
+    --------
+    >>> check_mapping({}, "results")
+    Traceback (most recent call last):
+        ...
+    ValueError: results must hold at least 1 entry (a claim needs evidence); got an empty mapping
+    >>> check_mapping({"a": 1}, "variance", required=("b",))
+    Traceback (most recent call last):
+        ...
+    ValueError: variance must have the key(s) ['b']; missing ['b']
+    """
+    if not isinstance(x, dict):
+        raise TypeError(f"{name} must be a dict, not {type(x).__name__}")
+    if len(x) < min_size:
+        raise ValueError(f"{name} must hold at least {min_size} entr{'y' if min_size == 1 else 'ies'} "
+                         "(a claim needs evidence); got an empty mapping")
+    missing = [k for k in required if k not in x]
+    if missing:
+        raise ValueError(f"{name} must have the key(s) {list(required)}; missing {missing}")
+    return x

@@ -15,8 +15,20 @@ import numpy as np
 from rlviz.learners import mixture_responsibilities
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.studies import box_statistics
+from rlviz._validation import (
+    as_count,
+    as_epochs_by_runs,
+    as_evidence,
+    as_numeric_array,
+    check_positive,
+    check_probability,
+    check_real,
+    check_same_shape,
+    refuse_bool_or_complex,
+)
 
 __all__ = [
+    "MAX_BOOTSTRAP_VALUES",
     "check_ablation",
     "check_cmaes_by_mean",
     "check_cmaes_lead_within_noise",
@@ -39,6 +51,10 @@ __all__ = [
     "mean_difference_interval",
     "rewarded_modes",
 ]
+
+
+#: Largest ``n_boot`` times the returns' size :func:`mean_difference_interval` resamples (about 0.8 GB).
+MAX_BOOTSTRAP_VALUES = 10**8
 
 
 def _fail(message: str) -> None:
@@ -136,6 +152,9 @@ def check_carla_memory_is_causal(rewards, betas, *, memory: int = 100) -> None:
     ``betas[t]`` must be :func:`rlviz.learners.carla_memory.carla_betas` of ``rewards``
     (the memory of epoch t holds rewards 0..t only), so the first is 0.
     """
+    rewards = as_evidence(rewards, "rewards", ndim_max=1)
+    as_evidence(betas, "betas", ndim_max=1, min_size=0)
+    memory = as_count(memory, "memory")
     causal = carla_betas(rewards, memory=memory)
     betas = np.asarray(betas, float)
     if betas.shape != causal.shape or not np.allclose(betas, causal):
@@ -230,6 +249,12 @@ def check_figure6_engagement(t_e, time, position, *, stroke: float = 2e-3,
     ``position`` its traces (``position`` in m).  ``t_e`` must lie in ``window`` and the
     position stay below ``stroke`` before it.
     """
+    refuse_bool_or_complex(t_e, "t_e")
+    if as_numeric_array(t_e, "t_e").size == 0 or np.isnan(as_numeric_array(t_e, "t_e")).any():
+        raise ValueError(f"t_e must be one engagement time (s, inf if none), not NaN or empty; got {t_e!r}")
+    time, position = as_evidence(time, "time"), as_evidence(position, "position")
+    check_same_shape(time, "time", position, "position")
+    stroke = check_positive(stroke, "stroke")
     t_e = float(np.asarray(t_e, float).ravel()[0])
     time, position = np.asarray(time, float).ravel(), np.asarray(position, float).ravel()
     lo, hi = window
@@ -277,6 +302,12 @@ def check_median_climbs(returns, *, bin_size: int = 100, margin: float = 0.1) ->
     ``returns`` is ``(n_epochs, n_runs)``; each bin pools ``bin_size`` epochs of all runs
     (the boxes of Figures 8 and 9).
     """
+    returns = as_epochs_by_runs(returns, "returns")
+    bin_size = as_count(bin_size, "bin_size")
+    if 2 * bin_size > returns.shape[0]:
+        raise ValueError(f"bin_size must leave at least two bins of epochs ({returns.shape[0]} epochs); "
+                         f"got {bin_size}")
+    margin = check_real(margin, "margin")
     median = box_statistics(np.asarray(returns, float), bin_size=bin_size).median
     if not median[-1] > median[0] + margin:
         _fail(f"the median return does not climb by {margin:g}: first bin {median[0]:.3f}, "
@@ -344,6 +375,14 @@ def mean_difference_interval(returns_a, returns_b, *, by: str = "mean", n_boot: 
     >>> mean_difference_interval(np.ones((3, 4)), np.zeros((3, 4)), n_boot=10)
     (1.0, 1.0, 1.0)
     """
+    returns_a = as_evidence(returns_a, "returns_a", ndim_min=2, ndim_max=2)
+    returns_b = as_evidence(returns_b, "returns_b", ndim_min=2, ndim_max=2)
+    n_boot = as_count(n_boot, "n_boot")
+    if n_boot * max(returns_a.size, returns_b.size) > MAX_BOOTSTRAP_VALUES:
+        raise ValueError(f"n_boot x returns' size = {n_boot} x {max(returns_a.size, returns_b.size)} exceeds the "
+                         f"limit of {MAX_BOOTSTRAP_VALUES:.0e} resampled values")
+    seed = as_count(seed, "seed", minimum=0)
+    level = check_probability(level, "level", open_low=True, open_high=True)
     if by not in ("mean", "median"):
         raise ValueError(f"by must be 'mean' or 'median'; got {by!r}")
     a, b = (np.asarray(x, float) for x in (returns_a, returns_b))
@@ -385,6 +424,9 @@ def check_cmaes_runs(final_returns, pgpe_mean: float, *, min_lost: int = 3) -> N
     never engages); every positive one must exceed ``pgpe_mean`` and at least ``min_lost``
     must be 0.
     """
+    final_returns = as_evidence(final_returns, "final_returns", ndim_max=1)
+    pgpe_mean = check_real(pgpe_mean, "pgpe_mean")
+    min_lost = as_count(min_lost, "min_lost", minimum=0)
     R = np.asarray(final_returns, float)
     kept = R[R > 0]
     if kept.size and not kept.min() > pgpe_mean:
@@ -404,6 +446,10 @@ def check_halving_gain_below_ln2(velocity, *, c: float = 1e-3) -> None:
     :math:`v \\gg c`; below c it is about :math:`v/2c`.  Every velocity must be below
     c and its gain below :math:`\\tfrac12 \\ln 2`.
     """
+    velocity = as_evidence(velocity, "velocity")
+    if (velocity < 0).any():
+        raise ValueError("velocity must be >= 0 (a speed, m/s); found negative values")
+    c = check_positive(c, "c")
     v = np.asarray(velocity, float)
     gain = np.log((v + c) / (v / 2 + c))
     if not (v < c).all():
@@ -420,6 +466,15 @@ def check_gamma_tradeoff(gammas, engagement_time, velocity) -> None:
     Sorted by gamma, the velocities must fall strictly and the engagement times rise
     strictly: a trade-off, not a free lunch.
     """
+    gammas = as_evidence(gammas, "gammas", ndim_max=1, min_size=2)
+    engagement_time = as_evidence(engagement_time, "engagement_time", ndim_max=1, min_size=2)
+    velocity = as_evidence(velocity, "velocity", ndim_max=1, min_size=2)
+    check_same_shape(gammas, "gammas", engagement_time, "engagement_time")
+    check_same_shape(gammas, "gammas", velocity, "velocity")
+    for gamma in gammas:
+        check_probability(gamma, "gammas")
+    if np.unique(gammas).size != gammas.size:
+        raise ValueError("gammas must be distinct (a trade-off compares different gammas); got repeats")
     order = np.argsort(np.asarray(gammas, float))
     t_e, v = np.asarray(engagement_time, float)[order], np.asarray(velocity, float)[order]
     if not (np.diff(v) < 0).all():
@@ -434,6 +489,10 @@ def check_each_gamma_prefers_its_solution(score_low, score_high) -> None:
     ``score_low`` and ``score_high`` are the returns of (fast, smooth) solutions at the
     small and at the large gamma.
     """
+    for score, score_name in ((score_low, "score_low"), (score_high, "score_high")):
+        if as_evidence(score, score_name, ndim_max=1).shape != (2,):
+            raise ValueError(f"{score_name} must be the (fast, smooth) pair of returns, shape (2,); "
+                             f"got {np.shape(score)}")
     score_low, score_high = np.asarray(score_low, float), np.asarray(score_high, float)
     if not score_low[0] > score_low[1]:
         _fail(f"at the small gamma the fast solution does not win: {score_low.round(4).tolist()}")
@@ -448,6 +507,11 @@ def check_learning_improves(returns, *, first: int = 100, margin: float = 0.05) 
 
     ``returns`` is ``(n_epochs,)`` or ``(n_epochs, n_runs)``; all runs are pooled.
     """
+    returns = as_evidence(returns, "returns", ndim_max=2)
+    first = as_count(first, "first")
+    if first > returns.shape[0]:
+        raise ValueError(f"first must be at most the number of epochs ({returns.shape[0]}); got {first}")
+    margin = check_real(margin, "margin")
     returns = np.asarray(returns, float)
     early, late = returns[:first].mean(), returns[-first:].mean()
     if not late > early + margin:
@@ -457,6 +521,10 @@ def check_learning_improves(returns, *, first: int = 100, margin: float = 0.05) 
 
 def check_mean_moves_toward(start, end, best) -> None:
     """08 c9: the policy's mean ends closer to the best parameter than it started."""
+    start = as_evidence(start, "start")
+    end, best = as_evidence(end, "end"), as_evidence(best, "best")
+    check_same_shape(start, "start", end, "end")
+    check_same_shape(start, "start", best, "best")
     start, end, best = (np.asarray(x, float) for x in (start, end, best))
     if not np.linalg.norm(end - best) < np.linalg.norm(start - best):
         _fail(f"the mean moved away from the best {best.round(3).tolist()}: "
@@ -465,6 +533,11 @@ def check_mean_moves_toward(start, end, best) -> None:
 
 def check_pair_step(plus, minus, mean_before, mean_after, epsilon, r_plus, r_minus) -> None:
     """09 c6: a PGPE pair is symmetric around the mean, and the mean steps toward its better member."""
+    plus = as_evidence(plus, "plus")
+    for other, other_name in ((minus, "minus"), (mean_before, "mean_before"), (mean_after, "mean_after"),
+                              (epsilon, "epsilon")):
+        check_same_shape(plus, "plus", as_evidence(other, other_name), other_name)
+    r_plus, r_minus = check_real(r_plus, "r_plus"), check_real(r_minus, "r_minus")
     plus, minus, before, after, epsilon = (np.asarray(x, float) for x in
                                            (plus, minus, mean_before, mean_after, epsilon))
     if not np.allclose(plus + minus, 2 * before):

@@ -11,6 +11,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from rlviz._validation import (
+    MAX_RETURN,
+    as_count,
+    as_evidence,
+    as_flags,
+    check_at_most,
+    check_index,
+    check_mapping,
+    check_nonnegative,
+    check_positive,
+    check_probability,
+    check_real,
+    check_same_shape,
+)
+
 __all__ = [
     # lesson 01
     "check_advantage_mean_zero",
@@ -57,6 +72,10 @@ def _fail(sentence: str):
 
 def check_advantage_mean_zero(policy, advantages, *, atol: float = 1e-10) -> None:
     r"""Lesson 01: :math:`\sum_a \pi(a|s) A^\pi(s, a) = 0` in every state (A is relative to V)."""
+    policy = as_evidence(policy, "policy", ndim_min=2, ndim_max=2)
+    advantages = as_evidence(advantages, "advantages", ndim_min=2, ndim_max=2)
+    check_same_shape(policy, "policy", advantages, "advantages")
+    atol = check_nonnegative(atol, "atol")
     policy, advantages = np.asarray(policy, float), np.asarray(advantages, float)
     mean = (policy * advantages).sum(axis=1)
     worst = int(np.argmax(np.abs(mean)))
@@ -67,6 +86,12 @@ def check_advantage_mean_zero(policy, advantages, *, atol: float = 1e-10) -> Non
 
 def check_sample_mean_matches_value(returns, value, *, z: float = 4.0) -> None:
     """Lesson 01: the mean of sampled returns estimates :math:`V^\\pi(s_0)` (within ``z`` standard errors)."""
+    returns = as_evidence(returns, "returns", ndim_max=1, min_size=2)
+    value = check_real(value, "value")
+    check_at_most(abs(value), "value", MAX_RETURN)
+    z = check_positive(z, "z")
+    if np.ptp(returns) == 0:
+        raise ValueError("returns must vary (all are equal, so their standard error is 0 and says nothing)")
     returns = np.asarray(returns, float)
     se = returns.std(ddof=1) / np.sqrt(returns.size)
     if abs(returns.mean() - value) >= z * se:
@@ -77,6 +102,10 @@ def check_sample_mean_matches_value(returns, value, *, z: float = 4.0) -> None:
 def check_practice_pays_under_the_beach_policy(values, advantages, *, tv: int, practise: int) -> None:
     """Lesson 01: under "always beach" the start is worth 0, TV is as good as the beach (A = 0) and
     practising once has a positive advantage."""
+    values = as_evidence(values, "values", ndim_max=1)
+    advantages = as_evidence(advantages, "advantages", ndim_min=2, ndim_max=2)
+    tv = check_index(tv, "tv", advantages.shape[1])
+    practise = check_index(practise, "practise", advantages.shape[1])
     if values[0] != 0.0:
         _fail(f"V(s_0) = {values[0]:.4g}, not 0: this policy does reach the concert")
     if advantages[0, tv] != 0.0:
@@ -87,6 +116,19 @@ def check_practice_pays_under_the_beach_policy(values, advantages, *, tv: int, p
 
 def check_q_consistent_with_v(policy, q, values, rewards, transitions, *, live) -> None:
     r"""Lesson 01: :math:`V(s) = \sum_a \pi(a|s) Q(s,a)` and :math:`Q(s,a) = r(s,a) + \sum_{s'} P(s'|s,a) V(s')`."""
+    policy = as_evidence(policy, "policy", ndim_min=2, ndim_max=2)
+    q = as_evidence(q, "q", ndim_min=2, ndim_max=2)
+    values = as_evidence(values, "values", ndim_max=1)
+    rewards = as_evidence(rewards, "rewards", ndim_min=2, ndim_max=2)
+    transitions = as_evidence(transitions, "transitions", ndim_min=3, ndim_max=3)
+    check_same_shape(policy, "policy", q, "q")
+    check_same_shape(q, "q", rewards, "rewards")
+    if values.shape != (q.shape[0],) or transitions.shape != q.shape + values.shape:
+        raise ValueError(f"values must have shape (n_states,) = ({q.shape[0]},) and transitions (n_states, "
+                         f"n_actions, n_states); got {values.shape} and {transitions.shape}")
+    live = as_flags(live, "live")
+    if live.shape != values.shape:
+        raise ValueError(f"live must be a (n_states,) = ({values.size},) bool mask; got shape {live.shape}")
     if not np.allclose((np.asarray(policy) * q).sum(axis=1), values):
         _fail("the policy's average of Q is not V: Q and V belong to different policies")
     if not np.allclose(np.asarray(q)[live], (rewards + transitions @ values)[live]):
@@ -98,6 +140,10 @@ def check_q_consistent_with_v(policy, q, values, rewards, transitions, *, live) 
 
 def check_two_trajectory_estimates(mc, td, *, pink: int, blue: int) -> None:
     """Lesson 02 (the lecture's Figure 5): Monte Carlo gives pink -1, bootstrapping gives it blue's 0."""
+    mc = as_evidence(mc, "mc", ndim_max=1)
+    td = as_evidence(td, "td", ndim_max=1)
+    check_same_shape(mc, "mc", td, "td")
+    pink, blue = check_index(pink, "pink", mc.size), check_index(blue, "blue", mc.size)
     if not (mc[pink] == -1.0 and mc[blue] == 0.0):
         _fail(f"Monte Carlo should give pink -1 (its only return) and blue 0; got {mc[pink]} and {mc[blue]}")
     if not (td[pink] == 0.0 and td[blue] == 0.0):
@@ -106,6 +152,9 @@ def check_two_trajectory_estimates(mc, td, *, pink: int, blue: int) -> None:
 
 def check_td_is_certainty_equivalence(td, certainty_equivalence) -> None:
     """Lesson 02: batch TD refitted to convergence is the value of the Markov model estimated from the data."""
+    td = as_evidence(td, "td")
+    certainty_equivalence = as_evidence(certainty_equivalence, "certainty_equivalence")
+    check_same_shape(td, "td", certainty_equivalence, "certainty_equivalence")
     if not np.allclose(td, certainty_equivalence):
         _fail("the estimate is not the certainty-equivalence value of the data's Markov model")
 
@@ -116,6 +165,7 @@ def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) 
     ``mc_error`` and ``td_error`` are :class:`rlviz.BiasVariance` over dataset sizes whose
     first size is one episode (where the two agree).
     """
+    n_datasets = as_count(n_datasets, "n_datasets")
     chance = 4 * np.asarray(mc_error.variance) / n_datasets
     if not (np.asarray(mc_error.bias_squared) < chance).all():
         _fail("the Monte Carlo estimate shows a bias² above four times what noise alone gives: "
@@ -128,6 +178,7 @@ def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) 
 
 def check_bad_critic_biases_bootstrapping(early_error, td_error, *, n_datasets: int) -> None:
     """Lesson 02: bootstrapping from an untrained critic (one fit from V = 0) is biased, with less variance."""
+    n_datasets = as_count(n_datasets, "n_datasets")
     chance = 4 * np.asarray(early_error.variance) / n_datasets
     if not (np.asarray(early_error.bias_squared) > 10 * chance).all():
         _fail("the bootstrapped estimate on an untrained critic shows no bias beyond chance")
@@ -161,6 +212,14 @@ def check_aggregation_trades_bias_for_variance(tabular_error, aggregated_error) 
 def check_n_step_ends(rewards, values, one_step, longest, monte_carlo) -> None:
     r"""Lesson 03: the 1-step target is :math:`r_t + \hat V(s_{t+1})` (with :math:`\hat V(s_T) = 0`) and the
     target with n = T is the Monte Carlo return."""
+    rewards = as_evidence(rewards, "rewards", ndim_max=1)
+    values = as_evidence(values, "values", ndim_max=1)
+    one_step = as_evidence(one_step, "one_step", ndim_max=1)
+    longest = as_evidence(longest, "longest", ndim_max=1)
+    monte_carlo = as_evidence(monte_carlo, "monte_carlo", ndim_max=1)
+    for other, other_name in ((values, "values"), (one_step, "one_step"), (longest, "longest"),
+                              (monte_carlo, "monte_carlo")):
+        check_same_shape(rewards, "rewards", other, other_name)
     next_values = np.append(np.asarray(values, float)[1:], 0.0)
     if not np.allclose(one_step, np.asarray(rewards, float) + next_values):
         _fail("the 1-step target is not one reward plus the critic's value of the next state")
@@ -170,6 +229,9 @@ def check_n_step_ends(rewards, values, one_step, longest, monte_carlo) -> None:
 
 def check_n_step_bias_variance(bias, spread) -> None:
     """Lesson 03: over increasing n, the n-step target's |bias| falls and its spread rises."""
+    bias = as_evidence(bias, "bias", ndim_max=1, min_size=2)
+    spread = as_evidence(spread, "spread", ndim_max=1, min_size=2)
+    check_same_shape(bias, "bias", spread, "spread")
     bias, spread = np.abs(np.asarray(bias, float)), np.asarray(spread, float)
     if not (np.diff(bias) < 0).all():
         _fail(f"the |bias| of the n-step target does not fall as n grows: {bias.round(4)}")
@@ -181,6 +243,9 @@ def check_n_step_bias_variance(bias, spread) -> None:
 
 def check_intermediate_n_is_best(ns, rms) -> None:
     """Lesson 03: the best n lies strictly between one-step TD and Monte Carlo."""
+    ns = as_evidence(ns, "ns", ndim_max=1, min_size=3)
+    rms = as_evidence(rms, "rms", ndim_max=1, min_size=3)
+    check_same_shape(ns, "ns", rms, "rms")
     ns, rms = np.asarray(ns), np.asarray(rms, float)
     best = int(np.argmin(rms))
     if best in (0, rms.size - 1):
@@ -192,6 +257,10 @@ def check_intermediate_n_is_best(ns, rms) -> None:
 
 def check_discount_is_death(discounted, undiscounted_with_death, *, atol: float = 1e-8) -> None:
     """Lesson 04: undiscounted values of the MDP with a death state equal the discounted values."""
+    discounted = as_evidence(discounted, "discounted")
+    undiscounted_with_death = as_evidence(undiscounted_with_death, "undiscounted_with_death")
+    check_same_shape(discounted, "discounted", undiscounted_with_death, "undiscounted_with_death")
+    atol = check_nonnegative(atol, "atol")
     if not np.allclose(discounted, undiscounted_with_death, atol=atol):
         gap = np.max(np.abs(np.asarray(discounted) - np.asarray(undiscounted_with_death)))
         _fail(f"the death-state MDP's values differ from the discounted ones by up to {gap:.4g}")
@@ -199,6 +268,9 @@ def check_discount_is_death(discounted, undiscounted_with_death, *, atol: float 
 
 def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> None:
     """Lesson 04: the steps lived have mean :math:`1/(1-\\gamma)` and :math:`P(T > 3) = \\gamma^3`."""
+    lifetimes = as_evidence(lifetimes, "lifetimes", ndim_max=1, min_size=2)
+    gamma = check_probability(gamma, "gamma", open_high=True)
+    z = check_positive(z, "z")
     lifetimes = np.asarray(lifetimes, float)
     se = lifetimes.std(ddof=1) / np.sqrt(lifetimes.size)
     horizon = 1.0 / (1.0 - gamma)
@@ -210,6 +282,7 @@ def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> N
 
 def check_one_switch_from_take_to_walk(walk_better) -> None:
     """Lesson 04: over increasing γ, always-walk overtakes always-take exactly once."""
+    walk_better = as_flags(walk_better, "walk_better", min_size=2)
     walk_better = np.asarray(walk_better, bool)
     if walk_better[0] or not walk_better[-1]:
         _fail("taking should win at the smallest gamma and walking at the largest")
@@ -222,6 +295,7 @@ def check_one_switch_from_take_to_walk(walk_better) -> None:
 
 def check_estimators_unbiased(results: dict) -> None:
     """Lesson 05: every estimator of the lab is unbiased within its confidence interval."""
+    results = check_mapping(results, "results")
     biased = [name for name, r in results.items() if not r.unbiased]
     if biased:
         _fail(f"these estimators are measurably biased: {', '.join(biased)}")
@@ -229,6 +303,11 @@ def check_estimators_unbiased(results: dict) -> None:
 
 def check_variance_order(variance: dict) -> None:
     """Lesson 05: total return > reward-to-go > − average return > − V(s_t) > TD-error advantage (the least)."""
+    variance = check_mapping(variance, "variance", required=(
+        "total return", "reward-to-go", "reward-to-go − average return", "reward-to-go − V(s_t)",
+        "advantage: TD error"))
+    for key, spread in variance.items():
+        check_real(spread, f"variance[{key!r}]")
     order = ["total return", "reward-to-go", "reward-to-go − average return", "reward-to-go − V(s_t)"]
     for high, low in zip(order, order[1:]):
         if not variance[low] < variance[high]:
@@ -240,6 +319,9 @@ def check_variance_order(variance: dict) -> None:
 def check_exact_q_below_reward_to_go(variance: dict, *, q_name: str = "exact Q(s_t, a_t)") -> None:
     """Lesson 05 (C4): the exact :math:`Q^\\pi(s_t,a_t)` as :math:`\\Psi_t` varies clearly less than the reward-to-go,
     and subtracting :math:`V^\\pi(s_t)` from it (the advantage) lowers it further."""
+    variance = check_mapping(variance, "variance", required=(q_name, "reward-to-go", "advantage: TD error"))
+    for key, spread in variance.items():
+        check_real(spread, f"variance[{key!r}]")
     if not variance[q_name] < 0.8 * variance["reward-to-go"]:
         _fail(f"the estimator with Q in place of the sampled return does not vary clearly less than the "
               f"reward-to-go ({variance[q_name]:.4f} against {variance['reward-to-go']:.4f})")
@@ -253,6 +335,11 @@ def check_small_batch_baseline_adds_variance(variance_by_n: dict) -> None:
 
     ``variance_by_n[N]`` is the lab's ``{estimator: total variance}`` at batch size N.
     """
+    variance_by_n = check_mapping(variance_by_n, "variance_by_n", required=(2, 8))
+    for n_batch in (2, 8):
+        for key, spread in check_mapping(variance_by_n[n_batch], f"variance_by_n[{n_batch}]", required=(
+                "reward-to-go", "reward-to-go − average return")).items():
+            check_real(spread, f"variance_by_n[{n_batch}][{key!r}]")
     rtg, avg = "reward-to-go", "reward-to-go − average return"
     if not variance_by_n[2][avg] > variance_by_n[2][rtg]:
         _fail(f"at N = 2 the baseline from one other episode does not add variance "
@@ -279,6 +366,9 @@ def check_same_batch_critic_trade(same, independent, exact_v) -> None:
 
 def check_advantage_credits_good_steps(good_steps: int, pushed_down: int, credited: int) -> None:
     """Lesson 05: in failed episodes REINFORCE with a baseline lowers every good step; the advantage raises each."""
+    good_steps = as_count(good_steps, "good_steps", minimum=0)
+    pushed_down = as_count(pushed_down, "pushed_down", minimum=0)
+    credited = as_count(credited, "credited", minimum=0)
     if good_steps <= 100:
         _fail(f"only {good_steps} good steps: too few to say anything")
     if pushed_down != good_steps:
@@ -309,6 +399,17 @@ def check_critic_shrinks_gradient(same_batch, exact, *, reference, max_ratio: fl
     """Lesson 06: the critic fitted on the batch it judges shrinks the mean gradient (its length along
     the exact gradient is below ``max_ratio`` by ``z`` standard errors) and its noise (its total variance
     is below that of ``reference``, an unshrunk estimator such as the exact-V TD error)."""
+    same_batch = as_evidence(same_batch, "same_batch", ndim_min=2, min_size=2)
+    exact = as_evidence(exact, "exact")
+    reference = as_evidence(reference, "reference", ndim_min=2, min_size=2)
+    for estimates, estimates_name in ((same_batch, "same_batch"), (reference, "reference")):
+        if estimates.shape[1:] != exact.shape or estimates.shape[0] < 2:
+            raise ValueError(f"{estimates_name} must have shape (n_batches >= 2,) + exact.shape = (n, "
+                             f"{exact.shape}); got {estimates.shape}")
+    if not np.any(exact):
+        raise ValueError("exact must not be the zero gradient (there is no direction to project on)")
+    max_ratio = check_real(max_ratio, "max_ratio")
+    z = check_positive(z, "z")
     ratio, se, variance = _projections(same_batch, exact)
     if not ratio + z * se < max_ratio:
         _fail(f"the mean gradient is {ratio:.3f} ± {se:.3f} of the exact one: not shrunk below {max_ratio}")
@@ -319,10 +420,25 @@ def check_critic_shrinks_gradient(same_batch, exact, *, reference, max_ratio: fl
 
 def check_critics_tolerate_larger_steps(best: dict) -> None:
     """Lesson 06: every actor-critic's best α is larger than REINFORCE − average return's."""
+    best = check_mapping(best, "best", required=("REINFORCE − average return",))
+    for key, alpha in best.items():
+        check_real(alpha, f"best[{key!r}]")
     base = best["REINFORCE − average return"]
     for name, alpha in best.items():
         if name.startswith("actor-critic") and not alpha > base:
             _fail(f"{name}'s best step size {alpha:g} is not above REINFORCE − average return's {base:g}")
+
+
+def _check_curves(curves, required: str) -> dict:
+    """``curves`` as a dict of finite (n_seeds >= 2, n_iterations + 1) arrays holding ``required``."""
+    curves = check_mapping(curves, "curves", required=(required,))
+    return {name: as_evidence(c, f"curves[{name!r}]", ndim_min=2, ndim_max=2, min_size=2)
+            if np.ndim(c) == 2 and np.shape(c)[0] >= 2 else _refuse_curve(c, name) for name, c in curves.items()}
+
+
+def _refuse_curve(c, name):
+    as_evidence(c, f"curves[{name!r}]", ndim_min=2, ndim_max=2)
+    raise ValueError(f"curves[{name!r}] must have shape (n_seeds >= 2, n_iterations + 1); got {np.shape(c)}")
 
 
 def _auc(curves):
@@ -337,6 +453,8 @@ def check_actor_critic_wins_at_best_alpha(curves: dict, *, z: float = 2.0) -> No
 
     ``curves[name]`` is the (n_seeds, n_iterations + 1) report curves at that method's best α.
     """
+    curves = _check_curves(curves, "REINFORCE")
+    z = check_positive(z, "z")
     r_mean, r_se = _auc(curves["REINFORCE"])
     for name, c in curves.items():
         if name.startswith("actor-critic"):
@@ -350,6 +468,8 @@ def check_reinforce_wins_at_small_alpha(curves: dict, *, z: float = 2.0) -> None
     """Lesson 06: at a small shared α, REINFORCE − average return learns more than every actor-critic
     (area under the curve, by more than ``z`` standard errors of the difference): the critic's
     shrunk gradient takes smaller steps."""
+    curves = _check_curves(curves, "REINFORCE − average return")
+    z = check_positive(z, "z")
     b_mean, b_se = _auc(curves["REINFORCE − average return"])
     for name, c in curves.items():
         if name.startswith("actor-critic"):
@@ -368,6 +488,12 @@ def check_update_follows_baseline(density_before, density_after, returns, baseli
 
     All arguments are (n,) arrays: the density of each sample's action before and after its update.
     """
+    density_before = as_evidence(density_before, "density_before", ndim_max=1)
+    density_after = as_evidence(density_after, "density_after", ndim_max=1)
+    returns = as_evidence(returns, "returns", ndim_max=1)
+    baseline = as_evidence(baseline, "baseline", ndim_max=1)
+    for other, other_name in ((density_after, "density_after"), (returns, "returns"), (baseline, "baseline")):
+        check_same_shape(density_before, "density_before", other, other_name)
     change = np.asarray(density_after, float) - np.asarray(density_before, float)
     advantage = np.asarray(returns, float) - np.asarray(baseline, float)
     wrong_up = np.flatnonzero((advantage > 0) & (change <= 0))
