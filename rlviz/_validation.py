@@ -45,8 +45,19 @@ def as_numeric_array(x, name: str, *, dtype=float) -> np.ndarray:
     """
     if isinstance(x, (str, bytes)):
         raise TypeError(f"{name} must be an array of numbers, not {type(x).__name__}")
+    if isinstance(x, (list, tuple)):
+        try:
+            kind = np.asarray(x).dtype.kind
+        except (TypeError, ValueError, OverflowError):
+            kind = "O"              # ragged or huge: the conversion below names it
+    else:
+        kind = getattr(getattr(x, "dtype", None), "kind", "")
+    if kind in ("U", "S"):          # numpy would parse "0.5" as a number
+        raise TypeError(f"{name} must be an array of numbers, not of strings")
     try:
         return np.asarray(x, dtype=dtype)
+    except OverflowError:           # e.g. the Python int 10**400
+        raise ValueError(f"{name} must be numbers within the float range (|x| < {np.finfo(float).max:.3g})") from None
     except (TypeError, ValueError) as exc:
         raise TypeError(f"{name} must be an array of numbers ({exc})") from None
 

@@ -239,8 +239,10 @@ def test_vector_env_rejects_bad_actions_and_settings():
         envs.step([["fast", "slow"], ["a", "b"]])
     with pytest.raises(ValueError, match="num_envs must be an integer >= 1"):
         WetClutchVectorEnv(num_envs=0)
-    with pytest.raises(ValueError, match="num_envs must be an integer >= 1"):
+    with pytest.raises(TypeError, match="num_envs must be an integer, not bool"):
         WetClutchVectorEnv(num_envs=True)
+    with pytest.raises(ValueError, match="num_envs must be at most 100000"):
+        WetClutchVectorEnv(num_envs=10**9)          # refused before any allocation
     with pytest.raises(ValueError, match="autoreset_mode must be"):
         WetClutchVectorEnv(num_envs=2, autoreset_mode=AutoresetMode.DISABLED)
     with pytest.raises(ValueError, match="n_params must be 2"):

@@ -138,7 +138,7 @@ def test_final_medians_use_engaged_epochs_for_time_and_velocity():
 
 
 def test_final_medians_of_runs_that_never_engage_are_nan():
-    final = final_medians(np.full((3, 2), np.inf), np.zeros((3, 2)), np.zeros((3, 2)))
+    final = final_medians(np.full((3, 2), np.inf), np.zeros((3, 2)), np.zeros((3, 2)), last=3)
     assert np.isnan(final.velocity) and np.isnan(final.engagement_time) and final.engaged_fraction == 0
 
 

@@ -22,7 +22,11 @@ from rlviz.clutch.model import CLUTCH
 from rlviz.clutch.reward import engagement_return, engagement_reward
 from rlviz.clutch.signal import check_clutch_params
 
-__all__ = ["WetClutchEnv", "WetClutchVectorEnv"]
+__all__ = ["MAX_NUM_ENVS", "WetClutchEnv", "WetClutchVectorEnv"]
+
+#: Most clutches one :class:`WetClutchVectorEnv` engages together (one batched simulator
+#: call holds a few kB per clutch; the learners allow as many runs, MAX_RUNS).
+MAX_NUM_ENVS = 100_000
 
 
 class WetClutchEnv(gym.Env):
@@ -168,7 +172,7 @@ class WetClutchVectorEnv(VectorEnv):
     - Info keys as in :class:`WetClutchEnv` (``t_e``, ``v``, ``r``,
       ``engaged``), each an ``(N,)`` array with its ``_key`` mask.
 
-    Arguments: ``num_envs`` (>= 1), ``n_params``, ``gamma``, ``c`` as in
+    Arguments: ``num_envs`` (1 to :data:`MAX_NUM_ENVS`), ``n_params``, ``gamma``, ``c`` as in
     :class:`WetClutchEnv`, and ``autoreset_mode``.
 
     Examples
@@ -186,8 +190,9 @@ class WetClutchVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int = 1, n_params: int = 4, gamma: float = 0.5, c: float = 1e-3,
                  render_mode: str | None = None, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1 (the number of clutches); got {num_envs!r}")
+        num_envs = as_count(num_envs, "num_envs")
+        if num_envs > MAX_NUM_ENVS:
+            raise ValueError(f"num_envs must be at most {MAX_NUM_ENVS} (rlviz.clutch.env.MAX_NUM_ENVS); got {num_envs}")
         try:
             autoreset_mode = AutoresetMode(autoreset_mode)
         except ValueError:
@@ -217,6 +222,7 @@ class WetClutchVectorEnv(VectorEnv):
         return self._observations(), {}
 
     def step(self, actions):
+        refuse_bool_or_complex(actions, "actions")      # as WetClutchEnv.step refuses them
         actions = as_numeric_array(actions, "actions")
         if actions.shape != (self.num_envs, self.n_params):
             raise ValueError(f"actions must have shape ({self.num_envs}, {self.n_params}) "

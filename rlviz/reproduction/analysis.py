@@ -106,6 +106,8 @@ class FinalMedians:
 def final_medians(engagement_time, velocity, returns, *, last: int = 100) -> FinalMedians:
     """Median velocity, engagement time and return over the last ``last`` epochs of all runs.
 
+    ``last`` is at most the number of epochs (a larger one is refused, not cut to all epochs).
+
     Examples
     --------
     >>> t_e = np.array([[1.0, np.inf], [1.2, 1.1]])
@@ -120,6 +122,8 @@ def final_medians(engagement_time, velocity, returns, *, last: int = 100) -> Fin
     if not (t_e.shape == v.shape == r.shape):
         raise ValueError(f"engagement_time, velocity and returns must have the same shape; "
                          f"got {t_e.shape}, {v.shape} and {r.shape}")
+    if last > t_e.shape[0]:
+        raise ValueError(f"last must be at most the number of epochs ({t_e.shape[0]}); got {last}")
     t_e, v, r = t_e[-last:], v[-last:], r[-last:]
     engaged = np.isfinite(t_e)
     any_engaged = bool(engaged.any())

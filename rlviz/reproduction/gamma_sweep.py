@@ -38,7 +38,7 @@ def converged_per_run(engagement_time, velocity, returns, *, last: int = 100):
     ----------
     engagement_time, velocity, returns : (n_epochs, n_runs) array_like
     last : int, optional
-        Epochs at the end that count as converged.
+        Epochs at the end that count as converged; at most ``n_epochs``.
 
     Returns
     -------
@@ -56,6 +56,8 @@ def converged_per_run(engagement_time, velocity, returns, *, last: int = 100):
     ([2.5, 1.5], [0.1, 0.15])
     """
     last = as_count(last, "last")
+    if np.ndim(engagement_time) >= 1 and last > np.shape(engagement_time)[0]:
+        raise ValueError(f"last must be at most the number of epochs ({np.shape(engagement_time)[0]}); got {last}")
     t_e = np.asarray(engagement_time, dtype=float)[-last:]
     v = np.asarray(velocity, dtype=float)[-last:]
     r = np.asarray(returns, dtype=float)[-last:]
@@ -173,6 +175,9 @@ def gamma_sweep(gammas: Sequence[float], *, learner: str = "pgpe", n_runs: int =
     gammas = [check_probability(g, "gamma") for g in gammas]
     if not gammas:
         raise ValueError("gammas must hold at least one gamma")
+    last, n_epochs = as_count(last, "last"), as_count(n_epochs, "n_epochs")
+    if last > n_epochs:
+        raise ValueError(f"last must be at most n_epochs ({n_epochs}); got {last}")
     specs = [ExperimentSpec(learner, g, hyperparameters=tuple(sorted(hyperparameters.items()))) for g in gammas]
     runs = run_lockstep(specs, n_runs=n_runs, n_epochs=n_epochs, seed=seed)
     return tradeoff_points(dict(zip(gammas, runs)), last=last)

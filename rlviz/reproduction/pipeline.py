@@ -505,6 +505,7 @@ def compute(out, settings: ReproductionSettings | None = None, *, progress=None,
 def best_label(histories: dict, labels: Iterable[str]) -> str:
     """The label with the highest final median return (ties: the first named)."""
     labels = list(labels)
-    _, rows = summarise_learning({label: histories[label] for label in labels})
+    n_epochs = min(np.shape(histories[label]["returns"])[0] for label in labels)
+    _, rows = summarise_learning({label: histories[label] for label in labels}, last=min(100, n_epochs))
     finals = [row.final.returns for row in rows]
     return labels[int(np.argmax(finals))]

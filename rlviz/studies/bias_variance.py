@@ -59,7 +59,8 @@ def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
     where : bool array_like of the estimates' shape, optional
         Use only these estimates (e.g. the datasets that visited the state, so
         that the 0 given to unvisited states does not count as bias).  A state
-        with fewer than two estimates left is skipped in the average over states.
+        with fewer than two estimates left is skipped in the average over states;
+        a ``where`` that leaves no state with two is refused.
 
     Returns
     -------
@@ -94,6 +95,12 @@ def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
         weight = mask.astype(float)
     count = weight.sum(axis=-2)                                   # (..., n_states)
     usable = count >= 2
+    if not usable.any(axis=-1).all():
+        # An average over no state would be an error of 0 from no data.
+        if where is None:
+            raise ValueError(f"estimates must hold at least 2 datasets (axis -2); got shape {estimates.shape}")
+        raise ValueError("where must leave at least 2 estimates of some state (in every study); it leaves "
+                         f"fewer for every state in {int((~usable.any(axis=-1)).sum())} of them")
     safe = np.maximum(count, 1)
     with np.errstate(over="ignore", invalid="ignore"):           # overflow: refused below
         mean = (weight * estimates).sum(axis=-2) / safe

@@ -25,7 +25,17 @@ from rlviz.online_td import as_step_sizes, td_sweep
 from rlviz.value_datasets import n_step_target_parts, tabular_means
 from rlviz.value_estimation import tabular_fixed_point
 
-__all__ = ["random_walk_rms_errors", "BatchStudy", "random_walk_batch_study"]
+__all__ = ["MAX_EPISODES", "random_walk_rms_errors", "BatchStudy", "random_walk_batch_study"]
+
+#: Most episodes one study samples: ``n_runs x n_episodes`` of :func:`random_walk_rms_errors`,
+#: ``n_seeds x max(n_episodes)`` of :func:`random_walk_batch_study` (about 10 s and 1 GB).
+MAX_EPISODES = 10**6
+
+
+def _check_episode_count(n_a: int, name_a: str, n_b: int, name_b: str) -> None:
+    if n_a * n_b > MAX_EPISODES:
+        raise ValueError(f"{name_a} x {name_b} = {n_a} x {n_b} exceeds the limit of {MAX_EPISODES:.0e} episodes "
+                         "(rlviz.studies.random_walk.MAX_EPISODES)")
 
 
 def random_walk_rms_errors(*, alpha, n, rng: np.random.Generator, n_runs: int = 100,
@@ -46,7 +56,8 @@ def random_walk_rms_errors(*, alpha, n, rng: np.random.Generator, n_runs: int = 
         Draws the episodes, once; every (n, alpha) pair learns from the same
         episodes (common random numbers make the curves comparable and smooth).
     n_runs, n_episodes : int
-        Defaults as in S&B Figure 7.2 (100 runs of 10 episodes).
+        Defaults as in S&B Figure 7.2 (100 runs of 10 episodes); ``n_runs * n_episodes``
+        is at most :data:`MAX_EPISODES`.
     n_states : int, odd
 
     Returns
@@ -74,6 +85,7 @@ def random_walk_rms_errors(*, alpha, n, rng: np.random.Generator, n_runs: int = 
     rng = check_rng(rng)
     n_runs = as_count(n_runs, "n_runs")
     n_episodes = as_count(n_episodes, "n_episodes")
+    _check_episode_count(n_runs, "n_runs", n_episodes, "n_episodes")
     n_values = np.asarray(n)
     for value in np.atleast_1d(n_values).tolist():
         as_count(value, "n")
@@ -134,7 +146,8 @@ def random_walk_batch_study(*, n_episodes, n_seeds: int, rng: np.random.Generato
         Dataset sizes; each dataset of size m is the first m episodes of one
         sampled sequence (so larger datasets extend smaller ones).
     n_seeds : int >= 1
-        Number of independent datasets.
+        Number of independent datasets; ``n_seeds * max(n_episodes)`` is at most
+        :data:`MAX_EPISODES`.
     rng : numpy.random.Generator
     n_states : int, odd, default 5
         The random walk of Sutton & Barto's Example 6.2 and Figure 6.2.
@@ -168,6 +181,7 @@ def random_walk_batch_study(*, n_episodes, n_seeds: int, rng: np.random.Generato
     if sizes.ndim != 1 or sizes.size == 0:
         raise ValueError(f"n_episodes must be a non-empty sequence of ints; got shape {sizes.shape}")
     sizes = np.array([as_count(m, "n_episodes") for m in sizes.tolist()])
+    _check_episode_count(n_seeds, "n_seeds", int(sizes.max()), "n_episodes")
     refits = tuple(as_count(k, "td_refits") for k in td_refits)
     mdp = random_walk_mdp(n_states)
     largest = int(sizes.max())
