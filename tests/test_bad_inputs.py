@@ -48,8 +48,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import rlviz
+import rlviz.claims.clutch as clutch_claims
+import rlviz.claims.lecture as lecture_claims
 import rlviz.clutch
 import rlviz.learners
+import rlviz.studies
+from rlviz.clutch.env import WetClutchVectorEnv
+from rlviz.learners.carla_memory import carla_betas
+from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep
+from rlviz.studies.random_walk import random_walk_batch_study
 from rlviz import (
     CARLA,
     PGPE,
@@ -175,6 +182,7 @@ def _outcome(spec, arg, value, mode):
     a number: only a finite result equal to it.
     """
     kwargs = spec.build()
+    baseline_value = kwargs.get(arg)
     kwargs[arg] = value
     names = spec.aliases.get(arg, (arg,))
     try:
@@ -184,6 +192,10 @@ def _outcome(spec, arg, value, mode):
         if names_argument(message, names):
             return None
         return f"unclear {type(exc).__name__}: {message[:160]}"
+    except AssertionError as exc:
+        if spec.claim and mode != "error":
+            return None  # the claim's own verdict, a sentence: not silent
+        return f"AssertionError: {str(exc)[:160]}"
     except Warning as exc:
         return f"warning {type(exc).__name__}: {str(exc)[:160]}"
     except BaseException as exc:  # noqa: BLE001 - any other outcome is the finding
@@ -193,11 +205,36 @@ def _outcome(spec, arg, value, mode):
     bad = _non_finite(result, inf_ok=spec.inf_ok)
     if bad:
         return "silently non-finite: " + "; ".join(bad[:3])
+    if spec.claim and not _is_evidence(value, baseline_value):
+        return "the claim passed on no evidence"
     if mode == "error":
         return f"accepted, returned {_label(result) if isinstance(result, np.ndarray) else type(result).__name__}"
     if not isinstance(mode, str) and not np.allclose(np.asarray(result, dtype=float), mode):
         return f"returned {result!r}, not {mode}"
     return None
+
+
+def _is_evidence(value, baseline_value) -> bool:
+    """Whether ``value`` could be what a lesson computed: finite real numbers, as many axes as the baseline's.
+
+    A dict is evidence if it is not empty; booleans only where the baseline holds booleans.
+    """
+    if isinstance(baseline_value, dict):
+        return isinstance(value, dict) and len(value) > 0
+    if value is None or isinstance(value, (str, bytes, dict)):
+        return False
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError, OverflowError):
+        return False
+    base = np.asarray(baseline_value)
+    if arr.dtype.kind == "b" or base.dtype.kind == "b":
+        return arr.dtype.kind == base.dtype.kind and arr.shape == base.shape
+    # (as many axes, or one more of length 1: the same numbers, e.g. one run as a column)
+    if arr.dtype.kind not in "iuf" or arr.size == 0 or not (
+            arr.ndim == base.ndim or arr.shape[-1:] == (1,) and arr.ndim == base.ndim + 1):
+        return False
+    return bool(np.isfinite(arr.astype(float)).all())
 
 
 def accepted(spec, arg, value):
@@ -266,6 +303,40 @@ def _learner_sample(learner):
     return learner.sample()
 
 
+def _vec_step(actions, num_envs=4, n_params=4):
+    envs = WetClutchVectorEnv(num_envs=num_envs, n_params=n_params, autoreset_mode="SameStep")
+    envs.reset(seed=0)
+    return envs.step(actions)
+
+
+class _Verdict:
+    """What rlviz.studies.gradient_bias_variance returns, as far as check_estimators_unbiased reads it."""
+
+    unbiased = True
+
+
+def _geometric_lifetimes():
+    return np.random.default_rng(0).geometric(0.5, 4000).astype(float)   # gamma = 0.5: mean 2
+
+
+def _shrunk_gradients():
+    noise = np.random.default_rng(0).standard_normal((2, 40, 2))
+    exact = np.array([1.0, 0.0])
+    return dict(same_batch=0.5 * exact + 0.01 * noise[0], exact=exact, reference=exact + 0.1 * noise[1])
+
+
+def _curves():
+    rng_ = np.random.default_rng(0)
+    return {"REINFORCE": 0.2 + 0.01 * rng_.standard_normal((4, 5)),
+            "REINFORCE − average return": 0.6 + 0.01 * rng_.standard_normal((4, 5)),
+            "actor-critic (TD)": 0.4 + 0.01 * rng_.standard_normal((4, 5))}
+
+
+def _history(n_epochs=6, n_runs=3):
+    return dict(engagement_time=np.ones((n_epochs, n_runs)), velocity=np.full((n_epochs, n_runs), 1e-3),
+                returns=np.linspace(0.1, 0.6, n_epochs * n_runs).reshape(n_epochs, n_runs))
+
+
 @dataclass
 class Spec:
     """A public function, a valid baseline call and the kinds of its corruptible arguments."""
@@ -278,6 +349,11 @@ class Spec:
     inf_ok: tuple = ()  # result paths where +inf is documented (never engaged)
     aliases: dict = field(default_factory=dict)
     slow: bool = False
+    # A claim check (rlviz.claims): an AssertionError is its verdict "the claim does not
+    # hold", never silent; but a pass on a corrupted value that is no evidence (NaN, inf,
+    # empty, a string, another shape) is a silent wrong answer.
+    claim: bool = False
+    module: str = ""  # the public module it belongs to (default: the function's own)
 
     def build(self):
         return self.baseline()
@@ -356,7 +432,8 @@ SPECS = [
       lambda: dict(estimates=np.array([[1.0, 0.0], [3.0, 0.0]]), true_values=np.array([1.0, 0.0]))),
     S("random_walk_rms_errors", rlviz.random_walk_rms_errors,
       {"alpha": "prob", "n": "count", "n_runs": "count", "n_episodes": "count", "n_states": "count"},
-      lambda: dict(alpha=[0.1], n=[1], rng=rng(), n_runs=2, n_episodes=2, n_states=5)),
+      lambda: dict(alpha=[0.1], n=[1], rng=rng(), n_runs=2, n_episodes=2, n_states=5),
+      huge=("n_runs", "n_episodes")),
     # --- MDPs and problems ---
     S("state_values", rlviz.state_values, {"policy": "prob_array", "gamma": "prob"},
       lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.9)),
@@ -437,7 +514,7 @@ SPECS = [
     S("WetClutchEnv", WetClutchEnv, {"n_params": "count", "gamma": "prob", "c": "pos"},
       lambda: dict(n_params=4)),
     S("WetClutchEnv.step", _env_step, {"action": "unit_array"},
-      lambda: dict(action=np.full(4, 0.5)), inf_ok=("'t_e'",)),
+      lambda: dict(action=np.full(4, 0.5)), inf_ok=("'t_e'",), module="rlviz.clutch.env"),
     # --- the learners ---
     S("GaussianPG", GaussianPG,
       {"n_params": "count", "n_runs": "count", "alpha": "pos", "alpha_sigma": "pos", "init_mean": "unit_array",
@@ -456,9 +533,9 @@ SPECS = [
        "memory": "count"},
       lambda: dict(n_params=2, n_runs=2, n_grid=21, memory=10), huge=("n_runs", "n_grid", "memory")),
     S("Learner.update", _learner_update, {"returns": "array"},
-      lambda: dict(learner="pgpe", returns=np.array([0.5, 0.2]))),
+      lambda: dict(learner="pgpe", returns=np.array([0.5, 0.2])), module="rlviz.learners.base"),
     S("Learner.update(carla)", _learner_update, {"returns": "array"},
-      lambda: dict(learner="carla", returns=np.array([0.5, 0.2]))),
+      lambda: dict(learner="carla", returns=np.array([0.5, 0.2])), module="rlviz.learners.base"),
     S("gaussian_pg_step", rlviz.learners.gaussian_pg_step,
       {"mean": "unit_array", "sigma": "pos_array", "action": "array", "returns": "array", "baseline": "array",
        "alpha": "pos", "alpha_sigma": "pos", "sigma_min": "pos", "sigma_max": "pos", "learn_sigma": "flag"},
@@ -527,6 +604,113 @@ SPECS = [
       {"objective": "callable", "n_params": "count", "n_runs": "count", "n_epochs": "count", "x0": "prob",
        "sigma0": "pos", "popsize": "count"},
       lambda: dict(objective=_bump, n_runs=2, n_epochs=3), inf_ok=ET, huge=("n_runs", "n_epochs"), slow=True),
+    # --- the lessons' claims (rlviz.claims): validation at each check's entry ---
+    S("check_advantage_mean_zero", lecture_claims.check_advantage_mean_zero,
+      {"policy": "prob_array", "advantages": "array", "atol": "nonneg"},
+      lambda: dict(policy=np.full((2, 2), 0.5), advantages=np.array([[1.0, -1.0], [0.5, -0.5]])), claim=True),
+    S("check_sample_mean_matches_value", lecture_claims.check_sample_mean_matches_value,
+      {"returns": "array", "value": "real", "z": "pos"},
+      lambda: dict(returns=np.array([0.0, 1.0, 0.0, 1.0]), value=0.5), claim=True),
+    S("check_practice_pays_under_the_beach_policy", lecture_claims.check_practice_pays_under_the_beach_policy,
+      {"values": "array", "advantages": "array", "tv": "count", "practise": "count"},
+      lambda: dict(values=np.array([0.0, 1.0]), advantages=np.array([[0.0, 1.0, -1.0], [0.0, 0.0, 0.0]]),
+                   tv=0, practise=1), claim=True),
+    S("check_two_trajectory_estimates", lecture_claims.check_two_trajectory_estimates,
+      {"mc": "array", "td": "array", "pink": "count", "blue": "count"},
+      lambda: dict(mc=np.array([0.0, -1.0, 0.0]), td=np.zeros(3), pink=1, blue=2), claim=True),
+    S("check_td_is_certainty_equivalence", lecture_claims.check_td_is_certainty_equivalence,
+      {"td": "array", "certainty_equivalence": "array"},
+      lambda: dict(td=np.array([1.0, 2.0]), certainty_equivalence=np.array([1.0, 2.0])), claim=True),
+    S("check_n_step_ends", lecture_claims.check_n_step_ends,
+      {"rewards": "array", "values": "array", "one_step": "array", "longest": "array", "monte_carlo": "array"},
+      lambda: dict(rewards=np.array([1.0, 0.0, 2.0]), values=np.array([0.5, 0.1, 0.3]),
+                   one_step=np.array([1.1, 0.3, 2.0]), longest=np.array([3.0, 2.0, 2.0]),
+                   monte_carlo=np.array([3.0, 2.0, 2.0])), claim=True),
+    S("check_n_step_bias_variance", lecture_claims.check_n_step_bias_variance, {"bias": "array", "spread": "array"},
+      lambda: dict(bias=np.array([1.0, 0.5, 0.01]), spread=np.array([0.1, 0.2, 0.3])), claim=True),
+    S("check_intermediate_n_is_best", lecture_claims.check_intermediate_n_is_best, {"ns": "array", "rms": "array"},
+      lambda: dict(ns=np.array([1.0, 2.0, 4.0]), rms=np.array([0.5, 0.3, 0.4])), claim=True),
+    S("check_discount_is_death", lecture_claims.check_discount_is_death,
+      {"discounted": "array", "undiscounted_with_death": "array", "atol": "nonneg"},
+      lambda: dict(discounted=np.array([1.0, 2.0]), undiscounted_with_death=np.array([1.0, 2.0])), claim=True),
+    S("check_lifetime_is_geometric", lecture_claims.check_lifetime_is_geometric,
+      {"lifetimes": "array", "gamma": "prob", "z": "pos"},
+      lambda: dict(lifetimes=_geometric_lifetimes(), gamma=0.5), claim=True),
+    S("check_one_switch_from_take_to_walk", lecture_claims.check_one_switch_from_take_to_walk,
+      {"walk_better": "array"}, lambda: dict(walk_better=np.array([False, False, True, True])), claim=True),
+    S("check_estimators_unbiased", lecture_claims.check_estimators_unbiased, {"results": "mapping"},
+      lambda: dict(results={"reward-to-go": _Verdict()}), claim=True),
+    S("check_advantage_credits_good_steps", lecture_claims.check_advantage_credits_good_steps,
+      {"good_steps": "count", "pushed_down": "count", "credited": "count"},
+      lambda: dict(good_steps=200, pushed_down=200, credited=200), claim=True),
+    S("check_critic_shrinks_gradient", lecture_claims.check_critic_shrinks_gradient,
+      {"same_batch": "array", "exact": "array", "reference": "array", "max_ratio": "real", "z": "pos"},
+      _shrunk_gradients, claim=True),
+    S("check_actor_critic_wins_at_best_alpha", lecture_claims.check_actor_critic_wins_at_best_alpha,
+      {"curves": "mapping", "z": "pos"}, lambda: dict(curves=_curves()), claim=True),
+    S("check_update_follows_baseline", lecture_claims.check_update_follows_baseline,
+      {"density_before": "array", "density_after": "array", "returns": "array", "baseline": "array"},
+      lambda: dict(density_before=np.array([1.0, 1.0]), density_after=np.array([2.0, 0.5]),
+                   returns=np.array([1.0, 0.0]), baseline=np.array([0.5, 0.5])), claim=True),
+    S("check_halving_gain_below_ln2", clutch_claims.check_halving_gain_below_ln2, {"velocity": "array", "c": "pos"},
+      lambda: dict(velocity=np.array([1e-4, 2e-4])), claim=True),
+    S("check_gamma_tradeoff", clutch_claims.check_gamma_tradeoff,
+      {"gammas": "prob_array", "engagement_time": "array", "velocity": "array"},
+      lambda: dict(gammas=np.array([0.1, 0.5, 0.9]), engagement_time=np.array([1.0, 2.0, 3.0]),
+                   velocity=np.array([3e-3, 2e-3, 1e-3])), claim=True),
+    S("check_each_gamma_prefers_its_solution", clutch_claims.check_each_gamma_prefers_its_solution,
+      {"score_low": "array", "score_high": "array"},
+      lambda: dict(score_low=np.array([0.6, 0.5]), score_high=np.array([0.3, 0.4])), claim=True),
+    S("check_learning_improves", clutch_claims.check_learning_improves,
+      {"returns": "array", "first": "count", "margin": "real"},
+      lambda: dict(returns=np.linspace(0.0, 1.0, 20), first=5), claim=True),
+    S("check_mean_moves_toward", clutch_claims.check_mean_moves_toward,
+      {"start": "array", "end": "array", "best": "array"},
+      lambda: dict(start=np.zeros(2), end=np.full(2, 0.4), best=np.full(2, 0.5)), claim=True),
+    S("check_pair_step", clutch_claims.check_pair_step,
+      {"plus": "array", "minus": "array", "mean_before": "array", "mean_after": "array", "epsilon": "array",
+       "r_plus": "real", "r_minus": "real"},
+      lambda: dict(plus=np.full(2, 0.6), minus=np.full(2, 0.4), mean_before=np.full(2, 0.5),
+                   mean_after=np.full(2, 0.55), epsilon=np.full(2, 0.1), r_plus=0.8, r_minus=0.2), claim=True),
+    S("check_median_climbs", clutch_claims.check_median_climbs,
+      {"returns": "array", "bin_size": "count", "margin": "real"},
+      lambda: dict(returns=np.linspace(0.0, 1.0, 60).reshape(20, 3), bin_size=5), claim=True),
+    S("check_cmaes_runs", clutch_claims.check_cmaes_runs,
+      {"final_returns": "array", "pgpe_mean": "real", "min_lost": "count"},
+      lambda: dict(final_returns=np.array([0.7, 0.8, 0.0, 0.0, 0.0]), pgpe_mean=0.6), claim=True),
+    S("check_carla_memory_is_causal", clutch_claims.check_carla_memory_is_causal,
+      {"rewards": "array", "memory": "count"},
+      lambda: dict(rewards=np.array([0.1, 0.5, 0.2]), betas=carla_betas(np.array([0.1, 0.5, 0.2]), memory=100)),
+      claim=True),
+    S("mean_difference_interval", clutch_claims.mean_difference_interval,
+      {"returns_a": "array", "returns_b": "array", "n_boot": "count", "seed": "seed", "level": "prob"},
+      lambda: dict(returns_a=np.ones((3, 4)), returns_b=np.zeros((3, 4)), n_boot=10), huge=("n_boot",)),
+    # --- the studies (rlviz.studies) ---
+    S("bias_variance(where)", rlviz.studies.bias_variance, {"estimates": "array", "where": "mask"},
+      lambda: dict(estimates=np.arange(30.0).reshape(10, 3), true_values=np.zeros(3),
+                   where=np.ones((10, 3), bool))),
+    S("gradient_bias_variance", rlviz.studies.gradient_bias_variance,
+      {"estimates": "array", "exact": "array", "confidence": "prob"},
+      lambda: dict(estimates=1.0 + np.random.default_rng(0).standard_normal((50, 2)), exact=np.ones(2))),
+    S("random_walk_batch_study", random_walk_batch_study,
+      {"n_episodes": "index_array", "n_seeds": "count", "rng": "rng", "n_states": "count", "td_refits": "index_array"},
+      lambda: dict(n_episodes=np.array([1, 3]), n_seeds=2, rng=rng(), td_refits=np.array([1])), huge=("n_seeds",)),
+    S("quartiles_over_runs", rlviz.studies.quartiles_over_runs, {"values": "array"},
+      lambda: dict(values=np.linspace(0.0, 1.0, 60).reshape(20, 3))),
+    S("running_mean", rlviz.studies.running_mean, {"values": "array", "window": "count"},
+      lambda: dict(values=np.linspace(0.0, 1.0, 60).reshape(20, 3), window=5)),
+    S("smoothed_median_return", rlviz.studies.smoothed_median_return, {"returns": "array", "window": "count"},
+      lambda: dict(returns=np.linspace(0.0, 1.0, 60).reshape(20, 3), window=5)),
+    S("converged_per_run", converged_per_run,
+      {"engagement_time": "array", "velocity": "array", "returns": "array", "last": "count"},
+      lambda: dict(**_history(), last=3), inf_ok=("result[0]", "result[1]")),
+    S("gamma_sweep", gamma_sweep, {"gammas": "prob_array", "n_runs": "count", "n_epochs": "count", "last": "count"},
+      lambda: dict(gammas=[0.3, 0.7], n_runs=2, n_epochs=4, last=2), huge=("n_runs", "n_epochs")),
+    # --- the Gymnasium vector env ---
+    S("WetClutchVectorEnv", WetClutchVectorEnv, {"num_envs": "count", "n_params": "count", "gamma": "prob", "c": "pos"},
+      lambda: dict(num_envs=2, n_params=4), huge=("num_envs",)),
+    S("WetClutchVectorEnv.step", _vec_step, {"actions": "unit_array"},
+      lambda: dict(actions=np.full((4, 4), 0.5)), inf_ok=("'t_e'",), module="rlviz.clutch.env"),
 ]
 SPEC = {s.name: s for s in SPECS}
 
@@ -548,7 +732,13 @@ BAD = {
     "choice": ["no such thing", None, 3, ""],
     "rng": ["rng", 1.5, None],
     "callable": [None, 3, "f"],
+    "mapping": [{}, None, [], "results", 3],
 }
+
+
+def _mask_bad(base):
+    base = np.asarray(base)
+    return [np.zeros_like(base), base.astype(float), base[..., :-1], "where", [[["x"]]], base.astype(int)]
 
 
 def _array_bad(base):
@@ -602,6 +792,8 @@ def bad_values(spec, arg):
         return _index_bad(base)
     if kind == "episodes":
         return _episodes_bad(base)
+    if kind == "mask":
+        return _mask_bad(base)
     return _array_bad(base) + _extra_bad(kind, base)
 
 
@@ -775,6 +967,33 @@ LISTED = [
     ("carla_update", "density", np.zeros(11), dict(action=0.5, beta=0.0), "error"),
     ("carla_update", "density", np.full((1, 11), -1.0), {}, "error"),
     ("carla_update", "beta", np.array([-0.5]), {}, "error"),
+    # issue 22: claim checks that passed on no evidence, or ended in a bare numpy error
+    ("check_advantage_mean_zero", "advantages", np.full((2, 2), NAN), dict(policy=np.full((2, 2), 0.5)), "error"),
+    ("check_sample_mean_matches_value", "returns", [NAN, NAN, 1.0], dict(value=0.3), "error"),
+    ("check_sample_mean_matches_value", "returns", [100.0], dict(value=0.3), "error"),
+    ("check_gamma_tradeoff", "gammas", [], dict(engagement_time=[], velocity=[]), "error"),
+    ("check_gamma_tradeoff", "gammas", [0.5], dict(engagement_time=[1.0], velocity=[1e-3]), "error"),
+    ("check_gamma_tradeoff", "engagement_time", [1, 2], dict(gammas=[0.1, 0.5, 0.9], velocity=[3e-3, 1e-3]),
+     "error"),
+    ("check_halving_gain_below_ln2", "velocity", [], {}, "error"),
+    ("check_estimators_unbiased", "results", {}, {}, "error"),
+    ("check_td_is_certainty_equivalence", "certainty_equivalence", np.zeros(4), dict(td=np.zeros(3)), "error"),
+    # issue 22: studies that answered from no data or ignored their window
+    ("bias_variance(where)", "where", np.zeros((10, 3), bool), dict(estimates=np.full((10, 3), 5.0)), "error"),
+    ("final_medians", "last", 21, {}, "error"),
+    ("converged_per_run", "last", 7, {}, "error"),
+    ("gamma_sweep", "last", 5, {}, "error"),
+    # issue 22: sizes with a documented limit (MAX_EPISODES, MAX_NUM_ENVS)
+    ("random_walk_batch_study", "n_seeds", 10**9, {}, "error"),
+    ("random_walk_rms_errors", "n_runs", 10**9, {}, "error"),
+    ("WetClutchVectorEnv", "num_envs", 10**9, {}, "error"),
+    # issue 22: the vector env refuses what the single env refuses
+    ("WetClutchVectorEnv.step", "actions", np.full((4, 4), True), {}, "error"),
+    ("WetClutchVectorEnv.step", "actions", np.full((4, 4), 0.5 + 1j), {}, "error"),
+    ("WetClutchVectorEnv.step", "actions", [["0.5"] * 4] * 4, {}, "error"),
+    ("WetClutchVectorEnv.step", "actions", [[10**400, 0, 0, 0]] * 4, {}, "error"),
+    ("WetClutchEnv.step", "action", ["0.5"] * 4, {}, "error"),
+    ("WetClutchEnv.step", "action", [10**400, 0, 0, 0], {}, "error"),
 ]
 # Fail on the code this test was written against (issue 14 lists them); strict, so
 # that each fix turns its entry into an XPASS failure: then delete the entry here.
@@ -845,6 +1064,8 @@ def corruption(draw):
     elif kind in ("real", "pos", "nonneg", "prob"):
         value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),
                                st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers()))
+    elif kind in ("mapping", "mask"):
+        value = draw(st.sampled_from(bad_values(spec, arg)))
     elif kind in ("flag", "choice", "rng", "callable"):
         value = draw(st.one_of(st.none(), st.integers(-3, 3), st.floats(), st.text(max_size=4)))
     elif kind == "episodes":
@@ -880,6 +1101,67 @@ def test_random_corruption(case):
     assert problem is None, f"{spec.name}({arg}={_label(value)}): {problem}"
 
 
+# --------------------------------------------------------------------------------------
+# the vector env agrees with the single env on every bad action
+# --------------------------------------------------------------------------------------
+
+def _single_env_bad_actions():
+    spec = SPEC["WetClutchEnv.step"]
+    return bad_values(spec, "action") + [
+        [True, False, True, False], [0.5 + 1j] * 4, ["0.5"] * 4, [10**400, 0, 0, 0], np.full(4, 0.5, dtype=object),
+        [0.5, 0.5, 0.5, None], np.zeros(4), np.ones(4)]
+
+
+def _env_outcome(fn, value):
+    """("refused", exception type) or ("accepted", reward); every warning is an error."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            result = fn(value)
+    except (ValueError, TypeError) as exc:
+        return "refused", type(exc).__name__
+    return "accepted", np.round(np.asarray(result[1], dtype=float), 12).tolist()
+
+
+def test_vector_env_agrees_with_single_env_on_bad_actions():
+    # Each bad action of the single env, given to every clutch of a vector env of 3: the same
+    # refusal (ValueError or TypeError, naming "actions") or the same reward in every clutch.
+    single = WetClutchEnv(n_params=4)
+    single.reset(seed=0)
+    vector = WetClutchVectorEnv(num_envs=3, n_params=4, autoreset_mode="SameStep")
+    vector.reset(seed=0)
+    disagree = []
+    for value in _single_env_bad_actions():
+        COUNT["listed"] += 1
+        one = _env_outcome(single.step, copy.deepcopy(value))
+        batch = value if isinstance(value, (str, type(None))) else [copy.deepcopy(value)] * 3
+        many = _env_outcome(vector.step, batch)
+        if one[0] == "accepted" and many[0] == "accepted":
+            agree = many[1] == [one[1]] * 3
+        else:
+            agree = one == many
+        if not agree:
+            disagree.append(f"{_label(value)}: single {one}, vector {many}")
+    assert not disagree, "\n".join(disagree)
+
+
+def _module(spec) -> str:
+    return spec.module or getattr(spec.fn, "__module__", "?")
+
+
+def cases_per_module() -> dict:
+    """How many sweep, accept and listed cases the tables hold, per public module (without hypothesis)."""
+    counts: dict = {}
+    for spec in SPECS:
+        n = sum(len(bad_values(spec, arg)) for arg in spec.kinds) + 1  # + the baseline
+        counts[_module(spec)] = counts.get(_module(spec), 0) + n
+    for name, arg in ACCEPT:
+        counts[_module(SPEC[name])] = counts.get(_module(SPEC[name]), 0) + 2
+    for name, *_ in LISTED + LISTED_ACCEPT:
+        counts[_module(SPEC[name])] = counts.get(_module(SPEC[name]), 0) + 1
+    return dict(sorted(counts.items()))
+
+
 def test_case_count(capsys):
     """Runs last: print how many cases this module checked and how many did not hold.
 
@@ -891,6 +1173,8 @@ def test_case_count(capsys):
     with capsys.disabled():
         print(f"\n[test_bad_inputs] {total} cases checked ({parts}); "
               f"{len(FINDINGS)} outside hypothesis did not hold")
+        print("[test_bad_inputs] cases in the tables per module: "
+              + ", ".join(f"{m} {n}" for m, n in cases_per_module().items()))
     path = os.environ.get("RLVIZ_BAD_INPUTS_REPORT")
     if path:
         with open(path, "w") as report:

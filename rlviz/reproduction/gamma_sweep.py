@@ -25,7 +25,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from rlviz._validation import as_count, check_probability
+from rlviz._validation import as_count, as_epochs_by_runs, check_probability
 from rlviz.learners.experiment import ExperimentSpec, run_lockstep
 
 __all__ = ["GammaTradeoff", "converged_per_run", "gamma_sweep", "load_tradeoff", "tradeoff_points"]
@@ -56,11 +56,12 @@ def converged_per_run(engagement_time, velocity, returns, *, last: int = 100):
     ([2.5, 1.5], [0.1, 0.15])
     """
     last = as_count(last, "last")
-    if np.ndim(engagement_time) >= 1 and last > np.shape(engagement_time)[0]:
-        raise ValueError(f"last must be at most the number of epochs ({np.shape(engagement_time)[0]}); got {last}")
-    t_e = np.asarray(engagement_time, dtype=float)[-last:]
-    v = np.asarray(velocity, dtype=float)[-last:]
-    r = np.asarray(returns, dtype=float)[-last:]
+    t_e = as_epochs_by_runs(engagement_time, "engagement_time", finite=False)
+    v = as_epochs_by_runs(velocity, "velocity")
+    r = as_epochs_by_runs(returns, "returns")
+    if last > t_e.shape[0]:
+        raise ValueError(f"last must be at most the number of epochs ({t_e.shape[0]}); got {last}")
+    t_e, v, r = t_e[-last:], v[-last:], r[-last:]
     if not (t_e.ndim == 2 and t_e.shape == v.shape == r.shape):
         raise ValueError(f"engagement_time, velocity and returns must have one shape (n_epochs, n_runs); "
                          f"got {t_e.shape}, {v.shape} and {r.shape}")
@@ -172,7 +173,9 @@ def gamma_sweep(gammas: Sequence[float], *, learner: str = "pgpe", n_runs: int =
     >>> curve.gammas.tolist(), curve.solutions.shape
     ([0.3, 0.7], (2, 2))
     """
-    gammas = [check_probability(g, "gamma") for g in gammas]
+    if isinstance(gammas, (str, bytes)) or np.ndim(gammas) != 1:
+        raise TypeError(f"gammas must be a sequence of numbers in [0, 1]; got {type(gammas).__name__}")
+    gammas = [check_probability(g, "gammas") for g in np.asarray(gammas, dtype=object).tolist()]
     if not gammas:
         raise ValueError("gammas must hold at least one gamma")
     last, n_epochs = as_count(last, "last"), as_count(n_epochs, "n_epochs")

@@ -22,7 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import as_real_array, check_probability, check_same_shape
+from rlviz._validation import MAX_RETURN, as_bounded_array, as_real_array, check_probability, check_same_shape
 
 __all__ = ["BiasVariance", "bias_variance", "GradientBiasVariance", "gradient_bias_variance"]
 
@@ -181,8 +181,9 @@ def gradient_bias_variance(estimates, exact, *, confidence: float = 0.99) -> Gra
     # Imported here: scipy.stats takes over a second to import, and `import rlviz` loads this module.
     from scipy.stats import norm
 
-    estimates = as_real_array(estimates, "estimates", ndim_min=1)
-    exact = as_real_array(exact, "exact")
+    # Bounded so that the squares of the sample variance cannot overflow.
+    estimates = as_bounded_array(estimates, "estimates", MAX_RETURN, ndim_min=1)
+    exact = as_bounded_array(exact, "exact", MAX_RETURN)
     if estimates.shape[1:] != exact.shape:
         raise ValueError(f"estimates must have shape (n_batches,) + exact.shape = (n, {exact.shape}); "
                          f"got {estimates.shape}")

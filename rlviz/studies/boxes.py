@@ -240,4 +240,5 @@ def smoothed_median_return(returns, *, window: int = 50) -> np.ndarray:
     >>> smoothed_median_return([[0.0, 1.0, 0.5], [1.0, 1.0, 1.0]], window=1)
     array([0.5, 1. ])
     """
+    returns = as_epochs_by_runs(returns, "returns")
     return np.median(running_mean(returns, window=window), axis=1)

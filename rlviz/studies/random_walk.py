@@ -25,11 +25,13 @@ from rlviz.online_td import as_step_sizes, td_sweep
 from rlviz.value_datasets import n_step_target_parts, tabular_means
 from rlviz.value_estimation import tabular_fixed_point
 
-__all__ = ["MAX_EPISODES", "random_walk_rms_errors", "BatchStudy", "random_walk_batch_study"]
+__all__ = ["MAX_EPISODES", "MAX_TD_REFITS", "random_walk_rms_errors", "BatchStudy", "random_walk_batch_study"]
 
 #: Most episodes one study samples: ``n_runs x n_episodes`` of :func:`random_walk_rms_errors`,
 #: ``n_seeds x max(n_episodes)`` of :func:`random_walk_batch_study` (about 10 s and 1 GB).
 MAX_EPISODES = 10**6
+#: Most fits of an early-stopped batch TD estimate (``td_refits``) of :func:`random_walk_batch_study`.
+MAX_TD_REFITS = 10_000
 
 
 def _check_episode_count(n_a: int, name_a: str, n_b: int, name_b: str) -> None:
@@ -153,7 +155,8 @@ def random_walk_batch_study(*, n_episodes, n_seeds: int, rng: np.random.Generato
         The random walk of Sutton & Barto's Example 6.2 and Figure 6.2.
     td_refits : sequence of int >= 1, optional
         Also compute batch TD stopped after this many fits from
-        :math:`\hat V = 0` (:func:`batch_td_values` with ``n_refits``).
+        :math:`\hat V = 0` (:func:`batch_td_values` with ``n_refits``); each at
+        most :data:`MAX_TD_REFITS`.
 
     Returns
     -------
@@ -182,7 +185,12 @@ def random_walk_batch_study(*, n_episodes, n_seeds: int, rng: np.random.Generato
         raise ValueError(f"n_episodes must be a non-empty sequence of ints; got shape {sizes.shape}")
     sizes = np.array([as_count(m, "n_episodes") for m in sizes.tolist()])
     _check_episode_count(n_seeds, "n_seeds", int(sizes.max()), "n_episodes")
-    refits = tuple(as_count(k, "td_refits") for k in td_refits)
+    if isinstance(td_refits, (str, bytes)) or np.ndim(td_refits) != 1 and np.size(td_refits) != 0:
+        raise TypeError(f"td_refits must be a sequence of ints >= 1; got {type(td_refits).__name__}")
+    refits = tuple(as_count(k, "td_refits") for k in np.asarray(td_refits).tolist())
+    if any(k > MAX_TD_REFITS for k in refits):
+        raise ValueError(f"td_refits must be at most {MAX_TD_REFITS} fits (rlviz.studies.random_walk.MAX_TD_REFITS); "
+                         f"got {max(refits)}")
     mdp = random_walk_mdp(n_states)
     largest = int(sizes.max())
     episodes = sample_episodes(mdp, np.ones((mdp.n_states, 1)), n_episodes=largest * n_seeds, rng=rng)
