@@ -76,6 +76,12 @@ def test_no_command_shows_the_commands_and_exits_2():
     (["--params", "3"], "--params: invalid choice"),
     (["--learners", "carla", "--params", "4"], "learners must include one of pg, pgpe, mmpgpe"),
     (["--seed", "-1"], "--seed: must be >= 0"),
+    # issue 22: checked up front, not in the workers or when saving
+    (["--modes", "1000000"], "--modes: must be at most 1000 modes"),
+    (["--seed", str(2**64)], "--seed: must be at most 2**64 - 1"),
+    (["--gamma", "-1e-300"], "--gamma: must lie in [0, 1], got -1e-300"),
+    (["--gamma", "0.2", "-inf"], "--gamma: must lie in [0, 1], got -inf"),
+    (["--gamma", "0.1", "0.9", "--learners", "cmaes"], "several gammas sweep the best of the clutch paper's"),
 ])
 def test_bad_arguments_give_one_line_and_exit_2(tmp_path, args, message):
     out = tmp_path / "out"
@@ -276,6 +282,30 @@ def test_sizes_beyond_the_documented_limit_exit_2_at_once(tmp_path, args):
     assert time.perf_counter() - start < 60
     _one_line_exit_2(result, "exceeds the limit of 1e+07 engagements")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_full_disk_gives_one_line_and_exit_2_and_a_rerun_resumes(tmp_path, monkeypatch):
+    # The audit's case: ENOSPC gave a 40-line traceback and status 1 (the files were safe).
+    import errno
+    import tempfile
+
+    from rlviz.reproduction import io as rio
+
+    real_mkstemp, calls = tempfile.mkstemp, []
+
+    def full_after_three(*args, **kwargs):
+        calls.append(kwargs.get("prefix"))
+        if len(calls) > 3:
+            raise OSError(errno.ENOSPC, "No space left on device", kwargs.get("dir"))
+        return real_mkstemp(*args, **kwargs)
+
+    out = tmp_path / "out"
+    monkeypatch.setattr(rio.tempfile, "mkstemp", full_after_three)
+    result = _call("reproduce", "--out", str(out), *TINY, "--jobs", "1")
+    _one_line_exit_2(result, "--out: cannot write: No space left on device", "run the same command again")
+    assert not list(out.rglob("*.part"))             # no temporary left behind
+    monkeypatch.setattr(rio.tempfile, "mkstemp", real_mkstemp)
+    assert _call("reproduce", "--out", str(out), *TINY, "--jobs", "1").returncode == 0
 
 
 # -- a second run into the same folder ----------------------------------------

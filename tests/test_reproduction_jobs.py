@@ -86,3 +86,88 @@ def test_side_by_side_writes_the_same_bytes_as_one_by_one(tmp_path):
     assert len(files[1, None]) > 20
     assert files[1, None] == files[2, "fork"]
     assert files[1, None] == files[2, "spawn"]
+
+
+
+# A module of its own: spawned workers import the job's function by its module's name.
+_SLEEPER_MODULE = """
+import os, time
+
+def sleeper(seconds, *, report):
+    report(os.getpid())
+    time.sleep(seconds)
+    return os.getpid()
+"""
+
+_ORPHAN_SCRIPT = """
+import functools, os, sys
+{threads}
+from rlviz.reproduction.jobs import run_jobs
+from orphan_sleeper import sleeper
+
+print(os.getpid(), flush=True)
+run_jobs([functools.partial(sleeper, 60), functools.partial(sleeper, 60)], workers=2,
+         on_report=lambda i, pid: print(pid, flush=True))
+"""
+
+
+def _children(pid: int) -> set[int]:
+    children = set()
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as stat:
+                    fields = stat.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                children.add(int(entry))
+    return children
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads the process table in /proc")
+@pytest.mark.parametrize("start_method", ["fork", "spawn"])
+def test_workers_die_when_their_parent_is_killed(start_method, tmp_path):
+    # The audit's case: a SIGKILL of the reproduction left its workers running for about
+    # 10 s, holding the folder's lock; one wrote a figure after its parent died.
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    (tmp_path / "orphan_sleeper.py").write_text(_SLEEPER_MODULE)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path)] + sys.path))
+    # With a second thread alive, run_jobs spawns its workers instead of forking them.
+    threads = ("import threading, time; threading.Thread(target=time.sleep, args=(120,), daemon=True).start()"
+               if start_method == "spawn" else "")
+    parent = subprocess.Popen([sys.executable, "-c", _ORPHAN_SCRIPT.format(threads=threads)],
+                              stdout=subprocess.PIPE, text=True, env=env)
+    watchdog = threading.Timer(60, parent.kill)    # a worker that never starts must not hang the test
+    watchdog.start()
+    workers = set()
+    try:
+        assert int(parent.stdout.readline()) == parent.pid
+        workers = {int(parent.stdout.readline()) for _ in range(2)}   # both jobs are running
+        assert len(workers) == 2 and workers <= _children(parent.pid)
+        parent.send_signal(signal.SIGKILL)
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 5
+        while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not any(_alive(pid) for pid in workers), "a worker outlived its killed parent"
+    finally:
+        watchdog.cancel()
+        for pid in workers | (_children(parent.pid) if parent.poll() is None else set()):
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        if parent.poll() is None:
+            parent.kill()
+        parent.wait()

@@ -2,7 +2,8 @@
 
 Bad arguments get one line on stderr and exit status 2 (no traceback, no usage
 dump), and so does an output folder that cannot be written or that another
-run is writing into (checked before any work); Ctrl-C stops cleanly with
+run is writing into (checked before any work), or a disk that fills up during
+the run (the finished files are whole; a rerun resumes); Ctrl-C stops cleanly with
 status 130, leaving only finished files, and the same command resumes.
 Progress goes to stderr (a tqdm bar on a terminal, one plain line per task
 otherwise), the table and the list of files to stdout.
@@ -18,10 +19,11 @@ from pathlib import Path
 from tqdm.auto import tqdm
 
 from rlviz.learners.experiment import MAX_ENGAGEMENTS
+from rlviz.learners.multimodal_pgpe import MAX_MODES
 from rlviz.reproduction import io as rio
 from rlviz.reproduction.jobs import available_workers
 from rlviz.reproduction.outputs import reproduce
-from rlviz.reproduction.pipeline import LEARNER_CHOICES, ReproductionSettings
+from rlviz.reproduction.pipeline import LEARNER_CHOICES, MAX_SEED, ReproductionSettings
 
 __all__ = ["build_parser", "main"]
 
@@ -72,7 +74,34 @@ def _positive_int(text: str) -> int:
 
 
 def _seed(text: str) -> int:
-    return _whole_number(text, minimum=0)
+    value = _whole_number(text, minimum=0)
+    if value > MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be at most 2**64 - 1, got {text}")
+    return value
+
+
+def _modes(text: str) -> int:
+    value = _positive_int(text)
+    if value > MAX_MODES:
+        raise argparse.ArgumentTypeError(f"must be at most {MAX_MODES} modes, got {value}")
+    return value
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _negative_numbers_as_values(argv: list[str]) -> list[str]:
+    """``-1e-300`` or ``-inf`` as a value: argparse takes them for options (it knows only ``-1`` and ``-.5``).
+
+    A leading space keeps argparse from reading the token as an option; ``float`` and
+    ``int`` ignore it, so the option's own check then names it (e.g. "--gamma: must lie in [0, 1]").
+    """
+    return [f" {token}" if token.startswith("-") and _is_number(token) else token for token in argv]
 
 
 def _gamma(text: str) -> float:
@@ -81,7 +110,7 @@ def _gamma(text: str) -> float:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}") from None
     if not 0.0 <= value <= 1.0:  # also rejects nan
-        raise argparse.ArgumentTypeError(f"must lie in [0, 1], got {text}")
+        raise argparse.ArgumentTypeError(f"must lie in [0, 1], got {text.strip()}")
     return value
 
 
@@ -102,19 +131,21 @@ def build_parser() -> argparse.ArgumentParser:
                              "policy gradient), pgpe, mmpgpe (multimodal PGPE, once per --modes), carla "
                              "(continuous action reinforcement learning automata), cmaes (CMA-ES, for "
                              "comparison); separate by spaces or commas (default: all)")
-    parser.add_argument("--modes", nargs="+", type=_positive_int, default=[2, 3], metavar="K",
-                        help="numbers of modes of the multimodal PGPE (default: 2 3, the clutch paper's)")
+    parser.add_argument("--modes", nargs="+", type=_modes, default=[2, 3], metavar="K",
+                        help="numbers of modes of the multimodal PGPE, each at most "
+                             f"{MAX_MODES} (default: 2 3, the clutch paper's)")
     parser.add_argument("--gamma", nargs="+", type=_gamma, default=[0.5], metavar="G",
                         help="discount of the return R = gamma^t_e * c/(v + c), in [0, 1]; one value runs "
                              "the comparison at that gamma; several run it at the clutch paper's 0.5 and "
                              "sweep the best of the clutch paper's learners over all of them, drawing the "
-                             "trade-off curve (default: 0.5)")
+                             "trade-off curve; a sweep needs one of pg, pgpe, mmpgpe, carla among the "
+                             "learners (default: 0.5)")
     parser.add_argument("--params", type=int, choices=(2, 4), default=2,
                         help="2: the clutch paper's two-parameter signal (a, d); 4: also continue the best "
                              "learner from its converged (a, d), b = 0, c = d, in all four parameters (a, b, c, d), "
                              "beside the same continuation in two (default: 2)")
     parser.add_argument("--seed", type=_seed, default=0,
-                        help="root seed; the same seed gives the same files (default: 0)")
+                        help="root seed, 0 to 2**64 - 1; the same seed gives the same files (default: 0)")
     parser.add_argument("--jobs", type=_positive_int, default=available_workers(), metavar="N",
                         help="processes working side by side: the learners and CMA-ES compute at once, then "
                              "the figures are drawn at once; the files are the same for any N (default: the "
@@ -164,7 +195,7 @@ def _progress(quiet: bool):
 def main(argv: list[str] | None = None) -> int:
     """Run ``python -m rlviz reproduce`` with ``argv`` (the arguments after ``reproduce``); return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_negative_numbers_as_values(sys.argv[1:] if argv is None else list(argv)))
 
     def fail(message: str) -> int:
         sys.stderr.write(f"{PROG}: error: {message}\n")
@@ -193,6 +224,13 @@ def main(argv: list[str] | None = None) -> int:
         written = reproduce(out, settings, progress=_progress(args.quiet), log=log, workers=args.jobs)
     except rio.FolderLocked as exc:
         return fail(f"--out: {exc}")
+    except OSError as exc:
+        # A full disk (ENOSPC), a quota, a folder made read-only mid-run: every file is written to a
+        # temporary and renamed when complete, so what is there is whole; say so in one line.
+        what = exc.strerror or str(exc)
+        where = f" ({exc.filename})" if exc.filename else ""
+        return fail(f"--out: cannot write: {what}{where}; the finished files in {str(out)!r} are whole: "
+                    "make room and run the same command again to resume")
     except KeyboardInterrupt:
         sys.stderr.write(f"\n{PROG}: interrupted; finished runs are saved in {str(out)!r}: "
                          "run the same command again to resume\n")

@@ -19,10 +19,17 @@ threads), since a fork from a threaded process may copy a held lock.
 Ctrl-C: the workers ignore SIGINT; this process gets the ``KeyboardInterrupt``,
 terminates them and re-raises it (the caller then removes what they may have
 left half-written: see :func:`rlviz.reproduction.io.remove_stale_parts`).
+
+A worker dies with this process, even when it is killed without a chance to stop
+them (SIGKILL): on Linux the kernel sends the worker SIGKILL when its parent dies
+(``prctl(PR_SET_PDEATHSIG)``); elsewhere a thread of the worker checks its parent
+twice a second.  An orphaned worker would otherwise run on, holding the output
+folder's lock and writing files after the run was stopped.
 """
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
 import queue
@@ -62,9 +69,32 @@ def _start_method(platform: str, n_threads: int) -> str:
     return "fork" if platform.startswith("linux") and n_threads == 1 else "spawn"
 
 
-def _start_worker(reports) -> None:
+#: prctl's option "send me this signal when my parent dies" (linux/prctl.h).
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent: int) -> None:
+    """End this worker when process ``parent`` ends (see the module's docstring)."""
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+            if os.getppid() != parent:  # the parent died before prctl took effect
+                os._exit(1)
+            return
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="rlviz-parent-watch", daemon=True).start()
+
+
+def _start_worker(reports, parent: int | None = None) -> None:
     global _reports
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if parent is not None:
+        _die_with_parent(parent)
     _reports = reports
 
 
@@ -132,7 +162,7 @@ def run_jobs(jobs: Sequence[Callable], *, workers: int = 1,
         return results
     context = _context()
     reports = context.Queue()
-    pool = context.Pool(workers, initializer=_start_worker, initargs=(reports,))
+    pool = context.Pool(workers, initializer=_start_worker, initargs=(reports, os.getpid()))
     try:
         pending = dict(enumerate(pool.apply_async(_in_worker, (index, job)) for index, job in enumerate(jobs)))
         results = [None] * len(jobs)

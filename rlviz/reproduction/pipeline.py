@@ -44,6 +44,7 @@ import rlviz.learners
 from rlviz._validation import as_count, check_probability
 from rlviz.learners.experiment import MAX_ENGAGEMENTS, ExperimentSpec, clutch_objective, run_lockstep
 from rlviz.learners.history import TrainingHistory
+from rlviz.learners.multimodal_pgpe import MAX_MODES
 from rlviz.reproduction import io as rio
 from rlviz.reproduction.analysis import summarise_learning
 from rlviz.reproduction.cmaes import run_cmaes
@@ -68,6 +69,8 @@ LEARNER_CHOICES = ("pg", "pgpe", "mmpgpe", "carla", "cmaes")
 PAPER_LEARNERS = ("pg", "pgpe", "mmpgpe", "carla")
 #: Learners that can start from a given solution (CARLA's density always starts uniform).
 CONTINUABLE = ("pg", "pgpe", "mmpgpe")
+#: Largest root seed (``summary.npz`` keeps it as an unsigned 64-bit integer).
+MAX_SEED = 2**64 - 1
 
 TITLES = {
     "pg": "Gaussian policy gradient (PG)",
@@ -151,6 +154,9 @@ class ReproductionSettings:
         modes = tuple(as_count(k, "n_modes") for k in self.n_modes)
         if not modes:
             raise ValueError("n_modes must hold at least one number of modes")
+        if max(modes) > MAX_MODES:   # checked here, before any worker starts
+            raise ValueError(f"n_modes must be at most {MAX_MODES} (rlviz.learners.multimodal_pgpe.MAX_MODES); "
+                             f"got {max(modes)}")
         object.__setattr__(self, "n_modes", tuple(dict.fromkeys(modes)))
         n_runs = as_count(self.n_runs, "n_runs")
         n_epochs = as_count(self.n_epochs, "n_epochs")
@@ -164,7 +170,12 @@ class ReproductionSettings:
         object.__setattr__(self, "gammas", tuple(dict.fromkeys(gammas)))
         if self.n_params not in (2, 4):
             raise ValueError(f"n_params must be 2 or 4; got {self.n_params!r}")
-        as_count(self.seed, "seed", minimum=0)
+        if as_count(self.seed, "seed", minimum=0) > MAX_SEED:
+            raise ValueError(f"seed must be at most 2**64 - 1 (it is saved as an unsigned 64-bit integer); "
+                             f"got {self.seed}")
+        if len(self.gammas) > 1 and not set(self.learners) & set(PAPER_LEARNERS):
+            raise ValueError("several gammas sweep the best of the clutch paper's learners: learners must "
+                             f"include one of {', '.join(PAPER_LEARNERS)}")
         if self.n_params == 4 and not set(self.learners) & set(CONTINUABLE):
             raise ValueError("four parameters continue a learner from its two-parameter solution: "
                              f"learners must include one of {', '.join(CONTINUABLE)}")
