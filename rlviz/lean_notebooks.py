@@ -31,26 +31,43 @@ lessons`` runs it after executing the lessons::
 
 :func:`lean_problems` is the check (used by the tests): what is stored twice,
 what a viewer without a kernel cannot show, and a size above the budget.
+
+A lesson is rewritten atomically: the lean copy goes to a temporary file beside
+it, renamed over the lesson once complete, so that a crash or ``kill -9``
+mid-write leaves the old lesson or the new one, never a truncated file.  A file
+that is not a notebook, an image that is not base64 or not a PNG, and an image
+of more than :data:`MAX_IMAGE_PIXELS` pixels (a decompression bomb: a small
+PNG that decodes to gigabytes) are refused with one line naming the file
+(``read_notebook`` never quotes a file's bytes, and refuses symbolic links).
 """
 
 from __future__ import annotations
 
 import argparse
 import base64
+import binascii
 import copy
 import hashlib
 import io
+import json
 import re
 import sys
+import warnings
 from pathlib import Path
 
 import nbformat
 from PIL import Image
 
-__all__ = ["MAX_NOTEBOOK_BYTES", "lean_notebook", "lean_problems", "main", "stored_images", "widget_pngs"]
+from rlviz.reproduction.io import write_text
+
+__all__ = ["MAX_IMAGE_PIXELS", "MAX_NOTEBOOK_BYTES", "lean_notebook", "lean_problems", "main", "read_notebook",
+           "stored_images", "widget_pngs", "write_notebook"]
 
 #: The budget of one committed lesson, in bytes.
 MAX_NOTEBOOK_BYTES = 400 * 1024
+#: The most pixels of one stored image that is decoded (a lesson's figure has about 0.5 million;
+#: 20 million RGBA pixels take 80 MB, and the palette's copies a few times that).
+MAX_IMAGE_PIXELS = 20_000_000
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
@@ -101,13 +118,42 @@ def _embeds(html: str, image: str) -> bool:
     return any(_payload(m) == _payload(image) for m in _DATA_URL.findall(html))
 
 
+def _png_bytes(png_base64: str) -> bytes:
+    try:
+        return base64.b64decode(_payload(png_base64), validate=True)
+    except (binascii.Error, ValueError):
+        raise ValueError("an image/png output is not valid base64") from None
+
+
+def _open_png(raw: bytes):
+    """The image, opened lazily; refused if it is not an image or has more than MAX_IMAGE_PIXELS pixels."""
+    try:
+        with warnings.catch_warnings():  # Pillow warns of bombs above its own, larger bound: ours is below
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            image = Image.open(io.BytesIO(raw))
+    except Image.DecompressionBombError:
+        raise ValueError(f"an image/png output has more than {MAX_IMAGE_PIXELS} pixels (a decompression "
+                         "bomb?)") from None
+    except (OSError, SyntaxError, ValueError):  # PIL.UnidentifiedImageError is an OSError
+        raise ValueError("an image/png output is not a PNG image") from None
+    width, height = image.size
+    if width * height > MAX_IMAGE_PIXELS:
+        image.close()
+        raise ValueError(f"an image/png output of {width} x {height} pixels has more than {MAX_IMAGE_PIXELS} "
+                         "(rlviz.lean_notebooks.MAX_IMAGE_PIXELS; a decompression bomb?)")
+    return image
+
+
 def _palette_png(png_base64: str) -> str:
     """The PNG with 256 colours at most (unchanged if it already has a palette or would not shrink)."""
-    raw = base64.b64decode(_payload(png_base64))
-    with Image.open(io.BytesIO(raw)) as image:
+    raw = _png_bytes(png_base64)
+    with _open_png(raw) as image:
         if image.mode in ("P", "L", "1"):
             return png_base64
-        rgba = image.convert("RGBA")
+        try:
+            rgba = image.convert("RGBA")
+        except (OSError, SyntaxError, ValueError):  # a damaged PNG: its header read, its pixels not
+            raise ValueError("an image/png output is not a PNG image (its data is damaged)") from None
     opaque = rgba.getextrema()[3][0] == 255
     if opaque:
         paletted = rgba.convert("RGB").quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
@@ -190,11 +236,45 @@ def lean_notebook(notebook):
                         f"got {type(notebook).__name__}")
     lean = copy.deepcopy(notebook)
     widget_state = lean.metadata.pop("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
-    for cell in lean.cells:
+    for index, cell in enumerate(lean.cells):
         if cell.cell_type == "code":
-            cell.outputs = [_compact(new) for output in cell.get("outputs", [])
-                            for new in _lean_outputs(output, widget_state)]
+            try:
+                cell.outputs = [_compact(new) for output in cell.get("outputs", [])
+                                for new in _lean_outputs(output, widget_state)]
+            except ValueError as exc:
+                raise ValueError(f"notebook cell {index}: {exc}") from None
     return lean
+
+
+def read_notebook(path) -> nbformat.NotebookNode:
+    """The notebook at ``path``; a ``ValueError`` naming only the path if it is none.
+
+    A symbolic link is refused (a page or a lean copy is of the lessons themselves), and
+    no error quotes the file's content: an error message may end up in a log or a page.
+    """
+    path = Path(path)
+    if path.is_symlink():
+        raise ValueError(f"{str(path)!r} is a symbolic link: give the notebook itself")
+    if not path.is_file():
+        raise ValueError(f"{str(path)!r} is not a file")
+    try:
+        with open(path, encoding="utf-8") as file:
+            return nbformat.read(file, as_version=4)
+    except UnicodeDecodeError:
+        raise ValueError(f"{str(path)!r} is not a notebook (not UTF-8 text)") from None
+    except (json.JSONDecodeError, nbformat.reader.NotJSONError):
+        raise ValueError(f"{str(path)!r} is not a notebook (not JSON)") from None
+    except (nbformat.ValidationError, KeyError, AttributeError, TypeError,
+            ValueError):
+        raise ValueError(f"{str(path)!r} is not a notebook (JSON, but not in the notebook format)") from None
+    except OSError as exc:
+        raise ValueError(f"{str(path)!r} cannot be read: {exc.strerror or type(exc).__name__}") from None
+
+
+def write_notebook(notebook, path) -> Path:
+    """Write ``notebook`` to ``path`` atomically (a temporary beside it, then :func:`os.replace`)."""
+    text = nbformat.writes(notebook)
+    return write_text(path, text if text.endswith("\n") else text + "\n")   # as nbformat.write ends it
 
 
 def stored_images(notebook) -> list[tuple[int, str, str]]:
@@ -248,20 +328,29 @@ def lean_problems(notebook, *, size_bytes: int | None = None, max_bytes: int = M
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Lean notebooks in place (``--check``: only report); exit 1 if any is not lean afterwards."""
+    """Lean notebooks in place (``--check``: only report); exit 1 if any is not lean afterwards.
+
+    A file that cannot be read or leaned gives one line on stderr and exit status 2
+    (the notebooks before it are done; it and those after it are left as they were).
+    """
     parser = argparse.ArgumentParser(prog="python -m rlviz.lean_notebooks", description=__doc__.split("\n\n")[0])
     parser.add_argument("notebooks", nargs="+", type=Path, help="executed .ipynb files")
     parser.add_argument("--check", action="store_true", help="report what is not lean; change nothing")
     args = parser.parse_args(argv)
     failed = 0
     for path in args.notebooks:
-        if not path.is_file():
-            parser.error(f"no such notebook: {path}")
-        notebook = nbformat.read(path, as_version=4)
-        before = path.stat().st_size
-        if not args.check:
-            notebook = lean_notebook(notebook)
-            nbformat.write(notebook, path)
+        try:
+            notebook = read_notebook(path)
+            before = path.stat().st_size
+            if not args.check:
+                notebook = lean_notebook(notebook)
+                write_notebook(notebook, path)
+        except ValueError as exc:
+            sys.stderr.write(f"{parser.prog}: error: {exc if str(path) in str(exc) else f'{path}: {exc}'}\n")
+            return 2
+        except OSError as exc:
+            sys.stderr.write(f"{parser.prog}: error: {path}: cannot write: {exc.strerror or exc}\n")
+            return 2
         size = path.stat().st_size
         problems = lean_problems(notebook, size_bytes=size)
         change = f"{before / 1024:.0f} KB -> {size / 1024:.0f} KB" if not args.check else f"{size / 1024:.0f} KB"

@@ -163,11 +163,100 @@ def test_the_command_line_leans_in_place_and_checks(tmp_path, capsys):
     assert lean_problems(nbformat.read(path, as_version=4)) == []
 
 
-def test_bad_input_is_refused(tmp_path):
+def test_bad_input_is_refused(tmp_path, capsys):
     with pytest.raises(TypeError, match="notebook must be an nbformat notebook"):
         lean_notebook({"cells": []})
-    with pytest.raises(SystemExit):
-        main([str(tmp_path / "missing.ipynb")])
+    assert main([str(tmp_path / "missing.ipynb")]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def _one_png_notebook(png: str):
+    output = nbformat.v4.new_output("display_data", data={"image/png": png, "text/plain": "<Figure>"})
+    return nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("fig", outputs=[output])])
+
+
+def _png_of_size(width: int, height: int) -> str:
+    # A one-colour image compresses to a few kB whatever its size: a decompression bomb.
+    from PIL import Image
+
+    with io.BytesIO() as buffer:
+        Image.new("1", (width, height)).save(buffer, format="PNG")
+        return base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def _lean_in_place(tmp_path, notebook_or_text, capsys):
+    path = tmp_path / "01_bad.ipynb"
+    if isinstance(notebook_or_text, str):
+        path.write_text(notebook_or_text)
+    else:
+        nbformat.write(notebook_or_text, path)
+    before = path.read_bytes()
+    code = main([str(path)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "Traceback" not in err, err
+    assert path.read_bytes() == before                      # left as it was
+    assert sorted(p.name for p in tmp_path.iterdir()) == [path.name]   # no temporary left
+    return err
+
+
+@pytest.mark.parametrize("png, message", [
+    ("not base64 at all!", "not valid base64"),
+    (base64.b64encode(b"GIF89a, not a PNG").decode(), "not a PNG image"),
+    (_png_of_size(12_000, 12_000), "has more than 20000000"),           # 144 megapixels: it used 2.9 GB
+])
+def test_a_bad_image_gives_one_line_and_leaves_the_notebook(tmp_path, capsys, png, message):
+    import resource
+
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    with open("/proc/self/status") as status:
+        vm = next(int(line.split()[1]) * 1024 for line in status if line.startswith("VmSize:"))
+    resource.setrlimit(resource.RLIMIT_AS, (vm + (1 << 30), hard))  # the bomb must not be decoded
+    try:
+        err = _lean_in_place(tmp_path, _one_png_notebook(png), capsys)
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+    assert message in err and "cell 0" in err
+
+
+@pytest.mark.parametrize("text, message", [("not json {", "not a notebook (not JSON)"),
+                                           ('{"cells": 3}', "not in the notebook format"),
+                                           ("[1, 2]", "not in the notebook format")])
+def test_a_file_that_is_no_notebook_gives_one_line(tmp_path, capsys, text, message):
+    assert message in _lean_in_place(tmp_path, text, capsys)
+
+
+def test_errors_never_quote_a_symlinked_file(tmp_path, capsys):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("root:x:0:0:secret line\n")
+    link = tmp_path / "01_link.ipynb"
+    link.symlink_to(secret)
+    for argv in ([str(link)], ["--check", str(link)]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert "symbolic link" in err and "secret" not in err.replace(str(tmp_path), "")
+    assert link.is_symlink() and secret.read_text() == "root:x:0:0:secret line\n"
+
+
+def test_a_lesson_is_rewritten_atomically(tmp_path, monkeypatch, capsys):
+    # The audit's case: a kill -9 mid-write left a 0-byte lesson.  The lean copy is written
+    # beside it and renamed once complete: stopped before the rename, the lesson is untouched.
+    from rlviz.reproduction import io as rio
+
+    notebook, _, _ = _executed_with_widgets()
+    path = tmp_path / "01_test.ipynb"
+    nbformat.write(notebook, path)
+    before = path.read_bytes()
+
+    def killed(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rio.os, "replace", killed)
+    with pytest.raises(KeyboardInterrupt):
+        main([str(path)])
+    assert path.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == [path.name]
+    monkeypatch.undo()
+    assert main([str(path)]) == 0
+    assert path.read_bytes() == (nbformat.writes(lean_notebook(notebook)) + "\n").encode()
 
 
 def test_the_site_shows_a_lean_notebooks_figures_and_its_live_widget_note(tmp_path):
