@@ -290,6 +290,111 @@ def test_command_line_builds_and_reports(lesson_dir, capsys, tmp_path_factory):
     assert "error:" in capsys.readouterr().err
 
 
+# --- hostile lessons (issue 22): escaped, atomic, no file's bytes quoted ------------------
+
+def _printing_lesson(title: str, outputs=None):
+    outputs = outputs if outputs is not None else [nbformat.v4.new_output("stream", name="stdout", text="1\n")]
+    return nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(f"# {title}\n\nText."),
+                                           nbformat.v4.new_code_cell("x", execution_count=1, outputs=outputs)])
+
+
+def test_a_live_widgets_image_cannot_leave_its_img_src(tmp_path):
+    hostile = '"><script>alert("out")</script><img src="x'
+    live = nbformat.v4.new_output("display_data", data={"image/png": hostile, "text/plain": "VBox()"},
+                                  metadata={"rlviz": {"live_widget": True}})
+    view = nbformat.v4.new_output("display_data", data={
+        WIDGET_VIEW: {"model_id": "aa11", "version_major": 2, "version_minor": 0}, "text/plain": "VBox()"})
+    notebook = _printing_lesson("01 · Hostile", [live, view])
+    notebook.metadata["widgets"] = {WIDGET_STATE: {"version_major": 2, "version_minor": 0, "state": {
+        "aa11": {"model_name": "MPLCanvasModel", "state": {"_data_url": "data:image/png;base64," + hostile}}}}}
+    nbformat.write(notebook, tmp_path / "01_hostile.ipynb")
+    html, info = render_lesson(tmp_path / "01_hostile.ipynb")
+    assert info.n_live_widgets == 2
+    scripts, sources = _scripts_and_image_sources(html)
+    assert not any("alert" in script for script in scripts)          # no script of the string's own
+    assert sources.count("data:image/png;base64," + hostile) == 2     # it stayed inside each src
+
+
+def _scripts_and_image_sources(html: str) -> tuple[list[str], list[str]]:
+    """The text of every <script> and the src of every <img> of a page, as a browser parses them."""
+    from html.parser import HTMLParser
+
+    class Parser(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.scripts, self.sources, self._in_script = [], [], False
+
+        def handle_starttag(self, tag, attrs):
+            self._in_script = tag == "script"
+            if tag == "script":
+                self.scripts.append("")
+            if tag == "img":
+                self.sources += [value for name, value in attrs if name == "src"]
+
+        def handle_endtag(self, tag):
+            self._in_script = False if tag == "script" else self._in_script
+
+        def handle_data(self, data):
+            if self._in_script:
+                self.scripts[-1] += data
+
+    parser = Parser()
+    parser.feed(html)
+    return parser.scripts, parser.sources
+
+
+def test_a_file_name_with_a_quote_cannot_break_the_links(tmp_path):
+    lessons, out = tmp_path / "lessons", tmp_path / "site"
+    lessons.mkdir()
+    nbformat.write(_printing_lesson("01 · First"), lessons / '01_a"onclick="x.ipynb')
+    nbformat.write(_printing_lesson("02 · Second"), lessons / "02_b.ipynb")
+    build_site(lessons, out)
+    index, second = (out / "index.html").read_text(), (out / "02_b.html").read_text()
+    for page in (index, second):
+        assert 'href="01_a%22onclick%3D%22x.html"' in page and 'onclick="x' not in page
+    assert (out / '01_a"onclick="x.html').is_file()
+
+
+def test_a_read_only_out_gives_one_clear_error(lesson_dir, capsys):
+    lessons, _ = lesson_dir
+    assert main(["--lessons", str(lessons), "--out", "/proc/rlviz-site"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot write" in err and "Traceback" not in err
+
+
+def test_a_symlinked_or_broken_lesson_is_refused_naming_only_its_path(tmp_path, capsys):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("root:x:0:0:secret line\n")
+    lessons = tmp_path / "lessons"
+    lessons.mkdir()
+    (lessons / "01_link.ipynb").symlink_to(secret)
+    assert main(["--lessons", str(lessons), "--out", str(tmp_path / "site")]) == 1
+    err = capsys.readouterr().err
+    assert "symbolic link" in err and "secret" not in err.replace(str(tmp_path), "")
+    (lessons / "01_link.ipynb").unlink()
+    (lessons / "01_text.ipynb").write_text("root:x:0:0:secret line\n")
+    assert main(["--lessons", str(lessons), "--out", str(tmp_path / "site")]) == 1
+    err = capsys.readouterr().err
+    assert "not a notebook (not JSON)" in err and "secret" not in err.replace(str(tmp_path), "")
+
+
+def test_pages_are_written_atomically(lesson_dir, tmp_path, monkeypatch):
+    from rlviz.reproduction import io as rio
+
+    lessons, _ = lesson_dir
+    out = tmp_path / "site"
+    build_site(lessons, out)
+    before = {p.name: p.read_bytes() for p in out.glob("*.html")}
+
+    def killed(*args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rio.os, "replace", killed)   # a kill between writing a page and renaming it
+    with pytest.raises(KeyboardInterrupt):
+        build_site(lessons, out)
+    assert {p.name: p.read_bytes() for p in out.glob("*.html")} == before and not list(out.glob(".*.part"))
+
+
 # --- the animation helper ---------------------------------------------------------
 
 def test_jshtml_embeds_every_frame_and_is_deterministic():

@@ -20,6 +20,13 @@ What a reader sees on a page:
 The pages keep the lessons' code cells (they are part of what a lesson
 teaches).  Formulas are typeset by the MathJax shipped with the site
 (:mod:`rlviz.site.typesetter`): no page loads anything from the network.
+
+Trust: a page embeds the lessons' Markdown, HTML outputs and scripts as they
+are (the animations are scripts), so build the site only from trusted lessons.
+What rlviz itself writes into a page is escaped: a widget's saved image cannot
+leave its ``<img src>``, and a lesson's file name cannot break the links.
+Every page is written atomically (a temporary beside it, then renamed); a
+lesson that is a symbolic link or no notebook is refused, naming only its path.
 """
 
 from __future__ import annotations
@@ -30,13 +37,15 @@ import functools
 import html as html_lib
 import re
 import sys
+import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import nbformat
 from nbconvert import HTMLExporter
 
-from rlviz.lean_notebooks import widget_pngs
+from rlviz.lean_notebooks import read_notebook, widget_pngs
+from rlviz.reproduction.io import write_text
 from rlviz.plots.animation import count_animations
 from rlviz.site.typesetter import install_mathjax, mathjax_url, offline_page
 
@@ -126,9 +135,25 @@ def _summary(notebook, *, max_chars: int = 240) -> str:
     return ""
 
 
+def _href(name: str) -> str:
+    """A page's file name as a link target inside ``href="..."``: percent-encoded, then HTML-escaped.
+
+    Examples
+    --------
+    >>> _href('01_a"b.html')
+    '01_a%22b.html'
+    """
+    return html_lib.escape(urllib.parse.quote(name), quote=True)
+
+
+def _image_src(png: str) -> str:
+    """``data:image/png;base64,...`` for an ``<img src="...">``, escaped (a saved string may hold anything)."""
+    return html_lib.escape(f"data:image/png;base64,{png}", quote=True)
+
+
 def _widget_images(model_id: str, state: dict) -> list[str]:
     """PNG data URLs of the figures saved in a widget's tree (see :func:`rlviz.lean_notebooks.widget_pngs`)."""
-    return [f"data:image/png;base64,{png}" for png in widget_pngs(model_id, state)]
+    return [_image_src(png) for png in widget_pngs(model_id, state)]
 
 
 def _static_notebook(notebook):
@@ -149,7 +174,7 @@ def _static_notebook(notebook):
                 n_live += 1
                 png = "".join(data.get("image/png", "")).strip()
                 data.pop("text/plain", None)  # "VBox(children=...)" means nothing to a reader
-                data["text/html"] = (f'<img src="data:image/png;base64,{png}" alt="a figure of the live widget,'
+                data["text/html"] = (f'<img src="{_image_src(png)}" alt="a figure of the live widget,'
                                      f' as saved" style="max-width: 100%;">' if png else "") + _LIVE_NOTE
                 continue
             if not data or _WIDGET_VIEW not in data:
@@ -179,7 +204,7 @@ def _navigation(index_href: str, previous: LessonPage | None, following: LessonP
             return "<span></span>"
         label = html_lib.escape(page.title or page.notebook.stem)
         text = f"&larr; {label}" if arrow_first else f"{label} &rarr;"
-        return f'<a href="{page.page.name}">{text}</a>'
+        return f'<a href="{_href(page.page.name)}">{text}</a>'
 
     return ('<nav class="rlviz-nav" style="display: flex; justify-content: space-between; gap: 1em;'
             ' padding: 0.6em 1em; border-bottom: 1px solid #ddd; font-family: sans-serif;">'
@@ -218,9 +243,9 @@ def render_lesson(notebook_path, *, nav_html: str = "") -> tuple[str, LessonPage
         If the notebook has never been executed (no outputs at all).
     """
     notebook_path = Path(notebook_path)
-    if not notebook_path.is_file():
+    if not notebook_path.is_file() and not notebook_path.is_symlink():
         raise ValueError(f"notebook_path {str(notebook_path)!r} is not a file")
-    notebook = nbformat.read(notebook_path, as_version=4)
+    notebook = read_notebook(notebook_path)
     _check_executed(notebook, notebook_path)
     title = lesson_title(notebook) or notebook_path.stem
     static, n_live = _static_notebook(notebook)
@@ -248,7 +273,7 @@ def _index_html(pages: list[LessonPage], *, site_title: str) -> str:
         if page.n_live_widgets:
             extras.append(f"{page.n_live_widgets} live widget{'s' * (page.n_live_widgets > 1)}")
         rows.append(
-            f'<tr><td><a href="{page.page.name}">{html_lib.escape(page.title)}</a>'
+            f'<tr><td><a href="{_href(page.page.name)}">{html_lib.escape(page.title)}</a>'
             f'<div class="summary">{html_lib.escape(page.summary)}</div></td>'
             f'<td>{", ".join(extras)}</td></tr>')
     title = html_lib.escape(site_title)
@@ -300,7 +325,10 @@ def build_site(lessons_dir, out_dir, *, site_title: str = "rlviz: reinforcement 
     Raises
     ------
     ValueError
-        If there are no lessons, a lesson was never executed, or ``out_dir`` is a file.
+        If there are no lessons, a lesson was never executed, is a symbolic link or is no
+        notebook, or ``out_dir`` is a file.
+    OSError
+        If ``out_dir`` cannot be written (read-only, a full disk); every page written is whole.
     """
     notebooks = lesson_notebooks(lessons_dir)
     if not notebooks:
@@ -314,7 +342,7 @@ def build_site(lessons_dir, out_dir, *, site_title: str = "rlviz: reinforcement 
     # Titles first (cheap), so that every page can link to its neighbours.
     previews = []
     for path in notebooks:
-        notebook = nbformat.read(path, as_version=4)
+        notebook = read_notebook(path)
         previews.append(LessonPage(notebook=path, page=Path(path.stem + ".html"),
                                    title=lesson_title(notebook) or path.stem, summary="",
                                    n_animations=0, n_live_widgets=0))
@@ -324,10 +352,10 @@ def build_site(lessons_dir, out_dir, *, site_title: str = "rlviz: reinforcement 
                           previews[i + 1] if i + 1 < len(previews) else None)
         body, info = render_lesson(path, nav_html=nav)
         target = out_dir / info.page
-        target.write_text(body, encoding="utf-8")
+        write_text(target, body)
         info.page = target
         pages.append(info)
-    (out_dir / "index.html").write_text(_index_html(pages, site_title=site_title), encoding="utf-8")
+    write_text(out_dir / "index.html", _index_html(pages, site_title=site_title))
     return pages
 
 
@@ -341,6 +369,10 @@ def main(argv=None) -> int:
         pages = build_site(args.lessons, args.out)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
+        return 1
+    except OSError as error:
+        where = f" ({error.filename})" if error.filename else ""
+        print(f"error: --out {str(args.out)!r}: cannot write: {error.strerror or error}{where}", file=sys.stderr)
         return 1
     for page in pages:
         extras = f", {page.n_animations} animation(s)" if page.n_animations else ""
