@@ -332,6 +332,25 @@ def _curves():
             "actor-critic (TD)": 0.4 + 0.01 * rng_.standard_normal((4, 5))}
 
 
+def _errors(bias_squared, variance):
+    bias_squared, variance = np.asarray(bias_squared, float), np.asarray(variance, float)
+    mse = bias_squared + variance
+    return rlviz.studies.BiasVariance(bias_squared, variance, mse, np.sqrt(mse))
+
+
+_VARIANCES = {"total return": 5.0, "reward-to-go": 4.0, "reward-to-go − average return": 3.0,
+              "reward-to-go − V(s_t)": 2.0, "exact Q(s_t, a_t)": 1.5, "advantage: TD error": 1.0}
+
+
+def _beach_mdp():
+    # two states (the second terminal), two actions: Q and V of the uniform policy, undiscounted
+    rewards = np.array([[1.0, 0.0], [0.0, 0.0]])
+    transitions = np.zeros((2, 2, 2))
+    transitions[:, :, 1] = 1.0
+    return dict(policy=np.full((2, 2), 0.5), q=rewards.copy(), values=np.array([0.5, 0.0]), rewards=rewards,
+                transitions=transitions, live=np.array([True, False]))
+
+
 def _history(n_epochs=6, n_runs=3):
     return dict(engagement_time=np.ones((n_epochs, n_runs)), velocity=np.full((n_epochs, n_runs), 1e-3),
                 returns=np.linspace(0.1, 0.6, n_epochs * n_runs).reshape(n_epochs, n_runs))
@@ -652,6 +671,30 @@ SPECS = [
       {"density_before": "array", "density_after": "array", "returns": "array", "baseline": "array"},
       lambda: dict(density_before=np.array([1.0, 1.0]), density_after=np.array([2.0, 0.5]),
                    returns=np.array([1.0, 0.0]), baseline=np.array([0.5, 0.5])), claim=True),
+    S("check_q_consistent_with_v", lecture_claims.check_q_consistent_with_v,
+      {"policy": "prob_array", "q": "array", "values": "array", "rewards": "array", "transitions": "prob_array",
+       "live": "mask"}, _beach_mdp, claim=True),
+    S("check_bootstrapping_lowers_variance", lecture_claims.check_bootstrapping_lowers_variance,
+      {"mc_error": "errors", "td_error": "errors", "n_datasets": "count"},
+      lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]), td_error=_errors([0.0, 0.001], [1.0, 0.5]),
+                   n_datasets=100), claim=True),
+    S("check_aggregation_trades_bias_for_variance", lecture_claims.check_aggregation_trades_bias_for_variance,
+      {"tabular_error": "errors", "aggregated_error": "errors"},
+      lambda: dict(tabular_error=_errors([0.01, 0.01], [1.0, 0.01]),
+                   aggregated_error=_errors([0.1, 0.1], [0.5, 0.005])), claim=True),
+    S("check_variance_order", lecture_claims.check_variance_order, {"variance": "mapping"},
+      lambda: dict(variance=dict(_VARIANCES)), claim=True),
+    S("check_exact_q_below_reward_to_go", lecture_claims.check_exact_q_below_reward_to_go,
+      {"variance": "mapping"}, lambda: dict(variance=dict(_VARIANCES)), claim=True),
+    S("check_critics_tolerate_larger_steps", lecture_claims.check_critics_tolerate_larger_steps,
+      {"best": "mapping"}, lambda: dict(best={"REINFORCE − average return": 0.1, "actor-critic (TD)": 0.4}),
+      claim=True),
+    S("check_reinforce_wins_at_small_alpha", lecture_claims.check_reinforce_wins_at_small_alpha,
+      {"curves": "mapping", "z": "pos"}, lambda: dict(curves=_curves()), claim=True),
+    S("check_figure6_engagement", clutch_claims.check_figure6_engagement,
+      {"t_e": "real", "time": "array", "position": "array", "stroke": "pos"},
+      lambda: dict(t_e=1.15, time=np.linspace(0.0, 2.0, 41), position=np.where(np.linspace(0.0, 2.0, 41) < 1.15,
+                                                                                0.0, 2e-3)), claim=True),
     S("check_halving_gain_below_ln2", clutch_claims.check_halving_gain_below_ln2, {"velocity": "array", "c": "pos"},
       lambda: dict(velocity=np.array([1e-4, 2e-4])), claim=True),
     S("check_gamma_tradeoff", clutch_claims.check_gamma_tradeoff,
@@ -733,6 +776,8 @@ BAD = {
     "rng": ["rng", 1.5, None],
     "callable": [None, 3, "f"],
     "mapping": [{}, None, [], "results", 3],
+    "errors": [None, "errors", 3, (np.zeros(2),), _errors([NAN, 0.0], [1.0, 1.0]), _errors([0.0], [1.0]),
+               _errors([], [])],
 }
 
 
@@ -1064,7 +1109,7 @@ def corruption(draw):
     elif kind in ("real", "pos", "nonneg", "prob"):
         value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),
                                st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers()))
-    elif kind in ("mapping", "mask"):
+    elif kind in ("mapping", "mask", "errors"):
         value = draw(st.sampled_from(bad_values(spec, arg)))
     elif kind in ("flag", "choice", "rng", "callable"):
         value = draw(st.one_of(st.none(), st.integers(-3, 3), st.floats(), st.text(max_size=4)))

@@ -57,6 +57,16 @@ __all__ = [
 MAX_BOOTSTRAP_VALUES = 10**8
 
 
+def _check_broadcast(*arrays_and_names) -> None:
+    """Raise a ``ValueError`` naming the arrays unless their shapes broadcast together."""
+    arrays, names = arrays_and_names[::2], arrays_and_names[1::2]
+    try:
+        np.broadcast_shapes(*(a.shape for a in arrays))
+    except ValueError:
+        raise ValueError(f"{', '.join(names)} must have shapes that broadcast together; got "
+                         f"{', '.join(str(a.shape) for a in arrays)}") from None
+
+
 def _fail(message: str) -> None:
     raise AssertionError(message)
 
@@ -523,8 +533,7 @@ def check_mean_moves_toward(start, end, best) -> None:
     """08 c9: the policy's mean ends closer to the best parameter than it started."""
     start = as_evidence(start, "start")
     end, best = as_evidence(end, "end"), as_evidence(best, "best")
-    check_same_shape(start, "start", end, "end")
-    check_same_shape(start, "start", best, "best")
+    _check_broadcast(start, "start", end, "end", best, "best")
     start, end, best = (np.asarray(x, float) for x in (start, end, best))
     if not np.linalg.norm(end - best) < np.linalg.norm(start - best):
         _fail(f"the mean moved away from the best {best.round(3).tolist()}: "
@@ -533,10 +542,12 @@ def check_mean_moves_toward(start, end, best) -> None:
 
 def check_pair_step(plus, minus, mean_before, mean_after, epsilon, r_plus, r_minus) -> None:
     """09 c6: a PGPE pair is symmetric around the mean, and the mean steps toward its better member."""
-    plus = as_evidence(plus, "plus")
-    for other, other_name in ((minus, "minus"), (mean_before, "mean_before"), (mean_after, "mean_after"),
-                              (epsilon, "epsilon")):
-        check_same_shape(plus, "plus", as_evidence(other, other_name), other_name)
+    plus, minus = as_evidence(plus, "plus"), as_evidence(minus, "minus")
+    mean_before, mean_after = as_evidence(mean_before, "mean_before"), as_evidence(mean_after, "mean_after")
+    _check_broadcast(plus, "plus", minus, "minus", mean_before, "mean_before", mean_after, "mean_after")
+    if np.size(mean_after - mean_before) != as_evidence(epsilon, "epsilon").size:
+        raise ValueError(f"mean_after - mean_before and epsilon must hold one value per parameter each; got "
+                         f"shapes {np.shape(mean_after - mean_before)} and {np.shape(epsilon)}")
     r_plus, r_minus = check_real(r_plus, "r_plus"), check_real(r_minus, "r_minus")
     plus, minus, before, after, epsilon = (np.asarray(x, float) for x in
                                            (plus, minus, mean_before, mean_after, epsilon))

@@ -67,6 +67,20 @@ def _fail(sentence: str):
     raise AssertionError(sentence)
 
 
+def _check_errors(a, a_name: str, b, b_name: str):
+    """Two :class:`rlviz.BiasVariance` of finite fields, one entry per dataset size each, the same sizes."""
+    for error, name in ((a, a_name), (b, b_name)):
+        if not all(hasattr(error, f) for f in ("bias_squared", "variance", "mse")):
+            raise TypeError(f"{name} must be an rlviz.BiasVariance (from rlviz.bias_variance), "
+                            f"not {type(error).__name__}")
+        for f in ("bias_squared", "variance", "mse"):
+            as_evidence(getattr(error, f), f"{name}.{f}", ndim_min=0, ndim_max=1)
+    if np.shape(a.mse) != np.shape(b.mse):
+        raise ValueError(f"{a_name} and {b_name} must cover the same dataset sizes; got shapes "
+                         f"{np.shape(a.mse)} and {np.shape(b.mse)}")
+    return a, b
+
+
 # --------------------------------------------------------------------------- lesson 01
 
 
@@ -165,6 +179,7 @@ def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) 
     ``mc_error`` and ``td_error`` are :class:`rlviz.BiasVariance` over dataset sizes whose
     first size is one episode (where the two agree).
     """
+    mc_error, td_error = _check_errors(mc_error, "mc_error", td_error, "td_error")
     n_datasets = as_count(n_datasets, "n_datasets")
     chance = 4 * np.asarray(mc_error.variance) / n_datasets
     if not (np.asarray(mc_error.bias_squared) < chance).all():
@@ -178,6 +193,7 @@ def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) 
 
 def check_bad_critic_biases_bootstrapping(early_error, td_error, *, n_datasets: int) -> None:
     """Lesson 02: bootstrapping from an untrained critic (one fit from V = 0) is biased, with less variance."""
+    early_error, td_error = _check_errors(early_error, "early_error", td_error, "td_error")
     n_datasets = as_count(n_datasets, "n_datasets")
     chance = 4 * np.asarray(early_error.variance) / n_datasets
     if not (np.asarray(early_error.bias_squared) > 10 * chance).all():
@@ -192,6 +208,8 @@ def check_aggregation_trades_bias_for_variance(tabular_error, aggregated_error) 
 
     Both are :class:`rlviz.BiasVariance` over the same datasets (one entry per dataset size).
     """
+    tabular_error, aggregated_error = _check_errors(tabular_error, "tabular_error", aggregated_error,
+                                                    "aggregated_error")
     tv, av = np.asarray(tabular_error.variance), np.asarray(aggregated_error.variance)
     tb, ab = np.asarray(tabular_error.bias_squared), np.asarray(aggregated_error.bias_squared)
     if not (av < 0.95 * tv).all():
