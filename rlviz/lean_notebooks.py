@@ -50,6 +50,7 @@ import copy
 import hashlib
 import io
 import json
+import os
 import re
 import sys
 import warnings
@@ -58,10 +59,11 @@ from pathlib import Path
 import nbformat
 from PIL import Image
 
+from rlviz._validation import as_count
 from rlviz.reproduction.io import write_text
 
-__all__ = ["MAX_IMAGE_PIXELS", "MAX_NOTEBOOK_BYTES", "lean_notebook", "lean_problems", "main", "read_notebook",
-           "stored_images", "widget_pngs", "write_notebook"]
+__all__ = ["MAX_IMAGE_PIXELS", "MAX_NOTEBOOK_BYTES", "as_path", "check_notebook", "lean_notebook", "lean_problems",
+           "main", "read_notebook", "stored_images", "widget_pngs", "write_notebook"]
 
 #: The budget of one committed lesson, in bytes.
 MAX_NOTEBOOK_BYTES = 400 * 1024
@@ -231,9 +233,7 @@ def lean_notebook(notebook):
     >>> lean_problems(lean)
     []
     """
-    if not isinstance(notebook, nbformat.NotebookNode) or "cells" not in notebook:
-        raise TypeError(f"notebook must be an nbformat notebook (nbformat.read(path, as_version=4)); "
-                        f"got {type(notebook).__name__}")
+    check_notebook(notebook)
     lean = copy.deepcopy(notebook)
     widget_state = lean.metadata.pop("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
     for index, cell in enumerate(lean.cells):
@@ -246,17 +246,48 @@ def lean_notebook(notebook):
     return lean
 
 
+def check_notebook(notebook, name: str = "notebook") -> nbformat.NotebookNode:
+    """Raise ``TypeError`` naming ``name`` unless ``notebook`` is an nbformat notebook.
+
+    Examples
+    --------
+    >>> check_notebook({"cells": []})
+    Traceback (most recent call last):
+        ...
+    TypeError: notebook must be an nbformat notebook (nbformat.read(path, as_version=4)); got dict
+    """
+    if not isinstance(notebook, nbformat.NotebookNode) or "cells" not in notebook or "metadata" not in notebook:
+        raise TypeError(f"{name} must be an nbformat notebook (nbformat.read(path, as_version=4)); "
+                        f"got {type(notebook).__name__}")
+    return notebook
+
+
+def as_path(path, name: str) -> Path:
+    """``path`` as a :class:`~pathlib.Path`; a ``TypeError`` naming ``name`` if it is no path.
+
+    Examples
+    --------
+    >>> as_path(3, "lessons_dir")
+    Traceback (most recent call last):
+        ...
+    TypeError: lessons_dir must be a path (str or os.PathLike), not int
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"{name} must be a path (str or os.PathLike), not {type(path).__name__}")
+    return Path(path)
+
+
 def read_notebook(path) -> nbformat.NotebookNode:
     """The notebook at ``path``; a ``ValueError`` naming only the path if it is none.
 
     A symbolic link is refused (a page or a lean copy is of the lessons themselves), and
     no error quotes the file's content: an error message may end up in a log or a page.
     """
-    path = Path(path)
+    path = as_path(path, "path")
     if path.is_symlink():
-        raise ValueError(f"{str(path)!r} is a symbolic link: give the notebook itself")
+        raise ValueError(f"notebook {str(path)!r} is a symbolic link: give the notebook itself")
     if not path.is_file():
-        raise ValueError(f"{str(path)!r} is not a file")
+        raise ValueError(f"notebook {str(path)!r} is not a file")
     try:
         with open(path, encoding="utf-8") as file:
             return nbformat.read(file, as_version=4)
@@ -268,7 +299,7 @@ def read_notebook(path) -> nbformat.NotebookNode:
             ValueError):
         raise ValueError(f"{str(path)!r} is not a notebook (JSON, but not in the notebook format)") from None
     except OSError as exc:
-        raise ValueError(f"{str(path)!r} cannot be read: {exc.strerror or type(exc).__name__}") from None
+        raise ValueError(f"notebook {str(path)!r} cannot be read: {exc.strerror or type(exc).__name__}") from None
 
 
 def write_notebook(notebook, path) -> Path:
@@ -285,6 +316,7 @@ def stored_images(notebook) -> list[tuple[int, str, str]]:
     among them, each counted once per output) and ``"widget state"`` for one
     saved in the notebook's widget state.
     """
+    check_notebook(notebook)
     images = []
     for index, cell in enumerate(notebook.cells):
         for output in cell.get("outputs", []) if cell.cell_type == "code" else []:
@@ -309,6 +341,10 @@ def lean_problems(notebook, *, size_bytes: int | None = None, max_bytes: int = M
     (in two outputs, or in one output's PNG and its HTML); and, when
     ``size_bytes`` is given, a file larger than ``max_bytes``.
     """
+    check_notebook(notebook)
+    if size_bytes is not None:
+        size_bytes = as_count(size_bytes, "size_bytes", minimum=0)
+    max_bytes = as_count(max_bytes, "max_bytes")
     problems = []
     if notebook.metadata.get("widgets"):
         problems.append("saved widget state (a second copy of every ipympl figure)")

@@ -32,16 +32,23 @@ and its entry is then deleted.  The sweep has no xfails.
 
 from __future__ import annotations
 
+import atexit
+import base64
 import copy
 import dataclasses
+import io
 import math
 import os
 import re
 import resource
+import shutil
 import signal
+import tempfile
 import warnings
 from dataclasses import dataclass, field
+from pathlib import Path
 
+import nbformat
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -53,6 +60,8 @@ import rlviz.claims.lecture as lecture_claims
 import rlviz.clutch
 import rlviz.learners
 import rlviz.studies
+from rlviz import lean_notebooks
+from rlviz import site as static_site
 from rlviz.clutch.env import WetClutchVectorEnv
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep
@@ -189,6 +198,8 @@ def _outcome(spec, arg, value, mode):
         result = guarded_call(spec.fn, kwargs)
     except (ValueError, TypeError) as exc:
         message = str(exc)
+        if "SECRET-BYTES" in message:  # the content of a file given as a path (see _path_bad)
+            return f"quoted the file's bytes: {message[:160]}"
         if names_argument(message, names):
             return None
         return f"unclear {type(exc).__name__}: {message[:160]}"
@@ -354,6 +365,47 @@ def _beach_mdp():
 def _history(n_epochs=6, n_runs=3):
     return dict(engagement_time=np.ones((n_epochs, n_runs)), velocity=np.full((n_epochs, n_runs), 1e-3),
                 returns=np.linspace(0.1, 0.6, n_epochs * n_runs).reshape(n_epochs, n_runs))
+
+
+# Files for the cases of rlviz.lean_notebooks and rlviz.site (removed when the tests end).
+FILES = Path(tempfile.mkdtemp(prefix="rlviz-bad-inputs-"))
+atexit.register(shutil.rmtree, FILES, True)
+
+
+def _png(width=2, height=2) -> str:
+    # One colour: a few hundred bytes whatever the size (5000 x 5000 is a decompression bomb).
+    from PIL import Image
+
+    with io.BytesIO() as buffer:
+        Image.new("1", (width, height)).save(buffer, format="PNG")
+        return base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def _figure_notebook(png=None):
+    png = _png() if png is None else png
+    output = nbformat.v4.new_output("display_data", data={"image/png": png, "text/plain": "<Figure>"})
+    return nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# 01 · A figure\n\nText."),
+                                           nbformat.v4.new_code_cell("fig", execution_count=1, outputs=[output])])
+
+
+def _file(name, text=None, notebook=None, link_to=None, folder=False):
+    path = FILES / name
+    if not path.exists() and not path.is_symlink():
+        if folder:
+            path.mkdir()
+        elif link_to is not None:
+            path.symlink_to(link_to)
+        elif notebook is not None:
+            nbformat.write(notebook, path)
+        else:
+            path.write_text(text)
+    return path
+
+
+def _lessons_dir():
+    folder = _file("lessons", folder=True)
+    _file("lessons/01_figure.ipynb", notebook=_figure_notebook())
+    return folder
 
 
 @dataclass
@@ -752,6 +804,22 @@ SPECS = [
     # --- the Gymnasium vector env ---
     S("WetClutchVectorEnv", WetClutchVectorEnv, {"num_envs": "count", "n_params": "count", "gamma": "prob", "c": "pos"},
       lambda: dict(num_envs=2, n_params=4), huge=("num_envs",)),
+    # --- the lean notebooks and the static site (their files: FILES) ---
+    S("lean_notebook", lean_notebooks.lean_notebook, {"notebook": "notebook"},
+      lambda: dict(notebook=_figure_notebook())),
+    S("lean_problems", lean_notebooks.lean_problems,
+      {"notebook": "notebook", "size_bytes": "count", "max_bytes": "count"},
+      lambda: dict(notebook=_figure_notebook(), size_bytes=1000)),
+    S("read_notebook", lean_notebooks.read_notebook, {"path": "path"},
+      lambda: dict(path=_file("01_figure.ipynb", notebook=_figure_notebook())), aliases={"path": ("path", "notebook")}),
+    S("lesson_title", static_site.lesson_title, {"notebook": "notebook"}, lambda: dict(notebook=_figure_notebook())),
+    S("lesson_notebooks", static_site.lesson_notebooks, {"lessons_dir": "path"}, lambda: dict(lessons_dir=_lessons_dir())),
+    S("render_lesson", static_site.render_lesson, {"notebook_path": "path", "nav_html": "text"},
+      lambda: dict(notebook_path=_lessons_dir() / "01_figure.ipynb"),
+      aliases={"notebook_path": ("notebook_path", "notebook")}),
+    S("build_site", static_site.build_site, {"lessons_dir": "path", "site_title": "text"},
+      lambda: dict(lessons_dir=_lessons_dir(), out_dir=FILES / "site"), slow=True,
+      aliases={"lessons_dir": ("lessons_dir", "notebook")}),
     S("WetClutchVectorEnv.step", _vec_step, {"actions": "unit_array"},
       lambda: dict(actions=np.full((4, 4), 0.5)), inf_ok=("'t_e'",), module="rlviz.clutch.env"),
 ]
@@ -776,9 +844,28 @@ BAD = {
     "rng": ["rng", 1.5, None],
     "callable": [None, 3, "f"],
     "mapping": [{}, None, [], "results", 3],
+    "text": [None, 3, b"bytes", ["a"]],
     "errors": [None, "errors", 3, (np.zeros(2),), _errors([NAN, 0.0], [1.0, 1.0]), _errors([0.0], [1.0]),
                _errors([], [])],
 }
+
+
+def _notebook_bad():
+    return [None, {}, "notebook", 3, {"cells": []}, _figure_notebook("not base64!"),
+            _figure_notebook(base64.b64encode(b"GIF89a").decode()), _figure_notebook(_png(5000, 5000))]
+
+
+def _path_bad():
+    secret = _file("secret.txt", "SECRET-BYTES\n")
+    return [None, 3, 2.5, b"bytes", FILES / "missing.ipynb", _file("02_link.ipynb", link_to=secret),
+            _file("03_text.ipynb", "SECRET-BYTES\n"), _file("04_list.ipynb", "[1, 2]"),
+            _file("05_folder.ipynb", folder=True), _binary_file("06_binary.ipynb"), secret]
+
+
+def _binary_file(name):
+    path = FILES / name
+    path.write_bytes(b"\xff\xfe SECRET-BYTES")
+    return path
 
 
 def _mask_bad(base):
@@ -839,6 +926,10 @@ def bad_values(spec, arg):
         return _episodes_bad(base)
     if kind == "mask":
         return _mask_bad(base)
+    if kind == "notebook":
+        return _notebook_bad()
+    if kind == "path":
+        return _path_bad()
     return _array_bad(base) + _extra_bad(kind, base)
 
 
@@ -1109,7 +1200,7 @@ def corruption(draw):
     elif kind in ("real", "pos", "nonneg", "prob"):
         value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),
                                st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers()))
-    elif kind in ("mapping", "mask", "errors"):
+    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text"):
         value = draw(st.sampled_from(bad_values(spec, arg)))
     elif kind in ("flag", "choice", "rng", "callable"):
         value = draw(st.one_of(st.none(), st.integers(-3, 3), st.floats(), st.text(max_size=4)))

@@ -44,7 +44,7 @@ from pathlib import Path
 import nbformat
 from nbconvert import HTMLExporter
 
-from rlviz.lean_notebooks import read_notebook, widget_pngs
+from rlviz.lean_notebooks import as_path, check_notebook, read_notebook, widget_pngs
 from rlviz.reproduction.io import write_text
 from rlviz.plots.animation import count_animations
 from rlviz.site.typesetter import install_mathjax, mathjax_url, offline_page
@@ -86,7 +86,7 @@ def lesson_notebooks(lessons_dir) -> list[Path]:
     >>> [p.name for p in lesson_notebooks(folder)]
     ['01_a.ipynb', '02_b.ipynb']
     """
-    lessons_dir = Path(lessons_dir)
+    lessons_dir = as_path(lessons_dir, "lessons_dir")
     if not lessons_dir.is_dir():
         raise ValueError(f"lessons_dir {str(lessons_dir)!r} is not a folder")
     return sorted(p for p in lessons_dir.glob("[0-9]*.ipynb") if p.is_file())
@@ -101,6 +101,7 @@ def lesson_title(notebook) -> str:
     >>> lesson_title(nb)
     '01 · Values'
     """
+    check_notebook(notebook)
     for cell in notebook.cells:
         if cell.cell_type == "markdown":
             for line in cell.source.splitlines():
@@ -242,7 +243,9 @@ def render_lesson(notebook_path, *, nav_html: str = "") -> tuple[str, LessonPage
     ValueError
         If the notebook has never been executed (no outputs at all).
     """
-    notebook_path = Path(notebook_path)
+    notebook_path = as_path(notebook_path, "notebook_path")
+    if not isinstance(nav_html, str):
+        raise TypeError(f"nav_html must be a str, not {type(nav_html).__name__}")
     if not notebook_path.is_file() and not notebook_path.is_symlink():
         raise ValueError(f"notebook_path {str(notebook_path)!r} is not a file")
     notebook = read_notebook(notebook_path)
@@ -333,7 +336,9 @@ def build_site(lessons_dir, out_dir, *, site_title: str = "rlviz: reinforcement 
     notebooks = lesson_notebooks(lessons_dir)
     if not notebooks:
         raise ValueError(f"lessons_dir {str(lessons_dir)!r} holds no lessons (NN_name.ipynb)")
-    out_dir = Path(out_dir)
+    out_dir = as_path(out_dir, "out_dir")
+    if not isinstance(site_title, str):
+        raise TypeError(f"site_title must be a str, not {type(site_title).__name__}")
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"out_dir {str(out_dir)!r} is a file, not a folder")
     out_dir.mkdir(parents=True, exist_ok=True)
