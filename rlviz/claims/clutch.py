@@ -57,16 +57,6 @@ __all__ = [
 MAX_BOOTSTRAP_VALUES = 10**8
 
 
-def _check_broadcast(*arrays_and_names) -> None:
-    """Raise a ``ValueError`` naming the arrays unless their shapes broadcast together."""
-    arrays, names = arrays_and_names[::2], arrays_and_names[1::2]
-    try:
-        np.broadcast_shapes(*(a.shape for a in arrays))
-    except ValueError:
-        raise ValueError(f"{', '.join(names)} must have shapes that broadcast together; got "
-                         f"{', '.join(str(a.shape) for a in arrays)}") from None
-
-
 def _fail(message: str) -> None:
     raise AssertionError(message)
 
@@ -315,7 +305,7 @@ def check_median_climbs(returns, *, bin_size: int = 100, margin: float = 0.1) ->
     returns = as_epochs_by_runs(returns, "returns")
     bin_size = as_count(bin_size, "bin_size")
     if 2 * bin_size > returns.shape[0]:
-        raise ValueError(f"bin_size must leave at least two bins of epochs ({returns.shape[0]} epochs); "
+        raise ValueError(f"bin_size must leave at least two bins in the {returns.shape[0]} epochs of returns; "
                          f"got {bin_size}")
     margin = check_real(margin, "margin")
     median = box_statistics(np.asarray(returns, float), bin_size=bin_size).median
@@ -456,7 +446,7 @@ def check_halving_gain_below_ln2(velocity, *, c: float = 1e-3) -> None:
     :math:`v \\gg c`; below c it is about :math:`v/2c`.  Every velocity must be below
     c and its gain below :math:`\\tfrac12 \\ln 2`.
     """
-    velocity = as_evidence(velocity, "velocity")
+    velocity = as_evidence(velocity, "velocity", ndim_max=1)
     if (velocity < 0).any():
         raise ValueError("velocity must be >= 0 (a speed, m/s); found negative values")
     c = check_positive(c, "c")
@@ -520,7 +510,7 @@ def check_learning_improves(returns, *, first: int = 100, margin: float = 0.05) 
     returns = as_evidence(returns, "returns", ndim_max=2)
     first = as_count(first, "first")
     if first > returns.shape[0]:
-        raise ValueError(f"first must be at most the number of epochs ({returns.shape[0]}); got {first}")
+        raise ValueError(f"first must be at most the number of epochs in returns ({returns.shape[0]}); got {first}")
     margin = check_real(margin, "margin")
     returns = np.asarray(returns, float)
     early, late = returns[:first].mean(), returns[-first:].mean()
@@ -533,7 +523,8 @@ def check_mean_moves_toward(start, end, best) -> None:
     """08 c9: the policy's mean ends closer to the best parameter than it started."""
     start = as_evidence(start, "start")
     end, best = as_evidence(end, "end"), as_evidence(best, "best")
-    _check_broadcast(start, "start", end, "end", best, "best")
+    check_same_shape(start, "start", end, "end")
+    check_same_shape(start, "start", best, "best")
     start, end, best = (np.asarray(x, float) for x in (start, end, best))
     if not np.linalg.norm(end - best) < np.linalg.norm(start - best):
         _fail(f"the mean moved away from the best {best.round(3).tolist()}: "
@@ -542,12 +533,10 @@ def check_mean_moves_toward(start, end, best) -> None:
 
 def check_pair_step(plus, minus, mean_before, mean_after, epsilon, r_plus, r_minus) -> None:
     """09 c6: a PGPE pair is symmetric around the mean, and the mean steps toward its better member."""
-    plus, minus = as_evidence(plus, "plus"), as_evidence(minus, "minus")
-    mean_before, mean_after = as_evidence(mean_before, "mean_before"), as_evidence(mean_after, "mean_after")
-    _check_broadcast(plus, "plus", minus, "minus", mean_before, "mean_before", mean_after, "mean_after")
-    if np.size(mean_after - mean_before) != as_evidence(epsilon, "epsilon").size:
-        raise ValueError(f"mean_after - mean_before and epsilon must hold one value per parameter each; got "
-                         f"shapes {np.shape(mean_after - mean_before)} and {np.shape(epsilon)}")
+    plus = as_evidence(plus, "plus")
+    for other, other_name in ((minus, "minus"), (mean_before, "mean_before"), (mean_after, "mean_after"),
+                              (epsilon, "epsilon")):
+        check_same_shape(plus, "plus", as_evidence(other, other_name), other_name)
     r_plus, r_minus = check_real(r_plus, "r_plus"), check_real(r_minus, "r_minus")
     plus, minus, before, after, epsilon = (np.asarray(x, float) for x in
                                            (plus, minus, mean_before, mean_after, epsilon))
