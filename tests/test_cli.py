@@ -284,6 +284,7 @@ def test_sizes_beyond_the_documented_limit_exit_2_at_once(tmp_path, args):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow  # two small reproductions in this process: about 7 s
 def test_a_full_disk_gives_one_line_and_exit_2_and_a_rerun_resumes(tmp_path, monkeypatch):
     # The audit's case: ENOSPC gave a 40-line traceback and status 1 (the files were safe).
     import errno

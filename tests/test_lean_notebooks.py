@@ -202,10 +202,12 @@ def _lean_in_place(tmp_path, notebook_or_text, capsys):
 @pytest.mark.parametrize("png, message", [
     ("not base64 at all!", "not valid base64"),
     (base64.b64encode(b"GIF89a, not a PNG").decode(), "not a PNG image"),
-    (_png_of_size(12_000, 12_000), "has more than 20000000"),           # 144 megapixels: it used 2.9 GB
+    ((12_000, 12_000), "has more than 20000000"),           # 144 megapixels: it used 2.9 GB
 ])
 def test_a_bad_image_gives_one_line_and_leaves_the_notebook(tmp_path, capsys, png, message):
     import resource
+
+    png = _png_of_size(*png) if isinstance(png, tuple) else png   # the bomb is made here, not on import
 
     soft, hard = resource.getrlimit(resource.RLIMIT_AS)
     with open("/proc/self/status") as status:
