@@ -1,8 +1,9 @@
 """Bad input across the public API: a clear error naming the argument, or a finite result.
 
-A table of public functions (imported from ``rlviz``, ``rlviz.learners`` and
-``rlviz.clutch`` only), each with a small valid baseline call and the arguments
-that may be corrupted.  One argument at a time is replaced by a bad value:
+A table of public functions (from ``rlviz``, ``rlviz.learners``, ``rlviz.clutch``
+and its Gymnasium vector env, ``rlviz.claims``, ``rlviz.studies``, the gamma sweep,
+``rlviz.lean_notebooks`` and ``rlviz.site``), each with a small valid baseline call
+and the arguments that may be corrupted.  One argument at a time is replaced by a bad value:
 NaN, +-inf, huge finite values, zero and negatives where a positive is needed,
 bools, complex numbers, strings, None, wrong shapes, empty and 0-d arrays, and
 huge counts where a limit must be documented.  Each outcome must be
@@ -14,12 +15,16 @@ huge counts where a limit must be documented.  Each outcome must be
 and never another exception, a warning (every warning is an error here), a
 hang or a large allocation (each case runs under an address-space limit and an
 alarm).  Integral 0-d arrays and numpy integers given for counts must be
-accepted.
+accepted.  A claim check (``Spec.claim``) may also raise its ``AssertionError``
+(the claim does not hold, in a sentence), but passing on a value that is no
+evidence (NaN, inf, empty, a string, other axes) is a silent wrong answer; and no
+error may quote the bytes of a file given as a path.
 
-Three parts: the systematic sweep (``test_bad_input``: every table entry x
-argument x bad value of its kind, one test per entry and argument), the cases listed in issue 14
-(``test_listed_case``), and a hypothesis sweep over random corruptions
-(``test_random_corruption``).  ``test_case_count`` runs last and prints how
+Four parts: the systematic sweep (``test_bad_input``: every table entry x
+argument x bad value of its kind, one test per entry and argument), the cases listed in issues 14
+and 22 (``test_listed_case``), a hypothesis sweep over random corruptions
+(``test_random_corruption``), and every bad action of ``WetClutchEnv`` given to
+``WetClutchVectorEnv`` too (``test_vector_env_agrees_with_single_env_on_bad_actions``).  ``test_case_count`` runs last and prints how
 many cases were checked; with ``RLVIZ_BAD_INPUTS_REPORT=path`` it also writes
 every case that did not hold to ``path``::
 
