@@ -59,8 +59,8 @@ def machine_record() -> dict[str, str]:
     -------
     dict of str to str
         ``python``, one entry per package of ``rlviz``, ``numpy``, ``scipy``, ``cma`` and
-        ``gymnasium``, ``blas`` (the library, its version and the kernel it chose, as
-        ``threadpoolctl`` reports them), ``numpy_simd``, ``cpu``, ``platform``, and any
+        ``gymnasium``, ``blas`` (numpy's BLAS: the library, its version and the kernel it chose,
+        as ``threadpoolctl`` reports them), ``numpy_simd``, ``cpu``, ``platform``, and any
         of ``OPENBLAS_CORETYPE`` and ``NPY_DISABLE_CPU_FEATURES`` that is set.
 
     Examples
@@ -71,9 +71,17 @@ def machine_record() -> dict[str, str]:
     """
     record = {"python": platform.python_version(), "platform": platform.platform()}
     record.update({package: _version(package) for package in _PACKAGES})
+    # numpy's own BLAS only: which other libraries (scipy's) are loaded depends on what the process
+    # happened to import, and the record must be the same for the same work on the same machine.
+    numpy_root = Path(np.__file__).resolve().parent
+
+    def numpys(info) -> bool:      # a wheel keeps it in numpy.libs/ beside numpy/, a build inside numpy/
+        path = Path(info.get("filepath", "")).resolve()
+        return path.parent == numpy_root.parent / "numpy.libs" or numpy_root in path.parents
+
     blas = [f"{info.get('internal_api')} {info.get('version')} ({info.get('architecture')} kernel)"
-            for info in threadpoolctl.threadpool_info() if info.get("user_api") == "blas"]
-    record["blas"] = "; ".join(blas) or "none found"
+            for info in threadpoolctl.threadpool_info() if info.get("user_api") == "blas" and numpys(info)]
+    record["blas"] = "; ".join(sorted(set(blas))) or "none found"
     record["numpy_simd"] = _numpy_simd()
     record["cpu"] = _cpu_model()
     record.update({name: os.environ[name] for name in _ENVIRONMENT if name in os.environ})
