@@ -360,3 +360,14 @@ def test_the_notebook_time_limit_stops_a_slow_notebook_after_the_answers_it_gave
                                             ("03.2", "my_advantages = ...", "import time\ntime.sleep(6)\nmy_advantages = 0")])
     first, second = grade(path, limits=Limits(cell_seconds=20, notebook_seconds=9))
     assert (first.status, second.status) == ("correct", "timeout") and "the notebook ran over 9 s" in second.message
+
+
+def test_an_unreadable_or_linked_notebook_is_named_by_path_and_its_bytes_are_never_quoted(tmp_path):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("root:x:0:0:the instructor's file\n")
+    (tmp_path / "03_link.ipynb").symlink_to(secret)
+    (tmp_path / "03_text.ipynb").write_text("the student's text: not a notebook\n")
+    rows = [row for name in ("03_link.ipynb", "03_text.ipynb") for row in grade(tmp_path / name, limits=QUICK)]
+    assert [row.status for row in rows] == ["unreadable", "unreadable"]
+    assert "symbolic link" in rows[0].message
+    assert not any("root:x" in row.message or "student's text" in row.message for row in rows)

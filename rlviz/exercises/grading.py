@@ -363,10 +363,14 @@ def grade(path, *, limits: Limits | None = None) -> list[GradeRow]:
     limits = Limits() if limits is None else limits
     path = Path(path)
     name = str(path)
+    if path.is_symlink():
+        # A link could point at any file of the instructor's (its bytes would show in the message): refused by path.
+        return [_row(name, "", "unreadable", "is a symbolic link: grade the notebook file itself", check_cell="")]
     try:
         notebook = read_notebook(path)
     except Exception as error:  # noqa: BLE001 - anything unreadable: one row, no traceback
-        return [_row(name, "", "unreadable", f"cannot be read as a notebook ({type(error).__name__}: {error})"[:300],
+        # The kind of error only: nbformat's messages quote the file's first bytes.
+        return [_row(name, "", "unreadable", f"cannot be read as a notebook ({type(error).__name__})",
                      check_cell="")]
     lessons = _package_lessons()
     if not lessons:
