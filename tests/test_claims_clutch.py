@@ -14,7 +14,8 @@ import pytest
 import rlviz
 from rlviz.claims import clutch as claims
 from rlviz.learners.carla_memory import carla_betas
-from rlviz.learners.ablation import BLOCK, DEVIATION_ROWS, ablation_summary, load_ablation, summarise_rows
+from rlviz.learners.ablation import (BLOCK, DEVIATION_ROWS, ablation_summary, load_ablation, load_factorial,
+                                     summarise_rows)
 from rlviz.studies.exploration_noise import compare_exploration
 from rlviz.studies.held_out import load_held_out
 
@@ -127,6 +128,65 @@ def test_ablation_claim_fails_when_pairs_add_nothing(ablation):
     _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
     with pytest.raises(AssertionError):
         claims.check_ablation(summary)
+
+
+@pytest.fixture(scope="module")
+def factorial():
+    table, members, ingredients, steps = load_factorial(DATA / "ablation_factorial.npz")
+    target, _ = ablation_summary(load_ablation(DATA / "ablation.npz")[0], n_boot=10, block=BLOCK)
+    return table, members, ingredients, steps, target
+
+
+def _factorial_summary(table, target):
+    return summarise_rows(table, target=target, n_boot=300, block=BLOCK)
+
+
+def test_factorial_attribution(factorial):
+    table, members, ingredients, _, target = factorial
+    claims.check_factorial_attribution(_factorial_summary(table, target), members, ingredients)
+
+
+def test_factorial_attribution_fails_if_pairs_were_needed(factorial):
+    """Counterfactual: every learner without pairs learns as PG does (the gain needs the pairs)."""
+    table, members, ingredients, _, target = factorial
+    k = ingredients.index("symmetric pairs")
+    pg = table[next(iter(table))]
+    fake = {label: (r if members[j, k] else pg) for j, (label, r) in enumerate(table.items())}
+    with pytest.raises(AssertionError, match="without symmetric pairs"):
+        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+
+
+def test_factorial_attribution_fails_if_one_ingredient_sufficed(factorial):
+    """Counterfactual: normalised returns alone learn as PGPE does (no interaction needed)."""
+    table, members, ingredients, _, target = factorial
+    labels = list(table)
+    fake = dict(table)
+    fake[labels[1 << ingredients.index("normalised returns")]] = table[labels[-1]]
+    with pytest.raises(AssertionError, match="alone already"):
+        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+
+
+def test_factorial_attribution_fails_if_pairs_alone_did_not_hurt(factorial):
+    table, members, ingredients, _, target = factorial
+    labels = list(table)
+    fake = dict(table)
+    fake[labels[1 << ingredients.index("symmetric pairs")]] = table[labels[0]]
+    with pytest.raises(AssertionError, match="alone do not lower"):
+        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+
+
+def test_larger_steps_do_not_speed_pg(factorial):
+    table, _, _, steps, target = factorial
+    summary = _factorial_summary({"PG": table["PG"], **steps}, target)
+    claims.check_larger_steps_do_not_speed_pg(summary, pg="PG", larger=tuple(steps))
+
+
+def test_larger_steps_claim_fails_on_a_learner_that_is_faster(factorial):
+    """Counterfactual: a 'larger-step PG' that learns as PGPE does."""
+    table, _, _, _, target = factorial
+    summary = _factorial_summary({"PG": table["PG"], "fast": table[list(table)[-1]]}, target)
+    with pytest.raises(AssertionError, match="clearly sooner"):
+        claims.check_larger_steps_do_not_speed_pg(summary, pg="PG", larger=("fast",))
 
 
 SEHNKE_SIGMA, FIRST_PAIR = DEVIATION_ROWS[1].label, DEVIATION_ROWS[2].label

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from rlviz.learners import PGPE, GaussianPG
-from rlviz.learners.ablation import (ABLATION_ROWS, BLOCK, DEVIATION_ROWS, IngredientPG, ablation_summary,
-                                     block_means, clutch_returns, load_ablation, summarise_rows)
+from rlviz.learners.ablation import (ABLATION_ROWS, BLOCK, DEVIATION_ROWS, INGREDIENTS, STEP_ROWS, IngredientPG,
+                                     ablation_summary, block_means, clutch_returns, factorial_effects,
+                                     factorial_rows, load_ablation, load_factorial, summarise_rows)
 from rlviz.studies.held_out import CANDIDATES, final_returns, load_held_out
 
 DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
@@ -73,6 +74,46 @@ def test_stored_ablation_matches_a_fresh_subsample():
         assert np.allclose(block_means(fresh), returns[:300 // BLOCK, :3], rtol=0, atol=1e-12), label
     target, summary = ablation_summary(ablation, n_boot=50, block=BLOCK)
     assert 0 < target < max(s["final"] for s in summary.values())
+
+
+def test_factorial_rows_span_pg_to_pgpe():
+    rows, members = factorial_rows()
+    assert len(rows) == 16 and members.sum(axis=0).tolist() == [8, 8, 8, 8]
+    assert rows[0].switches == {} and rows[-1].switches == ABLATION_ROWS[-1].switches
+    assert len({row.label for row in rows}) == 16
+
+
+def test_factorial_effects_of_a_known_table():
+    """An additive table has no interactions; an all-or-nothing one is all interaction."""
+    _, members = factorial_rows(INGREDIENTS[:3])
+    additive = (members @ np.array([1.0, 2.0, 4.0]))[:, None] + np.zeros((1, 3))
+    effects = factorial_effects(additive, members, n_boot=20)
+    assert [effects[(i,)][0] for i in range(3)] == [1.0, 2.0, 4.0]
+    assert all(abs(e) < 1e-12 for s, (e, _) in effects.items() if len(s) > 1)
+    all_or_nothing = members.all(axis=1).astype(float)[:, None] + np.zeros((1, 3))
+    effects = factorial_effects(all_or_nothing, members, n_boot=20)
+    assert effects[(0, 1, 2)][0] == 0.25 and effects[(0,)][0] == 0.25
+
+
+def test_factorial_effects_bad_input():
+    _, members = factorial_rows(INGREDIENTS[:2])
+    with pytest.raises(ValueError, match="one row per subset"):
+        factorial_effects(np.zeros((3, 2)), members)
+    with pytest.raises(ValueError, match="membership"):
+        factorial_effects(np.zeros((4, 2)), members[:3])
+
+
+@pytest.mark.slow  # a few seconds of training
+def test_stored_factorial_matches_a_fresh_subsample():
+    """The first 3 runs' first 300 epochs of every stored factorial row, recomputed."""
+    table, members, ingredients, steps = load_factorial(DATA / "ablation_factorial.npz")
+    rows, fresh_members = factorial_rows()
+    assert np.array_equal(members, fresh_members) and ingredients == tuple(n for n, _ in INGREDIENTS)
+    assert list(table) == [row.label for row in rows] and list(steps) == [row.label for row in STEP_ROWS]
+    for row in rows + STEP_ROWS:
+        stored = {**table, **steps}[row.label]
+        fresh = clutch_returns(IngredientPG(2, n_runs=3, seed=0, **row.switches), n_epochs=300)
+        assert np.allclose(block_means(fresh), stored[:300 // BLOCK, :3], rtol=0, atol=1e-12), row.label
 
 
 @pytest.mark.slow  # two runs of 2000 epochs

@@ -18,6 +18,8 @@ from rlviz.studies import box_statistics
 
 __all__ = [
     "check_ablation",
+    "check_factorial_attribution",
+    "check_larger_steps_do_not_speed_pg",
     "check_cmaes_by_mean",
     "check_cmaes_engages_less",
     "check_cmaes_behind_by_the_mean",
@@ -172,6 +174,66 @@ def check_ablation(summary, *, pg: str = "PG", pgpe: str | None = None,
     if not summary[pairs]["epochs_ci"][1] < summary[labels[i - 1]]["epochs_ci"][0]:
         _fail(f"adding symmetric pairs does not clearly speed learning up: intervals "
               f"{summary[pairs]['epochs_ci']} and {summary[labels[i - 1]]['epochs_ci']}")
+
+
+def check_factorial_attribution(summary, members, ingredients, *, pairs: str = "symmetric pairs") -> None:
+    """C-factorial: PGPE's speed is an interaction of its ingredients, and the pairs are not needed for it.
+
+    ``summary`` is :func:`rlviz.learners.ablation.summarise_rows` of the factorial's
+    rows in :func:`rlviz.learners.ablation.factorial_rows` order (row 0 PG, the last
+    PGPE), ``members`` their membership matrix and ``ingredients`` the names.  Four
+    things must hold, each judged by the 95 % intervals of epochs-to-target or of the
+    final mean return:
+
+    * PGPE reaches the target clearly sooner than PG (interval wholly below);
+    * no single ingredient added to PG does (each one-ingredient row's interval
+      reaches PG's): the gain needs two or more together;
+    * some row without ``pairs`` reaches it no later than PGPE (its interval reaches
+      down to PGPE's or below): the pairs are not necessary for the speed;
+    * ``pairs`` alone lowers PG's final mean return (interval wholly below PG's).
+    """
+    labels = list(summary)
+    members = np.asarray(members, dtype=bool)
+    if members.shape != (len(labels), len(ingredients)):
+        raise ValueError(f"members must be ({len(labels)}, {len(ingredients)}); got {members.shape}")
+    pg, pgpe = summary[labels[0]], summary[labels[-1]]
+    if not pgpe["epochs_ci"][1] < pg["epochs_ci"][0]:
+        _fail(f"PGPE does not reach the target clearly sooner than PG: intervals "
+              f"{pgpe['epochs_ci']} and {pg['epochs_ci']}")
+    size = members.sum(axis=1)
+    for j in np.flatnonzero(size == 1):
+        if summary[labels[j]]["epochs_ci"][1] < pg["epochs_ci"][0]:
+            _fail(f"{labels[j]!r} alone already reaches the target clearly sooner than PG: "
+                  f"{summary[labels[j]]['epochs_ci']} against {pg['epochs_ci']}")
+    k = list(ingredients).index(pairs)
+    without = [j for j in range(len(labels)) if not members[j, k]]
+    fastest = min(without, key=lambda j: summary[labels[j]]["epochs_ci"][0])
+    if not summary[labels[fastest]]["epochs_ci"][0] <= pgpe["epochs_ci"][1]:
+        _fail(f"every learner without {pairs} reaches the target clearly later than PGPE (the fastest, "
+              f"{labels[fastest]!r}: {summary[labels[fastest]]['epochs_ci']} against {pgpe['epochs_ci']})")
+    alone = int(np.flatnonzero((size == 1) & members[:, k])[0])
+    if not summary[labels[alone]]["final_ci"][1] < pg["final_ci"][0]:
+        _fail(f"{pairs} alone do not lower PG's final mean return: {summary[labels[alone]]['final_ci']} "
+              f"against {pg['final_ci']}")
+
+
+def check_larger_steps_do_not_speed_pg(summary, *, pg: str, larger: tuple) -> None:
+    """PG is not slow for want of larger steps: multiplying its learning rates by 10 does not speed it up.
+
+    ``summary`` is :func:`rlviz.learners.ablation.summarise_rows`' dict holding ``pg`` and
+    each label of ``larger``; no row of ``larger`` may reach the target clearly sooner
+    than PG (its epochs-to-target interval wholly below PG's), and none may end with a
+    clearly higher final mean return.  With 25 runs the check detects a speed-up
+    only when the intervals separate (lesson 11 prints them).
+    """
+    ref = summary[pg]
+    for label in larger:
+        row = summary[label]
+        if row["epochs_ci"][1] < ref["epochs_ci"][0]:
+            _fail(f"{label!r} reaches the target clearly sooner than PG: {row['epochs_ci']} against "
+                  f"{ref['epochs_ci']}")
+        if row["final_ci"][0] > ref["final_ci"][1]:
+            _fail(f"{label!r} ends clearly above PG: {row['final_ci']} against {ref['final_ci']}")
 
 
 def _overlap(a, b) -> bool:

@@ -27,12 +27,22 @@ confidence intervals over runs.  The 25 runs x 2000 epochs table is stored in
 ``lessons/data/ablation.npz``; regenerate it (about a minute) with::
 
     python -m rlviz.learners.ablation lessons/data/ablation.npz
+
+Adding ingredients one at a time credits each with what it adds *after* the
+ones before it.  :func:`factorial_rows` runs every subset of :data:`INGREDIENTS`
+instead (:math:`2^4 = 16` learners) and :func:`factorial_effects` gives each
+ingredient's main effect and every interaction; with it, :data:`STEP_ROWS` runs PG
+with its learning rates multiplied by 10.  Stored in
+``lessons/data/ablation_factorial.npz``; regenerate it (a few minutes) with::
+
+    python -m rlviz.learners.ablation --factorial lessons/data/ablation_factorial.npz
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 
 import numpy as np
 
@@ -43,9 +53,10 @@ from rlviz.learners.base import Learner
 from rlviz.provenance import with_provenance
 from rlviz.learners.gaussian_pg import normal_pdf
 
-__all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "AblationRow", "IngredientPG", "ablation_summary",
-           "ablation_table", "block_means", "clutch_returns", "load_ablation", "save_ablation",
-           "summarise_rows"]
+__all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "INGREDIENTS", "STEP_ROWS", "AblationRow",
+           "IngredientPG", "ablation_summary", "ablation_table", "block_means", "clutch_returns",
+           "factorial_effects", "factorial_rows", "load_ablation", "load_factorial", "save_ablation",
+           "save_factorial", "summarise_rows"]
 
 _SIGMA_RULES = ("advantage", "clip", "positive")
 
@@ -253,6 +264,137 @@ DEVIATION_ROWS = (
 )
 
 
+#: The ablation's four ingredients, each as its switches of :class:`IngredientPG`.
+INGREDIENTS = (
+    ("moving-average baseline", {"moving_baseline": True}),
+    ("normalised returns", {"normalise": True}),
+    ("symmetric pairs", {"symmetric": True}),
+    ("sigma factor clipped", {"sigma_rule": "clip"}),
+)
+
+#: PG with bigger steps: is PG slow because its steps are small?
+STEP_ROWS = (
+    AblationRow("PG, learning rate x 10", {"alpha": 4.0}),
+    AblationRow("PG, both learning rates x 10", {"alpha": 4.0, "alpha_sigma": 1.0}),
+)
+
+
+def factorial_rows(ingredients=INGREDIENTS) -> tuple[tuple[AblationRow, ...], np.ndarray]:
+    """Every subset of ``ingredients``: the rows and their ``(2**k, k)`` membership matrix.
+
+    Row ``j`` holds ingredient ``i`` when bit ``i`` of ``j`` is set, so row 0 is PG
+    and the last row is PGPE (with :data:`INGREDIENTS`).
+
+    Examples
+    --------
+    >>> rows, members = factorial_rows()
+    >>> len(rows), rows[0].label, rows[5].label
+    (16, 'PG', 'PG + moving-average baseline + symmetric pairs')
+    >>> members[5].tolist()
+    [True, False, True, False]
+    """
+    ingredients = tuple(ingredients)
+    if not ingredients:
+        raise ValueError("ingredients must name at least one ingredient")
+    k = len(ingredients)
+    members = np.array([[bool(j >> i & 1) for i in range(k)] for j in range(2**k)])
+    rows = []
+    for held in members:
+        names = [name for (name, _), on in zip(ingredients, held) if on]
+        switches = {}
+        for (_, sw), on in zip(ingredients, held):
+            if on:
+                switches.update(sw)
+        rows.append(AblationRow(" + ".join(["PG"] + names), switches))
+    return tuple(rows), members
+
+
+def factorial_effects(values, members, *, n_boot: int = 2000, level: float = 0.95,
+                      seed: int = 0) -> dict:
+    """Main effects and interactions of a two-level factorial, with bootstrap intervals over runs.
+
+    Parameters
+    ----------
+    values : (2**k, n_runs) array_like
+        One number per row and run (for example each run's final mean return).  Run
+        ``r`` of every row starts from the same seed, so runs are resampled together.
+    members : (2**k, k) array_like of bool
+        :func:`factorial_rows`'s membership matrix.
+    n_boot, level, seed
+        ``n_boot`` resamples of the runs; the intervals are the central ``level``
+        percentiles (a *percentile bootstrap*).
+
+    Returns
+    -------
+    dict
+        ``{subset: (effect, (lo, hi))}`` for every non-empty subset of the ingredients'
+        indices (a tuple).  The effect of a subset :math:`S` is the usual factorial
+        contrast :math:`2^{1-k}\\sum_j \\big(\\prod_{i \\in S} x_{ji}\\big) \\bar y_j`, with
+        :math:`x_{ji} = +1` if row :math:`j` holds ingredient :math:`i` and :math:`-1`
+        if not: for one ingredient, the mean change it makes averaged over every
+        combination of the others; for a pair, half the difference between its
+        effect with the other present and with it absent.
+
+    Examples
+    --------
+    >>> rows, members = factorial_rows(INGREDIENTS[:2])
+    >>> y = np.array([[0.0], [1.0], [0.0], [3.0]])       # the second ingredient helps only with the first
+    >>> effects = factorial_effects(y, members, n_boot=10)
+    >>> effects[(0,)][0], effects[(1,)][0], effects[(0, 1)][0]
+    (2.0, 1.0, 1.0)
+    """
+    members = np.asarray(members, dtype=bool)
+    if members.ndim != 2 or members.shape[0] != 2 ** members.shape[1]:
+        raise ValueError(f"members must be a (2**k, k) membership matrix; got shape {members.shape}")
+    values = as_real_array(values, "values", ndim_min=2, ndim_max=2)
+    if values.shape[0] != members.shape[0]:
+        raise ValueError(f"values must have one row per subset ({members.shape[0]}); got {values.shape[0]}")
+    n_boot = as_count(n_boot, "n_boot")
+    level = check_probability(level, "level", open_low=True, open_high=True)
+    k, n_runs = members.shape[1], values.shape[1]
+    signs = np.where(members, 1.0, -1.0)
+    pick = np.random.default_rng(seed).integers(0, n_runs, size=(n_boot, n_runs))
+    boot_means = values[:, pick].mean(axis=2)                # (2**k, n_boot)
+    means = values.mean(axis=1)
+    q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
+    out = {}
+    for size in range(1, k + 1):
+        for subset in itertools.combinations(range(k), size):
+            contrast = np.prod(signs[:, list(subset)], axis=1) / 2 ** (k - 1)
+            lo, hi = np.percentile(contrast @ boot_means, q)
+            out[subset] = (float(contrast @ means), (float(lo), float(hi)))
+    return out
+
+
+def save_factorial(path, *, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
+                   gamma: float = 0.5) -> None:
+    """Run :func:`factorial_rows` and :data:`STEP_ROWS` and store their returns in ``path`` (.npz)."""
+    rows, members = factorial_rows()
+    table = ablation_table(rows + STEP_ROWS, n_runs=n_runs, n_epochs=n_epochs, seed=seed, gamma=gamma)
+    labels = list(table)
+    np.savez_compressed(path, **with_provenance(dict(
+        labels=np.array(labels), returns=np.stack([block_means(table[k]) for k in labels]),
+        members=members, ingredients=np.array([name for name, _ in INGREDIENTS]),
+        block=BLOCK, seed=seed, gamma=gamma)))
+
+
+def load_factorial(path) -> tuple[dict, np.ndarray, tuple[str, ...], dict]:
+    """Read :func:`save_factorial`'s file: ``(factorial, members, ingredients, steps)``.
+
+    ``factorial`` and ``steps`` map labels to :func:`block_means` tables
+    (``factorial`` in :func:`factorial_rows`' order, ``members`` its membership matrix).
+    """
+    with np.load(path) as data:
+        labels = [str(x) for x in data["labels"]]
+        returns = data["returns"]
+        members = data["members"].astype(bool)
+        ingredients = tuple(str(x) for x in data["ingredients"])
+    n = members.shape[0]
+    factorial = {label: returns[i] for i, label in enumerate(labels[:n])}
+    steps = {label: returns[n + i] for i, label in enumerate(labels[n:])}
+    return factorial, members, ingredients, steps
+
+
 def clutch_returns(learner: Learner, *, n_epochs: int, gamma: float = 0.5) -> np.ndarray:
     """Run ``learner`` on the clutch model for ``n_epochs`` epochs: the returns ``(n_epochs, n_runs)``.
 
@@ -431,10 +573,19 @@ def _main(argv=None) -> None:
         prog="python -m rlviz.learners.ablation",
         description="Run the PG -> PGPE ablation on the clutch and store its returns.")
     parser.add_argument("path", help="the .npz file to write (lessons/data/ablation.npz)")
+    parser.add_argument("--factorial", action="store_true",
+                        help="run every subset of the ingredients and PG with larger steps instead "
+                             "(lessons/data/ablation_factorial.npz)")
     parser.add_argument("--n-runs", type=int, default=25)
     parser.add_argument("--n-epochs", type=int, default=2000)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
+    if args.factorial:
+        save_factorial(args.path, n_runs=args.n_runs, n_epochs=args.n_epochs, seed=args.seed)
+        factorial, _, _, steps = load_factorial(args.path)
+        for label, means in {**factorial, **steps}.items():
+            print(f"{label:100s} final mean return {means[-200 // BLOCK:].mean():.3f}")
+        return
     save_ablation(args.path, n_runs=args.n_runs, n_epochs=args.n_epochs, seed=args.seed)
     ablation, deviations = load_ablation(args.path)
     for label, means in {**ablation, **deviations}.items():
