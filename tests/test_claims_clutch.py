@@ -31,8 +31,17 @@ def test_per_step_noise_is_rougher_and_noisier():
 def test_per_step_noise_claim_fails_without_per_step_randomness():
     """Counterfactual: the same policy with one draw per engagement, held over every step."""
     held = compare_exploration((0.5, 0.5), n=1500, seed=0, noise="held")
-    with pytest.raises(AssertionError, match="rougher"):
+    with pytest.raises(AssertionError, match="multi-stage PG's signals are not as rough as predicted"):
         claims.check_per_step_noise(held)
+
+
+def test_per_step_noise_claim_fails_if_pgpe_added_jitter():
+    """Counterfactual: PGPE's signals as rough as white noise of half multi-stage PG's sigma_u."""
+    comparison = compare_exploration((0.5, 0.5), n=1500, seed=0)
+    rough = dict(comparison.roughness)
+    rough["PGPE"] = 0.5 * comparison.roughness["multi-stage PG"]
+    with pytest.raises(AssertionError, match="PGPE's signals are not as rough as predicted"):
+        claims.check_per_step_noise(dataclasses.replace(comparison, roughness=rough))
 
 
 def test_per_step_noise_claim_fails_when_only_the_gradient_part_is_false():
@@ -106,9 +115,18 @@ def ablation():
     return load_ablation(DATA / "ablation.npz")
 
 
-def test_ablation_claim(ablation):
-    _, summary = ablation_summary(ablation[0], n_boot=300, block=BLOCK)
+def test_ablation_claim(ablation, table_target):
+    summary = summarise_rows(ablation[0], target=table_target, n_boot=300, block=BLOCK, centre="median")
     claims.check_ablation(summary)
+
+
+def test_one_at_a_time_credit_depends_on_the_definition(ablation, table_target):
+    """Why the attribution is the factorial's: the row with the largest drop changes with the definition."""
+    by_mean = ablation_summary(ablation[0], n_boot=10, block=BLOCK)[1]
+    by_median = summarise_rows(ablation[0], target=table_target, n_boot=10, block=BLOCK, centre="median")
+    largest = [list(s)[int(np.argmax(-np.diff([min(r["epochs"], 1e9) for r in s.values()]))) + 1]
+               for s in (by_mean, by_median)]
+    assert largest == ["+ symmetric pairs", "+ normalised returns"]
 
 
 def test_ablation_claim_fails_when_no_ingredient_helps(ablation):
@@ -119,26 +137,21 @@ def test_ablation_claim_fails_when_no_ingredient_helps(ablation):
         claims.check_ablation(summary)
 
 
-def test_ablation_claim_fails_when_pairs_add_nothing(ablation):
-    """Counterfactual: symmetric pairs learn as the row before them (the gain comes later)."""
-    table = dict(ablation[0])
-    labels = list(table)
-    i = labels.index("+ symmetric pairs")
-    table["+ symmetric pairs"] = table[labels[i - 1]]
-    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
-    with pytest.raises(AssertionError):
-        claims.check_ablation(summary)
+@pytest.fixture(scope="module")
+def table_target():
+    from rlviz.reproduction.summary import read_summary
+    return read_summary(DATA / "reproduction_summary.npz").target
 
 
 @pytest.fixture(scope="module")
-def factorial():
+def factorial(table_target):
     table, members, ingredients, steps = load_factorial(DATA / "ablation_factorial.npz")
-    target, _ = ablation_summary(load_ablation(DATA / "ablation.npz")[0], n_boot=10, block=BLOCK)
-    return table, members, ingredients, steps, target
+    return table, members, ingredients, steps, table_target
 
 
 def _factorial_summary(table, target):
-    return summarise_rows(table, target=target, n_boot=300, block=BLOCK)
+    """Lesson 11's definition: the median run's trailing 50-epoch mean against the table's target."""
+    return summarise_rows(table, target=target, n_boot=300, block=BLOCK, centre="median")
 
 
 def test_factorial_attribution(factorial):
@@ -192,9 +205,8 @@ def test_larger_steps_claim_fails_on_a_learner_that_is_faster(factorial):
 SEHNKE_SIGMA, FIRST_PAIR = DEVIATION_ROWS[1].label, DEVIATION_ROWS[2].label
 
 
-def test_deviations_claim(ablation):
-    target, _ = ablation_summary(ablation[0], n_boot=10, block=BLOCK)
-    summary = summarise_rows(ablation[1], target=target, n_boot=300, block=BLOCK)
+def test_deviations_claim(ablation, table_target):
+    summary = summarise_rows(ablation[1], target=table_target, n_boot=300, block=BLOCK, centre="median")
     claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=[FIRST_PAIR],
                             slower=[SEHNKE_SIGMA])
 
@@ -291,6 +303,38 @@ def test_landscape_optima_trade_off():
     claims.check_gamma_tradeoff([0.2, 0.5, 0.9], t_e, v)
     with pytest.raises(AssertionError):          # counterfactual: the same gamma's optimum three times
         claims.check_gamma_tradeoff([0.2, 0.5, 0.9], [t_e[1]] * 3, [v[1]] * 3)
+
+
+def _edge_and_grid(gammas):
+    from rlviz.claims.clutch_model import cliff_edge
+    a = np.linspace(0.85, 0.95, 201)
+    d_edge, t_e, v = cliff_edge(a)
+    edge, grid, grid_points = [], [], []
+    for g in gammas:
+        R = rlviz.engagement_return(t_e, v, gamma=g)
+        i = int(np.nanargmax(R))
+        edge.append((a[i], d_edge[i], R[i]))
+        land = rlviz.reward_landscape(gamma=g)
+        grid.append(land.best[2])
+        grid_points.append(land.best)
+    return edge, grid, grid_points
+
+
+def test_edge_optimum_shared():
+    gammas = (0.2, 0.5, 0.9)
+    edge, grid, _ = _edge_and_grid(gammas)
+    claims.check_edge_optimum_shared(gammas, edge, grid)
+
+
+def test_edge_optimum_claim_fails_on_the_grids_optima():
+    """Counterfactual: the grid's optima, which move with gamma, in place of the edge's."""
+    gammas = (0.2, 0.5, 0.9)
+    _, grid, grid_points = _edge_and_grid(gammas)
+    with pytest.raises(AssertionError, match="differ with gamma"):
+        claims.check_edge_optimum_shared(gammas, grid_points, np.array(grid) - 0.01)
+    edge, _, _ = _edge_and_grid(gammas)
+    with pytest.raises(AssertionError, match="do not beat"):
+        claims.check_edge_optimum_shared(gammas, edge, [e[2] + 0.01 for e in edge])
 
 
 def test_each_gamma_prefers_its_solution(sweep):

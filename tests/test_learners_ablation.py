@@ -58,6 +58,11 @@ def test_summary_of_a_known_table():
     table = {"x": np.tile(np.linspace(0, 1, 100)[:, None], (1, 4))}
     s = summarise_rows(table, target=0.5, last=10, window=1, n_boot=20)["x"]
     assert s["epochs"] == 51 and s["epochs_ci"] == (51.0, 51.0)
+    median = summarise_rows({"x": np.column_stack([np.linspace(0, 1, 100)] * 2 + [np.zeros(100)])},
+                            target=0.5, last=10, window=1, n_boot=20, centre="median")["x"]
+    assert median["epochs"] == 51                    # the mean of the three runs would reach 0.5 only at the end
+    with pytest.raises(ValueError, match="centre"):
+        summarise_rows(table, target=0.5, centre="mode")
     never = summarise_rows(table, target=2.0, last=10, window=1, n_boot=20)["x"]
     assert never["epochs"] == np.inf and never["epochs_ci"] == (np.inf, np.inf)
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from rlviz.learners import mixture_responsibilities
 from rlviz.learners.carla_memory import carla_betas
+from rlviz.learners.stepwise_pg import step_mean_currents
 from rlviz.studies import box_statistics
 
 __all__ = [
@@ -32,6 +33,7 @@ __all__ = [
     "check_deviations",
     "check_each_gamma_prefers_its_solution",
     "check_gamma_tradeoff",
+    "check_edge_optimum_shared",
     "check_halving_gain_below_ln2",
     "check_held_out",
     "check_learning_improves",
@@ -39,6 +41,7 @@ __all__ = [
     "check_pair_step",
     "check_per_step_noise",
     "check_weights_move_to_rewarded_mode",
+    "white_noise_roughness",
     "mean_difference_interval",
     "rewarded_modes",
 ]
@@ -50,23 +53,52 @@ def _fail(message: str) -> None:
 
 # -- lesson 09: the paper's argument for PGPE ---------------------------------------------
 
-def check_per_step_noise(comparison, *, roughness_ratio: float = 10.0, noise_ratio: float = 2.0) -> None:
-    """C13: a random current at every control step gives rougher signals and noisier gradients.
+def white_noise_roughness(nominal, sigma_u: float) -> float:
+    """The expected mean :math:`|u_{k+1} - u_k|` of ``nominal`` plus white noise of std ``sigma_u``.
+
+    Each change is :math:`\\Delta\\bar u_k + \\sigma_u(\\xi_{k+1} - \\xi_k)`, normal with mean
+    :math:`\\Delta\\bar u_k` and std :math:`s = \\sqrt 2\\,\\sigma_u`; the mean of its absolute
+    value is the folded normal's, :math:`s\\sqrt{2/\\pi}\\,e^{-\\mu^2/2s^2} + \\mu\\,\\mathrm{erf}(\\mu/s\\sqrt 2)`
+    (for a flat signal :math:`2\\sigma_u/\\sqrt\\pi`).  The applied current's clipping to
+    [0, 1] is left out, so a clipped signal is slightly smoother than this.
+
+    Examples
+    --------
+    >>> round(white_noise_roughness(np.zeros(1001), 0.05) / (2 * 0.05 / math.sqrt(math.pi)), 6)
+    1.0
+    """
+    mu = np.diff(np.asarray(nominal, dtype=float))
+    s = math.sqrt(2.0) * float(sigma_u)
+    folded = s * math.sqrt(2.0 / math.pi) * np.exp(-mu**2 / (2 * s * s)) + mu * np.vectorize(math.erf)(mu / (s * math.sqrt(2.0)))
+    return float(folded.mean())
+
+
+def check_per_step_noise(comparison, *, tolerance: float = 0.05, noise_ratio: float = 2.0) -> None:
+    """C13: a random current at every control step gives rough signals and noisier gradients.
 
     The clutch paper (section III-B): "drawing a random action at every timestep may
     result in noisy control signals, as well as noisy gradient estimates".  On a
     :class:`rlviz.studies.exploration_noise.ExplorationComparison` (same point,
-    same parametrisation, exploration matched in RMS current), multi-stage PG's
-    signals must be at least ``roughness_ratio`` times rougher than PGPE's, and the
-    relative noise of its gradient estimate at least ``noise_ratio`` times PGPE's
-    (the plain estimator with the same baseline).
+    same parametrisation, exploration matched in RMS current):
+
+    * *roughness*: multi-stage PG's mean :math:`|u_{k+1} - u_k|` must be within
+      ``tolerance`` (relative) of what white noise of its :math:`\\sigma_u` predicts
+      (:func:`white_noise_roughness`), and PGPE's within ``tolerance`` of the
+      unperturbed parametric signal's own.  That "rougher" follows is built in; this
+      half says by how much, and fails if the applied noise were filtered, held or
+      clipped away, or if PGPE's draws added jitter;
+    * *gradients*: the relative noise of multi-stage PG's estimate must be at least
+      ``noise_ratio`` times PGPE's (the plain estimator with the same baseline).
     """
     step, pgpe = "multi-stage PG", "PGPE"
-    rough_step = float(comparison.roughness[step].mean())
-    rough_pgpe = float(comparison.roughness[pgpe].mean())
-    if not rough_step > roughness_ratio * rough_pgpe:
-        _fail(f"per-step noise is not much rougher: mean |u_(k+1) - u_k| {rough_step:.4g} against "
-              f"PGPE's {rough_pgpe:.4g} (claimed more than {roughness_ratio:g} times)")
+    nominal = step_mean_currents(np.asarray(comparison.params, dtype=float).reshape(1, 2))[0]
+    expected = {step: white_noise_roughness(nominal, comparison.sigma_u),
+                pgpe: float(np.abs(np.diff(nominal)).mean())}
+    for method, want in expected.items():
+        got = float(comparison.roughness[method].mean())
+        if not abs(got - want) <= tolerance * want:
+            _fail(f"{method}'s signals are not as rough as predicted: mean |u_(k+1) - u_k| {got:.4g} "
+                  f"against {want:.4g} ({'white noise of sigma_u' if method == step else 'the unperturbed signal'})")
     noise_step, noise_pgpe = comparison.relative_noise(step), comparison.relative_noise(pgpe)
     if not noise_step > noise_ratio * noise_pgpe:
         _fail(f"per-step noise does not give noisier gradient estimates: relative noise {noise_step:.3g} "
@@ -150,14 +182,15 @@ def check_carla_memory_is_causal(rewards, betas, *, memory: int = 100) -> None:
 
 # -- lesson 11: what makes PGPE beat PG ----------------------------------------------------
 
-def check_ablation(summary, *, pg: str = "PG", pgpe: str | None = None,
-                   pairs: str = "+ symmetric pairs") -> None:
-    """The ablation: PGPE reaches the target sooner than PG, and symmetric pairs buy most of it.
+def check_ablation(summary, *, pg: str = "PG", pgpe: str | None = None) -> None:
+    """The ablation: PGPE reaches the target clearly sooner than PG.
 
     ``summary`` is :func:`rlviz.learners.ablation.summarise_rows`'s dict, rows in the
-    order ingredients were added.  PGPE's epochs-to-target interval must lie wholly
-    below PG's; and the row adding symmetric pairs must take the largest single
-    drop in epochs-to-target, with its interval wholly below the previous row's.
+    order ingredients were added; PGPE's epochs-to-target interval must lie wholly
+    below PG's.  Which ingredient the gain comes from is not read off this table: adding
+    ingredients one at a time credits each with what it adds after the ones before it,
+    so the credit depends on the order (and, here, on the definition of
+    epochs-to-target).  :func:`check_factorial_attribution` asks it of every subset.
     """
     labels = list(summary)
     pgpe = labels[-1] if pgpe is None else pgpe
@@ -166,14 +199,6 @@ def check_ablation(summary, *, pg: str = "PG", pgpe: str | None = None,
     if not hi_pgpe < lo_pg:
         _fail(f"PGPE does not reach the target clearly sooner than PG: intervals "
               f"{summary[pgpe]['epochs_ci']} and {summary[pg]['epochs_ci']}")
-    epochs = [min(summary[label]["epochs"], 10**9) for label in labels]
-    drops = -np.diff(epochs)
-    i = labels.index(pairs)
-    if not int(np.argmax(drops)) + 1 == i:
-        _fail(f"the largest gain in speed comes from {labels[int(np.argmax(drops)) + 1]!r}, not {pairs!r}")
-    if not summary[pairs]["epochs_ci"][1] < summary[labels[i - 1]]["epochs_ci"][0]:
-        _fail(f"adding symmetric pairs does not clearly speed learning up: intervals "
-              f"{summary[pairs]['epochs_ci']} and {summary[labels[i - 1]]['epochs_ci']}")
 
 
 def check_factorial_attribution(summary, members, ingredients, *, pairs: str = "symmetric pairs") -> None:
@@ -504,6 +529,28 @@ def check_gamma_tradeoff(gammas, engagement_time, velocity) -> None:
         _fail(f"the velocity does not fall at every step up in gamma: {np.round(v * 1e3, 3).tolist()} mm/s")
     if not (np.diff(t_e) > 0).all():
         _fail(f"the engagement time does not rise at every step up in gamma: {np.round(t_e, 3).tolist()} s")
+
+
+def check_edge_optimum_shared(gammas, edge_best, grid_best_returns, *, tolerance: float = 0.005) -> None:
+    """07 c18: at the cliff edge every gamma has the same best signal, above every grid optimum.
+
+    ``edge_best`` is, per gamma, the ``(a, d, R)`` of the best signal just above the
+    edge of the no-engagement region (:func:`rlviz.claims.clutch_model.cliff_edge`);
+    ``grid_best_returns`` the best return of the grid landscape at the same gamma.
+    The edge's best points must agree within ``tolerance`` in :math:`a` and :math:`d`
+    (there :math:`v \\to 0`, so :math:`R \\to \\gamma^{t_e}` and the earliest touch wins
+    whatever gamma is), and each must beat its grid optimum: the grid's gamma-dependent
+    optimum is a margin the grid's resolution imposes.
+    """
+    points = np.asarray(edge_best, float)
+    spread = np.ptp(points[:, :2], axis=0)
+    if not (spread <= tolerance).all():
+        _fail(f"the edge's best signals differ with gamma by {np.round(spread, 4).tolist()} in (a, d) "
+              f"(more than {tolerance:g}): {np.round(points[:, :2], 4).tolist()}")
+    grid = np.asarray(grid_best_returns, float)
+    if not (points[:, 2] > grid).all():
+        _fail(f"the edge's best returns {np.round(points[:, 2], 4).tolist()} do not beat the grid's "
+              f"{np.round(grid, 4).tolist()} at gammas {list(gammas)}")
 
 
 def check_each_gamma_prefers_its_solution(score_low, score_high) -> None:

@@ -20,9 +20,53 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_probability
+from rlviz._validation import as_count, as_finite_array, check_positive, check_probability
+from rlviz.clutch import simulate_engagements
 
-__all__ = ["principal_extents", "near_best_points", "ridge_holds", "check_ridge", "check_similar_returns"]
+__all__ = ["cliff_edge", "principal_extents", "near_best_points", "ridge_holds", "check_ridge",
+           "check_similar_returns"]
+
+
+def cliff_edge(a, *, n_bisect: int = 50, above: float = 1e-9):
+    """The edge of the no-engagement region along pulse lengths ``a``, and the engagement just above it.
+
+    For each :math:`a`, bisects the hold level :math:`d \\in [0, 1]` for the lowest
+    one that still engages, then simulates the signal ``above`` higher.
+
+    Parameters
+    ----------
+    a : (N,) array_like
+        Pulse lengths in [0, 1].
+    n_bisect : int
+        Bisection steps (50 resolve :math:`d` to :math:`10^{-15}`).
+    above : float
+        How far above the edge the engagement is simulated.
+
+    Returns
+    -------
+    d_edge, t_e, v : (N,) ndarray
+        The edge (0 where even :math:`d = 0` engages, NaN where even :math:`d = 1` does
+        not) and the engagement time and velocity at :math:`d_{edge}` + ``above``.
+
+    Examples
+    --------
+    >>> d_edge, t_e, v = cliff_edge([0.9])
+    >>> round(float(d_edge[0]), 3), bool(v[0] < 1e-6)
+    (0.053, True)
+    """
+    a = as_finite_array(a, "a", ndim_min=1, ndim_max=1)
+    n_bisect = as_count(n_bisect, "n_bisect")
+    above = check_positive(above, "above")
+    engages = lambda d: np.isfinite(simulate_engagements(np.stack([a, d], axis=1))[0])  # noqa: E731
+    lo, hi = np.zeros_like(a), np.ones_like(a)
+    at_zero, at_one = engages(lo), engages(hi)
+    for _ in range(n_bisect):
+        mid = 0.5 * (lo + hi)
+        ok = engages(mid)
+        lo, hi = np.where(ok, lo, mid), np.where(ok, mid, hi)
+    d_edge = np.where(at_zero, 0.0, np.where(at_one, hi, np.nan))
+    t_e, v = simulate_engagements(np.stack([a, np.clip(np.nan_to_num(d_edge, nan=1.0) + above, 0.0, 1.0)], axis=1))
+    return d_edge, t_e, v
 
 
 def principal_extents(points) -> tuple[float, float]:

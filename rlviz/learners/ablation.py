@@ -444,7 +444,8 @@ def _epochs_to(curve: np.ndarray, target: float) -> float:
 
 
 def summarise_rows(table: dict, *, target: float, last: int = 200, window: int = 50,
-                   n_boot: int = 2000, level: float = 0.95, seed: int = 0, block: int = 1) -> dict:
+                   n_boot: int = 2000, level: float = 0.95, seed: int = 0, block: int = 1,
+                   centre: str = "mean") -> dict:
     """Epochs-to-target and final mean return of each row, with bootstrap intervals over runs.
 
     Parameters
@@ -456,9 +457,12 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
     last : int
         The final mean return is the mean over the last ``last`` epochs of all runs.
     window : int
-        The learning curve is the mean over runs of each run's trailing mean over
-        ``window`` epochs; epochs-to-target is the first epoch it reaches ``target``
-        (``inf``: never).
+        The learning curve is the mean (or median, see ``centre``) over runs of each
+        run's trailing mean over ``window`` epochs; epochs-to-target is the first epoch
+        it reaches ``target`` (``inf``: never).
+    centre : {"mean", "median"}
+        How the curve pools the runs.  "median" is the definition of
+        :func:`rlviz.reproduction.analysis.epochs_to_reach` (lesson 11's table).
     n_boot, level, seed
         Runs are resampled with replacement ``n_boot`` times; the intervals are the
         central ``level`` percentiles.
@@ -481,6 +485,9 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
     (51.0, 0.955)
     """
     block = as_count(block, "block")
+    if centre not in ("mean", "median"):
+        raise ValueError(f"centre must be 'mean' or 'median'; got {centre!r}")
+    pool = np.mean if centre == "mean" else np.median
     for value, name in ((as_count(last, "last"), "last"),
                         (as_count(window, "window"), "window")):
         if value % block:
@@ -497,9 +504,9 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
         per_run_final = returns[-(last // block):].mean(axis=0)
         pick = rng.integers(0, n_runs, size=(n_boot, n_runs))
         boot_final = per_run_final[pick].mean(axis=1)
-        boot_epochs = block * np.array([_epochs_to(per_run_curve[:, p].mean(axis=1), target) for p in pick])
+        boot_epochs = block * np.array([_epochs_to(pool(per_run_curve[:, p], axis=1), target) for p in pick])
         q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
-        curve = per_run_curve.mean(axis=1)
+        curve = pool(per_run_curve, axis=1)
         # "never" (inf) sorts above every epoch: read the percentiles with it as
         # n_epochs + 1, and report such a bound as inf again.
         epochs_ci = np.percentile(np.minimum(boot_epochs, n_epochs + 1), q, method="lower")
