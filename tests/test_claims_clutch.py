@@ -108,6 +108,26 @@ def test_fig4_claim_fails_on_a_memory_holding_a_later_reward():
         claims.check_carla_memory_is_causal([0.3, 0.5], betas)
 
 
+@pytest.fixture(scope="module")
+def carla_run():
+    """Lesson 10's Experiment 2: one CARLA run of 500 epochs with every state kept."""
+    return rlviz.run_experiment("carla", n_runs=1, n_epochs=500, seed=1, snapshot_epochs=range(501))
+
+
+def test_carla_memory_of_the_lessons_real_run(carla_run):
+    betas = np.array([state["beta"][0] for state in carla_run.states[1:]])
+    assert (betas > 0).sum() > 100                     # the run grows bells: the check has something to test
+    claims.check_carla_memory_is_causal(carla_run.returns[:, 0], betas)
+
+
+def test_carla_memory_claim_fails_on_a_real_run_shifted_by_one_epoch(carla_run):
+    """Counterfactual: the betas shifted by one epoch (each bell given the next epoch's amplitude)."""
+    betas = np.array([state["beta"][0] for state in carla_run.states[1:]])
+    shifted = np.append(betas[1:], 0.0)
+    with pytest.raises(AssertionError, match="seen so far"):
+        claims.check_carla_memory_is_causal(carla_run.returns[:, 0], shifted)
+
+
 # -- lesson 11: the ablation and the deviations -----------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -518,6 +538,13 @@ def test_speed_order_claim_fails_when_two_learners_swap(reproduction, swap):
     epochs = dict(reproduction.epochs_to_target)
     epochs[swap[0]], epochs[swap[1]] = epochs[swap[1]], epochs[swap[0]]
     with pytest.raises(AssertionError):
+        claims.check_speed_order(epochs)
+
+
+def test_speed_order_claim_fails_when_a_pgpe_learner_takes_650_epochs(reproduction):
+    epochs = dict(reproduction.epochs_to_target)
+    epochs["mmpgpe3"] = 650
+    with pytest.raises(AssertionError, match="within 600"):
         claims.check_speed_order(epochs)
 
 

@@ -372,12 +372,15 @@ def check_median_climbs(returns, *, bin_size: int = 100, margin: float = 0.1) ->
 
 
 def check_speed_order(epochs, *, pgpe_family=("pgpe", "mmpgpe2", "mmpgpe3"), pg: str = "pg",
-                      carla: str = "carla", cmaes: str = "cmaes", within: int = 700) -> None:
+                      carla: str = "carla", cmaes: str = "cmaes", within: int = 600) -> None:
     """11 c24: who reaches the target first.
 
     ``epochs`` maps a learner to its epochs to the target (None: never).  Every PGPE
     learner must get there within ``within`` epochs and before PG; CARLA after all of
-    them (or never); CMA-ES before all of them.
+    them (or never); CMA-ES before all of them.  ``within`` = 600 is "a few hundred"
+    as tightly as 25 runs resolve it: with 25 runs, PGPE's 95 % bootstrap interval of
+    epochs-to-target spans about 90 epochs (240 to 330 in lesson 11's ablation), and
+    the slowest PGPE learner of the table reaches the target at 544.
     """
     never = float("inf")
     at = {label: (never if e is None else float(e)) for label, e in epochs.items()}

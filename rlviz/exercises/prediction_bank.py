@@ -16,6 +16,7 @@ from rlviz.learners import (carla_reinforcement, carla_update, gaussian_pg_step,
                             run_experiment)
 from rlviz.mdp import advantage_values, state_values
 from rlviz.policies import softmax_probabilities
+from rlviz.reproduction.gamma_sweep import gamma_sweep
 from rlviz.problems import instrument_mdp, instrument_policy, near_far_mdp, two_trajectory_episodes
 from rlviz.sampling import sample_episodes
 from rlviz.studies import (batch_estimates, box_statistics, episodes_to_reach, gradient_bias_variance,
@@ -325,7 +326,8 @@ register_prediction(Prediction(
     correct=1,
     explanations=(
         "On this reconstruction the PGPE family settles within a few hundred epochs.",
-        "Right: the median return climbs steeply in the first bins and then levels off near the ridge.",
+        "Right: the median return per bin of 100 epochs rises in every bin, from about 0.2 in the first to about "
+        "0.4-0.5 in the fourth (the printed medians); the full 2000-epoch runs end near 0.53.",
         "Exploration costs a little, but the median rises from the first bins on.",
     ),
     figure="the printed medians per bin and the box plots of Figures 8 and 9",
@@ -334,14 +336,11 @@ register_prediction(Prediction(
 
 # --- 12 -------------------------------------------------------------------------------
 
-def _optimum(gamma):
-    land = reward_landscape(gamma=gamma, n_grid=101)
-    row, col = land.best_index
-    return land.engagement_time[row, col], land.velocity[row, col]
-
-
 def _verify_12():
-    (t_low, v_low), (t_high, v_high) = _optimum(0.2), _optimum(0.8)
+    # what the lesson's small sweep measures: PGPE's converged engagement at each gamma (the landscape's own
+    # optimum sits at the cliff's edge for every gamma, lesson 07)
+    sweep = gamma_sweep([0.2, 0.8], learner="pgpe", n_runs=10, n_epochs=500, seed=0)
+    (t_low, t_high), (v_low, v_high) = sweep.engagement_time, sweep.velocity
     smoother, later = v_high < v_low, t_high > t_low
     return {(True, True): 0, (False, False): 1, (True, False): 2}.get((smoother, later), 3)
 

@@ -464,8 +464,9 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
         How the curve pools the runs.  "median" is the definition of
         :func:`rlviz.reproduction.analysis.epochs_to_reach` (lesson 11's table).
     n_boot, level, seed
-        Runs are resampled with replacement ``n_boot`` times; the intervals are the
-        central ``level`` percentiles.
+        Runs are resampled with replacement ``n_boot`` times, the same resamples for
+        every row of the same number of runs; the intervals are the central ``level``
+        percentiles (a percentile bootstrap).
     block : int
         Each row of a table is the mean return of ``block`` consecutive epochs (the
         stored table keeps means of 10); ``last`` and ``window`` must be multiples of
@@ -494,9 +495,11 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
             raise ValueError(f"{name} must be a multiple of block = {block}; got {value}")
     n_boot = as_count(n_boot, "n_boot")
     level = check_probability(level, "level", open_low=True, open_high=True)
-    rng = np.random.default_rng(seed)
     out = {}
     for label, returns in table.items():
+        # every row resamples the same runs (run r of every row shares its seed), so a row's
+        # intervals do not depend on which rows come before it
+        rng = np.random.default_rng(seed)
         returns = as_real_array(returns, f"table[{label!r}]", ndim_min=2, ndim_max=2)
         n_rows, n_runs = returns.shape
         n_epochs = n_rows * block
