@@ -14,7 +14,8 @@ import pytest
 import rlviz
 from rlviz.claims import clutch as claims
 from rlviz.learners.carla_memory import carla_betas
-from rlviz.learners.ablation import BLOCK, DEVIATION_ROWS, ablation_summary, load_ablation, summarise_rows
+from rlviz.learners.ablation import (BLOCK, DEVIATION_ROWS, ablation_summary, load_ablation, load_factorial,
+                                     summarise_rows)
 from rlviz.studies.exploration_noise import compare_exploration
 from rlviz.studies.held_out import load_held_out
 
@@ -30,8 +31,17 @@ def test_per_step_noise_is_rougher_and_noisier():
 def test_per_step_noise_claim_fails_without_per_step_randomness():
     """Counterfactual: the same policy with one draw per engagement, held over every step."""
     held = compare_exploration((0.5, 0.5), n=1500, seed=0, noise="held")
-    with pytest.raises(AssertionError, match="rougher"):
+    with pytest.raises(AssertionError, match="multi-stage PG's signals are not as rough as predicted"):
         claims.check_per_step_noise(held)
+
+
+def test_per_step_noise_claim_fails_if_pgpe_added_jitter():
+    """Counterfactual: PGPE's signals as rough as white noise of half multi-stage PG's sigma_u."""
+    comparison = compare_exploration((0.5, 0.5), n=1500, seed=0)
+    rough = dict(comparison.roughness)
+    rough["PGPE"] = 0.5 * comparison.roughness["multi-stage PG"]
+    with pytest.raises(AssertionError, match="PGPE's signals are not as rough as predicted"):
+        claims.check_per_step_noise(dataclasses.replace(comparison, roughness=rough))
 
 
 def test_per_step_noise_claim_fails_when_only_the_gradient_part_is_false():
@@ -98,6 +108,26 @@ def test_fig4_claim_fails_on_a_memory_holding_a_later_reward():
         claims.check_carla_memory_is_causal([0.3, 0.5], betas)
 
 
+@pytest.fixture(scope="module")
+def carla_run():
+    """Lesson 10's Experiment 2: one CARLA run of 500 epochs with every state kept."""
+    return rlviz.run_experiment("carla", n_runs=1, n_epochs=500, seed=1, snapshot_epochs=range(501))
+
+
+def test_carla_memory_of_the_lessons_real_run(carla_run):
+    betas = np.array([state["beta"][0] for state in carla_run.states[1:]])
+    assert (betas > 0).sum() > 100                     # the run grows bells: the check has something to test
+    claims.check_carla_memory_is_causal(carla_run.returns[:, 0], betas)
+
+
+def test_carla_memory_claim_fails_on_a_real_run_shifted_by_one_epoch(carla_run):
+    """Counterfactual: the betas shifted by one epoch (each bell given the next epoch's amplitude)."""
+    betas = np.array([state["beta"][0] for state in carla_run.states[1:]])
+    shifted = np.append(betas[1:], 0.0)
+    with pytest.raises(AssertionError, match="seen so far"):
+        claims.check_carla_memory_is_causal(carla_run.returns[:, 0], shifted)
+
+
 # -- lesson 11: the ablation and the deviations -----------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -105,9 +135,18 @@ def ablation():
     return load_ablation(DATA / "ablation.npz")
 
 
-def test_ablation_claim(ablation):
-    _, summary = ablation_summary(ablation[0], n_boot=300, block=BLOCK)
+def test_ablation_claim(ablation, table_target):
+    summary = summarise_rows(ablation[0], target=table_target, n_boot=300, block=BLOCK, centre="median")
     claims.check_ablation(summary)
+
+
+def test_one_at_a_time_credit_depends_on_the_definition(ablation, table_target):
+    """Why the attribution is the factorial's: the row with the largest drop changes with the definition."""
+    by_mean = ablation_summary(ablation[0], n_boot=10, block=BLOCK)[1]
+    by_median = summarise_rows(ablation[0], target=table_target, n_boot=10, block=BLOCK, centre="median")
+    largest = [list(s)[int(np.argmax(-np.diff([min(r["epochs"], 1e9) for r in s.values()]))) + 1]
+               for s in (by_mean, by_median)]
+    assert largest == ["+ symmetric pairs", "+ normalised returns"]
 
 
 def test_ablation_claim_fails_when_no_ingredient_helps(ablation):
@@ -118,23 +157,76 @@ def test_ablation_claim_fails_when_no_ingredient_helps(ablation):
         claims.check_ablation(summary)
 
 
-def test_ablation_claim_fails_when_pairs_add_nothing(ablation):
-    """Counterfactual: symmetric pairs learn as the row before them (the gain comes later)."""
-    table = dict(ablation[0])
+@pytest.fixture(scope="module")
+def table_target():
+    from rlviz.reproduction.summary import read_summary
+    return read_summary(DATA / "reproduction_summary.npz").target
+
+
+@pytest.fixture(scope="module")
+def factorial(table_target):
+    table, members, ingredients, steps = load_factorial(DATA / "ablation_factorial.npz")
+    return table, members, ingredients, steps, table_target
+
+
+def _factorial_summary(table, target):
+    """Lesson 11's definition: the median run's trailing 50-epoch mean against the table's target."""
+    return summarise_rows(table, target=target, n_boot=300, block=BLOCK, centre="median")
+
+
+def test_factorial_attribution(factorial):
+    table, members, ingredients, _, target = factorial
+    claims.check_factorial_attribution(_factorial_summary(table, target), members, ingredients)
+
+
+def test_factorial_attribution_fails_if_pairs_were_needed(factorial):
+    """Counterfactual: every learner without pairs learns as PG does (the gain needs the pairs)."""
+    table, members, ingredients, _, target = factorial
+    k = ingredients.index("symmetric pairs")
+    pg = table[next(iter(table))]
+    fake = {label: (r if members[j, k] else pg) for j, (label, r) in enumerate(table.items())}
+    with pytest.raises(AssertionError, match="without symmetric pairs"):
+        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+
+
+def test_factorial_attribution_fails_if_one_ingredient_sufficed(factorial):
+    """Counterfactual: normalised returns alone learn as PGPE does (no interaction needed)."""
+    table, members, ingredients, _, target = factorial
     labels = list(table)
-    i = labels.index("+ symmetric pairs")
-    table["+ symmetric pairs"] = table[labels[i - 1]]
-    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
-    with pytest.raises(AssertionError):
-        claims.check_ablation(summary)
+    fake = dict(table)
+    fake[labels[1 << ingredients.index("normalised returns")]] = table[labels[-1]]
+    with pytest.raises(AssertionError, match="alone already"):
+        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+
+
+def test_factorial_attribution_fails_if_pairs_alone_did_not_hurt(factorial):
+    table, members, ingredients, _, target = factorial
+    labels = list(table)
+    fake = dict(table)
+    fake[labels[1 << ingredients.index("symmetric pairs")]] = table[labels[0]]
+    with pytest.raises(AssertionError, match="alone do not lower"):
+        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+
+
+def test_larger_steps_do_not_speed_pg(factorial):
+    table, _, _, steps, target = factorial
+    summary = _factorial_summary({"PG": table["PG"], **steps}, target)
+    claims.check_larger_steps_do_not_speed_pg(summary, pg="PG", larger=tuple(steps))
+
+
+def test_larger_steps_claim_fails_on_a_learner_that_is_faster(factorial):
+    """Counterfactual: a 'larger-step PG' that learns as PGPE does."""
+    table, _, _, _, target = factorial
+    summary = _factorial_summary({"PG": table["PG"], "fast": table[list(table)[-1]]}, target)
+    with pytest.raises(AssertionError, match="clearly sooner"):
+        claims.check_larger_steps_do_not_speed_pg(summary, pg="PG", larger=("fast",))
 
 
 SEHNKE_SIGMA, FIRST_PAIR = DEVIATION_ROWS[1].label, DEVIATION_ROWS[2].label
 
 
-def test_deviations_claim(ablation):
-    target, _ = ablation_summary(ablation[0], n_boot=10, block=BLOCK)
-    summary = summarise_rows(ablation[1], target=target, n_boot=300, block=BLOCK)
+def test_deviations_claim(ablation, table_target):
+    summary = summarise_rows(ablation[1], target=table_target, n_boot=300, block=BLOCK, centre="median")
     claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=[FIRST_PAIR],
                             slower=[SEHNKE_SIGMA])
 
@@ -231,6 +323,38 @@ def test_landscape_optima_trade_off():
     claims.check_gamma_tradeoff([0.2, 0.5, 0.9], t_e, v)
     with pytest.raises(AssertionError):          # counterfactual: the same gamma's optimum three times
         claims.check_gamma_tradeoff([0.2, 0.5, 0.9], [t_e[1]] * 3, [v[1]] * 3)
+
+
+def _edge_and_grid(gammas):
+    from rlviz.claims.clutch_model import cliff_edge
+    a = np.linspace(0.85, 0.95, 201)
+    d_edge, t_e, v = cliff_edge(a)
+    edge, grid, grid_points = [], [], []
+    for g in gammas:
+        R = rlviz.engagement_return(t_e, v, gamma=g)
+        i = int(np.nanargmax(R))
+        edge.append((a[i], d_edge[i], R[i]))
+        land = rlviz.reward_landscape(gamma=g)
+        grid.append(land.best[2])
+        grid_points.append(land.best)
+    return edge, grid, grid_points
+
+
+def test_edge_optimum_shared():
+    gammas = (0.2, 0.5, 0.9)
+    edge, grid, _ = _edge_and_grid(gammas)
+    claims.check_edge_optimum_shared(gammas, edge, grid)
+
+
+def test_edge_optimum_claim_fails_on_the_grids_optima():
+    """Counterfactual: the grid's optima, which move with gamma, in place of the edge's."""
+    gammas = (0.2, 0.5, 0.9)
+    _, grid, grid_points = _edge_and_grid(gammas)
+    with pytest.raises(AssertionError, match="differ with gamma"):
+        claims.check_edge_optimum_shared(gammas, grid_points, np.array(grid) - 0.01)
+    edge, _, _ = _edge_and_grid(gammas)
+    with pytest.raises(AssertionError, match="do not beat"):
+        claims.check_edge_optimum_shared(gammas, edge, [e[2] + 0.01 for e in edge])
 
 
 def test_each_gamma_prefers_its_solution(sweep):
@@ -414,6 +538,13 @@ def test_speed_order_claim_fails_when_two_learners_swap(reproduction, swap):
     epochs = dict(reproduction.epochs_to_target)
     epochs[swap[0]], epochs[swap[1]] = epochs[swap[1]], epochs[swap[0]]
     with pytest.raises(AssertionError):
+        claims.check_speed_order(epochs)
+
+
+def test_speed_order_claim_fails_when_a_pgpe_learner_takes_650_epochs(reproduction):
+    epochs = dict(reproduction.epochs_to_target)
+    epochs["mmpgpe3"] = 650
+    with pytest.raises(AssertionError, match="within 600"):
         claims.check_speed_order(epochs)
 
 
