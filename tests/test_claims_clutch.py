@@ -577,21 +577,22 @@ def seeds_study():
 
 
 def test_cmaes_runs(seeds_study):
-    claims.check_cmaes_runs(seeds_study.cmaes_final_signal, seeds_study.pgpe_mean.mean())
+    claims.check_cmaes_runs(seeds_study.cmaes_final_signal, seeds_study.pgpe_final_signal)
 
 
 def test_cmaes_runs_claim_fails_if_no_run_lost_the_ridge(reproduction, seeds_study):
-    """Counterfactual: PGPE's own runs, which all keep an engaging mean."""
+    """Counterfactual: PGPE's own final centres, which all engage, in CMA-ES's role (against a reference
+    they all beat, so that only the lost-runs half can fail)."""
     with pytest.raises(AssertionError, match="never engages"):
-        claims.check_cmaes_runs(_final_signal_returns(reproduction, "pgpe"), seeds_study.pgpe_mean.mean())
+        claims.check_cmaes_runs(seeds_study.pgpe_final_signal, seeds_study.pgpe_final_signal * 0.5)
 
 
 def test_cmaes_runs_claim_fails_if_the_kept_runs_did_not_beat_pgpe(reproduction, seeds_study):
-    """Counterfactual: PG's final signals, a third of them lost."""
-    R = _final_signal_returns(reproduction, "pg").copy()
-    R[:9] = 0.0
-    with pytest.raises(AssertionError, match="not above PGPE"):
-        claims.check_cmaes_runs(R, seeds_study.pgpe_mean.mean())
+    """Counterfactual: PGPE's own final centres, a third of them lost, against PGPE's."""
+    R = seeds_study.pgpe_final_signal.copy()
+    R[:, :9] = 0.0
+    with pytest.raises(AssertionError, match="not above every PGPE"):
+        claims.check_cmaes_runs(R, seeds_study.pgpe_final_signal)
 
 
 def test_cmaes_engages_less_on_every_seed(seeds_study):
@@ -650,11 +651,12 @@ def test_cmaes_lead_claim_fails_for_a_cmaes_that_never_failed(seeds_study):
 @pytest.mark.slow      # re-runs CMA-ES and PGPE on one seed, 25 runs x 2000 epochs each (about 15 s)
 def test_the_stored_seeds_study_is_what_the_library_computes(seeds_study):
     """Seed 0 re-run: PGPE bit for bit (its runs do not depend on the CPU); CMA-ES's 25-run mean
-    within 4 standard errors of the stored one (another CPU's BLAS is another draw of CMA-ES's runs)."""
+    within 4 of its standard errors of the stored one (another CPU's BLAS is another draw of CMA-ES's runs;
+    the four kernels measured moved it by at most 0.11)."""
     from rlviz.reproduction.cmaes_seeds import cmaes_comparison
 
     again = cmaes_comparison(seeds=seeds_study.seeds[:1], n_runs=seeds_study.n_runs, n_epochs=seeds_study.n_epochs,
                              gamma=seeds_study.gamma, last=seeds_study.last)
     np.testing.assert_array_equal(again.pgpe_mean[0], seeds_study.pgpe_mean[0])
-    se = seeds_study.cmaes_mean.std(ddof=1) / np.sqrt(seeds_study.n_runs)
+    se = seeds_study.cmaes_mean[0].std(ddof=1) / np.sqrt(seeds_study.n_runs)     # seed 0's own runs
     assert abs(again.cmaes_mean[0].mean() - seeds_study.cmaes_mean[0].mean()) < 4 * se

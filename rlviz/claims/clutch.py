@@ -542,21 +542,23 @@ def check_one_seed_is_too_few(detectable_one_seed: float, lead: float) -> None:
               f"{lead:+.3f}: it is not too few runs")
 
 
-def check_cmaes_runs(final_returns, pgpe_mean: float, *, min_lost_share: float = 0.1) -> None:
-    """11 c26: CMA-ES's runs that keep an engaging mean beat PGPE's mean return; many lose it.
+def check_cmaes_runs(final_returns, pgpe_final, *, min_lost_share: float = 0.1) -> None:
+    """11 c26: CMA-ES's runs that keep an engaging search centre end above every PGPE run; many lose it.
 
-    ``final_returns`` is the return of each CMA-ES run's final mean signal (0 where it
-    never engages), over every stored seed; every positive one must exceed ``pgpe_mean``
-    and at least ``min_lost_share`` of them must be 0.
+    ``final_returns`` and ``pgpe_final`` are the returns of each CMA-ES and each PGPE run's
+    final search centre engaged as a signal, without exploration (0 where it never engages), over
+    every stored seed: like against like.  Every positive CMA-ES one must exceed the best PGPE
+    one, and at least ``min_lost_share`` of CMA-ES's must be 0.
     """
     final_returns = as_evidence(final_returns, "final_returns", ndim_max=2)
-    pgpe_mean = check_real(pgpe_mean, "pgpe_mean")
+    pgpe_final = as_evidence(pgpe_final, "pgpe_final", ndim_max=2)
     min_lost_share = check_probability(min_lost_share, "min_lost_share")
     R = np.asarray(final_returns, float).ravel()
+    best_pgpe = float(np.max(pgpe_final))
     kept = R[R > 0]
-    if kept.size and not kept.min() > pgpe_mean:
-        _fail(f"a CMA-ES run that keeps engaging ends at R = {kept.min():.3f}, not above PGPE's mean "
-              f"return {pgpe_mean:.3f}")
+    if kept.size and not kept.min() > best_pgpe:
+        _fail(f"a CMA-ES run that keeps an engaging centre ends at R = {kept.min():.3f}, not above every PGPE "
+              f"run's final centre (best {best_pgpe:.3f})")
     lost = float((R <= 0).mean())
     if not lost >= min_lost_share:
         _fail(f"only {lost:.0%} of {R.size} CMA-ES runs end where the clutch never engages, "

@@ -41,7 +41,7 @@ from rlviz.reproduction.cmaes import run_cmaes
 __all__ = ["SEEDS", "CMAESComparison", "cmaes_comparison", "lead_interval", "load_comparison",
            "save_comparison", "smallest_detectable_lead"]
 
-_PER_RUN = ("cmaes_mean", "pgpe_mean", "cmaes_engaged", "pgpe_engaged", "cmaes_final_signal")
+_PER_RUN = ("cmaes_mean", "pgpe_mean", "cmaes_engaged", "pgpe_engaged", "cmaes_final_signal", "pgpe_final_signal")
 
 #: The root seeds of the stored study: the table's seed 0 and fifteen more (400 runs of each learner).
 SEEDS = tuple(range(16))
@@ -63,8 +63,9 @@ class CMAESComparison:
         Each run's mean return over its last ``last`` epochs (failed engagements count R = 0).
     cmaes_engaged, pgpe_engaged : ndarray
         The share of those epochs whose clutch engaged.
-    cmaes_final_signal : ndarray
-        The return of each CMA-ES run's final search mean, as a signal (0: it never engages).
+    cmaes_final_signal, pgpe_final_signal : ndarray
+        The return of each run's final search centre (CMA-ES's mean, PGPE's mu) engaged as a
+        signal, without exploration (0: it never engages).
     """
 
     seeds: tuple
@@ -76,6 +77,7 @@ class CMAESComparison:
     cmaes_engaged: np.ndarray
     pgpe_engaged: np.ndarray
     cmaes_final_signal: np.ndarray
+    pgpe_final_signal: np.ndarray
 
     @property
     def n_runs(self) -> int:
@@ -123,8 +125,9 @@ def cmaes_comparison(*, seeds=SEEDS, n_runs: int = 25, n_epochs: int = 2000, gam
         for name, history in (("cmaes", cmaes), ("pgpe", pgpe)):
             rows[f"{name}_mean"].append(np.asarray(history.returns)[-last:].mean(axis=0))
             rows[f"{name}_engaged"].append(np.isfinite(np.asarray(history["engagement_time"])[-last:]).mean(axis=0))
-        t_e, v = simulate_engagements(cmaes.final_center)
-        rows["cmaes_final_signal"].append(engagement_return(t_e, v, gamma=gamma))
+        for name, history in (("cmaes", cmaes), ("pgpe", pgpe)):
+            t_e, v = simulate_engagements(history.final_center)
+            rows[f"{name}_final_signal"].append(engagement_return(t_e, v, gamma=gamma))
     return CMAESComparison(seeds=seeds, gamma=gamma, n_epochs=n_epochs, last=last,
                            **{name: np.stack(values) for name, values in rows.items()})
 
@@ -145,7 +148,7 @@ def lead_interval(comparison: CMAESComparison, *, level: float = 0.95, n_boot: i
 
     Examples
     --------
-    >>> same = CMAESComparison((0,), 0.5, 10, 5, *(np.full((1, 4), 0.5),) * 2, *(np.ones((1, 4)),) * 3)
+    >>> same = CMAESComparison((0,), 0.5, 10, 5, *(np.full((1, 4), 0.5),) * 2, *(np.ones((1, 4)),) * 4)
     >>> lead_interval(same, n_boot=10)
     (0.0, 0.0, 0.0, 0.0)
     """
