@@ -305,10 +305,10 @@ def test_an_answer_with_three_significant_figures_is_told_to_give_more_digits():
 
 
 def test_a_gradient_without_the_baseline_is_recognised():
-    gamma, rewards = 0.9, np.array([0.0, 0.25, 0.0, 0.25, -1.0])
-    scores = np.array([[0.5, -0.5], [-0.3, 0.3], [0.6, -0.6], [0.2, -0.2], [0.4, -0.4]])
+    given = EXERCISES["05.2"].given
+    gamma, rewards, scores = given["gamma"], given["rewards"], given["scores"]
     returns = rlviz.discounted_returns(rewards, gamma=gamma)
-    verdict = judge("05.2", scores.T @ (gamma ** np.arange(5) * returns))
+    verdict = judge("05.2", scores.T @ (gamma ** np.arange(len(rewards)) * returns))
     assert verdict.mistakes == ("no_baseline",)
 
 

@@ -2,7 +2,7 @@
 
 SOLUTIONS = {
     "05.1": '''
-# G_t backwards: G_t = r_t + gamma G_{t+1}, then Psi_t = gamma^t G_t.
+# G_t backwards: G_t = r_t + gamma G_{t+1}, then the weight gamma^t G_t (gamma^t Psi_t with Psi_t = G_t).
 G = np.zeros(len(rewards))
 running = 0.0
 for t in reversed(range(len(rewards))):

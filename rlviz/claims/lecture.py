@@ -402,7 +402,8 @@ def check_small_batch_baseline_adds_variance(variance_by_n: dict) -> None:
 
 def check_same_batch_critic_trade(same, independent, exact_v) -> None:
     """Lesson 05: a critic fitted on the batch it judges is biased and varies less than one fitted on
-    an independent batch, which shows no bias; the exact V varies least.
+    an independent batch, which shows no bias detectable with its batches (``unbiased`` means "not
+    detected", not "none"); the exact V varies least.
 
     Each is a :class:`rlviz.GradientBiasVariance`.
     """
@@ -558,8 +559,8 @@ def check_actor_critic_wins_at_best_alpha(curves: dict, *, z: float = 2.0) -> No
 
 def check_reinforce_wins_at_small_alpha(curves: dict, *, z: float = 2.0) -> None:
     """Lesson 06: at a small shared α, REINFORCE − average return learns more than every actor-critic
-    (area under the curve, by more than ``z`` standard errors of the difference): the critic's
-    shrunk gradient takes smaller steps."""
+    (area under the curve, by more than ``z`` standard errors of the difference). A shrunk gradient
+    takes smaller steps, which fits this, but the check does not test that cause."""
     curves = _check_curves(curves, "REINFORCE − average return")
     z = check_positive(z, "z")
     b_mean, b_se = _auc(curves["REINFORCE − average return"])

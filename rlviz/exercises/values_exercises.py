@@ -284,8 +284,10 @@ register(Exercise(
 
 # --- 05: policy-gradient weights and a gradient estimate ------------------------------
 
-_PG = dict(gamma=0.9, rewards=np.array([0.0, 0.25, 0.0, 0.25, -1.0]), baseline=0.2,
-           scores=np.array([[0.5, -0.5], [-0.3, 0.3], [0.6, -0.6], [0.2, -0.2], [0.4, -0.4]]))
+# An episode the lab's MDP can produce (walk_forward_mdp(4, progress=0.25)): three careful steps, each
+# gaining a position (0.25), then a lunge from position 3 that falls (a fall pays 0).
+_PG = dict(gamma=0.9, rewards=np.array([0.25, 0.25, 0.25, 0.0]), baseline=0.2,
+           scores=np.array([[0.5, -0.5], [0.3, -0.3], [0.6, -0.6], [-0.4, 0.4]]))
 
 
 def _discounted(rewards, gamma):
@@ -304,22 +306,22 @@ def _psi(*, discount_t=True, drop_now=False, total=False):
 
 
 register(Exercise(
-    id="05.1", title="Reward-to-go weights Psi_t = gamma^t G_t",
-    answer="the five weights Psi_0, ..., Psi_4 of the episode", shape=(5,),
-    entries=tuple(f"Psi_{t}" for t in range(5)),
+    id="05.1", title="Reward-to-go weights gamma^t Psi_t, Psi_t = G_t",
+    answer="the four weights gamma^t G_t, t = 0..3, of the episode", shape=(4,),
+    entries=tuple(f"gamma^{t} G_{t}" for t in range(4)),
     reference=_psi,
     mistakes=(
         Mistake("forgot_gamma_t", "forgot the gamma^t in front of G_t", lambda: _psi(discount_t=False),
-                "The discounted objective weights step t by gamma^t: Psi_t = gamma^t G_t."),
+                "The discounted objective weights step t by gamma^t: the weight is gamma^t G_t."),
         Mistake("total_return", "used the total return G_0 at every step", lambda: _psi(total=True),
                 "The reward-to-go drops the rewards before t: they cannot depend on a_t."),
         Mistake("window_off_by_one", "started the reward-to-go at r_{t+1} (window off by one)",
                 lambda: _psi(drop_now=True),
                 "G_t = r_t + gamma r_{t+1} + ...: the action's own reward r_t follows it and counts."),
     ),
-    hints=("G_t = sum_{t' >= t} gamma^(t'-t) r_t' (compute it backwards: G_t = r_t + gamma G_{t+1}), then Psi_t = gamma^t G_t.",
-           "Start from the end: G_4 = r_4.",
-           "Psi_0 = G_0 (gamma^0 = 1); check it first."),
+    hints=("G_t = sum_{t' >= t} gamma^(t'-t) r_t' (compute it backwards: G_t = r_t + gamma G_{t+1}), then the weight gamma^t G_t.",
+           "Start from the end: G_3 = r_3.",
+           "The first weight is G_0 (gamma^0 = 1); check it first."),
     given={k: _PG[k] for k in ("gamma", "rewards")},
 ))
 
