@@ -198,10 +198,11 @@ register_prediction(Prediction(
     choices=("REINFORCE", "Actor-critic", "About the same"),
     correct=1,
     explanations=(
-        "REINFORCE's estimate is unbiased, but in a batch where every episode fell its total return is 0 and it "
-        "learns nothing; it waits for the rare successes.",
-        "Right: the critic's advantages credit each good step even in an episode that falls, so a batch of "
-        "falls still moves the policy (lesson 05 counts it: every good step of a failed episode credited).",
+        "Not at this step size: it needs the most episodes of all (the table). Its total return pushes up every "
+        "action of an episode that reached the goal, lunges included.",
+        "Right, at this step size (the table). Why is not shown here: a critic fitted on the batch also gets a "
+        "zero gradient from a batch in which every episode fell, and it can debit a good step; the fair "
+        "comparison below ranks the methods again, each at its own step size.",
         "Not at this step size: compare the table of episodes needed (lesson 06 also shows that at a small "
         "shared step size REINFORCE minus the average return beats every critic).",
     ),
