@@ -473,12 +473,31 @@ def test_practice_pays_under_the_beach_policy_and_not_once_always_practising():
 def test_q_and_v_of_one_policy_agree_and_of_two_policies_do_not():
     mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
     beach, half = rlviz.instrument_policy(practise=0.0), rlviz.instrument_policy(practise=0.5)
-    v = rlviz.state_values(mdp, beach, gamma=1.0)
+    v = rlviz.state_values(mdp, half, gamma=1.0)
     live = ~mdp.terminal
-    claims.check_q_consistent_with_v(beach, rlviz.action_values(mdp, beach, gamma=1.0), v, mdp.rewards,
+    claims.check_q_consistent_with_v(half, rlviz.action_values(mdp, half, gamma=1.0), v, mdp.rewards,
                                      mdp.transitions, live=live)
     with pytest.raises(AssertionError, match="different policies"):
-        claims.check_q_consistent_with_v(beach, rlviz.action_values(mdp, half, gamma=1.0), v, mdp.rewards,
+        claims.check_q_consistent_with_v(half, rlviz.action_values(mdp, beach, gamma=1.0), v, mdp.rewards,
+                                         mdp.transitions, live=live)
+    # A Q that ignores the next state's value (Q = r), with the right V: caught.
+    with pytest.raises(AssertionError):
+        claims.check_q_consistent_with_v(half, mdp.rewards, v, mdp.rewards, mdp.transitions, live=live)
+    # A solver that returns V = 0 for every policy, with Q = r + P V from it: refused, not passed.
+    zeros = np.zeros_like(v)
+    with pytest.raises(ValueError, match="0 in every live state"):
+        claims.check_q_consistent_with_v(half, mdp.rewards + mdp.transitions @ zeros, zeros, mdp.rewards,
+                                         mdp.transitions, live=live)
+    # A V that is wrong by a little in one state breaks Q = r + P V for the Q of the right V.
+    off = v.copy()
+    off[5] += 0.01
+    with pytest.raises(AssertionError):
+        claims.check_q_consistent_with_v(half, rlviz.action_values(mdp, half, gamma=1.0), off, mdp.rewards,
+                                         mdp.transitions, live=live)
+    # Under always-beach V is 0 everywhere and the identities cannot fail: refused.
+    with pytest.raises(ValueError, match="0 in every live state"):
+        claims.check_q_consistent_with_v(beach, rlviz.action_values(mdp, beach, gamma=1.0),
+                                         rlviz.state_values(mdp, beach, gamma=1.0), mdp.rewards,
                                          mdp.transitions, live=live)
 
 

@@ -142,7 +142,12 @@ def check_practice_pays_under_the_beach_policy(values, advantages, *, tv: int, p
 
 
 def check_q_consistent_with_v(policy, q, values, rewards, transitions, *, live) -> None:
-    r"""Lesson 01: :math:`V(s) = \sum_a \pi(a|s) Q(s,a)` and :math:`Q(s,a) = r(s,a) + \sum_{s'} P(s'|s,a) V(s')`."""
+    r"""Lesson 01: :math:`V(s) = \sum_a \pi(a|s) Q(s,a)` and :math:`Q(s,a) = r(s,a) + \sum_{s'} P(s'|s,a) V(s')`.
+
+    Together the two say that V solves the Bellman equation :math:`V = \sum_a \pi (r + P V)`.  A V that is 0
+    in every live state is refused: with it, Q = r satisfies both identities, so a solver that returns 0
+    would pass.
+    """
     policy = as_evidence(policy, "policy", ndim_min=2, ndim_max=2)
     q = as_evidence(q, "q", ndim_min=2, ndim_max=2)
     values = as_evidence(values, "values", ndim_max=1)
@@ -156,6 +161,9 @@ def check_q_consistent_with_v(policy, q, values, rewards, transitions, *, live) 
     live = as_flags(live, "live")
     if live.shape != values.shape:
         raise ValueError(f"live must be a (n_states,) = ({values.size},) bool mask; got shape {live.shape}")
+    if not np.any(np.asarray(values, float)[live]):
+        raise ValueError("values are 0 in every live state: then Q = r passes both identities whatever the "
+                         "solver did; check a policy whose V is not 0")
     if not np.allclose((np.asarray(policy) * q).sum(axis=1), values):
         _fail("the policy's average of Q is not V: Q and V belong to different policies")
     if not np.allclose(np.asarray(q)[live], (rewards + transitions @ values)[live]):

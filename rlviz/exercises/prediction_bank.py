@@ -28,28 +28,33 @@ from rlviz.walk_forward import walk_forward_mdp
 
 def _verify_01():
     mdp = instrument_mdp(days=30, learn_probability=0.1)
-    beach = instrument_policy(practise=0.0)
-    v0 = state_values(mdp, beach, gamma=1.0)[0]
-    a_practise = advantage_values(mdp, beach, gamma=1.0)[0, mdp.action_names.index("practise")]
-    if v0 > 0:
-        return 2
-    return 1 if a_practise > 0 else 0
+    practise = mdp.action_names.index("practise")
+    a = np.array([advantage_values(mdp, instrument_policy(practise=q), gamma=1.0)[0, practise]
+                  for q in np.linspace(0.0, 1.0, 21)])
+    if np.all(np.diff(a) < 0) and np.isclose(a[-1], 0.0):
+        return 1
+    if np.all(np.diff(a) > 0):
+        return 0
+    return 2 if np.allclose(a, a[0]) else -1
 
 
 register_prediction(Prediction(
     lesson="01",
-    question="Under the always-beach policy, what are V(s_0) and the advantage of practising on day 0?",
-    choices=("V(s_0) = 0 and A(s_0, practise) = 0",
-             "V(s_0) = 0 but A(s_0, practise) > 0",
-             "V(s_0) > 0: with a month, you might learn anyway"),
+    question="The policy practises each day with probability 0 (always beach), 0.25, ..., 1 (always practise). "
+             "How does the advantage of practising on day 0, A(s_0, practise), change as that probability grows?",
+    choices=("It grows: the more you practise, the more practice is worth",
+             "It shrinks, to 0 under always-practise",
+             "It stays at p = 0.1, the chance that one practice teaches you"),
     correct=1,
     explanations=(
-        "V is 0, but Q(s_0, practise) is not: that one practice might be the one after which you can play.",
-        "Right: the beach never teaches you, so V = 0; one practice, then the beach, succeeds with probability p, "
-        "so Q(s_0, practise) = p > V(s_0) and the advantage is positive.",
-        "The policy never practises, and only practice teaches you to play: the value is exactly 0.",
+        "Q(s_0, practise) does grow, but V(s_0) grows faster: A measures practice against what the policy "
+        "already does.",
+        "Right: A = Q - V compares the action with the policy's own average; the more the policy practises, "
+        "the less one fixed practice adds, and under always-practise it adds nothing.",
+        "0.1 is its value under always-beach only; as the policy practises more, V(s_0) rises towards "
+        "Q(s_0, practise).",
     ),
-    figure="the table of V, Q and A printed by the experiment",
+    figure="the advantages printed for five practice probabilities after the Explore section",
     verify=_verify_01,
 ))
 
