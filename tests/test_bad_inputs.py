@@ -367,6 +367,12 @@ def _beach_mdp():
                 transitions=transitions, live=np.array([True, False]))
 
 
+def _paired_estimates():
+    # two dataset sizes, eight datasets, two states: the second estimator varies a quarter as much
+    first = np.tile(np.array([[1.0, -1.0], [-1.0, 1.0]] * 4), (2, 1, 1))
+    return dict(first=first, second=0.5 * first, where=np.ones(first.shape, bool))
+
+
 def _history(n_epochs=6, n_runs=3):
     return dict(engagement_time=np.ones((n_epochs, n_runs)), velocity=np.full((n_epochs, n_runs), 1e-3),
                 returns=np.linspace(0.1, 0.6, n_epochs * n_runs).reshape(n_epochs, n_runs))
@@ -733,6 +739,11 @@ SPECS = [
     S("check_q_consistent_with_v", lecture_claims.check_q_consistent_with_v,
       {"policy": "prob_array", "q": "array", "values": "array", "rewards": "array", "transitions": "prob_array",
        "live": "mask"}, _beach_mdp, claim=True),
+    S("variance_gap", lecture_claims.variance_gap, {"first": "array", "second": "array", "where": "mask"},
+      lambda: _paired_estimates()),
+    S("check_variance_lower_beyond_noise", lecture_claims.check_variance_lower_beyond_noise,
+      {"mc": "array", "td": "array", "where": "mask", "z": "pos"},
+      lambda: (lambda e: dict(mc=e["first"], td=e["second"], where=e["where"]))(_paired_estimates()), claim=True),
     S("check_bootstrapping_lowers_variance", lecture_claims.check_bootstrapping_lowers_variance,
       {"mc_error": "errors", "td_error": "errors", "n_datasets": "count"},
       lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]), td_error=_errors([0.0, 0.001], [1.0, 0.5]),

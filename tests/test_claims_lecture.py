@@ -61,6 +61,19 @@ def test_pink_is_minus_one_by_monte_carlo_and_zero_by_bootstrapping():
     claims.check_two_trajectory_estimates(mc, td, pink=pink, blue=blue)
     with pytest.raises(AssertionError, match="Monte Carlo should give pink -1"):   # a TD estimate where MC is claimed
         claims.check_two_trajectory_estimates(td, td, pink=pink, blue=blue)
+    # From V-hat = 1 (as in the lesson), a TD that never refits, or stops after one refit before pink has
+    # taken blue's value, fails both TD checks; the converged refit passes.
+    ce = rlviz.certainty_equivalence_values(episodes, 3, gamma=1.0)
+    start = np.ones(3)
+    converged = rlviz.batch_td_values(episodes, 3, gamma=1.0, method="refit", initial_values=start)
+    claims.check_two_trajectory_estimates(mc, converged, pink=pink, blue=blue)
+    claims.check_td_is_certainty_equivalence(converged, ce)
+    one_refit = rlviz.batch_td_values(episodes, 3, gamma=1.0, method="refit", initial_values=start, n_refits=1)
+    for stuck in (start, one_refit):
+        with pytest.raises(AssertionError, match="bootstrapping should give pink 0"):
+            claims.check_two_trajectory_estimates(mc, stuck, pink=pink, blue=blue)
+        with pytest.raises(AssertionError, match="certainty-equivalence"):
+            claims.check_td_is_certainty_equivalence(stuck, ce)
 
 
 @pytest.fixture(scope="module")
@@ -80,6 +93,26 @@ def test_bootstrapping_has_lower_variance_and_monte_carlo_none_of_its_bias(batch
         claims.check_bootstrapping_lowers_variance(e["td"], e["mc"], n_datasets=200)
     with pytest.raises(AssertionError, match="bias"):         # a biased estimate in the Monte Carlo role
         claims.check_bootstrapping_lowers_variance(e["early"], e["td"], n_datasets=200)
+
+
+def test_bootstrapping_variance_is_lower_beyond_noise_and_not_for_an_independent_monte_carlo(batch_study):
+    study, _ = batch_study
+    claims.check_variance_lower_beyond_noise(study.monte_carlo, study.td, where=study.visited)
+    gap, se = claims.variance_gap(study.monte_carlo, study.td, where=study.visited)
+    exact = (rlviz.bias_variance(study.td, study.true_values, where=study.visited).variance
+             - rlviz.bias_variance(study.monte_carlo, study.true_values, where=study.visited).variance)
+    assert np.allclose(gap, exact)                             # the gap is the difference the table prints
+    with pytest.raises(AssertionError, match="not below"):     # TD and MC swapped
+        claims.check_variance_lower_beyond_noise(study.td, study.monte_carlo, where=study.visited)
+    # Monte Carlo on other, independent datasets in TD's role: the same variance up to noise, so the
+    # point estimate may be lower at some sizes, but not by 3 standard errors at all of them.
+    other = rlviz.random_walk_batch_study(n_episodes=[1, 2, 3, 5, 10, 20, 50], n_seeds=200,
+                                          rng=np.random.default_rng(11))
+    both = study.visited & other.visited
+    with pytest.raises(AssertionError, match="not below"):
+        claims.check_variance_lower_beyond_noise(study.monte_carlo, other.monte_carlo, where=both)
+    with pytest.raises(AssertionError, match="not below"):     # a "TD" that is Monte Carlo itself
+        claims.check_variance_lower_beyond_noise(study.monte_carlo, study.monte_carlo, where=study.visited)
 
 
 def test_bootstrapping_on_an_untrained_critic_is_biased_and_a_converged_one_is_not(batch_study):

@@ -37,6 +37,8 @@ __all__ = [
     "check_two_trajectory_estimates",
     "check_td_is_certainty_equivalence",
     "check_bootstrapping_lowers_variance",
+    "variance_gap",
+    "check_variance_lower_beyond_noise",
     "check_bad_critic_biases_bootstrapping",
     "check_aggregation_trades_bias_for_variance",
     # lesson 03
@@ -210,6 +212,57 @@ def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) 
         _fail("bootstrapping does not have the lower variance from two episodes on")
     if not (np.asarray(td_error.mse)[1:] < np.asarray(mc_error.mse)[1:]).all():
         _fail("bootstrapping does not have the lower mean squared error from two episodes on")
+
+
+def variance_gap(first, second, *, where):
+    r"""The variance of ``second`` minus that of ``first`` over datasets, averaged over states, and its
+    standard error, with datasets as the independent draws (both estimators see the same datasets).
+
+    ``first`` and ``second`` are (n_sizes, n_datasets, n_states) estimates, ``where`` the bool mask of the
+    estimates to use (the datasets that visited the state), as in :func:`rlviz.bias_variance`.  Per
+    dataset :math:`k` the gap's share is
+    :math:`e_k = \frac{1}{S} \sum_s w_{ks} [(y_{ks} - \bar y_s)^2 - (x_{ks} - \bar x_s)^2] / n_s`, so the
+    gap is :math:`\sum_k e_k` and its standard error :math:`\sqrt{K}\,\mathrm{sd}(e_k)`.  Returns two
+    (n_sizes,) arrays.
+    """
+    return _variance_gap(first, second, where, ("first", "second"))
+
+
+def _variance_gap(first, second, where, names):
+    first = as_evidence(first, names[0], ndim_min=3, ndim_max=3)
+    second = as_evidence(second, names[1], ndim_min=3, ndim_max=3)
+    check_same_shape(first, names[0], second, names[1])
+    mask = np.asarray(where) if not isinstance(where, (str, bytes)) and where is not None else None
+    if mask is None or mask.dtype != bool:
+        raise TypeError(f"where must be an array of bool; got {type(where).__name__}"
+                        + (f" of dtype {mask.dtype}" if mask is not None else ""))
+    check_same_shape(first, names[0], mask, "where")
+    where = mask
+    x, y, w = np.asarray(first, float), np.asarray(second, float), np.asarray(where, float)
+    count = w.sum(axis=1, keepdims=True)                                   # (sizes, 1, states)
+    usable = count >= 2
+    if not usable.any(axis=-1).all():
+        raise ValueError("where must leave at least 2 datasets of some state at every size")
+    safe = np.maximum(count, 1)
+    dx = x - (w * x).sum(axis=1, keepdims=True) / safe
+    dy = y - (w * y).sum(axis=1, keepdims=True) / safe
+    share = np.where(usable, w * (dy ** 2 - dx ** 2) / safe, 0.0).sum(axis=-1) / usable.sum(axis=-1)
+    n = x.shape[1]
+    return share.sum(axis=1), np.sqrt(n) * share.std(axis=1, ddof=1)
+
+
+def check_variance_lower_beyond_noise(mc, td, *, where, z: float = 3.0) -> None:
+    """Lesson 02: from the second dataset size on, batch TD's variance is below batch MC's by more than
+    ``z`` standard errors of the paired difference (:func:`variance_gap`), not only in the point estimate."""
+    z = check_positive(z, "z")
+    gap, se = _variance_gap(mc, td, where, ("mc", "td"))
+    if gap.size < 2:
+        raise ValueError("mc and td must cover at least two dataset sizes (the first is one episode)")
+    clear = gap[1:] < -z * se[1:]
+    if not clear.all():
+        k = 1 + int(np.argmin(clear))
+        _fail(f"at the {k + 1}th dataset size bootstrapping's variance is not below Monte Carlo's by {z:g} "
+              f"standard errors: the gap is {gap[k]:+.4f} ± {se[k]:.4f}")
 
 
 def check_bad_critic_biases_bootstrapping(early_error, td_error, *, n_datasets: int) -> None:

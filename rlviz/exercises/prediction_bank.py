@@ -62,30 +62,30 @@ register_prediction(Prediction(
 
 def _verify_02():
     episodes, names = two_trajectory_episodes()
-    pink = names.index("pink")
-    mc = batch_monte_carlo_values(episodes, len(names), gamma=1.0)[pink]
-    td = batch_td_values(episodes, len(names), gamma=1.0)[pink]
-    if np.isclose(mc, -1) and np.isclose(td, -1):
+    green = names.index("green")
+    mc = batch_monte_carlo_values(episodes, len(names), gamma=1.0)[green]
+    td = batch_td_values(episodes, len(names), gamma=1.0)[green]
+    if np.isclose(mc, 1) and np.isclose(td, 1):
         return 0
-    if np.isclose(mc, -1) and np.isclose(td, 0):
+    if np.isclose(mc, 1) and np.isclose(td, 0):
         return 1
-    return 2
+    return 2 if np.isclose(mc, 0) and np.isclose(td, 0) else -1
 
 
 register_prediction(Prediction(
     lesson="02",
     question="tau_1 goes pink -> blue and ends with -1; tau_2 goes green -> blue and ends with +1. "
-             "What do batch Monte Carlo and batch bootstrapping estimate for pink?",
-    choices=("Both -1", "Monte Carlo -1, bootstrapping 0", "Both 0"),
+             "What do batch Monte Carlo and batch bootstrapping estimate for green, tau_2's start?",
+    choices=("Both +1", "Monte Carlo +1, bootstrapping 0", "Both 0"),
     correct=1,
     explanations=(
-        "Monte Carlo gives -1 (the only return seen from pink), but bootstrapping uses V-hat(blue), "
+        "Monte Carlo gives +1 (the only return seen from green), but bootstrapping uses V-hat(blue), "
         "which pools both trajectories.",
-        "Right: Monte Carlo only sees what followed pink (-1); bootstrapping gives 0 + V-hat(blue), and blue "
-        "averages -1 and +1.",
-        "Bootstrapping gives 0, but Monte Carlo judges pink by its own trajectory only: -1.",
+        "Right: Monte Carlo only sees what followed green (+1); bootstrapping gives 0 + V-hat(blue), and blue "
+        "averages -1 and +1. Pink is the mirror image: -1 and 0.",
+        "Bootstrapping gives 0, but Monte Carlo judges green by its own trajectory only: +1.",
     ),
-    figure="the two datasets printed in Experiment 1 and the estimates below them",
+    figure="the estimates printed in Experiment 1",
     verify=_verify_02,
 ))
 
