@@ -543,13 +543,24 @@ def test_converged_batch_td_is_certainty_equivalence_and_monte_carlo_is_not():
 
 
 def test_the_n_step_target_ends_in_td_and_monte_carlo_and_n_2_is_neither():
-    rewards = np.array([0.0, 0.0, 0.0, 1.0])
+    rewards = np.array([0.5, 0.0, -0.5, 1.0])
     values = np.array([0.1, 0.2, 0.4, 0.6])
-    mc = rlviz.discounted_returns(rewards, gamma=1.0)
-    longest = rlviz.n_step_returns(rewards, values, gamma=1.0, n=4)
-    claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=1), longest, mc)
-    with pytest.raises(AssertionError, match="1-step target"):
-        claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=2), longest, mc)
+    for gamma in (1.0, 0.9):
+        one = rlviz.n_step_returns(rewards, values, gamma=gamma, n=1)
+        longest = rlviz.n_step_returns(rewards, values, gamma=gamma, n=4)
+        claims.check_n_step_ends(rewards, values, one, longest, gamma=gamma)
+        two = rlviz.n_step_returns(rewards, values, gamma=gamma, n=2)
+        with pytest.raises(AssertionError, match="1-step target"):
+            claims.check_n_step_ends(rewards, values, two, longest, gamma=gamma)
+        with pytest.raises(AssertionError, match="Monte Carlo"):
+            claims.check_n_step_ends(rewards, values, one, two, gamma=gamma)
+    gamma = 0.9
+    one = rlviz.n_step_returns(rewards, values, gamma=gamma, n=1)
+    longest = rlviz.n_step_returns(rewards, values, gamma=gamma, n=4)
+    with pytest.raises(AssertionError, match="1-step target"):           # the bootstrap not discounted
+        claims.check_n_step_ends(rewards, values, rewards + np.append(values[1:], 0.0), longest, gamma=gamma)
+    shifted = np.append(longest[1:], 0.0)                                # the reward window one step late
     with pytest.raises(AssertionError, match="Monte Carlo"):
-        claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=1),
-                                 rlviz.n_step_returns(rewards, values, gamma=1.0, n=2), mc)
+        claims.check_n_step_ends(rewards, values, one, shifted, gamma=gamma)
+    with pytest.raises(AssertionError, match="Monte Carlo"):            # every reward weighted gamma^(k+1)
+        claims.check_n_step_ends(rewards, values, one, gamma * longest, gamma=gamma)

@@ -301,20 +301,30 @@ def check_aggregation_trades_bias_for_variance(tabular_error, aggregated_error) 
 # --------------------------------------------------------------------------- lesson 03
 
 
-def check_n_step_ends(rewards, values, one_step, longest, monte_carlo) -> None:
-    r"""Lesson 03: the 1-step target is :math:`r_t + \hat V(s_{t+1})` (with :math:`\hat V(s_T) = 0`) and the
-    target with n = T is the Monte Carlo return."""
+def check_n_step_ends(rewards, values, one_step, longest, *, gamma: float) -> None:
+    r"""Lesson 03: the 1-step target is :math:`r_t + \gamma \hat V(s_{t+1})` (with :math:`\hat V(s_T) = 0`) and
+    the target with n = T is the Monte Carlo return :math:`\sum_{k \ge 0} \gamma^k r_{t+k}`.
+
+    Both references are computed here, by a plain loop, not by the library's return functions, so a bug
+    they share is caught; use it on an episode with rewards before the last and with :math:`\gamma < 1`,
+    where a shifted window or a wrong power of :math:`\gamma` shows.
+    """
     rewards = as_evidence(rewards, "rewards", ndim_max=1)
     values = as_evidence(values, "values", ndim_max=1)
     one_step = as_evidence(one_step, "one_step", ndim_max=1)
     longest = as_evidence(longest, "longest", ndim_max=1)
-    monte_carlo = as_evidence(monte_carlo, "monte_carlo", ndim_max=1)
-    for other, other_name in ((values, "values"), (one_step, "one_step"), (longest, "longest"),
-                              (monte_carlo, "monte_carlo")):
+    for other, other_name in ((values, "values"), (one_step, "one_step"), (longest, "longest")):
         check_same_shape(rewards, "rewards", other, other_name)
+    gamma = check_probability(gamma, "gamma")
+    r = np.asarray(rewards, float)
     next_values = np.append(np.asarray(values, float)[1:], 0.0)
-    if not np.allclose(one_step, np.asarray(rewards, float) + next_values):
-        _fail("the 1-step target is not one reward plus the critic's value of the next state")
+    if not np.allclose(one_step, r + gamma * next_values):
+        _fail("the 1-step target is not one reward plus the discounted critic's value of the next state")
+    monte_carlo = np.empty_like(r)
+    total = 0.0
+    for t in range(r.size - 1, -1, -1):
+        total = r[t] + gamma * total
+        monte_carlo[t] = total
     if not np.allclose(longest, monte_carlo):
         _fail("the target with n = T is not the Monte Carlo return")
 

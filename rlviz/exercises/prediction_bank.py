@@ -98,22 +98,27 @@ def _verify_03():
     alphas = np.linspace(0.0, 1.0, 21)
     errors = random_walk_rms_errors(alpha=alphas, n=_NS, rng=np.random.default_rng(1), n_runs=30)
     best = _NS[np.argmin(errors.min(axis=1))]
-    return 0 if best == 1 else 2 if best == _NS[-1] else 1
+    return 0 if best == 1 else 1 if best <= 8 else 2 if best <= 64 else 3
 
 
 register_prediction(Prediction(
     lesson="03",
-    question="n-step TD on the 19-state random walk, n from 1 to 512, each at its best step size: "
-             "for which n will the error after 10 episodes be smallest?",
-    choices=("n = 1 (one-step bootstrapping)", "an n in between", "n = 512 (in effect Monte Carlo)"),
+    question="n-step TD on the 19-state random walk moves V-hat(s_t) towards G_{t:t+n} after each step. "
+             "Each n from 1 to 512 at its best step size, judged by the RMS error over the 19 states "
+             "averaged over the first 10 episodes: which n does best?",
+    choices=("n = 1 (one-step bootstrapping)", "n = 2, 4 or 8", "n = 16, 32 or 64",
+             "n = 128 or more (episodes last about 100 steps: in effect Monte Carlo)"),
     correct=1,
     explanations=(
-        "One step propagates the rewards at the ends one state per episode: slow, and biased by the wrong initial critic.",
-        "Right: an intermediate n gets real rewards from further away without all of Monte Carlo's variance; "
-        "the curves are U-shaped in n.",
-        "Monte Carlo's targets are unbiased but noisy, so it needs a small step size and learns slowly too.",
+        "One-step targets pass an end's reward back one state per update and lean on the critic's wrong early "
+        "values: n = 1 is worse than every n from 2 to 16.",
+        "Right: n = 4 is best; a few real rewards carry the ends' information further than one step without "
+        "most of Monte Carlo's variance.",
+        "Past n = 4 the error rises again: longer targets vary more (Experiment 2), and the best step size "
+        "shrinks with them.",
+        "Monte Carlo's targets are unbiased but noisy, so it needs a small step size and learns slowly.",
     ),
-    figure="the RMS error against alpha, one curve per n (the S&B Figure 7.2 replica)",
+    figure="the lowest RMS error of each n printed in Experiment 3, and the RMS error against alpha",
     verify=_verify_03,
 ))
 
