@@ -233,6 +233,18 @@ def test_lifetimes_are_geometric_with_the_survival_probability_gamma():
     claims.check_sample_mean_matches_value(s.returns, s.discounted_value)   # E[undiscounted] = V_gamma
     with pytest.raises(AssertionError, match="effective horizon"):
         claims.check_lifetime_is_geometric(s.lifetimes, gamma=0.8)
+    # Not geometric, with the same mean (10) and the same P(T > 3) = 0.729: T is 1, 4 or 20.
+    rng = np.random.default_rng(5)
+    p1 = 1 - 0.9 ** 3
+    p20 = (10 - p1 - 4 * 0.9 ** 3) / 16
+    other = rng.choice([1.0, 4.0, 20.0], size=4000, p=[p1, 0.9 ** 3 - p20, p20])
+    se = other.std(ddof=1) / np.sqrt(other.size)
+    assert abs(other.mean() - 10) < 4 * se and abs(np.mean(other > 3) - 0.729) < 0.03   # the mean and one tail point pass
+    with pytest.raises(AssertionError, match="not geometric"):
+        claims.check_lifetime_is_geometric(other, gamma=0.9)
+    # True geometric lifetimes pass for almost every sample (20 of 20 here).
+    for seed in range(20):
+        claims.check_lifetime_is_geometric(np.random.default_rng(seed).geometric(0.1, 4000).astype(float), gamma=0.9)
 
 
 def test_the_sampled_check_detects_an_error_of_the_size_it_states():

@@ -389,17 +389,29 @@ def check_discount_is_death(discounted, undiscounted_with_death, *, atol: float 
 
 
 def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> None:
-    """Lesson 04: the steps lived have mean :math:`1/(1-\\gamma)` and :math:`P(T > 3) = \\gamma^3`."""
+    r"""Lesson 04: the steps lived have mean :math:`1/(1-\gamma)` and the geometric survival curve
+    :math:`P(T > k) = \gamma^k` at every :math:`k \ge 1` whose expected count of survivors is at least 10.
+
+    Each point of the curve is judged within ``z`` binomial standard errors
+    :math:`\sqrt{\gamma^k (1 - \gamma^k) / n}`; the mean within ``z`` standard errors of the sample.
+    """
     lifetimes = as_evidence(lifetimes, "lifetimes", ndim_max=1, min_size=2)
     gamma = check_probability(gamma, "gamma", open_high=True)
     z = check_positive(z, "z")
     lifetimes = np.asarray(lifetimes, float)
-    se = lifetimes.std(ddof=1) / np.sqrt(lifetimes.size)
+    n = lifetimes.size
+    se = lifetimes.std(ddof=1) / np.sqrt(n)
     horizon = 1.0 / (1.0 - gamma)
     if abs(lifetimes.mean() - horizon) >= z * se:
         _fail(f"the mean lifetime {lifetimes.mean():.3f} is not the effective horizon 1/(1-gamma) = {horizon:.3f}")
-    if abs(np.mean(lifetimes > 3) - gamma**3) >= 0.03:
-        _fail(f"P(T > 3) = {np.mean(lifetimes > 3):.3f} is not gamma^3 = {gamma ** 3:.3f}")
+    k = 1
+    while gamma ** k * n >= 10 and (1 - gamma ** k) * n >= 10 and k <= 10_000:
+        survive = gamma ** k
+        observed = np.mean(lifetimes > k)
+        if abs(observed - survive) >= z * np.sqrt(survive * (1 - survive) / n) + 0.5 / n:
+            _fail(f"P(T > {k}) = {observed:.3f} is not gamma^{k} = {survive:.3f}: the lifetimes are not "
+                  "geometric with this gamma")
+        k += 1
 
 
 def check_one_switch_from_take_to_walk(walk_better) -> None:

@@ -128,25 +128,32 @@ def _verify_04():
     mdp = near_far_mdp(distance=4, near_reward=1.0, far_reward=10.0)
     take, walk = np.zeros((mdp.n_states, 2)), np.zeros((mdp.n_states, 2))
     take[:, 0] = walk[:, 1] = 1.0
-    better = [state_values(mdp, walk, gamma=g)[0] > state_values(mdp, take, gamma=g)[0]
-              for g in (0.3, 0.99)]
-    return {(False, False): 0, (True, True): 1, (False, True): 2, (True, False): 3}[tuple(better)]
+    grid = np.round(np.arange(0.30, 0.995, 0.01), 2)
+    better = np.array([state_values(mdp, walk, gamma=g)[0] > state_values(mdp, take, gamma=g)[0] for g in grid])
+    if not better.any():
+        return 0
+    switch = grid[np.argmax(better)]
+    return 1 if switch < 0.8 else 2 if switch == 0.8 else 3
 
 
 register_prediction(Prediction(
     lesson="04",
-    question="As gamma grows from 0.3 to 0.99, which behaviour is best from home: take the small reward, "
-             "or walk to the large one?",
-    choices=("Always take", "Always walk", "Take at small gamma, walk at large gamma",
-             "Walk at small gamma, take at large gamma"),
-    correct=2,
+    question="Always-take earns 1 per step; always-walk earns 10 on its 5th move, then starts again. "
+             "As gamma grows from 0.3 to 0.99, from which gamma on is always-walk worth more from home?",
+    choices=("Never: taking is always worth more",
+             "Below gamma = 0.8, where the mean lifetime 1/(1-gamma) is still under the 5 moves the far reward needs",
+             "At gamma = 0.8, where the mean lifetime reaches 5 moves",
+             "Above gamma = 0.8: the mean lifetime must exceed the 5 moves"),
+    correct=1,
     explanations=(
         "At large gamma the agent lives long enough for the far reward to be worth the walk.",
-        "At small gamma the agent will likely die before it reaches the far reward.",
-        "Right: gamma is a survival probability; a short life favours the reward in front of you, a long one the walk.",
-        "The other way round: a longer expected life makes the far reward reachable.",
+        "Right: walking wins from gamma = 0.74, a mean lifetime of 3.8 steps. The lifetime is spread out, and "
+        "the lives that last 5 moves or more collect 10 each time.",
+        "The mean lifetime is not a horizon: lives longer than the mean still count, and at 0.8 walking "
+        "already wins.",
+        "Lives longer than the mean still collect the far reward; walking wins before the mean reaches 5.",
     ),
-    figure="the two value curves against gamma and the printed switch point",
+    figure="the printed switch point of Experiment 3 and the two value curves against gamma",
     verify=_verify_04,
 ))
 
