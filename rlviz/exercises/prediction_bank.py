@@ -40,7 +40,7 @@ def _verify_01():
 
 register_prediction(Prediction(
     lesson="01",
-    question="The policy practises each day with probability 0 (always beach), 0.25, ..., 1 (always practise). "
+    question="The policy practises each day with a probability from 0 (always beach) to 1 (always practise). "
              "How does the advantage of practising on day 0, A(s_0, practise), change as that probability grows?",
     choices=("It grows: the more you practise, the more practice is worth",
              "It shrinks, to 0 under always-practise",
@@ -54,7 +54,7 @@ register_prediction(Prediction(
         "0.1 is its value under always-beach only; as the policy practises more, V(s_0) rises towards "
         "Q(s_0, practise).",
     ),
-    figure="the advantages printed for five practice probabilities after the Explore section",
+    figure="the advantages printed for four practice probabilities after the Explore section",
     verify=_verify_01,
 ))
 
