@@ -367,6 +367,12 @@ def _beach_mdp():
                 transitions=transitions, live=np.array([True, False]))
 
 
+def _paired_estimates():
+    # two dataset sizes, eight datasets, two states: the second estimator varies a quarter as much
+    first = np.tile(np.array([[1.0, -1.0], [-1.0, 1.0]] * 4), (2, 1, 1))
+    return dict(first=first, second=0.5 * first, where=np.ones(first.shape, bool))
+
+
 def _history(n_epochs=6, n_runs=3):
     return dict(engagement_time=np.ones((n_epochs, n_runs)), velocity=np.full((n_epochs, n_runs), 1e-3),
                 returns=np.linspace(0.1, 0.6, n_epochs * n_runs).reshape(n_epochs, n_runs))
@@ -698,10 +704,10 @@ SPECS = [
       {"td": "array", "certainty_equivalence": "array"},
       lambda: dict(td=np.array([1.0, 2.0]), certainty_equivalence=np.array([1.0, 2.0])), claim=True),
     S("check_n_step_ends", lecture_claims.check_n_step_ends,
-      {"rewards": "array", "values": "array", "one_step": "array", "longest": "array", "monte_carlo": "array"},
+      {"rewards": "array", "values": "array", "one_step": "array", "longest": "array", "gamma": "prob"},
       lambda: dict(rewards=np.array([1.0, 0.0, 2.0]), values=np.array([0.5, 0.1, 0.3]),
-                   one_step=np.array([1.1, 0.3, 2.0]), longest=np.array([3.0, 2.0, 2.0]),
-                   monte_carlo=np.array([3.0, 2.0, 2.0])), claim=True),
+                   one_step=np.array([1.1, 0.3, 2.0]), longest=np.array([3.0, 2.0, 2.0]), gamma=1.0),
+      claim=True),
     S("check_n_step_bias_variance", lecture_claims.check_n_step_bias_variance,
       {"bias": "array", "bias_se": "array", "spread": "array", "z": "pos"},
       lambda: dict(bias=np.array([1.0, 0.5, 0.01]), bias_se=np.full(3, 0.01), spread=np.array([0.1, 0.2, 0.3])),
@@ -733,6 +739,11 @@ SPECS = [
     S("check_q_consistent_with_v", lecture_claims.check_q_consistent_with_v,
       {"policy": "prob_array", "q": "array", "values": "array", "rewards": "array", "transitions": "prob_array",
        "live": "mask"}, _beach_mdp, claim=True),
+    S("variance_gap", lecture_claims.variance_gap, {"first": "array", "second": "array", "where": "mask"},
+      lambda: _paired_estimates()),
+    S("check_variance_lower_beyond_noise", lecture_claims.check_variance_lower_beyond_noise,
+      {"mc": "array", "td": "array", "where": "mask", "z": "pos"},
+      lambda: (lambda e: dict(mc=e["first"], td=e["second"], where=e["where"]))(_paired_estimates()), claim=True),
     S("check_bootstrapping_lowers_variance", lecture_claims.check_bootstrapping_lowers_variance,
       {"mc_error": "errors", "td_error": "errors", "n_datasets": "count"},
       lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]), td_error=_errors([0.0, 0.001], [1.0, 0.5]),

@@ -61,6 +61,19 @@ def test_pink_is_minus_one_by_monte_carlo_and_zero_by_bootstrapping():
     claims.check_two_trajectory_estimates(mc, td, pink=pink, blue=blue)
     with pytest.raises(AssertionError, match="Monte Carlo should give pink -1"):   # a TD estimate where MC is claimed
         claims.check_two_trajectory_estimates(td, td, pink=pink, blue=blue)
+    # From V-hat = 1 (as in the lesson), a TD that never refits, or stops after one refit before pink has
+    # taken blue's value, fails both TD checks; the converged refit passes.
+    ce = rlviz.certainty_equivalence_values(episodes, 3, gamma=1.0)
+    start = np.ones(3)
+    converged = rlviz.batch_td_values(episodes, 3, gamma=1.0, method="refit", initial_values=start)
+    claims.check_two_trajectory_estimates(mc, converged, pink=pink, blue=blue)
+    claims.check_td_is_certainty_equivalence(converged, ce)
+    one_refit = rlviz.batch_td_values(episodes, 3, gamma=1.0, method="refit", initial_values=start, n_refits=1)
+    for stuck in (start, one_refit):
+        with pytest.raises(AssertionError, match="bootstrapping should give pink 0"):
+            claims.check_two_trajectory_estimates(mc, stuck, pink=pink, blue=blue)
+        with pytest.raises(AssertionError, match="certainty-equivalence"):
+            claims.check_td_is_certainty_equivalence(stuck, ce)
 
 
 @pytest.fixture(scope="module")
@@ -80,6 +93,26 @@ def test_bootstrapping_has_lower_variance_and_monte_carlo_none_of_its_bias(batch
         claims.check_bootstrapping_lowers_variance(e["td"], e["mc"], n_datasets=200)
     with pytest.raises(AssertionError, match="bias"):         # a biased estimate in the Monte Carlo role
         claims.check_bootstrapping_lowers_variance(e["early"], e["td"], n_datasets=200)
+
+
+def test_bootstrapping_variance_is_lower_beyond_noise_and_not_for_an_independent_monte_carlo(batch_study):
+    study, _ = batch_study
+    claims.check_variance_lower_beyond_noise(study.monte_carlo, study.td, where=study.visited)
+    gap, se = claims.variance_gap(study.monte_carlo, study.td, where=study.visited)
+    exact = (rlviz.bias_variance(study.td, study.true_values, where=study.visited).variance
+             - rlviz.bias_variance(study.monte_carlo, study.true_values, where=study.visited).variance)
+    assert np.allclose(gap, exact)                             # the gap is the difference the table prints
+    with pytest.raises(AssertionError, match="not below"):     # TD and MC swapped
+        claims.check_variance_lower_beyond_noise(study.td, study.monte_carlo, where=study.visited)
+    # Monte Carlo on other, independent datasets in TD's role: the same variance up to noise, so the
+    # point estimate may be lower at some sizes, but not by 3 standard errors at all of them.
+    other = rlviz.random_walk_batch_study(n_episodes=[1, 2, 3, 5, 10, 20, 50], n_seeds=200,
+                                          rng=np.random.default_rng(11))
+    both = study.visited & other.visited
+    with pytest.raises(AssertionError, match="not below"):
+        claims.check_variance_lower_beyond_noise(study.monte_carlo, other.monte_carlo, where=both)
+    with pytest.raises(AssertionError, match="not below"):     # a "TD" that is Monte Carlo itself
+        claims.check_variance_lower_beyond_noise(study.monte_carlo, study.monte_carlo, where=study.visited)
 
 
 def test_bootstrapping_on_an_untrained_critic_is_biased_and_a_converged_one_is_not(batch_study):
@@ -200,6 +233,18 @@ def test_lifetimes_are_geometric_with_the_survival_probability_gamma():
     claims.check_sample_mean_matches_value(s.returns, s.discounted_value)   # E[undiscounted] = V_gamma
     with pytest.raises(AssertionError, match="effective horizon"):
         claims.check_lifetime_is_geometric(s.lifetimes, gamma=0.8)
+    # Not geometric, with the same mean (10) and the same P(T > 3) = 0.729: T is 1, 4 or 20.
+    rng = np.random.default_rng(5)
+    p1 = 1 - 0.9 ** 3
+    p20 = (10 - p1 - 4 * 0.9 ** 3) / 16
+    other = rng.choice([1.0, 4.0, 20.0], size=4000, p=[p1, 0.9 ** 3 - p20, p20])
+    se = other.std(ddof=1) / np.sqrt(other.size)
+    assert abs(other.mean() - 10) < 4 * se and abs(np.mean(other > 3) - 0.729) < 0.03   # the mean and one tail point pass
+    with pytest.raises(AssertionError, match="not geometric"):
+        claims.check_lifetime_is_geometric(other, gamma=0.9)
+    # True geometric lifetimes pass for almost every sample (20 of 20 here).
+    for seed in range(20):
+        claims.check_lifetime_is_geometric(np.random.default_rng(seed).geometric(0.1, 4000).astype(float), gamma=0.9)
 
 
 def test_the_sampled_check_detects_an_error_of_the_size_it_states():
@@ -473,12 +518,31 @@ def test_practice_pays_under_the_beach_policy_and_not_once_always_practising():
 def test_q_and_v_of_one_policy_agree_and_of_two_policies_do_not():
     mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
     beach, half = rlviz.instrument_policy(practise=0.0), rlviz.instrument_policy(practise=0.5)
-    v = rlviz.state_values(mdp, beach, gamma=1.0)
+    v = rlviz.state_values(mdp, half, gamma=1.0)
     live = ~mdp.terminal
-    claims.check_q_consistent_with_v(beach, rlviz.action_values(mdp, beach, gamma=1.0), v, mdp.rewards,
+    claims.check_q_consistent_with_v(half, rlviz.action_values(mdp, half, gamma=1.0), v, mdp.rewards,
                                      mdp.transitions, live=live)
     with pytest.raises(AssertionError, match="different policies"):
-        claims.check_q_consistent_with_v(beach, rlviz.action_values(mdp, half, gamma=1.0), v, mdp.rewards,
+        claims.check_q_consistent_with_v(half, rlviz.action_values(mdp, beach, gamma=1.0), v, mdp.rewards,
+                                         mdp.transitions, live=live)
+    # A Q that ignores the next state's value (Q = r), with the right V: caught.
+    with pytest.raises(AssertionError):
+        claims.check_q_consistent_with_v(half, mdp.rewards, v, mdp.rewards, mdp.transitions, live=live)
+    # A solver that returns V = 0 for every policy, with Q = r + P V from it: refused, not passed.
+    zeros = np.zeros_like(v)
+    with pytest.raises(ValueError, match="0 in every live state"):
+        claims.check_q_consistent_with_v(half, mdp.rewards + mdp.transitions @ zeros, zeros, mdp.rewards,
+                                         mdp.transitions, live=live)
+    # A V that is wrong by a little in one state breaks Q = r + P V for the Q of the right V.
+    off = v.copy()
+    off[5] += 0.01
+    with pytest.raises(AssertionError):
+        claims.check_q_consistent_with_v(half, rlviz.action_values(mdp, half, gamma=1.0), off, mdp.rewards,
+                                         mdp.transitions, live=live)
+    # Under always-beach V is 0 everywhere and the identities cannot fail: refused.
+    with pytest.raises(ValueError, match="0 in every live state"):
+        claims.check_q_consistent_with_v(beach, rlviz.action_values(mdp, beach, gamma=1.0),
+                                         rlviz.state_values(mdp, beach, gamma=1.0), mdp.rewards,
                                          mdp.transitions, live=live)
 
 
@@ -491,13 +555,24 @@ def test_converged_batch_td_is_certainty_equivalence_and_monte_carlo_is_not():
 
 
 def test_the_n_step_target_ends_in_td_and_monte_carlo_and_n_2_is_neither():
-    rewards = np.array([0.0, 0.0, 0.0, 1.0])
+    rewards = np.array([0.5, 0.0, -0.5, 1.0])
     values = np.array([0.1, 0.2, 0.4, 0.6])
-    mc = rlviz.discounted_returns(rewards, gamma=1.0)
-    longest = rlviz.n_step_returns(rewards, values, gamma=1.0, n=4)
-    claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=1), longest, mc)
-    with pytest.raises(AssertionError, match="1-step target"):
-        claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=2), longest, mc)
+    for gamma in (1.0, 0.9):
+        one = rlviz.n_step_returns(rewards, values, gamma=gamma, n=1)
+        longest = rlviz.n_step_returns(rewards, values, gamma=gamma, n=4)
+        claims.check_n_step_ends(rewards, values, one, longest, gamma=gamma)
+        two = rlviz.n_step_returns(rewards, values, gamma=gamma, n=2)
+        with pytest.raises(AssertionError, match="1-step target"):
+            claims.check_n_step_ends(rewards, values, two, longest, gamma=gamma)
+        with pytest.raises(AssertionError, match="Monte Carlo"):
+            claims.check_n_step_ends(rewards, values, one, two, gamma=gamma)
+    gamma = 0.9
+    one = rlviz.n_step_returns(rewards, values, gamma=gamma, n=1)
+    longest = rlviz.n_step_returns(rewards, values, gamma=gamma, n=4)
+    with pytest.raises(AssertionError, match="1-step target"):           # the bootstrap not discounted
+        claims.check_n_step_ends(rewards, values, rewards + np.append(values[1:], 0.0), longest, gamma=gamma)
+    shifted = np.append(longest[1:], 0.0)                                # the reward window one step late
     with pytest.raises(AssertionError, match="Monte Carlo"):
-        claims.check_n_step_ends(rewards, values, rlviz.n_step_returns(rewards, values, gamma=1.0, n=1),
-                                 rlviz.n_step_returns(rewards, values, gamma=1.0, n=2), mc)
+        claims.check_n_step_ends(rewards, values, one, shifted, gamma=gamma)
+    with pytest.raises(AssertionError, match="Monte Carlo"):            # every reward weighted gamma^(k+1)
+        claims.check_n_step_ends(rewards, values, one, gamma * longest, gamma=gamma)

@@ -37,6 +37,8 @@ __all__ = [
     "check_two_trajectory_estimates",
     "check_td_is_certainty_equivalence",
     "check_bootstrapping_lowers_variance",
+    "variance_gap",
+    "check_variance_lower_beyond_noise",
     "check_bad_critic_biases_bootstrapping",
     "check_aggregation_trades_bias_for_variance",
     # lesson 03
@@ -142,7 +144,12 @@ def check_practice_pays_under_the_beach_policy(values, advantages, *, tv: int, p
 
 
 def check_q_consistent_with_v(policy, q, values, rewards, transitions, *, live) -> None:
-    r"""Lesson 01: :math:`V(s) = \sum_a \pi(a|s) Q(s,a)` and :math:`Q(s,a) = r(s,a) + \sum_{s'} P(s'|s,a) V(s')`."""
+    r"""Lesson 01: :math:`V(s) = \sum_a \pi(a|s) Q(s,a)` and :math:`Q(s,a) = r(s,a) + \sum_{s'} P(s'|s,a) V(s')`.
+
+    Together the two say that V solves the Bellman equation :math:`V = \sum_a \pi (r + P V)`.  A V that is 0
+    in every live state is refused: with it, Q = r satisfies both identities, so a solver that returns 0
+    would pass.
+    """
     policy = as_evidence(policy, "policy", ndim_min=2, ndim_max=2)
     q = as_evidence(q, "q", ndim_min=2, ndim_max=2)
     values = as_evidence(values, "values", ndim_max=1)
@@ -156,6 +163,9 @@ def check_q_consistent_with_v(policy, q, values, rewards, transitions, *, live) 
     live = as_flags(live, "live")
     if live.shape != values.shape:
         raise ValueError(f"live must be a (n_states,) = ({values.size},) bool mask; got shape {live.shape}")
+    if not np.any(np.asarray(values, float)[live]):
+        raise ValueError("values are 0 in every live state: then Q = r passes both identities whatever the "
+                         "solver did; check a policy whose V is not 0")
     if not np.allclose((np.asarray(policy) * q).sum(axis=1), values):
         _fail("the policy's average of Q is not V: Q and V belong to different policies")
     if not np.allclose(np.asarray(q)[live], (rewards + transitions @ values)[live]):
@@ -204,6 +214,57 @@ def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) 
         _fail("bootstrapping does not have the lower mean squared error from two episodes on")
 
 
+def variance_gap(first, second, *, where):
+    r"""The variance of ``second`` minus that of ``first`` over datasets, averaged over states, and its
+    standard error, with datasets as the independent draws (both estimators see the same datasets).
+
+    ``first`` and ``second`` are (n_sizes, n_datasets, n_states) estimates, ``where`` the bool mask of the
+    estimates to use (the datasets that visited the state), as in :func:`rlviz.bias_variance`.  Per
+    dataset :math:`k` the gap's share is
+    :math:`e_k = \frac{1}{S} \sum_s w_{ks} [(y_{ks} - \bar y_s)^2 - (x_{ks} - \bar x_s)^2] / n_s`, so the
+    gap is :math:`\sum_k e_k` and its standard error :math:`\sqrt{K}\,\mathrm{sd}(e_k)`.  Returns two
+    (n_sizes,) arrays.
+    """
+    return _variance_gap(first, second, where, ("first", "second"))
+
+
+def _variance_gap(first, second, where, names):
+    first = as_evidence(first, names[0], ndim_min=3, ndim_max=3)
+    second = as_evidence(second, names[1], ndim_min=3, ndim_max=3)
+    check_same_shape(first, names[0], second, names[1])
+    mask = np.asarray(where) if not isinstance(where, (str, bytes)) and where is not None else None
+    if mask is None or mask.dtype != bool:
+        raise TypeError(f"where must be an array of bool; got {type(where).__name__}"
+                        + (f" of dtype {mask.dtype}" if mask is not None else ""))
+    check_same_shape(first, names[0], mask, "where")
+    where = mask
+    x, y, w = np.asarray(first, float), np.asarray(second, float), np.asarray(where, float)
+    count = w.sum(axis=1, keepdims=True)                                   # (sizes, 1, states)
+    usable = count >= 2
+    if not usable.any(axis=-1).all():
+        raise ValueError("where must leave at least 2 datasets of some state at every size")
+    safe = np.maximum(count, 1)
+    dx = x - (w * x).sum(axis=1, keepdims=True) / safe
+    dy = y - (w * y).sum(axis=1, keepdims=True) / safe
+    share = np.where(usable, w * (dy ** 2 - dx ** 2) / safe, 0.0).sum(axis=-1) / usable.sum(axis=-1)
+    n = x.shape[1]
+    return share.sum(axis=1), np.sqrt(n) * share.std(axis=1, ddof=1)
+
+
+def check_variance_lower_beyond_noise(mc, td, *, where, z: float = 3.0) -> None:
+    """Lesson 02: from the second dataset size on, batch TD's variance is below batch MC's by more than
+    ``z`` standard errors of the paired difference (:func:`variance_gap`), not only in the point estimate."""
+    z = check_positive(z, "z")
+    gap, se = _variance_gap(mc, td, where, ("mc", "td"))
+    if gap.size < 2:
+        raise ValueError("mc and td must cover at least two dataset sizes (the first is one episode)")
+    clear = gap[1:] < -z * se[1:]
+    if not clear.all():
+        k = 1 + int(np.argmin(clear))
+        _fail(f"at the {k + 1}th dataset size bootstrapping's variance is not below Monte Carlo's by {z:g} "
+              f"standard errors: the gap is {gap[k]:+.4f} ± {se[k]:.4f}")
+
+
 def check_bad_critic_biases_bootstrapping(early_error, td_error, *, n_datasets: int) -> None:
     """Lesson 02: bootstrapping from an untrained critic (one fit from V = 0) is biased, with less variance."""
     early_error, td_error = _check_errors(early_error, "early_error", td_error, "td_error")
@@ -240,20 +301,30 @@ def check_aggregation_trades_bias_for_variance(tabular_error, aggregated_error) 
 # --------------------------------------------------------------------------- lesson 03
 
 
-def check_n_step_ends(rewards, values, one_step, longest, monte_carlo) -> None:
-    r"""Lesson 03: the 1-step target is :math:`r_t + \hat V(s_{t+1})` (with :math:`\hat V(s_T) = 0`) and the
-    target with n = T is the Monte Carlo return."""
+def check_n_step_ends(rewards, values, one_step, longest, *, gamma: float) -> None:
+    r"""Lesson 03: the 1-step target is :math:`r_t + \gamma \hat V(s_{t+1})` (with :math:`\hat V(s_T) = 0`) and
+    the target with n = T is the Monte Carlo return :math:`\sum_{k \ge 0} \gamma^k r_{t+k}`.
+
+    Both references are computed here, by a plain loop, not by the library's return functions, so a bug
+    they share is caught; use it on an episode with rewards before the last and with :math:`\gamma < 1`,
+    where a shifted window or a wrong power of :math:`\gamma` shows.
+    """
     rewards = as_evidence(rewards, "rewards", ndim_max=1)
     values = as_evidence(values, "values", ndim_max=1)
     one_step = as_evidence(one_step, "one_step", ndim_max=1)
     longest = as_evidence(longest, "longest", ndim_max=1)
-    monte_carlo = as_evidence(monte_carlo, "monte_carlo", ndim_max=1)
-    for other, other_name in ((values, "values"), (one_step, "one_step"), (longest, "longest"),
-                              (monte_carlo, "monte_carlo")):
+    for other, other_name in ((values, "values"), (one_step, "one_step"), (longest, "longest")):
         check_same_shape(rewards, "rewards", other, other_name)
+    gamma = check_probability(gamma, "gamma")
+    r = np.asarray(rewards, float)
     next_values = np.append(np.asarray(values, float)[1:], 0.0)
-    if not np.allclose(one_step, np.asarray(rewards, float) + next_values):
-        _fail("the 1-step target is not one reward plus the critic's value of the next state")
+    if not np.allclose(one_step, r + gamma * next_values):
+        _fail("the 1-step target is not one reward plus the discounted critic's value of the next state")
+    monte_carlo = np.empty_like(r)
+    total = 0.0
+    for t in range(r.size - 1, -1, -1):
+        total = r[t] + gamma * total
+        monte_carlo[t] = total
     if not np.allclose(longest, monte_carlo):
         _fail("the target with n = T is not the Monte Carlo return")
 
@@ -318,17 +389,29 @@ def check_discount_is_death(discounted, undiscounted_with_death, *, atol: float 
 
 
 def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> None:
-    """Lesson 04: the steps lived have mean :math:`1/(1-\\gamma)` and :math:`P(T > 3) = \\gamma^3`."""
+    r"""Lesson 04: the steps lived have mean :math:`1/(1-\gamma)` and the geometric survival curve
+    :math:`P(T > k) = \gamma^k` at every :math:`k \ge 1` whose expected count of survivors is at least 10.
+
+    Each point of the curve is judged within ``z`` binomial standard errors
+    :math:`\sqrt{\gamma^k (1 - \gamma^k) / n}`; the mean within ``z`` standard errors of the sample.
+    """
     lifetimes = as_evidence(lifetimes, "lifetimes", ndim_max=1, min_size=2)
     gamma = check_probability(gamma, "gamma", open_high=True)
     z = check_positive(z, "z")
     lifetimes = np.asarray(lifetimes, float)
-    se = lifetimes.std(ddof=1) / np.sqrt(lifetimes.size)
+    n = lifetimes.size
+    se = lifetimes.std(ddof=1) / np.sqrt(n)
     horizon = 1.0 / (1.0 - gamma)
     if abs(lifetimes.mean() - horizon) >= z * se:
         _fail(f"the mean lifetime {lifetimes.mean():.3f} is not the effective horizon 1/(1-gamma) = {horizon:.3f}")
-    if abs(np.mean(lifetimes > 3) - gamma**3) >= 0.03:
-        _fail(f"P(T > 3) = {np.mean(lifetimes > 3):.3f} is not gamma^3 = {gamma ** 3:.3f}")
+    k = 1
+    while gamma ** k * n >= 10 and (1 - gamma ** k) * n >= 10 and k <= 10_000:
+        survive = gamma ** k
+        observed = np.mean(lifetimes > k)
+        if abs(observed - survive) >= z * np.sqrt(survive * (1 - survive) / n) + 0.5 / n:
+            _fail(f"P(T > {k}) = {observed:.3f} is not gamma^{k} = {survive:.3f}: the lifetimes are not "
+                  "geometric with this gamma")
+        k += 1
 
 
 def check_one_switch_from_take_to_walk(walk_better) -> None:

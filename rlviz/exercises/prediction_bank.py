@@ -29,28 +29,33 @@ from rlviz.walk_forward import walk_forward_mdp
 
 def _verify_01():
     mdp = instrument_mdp(days=30, learn_probability=0.1)
-    beach = instrument_policy(practise=0.0)
-    v0 = state_values(mdp, beach, gamma=1.0)[0]
-    a_practise = advantage_values(mdp, beach, gamma=1.0)[0, mdp.action_names.index("practise")]
-    if v0 > 0:
-        return 2
-    return 1 if a_practise > 0 else 0
+    practise = mdp.action_names.index("practise")
+    a = np.array([advantage_values(mdp, instrument_policy(practise=q), gamma=1.0)[0, practise]
+                  for q in np.linspace(0.0, 1.0, 21)])
+    if np.all(np.diff(a) < 0) and np.isclose(a[-1], 0.0):
+        return 1
+    if np.all(np.diff(a) > 0):
+        return 0
+    return 2 if np.allclose(a, a[0]) else -1
 
 
 register_prediction(Prediction(
     lesson="01",
-    question="Under the always-beach policy, what are V(s_0) and the advantage of practising on day 0?",
-    choices=("V(s_0) = 0 and A(s_0, practise) = 0",
-             "V(s_0) = 0 but A(s_0, practise) > 0",
-             "V(s_0) > 0: with a month, you might learn anyway"),
+    question="The policy practises each day with a probability from 0 (always beach) to 1 (always practise). "
+             "How does the advantage of practising on day 0, A(s_0, practise), change as that probability grows?",
+    choices=("It grows: the more you practise, the more practice is worth",
+             "It shrinks, to 0 under always-practise",
+             "It stays at p = 0.1, the chance that one practice teaches you"),
     correct=1,
     explanations=(
-        "V is 0, but Q(s_0, practise) is not: that one practice might be the one after which you can play.",
-        "Right: the beach never teaches you, so V = 0; one practice, then the beach, succeeds with probability p, "
-        "so Q(s_0, practise) = p > V(s_0) and the advantage is positive.",
-        "The policy never practises, and only practice teaches you to play: the value is exactly 0.",
+        "Q(s_0, practise) does grow, but V(s_0) grows faster: A measures practice against what the policy "
+        "already does.",
+        "Right: A = Q - V compares the action with the policy's own average; the more the policy practises, "
+        "the less one fixed practice adds, and under always-practise it adds nothing.",
+        "0.1 is its value under always-beach only; as the policy practises more, V(s_0) rises towards "
+        "Q(s_0, practise).",
     ),
-    figure="the table of V, Q and A printed by the experiment",
+    figure="the advantages printed for four practice probabilities after the Explore section",
     verify=_verify_01,
 ))
 
@@ -58,30 +63,30 @@ register_prediction(Prediction(
 
 def _verify_02():
     episodes, names = two_trajectory_episodes()
-    pink = names.index("pink")
-    mc = batch_monte_carlo_values(episodes, len(names), gamma=1.0)[pink]
-    td = batch_td_values(episodes, len(names), gamma=1.0)[pink]
-    if np.isclose(mc, -1) and np.isclose(td, -1):
+    green = names.index("green")
+    mc = batch_monte_carlo_values(episodes, len(names), gamma=1.0)[green]
+    td = batch_td_values(episodes, len(names), gamma=1.0)[green]
+    if np.isclose(mc, 1) and np.isclose(td, 1):
         return 0
-    if np.isclose(mc, -1) and np.isclose(td, 0):
+    if np.isclose(mc, 1) and np.isclose(td, 0):
         return 1
-    return 2
+    return 2 if np.isclose(mc, 0) and np.isclose(td, 0) else -1
 
 
 register_prediction(Prediction(
     lesson="02",
     question="tau_1 goes pink -> blue and ends with -1; tau_2 goes green -> blue and ends with +1. "
-             "What do batch Monte Carlo and batch bootstrapping estimate for pink?",
-    choices=("Both -1", "Monte Carlo -1, bootstrapping 0", "Both 0"),
+             "What do batch Monte Carlo and batch bootstrapping estimate for green, tau_2's start?",
+    choices=("Both +1", "Monte Carlo +1, bootstrapping 0", "Both 0"),
     correct=1,
     explanations=(
-        "Monte Carlo gives -1 (the only return seen from pink), but bootstrapping uses V-hat(blue), "
+        "Monte Carlo gives +1 (the only return seen from green), but bootstrapping uses V-hat(blue), "
         "which pools both trajectories.",
-        "Right: Monte Carlo only sees what followed pink (-1); bootstrapping gives 0 + V-hat(blue), and blue "
-        "averages -1 and +1.",
-        "Bootstrapping gives 0, but Monte Carlo judges pink by its own trajectory only: -1.",
+        "Right: Monte Carlo only sees what followed green (+1); bootstrapping gives 0 + V-hat(blue), and blue "
+        "averages -1 and +1. Pink is the mirror image: -1 and 0.",
+        "Bootstrapping gives 0, but Monte Carlo judges green by its own trajectory only: +1.",
     ),
-    figure="the two datasets printed in Experiment 1 and the estimates below them",
+    figure="the estimates printed in Experiment 1",
     verify=_verify_02,
 ))
 
@@ -94,22 +99,27 @@ def _verify_03():
     alphas = np.linspace(0.0, 1.0, 21)
     errors = random_walk_rms_errors(alpha=alphas, n=_NS, rng=np.random.default_rng(1), n_runs=30)
     best = _NS[np.argmin(errors.min(axis=1))]
-    return 0 if best == 1 else 2 if best == _NS[-1] else 1
+    return 0 if best == 1 else 1 if best <= 8 else 2 if best <= 64 else 3
 
 
 register_prediction(Prediction(
     lesson="03",
-    question="n-step TD on the 19-state random walk, n from 1 to 512, each at its best step size: "
-             "for which n will the error after 10 episodes be smallest?",
-    choices=("n = 1 (one-step bootstrapping)", "an n in between", "n = 512 (in effect Monte Carlo)"),
+    question="n-step TD on the 19-state random walk moves V-hat(s_t) towards G_{t:t+n} after each step. "
+             "Each n from 1 to 512 at its best step size, judged by the RMS error over the 19 states "
+             "averaged over the first 10 episodes: which n does best?",
+    choices=("n = 1 (one-step bootstrapping)", "n = 2, 4 or 8", "n = 16, 32 or 64",
+             "n = 128 or more (episodes last about 100 steps: in effect Monte Carlo)"),
     correct=1,
     explanations=(
-        "One step propagates the rewards at the ends one state per episode: slow, and biased by the wrong initial critic.",
-        "Right: an intermediate n gets real rewards from further away without all of Monte Carlo's variance; "
-        "the curves are U-shaped in n.",
-        "Monte Carlo's targets are unbiased but noisy, so it needs a small step size and learns slowly too.",
+        "One-step targets pass an end's reward back one state per update and lean on the critic's wrong early "
+        "values: n = 1 is worse than every n from 2 to 16.",
+        "Right: n = 4 is best; a few real rewards carry the ends' information further than one step without "
+        "most of Monte Carlo's variance.",
+        "Past n = 4 the error rises again: longer targets vary more (Experiment 2), and the best step size "
+        "shrinks with them.",
+        "Monte Carlo's targets are unbiased but noisy, so it needs a small step size and learns slowly.",
     ),
-    figure="the RMS error against alpha, one curve per n (the S&B Figure 7.2 replica)",
+    figure="the lowest RMS error of each n printed in Experiment 3, and the RMS error against alpha",
     verify=_verify_03,
 ))
 
@@ -119,25 +129,32 @@ def _verify_04():
     mdp = near_far_mdp(distance=4, near_reward=1.0, far_reward=10.0)
     take, walk = np.zeros((mdp.n_states, 2)), np.zeros((mdp.n_states, 2))
     take[:, 0] = walk[:, 1] = 1.0
-    better = [state_values(mdp, walk, gamma=g)[0] > state_values(mdp, take, gamma=g)[0]
-              for g in (0.3, 0.99)]
-    return {(False, False): 0, (True, True): 1, (False, True): 2, (True, False): 3}[tuple(better)]
+    grid = np.round(np.arange(0.30, 0.995, 0.01), 2)
+    better = np.array([state_values(mdp, walk, gamma=g)[0] > state_values(mdp, take, gamma=g)[0] for g in grid])
+    if not better.any():
+        return 0
+    switch = grid[np.argmax(better)]
+    return 1 if switch < 0.8 else 2 if switch == 0.8 else 3
 
 
 register_prediction(Prediction(
     lesson="04",
-    question="As gamma grows from 0.3 to 0.99, which behaviour is best from home: take the small reward, "
-             "or walk to the large one?",
-    choices=("Always take", "Always walk", "Take at small gamma, walk at large gamma",
-             "Walk at small gamma, take at large gamma"),
-    correct=2,
+    question="Always-take earns 1 per step; always-walk earns 10 on its 5th move, then starts again. "
+             "As gamma grows from 0.3 to 0.99, from which gamma on is always-walk worth more from home?",
+    choices=("Never: taking is always worth more",
+             "Below gamma = 0.8, where the mean lifetime 1/(1-gamma) is still under the 5 moves the far reward needs",
+             "At gamma = 0.8, where the mean lifetime reaches 5 moves",
+             "Above gamma = 0.8: the mean lifetime must exceed the 5 moves"),
+    correct=1,
     explanations=(
         "At large gamma the agent lives long enough for the far reward to be worth the walk.",
-        "At small gamma the agent will likely die before it reaches the far reward.",
-        "Right: gamma is a survival probability; a short life favours the reward in front of you, a long one the walk.",
-        "The other way round: a longer expected life makes the far reward reachable.",
+        "Right: walking wins from gamma = 0.74, a mean lifetime of 3.8 steps. The lifetime is spread out, and "
+        "the lives that last 5 moves or more collect 10 each time.",
+        "The mean lifetime is not a horizon: lives longer than the mean still count, and at 0.8 walking "
+        "already wins.",
+        "Lives longer than the mean still collect the far reward; walking wins before the mean reaches 5.",
     ),
-    figure="the two value curves against gamma and the printed switch point",
+    figure="the printed switch point of Experiment 3 and the two value curves against gamma",
     verify=_verify_04,
 ))
 
