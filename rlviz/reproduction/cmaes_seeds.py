@@ -38,7 +38,7 @@ from rlviz.learners import clutch_objective, run_experiment
 from rlviz.provenance import with_provenance
 from rlviz.reproduction.cmaes import run_cmaes
 
-__all__ = ["SEEDS", "CMAESComparison", "cmaes_comparison", "lead_interval", "load_comparison",
+__all__ = ["SEEDS", "CMAESComparison", "cmaes_comparison", "detection_power", "lead_interval", "load_comparison",
            "save_comparison", "smallest_detectable_lead"]
 
 _PER_RUN = ("cmaes_mean", "pgpe_mean", "cmaes_engaged", "pgpe_engaged", "cmaes_final_signal", "pgpe_final_signal")
@@ -182,6 +182,26 @@ def smallest_detectable_lead(standard_error: float, *, level: float = 0.95, powe
     z = NormalDist()
     return float((z.inv_cdf(0.5 + 0.5 * check_probability(level, "level"))
                   + z.inv_cdf(check_probability(power, "power"))) * float(standard_error))
+
+
+def detection_power(lead: float, standard_error: float, *, level: float = 0.95) -> float:
+    """How often a two-sided test at ``level`` finds a true ``lead`` measured with ``standard_error``.
+
+    :math:`\\Phi(|\\text{lead}|/\\text{SE} - z) + \\Phi(-|\\text{lead}|/\\text{SE} - z)`,
+    :math:`z = z_{(1+\\text{level})/2}` (the normal approximation).
+
+    Examples
+    --------
+    >>> round(detection_power(0.028, 0.01), 2), round(detection_power(0.0, 0.01), 2)
+    (0.8, 0.05)
+    """
+    se = float(standard_error)
+    if not se > 0:
+        raise ValueError(f"standard_error must be > 0; got {standard_error}")
+    dist = NormalDist()
+    z = dist.inv_cdf(0.5 + 0.5 * check_probability(level, "level"))
+    shift = abs(float(lead)) / se
+    return float(dist.cdf(shift - z) + dist.cdf(-shift - z))
 
 
 def save_comparison(path, comparison: CMAESComparison) -> None:
