@@ -69,6 +69,9 @@ from rlviz import lean_notebooks
 from rlviz import site as static_site
 from rlviz.clutch.env import WetClutchVectorEnv
 from rlviz.learners.carla_memory import carla_betas
+from rlviz.learners.stepwise_pg import step_mean_currents
+from rlviz.reproduction.analysis import FinalMedians
+from rlviz.studies.exploration_noise import ExplorationComparison
 from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep
 from rlviz.studies.random_walk import random_walk_batch_study
 from rlviz import (
@@ -239,6 +242,13 @@ def _is_evidence(value, baseline_value) -> bool:
         return isinstance(value, dict) and len(value) > 0
     if value is None or isinstance(value, (str, bytes, dict)):
         return False
+    if isinstance(value, int) and not isinstance(value, bool):
+        # a Python int beyond int64 (hypothesis draws up to 10**30) is the number it is, as 1e308 is;
+        # numpy would hold it as an object
+        try:
+            value = float(value)
+        except OverflowError:
+            return False
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError, OverflowError):
@@ -376,6 +386,74 @@ def _paired_estimates():
 def _history(n_epochs=6, n_runs=3):
     return dict(engagement_time=np.ones((n_epochs, n_runs)), velocity=np.full((n_epochs, n_runs), 1e-3),
                 returns=np.linspace(0.1, 0.6, n_epochs * n_runs).reshape(n_epochs, n_runs))
+
+
+def _row(epochs_ci, final_ci):
+    """One row of rlviz.learners.ablation.summarise_rows' dict."""
+    return {"epochs": float(np.mean(epochs_ci)), "epochs_ci": epochs_ci, "final": float(np.mean(final_ci)),
+            "final_ci": final_ci}
+
+
+def _factorial():
+    # two ingredients, rows in factorial_rows' order: PG, + normalised returns, + symmetric pairs, PGPE
+    summary = {"PG": _row((500.0, 600.0), (0.5, 0.6)), "PG + normalised returns": _row((250.0, 550.0), (0.5, 0.6)),
+               "PG + symmetric pairs": _row((480.0, 620.0), (0.3, 0.4)), "PGPE": _row((200.0, 300.0), (0.5, 0.6))}
+    members = np.array([[False, False], [True, False], [False, True], [True, True]])
+    return dict(summary=summary, members=members, ingredients=("normalised returns", "symmetric pairs"),
+                pairs="symmetric pairs")
+
+
+def _held_out_entry():
+    finals = np.array([[[0.60, 0.62], [0.61, 0.63], [0.59, 0.60]], [[0.50, 0.52], [0.49, 0.51], [0.50, 0.53]]])
+    return {"values": np.array([0.1, 0.2]), "chosen": 0.1, "seeds": np.arange(3), "finals": finals}
+
+
+def _landscape():
+    # 11 x 11: the first three pulse lengths never engage (30 of 121 cells); the band's best pulse is
+    # a = 0.9 for low holds, 0.6 in between and 0.3 for high holds; the best cell (0.9, 0, 0.6)
+    a = d = np.linspace(0.0, 1.0, 11)
+    returns = np.full((11, 11), 0.1)
+    engaged = np.ones((11, 11), bool)
+    engaged[1:, :3] = False
+    returns[~engaged] = 0.0
+    best = np.where(d < 0.2, 9, np.where(d > 0.5, 3, 6))
+    returns[np.arange(11), best] = 0.5
+    returns[0, 9] = 0.6
+    return rlviz.RewardLandscape(a=a, d=d, returns=returns, engaged=engaged,
+                                 engagement_time=np.where(engaged, 1.2, np.inf),
+                                 velocity=np.where(engaged, 1e-3, 0.0), gamma=0.5)
+
+
+def _comparison():
+    params, sigma_u = np.array([0.5, 0.5]), 0.05
+    nominal = step_mean_currents(params.reshape(1, 2))[0]
+    step, pgpe = "multi-stage PG", "PGPE"
+    roughness = {step: np.full(4, clutch_claims.white_noise_roughness(nominal, sigma_u)),
+                 pgpe: np.full(4, float(np.abs(np.diff(nominal)).mean()))}
+    gradients = {step: np.array([[2.0, 2.0], [0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]),
+                 pgpe: np.array([[1.1, 1.1], [0.9, 0.9], [1.1, 0.9], [0.9, 1.1]])}
+    return ExplorationComparison(params=params, sigma=0.05, sigma_u=sigma_u, baseline=0.3, roughness=roughness,
+                                 gradients=gradients, returns={step: np.zeros(4), pgpe: np.zeros(4)})
+
+
+def _mixture_run():
+    # one parameter, two modes (0.3 and 0.7): the pairs drawn at 0.7 pay, and mode 1's weight grows
+    params = np.array([0.7, 0.7, 0.3, 0.3, 0.7, 0.7, 0.3, 0.3]).reshape(8, 1)
+    returns = np.where(params[:, 0] > 0.5, 1.0, 0.0)
+    w1 = np.array([0.5, 0.55, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9])
+    states = [{"weights": np.array([[1.0 - w, w]]), "means": np.array([[0.3, 0.7]]), "sigmas": np.full((1, 2), 0.1),
+               "baseline": 0.5} for w in w1]
+    return dict(params=params, returns=returns, states=states)
+
+
+def _gradient_result(unbiased, total_variance):
+    return rlviz.GradientBiasVariance(bias=np.zeros((2, 2)), standard_error=np.full((2, 2), 0.1), max_z=1.0,
+                                      unbiased=unbiased, total_variance=total_variance, bias_norm=0.0, n_batches=100)
+
+
+def _final(returns, engaged_fraction, mean_return):
+    return FinalMedians(velocity=1e-3, engagement_time=1.2, returns=returns, engaged_fraction=engaged_fraction,
+                        mean_return=mean_return)
 
 
 # Files for the cases of rlviz.lean_notebooks and rlviz.site (removed when the tests end).
@@ -805,6 +883,54 @@ SPECS = [
       {"rewards": "array", "memory": "count"},
       lambda: dict(rewards=np.array([0.1, 0.5, 0.2]), betas=carla_betas(np.array([0.1, 0.5, 0.2]), memory=100)),
       claim=True),
+    S("check_ablation", clutch_claims.check_ablation, {"summary": "mapping", "pg": "choice"},
+      lambda: dict(summary={"PG": _row((500.0, 600.0), (0.5, 0.6)), "PGPE": _row((200.0, 300.0), (0.5, 0.6))},
+                   pg="PG"), claim=True),
+    S("check_factorial_attribution", clutch_claims.check_factorial_attribution,
+      {"summary": "mapping", "members": "mask", "pairs": "choice"}, _factorial, claim=True),
+    S("check_larger_steps_do_not_speed_pg", clutch_claims.check_larger_steps_do_not_speed_pg,
+      {"summary": "mapping", "pg": "choice"},
+      lambda: dict(summary={"PG": _row((500.0, 600.0), (0.5, 0.6)), "PG, steps x 10": _row((480.0, 620.0), (0.5, 0.6))},
+                   pg="PG", larger=("PG, steps x 10",)), claim=True),
+    S("check_deviations", clutch_claims.check_deviations, {"summary": "mapping", "reference": "choice"},
+      lambda: dict(summary={"PGPE": _row((200.0, 300.0), (0.5, 0.6)), "same": _row((210.0, 310.0), (0.52, 0.62)),
+                            "slower": _row((400.0, 500.0), (0.5, 0.6))},
+                   reference="PGPE", same=("same",), slower=("slower",)), claim=True),
+    S("check_held_out", clutch_claims.check_held_out, {"entry": "mapping", "n_se": "pos"},
+      lambda: dict(entry=_held_out_entry()), claim=True),
+    S("check_landscape_shape", clutch_claims.check_landscape_shape,
+      {"landscape": "record", "no_engagement": "prob_array", "long_pulse_max": "real"},
+      lambda: dict(landscape=_landscape(), no_engagement=np.array([0.2, 0.3])), claim=True),
+    S("check_speed_order", clutch_claims.check_speed_order,
+      {"epochs": "mapping", "pg": "choice", "carla": "choice", "cmaes": "choice", "within": "count"},
+      lambda: dict(epochs={"pgpe": 300, "mmpgpe2": 350, "mmpgpe3": 400, "pg": 900, "carla": None, "cmaes": 100},
+                   pg="pg", carla="carla", cmaes="cmaes", within=600), claim=True),
+    S("check_cmaes_by_mean", clutch_claims.check_cmaes_by_mean, {"finals": "mapping", "cmaes": "choice"},
+      lambda: dict(finals={"cmaes": _final(0.7, 0.8, 0.5), "pgpe": _final(0.6, 0.97, 0.58),
+                           "mmpgpe2": _final(0.6, 0.96, 0.57), "mmpgpe3": _final(0.59, 0.96, 0.56)}, cmaes="cmaes"),
+      claim=True),
+    S("check_edge_optimum_shared", clutch_claims.check_edge_optimum_shared,
+      {"gammas": "prob_array", "edge_best": "array", "grid_best_returns": "array", "tolerance": "pos"},
+      lambda: dict(gammas=np.array([0.2, 0.5, 0.9]), edge_best=np.tile([0.9, 0.1, 0.62], (3, 1)),
+                   grid_best_returns=np.array([0.6, 0.58, 0.55])), claim=True),
+    S("check_per_step_noise", clutch_claims.check_per_step_noise,
+      {"comparison": "record", "tolerance": "pos", "noise_ratio": "pos"}, lambda: dict(comparison=_comparison()),
+      claim=True),
+    S("check_weights_move_to_rewarded_mode", clutch_claims.check_weights_move_to_rewarded_mode,
+      {"params": "array", "returns": "array", "states": "record", "margin": "real", "trend": "real"}, _mixture_run,
+      claim=True),
+    S("check_bad_critic_biases_bootstrapping", lecture_claims.check_bad_critic_biases_bootstrapping,
+      {"early_error": "errors", "td_error": "errors", "n_datasets": "count"},
+      lambda: dict(early_error=_errors([1.0, 1.0], [0.1, 0.1]), td_error=_errors([0.0, 0.0], [1.0, 1.0]),
+                   n_datasets=100), claim=True),
+    S("check_small_batch_baseline_adds_variance", lecture_claims.check_small_batch_baseline_adds_variance,
+      {"variance_by_n": "mapping"},
+      lambda: dict(variance_by_n={2: {"reward-to-go": 1.0, "reward-to-go − average return": 1.5},
+                                  8: {"reward-to-go": 1.0, "reward-to-go − average return": 0.5}}), claim=True),
+    S("check_same_batch_critic_trade", lecture_claims.check_same_batch_critic_trade,
+      {"same": "record", "independent": "record", "exact_v": "record"},
+      lambda: dict(same=_gradient_result(False, 1.0), independent=_gradient_result(True, 2.0),
+                   exact_v=_gradient_result(True, 0.5)), claim=True),
     S("mean_difference_interval", clutch_claims.mean_difference_interval,
       {"returns_a": "array", "returns_b": "array", "n_boot": "count", "seed": "seed", "level": "prob"},
       lambda: dict(returns_a=np.ones((3, 4)), returns_b=np.zeros((3, 4)), n_boot=10), huge=("n_boot",)),
@@ -896,6 +1022,40 @@ def _binary_file(name):
     return path
 
 
+# The fields of each record a claim check reads (a copy with one of them corrupted is a bad value).
+RECORD_FIELDS = {
+    "RewardLandscape": ("a", "d", "returns", "engaged", "engagement_time", "velocity", "gamma"),
+    "ExplorationComparison": ("params", "sigma_u", "roughness", "gradients"),
+    "GradientBiasVariance": ("unbiased", "total_variance"),
+}
+
+
+def _nan_first(value):
+    """``value`` with its first number NaN (a dict: its first entry's), a bool a string."""
+    if isinstance(value, dict):
+        key = next(iter(value))
+        return {**value, key: _nan_first(value[key])}
+    if isinstance(value, (bool, np.bool_)):
+        return "yes"
+    a = np.array(value, dtype=float)
+    a.flat[0] = NAN
+    return a if a.ndim else NAN
+
+
+def _record_bad(base):
+    """Bad values for a record (a dataclass or named tuple of results, or a list of state dicts)."""
+    out = [None, 3, "record", [], {}]
+    if isinstance(base, list):
+        out.append(base[:-1])
+        out += [[{**base[0], key: _nan_first(v)}] + base[1:] for key, v in base[0].items()]
+        return out
+    for name in RECORD_FIELDS[type(base).__name__]:
+        corrupted = _nan_first(getattr(base, name))
+        out.append(dataclasses.replace(base, **{name: corrupted}) if dataclasses.is_dataclass(base)
+                   else base._replace(**{name: corrupted}))
+    return out
+
+
 def _mask_bad(base):
     base = np.asarray(base)
     return [np.zeros_like(base), base.astype(float), base[..., :-1], "where", [[["x"]]], base.astype(int)]
@@ -954,6 +1114,8 @@ def bad_values(spec, arg):
         return _episodes_bad(base)
     if kind == "mask":
         return _mask_bad(base)
+    if kind == "record":
+        return _record_bad(base)
     if kind == "notebook":
         return _notebook_bad()
     if kind == "path":
@@ -1228,7 +1390,7 @@ def corruption(draw):
     elif kind in ("real", "pos", "nonneg", "prob"):
         value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),
                                st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers()))
-    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text"):
+    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text", "record"):
         value = draw(st.sampled_from(bad_values(spec, arg)))
     elif kind in ("flag", "choice", "rng", "callable"):
         value = draw(st.one_of(st.none(), st.integers(-3, 3), st.floats(), st.text(max_size=4)))

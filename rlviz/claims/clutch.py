@@ -21,6 +21,7 @@ from rlviz._validation import (
     as_epochs_by_runs,
     as_evidence,
     as_numeric_array,
+    check_mapping,
     check_positive,
     check_probability,
     check_real,
@@ -68,6 +69,55 @@ def _fail(message: str) -> None:
     raise AssertionError(message)
 
 
+def _check_interval(ci, name: str, *, never_ok: bool = False) -> np.ndarray:
+    """A ``(low, high)`` interval of real numbers with low <= high (``+inf`` allowed where ``never_ok``)."""
+    refuse_bool_or_complex(ci, name)
+    arr = as_numeric_array(ci, name)
+    if arr.shape != (2,):
+        raise ValueError(f"{name} must be a (low, high) interval; got shape {arr.shape}")
+    if np.isnan(arr).any() or np.isneginf(arr).any() or (not never_ok and np.isinf(arr).any()):
+        raise ValueError(f"{name} must hold finite numbers{' (or +inf: never)' if never_ok else ''}; got {ci!r}")
+    if not arr[0] <= arr[1]:
+        raise ValueError(f"{name} must have low <= high; got {ci!r}")
+    return arr
+
+
+def _check_names(names, name: str) -> tuple:
+    """A non-empty tuple or list of labels (strings)."""
+    if isinstance(names, (str, bytes)) or not isinstance(names, (tuple, list)) or not names \
+            or not all(isinstance(x, str) for x in names):
+        raise TypeError(f"{name} must be a non-empty tuple or list of labels; got {names!r}")
+    return tuple(names)
+
+
+def _check_label(label, name: str, mapping: dict, mapping_name: str):
+    """``label``, a key of ``mapping``."""
+    if not isinstance(label, str) or label not in mapping:
+        raise ValueError(f"{name} must be a label of {mapping_name} ({list(mapping)}); got {label!r}")
+    return label
+
+
+def _check_labels(labels, name: str, mapping: dict, mapping_name: str) -> tuple:
+    """A sequence of keys of ``mapping`` (not one string)."""
+    if isinstance(labels, (str, bytes)) or not isinstance(labels, (tuple, list)):
+        raise TypeError(f"{name} must be a tuple or list of labels, not {type(labels).__name__}")
+    return tuple(_check_label(label, name, mapping, mapping_name) for label in labels)
+
+
+def _check_summary(summary, name: str = "summary", *, final: bool = False) -> dict:
+    """:func:`rlviz.learners.ablation.summarise_rows`' dict: every row's ``epochs_ci`` and ``final_ci``
+    (and ``final`` if asked) well formed."""
+    summary = check_mapping(summary, name)
+    for label, row in summary.items():
+        required = ("epochs_ci", "final_ci") + (("final",) if final else ())
+        row = check_mapping(row, f"{name}[{label!r}]", required=required)
+        _check_interval(row["epochs_ci"], f"{name}[{label!r}]['epochs_ci']", never_ok=True)
+        _check_interval(row["final_ci"], f"{name}[{label!r}]['final_ci']")
+        if final:
+            check_real(row["final"], f"{name}[{label!r}]['final']")
+    return summary
+
+
 # -- lesson 09: the paper's argument for PGPE ---------------------------------------------
 
 def white_noise_roughness(nominal, sigma_u: float) -> float:
@@ -108,6 +158,23 @@ def check_per_step_noise(comparison, *, tolerance: float = 0.05, noise_ratio: fl
       ``noise_ratio`` times PGPE's (the plain estimator with the same baseline).
     """
     step, pgpe = "multi-stage PG", "PGPE"
+    if not all(hasattr(comparison, f) for f in ("params", "sigma_u", "roughness", "gradients")):
+        raise TypeError("comparison must be an rlviz.studies.exploration_noise.ExplorationComparison, "
+                        f"not {type(comparison).__name__}")
+    params = as_evidence(comparison.params, "comparison.params", ndim_max=1)
+    if params.shape != (2,) or ((params < 0) | (params > 1)).any():
+        raise ValueError(f"comparison.params must be the point (a, d) in [0, 1]^2; got {comparison.params!r}")
+    check_positive(comparison.sigma_u, "comparison.sigma_u")
+    roughness = check_mapping(comparison.roughness, "comparison.roughness", required=(step, pgpe))
+    gradients = check_mapping(comparison.gradients, "comparison.gradients", required=(step, pgpe))
+    for method in (step, pgpe):
+        as_evidence(roughness[method], f"comparison.roughness[{method!r}]", ndim_max=1)
+        g = as_evidence(gradients[method], f"comparison.gradients[{method!r}]", ndim_min=2, ndim_max=2, min_size=4)
+        if g.shape[0] < 2 or g.shape[1] != 2 or not np.any(g.mean(axis=0)):
+            raise ValueError(f"comparison.gradients[{method!r}] must be (n >= 2, 2) estimates with a nonzero mean; "
+                             f"got shape {g.shape}")
+    tolerance = check_positive(tolerance, "tolerance")
+    noise_ratio = check_positive(noise_ratio, "noise_ratio")
     nominal = step_mean_currents(np.asarray(comparison.params, dtype=float).reshape(1, 2))[0]
     expected = {step: white_noise_roughness(nominal, comparison.sigma_u),
                 pgpe: float(np.abs(np.diff(nominal)).mean())}
@@ -166,6 +233,27 @@ def check_weights_move_to_rewarded_mode(params, returns, states, *, margin: floa
     mean weight over the last quarter of the run must exceed that over the first
     quarter by at least ``trend``.
     """
+    params = as_evidence(params, "params", ndim_min=2, ndim_max=2, min_size=2)
+    returns = as_evidence(returns, "returns", ndim_max=1, min_size=2)
+    if returns.shape != params.shape[:1] or params.shape[0] < 2:
+        raise ValueError(f"returns must hold one return per epoch of params (n_epochs >= 2 = {params.shape[0]}); "
+                         f"got shape {returns.shape}")
+    if isinstance(states, (str, bytes, dict)) or not isinstance(states, (list, tuple)) or len(states) < params.shape[0]:
+        raise TypeError(f"states must be a list of the learner's states, one per epoch of params "
+                        f"({params.shape[0]}); got {type(states).__name__}"
+                        + (f" of length {len(states)}" if isinstance(states, (list, tuple)) else ""))
+    for e, state in enumerate(states):
+        state = check_mapping(state, f"states[{e}]", required=("weights", "means", "sigmas", "baseline"))
+        w = as_evidence(state["weights"], f"states[{e}]['weights']", ndim_min=2, ndim_max=2)
+        if w.shape[0] != params.shape[1] or w.shape[1] < 2 or ((w < 0) | (w > 1)).any():
+            raise ValueError(f"states[{e}]['weights'] must be (n_params = {params.shape[1]}, K >= 2) weights in "
+                             f"[0, 1]; got shape {w.shape}")
+        for key in ("means", "sigmas"):
+            check_same_shape(w, f"states[{e}]['weights']", as_evidence(state[key], f"states[{e}][{key!r}]", ndim_min=2),
+                             f"states[{e}][{key!r}]")
+        check_real(np.asarray(state["baseline"]).ravel()[0] if np.size(state["baseline"]) == 1 else state["baseline"],
+                   f"states[{e}]['baseline']")
+    margin, trend = check_real(margin, "margin"), check_real(trend, "trend")
     weights = np.array([np.asarray(s["weights"]) for s in states])   # (n_states, n_params, K)
     n_modes = weights.shape[-1]
     _, rewarded = rewarded_modes(params, returns, states)
@@ -212,8 +300,10 @@ def check_ablation(summary, *, pg: str = "PG", pgpe: str | None = None) -> None:
     so the credit depends on the order (and, here, on the definition of
     epochs-to-target).  :func:`check_factorial_attribution` asks it of every subset.
     """
+    summary = _check_summary(summary)
     labels = list(summary)
-    pgpe = labels[-1] if pgpe is None else pgpe
+    pg = _check_label(pg, "pg", summary, "summary")
+    pgpe = labels[-1] if pgpe is None else _check_label(pgpe, "pgpe", summary, "summary")
     lo_pgpe, hi_pgpe = summary[pgpe]["epochs_ci"]
     lo_pg, _ = summary[pg]["epochs_ci"]
     if not hi_pgpe < lo_pg:
@@ -237,10 +327,25 @@ def check_factorial_attribution(summary, members, ingredients, *, pairs: str = "
       down to PGPE's or below): the pairs are not necessary for the speed;
     * ``pairs`` alone lowers PG's final mean return (interval wholly below PG's).
     """
+    summary = _check_summary(summary)
     labels = list(summary)
-    members = np.asarray(members, dtype=bool)
+    if isinstance(ingredients, (str, bytes)) or not isinstance(ingredients, (tuple, list)) or not ingredients \
+            or not all(isinstance(x, str) for x in ingredients):
+        raise TypeError(f"ingredients must be a non-empty tuple or list of names; got {ingredients!r}")
+    if not isinstance(pairs, str) or pairs not in ingredients:
+        raise ValueError(f"pairs must be one of ingredients {list(ingredients)}; got {pairs!r}")
+    if isinstance(members, (str, bytes)) or members is None or np.asarray(members).dtype != bool:
+        raise TypeError(f"members must be an array of bool (the membership matrix); got "
+                        f"{type(members).__name__}" + (f" of dtype {np.asarray(members).dtype}"
+                                                       if isinstance(members, np.ndarray) else ""))
+    members = np.asarray(members)
     if members.shape != (len(labels), len(ingredients)):
         raise ValueError(f"members must be ({len(labels)}, {len(ingredients)}); got {members.shape}")
+    if members[0].any() or not members[-1].all():
+        raise ValueError("members must have PG (no ingredient) as its first row and PGPE (every one) as its last")
+    if not (members.sum(axis=1) == 1).sum() == len(ingredients) or \
+            not (members[members.sum(axis=1) == 1].sum(axis=0) == 1).all():
+        raise ValueError("members must hold one row per single ingredient (every subset of the factorial)")
     pg, pgpe = summary[labels[0]], summary[labels[-1]]
     if not pgpe["epochs_ci"][1] < pg["epochs_ci"][0]:
         _fail(f"PGPE does not reach the target clearly sooner than PG: intervals "
@@ -271,6 +376,11 @@ def check_larger_steps_do_not_speed_pg(summary, *, pg: str, larger: tuple) -> No
     clearly higher final mean return.  With 25 runs the check detects a speed-up
     only when the intervals separate (lesson 11 prints them).
     """
+    summary = _check_summary(summary)
+    pg = _check_label(pg, "pg", summary, "summary")
+    larger = _check_labels(larger, "larger", summary, "summary")
+    if not larger:
+        raise ValueError("larger must name at least one row (a claim needs evidence)")
     ref = summary[pg]
     for label in larger:
         row = summary[label]
@@ -293,6 +403,12 @@ def check_deviations(summary, *, reference: str, same=(), slower=()) -> None:
     the reference's interval of epochs (overlapping intervals); those in ``slower``
     must reach it clearly later (their interval wholly above the reference's).
     """
+    summary = _check_summary(summary, final=True)
+    reference = _check_label(reference, "reference", summary, "summary")
+    same = _check_labels(same, "same", summary, "summary")
+    slower = _check_labels(slower, "slower", summary, "summary")
+    if not same + slower:
+        raise ValueError("same and slower must name at least one variant between them (a claim needs evidence)")
     ref = summary[reference]
     for label in tuple(same) + tuple(slower):
         if not _overlap(summary[label]["final_ci"], ref["final_ci"]):
@@ -316,7 +432,14 @@ def check_held_out(entry, *, n_se: float = 2.0) -> None:
     (pooled over seeds and runs) must be within ``n_se`` standard errors of the
     best candidate's.
     """
-    values, finals = np.asarray(entry["values"]), np.asarray(entry["finals"])
+    entry = check_mapping(entry, "entry", required=("values", "finals", "chosen"))
+    values = as_evidence(entry["values"], "entry['values']", ndim_max=1)
+    finals = as_evidence(entry["finals"], "entry['finals']", ndim_min=2, ndim_max=3)
+    if finals.shape[0] != values.size or finals.shape[1] < 2 or finals[:, 1:].size < 2 * values.size:
+        raise ValueError(f"entry['finals'] must be (n_values = {values.size}, n_seeds >= 2, n_runs) with at least "
+                         f"two held-out finals per value; got shape {finals.shape}")
+    check_real(entry["chosen"], "entry['chosen']")
+    n_se = check_positive(n_se, "n_se")
     held = finals[:, 1:].reshape(values.size, -1)         # (n_values, held-out seeds x runs)
     means = held.mean(axis=1)
     se = held.std(axis=1, ddof=1) / math.sqrt(held.shape[1])
@@ -354,6 +477,28 @@ def check_figure6_engagement(t_e, time, position, *, stroke: float = 2e-3,
         _fail(f"the piston reaches the plates ({before.max() * 1e3:.3f} mm) before t_e = {t_e:.3f} s")
 
 
+def _check_landscape(landscape, name: str) -> None:
+    """A :class:`rlviz.clutch.landscape.RewardLandscape` whose fields agree and hold finite numbers."""
+    fields = ("a", "d", "returns", "engaged", "engagement_time", "velocity", "gamma")
+    if not all(hasattr(landscape, f) for f in fields):
+        raise TypeError(f"{name} must be an rlviz.RewardLandscape (from rlviz.reward_landscape), "
+                        f"not {type(landscape).__name__}")
+    a = as_evidence(landscape.a, f"{name}.a", ndim_max=1)
+    d = as_evidence(landscape.d, f"{name}.d", ndim_max=1)
+    shape = (d.size, a.size)
+    for f in ("returns", "velocity"):
+        check_same_shape(as_evidence(getattr(landscape, f), f"{name}.{f}", ndim_min=2, ndim_max=2), f"{name}.{f}",
+                         np.empty(shape), f"({name}.d.size, {name}.a.size)")
+    t_e = as_numeric_array(landscape.engagement_time, f"{name}.engagement_time")
+    check_same_shape(t_e, f"{name}.engagement_time", np.empty(shape), f"({name}.d.size, {name}.a.size)")
+    if np.isnan(t_e).any() or np.isneginf(t_e).any():
+        raise ValueError(f"{name}.engagement_time must hold times (s, inf where never engaged), not NaN or -inf")
+    engaged = np.asarray(landscape.engaged)
+    if engaged.dtype != bool or engaged.shape != shape:
+        raise ValueError(f"{name}.engaged must be a bool array of shape {shape}; got {engaged.dtype} {engaged.shape}")
+    check_probability(landscape.gamma, f"{name}.gamma")
+
+
 def check_landscape_shape(landscape, *, no_engagement=(0.2, 0.3), long_pulse_max: float = 0.25) -> None:
     """07 c16: what the (a, d) map shows.
 
@@ -364,6 +509,11 @@ def check_landscape_shape(landscape, *, no_engagement=(0.2, 0.3), long_pulse_max
     shorter, on average, for holds above 0.5 than for holds below 0.2 (by more than one
     grid step).
     """
+    _check_landscape(landscape, "landscape")
+    no_engagement = as_evidence(no_engagement, "no_engagement", ndim_max=1)
+    if no_engagement.shape != (2,) or not 0.0 <= no_engagement[0] <= no_engagement[1] <= 1.0:
+        raise ValueError(f"no_engagement must be a (low, high) pair of shares in [0, 1]; got {no_engagement!r}")
+    long_pulse_max = check_real(long_pulse_max, "long_pulse_max")
     share = landscape.no_engagement_fraction
     if not no_engagement[0] < share < no_engagement[1]:
         _fail(f"{share:.0%} of the square never engages, not about a quarter")
@@ -414,6 +564,14 @@ def check_speed_order(epochs, *, pgpe_family=("pgpe", "mmpgpe2", "mmpgpe3"), pg:
     epochs-to-target spans about 90 epochs (240 to 330 in lesson 11's ablation), and
     the slowest PGPE learner of the table reaches the target at 544.
     """
+    pgpe_family = _check_names(pgpe_family, "pgpe_family")
+    epochs = check_mapping(epochs, "epochs", required=pgpe_family)
+    for label, label_name in ((pg, "pg"), (carla, "carla"), (cmaes, "cmaes")):
+        _check_label(label, label_name, epochs, "epochs")
+    for label, e in epochs.items():
+        if e is not None:
+            as_count(e, f"epochs[{label!r}]", minimum=0)
+    within = as_count(within, "within")
     never = float("inf")
     at = {label: (never if e is None else float(e)) for label, e in epochs.items()}
     slow = [label for label in pgpe_family if not at[label] < within]
@@ -437,6 +595,17 @@ def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "m
     the median than by the mean (the estimate of the paper's J, an expected return).
     Whether CMA-ES leads by the mean over many runs is :func:`check_cmaes_behind_by_the_mean`'s question.
     """
+    pgpe_family = _check_names(pgpe_family, "pgpe_family")
+    finals = check_mapping(finals, "finals", required=pgpe_family)
+    cmaes = _check_label(cmaes, "cmaes", finals, "finals")
+    for label in (cmaes,) + pgpe_family:
+        final = finals[label]
+        if not all(hasattr(final, f) for f in ("engaged_fraction", "mean_return", "returns")):
+            raise TypeError(f"finals[{label!r}] must be an rlviz.reproduction.analysis.FinalMedians, "
+                            f"not {type(final).__name__}")
+        check_probability(final.engaged_fraction, f"finals[{label!r}].engaged_fraction")
+        check_real(final.mean_return, f"finals[{label!r}].mean_return")
+        check_real(final.returns, f"finals[{label!r}].returns")
     rate = finals[cmaes].engaged_fraction
     if not all(rate < finals[label].engaged_fraction for label in pgpe_family):
         _fail(f"CMA-ES engages {rate:.0%} of the time, not less often than the PGPE family "
@@ -622,7 +791,16 @@ def check_edge_optimum_shared(gammas, edge_best, grid_best_returns, *, tolerance
     whatever gamma is), and each must beat its grid optimum: the grid's gamma-dependent
     optimum is a margin the grid's resolution imposes.
     """
-    points = np.asarray(edge_best, float)
+    gammas = as_evidence(gammas, "gammas", ndim_max=1, min_size=2)
+    for gamma in gammas:
+        check_probability(gamma, "gammas")
+    points = as_evidence(edge_best, "edge_best", ndim_min=2, ndim_max=2)
+    if points.shape != (gammas.size, 3):
+        raise ValueError(f"edge_best must be one (a, d, R) per entry of gammas, shape ({gammas.size}, 3); "
+                         f"got {points.shape}")
+    check_same_shape(gammas, "gammas", as_evidence(grid_best_returns, "grid_best_returns", ndim_max=1),
+                     "grid_best_returns")
+    tolerance = check_positive(tolerance, "tolerance")
     spread = np.ptp(points[:, :2], axis=0)
     if not (spread <= tolerance).all():
         _fail(f"the edge's best signals differ with gamma by {np.round(spread, 4).tolist()} in (a, d) "

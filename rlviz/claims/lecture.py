@@ -490,6 +490,13 @@ def check_same_batch_critic_trade(same, independent, exact_v) -> None:
 
     Each is a :class:`rlviz.GradientBiasVariance`.
     """
+    for result, name in ((same, "same"), (independent, "independent"), (exact_v, "exact_v")):
+        if not all(hasattr(result, f) for f in ("unbiased", "total_variance")):
+            raise TypeError(f"{name} must be an rlviz.GradientBiasVariance (from rlviz.gradient_bias_variance), "
+                            f"not {type(result).__name__}")
+        if not isinstance(result.unbiased, (bool, np.bool_)):
+            raise TypeError(f"{name}.unbiased must be a bool, not {type(result.unbiased).__name__}")
+        check_nonnegative(result.total_variance, f"{name}.total_variance")
     if same.unbiased:
         _fail("the critic fitted on its own batch shows no bias")
     if not independent.unbiased:
