@@ -259,6 +259,8 @@ def _too_few_digits(value: float, reference: float) -> bool:
     """``value`` is ``reference`` rounded (or cut) to 2, 3 or 4 significant figures."""
     if value == 0.0 or reference == 0.0 or np.sign(value) != np.sign(reference):
         return False
+    if not np.isfinite(value) or not 0.5 * abs(reference) < abs(value) < 2.0 * abs(reference):  # rounding moves less
+        return False
     exponent = np.floor(np.log10(abs(reference)))
     for figures in (2, 3, 4):
         unit = 10.0 ** (exponent - figures + 1)  # one unit in the last figure
