@@ -111,6 +111,8 @@ def check_sample_mean_matches_value(returns, value, *, z: float = 4.0) -> None:
         raise ValueError("returns must vary (all are equal, so their standard error is 0 and says nothing)")
     returns = np.asarray(returns, float)
     se = returns.std(ddof=1) / np.sqrt(returns.size)
+    if not se > 0:   # the spread underflows (returns within a few 1e-308 of each other)
+        raise ValueError("returns must vary measurably: their standard error underflows to 0")
     if abs(returns.mean() - value) >= z * se:
         _fail(f"the mean sampled return {returns.mean():.4f} is {abs(returns.mean() - value) / se:.1f} "
               f"standard errors from V = {value:.4f}: not the return of this policy")
