@@ -17,7 +17,8 @@ CPU:
 
 Each setting runs, in a fresh pytest process with that environment, every lesson under
 nbval (the checked outputs and the claim cells) and ``tests/test_claims_*.py`` (the
-claim checks and their counterfactuals, slow ones included).
+claim checks and their counterfactuals, slow ones included); its whole output goes to
+``build/portability/SETTING.log``.
 """
 
 from __future__ import annotations
@@ -55,20 +56,24 @@ def cpu_flags() -> set[str]:
     return set()
 
 
-def run_setting(environment: dict, targets: list[str], jobs: str) -> tuple[dict, float, str]:
+def run_setting(name: str, environment: dict, targets: list[str], jobs: str) -> tuple[dict, float, str]:
     env = dict(os.environ)        # with no setting: the machine's own, as make test has them
     if environment:
-        for name in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES"):
-            env.pop(name, None)
+        for variable in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES"):
+            env.pop(variable, None)
         env.update(environment)
     command = [sys.executable, "-m", "pytest", "-q", "-n", jobs, "--dist", "loadfile", "--nbval-lax",
                "--nbval-current-env", "-p", "no:cacheprovider", *targets]
     start = time.perf_counter()
     done = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True)
     seconds = time.perf_counter() - start
+    log = ROOT / "build" / "portability" / (re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_") + ".log")
+    log.parent.mkdir(parents=True, exist_ok=True)
+    log.write_text(done.stdout + done.stderr)      # the whole run, to read what failed and why
     tail = done.stdout.strip().splitlines()[-1] if done.stdout.strip() else done.stderr.strip()[-200:]
     counts = {word: int(n) for n, word in re.findall(r"(\d+) (passed|failed|errors?|skipped)", tail)}
-    failed = [line.split(" ")[1] for line in done.stdout.splitlines() if line.startswith(("FAILED", "ERROR"))]
+    failed = [line.split(" ", 1)[1].split(" - ")[0] for line in done.stdout.splitlines()
+              if line.startswith(("FAILED", "ERROR"))]
     return counts, seconds, "; ".join(failed)
 
 
@@ -90,7 +95,7 @@ def main(argv=None) -> int:
             rows.append((name, "skipped: this CPU lacks " + ", ".join(missing), "", ""))
             continue
         print(f"running {name} ...", flush=True)
-        counts, seconds, failed = run_setting(environment, targets, args.jobs)
+        counts, seconds, failed = run_setting(name, environment, targets, args.jobs)
         bad = counts.get("failed", 0) + counts.get("error", 0) + counts.get("errors", 0)
         ok &= bad == 0 and counts.get("passed", 0) > 0
         rows.append((name, f"{counts.get('passed', 0)} passed, {bad} failed", f"{seconds:.0f} s", failed))
