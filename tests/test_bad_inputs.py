@@ -62,6 +62,7 @@ from hypothesis import strategies as st
 import rlviz
 import rlviz.claims.clutch as clutch_claims
 import rlviz.claims.lecture as lecture_claims
+import rlviz.reproduction.cmaes_seeds as cmaes_seeds
 import rlviz.clutch
 import rlviz.learners
 import rlviz.studies
@@ -386,6 +387,13 @@ def _paired_estimates():
 def _history(n_epochs=6, n_runs=3):
     return dict(engagement_time=np.ones((n_epochs, n_runs)), velocity=np.full((n_epochs, n_runs), 1e-3),
                 returns=np.linspace(0.1, 0.6, n_epochs * n_runs).reshape(n_epochs, n_runs))
+
+
+def _cmaes_comparison():
+    """A small CMA-ES against PGPE study (two seeds, four runs), built directly."""
+    grid = np.linspace(0.3, 0.6, 8).reshape(2, 4)
+    return cmaes_seeds.CMAESComparison((0, 1), 0.5, 10, 5, grid, grid[::-1], np.full((2, 4), 0.7),
+                                       np.full((2, 4), 0.97), grid, grid)
 
 
 def _row(epochs_ci, final_ci):
@@ -931,9 +939,8 @@ SPECS = [
       {"same": "record", "independent": "record", "exact_v": "record"},
       lambda: dict(same=_gradient_result(False, 1.0), independent=_gradient_result(True, 2.0),
                    exact_v=_gradient_result(True, 0.5)), claim=True),
-    S("mean_difference_interval", clutch_claims.mean_difference_interval,
-      {"returns_a": "array", "returns_b": "array", "n_boot": "count", "seed": "seed", "level": "prob"},
-      lambda: dict(returns_a=np.ones((3, 4)), returns_b=np.zeros((3, 4)), n_boot=10), huge=("n_boot",)),
+    S("lead_interval", cmaes_seeds.lead_interval, {"n_boot": "count", "seed": "seed", "level": "prob"},
+      lambda: dict(comparison=_cmaes_comparison(), n_boot=10), huge=("n_boot",)),
     # --- the studies (rlviz.studies) ---
     S("bias_variance(where)", rlviz.studies.bias_variance, {"estimates": "array", "where": "mask"},
       lambda: dict(estimates=np.arange(30.0).reshape(10, 3), true_values=np.zeros(3),

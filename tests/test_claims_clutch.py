@@ -565,10 +565,6 @@ def test_cmaes_claim_fails_if_it_engaged_as_often_as_pgpe(reproduction):
         claims.check_cmaes_by_mean(final)
 
 
-def _final_signal_returns(reproduction, label):
-    return rlviz.engagement_return(*rlviz.simulate_engagements(reproduction.final_center[label]), gamma=0.5)
-
-
 @pytest.fixture(scope="module")
 def seeds_study():
     from rlviz.reproduction.cmaes_seeds import load_comparison
@@ -580,14 +576,14 @@ def test_cmaes_runs(seeds_study):
     claims.check_cmaes_runs(seeds_study.cmaes_final_signal, seeds_study.pgpe_final_signal)
 
 
-def test_cmaes_runs_claim_fails_if_no_run_lost_the_ridge(reproduction, seeds_study):
+def test_cmaes_runs_claim_fails_if_no_run_lost_the_ridge(seeds_study):
     """Counterfactual: PGPE's own final centres, which all engage, in CMA-ES's role (against a reference
     they all beat, so that only the lost-runs half can fail)."""
     with pytest.raises(AssertionError, match="never engages"):
         claims.check_cmaes_runs(seeds_study.pgpe_final_signal, seeds_study.pgpe_final_signal * 0.5)
 
 
-def test_cmaes_runs_claim_fails_if_the_kept_runs_did_not_beat_pgpe(reproduction, seeds_study):
+def test_cmaes_runs_claim_fails_if_the_kept_runs_did_not_beat_pgpe(seeds_study):
     """Counterfactual: PGPE's own final centres, a third of them lost, against PGPE's."""
     R = seeds_study.pgpe_final_signal.copy()
     R[:, :9] = 0.0

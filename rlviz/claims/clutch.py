@@ -30,7 +30,6 @@ from rlviz._validation import (
 )
 
 __all__ = [
-    "MAX_BOOTSTRAP_VALUES",
     "check_ablation",
     "check_factorial_attribution",
     "check_larger_steps_do_not_speed_pg",
@@ -56,13 +55,10 @@ __all__ = [
     "check_per_step_noise",
     "check_weights_move_to_rewarded_mode",
     "white_noise_roughness",
-    "mean_difference_interval",
     "rewarded_modes",
 ]
 
 
-#: Largest ``n_boot`` times the returns' size :func:`mean_difference_interval` resamples (about 0.8 GB).
-MAX_BOOTSTRAP_VALUES = 10**8
 
 
 def _fail(message: str) -> None:
@@ -615,51 +611,6 @@ def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "m
     if not lead_median > lead_mean:
         _fail(f"the median does not overstate CMA-ES's lead: {lead_median:.3f} by the median, "
               f"{lead_mean:.3f} by the mean")
-
-
-def mean_difference_interval(returns_a, returns_b, *, by: str = "mean", n_boot: int = 2000, seed: int = 0,
-                             level: float = 0.95) -> tuple[float, float, float]:
-    """The difference of two learners' final returns, with a bootstrap interval over runs.
-
-    ``returns_a`` and ``returns_b`` are ``(n_epochs, n_runs)`` (the last epochs of each run).
-    The statistic (``by``: ``"mean"`` or ``"median"``) pools all epochs of the runs, as the
-    table does; runs are resampled with replacement (percentile interval, ``n_boot``
-    resamples, ``np.random.default_rng(seed)``).
-
-    Returns
-    -------
-    difference, low, high : float
-        The statistic of ``a`` minus that of ``b``, and the ``level`` interval.
-
-    Examples
-    --------
-    >>> mean_difference_interval(np.ones((3, 4)), np.zeros((3, 4)), n_boot=10)
-    (1.0, 1.0, 1.0)
-    """
-    returns_a = as_evidence(returns_a, "returns_a", ndim_min=2, ndim_max=2)
-    returns_b = as_evidence(returns_b, "returns_b", ndim_min=2, ndim_max=2)
-    n_boot = as_count(n_boot, "n_boot")
-    if n_boot * max(returns_a.size, returns_b.size) > MAX_BOOTSTRAP_VALUES:
-        raise ValueError(f"n_boot x returns' size = {n_boot} x {max(returns_a.size, returns_b.size)} exceeds the "
-                         f"limit of {MAX_BOOTSTRAP_VALUES:.0e} resampled values")
-    seed = as_count(seed, "seed", minimum=0)
-    level = check_probability(level, "level", open_low=True, open_high=True)
-    if by not in ("mean", "median"):
-        raise ValueError(f"by must be 'mean' or 'median'; got {by!r}")
-    a, b = (np.asarray(x, float) for x in (returns_a, returns_b))
-    if a.ndim != 2 or b.ndim != 2:
-        raise ValueError(f"returns_a and returns_b must be (n_epochs, n_runs); got {a.shape} and {b.shape}")
-    stat = np.mean if by == "mean" else np.median
-    rng = np.random.default_rng(seed)
-
-    def resampled(x):
-        runs = x.T[rng.integers(0, x.shape[1], (n_boot, x.shape[1]))]        # (n_boot, n_runs, n_epochs)
-        return stat(runs.reshape(n_boot, -1), axis=1)
-
-    boot = resampled(a) - resampled(b)
-    tail = 50.0 * (1.0 - level)
-    low, high = np.percentile(boot, [tail, 100.0 - tail])
-    return float(stat(a) - stat(b)), float(low), float(high)
 
 
 def check_cmaes_behind_by_the_mean(lead: float, low: float, high: float) -> None:

@@ -38,8 +38,11 @@ from rlviz.learners import clutch_objective, run_experiment
 from rlviz.provenance import with_provenance
 from rlviz.reproduction.cmaes import run_cmaes
 
-__all__ = ["SEEDS", "CMAESComparison", "cmaes_comparison", "detection_power", "lead_interval", "load_comparison",
+__all__ = ["MAX_BOOTSTRAP_VALUES", "SEEDS", "CMAESComparison", "cmaes_comparison", "detection_power", "lead_interval", "load_comparison",
            "save_comparison", "smallest_detectable_lead"]
+
+#: Largest ``n_boot`` times the study's runs that :func:`lead_interval` resamples (about 0.8 GB).
+MAX_BOOTSTRAP_VALUES = 10**8
 
 _PER_RUN = ("cmaes_mean", "pgpe_mean", "cmaes_engaged", "pgpe_engaged", "cmaes_final_signal", "pgpe_final_signal")
 
@@ -154,6 +157,10 @@ def lead_interval(comparison: CMAESComparison, *, level: float = 0.95, n_boot: i
     """
     level = check_probability(level, "level")
     n_boot = as_count(n_boot, "n_boot", minimum=10)
+    if n_boot * comparison.cmaes_mean.size > MAX_BOOTSTRAP_VALUES:
+        raise ValueError(f"n_boot x runs = {n_boot} x {comparison.cmaes_mean.size} exceeds the limit of "
+                         f"{MAX_BOOTSTRAP_VALUES:.0e} resampled values (MAX_BOOTSTRAP_VALUES)")
+    seed = as_count(seed, "seed", minimum=0)
     rng = np.random.default_rng(seed)
 
     def resampled_means(x):
