@@ -553,6 +553,25 @@ def as_evidence(x, name: str, *, ndim_min: int = 1, ndim_max: int | None = None,
     return arr
 
 
+def as_evidence_of_one_shape(named: dict, *, ndim_max: int | None = None) -> list[np.ndarray]:
+    """:func:`as_evidence` of each ``name: value`` of ``named``, all of the first one's shape, in order.
+
+    Examples
+    --------
+    >>> [a.tolist() for a in as_evidence_of_one_shape({"before": [1.0, 2.0], "after": [2.0, 3.0]})]
+    [[1.0, 2.0], [2.0, 3.0]]
+    >>> as_evidence_of_one_shape({"before": [1.0, 2.0], "after": [2.0]})
+    Traceback (most recent call last):
+        ...
+    ValueError: before and after must have the same shape; got (2,) and (1,)
+    """
+    (first_name, first), *others = ((name, as_evidence(value, name, ndim_max=ndim_max))
+                                    for name, value in named.items())
+    for name, arr in others:
+        check_same_shape(first, first_name, arr, name)
+    return [first] + [arr for _, arr in others]
+
+
 def as_flags(x, name: str, *, min_size: int = 1) -> np.ndarray:
     """A 1-d array of booleans with at least ``min_size`` entries (no numbers cast to bool).
 

@@ -14,7 +14,8 @@ import rlviz
 from rlviz.exercises import EXERCISES, check, judge, show_solution, solution_source
 from rlviz.exercises.cli import main as cli_main
 from rlviz.exercises.grading import grade
-from rlviz.exercises.notebooks import check_lesson, exercise_cells, exercise_ids, fill_solutions, lesson_notebooks
+from rlviz.exercises.notebooks import (check_lesson, exercise_cells, exercise_ids, fill_solutions, lesson_notebooks,
+                                      solved_notebook)
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = lesson_notebooks(ROOT / "lessons")
@@ -188,12 +189,7 @@ def test_cli_grade_prints_each_verdict(capsys, tmp_path):
 
 def test_cli_check_fails_on_a_spoiled_lesson(tmp_path, capsys, monkeypatch):
     path = NOTEBOOKS[0]
-    notebook = nbformat.read(path, as_version=4)
-    section = exercise_cells(notebook)
-    filled = fill_solutions(section)
-    for cell in notebook.cells:
-        if cell.cell_type == "code" and cell.source in section:
-            cell.source = filled[section.index(cell.source)]
+    notebook = solved_notebook(nbformat.read(path, as_version=4))
     nbformat.write(notebook, tmp_path / path.name)
     monkeypatch.setattr("rlviz.exercises.cli.check_everything.__kwdefaults__", {"predictions": False})
     assert cli_main(["--check", "--lessons", str(tmp_path)]) == 1

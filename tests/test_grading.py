@@ -18,8 +18,8 @@ from rlviz.exercises.cli import main as cli_main
 from rlviz.exercises.cli import write_handout
 from rlviz.exercises.grading import (FIELDS, Limits, class_summary, grade, grade_class, notebooks_in, read_grades,
                                      write_grades)
-from rlviz.exercises.notebooks import (METADATA_KEY, check_cell_locks, exercise_cells, fill_solutions,
-                                      lesson_notebooks, lock_lessons)
+from rlviz.exercises.notebooks import (METADATA_KEY, check_cell_locks, fill_solutions,
+                                      lesson_notebooks, lock_lessons, solved_notebook)
 
 ROOT = Path(__file__).resolve().parents[1]
 LESSONS = {path.name[:2]: path for path in lesson_notebooks(ROOT / "lessons")}
@@ -287,12 +287,7 @@ def test_every_lesson_filled_with_its_solutions_is_graded_correct(tmp_path):
     # Each lesson's section filled with its worked solutions, graded in a process of its own: all correct.
     paths = []
     for path in LESSONS.values():
-        notebook = nbformat.read(path, as_version=4)
-        section = exercise_cells(notebook)
-        filled = fill_solutions(section)
-        for cell in notebook.cells:
-            if cell.cell_type == "code" and cell.source in section:
-                cell.source = filled[section.index(cell.source)]
+        notebook = solved_notebook(nbformat.read(path, as_version=4))
         paths.append(tmp_path / path.name)
         nbformat.write(notebook, paths[-1])
     rows = grade_class(paths, limits=Limits(cell_seconds=60, notebook_seconds=120))

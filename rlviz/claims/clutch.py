@@ -20,6 +20,7 @@ from rlviz._validation import (
     as_count,
     as_epochs_by_runs,
     as_evidence,
+    as_evidence_of_one_shape,
     as_numeric_array,
     check_mapping,
     check_positive,
@@ -812,13 +813,9 @@ def check_mean_moves_toward(start, end, best) -> None:
 
 def check_pair_step(plus, minus, mean_before, mean_after, epsilon, r_plus, r_minus) -> None:
     """09 c6: a PGPE pair is symmetric around the mean, and the mean steps toward its better member."""
-    plus = as_evidence(plus, "plus")
-    for other, other_name in ((minus, "minus"), (mean_before, "mean_before"), (mean_after, "mean_after"),
-                              (epsilon, "epsilon")):
-        check_same_shape(plus, "plus", as_evidence(other, other_name), other_name)
+    plus, minus, before, after, epsilon = as_evidence_of_one_shape(
+        dict(plus=plus, minus=minus, mean_before=mean_before, mean_after=mean_after, epsilon=epsilon))
     r_plus, r_minus = check_real(r_plus, "r_plus"), check_real(r_minus, "r_minus")
-    plus, minus, before, after, epsilon = (np.asarray(x, float) for x in
-                                           (plus, minus, mean_before, mean_after, epsilon))
     if not np.allclose(plus + minus, 2 * before):
         _fail("the pair is not symmetric around the mean")
     direction = float(np.sign((after - before).ravel() @ epsilon.ravel()))

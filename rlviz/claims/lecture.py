@@ -15,6 +15,7 @@ from rlviz._validation import (
     MAX_RETURN,
     as_count,
     as_evidence,
+    as_evidence_of_one_shape,
     as_flags,
     check_at_most,
     check_index,
@@ -311,12 +312,8 @@ def check_n_step_ends(rewards, values, one_step, longest, *, gamma: float) -> No
     they share is caught; use it on an episode with rewards before the last and with :math:`\gamma < 1`,
     where a shifted window or a wrong power of :math:`\gamma` shows.
     """
-    rewards = as_evidence(rewards, "rewards", ndim_max=1)
-    values = as_evidence(values, "values", ndim_max=1)
-    one_step = as_evidence(one_step, "one_step", ndim_max=1)
-    longest = as_evidence(longest, "longest", ndim_max=1)
-    for other, other_name in ((values, "values"), (one_step, "one_step"), (longest, "longest")):
-        check_same_shape(rewards, "rewards", other, other_name)
+    rewards, values, one_step, longest = as_evidence_of_one_shape(
+        dict(rewards=rewards, values=values, one_step=one_step, longest=longest), ndim_max=1)
     gamma = check_probability(gamma, "gamma")
     r = np.asarray(rewards, float)
     next_values = np.append(np.asarray(values, float)[1:], 0.0)
@@ -673,12 +670,9 @@ def check_update_follows_baseline(density_before, density_after, returns, baseli
 
     All arguments are (n,) arrays: the density of each sample's action before and after its update.
     """
-    density_before = as_evidence(density_before, "density_before", ndim_max=1)
-    density_after = as_evidence(density_after, "density_after", ndim_max=1)
-    returns = as_evidence(returns, "returns", ndim_max=1)
-    baseline = as_evidence(baseline, "baseline", ndim_max=1)
-    for other, other_name in ((density_after, "density_after"), (returns, "returns"), (baseline, "baseline")):
-        check_same_shape(density_before, "density_before", other, other_name)
+    density_before, density_after, returns, baseline = as_evidence_of_one_shape(
+        dict(density_before=density_before, density_after=density_after, returns=returns, baseline=baseline),
+        ndim_max=1)
     change = np.asarray(density_after, float) - np.asarray(density_before, float)
     advantage = np.asarray(returns, float) - np.asarray(baseline, float)
     wrong_up = np.flatnonzero((advantage > 0) & (change <= 0))

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import copy
 import dataclasses
 import hashlib
 import io
@@ -22,7 +23,7 @@ import numpy as np
 import rlviz
 from rlviz.exercises.checker import EXERCISES, NOT_ATTEMPTED, PLACEHOLDER, Verdict, recording, solution_source
 
-__all__ = ["LESSONS", "lesson_notebooks", "exercise_cells", "run_exercise_cells", "fill_solutions", "SectionRun",
+__all__ = ["LESSONS", "lesson_notebooks", "exercise_cells", "run_exercise_cells", "fill_solutions", "solved_notebook", "SectionRun",
            "check_cell_locks", "lock_checksum", "lock_lessons", "without_magics", "locked_text", "check_line", "grading_cells", "METADATA_KEY"]
 
 #: The lessons folder of the repository this package sits in.
@@ -188,6 +189,18 @@ def grading_cells(notebook) -> list[int]:
         elif inside and cell.cell_type == "code":
             indices.append(k)
     return indices
+
+
+def solved_notebook(notebook):
+    """A copy of a lesson ``notebook`` whose "Check yourself" cells hold the worked solutions
+    (:func:`fill_solutions`): the answer key an instructor can grade or read."""
+    solved = copy.deepcopy(notebook)
+    section = exercise_cells(solved)
+    filled = fill_solutions(section)
+    for cell in solved.cells:
+        if cell.cell_type == "code" and cell.source in section:
+            cell.source = filled[section.index(cell.source)]
+    return solved
 
 
 def check_cell_locks(notebook) -> dict:

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 from statistics import NormalDist
 
 import numpy as np
