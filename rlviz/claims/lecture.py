@@ -569,7 +569,7 @@ def check_critic_shrinks_gradient(same_batch, exact, *, reference, max_ratio: fl
         if estimates.shape[1:] != exact.shape or estimates.shape[0] < 2:
             raise ValueError(f"{estimates_name} must have shape (n_batches >= 2,) + exact.shape = (n, "
                              f"{exact.shape}); got {estimates.shape}")
-    if not np.any(exact):
+    if not np.sum(np.square(exact)) > 0:      # also an exact gradient so small that its squared length underflows
         raise ValueError("exact must not be the zero gradient (there is no direction to project on)")
     max_ratio = check_real(max_ratio, "max_ratio")
     z = check_positive(z, "z")
