@@ -549,6 +549,9 @@ def rescaled_noise(estimates, exact):
     estimates, exact = np.asarray(estimates, float), np.asarray(exact, float)
     flat = estimates.reshape(estimates.shape[0], -1)
     ratio, ratio_se, variance = _projections(estimates, exact)
+    if not (variance > 0 and ratio ** 2 > 0):   # underflow included: nothing to rescale, or no noise
+        raise ValueError("estimates must vary from batch to batch and have a mean component along exact "
+                         f"(variance {variance:.3g}, mean length {ratio:.3g})")
     squared = ((flat - flat.mean(axis=0)) ** 2).sum(axis=1)
     variance_se = squared.std(ddof=1) / np.sqrt(squared.size)
     noise = variance / ratio ** 2
@@ -576,7 +579,13 @@ def check_critic_shrinks_gradient(same_batch, exact, *, reference, max_ratio: fl
     ratio, se, variance = _projections(same_batch, exact)
     if not ratio + z * se < max_ratio:
         _fail(f"the mean gradient is {ratio:.3f} ± {se:.3f} of the exact one: not shrunk below {max_ratio}")
+    if not variance > 0:                     # underflow included
+        raise ValueError("same_batch must vary measurably from batch to batch (its variance is 0)")
+    if not (ratio > 0 and ratio ** 2 > 0):
+        _fail(f"the mean gradient has no component along the exact one ({ratio:.3g}): not a shrunk gradient")
     _, _, ref_variance = _projections(reference, exact)
+    if not ref_variance > 0:
+        raise ValueError("reference must vary measurably from batch to batch (its variance is 0)")
     if not variance < ref_variance:
         _fail(f"the estimate does not vary less than the reference ({variance:.4g} against {ref_variance:.4g})")
     noise, noise_se = rescaled_noise(same_batch, exact)
