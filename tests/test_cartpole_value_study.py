@@ -19,10 +19,12 @@ def test_squared_errors_remove_the_truths_own_noise(held_out):
     assert labels.mean() > 100          # one return's spread is far larger than the truth's se
 
 
-def test_mean_interval_is_mean_and_196_standard_errors():
+def test_mean_interval_is_mean_and_t_standard_errors():
     x = np.array([1.0, 2.0, 3.0, 4.0])
     mean, half = study.mean_interval(x)
-    assert mean == 2.5 and half == pytest.approx(1.96 * x.std(ddof=1) / 2)
+    # t with 3 degrees of freedom (3.182), not the normal 1.96: 4 values cover 95 % only with t
+    assert mean == 2.5 and half == pytest.approx(3.182 * x.std(ddof=1) / 2, rel=1e-3)
+    assert half > 1.96 * x.std(ddof=1) / 2 * 1.5
     with pytest.raises(ValueError, match="at least 2"):
         study.mean_interval([1.0])
 

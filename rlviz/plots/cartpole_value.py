@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from rlviz._validation import as_finite_array
+from rlviz.studies.cartpole_value import mean_interval
 
 __all__ = ["SLICE", "slice_states", "draw_value_maps", "update_value_maps", "draw_errors_by_size",
            "draw_bootstrap_bias"]
@@ -81,8 +82,7 @@ def draw_errors_by_size(n_episodes, errors, methods, label_error, *, ax=None):
     n_episodes = as_finite_array(n_episodes, "n_episodes", ndim_min=1, ndim_max=1)
     if ax is None:
         _, ax = plt.subplots(figsize=(6.5, 4))
-    mean = errors.mean(axis=2)
-    half = 1.96 * errors.std(axis=2, ddof=1) / np.sqrt(errors.shape[2])
+    mean, half = mean_interval(errors, axis=2)
     for m, method in enumerate(methods):
         ax.errorbar(n_episodes * (1 + 0.03 * (m - 1.5)), mean[m], yerr=half[m], marker="o", capsize=3, label=method)
     ax.axhspan(label_error[0] - label_error[1], label_error[0] + label_error[1], color="0.85")
@@ -103,8 +103,7 @@ def draw_bootstrap_bias(biases, ns, *, ax=None):
         _, ax = plt.subplots(figsize=(6.5, 4))
     rounds = np.arange(biases.shape[1])
     for a, n in enumerate(ns):
-        mean = biases[a].mean(axis=1)
-        half = 1.96 * biases[a].std(axis=1, ddof=1) / np.sqrt(biases.shape[2])
+        mean, half = mean_interval(biases[a], axis=1)
         ax.errorbar(rounds, mean, yerr=half, marker="o", capsize=3,
                     label="$r_t + \\gamma \\hat V(s_{t+1})$" if n == 1 else f"{n}-step target")
     ax.axhline(0.0, color="k", linewidth=0.8)

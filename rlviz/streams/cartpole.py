@@ -57,7 +57,8 @@ def log_cartpole_episodes(rec, groups: Mapping[str, dict]) -> None:
             rec.set_time("step", sequence=int(t))
             rec.log(f"cartpole/{name}/cart", rr.Boxes2D(centers=[[xt, 0.0]], half_sizes=[[0.25, 0.12]],
                                                         colors=[[60, 60, 60]]))
-            tip = [xt + _POLE_LENGTH * np.sin(at), _POLE_LENGTH * np.cos(at)]
+            # a 2-D view's y axis points down (image coordinates): up is -y
+            tip = [xt + _POLE_LENGTH * np.sin(at), -_POLE_LENGTH * np.cos(at)]
             rec.log(f"cartpole/{name}/pole", rr.LineStrips2D([[[xt, 0.0], tip]], colors=[[214, 140, 40]],
                                                              radii=[0.04]))
         index = rr.TimeColumn("step", sequence=steps)
@@ -69,7 +70,7 @@ def log_cartpole_episodes(rec, groups: Mapping[str, dict]) -> None:
             rec.send_columns(path, indexes=[index], columns=rr.Scalars.columns(scalars=values))
 
 
-def cartpole_blueprint(groups):
+def cartpole_blueprint(groups, *, active_tab: int = 0):
     """One tab per group: the cart and pole above, V-hat, G and the advantage below, filling the viewer."""
     import rerun.blueprint as rrb  # here: Rerun takes about 0.5 s to import
 
@@ -78,11 +79,12 @@ def cartpole_blueprint(groups):
         scene = rrb.Spatial2DView(name=f"{name}: cart and pole (track ±2.4 m)", origin=f"/cartpole/{name}",
                                   contents=[f"/cartpole/{name}/track", f"/cartpole/{name}/cart",
                                             f"/cartpole/{name}/pole"],
-                                  visual_bounds=rrb.VisualBounds2D(x_range=[-2.6, 2.6], y_range=[-0.4, 1.2]))
+                                  visual_bounds=rrb.VisualBounds2D(x_range=[-2.6, 2.6], y_range=[-1.2, 0.4]))
         series = series_view(f"{name}: critic V(s_t) (blue), reward-to-go G_t (orange), "
                              f"advantage × {ADVANTAGE_SCALE:g} (red)", [f"/cartpole/{name}/series/**"])
         tabs.append(rrb.Vertical(scene, series, name=f"{name} training", row_shares=[1, 1]))
-    return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=0), rrb.TimePanel(timeline="step"), collapse_panels=True)
+    return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=active_tab), rrb.TimePanel(timeline="step"),
+                         collapse_panels=True)
 
 
 def save_cartpole_recording(path, groups: Mapping[str, dict]) -> Path:

@@ -17,7 +17,7 @@ import dataclasses
 import jax
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int
+from rlviz._validation import as_finite_array, check_positive_int, check_probability
 from rlviz.cartpole.critics import (
     bootstrapped_targets,
     first_episode_steps,
@@ -93,13 +93,27 @@ def squared_errors(estimates, held_out: HeldOut) -> np.ndarray:
     return (estimates - held_out.truth.values) ** 2 - held_out.truth.standard_errors ** 2
 
 
-def mean_interval(x, axis=-1) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and the half-width of its 95 % normal interval (1.96 standard errors) along ``axis``."""
+def mean_interval(x, axis=-1, *, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+    r"""Mean and the half-width of its Student-t interval along ``axis``.
+
+    :math:`\bar x \pm t_{n-1}\, s / \sqrt{n}`, with :math:`t_{n-1}` the quantile of Student's t with
+    :math:`n - 1` degrees of freedom: with the lesson's 8 seeds it is 2.365 at 95 %, where the normal
+    1.96 would cover only about 91 %.
+
+    Examples
+    --------
+    >>> mean, half = mean_interval([1.0, 2.0, 3.0, 4.0])
+    >>> float(mean), round(float(half), 3)
+    (2.5, 2.054)
+    """
+    from scipy.stats import t  # here: scipy.stats takes over a second to import
+
     x = as_finite_array(x, "x", ndim_min=1)
     n = x.shape[axis]
     if n < 2:
         raise ValueError(f"x needs at least 2 values along axis {axis} for an interval; got {n}")
-    return x.mean(axis=axis), 1.96 * x.std(axis=axis, ddof=1) / np.sqrt(n)
+    confidence = check_probability(confidence, "confidence", open_low=True, open_high=True)
+    return x.mean(axis=axis), t.ppf(0.5 + confidence / 2, n - 1) * x.std(axis=axis, ddof=1) / np.sqrt(n)
 
 
 def _fit_all(data, key, network=NETWORK, bins=3):

@@ -1,7 +1,7 @@
 """The lessons' Rerun viewers in a real browser: every panel of every tab has drawn data.
 
-Each viewer (07's clutch sweep, 06's rollouts and training curves, 09's
-training runs) is opened in JupyterLab by the functions the lessons call, on
+Each viewer (10's clutch sweep, 07's rollouts and training curves, 12's
+training runs, 09's CartPole episodes) is opened in JupyterLab by the functions the lessons call, on
 small data, next to an empty twin: the same layout over a recording that none
 of its panels shows.  For each tab, the panels' pixels are compared with the
 twin's: a panel that drew nothing (a view on another timeline, a query that

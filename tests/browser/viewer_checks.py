@@ -1,7 +1,7 @@
 """A notebook that opens each lesson viewer twice, with its data and empty, for the browser tests.
 
-Each lesson's Rerun viewer (07's clutch sweep, 06's rollouts and training
-curves, 09's training runs) is shown on small data by the same functions the
+Each lesson's Rerun viewer (10's clutch sweep, 07's rollouts and training
+curves, 12's training runs, 09's CartPole episodes) is shown on small data by the same functions the
 lessons call, and beside it an empty viewer with the same layout.  A panel
 whose pixels differ from the empty panel's has drawn data.
 """
@@ -50,6 +50,14 @@ VIEWERS = [
      "e06c = empty(rollout_viewers.training_curves_blueprint(list(curves), y_range=(0, 1)), 'rlviz_training_curves')"),
     ("12_training", "v09 = training.show_training_recording(runs)",
      "e09 = empty(training.training_blueprint(list(runs), n_params=2, titles=titles), 'rlviz_clutch_learners')"),
+    ("09_cartpole",
+     "from rlviz.cartpole import actor_critic as cp_ac\n"
+     "from rlviz.streams import cartpole as cp_stream\n"
+     "cp_critic = cp_ac.initial_critic(0)\n"
+     "cp_groups = {name: cp_ac.episode_traces(np.zeros((2, 5)), cp_critic, gamma=0.99, n_episodes=1, seed=seed)\n"
+     "             for name, seed in ((\"before\", 1), (\"after\", 2))}\n"
+     "v14 = cp_stream.show_cartpole_recording(cp_groups)",
+     "e14 = empty(cp_stream.cartpole_blueprint(list(cp_groups)), 'rlviz_cartpole')"),
 ]
 
 
@@ -73,6 +81,8 @@ PAIRS = {
     "12_training": [("v09", "e09", "rlviz_clutch_learners",
                      "training.training_blueprint(list(runs), n_params=2, titles=titles, active_tab={k})",
                      [6, 6, 6], 3)],
+    "09_cartpole": [("v14", "e14", "rlviz_cartpole", "cp_stream.cartpole_blueprint(list(cp_groups), active_tab={k})",
+                     [2, 2], 1)],
 }
 
 
