@@ -458,3 +458,32 @@ def test_relative_imports_are_resolved(tmp_path):
     targets = {(imp.importer, imp.target, imp.name) for imp in found}
     assert {("rlviz.studies.curves", "rlviz.returns", "_x"), ("rlviz.studies.curves", "rlviz.studies.curves", None),
             ("rlviz.studies", "rlviz.studies.curves", "curve")} <= targets
+
+
+def invalid_escapes(paths) -> list[str]:
+    """The files among ``paths`` whose source holds an invalid escape (``"\\g"`` for ``"\\\\g"``): a warning
+    today (DeprecationWarning in Python 3.11, SyntaxWarning from 3.12), an error in a later Python."""
+    import warnings
+
+    bad = []
+    for path in paths:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            compile(Path(path).read_text(encoding="utf-8"), str(path), "exec")
+        bad += [f"{path}:{w.lineno}: {w.message}" for w in caught
+                if issubclass(w.category, (SyntaxWarning, DeprecationWarning)) and "escape" in str(w.message)]
+    return bad
+
+
+def test_no_source_file_holds_an_invalid_escape():
+    paths = sorted((ROOT / "rlviz").rglob("*.py")) + sorted((ROOT / "tests").rglob("*.py")) \
+        + sorted((ROOT / "benchmarks").rglob("*.py"))
+    assert invalid_escapes(paths) == []
+
+
+def test_an_invalid_escape_is_reported(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text('"""A p \\ge F."""\n', encoding="utf-8")
+    assert len(invalid_escapes([path])) == 1
+    path.write_text('"""A p \\\\ge F."""\n', encoding="utf-8")
+    assert invalid_escapes([path]) == []

@@ -570,7 +570,7 @@ def check_bias_detected_at(results: dict, *, components) -> None:
     1 and 2, not only position 3, where the Monte Carlo and bootstrapped critics coincide): for every result,
     the largest :math:`|z|` over ``components`` exceeds the result's family-wise threshold ``z_threshold``.
     It does not attribute the bias to a state's value: a component's TD errors also hold the next
-    position's :math:`\hat V`.
+    position's :math:`\\hat V`.
 
     ``results[name]`` is a :class:`rlviz.GradientBiasVariance` (from :func:`rlviz.gradient_bias_variance`);
     ``components`` is a sequence of index tuples into its ``bias``.

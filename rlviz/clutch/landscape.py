@@ -11,7 +11,7 @@ sliver right at that edge (a spike, not the paper's ridge; see
 What counts as an engagement is a modelling choice (``engagement=``): by default the
 touch of the plates (the paper's filling-phase model ends there, and its reward is
 given then); ``engagement="clamp"`` counts a touch only if the hold level alone keeps
-the plates closed, :math:`A p_{hold} \ge F_0 + k s` (:func:`clamping_hold`).
+the plates closed, :math:`A p_{hold} \\ge F_0 + k s` (:func:`clamping_hold`).
 """
 
 from __future__ import annotations
@@ -108,7 +108,7 @@ def _engagements_on_grid(n_grid: int):
 
 
 def clamping_hold(d) -> np.ndarray:
-    """Whether the hold level ``d`` alone keeps the plates closed: :math:`A p_{hold} \ge F_0 + k s`.
+    """Whether the hold level ``d`` alone keeps the plates closed: :math:`A p_{hold} \\ge F_0 + k s`.
 
     The hold current is ``u_d = 0.1 + 0.4 d`` and its settled pressure ``p_hold = p_max u_d``;
     at the plates the return spring pushes back with ``F_0 + k s`` (1700 N with
