@@ -9,6 +9,10 @@ medians is what is reported and compared with the case's target.
 A baseline may also be a fixed time budget in seconds (``budget_s``), for the
 targets an issue states in absolute terms (a slider redraw under 100 ms); those
 are reported as the ratio of the measured time to the budget.
+
+A case of ``metric="memory"`` compares sizes instead of times: its candidate and
+baseline each *return* a number of bytes (a kernel's peak resident memory), measured
+in turn, round after round, and the ratio of the medians is reported the same way.
 """
 
 from __future__ import annotations
@@ -42,6 +46,9 @@ class Case:
         Called once before timing (e.g. to warm caches or build inputs).
     rounds : int
         Number of alternating rounds.
+    metric : {"time", "memory"}
+        ``"time"``: the calls are timed.  ``"memory"``: each call returns a size in bytes, which is
+        compared instead (no warm-up call: a size does not depend on caches).
     """
 
     name: str
@@ -52,6 +59,7 @@ class Case:
     per: int = 1
     setup: Callable[[], object] | None = None
     rounds: int = 7
+    metric: str = "time"
 
 
 def _time_once(fn: Callable[[], object]) -> float:
@@ -64,6 +72,18 @@ def run_case(case: Case) -> dict:
     """Time ``case`` and return a dict with medians, the ratio and the verdict."""
     if (case.baseline is None) == (case.budget_s is None):
         raise ValueError(f"case {case.name!r} needs exactly one of baseline and budget_s")
+    if case.metric not in ("time", "memory"):
+        raise ValueError(f"case {case.name!r}: metric must be 'time' or 'memory'; got {case.metric!r}")
+    if case.metric == "memory":
+        if case.baseline is None:
+            raise ValueError(f"case {case.name!r}: a memory case needs a baseline")
+        cand, base = [], []
+        for _ in range(case.rounds):
+            cand.append(float(case.candidate()))
+            base.append(float(case.baseline()))
+        m_cand, m_base = statistics.median(cand), statistics.median(base)
+        return {"name": case.name, "candidate_s": m_cand, "baseline_s": m_base, "ratio": m_cand / m_base,
+                "max_ratio": case.max_ratio, "ok": m_cand / m_base <= case.max_ratio, "kind": "memory"}
     if case.setup is not None:
         case.setup()
     # One untimed call of each warms caches and imports.
@@ -97,7 +117,11 @@ def format_row(result: dict) -> str:
             return f"{seconds * 1e3:8.3f} ms"
         return f"{seconds * 1e6:8.3f} us"
 
-    verdict = "ok  " if result["ok"] else "SLOW"
+    verdict = "ok  " if result["ok"] else ("OVER" if result["kind"] == "memory" else "SLOW")
+    if result["kind"] == "memory":
+        return (f"{verdict} {result['ratio']:9.3f}x (target <= {result['max_ratio']:g}x)  "
+                f"rlviz {result['candidate_s'] / 2 ** 20:8.1f} MB  baseline {result['baseline_s'] / 2 ** 20:8.1f} MB  "
+                f"{result['name']}")
     against = "budget  " if result["kind"] == "budget" else "baseline"
     return (
         f"{verdict} {result['ratio']:9.3f}x (target <= {result['max_ratio']:g}x)  "

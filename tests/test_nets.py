@@ -158,3 +158,16 @@ def test_early_stopping_returns_the_epoch_best_on_the_validation_set():
     assert held(best) <= min(per_epoch) + 1e-4
     with pytest.raises(TypeError, match="validation"):
         fit_value(params, states, noisy, validation=held_states, **settings)
+
+
+def test_predict_values_in_chunks_is_one_call_row_by_row(monkeypatch):
+    import rlviz.nets.value_fit as value_fit
+
+    params = init_mlp(jax.random.key(3), sizes=(4, 8, 1))
+    states = np.random.default_rng(0).normal(size=(2, 5, 4))
+    whole = np.asarray(apply_mlp(params, states)[..., 0], dtype=float)
+    monkeypatch.setattr(value_fit, "PREDICT_CHUNK", 3)        # 10 rows: chunks of 3, 3, 3 and 1
+    chunked = predict_values(params, states)
+    assert chunked.shape == (2, 5)
+    np.testing.assert_allclose(chunked, whole, rtol=1e-6)
+    assert predict_values(params, np.zeros((0, 4))).shape == (0,)

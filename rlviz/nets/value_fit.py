@@ -215,9 +215,22 @@ def fit_value(params, states, targets, *, key, epochs, batch_size, learning_rate
     return fitted, losses
 
 
+#: States evaluated per call of the network in :func:`predict_values`: a million states at once would
+#: hold a million rows of every hidden layer (256 MB per 64-wide layer in float32).
+PREDICT_CHUNK = 65_536
+
+
 def predict_values(params, states) -> np.ndarray:
-    """:math:`\\hat V_\\phi(s)` for ``states`` of shape (..., d), as a float numpy array of shape (...)."""
+    """:math:`\\hat V_\\phi(s)` for ``states`` of shape (..., d), as a float numpy array of shape (...).
+
+    The states are evaluated :data:`PREDICT_CHUNK` rows at a time, so memory does not grow with
+    their number; each row's value is the same as in one call (a row's output depends on that row only).
+    """
     sizes = mlp_sizes(params)
     if sizes[-1] != 1:
         raise ValueError(f"params must end in one output (a value); its sizes are {sizes}")
-    return np.asarray(apply_mlp(params, as_mlp_input(params, states, "states"))[..., 0], dtype=float)
+    x = as_mlp_input(params, states, "states")
+    rows = x.reshape(-1, x.shape[-1])
+    out = [np.asarray(apply_mlp(params, rows[i:i + PREDICT_CHUNK])[:, 0], dtype=float)
+           for i in range(0, len(rows), PREDICT_CHUNK)]
+    return (np.concatenate(out) if out else np.zeros(0)).reshape(x.shape[:-1])
