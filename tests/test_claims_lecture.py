@@ -247,6 +247,21 @@ def test_lifetimes_are_geometric_with_the_survival_probability_gamma():
         claims.check_lifetime_is_geometric(np.random.default_rng(seed).geometric(0.1, 4000).astype(float), gamma=0.9)
 
 
+def test_the_survival_curve_is_checked_up_to_the_step_the_lesson_prints_and_not_beyond():
+    n = 20_000
+    for gamma in (0.5, 0.7, 0.9, 0.95):                     # lesson 04's gammas and lives
+        k = claims.survival_checked_to(n, gamma=gamma)
+        assert n * gamma ** k >= 10 and n * (1 - gamma ** k) >= 10 and n * gamma ** (k + 1) < 10
+    lifetimes = np.random.default_rng(0).geometric(0.5, n).astype(float)
+    k = claims.survival_checked_to(n, gamma=0.5)
+    claims.check_lifetime_is_geometric(lifetimes, gamma=0.5)
+    # No life longer than k + 1 steps: the curve is wrong only beyond the last step judged, and passes.
+    claims.check_lifetime_is_geometric(np.minimum(lifetimes, k + 1), gamma=0.5)
+    # No life longer than k steps: wrong at the last step judged, and fails.
+    with pytest.raises(AssertionError, match="not geometric"):
+        claims.check_lifetime_is_geometric(np.minimum(lifetimes, k), gamma=0.5)
+
+
 def test_the_sampled_check_detects_an_error_of_the_size_it_states():
     # Lesson 04's widest row: gamma = 0.95, always walk, 20 000 lives.
     mdp, policies = _near_far()

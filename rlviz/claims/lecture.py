@@ -49,6 +49,7 @@ __all__ = [
     # lesson 04
     "check_discount_is_death",
     "check_lifetime_is_geometric",
+    "survival_checked_to",
     "check_one_switch_from_take_to_walk",
     # lesson 05
     "check_no_bias_detected",
@@ -391,9 +392,29 @@ def check_discount_is_death(discounted, undiscounted_with_death, *, atol: float 
         _fail(f"the death-state MDP's values differ from the discounted ones by up to {gap:.4g}")
 
 
+def survival_checked_to(n_lives: int, *, gamma: float) -> int:
+    r"""The last step :math:`k` at which :func:`check_lifetime_is_geometric` judges the survival curve of
+    ``n_lives`` lifetimes: it judges :math:`k = 1, 2, \dots` while both the expected survivors
+    :math:`n \gamma^k` and the expected deaths :math:`n (1 - \gamma^k)` are at least 10 (and at most
+    :math:`k = 10\,000`); the tail beyond is not tested.  0 if not even :math:`k = 1` is judged.
+
+    Examples
+    --------
+    >>> survival_checked_to(20_000, gamma=0.5)       # 20 000 * 0.5**10 = 19.5, 20 000 * 0.5**11 = 9.8
+    10
+    """
+    n = as_count(n_lives, "n_lives")
+    gamma = check_probability(gamma, "gamma", open_high=True)
+    k = 1
+    while gamma ** k * n >= 10 and (1 - gamma ** k) * n >= 10 and k <= 10_000:
+        k += 1
+    return k - 1
+
+
 def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> None:
     r"""Lesson 04: the steps lived have mean :math:`1/(1-\gamma)` and the geometric survival curve
-    :math:`P(T > k) = \gamma^k` at every :math:`k \ge 1` whose expected count of survivors is at least 10.
+    :math:`P(T > k) = \gamma^k` at every :math:`k \ge 1` whose expected counts of survivors and of deaths
+    are at least 10 (up to :func:`survival_checked_to`; the thinner tail is not tested).
 
     Each point of the curve is judged within ``z`` binomial standard errors
     :math:`\sqrt{\gamma^k (1 - \gamma^k) / n}`; the mean within ``z`` standard errors of the sample.
@@ -407,14 +428,12 @@ def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> N
     horizon = 1.0 / (1.0 - gamma)
     if abs(lifetimes.mean() - horizon) >= z * se:
         _fail(f"the mean lifetime {lifetimes.mean():.3f} is not the effective horizon 1/(1-gamma) = {horizon:.3f}")
-    k = 1
-    while gamma ** k * n >= 10 and (1 - gamma ** k) * n >= 10 and k <= 10_000:
+    for k in range(1, survival_checked_to(n, gamma=gamma) + 1):
         survive = gamma ** k
         observed = np.mean(lifetimes > k)
         if abs(observed - survive) >= z * np.sqrt(survive * (1 - survive) / n) + 0.5 / n:
             _fail(f"P(T > {k}) = {observed:.3f} is not gamma^{k} = {survive:.3f}: the lifetimes are not "
                   "geometric with this gamma")
-        k += 1
 
 
 def check_one_switch_from_take_to_walk(walk_better) -> None:
