@@ -80,7 +80,7 @@ from rlviz.learners.carla_memory import carla_betas
 from rlviz.learners.stepwise_pg import step_mean_currents
 from rlviz.reproduction.analysis import FinalMedians
 from rlviz.studies.exploration_noise import ExplorationComparison
-from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep
+from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep, score_leads, solution_scores
 from rlviz.studies.random_walk import random_walk_batch_study
 from rlviz import (
     CARLA,
@@ -891,8 +891,8 @@ SPECS = [
       lambda: dict(densities=np.stack([np.ones((2, 11)), rlviz.learners.carla_update(
                        np.ones((2, 11)), np.linspace(0.0, 1.0, 11), np.array([0.3, 0.6]), 0.5)]),
                    grid=np.linspace(0.0, 1.0, 11), draws=np.array([[0.3, 0.6]]), betas=np.array([0.5])), claim=True),
-    S("check_each_gamma_prefers_a_nearby_solution", clutch_claims.check_each_gamma_prefers_a_nearby_solution,
-      {"gammas": "prob_array", "scores": "array", "reach": "count"},
+    S("check_sweep_ends_prefer_their_own_solution", clutch_claims.check_sweep_ends_prefer_their_own_solution,
+      {"gammas": "prob_array", "scores": "array", "tolerance": "pos"},
       lambda: dict(gammas=np.array([0.1, 0.5, 0.9]),
                    scores=np.array([[0.6, 0.5, 0.4], [0.5, 0.6, 0.5], [0.4, 0.5, 0.6]])), claim=True),
     S("check_learning_improves", clutch_claims.check_learning_improves,
@@ -1023,6 +1023,10 @@ SPECS = [
       lambda: dict(**_history(), last=3), inf_ok=("result[0]", "result[1]")),
     S("gamma_sweep", gamma_sweep, {"gammas": "prob_array", "n_runs": "count", "n_epochs": "count", "last": "count"},
       lambda: dict(gammas=[0.3, 0.7], n_runs=2, n_epochs=4, last=2), huge=("n_runs", "n_epochs")),
+    S("solution_scores", solution_scores, {"solutions": "array", "gammas": "prob_array", "c": "pos"},
+      lambda: dict(solutions=np.array([[0.9, 0.1], [0.86, 0.19]]), gammas=np.array([0.1, 0.9]))),
+    S("score_leads", score_leads, {"scores": "array"},
+      lambda: dict(scores=np.array([[0.5, 0.4, 0.2], [0.3, 0.6, 0.6]]))),
     # --- the Gymnasium vector env ---
     S("WetClutchVectorEnv", WetClutchVectorEnv, {"num_envs": "count", "n_params": "count", "gamma": "prob", "c": "pos"},
       lambda: dict(num_envs=2, n_params=4), huge=("num_envs",)),

@@ -20,6 +20,7 @@ from rlviz.learners.ablation import (BLOCK, DEVIATION_ROWS, ablation_summary, bl
                                      load_factorial, summarise_rows)
 from rlviz.studies.exploration_noise import compare_exploration
 from rlviz.studies.held_out import load_held_out
+from rlviz.reproduction.gamma_sweep import score_leads, solution_scores
 
 DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
 
@@ -515,32 +516,60 @@ def _cross_scores(solutions, gammas):
     return np.array([rlviz.engagement_return(t_e, v, gamma=g) for g in gammas])
 
 
-def test_each_gamma_prefers_a_nearby_solution(sweep):
+def test_sweep_ends_prefer_their_own_solution(sweep):
     scores = _cross_scores(sweep.solutions, sweep.gammas)
-    assert (scores.argmax(axis=1) != np.arange(sweep.gammas.size)).any()   # the weaker claim is the true one
-    claims.check_each_gamma_prefers_a_nearby_solution(sweep.gammas, scores)
+    np.testing.assert_array_equal(scores, solution_scores(sweep.solutions, sweep.gammas))
+    # which solution is the best at a gamma is a near-tie: every lead over the runner-up is within the tolerance
+    assert (score_leads(scores).lead < 0.05).all()
+    claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores, tolerance=0.05)
 
 
-def test_each_gamma_prefers_a_nearby_solution_fails_for_one_solution(sweep):
-    """Counterfactual: every gamma learned gamma = 0.5's solution, so gamma moves nothing."""
+def test_sweep_ends_claim_fails_for_one_solution(sweep):
+    """Counterfactual: every gamma learned gamma = 0.5's solution, so gamma moves nothing (an exact tie)."""
     mid = int(np.argmin(np.abs(sweep.gammas - 0.5)))
     scores = _cross_scores(sweep.solutions[[mid] * sweep.gammas.size], sweep.gammas)
-    with pytest.raises(AssertionError):
-        claims.check_each_gamma_prefers_a_nearby_solution(sweep.gammas, scores)
+    with pytest.raises(AssertionError, match="do not each lead"):
+        claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores)
 
 
-def test_each_gamma_prefers_a_nearby_solution_fails_for_solutions_in_the_wrong_order(sweep):
+def test_sweep_ends_claim_fails_for_solutions_in_the_wrong_order(sweep):
     """Counterfactual: the solutions reversed (gamma = 0.1 credited with 0.9's smooth one, and so on)."""
     scores = _cross_scores(sweep.solutions[::-1], sweep.gammas)
-    with pytest.raises(AssertionError, match=r"step\(s\) away"):
-        claims.check_each_gamma_prefers_a_nearby_solution(sweep.gammas, scores)
+    with pytest.raises(AssertionError, match="do not each lead"):
+        claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores)
 
 
-def test_each_gamma_prefers_a_nearby_solution_fails_if_only_the_extremes_differ(sweep):
-    """Counterfactual: the middle gammas all learned gamma = 0.1's solution; only 0.9 kept its own."""
-    solutions = np.array([sweep.solutions[0]] * (sweep.gammas.size - 1) + [sweep.solutions[-1]])
-    with pytest.raises(AssertionError, match=r"step\(s\) away"):
-        claims.check_each_gamma_prefers_a_nearby_solution(sweep.gammas, _cross_scores(solutions, sweep.gammas))
+def test_sweep_ends_claim_fails_on_neighbouring_solutions_that_nearly_tie(sweep):
+    """Counterfactual: the ends credited with the solutions of two neighbouring gammas (0.4 and 0.5), whose
+    leads at the ends are real but within the tolerance."""
+    i, j = (int(np.argmin(np.abs(sweep.gammas - g))) for g in (0.4, 0.5))
+    solutions = sweep.solutions.copy()
+    solutions[0], solutions[-1] = sweep.solutions[i], sweep.solutions[j]
+    scores = _cross_scores(solutions, sweep.gammas)
+    log_leads = (np.log(scores[0, 0] / scores[0, -1]), np.log(scores[-1, -1] / scores[-1, 0]))
+    assert 0 < min(log_leads) and max(log_leads) < 0.05
+    with pytest.raises(AssertionError, match="do not each lead"):
+        claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores, tolerance=0.05)
+
+
+def test_sweep_ends_claim_fails_on_a_lead_within_the_tolerance():
+    """A lead just within the tolerance (0.0499 against 0.05) is a tie, at either end; just beyond it passes."""
+    lead = np.exp(0.0499)
+    with pytest.raises(AssertionError, match="do not each lead"):
+        claims.check_sweep_ends_prefer_their_own_solution([0.1, 0.9], [[0.5 * lead, 0.5], [0.5, 0.9]])
+    with pytest.raises(AssertionError, match="do not each lead"):
+        claims.check_sweep_ends_prefer_their_own_solution([0.1, 0.9], [[0.9, 0.5], [0.5, 0.5 * lead]])
+    claims.check_sweep_ends_prefer_their_own_solution([0.1, 0.9], [[0.5 * np.exp(0.0501), 0.5], [0.5, 0.9]])
+
+
+def test_score_leads_of_the_sweep_agree_with_a_sort(sweep):
+    scores = _cross_scores(sweep.solutions, sweep.gammas)
+    leads = score_leads(scores)
+    log = np.log(np.sort(scores, axis=1))
+    np.testing.assert_array_equal(leads.best, scores.argmax(axis=1))
+    np.testing.assert_allclose(leads.lead, log[:, -1] - log[:, -2])
+    np.testing.assert_allclose(leads.spread, log[:, -1] - log[:, 0])
+    assert np.isinf(score_leads([[0.5, 0.0]]).spread[0])
 
 
 def _edge_best_and_signals(sweep, solutions=None):

@@ -55,10 +55,10 @@ __all__ = [
     "check_carla_memory_is_causal",
     "check_carla_automata_share_beta",
     "check_deviations",
-    "check_each_gamma_prefers_a_nearby_solution",
     "check_gamma_tradeoff",
     "check_edge_optimum_shared",
     "check_halving_gain_below_ln_four_thirds",
+    "check_sweep_ends_prefer_their_own_solution",
     "check_held_out",
     "check_learning_improves",
     "check_mean_moves_toward",
@@ -1125,16 +1125,19 @@ def check_edge_optimum_shared(gammas, edge_best, grid_best_returns, *, tolerance
               f"{np.round(grid, 4).tolist()} at gammas {list(gammas)}")
 
 
-def check_each_gamma_prefers_a_nearby_solution(gammas, scores, *, reach: int = 1) -> None:
-    """16 c17: scored at each gamma, the best of the sweep's solutions is one learned at a nearby gamma.
+def check_sweep_ends_prefer_their_own_solution(gammas, scores, *, tolerance: float = 0.05) -> None:
+    """16 c17: at each end of the sweep, that end's solution beats the other end's by more than ``tolerance``.
 
     ``scores[i, j]`` is the return, at ``gammas[i]``, of the solution learned at
-    ``gammas[j]`` (run as a signal, without exploration).  At every gamma the
-    best-scoring solution must be that of a gamma at most ``reach`` steps away in
-    the sorted sweep, and the best solution must move (never back) towards the
-    solutions of larger gammas as gamma rises: a solution that served every gamma,
-    or solutions in the wrong order, fail.  It does not claim that each gamma's own
-    solution is the best at its gamma (on the clutch sweep it is not, at 4 of 9).
+    ``gammas[j]`` (run as a signal, without exploration;
+    :func:`rlviz.reproduction.gamma_sweep.solution_scores`).  At the smallest gamma
+    the solution learned there must lead the one learned at the largest gamma by
+    more than ``tolerance`` in ln R, and at the largest gamma the reverse.  A lead of
+    ``tolerance`` or less counts as a tie and fails, so one solution serving every
+    gamma, or two end solutions that score nearly alike, fail; so do solutions in
+    the wrong order.  It claims nothing about which solution is the best at a gamma
+    between the ends (on the clutch sweep the best leads the runner-up by less
+    than the default ``tolerance`` at every gamma: near-ties).
     """
     gammas = as_evidence(gammas, "gammas", ndim_max=1, min_size=2)
     for gamma in gammas:
@@ -1145,16 +1148,20 @@ def check_each_gamma_prefers_a_nearby_solution(gammas, scores, *, reach: int = 1
     if scores.shape != (gammas.size, gammas.size):
         raise ValueError(f"scores must have one row (a gamma) and one column (a solution) per entry of gammas, "
                          f"shape ({gammas.size}, {gammas.size}) for gammas of {gammas.size}; got {scores.shape}")
-    reach = as_count(reach, "reach")
+    if (scores < 0).any():
+        raise ValueError(f"scores must be returns, non-negative; got min {scores.min():g}")
+    tolerance = check_positive(tolerance, "tolerance")
     order = np.argsort(np.asarray(gammas, float))
-    scores = np.asarray(scores, float)[np.ix_(order, order)]
-    best = np.argmax(scores, axis=1)
-    far = np.abs(best - np.arange(gammas.size)) > reach
-    if far.any():
-        _fail(f"at gammas {np.asarray(gammas, float)[order][far].tolist()} the best solution is learned more than "
-              f"{reach} step(s) away (best solution per gamma, by sweep position: {best.tolist()})")
-    if (np.diff(best) < 0).any() or best[0] == best[-1]:
-        _fail(f"the best solution does not move towards those of larger gammas as gamma rises: {best.tolist()}")
+    low, high = order[0], order[-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        log_scores = np.log(np.asarray(scores, float))
+        low_lead = log_scores[low, low] - log_scores[low, high]
+        high_lead = log_scores[high, high] - log_scores[high, low]
+    g_low, g_high = float(gammas[low]), float(gammas[high])
+    if not (low_lead > tolerance and high_lead > tolerance):
+        _fail(f"the ends' solutions do not each lead at their own end by more than {tolerance:g} in ln R: "
+              f"at gamma {g_low:g} the {g_low:g} solution leads the {g_high:g} one by {low_lead:.4f}, "
+              f"at gamma {g_high:g} the {g_high:g} solution leads by {high_lead:.4f}")
 
 
 # -- lessons 11-13: the learners learn ---------------------------------------------------------

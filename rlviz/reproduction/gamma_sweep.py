@@ -25,10 +25,13 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from rlviz._validation import as_count, as_epochs_by_runs, check_probability
+from rlviz._validation import (as_count, as_epochs_by_runs, as_evidence, as_real_array, check_positive,
+                               check_probability)
+from rlviz.clutch import engagement_return, simulate_engagements
 from rlviz.learners.experiment import ExperimentSpec, run_lockstep
 
-__all__ = ["GammaTradeoff", "converged_per_run", "gamma_sweep", "load_tradeoff", "tradeoff_points"]
+__all__ = ["GammaTradeoff", "ScoreLeads", "converged_per_run", "gamma_sweep", "load_tradeoff", "score_leads",
+           "solution_scores", "tradeoff_points"]
 
 
 def converged_per_run(engagement_time, velocity, returns, *, last: int = 100):
@@ -200,3 +203,90 @@ def load_tradeoff(path) -> tuple[GammaTradeoff, dict]:
         about = {"learner": str(archive["learner"]), "n_runs": int(archive["n_runs"]),
                  "n_epochs": int(archive["n_epochs"]), "seed": int(archive["seed"])}
     return GammaTradeoff(**fields), about
+
+
+def solution_scores(solutions, gammas, *, c: float = 1e-3) -> np.ndarray:
+    """Every solution run as a signal (no exploration) and scored at every gamma.
+
+    Parameters
+    ----------
+    solutions : (n_solutions, n_params) array_like
+        Signal parameters, as :func:`rlviz.simulate_engagements` takes them
+        (a sweep's ``GammaTradeoff.solutions``).
+    gammas : (n_gamma,) array_like
+        Discounts in [0, 1].
+    c : float, keyword-only
+        Velocity scale of the reward (m/s).
+
+    Returns
+    -------
+    (n_gamma, n_solutions) ndarray
+        ``scores[i, j]``: the return :math:`R = \\gamma_i^{t_e} c/(v + c)` of solution ``j``'s
+        one engagement (0 if it never engages).
+
+    Examples
+    --------
+    >>> solution_scores([[0.9, 0.1], [0.86, 0.19]], [0.1, 0.9]).round(3).tolist()
+    [[0.191, 0.153], [0.606, 0.864]]
+    """
+    solutions = as_real_array(solutions, "solutions", ndim_min=2, ndim_max=2)
+    if solutions.shape[0] < 1 or solutions.shape[1] not in (2, 4):
+        raise ValueError(f"solutions must be signal parameters, shape (n_solutions, 2) for (a, d) or "
+                         f"(n_solutions, 4) for (a, b, c, d); got shape {solutions.shape}")
+    if ((solutions < 0) | (solutions > 1)).any():
+        raise ValueError(f"solutions must lie in [0, 1] (signal parameters); got min {solutions.min():g}, "
+                         f"max {solutions.max():g}")
+    gammas = as_real_array(gammas, "gammas", ndim_min=1, ndim_max=1)
+    for gamma in gammas:
+        check_probability(gamma, "gammas")
+    c = check_positive(c, "c")
+    t_e, v = simulate_engagements(solutions)
+    return np.array([engagement_return(t_e, v, gamma=float(g), c=c) for g in gammas])
+
+
+@dataclasses.dataclass(frozen=True)
+class ScoreLeads:
+    """Per gamma (a row of the scores), how far apart the solutions score, in ln R.
+
+    Attributes
+    ----------
+    best : (n_gamma,) int ndarray
+        The column of the best-scoring solution.
+    lead : (n_gamma,) ndarray
+        ln R of the best minus ln R of the runner-up (the second best).
+    spread : (n_gamma,) ndarray
+        ln R of the best minus ln R of the worst (``inf`` if one scores 0).
+    """
+
+    best: np.ndarray
+    lead: np.ndarray
+    spread: np.ndarray
+
+
+def score_leads(scores) -> ScoreLeads:
+    """The best solution at each gamma, its lead over the runner-up and the spread of all, in ln R.
+
+    Parameters
+    ----------
+    scores : (n_gamma, n_solutions) array_like
+        Non-negative returns, at least two solutions (:func:`solution_scores`), and
+        a positive best in each row.
+
+    Examples
+    --------
+    >>> leads = score_leads([[0.5, 0.4, 0.2], [0.3, 0.6, 0.6]])
+    >>> leads.best.tolist(), leads.lead.round(3).tolist(), leads.spread.round(3).tolist()
+    ([0, 1], [0.223, 0.0], [0.916, 0.693])
+    """
+    scores = as_evidence(scores, "scores", ndim_min=2, ndim_max=2)
+    if scores.shape[1] < 2:
+        raise ValueError(f"scores must hold at least two solutions (columns) to compare; got shape {scores.shape}")
+    if (scores < 0).any():
+        raise ValueError(f"scores must be returns, non-negative; got min {scores.min():g}")
+    if not (scores.max(axis=1) > 0).all():
+        raise ValueError("scores must have a positive best in every row (some solution engages at each gamma)")
+    ordered = np.sort(scores, axis=1)
+    with np.errstate(divide="ignore"):
+        log_sorted = np.log(ordered)
+    return ScoreLeads(best=np.argmax(scores, axis=1), lead=log_sorted[:, -1] - log_sorted[:, -2],
+                      spread=log_sorted[:, -1] - log_sorted[:, 0])
