@@ -524,6 +524,14 @@ def test_sweep_ends_prefer_their_own_solution(sweep):
     claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores, tolerance=0.05)
 
 
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_sweep_ends_claim_holds_on_other_seeds_of_the_small_sweep(seed):
+    """Not one seed's accident: Experiment 1's small sweep (unimodal PGPE, 10 runs x 500 epochs, gamma 0.1 and
+    0.9) on other seeds passes the check too (both leads were 0.097 or more on seeds 0-4)."""
+    curve = rlviz.gamma_sweep([0.1, 0.9], learner="pgpe", n_runs=10, n_epochs=500, seed=seed)
+    claims.check_sweep_ends_prefer_their_own_solution(curve.gammas, solution_scores(curve.solutions, curve.gammas))
+
+
 def test_sweep_ends_claim_fails_for_one_solution(sweep):
     """Counterfactual: every gamma learned gamma = 0.5's solution, so gamma moves nothing (an exact tie)."""
     mid = int(np.argmin(np.abs(sweep.gammas - 0.5)))
