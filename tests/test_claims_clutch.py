@@ -457,7 +457,7 @@ def test_gamma_tradeoff_fails_if_smoother_were_also_sooner(sweep):
 
 
 def test_landscape_optima_trade_off():
-    """10 c19: the landscape's distinct grid optima, at gamma = 0.2, 0.5, 0.6, 0.7."""
+    """10 c20: the landscape's distinct grid optima, at gamma = 0.2, 0.5, 0.6, 0.7."""
     gammas = (0.2, 0.5, 0.6, 0.7)                # one gamma per distinct optimum of the lesson's 201 x 201 grid
     optima = [rlviz.reward_landscape(gamma=g) for g in gammas]
     assert len({land.best[:2] for land in optima}) == len(gammas)
@@ -469,7 +469,7 @@ def test_landscape_optima_trade_off():
 
 
 def _edge_and_grid(gammas):
-    """Lesson 10 c19: the best along the whole cliff edge (a from 0 to 1) and the grid's optimum, at each gamma."""
+    """Lesson 10 c20: the best along the whole cliff edge (a from 0 to 1) and the grid's optimum, at each gamma."""
     from rlviz.claims.clutch_model import cliff_edge
     a = np.linspace(0.0, 1.0, 1001)
     d_edge, t_e, v = cliff_edge(a)
@@ -718,11 +718,11 @@ def test_landscape_claim_fails_if_long_pulses_paid(landscape):
         claims.check_landscape_shape(mirrored)
 
 
-def test_landscape_claim_fails_for_a_band_that_does_not_run_diagonally(landscape):
+def test_landscape_claim_fails_if_the_best_pulse_ignored_the_hold(landscape):
     """Counterfactual: every hold level has the best row's profile, so the best pulse ignores the hold."""
     row, _ = landscape.best_index
     flat = dataclasses.replace(landscape, returns=np.tile(landscape.returns[row], (landscape.d.size, 1)))
-    with pytest.raises(AssertionError, match="diagonally"):
+    with pytest.raises(AssertionError, match="does not shorten as the hold rises"):
         claims.check_landscape_shape(flat)
 
 

@@ -45,11 +45,19 @@ def test_ridge_top_is_at_the_cliff_edge_near_a_09_d_005(land):
     assert not land.engaged[max(row - 3, 0):row, col].all() or not land.engaged[row, max(col - 3, 0):col].all()
 
 
-def test_ridge_runs_diagonally_from_long_pulse_low_hold_to_shorter_pulse_higher_hold(land):
+def test_best_pulse_shortens_from_long_pulse_low_hold_to_shorter_pulse_higher_hold(land):
     # the best a for each hold level decreases as the hold level rises
-    best_a = land.a[np.argmax(land.returns, axis=1)]
+    best_a = land.best_pulse_per_hold
+    np.testing.assert_array_equal(best_a, land.a[np.argmax(land.returns, axis=1)])
     low, high = best_a[land.d < 0.2].mean(), best_a[(land.d > 0.5) & (land.d < 0.8)].mean()
     assert high < low - 0.1
+
+
+def test_best_pulse_is_nan_for_a_hold_at_which_nothing_engages():
+    clamp = reward_landscape(gamma=0.5, n_grid=41, engagement="clamp")
+    best_a = clamp.best_pulse_per_hold
+    never = ~clamp.engaged.any(axis=1)
+    assert never.any() and np.isnan(best_a[never]).all() and np.isfinite(best_a[~never]).all()
 
 
 def test_larger_gamma_moves_the_optimum_to_smoother_later_engagements():

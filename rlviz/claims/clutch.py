@@ -666,7 +666,7 @@ def check_held_out(entry, *, n_se: float = 2.0) -> None:
 
 def check_figure6_engagement(t_e, time, position, *, stroke: float = 2e-3,
                              window=(1.0, 1.3)) -> None:
-    """07 c6: the paper's Figure 6 signal engages just above 1 s, and only then reaches the plates.
+    """10 c7: the paper's Figure 6 signal engages just above 1 s, and only then reaches the plates.
 
     ``t_e`` is the engagement time (s) of the signal (0.5, 0.5, 0.5, 0.5); ``time`` and
     ``position`` its traces (``position`` in m).  ``t_e`` must lie in ``window`` and the
@@ -711,14 +711,15 @@ def _check_landscape(landscape, name: str) -> None:
 
 
 def check_landscape_shape(landscape, *, no_engagement=(0.2, 0.3), long_pulse_max: float = 0.25) -> None:
-    """07 c16: what the (a, d) map shows.
+    """10 c17: what the (a, d) map shows (a regression test of the model; thresholds fitted to it).
 
-    About a quarter of the square never engages (a share within ``no_engagement``); a
-    long pulse (a = 1) slams the piston into the plates (R below ``long_pulse_max``);
-    the grid's best lies at a long pulse and a low hold (a in [0.8, 0.95], d <= 0.15) with
-    R in [0.55, 0.65]; and the band runs diagonally: the best pulse for a hold level is
-    shorter, on average, for holds above 0.5 than for holds below 0.2 (by more than one
-    grid step).
+    About a quarter of the square never engages (a share within ``no_engagement``); the
+    longest pulse (a = 1) slams the piston into the plates (R below ``long_pulse_max`` at
+    every hold); the grid's best lies at a long pulse and a low hold (a in [0.8, 0.95],
+    d <= 0.15) with R in [0.55, 0.65]; and the best pulse shortens as the hold rises: the
+    best pulse for a hold level (:attr:`~rlviz.clutch.landscape.RewardLandscape.best_pulse_per_hold`)
+    is shorter, on average, for holds above 0.5 than for holds below 0.2, by more than one
+    grid step.  That is the sign of the band's slope only, not its angle.
     """
     _check_landscape(landscape, "landscape")
     no_engagement = as_evidence(no_engagement, "no_engagement", ndim_max=1)
@@ -730,22 +731,25 @@ def check_landscape_shape(landscape, *, no_engagement=(0.2, 0.3), long_pulse_max
         _fail(f"{share:.0%} of the square never engages, not about a quarter")
     long_best = float(landscape.returns[:, -1].max())
     if not long_best < long_pulse_max:
-        _fail(f"a long pulse (a = 1) reaches R = {long_best:.3f}, not below {long_pulse_max:g}")
+        _fail(f"the longest pulse (a = 1) reaches R = {long_best:.3f}, not below {long_pulse_max:g}")
     a_best, d_best, R_best = landscape.best
     if not (0.8 <= a_best <= 0.95 and d_best <= 0.15 and 0.55 <= R_best <= 0.65):
         _fail(f"the grid's best (a = {a_best:.3f}, d = {d_best:.3f}, R = {R_best:.3f}) is not at a long "
               f"pulse with a low hold")
-    best_a = landscape.a[np.argmax(landscape.returns, axis=1)]
-    d = landscape.d
-    high, low = best_a[d > 0.5].mean(), best_a[d < 0.2].mean()
+    best_a = np.asarray(landscape.best_pulse_per_hold, float)
+    d = np.asarray(landscape.d, float)
+    high_rows, low_rows = best_a[(d > 0.5) & np.isfinite(best_a)], best_a[(d < 0.2) & np.isfinite(best_a)]
+    if high_rows.size == 0 or low_rows.size == 0:
+        _fail("no signal engages at any hold above 0.5 or at any hold below 0.2, so no pulse is best there")
+    high, low = float(high_rows.mean()), float(low_rows.mean())
     step = float(np.abs(np.diff(landscape.a)).max()) if landscape.a.size > 1 else 0.0
     if not high < low - step:
-        _fail(f"the band does not run diagonally: the best pulse is {high:.3f} for holds above 0.5 and "
-              f"{low:.3f} for holds below 0.2")
+        _fail(f"the best pulse does not shorten as the hold rises: on average it is {high:.3f} for holds "
+              f"above 0.5 and {low:.3f} for holds below 0.2")
 
 
 def check_engagement_rules(touch, clamp) -> None:
-    """10 Experiment 5 (c35, c36): what the engagement rule does to the best signal.
+    """10 Experiment 5 (c36, c37): what the engagement rule does to the best signal.
 
     ``touch`` and ``clamp`` are the landscapes of one grid and gamma under the two rules
     (``rlviz.reward_landscape(engagement="touch")`` and ``engagement="clamp"``).  Under the
@@ -1065,7 +1069,7 @@ def check_halving_gain_below_ln_four_thirds(velocity, *, c: float = 1e-3) -> Non
 # -- lessons 10 and 16: the trade-off gamma controls -------------------------------------------
 
 def check_gamma_tradeoff(gammas, engagement_time, velocity) -> None:
-    """10 c19, 16 c8 and c12: a larger gamma gives a smoother engagement that comes later.
+    """10 c20-c21, 16 c8 and c12: a larger gamma gives a smoother engagement that comes later.
 
     Sorted by gamma, the velocities must fall strictly and the engagement times rise
     strictly.  The claim is about the engagements passed: lesson 10 passes the grid
@@ -1090,7 +1094,7 @@ def check_gamma_tradeoff(gammas, engagement_time, velocity) -> None:
 
 
 def check_edge_optimum_shared(gammas, edge_best, grid_best_returns, *, tolerance: float = 0.005) -> None:
-    """10 c19-c20, 16 c20: at the cliff edge every gamma has the same best signal, and it beats the signals compared.
+    """10 c20-c21, 16 c20: at the cliff edge every gamma has the same best signal, and it beats the signals compared.
 
     ``edge_best`` is, per gamma, the ``(a, d, R)`` of the best signal just above the
     edge of the no-engagement region (:func:`rlviz.claims.clutch_model.cliff_edge`);

@@ -14,7 +14,7 @@ step-by-step integrations it is tested against),
 :mod:`~rlviz.clutch.env` (the Gymnasium environments, imported on demand;
 :mod:`~rlviz.clutch.registration` registers them when Gymnasium loads).
 
-The filling-phase model is a reconstruction (the paper does not publish its
+The filling-phase model is a reconstruction (the paper does not give its
 own); ``rlviz/clutch/MODEL.md`` documents it, its constants, and what it does not
 reproduce (the ridge of the paper's Fig. 7).
 """

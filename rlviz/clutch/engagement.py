@@ -317,7 +317,7 @@ def simulate_engagements(params, *, return_traces: bool = False, trace_dt: float
 
     Notes
     -----
-    The model (a reconstruction; the paper does not publish its own), with
+    The model (a reconstruction; the paper does not give its own), with
     current :math:`u(t)` from :func:`rlviz.clutch_signal`:
 
     .. math::

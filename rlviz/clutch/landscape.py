@@ -3,8 +3,9 @@
 In the experiments of the clutch paper (Gagliolo et al., "Policy search
 reinforcement learning for automatic wet clutch engagement") only ``a`` (pulse
 length) and ``d`` (hold level) are free.  Evaluating the return on a grid over the unit square shows what the
-learners face: a diagonal band of good engagements that runs along a cliff, the
-edge of the region where the piston never reaches the plates.  Its top is a
+learners face: a steep band of good engagements (the best pulse for a hold level
+shortens as the hold rises, :attr:`RewardLandscape.best_pulse_per_hold`) that runs along
+a cliff, the edge of the region where the piston never reaches the plates.  Its top is a
 sliver right at that edge (a spike, not the paper's ridge; see
 ``rlviz/clutch/MODEL.md`` and :mod:`rlviz.claims.clutch_model`).
 
@@ -87,6 +88,17 @@ class RewardLandscape:
         """The grid's optimum as ``(a, d, R)``."""
         row, col = self.best_index
         return float(self.a[col]), float(self.d[row]), float(self.returns[row, col])
+
+    @property
+    def best_pulse_per_hold(self) -> np.ndarray:
+        """(n_d,) ndarray: for each hold level ``d[i]``, the pulse ``a`` of row i's largest return.
+
+        ``nan`` for a row in which no signal engages (all its returns are 0, so no pulse is
+        best); under the touch rule every row of :func:`reward_landscape`'s grid engages.
+        """
+        best = self.a[np.argmax(self.returns, axis=1)].astype(float)
+        best[~np.asarray(self.engaged).any(axis=1)] = np.nan
+        return best
 
     @property
     def no_engagement_fraction(self) -> float:

@@ -2,7 +2,7 @@
 
 The clutch paper (Gagliolo et al., "Policy search reinforcement learning for
 automatic wet clutch engagement") optimises its signal on a model of the
-filling phase that it does not publish.  rlviz uses a reconstruction, documented
+filling phase that it does not give.  rlviz uses a reconstruction, documented
 in ``rlviz/clutch/MODEL.md`` (every constant with its unit, value and reason, and
 what the reconstruction does and does not reproduce), in lesson 10 and in
 :data:`CLUTCH`: the chamber pressure follows the valve current with a first-order

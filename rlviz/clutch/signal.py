@@ -4,7 +4,7 @@ The paper (Gagliolo et al., "Policy search reinforcement learning for automatic
 wet clutch engagement", Fig. 5) drives the clutch with a parametric current
 signal taken from Zhong et al. (2011), with four parameters ``(a, b, c, d)``
 each mapped to [0, 1]; in its two-parameter version only ``a`` and ``d`` are
-free, ``b = 0`` and ``c = d``.  The exact shape is not published.  This module
+free, ``b = 0`` and ``c = d``.  The paper shows it in a figure and gives no formula.  This module
 implements the reconstruction fixed for rlviz: a filling pulse at full current,
 then a linear ramp, then a hold level.
 """

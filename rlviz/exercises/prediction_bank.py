@@ -351,8 +351,8 @@ register_prediction(Prediction(
     explanations=(
         "A short pulse followed by a low hold does not engage: the hold is weaker than the spring at the plates, "
         "or the piston is too slow to arrive within the 3 s horizon.",
-        "Right: low holds without a long enough pulse never engage within the 3 s horizon, a sizeable minority of "
-        "the square, cut off by a cliff.",
+        "Right: low holds without a long enough pulse never engage within the 3 s horizon: a minority of the "
+        "square (the cell after the map prints its share).",
         "Most signals do engage; only low holds without a long enough pulse do not.",
     ),
     figure="the landscape R(a, d) (the hatched grey cells never engage)",
