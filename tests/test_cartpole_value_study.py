@@ -77,3 +77,30 @@ def test_advantage_bias_is_the_target_bias_minus_the_critics_error(held_out):
         np.testing.assert_allclose(advantage, bias - critic_error, rtol=1e-12, atol=1e-9)
         # the sentence it replaces, "GAE's bias is the lambda-return's", fails for a critic with an error
         assert np.abs(advantage - bias).min() > 1.0
+
+
+def _synthetic_targets(per_state_bias, rng, *, spread=20.0, truth_se=2.5, n_rollouts=30):
+    """TargetErrors whose target k has bias per_state_bias[k, j] at state j (truth and targets with noise)."""
+    n_targets, n_states = per_state_bias.shape
+    value = rng.uniform(1.0, 60.0, size=n_states)
+    truth = value + rng.normal(0.0, truth_se, size=n_states)            # the truth's estimate, with its own noise
+    targets = (value + per_state_bias)[:, :, None] + rng.normal(0.0, spread, size=(n_targets, n_states, n_rollouts))
+    return study.TargetErrors(np.arange(1, n_targets + 1), np.zeros(1), targets, targets[:1], truth, None, None, None,
+                              np.full(n_states, truth_se))
+
+
+def test_squared_bias_removes_the_noise_and_sees_errors_of_opposite_sign():
+    rng = np.random.default_rng(5)
+    unbiased = [_synthetic_targets(np.zeros((1, 100)), rng) for _ in range(100)]
+    msb = np.array([t.squared_bias("n_step")[0][0] for t in unbiased])
+    se = np.array([t.squared_bias("n_step")[1][0] for t in unbiased])
+    assert abs(msb.mean()) < 3 * se.mean() / np.sqrt(msb.size)         # no bias: 0 on average
+    raw = np.array([((t.n_step.mean(axis=2) - t.truth) ** 2).mean() for t in unbiased])
+    assert raw.mean() > 15.0                                           # 20^2 / 30 + 2.5^2 of noise, not removed
+    sign = np.where(np.arange(100) % 2 == 0, 1.0, -1.0)
+    opposite = _synthetic_targets(10.0 * sign[None, :], rng)
+    assert abs(opposite.bias("n_step")[0][0]) < 3 * opposite.bias("n_step")[1][0]   # the mean bias hides it
+    assert opposite.squared_bias("n_step")[0][0] == pytest.approx(100.0, abs=25.0)  # the squared bias does not
+    assert opposite.rms_bias("n_step")[0] == pytest.approx(10.0, abs=1.5)
+    with pytest.raises(ValueError, match="2 rollouts"):
+        _synthetic_targets(np.zeros((1, 5)), rng, n_rollouts=1).squared_bias("n_step")

@@ -88,6 +88,11 @@ def test_reaching_first_needs_separate_intervals():
         claims.check_reaches_target_first((100.0, 80.0, 160.0), (200.0, 150.0, 250.0))
     with pytest.raises(AssertionError, match="does not reach"):
         claims.check_reaches_target_first((float("inf"),) * 3, (100.0, 80.0, 120.0))
+    # the second never reaches it on average (an estimate of inf): the check still compares the intervals' ends,
+    # so a finite first estimate is not enough
+    claims.check_reaches_target_first((140.0, 120.0, 200.0), (float("inf"), 230.0, float("inf")))
+    with pytest.raises(AssertionError, match="does not reach"):
+        claims.check_reaches_target_first((140.0, 120.0, 240.0), (float("inf"), 230.0, float("inf")))
     with pytest.raises(TypeError, match="interval"):
         claims.check_reaches_target_first([1, 2, 3], (1.0, 2.0, 3.0))
 
@@ -116,26 +121,52 @@ def test_the_seeds_cannot_tell_the_critic_from_the_baseline_but_do_tell_it_from_
 SHARED = (10 ** -2.5, 0.01, 10 ** -1.5)      # every step size on both the baseline's and the critic's grid
 
 
-def test_of_the_shared_step_sizes_the_baseline_learns_more_at_the_smallest_and_the_critic_at_the_others(study):
+def test_of_the_shared_step_sizes_the_critic_learns_more_at_the_two_larger_and_the_smallest_is_unresolved(study):
+    # three comparisons, so each interval at Bonferroni's 98.3 %: together they hold with 95 %
     assert np.allclose(SHARED, np.intersect1d(np.round(study.alphas["actor_critic"], 12),
                                               np.round(study.alphas["reinforce_baseline"], 12)))
+    family = claims.familywise_confidence(len(SHARED))
     bl, critic = "reinforce_baseline", "actor_critic"
+    claims.check_no_detected_difference(study.curves(critic, SHARED[0]), study.curves(bl, SHARED[0]),
+                                        confidence=family)
+    # the claim it replaces: at 95 % for this one comparison alone the baseline learns more; the family's
+    # interval does not say so
     claims.check_first_learns_more(study.curves(bl, SHARED[0]), study.curves(critic, SHARED[0]))
     with pytest.raises(AssertionError, match="does not learn more"):
-        claims.check_first_learns_more(study.curves(critic, SHARED[0]), study.curves(bl, SHARED[0]))
+        claims.check_first_learns_more(study.curves(bl, SHARED[0]), study.curves(critic, SHARED[0]),
+                                       confidence=family)
     for alpha in SHARED[1:]:
-        claims.check_first_learns_more(study.curves(critic, alpha), study.curves(bl, alpha))
+        claims.check_first_learns_more(study.curves(critic, alpha), study.curves(bl, alpha), confidence=family)
         with pytest.raises(AssertionError, match="does not learn more"):
-            claims.check_first_learns_more(study.curves(bl, alpha), study.curves(critic, alpha))
+            claims.check_first_learns_more(study.curves(bl, alpha), study.curves(critic, alpha), confidence=family)
+        with pytest.raises(AssertionError, match="do tell"):
+            claims.check_no_detected_difference(study.curves(critic, alpha), study.curves(bl, alpha),
+                                                confidence=family)
 
 
-def test_the_critic_beats_reinforce_also_at_the_end_of_reinforces_grid_and_not_the_other_way(study, at_best):
+def test_familywise_confidence_is_bonferronis_and_refuses_bad_input():
+    assert claims.familywise_confidence(1) == pytest.approx(0.95)
+    assert claims.familywise_confidence(3) == pytest.approx(1 - 0.05 / 3)
+    rng = np.random.default_rng(2)          # three true nulls: all three intervals hold 0 in at least 95 % of draws
+    held = 0
+    for _ in range(1000):
+        held += all(claims.difference_interval(rng.normal(0, 1, (8, 2)), rng.normal(0, 1, (8, 2)),
+                                               confidence=claims.familywise_confidence(3))[1] <= 0 for _ in range(3))
+    assert held / 1000 >= 0.94
+    with pytest.raises(ValueError, match="n_comparisons"):
+        claims.familywise_confidence(0)
+    with pytest.raises(ValueError, match="confidence"):
+        claims.familywise_confidence(3, confidence=1.0)
+
+
+def test_both_critics_beat_reinforce_also_at_the_end_of_reinforces_grid_and_not_the_other_way(study, at_best):
     top = study.alphas["reinforce"][-1]
     held_out = study.report_curves["reinforce"].mean(axis=(1, 2))
     assert top == study.alphas["reinforce"][np.argmax(held_out)]      # the lesson: its best held-out step size
-    claims.check_first_learns_more(at_best["actor_critic"], study.curves("reinforce", top))
-    with pytest.raises(AssertionError, match="does not learn more"):
-        claims.check_first_learns_more(study.curves("reinforce", top), at_best["actor_critic"])
+    for method in ("actor_critic", "online_actor_critic"):
+        claims.check_first_learns_more(at_best[method], study.curves("reinforce", top))
+        with pytest.raises(AssertionError, match="does not learn more"):
+            claims.check_first_learns_more(study.curves("reinforce", top), at_best[method])
 
 
 def test_the_critic_reaches_195_before_reinforce_and_not_the_other_way(study, at_best):

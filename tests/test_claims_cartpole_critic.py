@@ -8,6 +8,7 @@ import pytest
 from rlviz.cartpole import rollout
 from rlviz.cartpole.critics import fit_constant_critic, fit_network_critic, init_network_critic, monte_carlo_dataset
 from rlviz.claims import cartpole_critic as claims
+from rlviz.claims import lecture
 from rlviz.studies import cartpole_value as study
 
 
@@ -55,18 +56,39 @@ def test_the_network_wins_with_enough_data_and_not_when_another_method_wins_at_o
         claims.check_network_wins_with_enough_data(errors, methods, [10, 30, 100], from_episodes=30)
 
 
+def _squared_biases(biases, rng, se=2.5):
+    """What the lesson measures: (bias + the truth's noise)^2 - se^2 at each state (the same truth every round)."""
+    noise = rng.normal(0, se, size=biases.shape[1])
+    return (biases + noise) ** 2 - se ** 2
+
+
 def test_the_bias_shrinks_from_an_untrained_network_and_not_from_a_converged_one():
     rng = np.random.default_rng(0)
-    noise = rng.normal(0, 5, size=(7, 80))
-    shrinking = -49.0 * 0.8 ** np.arange(7)[:, None] + noise
-    claims.check_bootstrap_bias_shrinks(shrinking)
+    spread = rng.normal(0, 5, size=(7, 80))
+    shrinking = -49.0 * 0.8 ** np.arange(7)[:, None] + spread
+    claims.check_bootstrap_bias_shrinks(_squared_biases(shrinking, rng))
     with pytest.raises(AssertionError, match="no bias"):
-        claims.check_bootstrap_bias_shrinks(noise)                      # already converged: nothing to shrink
+        claims.check_bootstrap_bias_shrinks(_squared_biases(np.zeros((7, 80)), rng))   # converged: nothing to shrink
     with pytest.raises(AssertionError):
-        claims.check_bootstrap_bias_shrinks(-49.0 + noise)              # biased, and it stays
-    growing = -49.0 * 1.1 ** np.arange(7)[:, None] + noise
+        claims.check_bootstrap_bias_shrinks(_squared_biases(-49.0 + spread, rng))      # biased, and it stays
+    growing = -49.0 * 1.1 ** np.arange(7)[:, None] + spread
     with pytest.raises(AssertionError, match="every round"):
-        claims.check_bootstrap_bias_shrinks(growing)
+        claims.check_bootstrap_bias_shrinks(_squared_biases(growing, rng))
+
+
+def test_the_bias_check_fails_when_the_mean_error_shrinks_but_errors_of_opposite_sign_grow():
+    # the alternative a signed mean over states cannot see: the mean error moves to 0 at every round while
+    # the states' errors, half positive and half negative, grow from round 2 on
+    rng = np.random.default_rng(1)
+    sign = np.where(np.arange(80) % 2 == 0, 1.0, -1.0)
+    mean = -49.0 * 0.7 ** np.arange(7)
+    width = np.array([0.0, 5.0, 30.0, 40.0, 45.0, 48.0, 5.0])
+    biases = mean[:, None] + width[:, None] * sign + rng.normal(0, 1, size=(7, 80))
+    signed = np.abs(biases.mean(axis=1))
+    assert (np.diff(signed) < 0).all()                          # the mean error shrinks at every round
+    assert (np.abs(biases[0]) - np.abs(biases[-1])).mean() > 0  # and the states' errors are smaller at the end
+    with pytest.raises(AssertionError, match="every round"):
+        claims.check_bootstrap_bias_shrinks(_squared_biases(biases, rng))
 
 
 def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_are_not(held_out):
@@ -85,7 +107,7 @@ def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_are_not(held_
 @pytest.mark.parametrize("call, name", [
     (lambda: claims.check_fit_beats_its_labels([1.0], [2.0], [3.0]), "network_errors"),
     (lambda: claims.check_fit_beats_its_labels([1.0, np.nan], [2.0, 2.0], [3.0, 3.0]), "network_errors"),
-    (lambda: claims.check_bootstrap_bias_shrinks([[1.0, 2.0]]), "biases"),
+    (lambda: claims.check_bootstrap_bias_shrinks([[1.0, 2.0]]), "squared_biases"),
     (lambda: claims.check_network_wins_with_enough_data(np.ones((2, 1, 2)), ("a", "b"), [1], from_episodes=1),
      "network"),
     (lambda: claims.check_lambda_return_is_a_mixture(1.0, 1.0, [np.inf]), "weights"),
@@ -93,3 +115,30 @@ def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_are_not(held_
 def test_no_evidence_is_refused_by_name(call, name):
     with pytest.raises(ValueError, match=name):
         call()
+
+
+def _synthetic_targets(per_state_bias, rng, *, spread=20.0, truth_se=2.5, n_rollouts=30):
+    """TargetErrors whose target k has bias per_state_bias[k, j] at state j (truth and targets with noise)."""
+    n_targets, n_states = per_state_bias.shape
+    value = rng.uniform(1.0, 60.0, size=n_states)
+    truth = value + rng.normal(0.0, truth_se, size=n_states)
+    targets = (value + per_state_bias)[:, :, None] + rng.normal(0.0, spread, size=(n_targets, n_states, n_rollouts))
+    return study.TargetErrors(np.arange(1, n_targets + 1), np.zeros(1), targets, targets[:1], truth, None, None, None,
+                              np.full(n_states, truth_se))
+
+
+def test_the_target_bias_check_on_squared_biases_fails_where_errors_of_opposite_sign_stay():
+    # lesson 08's Experiment 3 feeds lecture.check_n_step_bias_variance the mean squared bias over states:
+    # targets whose mean bias falls to 0 with n while each state keeps a bias of 10 (half +, half -) pass
+    # on the signed mean and fail on the squared one; targets whose per-state bias falls pass both
+    rng = np.random.default_rng(2)
+    sign = np.where(np.arange(200) % 2 == 0, 1.0, -1.0)
+    mean = -30.0 * np.array([1.0, 0.8, 0.5, 0.2, 0.0])
+    spread = np.array([1.0, 3.0, 8.0, 15.0, 20.0])
+    falling = _synthetic_targets(mean[:, None] * (1 + 0.2 * sign), rng)
+    staying = _synthetic_targets(mean[:, None] + 10.0 * sign, rng)
+    for targets in (falling, staying):
+        lecture.check_n_step_bias_variance(*targets.bias("n_step"), spread)
+    lecture.check_n_step_bias_variance(*falling.squared_bias("n_step"), spread)
+    with pytest.raises(AssertionError, match="unbiased"):
+        lecture.check_n_step_bias_variance(*staying.squared_bias("n_step"), spread)

@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_evidence, check_positive, check_positive_int, check_probability
+from rlviz._validation import as_count, as_evidence, check_positive, check_positive_int, check_probability
 
 __all__ = [
     "mean_interval",
     "difference_interval",
+    "familywise_confidence",
     "check_first_learns_more",
     "check_no_detected_difference",
     "check_solves_cartpole",
@@ -95,6 +96,22 @@ def difference_interval(first, second, *, confidence: float = 0.95):
     nu = (va + vb) ** 2 / (va ** 2 / (a.size - 1) + vb ** 2 / (b.size - 1))
     half = float(t.ppf(0.5 + confidence / 2, nu) * np.sqrt(va + vb))
     return d, d - half, d + half
+
+
+def familywise_confidence(n_comparisons: int, *, confidence: float = 0.95) -> float:
+    r"""Bonferroni's level for each of ``n_comparisons`` intervals so that all hold together with ``confidence``.
+
+    :math:`1 - (1 - c)/m`: if each interval misses with probability at most :math:`(1 - c)/m`, the chance that
+    any of the :math:`m` misses is at most :math:`1 - c` (whatever their dependence).
+
+    Examples
+    --------
+    >>> round(familywise_confidence(3), 4)
+    0.9833
+    """
+    n_comparisons = as_count(n_comparisons, "n_comparisons")
+    confidence = check_probability(confidence, "confidence", open_low=True, open_high=True)
+    return 1.0 - (1.0 - confidence) / n_comparisons
 
 
 def check_first_learns_more(first, second, *, names=("first", "second"), confidence: float = 0.95) -> None:

@@ -80,28 +80,34 @@ def check_network_wins_with_enough_data(errors, methods, n_episodes, *, from_epi
                   f"{errors[net, i, :].round(1)} against the best other {others.min(axis=0).round(1)}")
 
 
-def check_bootstrap_bias_shrinks(biases, *, z: float = 3.0) -> None:
+def check_bootstrap_bias_shrinks(squared_biases, *, z: float = 3.0) -> None:
     """Bootstrapping from an untrained network is biased at first, and the bias shrinks round after round.
 
-    ``biases`` is (rounds + 1, states): :math:`\\hat V_k(s_j) - V^\\pi(s_j)` at held-out states,
-    round 0 the untrained network.  The claim: the mean bias of round 0 is more than ``z``
-    standard errors (over states) from 0; its absolute value falls at every round; and the last
-    round's is below the first's by more than ``z`` standard errors of the paired difference.
-    A critic that is already converged (no measurable bias at round 0) fails.
+    ``squared_biases`` is (rounds + 1, states): each held-out state's squared error
+    :math:`(\\hat V_k(s_j) - V^\\pi(s_j))^2`, estimated without the truth's noise
+    (:func:`rlviz.studies.cartpole_value.squared_errors`, ``BootstrapRounds.squared``), round 0 the
+    untrained network.  The claim, on its mean over states (the mean squared bias, in which errors
+    of opposite sign at different states cannot cancel): round 0's is more than ``z`` standard
+    errors (over states) above 0; it falls at every round; and the last round's is below the
+    first's by more than ``z`` standard errors of the paired difference.  A critic that is already
+    converged (no measurable bias at round 0) fails, and so does one whose mean error shrinks while
+    its errors of opposite sign at different states grow.
     """
-    biases = as_evidence(biases, "biases", ndim_min=2, ndim_max=2)
-    if biases.shape[0] < 2 or biases.shape[1] < 2:
-        raise ValueError(f"biases must be (rounds + 1, states) with at least 2 of each; got {biases.shape}")
+    squared = as_evidence(squared_biases, "squared_biases", ndim_min=2, ndim_max=2)
+    if squared.shape[0] < 2 or squared.shape[1] < 2:
+        raise ValueError(f"squared_biases must be (rounds + 1, states) with at least 2 of each; got {squared.shape}")
     z = check_at_most(check_positive(z, "z"), "z", MAX_Z)
-    mean = biases.mean(axis=1)
-    se = biases.std(axis=1, ddof=1) / np.sqrt(biases.shape[1])
-    if not abs(mean[0]) > z * se[0]:
-        _fail(f"the starting critic shows no bias ({mean[0]:+.2f} ± {se[0]:.2f}): there is none to shrink")
-    if not (np.diff(np.abs(mean)) < 0).all():
-        _fail(f"the |bias| does not fall at every round: {mean.round(2)}")
-    gain = np.abs(biases[0]) - np.abs(biases[-1])
+    mean = squared.mean(axis=1)
+    se = squared.std(axis=1, ddof=1) / np.sqrt(squared.shape[1])
+    if not mean[0] > z * se[0]:
+        _fail(f"the starting critic shows no bias (mean squared bias {mean[0]:+.2f} ± {se[0]:.2f}): there is none "
+              "to shrink")
+    if not (np.diff(mean) < 0).all():
+        _fail(f"the mean squared bias does not fall at every round: {mean.round(2)}")
+    gain = squared[0] - squared[-1]
     if not gain.mean() > z * gain.std(ddof=1) / np.sqrt(gain.size):
-        _fail(f"the bias after the last round is not measurably below the first ({mean[0]:+.2f} -> {mean[-1]:+.2f})")
+        _fail(f"the bias after the last round is not measurably below the first (mean squared bias "
+              f"{mean[0]:.2f} -> {mean[-1]:.2f})")
 
 
 def check_lambda_return_is_a_mixture(direct, mixture, weights, *, rtol: float = 1e-9) -> None:

@@ -191,6 +191,14 @@ class BootstrapRounds:
     squared: np.ndarray       # (len(ns), rounds + 1, held-out): squared_errors of V_k
     critics: dict             # (n, round) -> NetworkCritic
 
+    def rms_bias(self) -> np.ndarray:
+        r"""(len(ns), rounds + 1): the root of the mean over held-out states of ``squared`` (0 where that mean is below 0).
+
+        Each state's :math:`(\hat V_k(s_j) - V^\pi(s_j))^2`, estimated without the truth's noise, counts on its
+        own: errors of opposite sign at different states cannot cancel as they do in the mean of ``biases``.
+        """
+        return np.sqrt(np.maximum(self.squared.mean(axis=2), 0.0))
+
 
 def bootstrap_rounds(held_out: HeldOut, *, n_episodes: int = 100, rounds: int = 8, ns=(1, 10), seed: int = 0,
                      gamma: float = GAMMA, network=NETWORK) -> BootstrapRounds:
@@ -239,11 +247,33 @@ class TargetErrors:
     rollouts: object           # the CartPoleRollout (columns: states repeated)
     values: np.ndarray         # (T, columns) critic values V(s_t), and next_values below
     next_values: np.ndarray
+    truth_se: np.ndarray       # (states,) the standard error of each truth value
 
     def bias(self, which="n_step"):
         """Per target: mean over states of (mean target - V(s)), and its standard error over states."""
         per_state = getattr(self, which).mean(axis=2) - self.truth
         return per_state.mean(axis=1), per_state.std(axis=1, ddof=1) / np.sqrt(per_state.shape[1])
+
+    def squared_bias(self, which="n_step"):
+        r"""Per target: the mean over states of its squared bias at each state, and its standard error over states.
+
+        At state :math:`s_j` the bias is :math:`\mathbb E y_0 - V^\pi(s_j)`; its square is estimated without the
+        noise of the two means it compares, :math:`(\bar y_j - \bar G_K(s_j))^2 - s_j^2 / R - \operatorname{se}_j^2`
+        (:math:`s_j^2` the variance of the :math:`R` rollouts' targets, :math:`\operatorname{se}_j` the truth's),
+        unbiased because the target's rollouts are independent of the truth's.  Unlike :meth:`bias`, biases of
+        opposite sign at different states do not cancel.
+        """
+        targets = getattr(self, which)
+        n_rollouts = targets.shape[2]
+        if n_rollouts < 2:
+            raise ValueError(f"the squared bias needs at least 2 rollouts per state; got {n_rollouts}")
+        per_state = ((targets.mean(axis=2) - self.truth) ** 2 - targets.var(axis=2, ddof=1) / n_rollouts
+                     - self.truth_se ** 2)
+        return per_state.mean(axis=1), per_state.std(axis=1, ddof=1) / np.sqrt(per_state.shape[1])
+
+    def rms_bias(self, which="n_step"):
+        """Per target: the root of :meth:`squared_bias`'s mean (0 where that estimate is below 0)."""
+        return np.sqrt(np.maximum(self.squared_bias(which)[0], 0.0))
 
     def variance(self, which="n_step"):
         """Per target: mean over states of the variance of the target across rollouts from the state."""
@@ -284,7 +314,8 @@ def target_errors(critic, held_out: HeldOut, *, n_states: int = 60, n_rollouts: 
     lam = np.stack([lambda_returns(r.rewards, values, gamma=gamma, lambda_=l, **ends)[0] for l in lambdas])
     shape = (-1, n_states, n_rollouts)
     return TargetErrors(np.array(ns), np.array(lambdas), n_step.reshape(shape), lam.reshape(shape),
-                        held_out.truth.values[:n_states], r, values, next_values)
+                        held_out.truth.values[:n_states], r, values, next_values,
+                        held_out.truth.standard_errors[:n_states])
 
 
 def lambda_mixture(errors: TargetErrors, *, lambda_: float, gamma: float = GAMMA, column: int = 0):
