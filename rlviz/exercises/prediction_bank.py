@@ -330,7 +330,8 @@ register_prediction(Prediction(
         "Right: the actor-critic's mean is higher, but the interval of the difference holds 0. The critic's "
         "lead over plain REINFORCE is clear; over the baseline it is not, at these step sizes.",
         "Not at each method's chosen step size: there the actor-critic's mean is the higher. Of the three step "
-        "sizes both grids hold, the baseline learns more at one (0.0032) and the actor-critic at the other two.",
+        "sizes both grids hold, the actor-critic learns more at two; at 0.0032 the baseline's mean is higher, "
+        "but not beyond the seeds' noise once the three comparisons are judged together.",
     ),
     figure="the learning curves at each method's chosen step size and the table below them",
     verify=_verify_09,
