@@ -356,3 +356,20 @@ def test_the_bias_test_reports_its_bonferroni_threshold_and_the_components_it_co
     assert result.unbiased == (result.max_z <= result.z_threshold)
     shifted = gradient_bias_variance(estimates + 0.5, exact + np.array([[0.0, 0.0], [0.0, 0.5]]))
     assert shifted.max_z > shifted.z_threshold and not shifted.unbiased
+
+
+def test_the_noise_of_the_mean_is_the_length_of_the_standard_errors_and_what_an_unbiased_mean_misses_by():
+    from rlviz.plots.tables import bias_variance_table
+
+    rng = np.random.default_rng(3)
+    exact = np.array([1.0, -1.0, 0.5])
+    unbiased = gradient_bias_variance(exact + rng.normal(size=(2500, 3)), exact)
+    biased = gradient_bias_variance(exact + 0.2 + rng.normal(size=(2500, 3)), exact)
+    assert unbiased.noise_of_mean == pytest.approx(np.linalg.norm(unbiased.standard_error))
+    assert unbiased.noise_of_mean == pytest.approx(np.sqrt(3 / 2500), rel=0.05)
+    assert unbiased.bias_norm < 3 * unbiased.noise_of_mean            # sampling error alone: of its size
+    assert biased.bias_norm > 5 * biased.noise_of_mean                # a bias: many times it
+    table = bias_variance_table({"unbiased": unbiased}, noise=True)
+    assert "|mean − exact|" in table and f"{unbiased.noise_of_mean:.4f}" in table
+    with pytest.raises(TypeError, match="noise"):
+        bias_variance_table({"unbiased": unbiased}, noise="yes")

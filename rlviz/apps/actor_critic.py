@@ -155,7 +155,7 @@ def describe_step(record: StepRecord, mdp: FiniteMDP) -> str:
     >>> record = StepRecord(0, 2, "2. fit the critic V", {"values": np.array([0.5, 1.0, 0, 0])})
     >>> print(describe_step(record, walk_forward_mdp(2)))
     2. fit the critic V
-    V̂: 0 steps 0.500, 1 step 1.000
+    V̂(s): 0 steps 0.500, 1 step 1.000
     """
     q = record.quantities
     live = np.flatnonzero(~mdp.terminal)
@@ -164,16 +164,17 @@ def describe_step(record: StepRecord, mdp: FiniteMDP) -> str:
         episodes = q["episodes"]
         reached = sum(bool(mdp.terminal[e.final_state]) and e.rewards.sum() > 0 for e in episodes)
         lengths = [len(e.states) for e in episodes]
-        lines.append(f"{len(episodes)} episodes, {sum(lengths)} steps; {reached} earned a reward")
+        lines.append(f"{len(episodes)} episodes, {sum(lengths)} time steps; {reached} earned a reward")
     if "values" in q:
-        lines.append("V̂: " + ", ".join(f"{mdp.state_names[s]} {q['values'][s]:.3f}" for s in live))
+        lines.append("V̂(s): " + ", ".join(f"{mdp.state_names[s]} {q['values'][s]:.3f}" for s in live))
     if "advantages" in q:
         flat = q["advantages"][q["mask"]]      # the real steps of the (T_max, N) grid
-        lines.append(f"Â over {flat.size} steps: {int((flat > 0).sum())} > 0, {int((flat < 0).sum())} < 0, "
+        lines.append(f"Â over {flat.size} time steps: {int((flat > 0).sum())} > 0, {int((flat < 0).sum())} < 0, "
                      f"range [{flat.min():+.3f}, {flat.max():+.3f}]")
     if "gradient" in q:
         g = q["gradient"]
-        lines.append("∂J/∂θ[s, " + mdp.action_names[0] + "]: "
+        # "of the action": in the walk-forward task the action and the states are named "step(s)"
+        lines.append(f"∂J/∂θ[s, a] of the action a = {mdp.action_names[0]}, by state s: "
                      + ", ".join(f"{mdp.state_names[s]} {g[s, 0]:+.3f}" for s in live))
     if "objective" in q:
         lines.append(f"J(θ) after the step: {q['objective']:.4f}")

@@ -153,6 +153,20 @@ class GradientBiasVariance(NamedTuple):
     z_threshold: float | None = None
     n_components: int | None = None
 
+    @property
+    def noise_of_mean(self) -> float:
+        r"""The length of the mean estimate's standard errors,
+        :math:`\sqrt{\operatorname{tr}\operatorname{Var}(\hat g) / B}` over :math:`B` batches: about the
+        length that ``bias_norm`` has from sampling error alone when the estimator has no bias.
+
+        Examples
+        --------
+        >>> row = GradientBiasVariance(np.zeros(2), np.full(2, 0.3), 0.0, True, 18.0, 0.0, 100)
+        >>> round(row.noise_of_mean, 3)
+        0.424
+        """
+        return float(np.sqrt(self.total_variance / self.n_batches))
+
 
 def gradient_bias_variance(estimates, exact, *, confidence: float = 0.99) -> GradientBiasVariance:
     """Measure one estimator's bias (with a confidence test) and variance.
