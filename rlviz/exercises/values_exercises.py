@@ -471,7 +471,7 @@ register(Exercise(
                 "The bootstrap is the value of the state the step led to, s_{t+1}."),
         Mistake("time_indexed", "read the table at the time step (values[t + 1] - values[t])",
                 lambda: _step3_mistake(time_indexed=True),
-                "t counts the steps; the table is indexed by the state visited at step t, s_t = states[t]: "
+                "t counts the time steps; the table is indexed by the state visited at time t, s_t = states[t]: "
                 "V(s_t) = values[states[t]]. And after the last step (t = 3) the episode terminated: the value "
                 "after it is 0, whatever the table holds."),
     ),
