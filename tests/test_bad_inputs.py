@@ -70,6 +70,7 @@ import rlviz.cartpole.ground_truth as cartpole_truth
 import rlviz.cartpole.actor_critic as cartpole_ac
 import rlviz.claims.cartpole_actor_critic as cartpole_ac_claims
 import rlviz.reproduction.cmaes_seeds as cmaes_seeds
+import rlviz.reproduction.figure7 as figure7
 import rlviz.clutch
 import rlviz.learners
 import rlviz.studies
@@ -79,6 +80,7 @@ from rlviz.clutch.env import WetClutchVectorEnv
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.learners.stepwise_pg import step_mean_currents
 from rlviz.reproduction.analysis import FinalMedians
+from rlviz.reproduction.figure7 import CrossSection, signal_factors
 from rlviz.studies.exploration_noise import ExplorationComparison
 from rlviz.reproduction.gamma_sweep import converged_per_run, gamma_sweep
 from rlviz.studies.random_walk import random_walk_batch_study
@@ -793,6 +795,19 @@ SPECS = [
     S("continue_in_four_params", rlviz.continue_in_four_params,
       {"final_ad": "unit_array", "learner": "choice", "gamma": "prob", "n_epochs": "count", "seed": "seed"},
       lambda: dict(final_ad=np.full((2, 2), 0.5), n_epochs=3), inf_ok=ET, huge=("n_epochs",)),
+    S("signal_factors", figure7.signal_factors,
+      {"engagement_time": "array", "velocity": "array", "gamma": "prob", "c": "pos"},
+      lambda: dict(engagement_time=np.array([0.6, 0.7]), velocity=np.array([1e-4, 2e-4]), gamma=0.5)),
+    S("final_signals", figure7.final_signals, {"points": "unit_array", "gamma": "prob", "c": "pos"},
+      lambda: dict(points=np.array([[0.87, 0.18], [0.86, 0.19]]), gamma=0.5)),
+    S("cross_section", figure7.cross_section,
+      {"points": "unit_array", "offsets": "array", "gamma": "prob", "c": "pos"},
+      lambda: dict(points=np.array([[0.866, 0.18], [0.87, 0.17], [0.862, 0.19]]),
+                   offsets=np.array([-0.01, 0.0, 0.01]), gamma=0.5)),
+    S("lead_over_best", rlviz.reproduction.analysis.lead_over_best,
+      {"finals": "mapping", "leader": "choice", "by": "choice"},
+      lambda: dict(finals={"cmaes": _final(0.7, 0.8, 0.5), "pgpe": _final(0.6, 0.97, 0.58)}, leader="cmaes",
+                   rivals=["pgpe"], by="mean")),
     S("run_cmaes", rlviz.run_cmaes,
       {"objective": "callable", "n_params": "count", "n_runs": "count", "n_epochs": "count", "x0": "prob",
        "sigma0": "pos", "popsize": "count"},
@@ -913,9 +928,13 @@ SPECS = [
       {"returns": "array", "final_median": "real", "bin_size": "count"},
       lambda: dict(returns=np.linspace(0.0, 1.0, 60).reshape(20, 3), final_median=1.1, bin_size=5), claim=True),
     S("check_figure7_performance", clutch_claims.check_figure7_performance,
-      {"engagement_time": "array", "velocity": "array", "returns": "array", "similar": "prob"},
-      lambda: dict(engagement_time=np.array([0.6, 0.65, 0.7]), velocity=np.array([1e-4, 1.5e-4, 2e-4]),
-                   returns=np.array([0.54, 0.55, 0.56])), claim=True),
+      {"signals": "record", "similar": "prob"},
+      lambda: dict(signals=signal_factors(np.array([0.6, 0.62, 0.64]), np.array([1e-4, 1.2e-4, 1.5e-4]),
+                                          gamma=0.5)), claim=True),
+    S("check_figure7_ridge", clutch_claims.check_figure7_ridge, {"section": "record"},
+      lambda: dict(section=CrossSection(offsets=np.array([-0.01, 0.0, 0.01]), normal=np.array([0.9, 0.4]),
+                                        returns=np.array([[0.40, 0.41], [0.55, 0.56], [0.45, 0.46]]))),
+      claim=True),
     S("check_figure7_segment", clutch_claims.check_figure7_segment,
       {"points": "array", "returns": "array", "landscape": "record", "tolerance": "prob", "min_ratio": "pos"},
       lambda: dict(points=np.array([[0.5, 0.5], [0.52, 0.51], [0.54, 0.52], [0.56, 0.53]]),
@@ -1176,6 +1195,8 @@ RECORD_FIELDS = {
     "RewardLandscape": ("a", "d", "returns", "engaged", "engagement_time", "velocity", "gamma"),
     "ExplorationComparison": ("params", "sigma_u", "roughness", "gradients"),
     "GradientBiasVariance": ("unbiased", "total_variance"),
+    "FinalSignals": ("engagement_time", "velocity", "returns", "time_factor", "velocity_factor"),
+    "CrossSection": ("offsets", "returns"),
 }
 
 

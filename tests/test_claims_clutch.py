@@ -16,6 +16,7 @@ from rlviz.claims import clutch as claims
 from rlviz.claims.clutch_model import near_best_points
 from rlviz.learners import MultimodalPGPE
 from rlviz.learners.carla_memory import carla_betas
+from rlviz.reproduction.figure7 import CrossSection, cross_section, final_signals, signal_factors
 from rlviz.learners.ablation import (BLOCK, DEVIATION_ROWS, ablation_summary, block_means, load_ablation,
                                      load_factorial, summarise_rows)
 from rlviz.studies.exploration_noise import compare_exploration
@@ -844,28 +845,57 @@ def test_most_of_the_climb_fails_for_a_frozen_learner(reproduction):
 
 def _final_signals(reproduction, label):
     final = reproduction.final_center[label]
-    t_e, v = rlviz.simulate_engagements(final)
-    return final, t_e, v, rlviz.engagement_return(t_e, v, gamma=0.5)
+    return final, final_signals(final, gamma=0.5)
+
+
+ACROSS = (-0.01, 0.0, 0.01)   # lesson 14's outermost offsets across the segment
 
 
 @pytest.mark.parametrize("label", ["mmpgpe2", "mmpgpe3"])
-def test_figure7_performance_and_segment(reproduction, landscape, label):
-    final, t_e, v, R = _final_signals(reproduction, label)
-    claims.check_figure7_performance(t_e, v, R)
-    claims.check_figure7_segment(final, R, landscape)
+def test_figure7_performance_segment_and_ridge(reproduction, landscape, label):
+    final, signals = _final_signals(reproduction, label)
+    claims.check_figure7_performance(signals)
+    claims.check_figure7_segment(final, signals.returns, landscape)
+    claims.check_figure7_ridge(cross_section(final, offsets=ACROSS, gamma=0.5))
 
 
-def test_figure7_performance_fails_if_the_velocity_were_similar_too(reproduction):
-    """Counterfactual: the paper's claim held for the velocity (every run at the median velocity)."""
-    _, t_e, v, R = _final_signals(reproduction, "mmpgpe2")
-    with pytest.raises(AssertionError, match="similar velocity"):
-        claims.check_figure7_performance(t_e, np.full_like(v, np.median(v)), R)
+def test_figure7_performance_fails_if_one_run_engaged_at_velocity_c(reproduction):
+    """Counterfactual: one run ends with v = c, where the velocity factor c/(v + c) is 0.5."""
+    _, s = _final_signals(reproduction, "mmpgpe2")
+    fast = np.where(np.arange(s.velocity.size) == 0, 1e-3, s.velocity)
+    with pytest.raises(AssertionError, match="similar velocity factor"):
+        claims.check_figure7_performance(signal_factors(s.engagement_time, fast, gamma=0.5))
+
+
+def test_figure7_performance_fails_if_one_run_engaged_half_a_second_later(reproduction):
+    """Counterfactual: one run's engagement 0.5 s later (its time factor 0.5^0.5 = 0.71 times the others')."""
+    _, s = _final_signals(reproduction, "mmpgpe2")
+    late = s.engagement_time + np.where(np.arange(s.velocity.size) == 0, 0.5, 0.0)
+    with pytest.raises(AssertionError, match="similar time factor"):
+        claims.check_figure7_performance(signal_factors(late, s.velocity, gamma=0.5))
 
 
 def test_figure7_performance_fails_if_one_run_ended_lower(reproduction):
-    _, t_e, v, R = _final_signals(reproduction, "mmpgpe2")
+    _, s = _final_signals(reproduction, "mmpgpe2")
+    lower = dataclasses.replace(s, returns=np.where(np.arange(s.returns.size) == 0, 0.8 * s.returns, s.returns))
     with pytest.raises(AssertionError, match="similar return"):
-        claims.check_figure7_performance(t_e, v, np.where(np.arange(R.size) == 0, 0.8 * R, R))
+        claims.check_figure7_performance(lower)
+
+
+def test_figure7_ridge_fails_for_the_segment_moved_onto_the_slope(reproduction):
+    """Counterfactual: the same segment moved 0.02 towards a higher hold, where the return rises across it."""
+    final = reproduction.final_center["mmpgpe2"]
+    normal = cross_section(final, offsets=[0.0], gamma=0.5).normal
+    with pytest.raises(AssertionError, match="does not fall on the lower-hold side"):
+        claims.check_figure7_ridge(cross_section(final + 0.02 * normal, offsets=ACROSS, gamma=0.5))
+
+
+def test_figure7_ridge_fails_for_a_plane():
+    """Counterfactual: a return that rises steadily across the segment (a contour on a slope)."""
+    offsets = np.array(ACROSS)
+    plane = 0.55 + 2.0 * offsets[:, None] + np.linspace(0.0, 0.01, 25)[None, :]
+    with pytest.raises(AssertionError, match="higher-hold side"):
+        claims.check_figure7_ridge(CrossSection(offsets=offsets, normal=np.array([0.9, 0.4]), returns=plane))
 
 
 def test_figure7_segment_fails_for_points_on_the_top_strip(landscape):
@@ -881,7 +911,8 @@ def test_figure7_segment_fails_for_points_on_the_top_strip(landscape):
 
 def test_figure7_segment_fails_for_a_round_cluster(reproduction, landscape):
     """Counterfactual: the same centre and returns, but the points spread equally in every direction."""
-    final, _, _, R = _final_signals(reproduction, "mmpgpe2")
+    final, signals = _final_signals(reproduction, "mmpgpe2")
+    R = signals.returns
     angle = np.linspace(0.0, 2 * np.pi, final.shape[0], endpoint=False)
     round_ = final.mean(axis=0) + 0.01 * np.stack([np.cos(angle), np.sin(angle)], axis=1)
     with pytest.raises(AssertionError, match="not a thin segment"):

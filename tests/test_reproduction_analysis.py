@@ -8,8 +8,9 @@ from hypothesis.extra.numpy import arrays
 from matplotlib import cbook
 
 from rlviz.reproduction.analysis import (BoxStatistics, FinalMedians, LearningSummary, box_statistics,
-                                         epochs_to_reach, final_medians, quartiles_over_runs, running_mean,
-                                         smoothed_median_return, summarise_learning, summary_table)
+                                         epochs_to_reach, final_medians, lead_over_best, quartiles_over_runs,
+                                         running_mean, smoothed_median_return, summarise_learning, summary_table)
+from rlviz.reproduction.figure7 import cross_section, final_signals, signal_factors
 
 
 def test_box_statistics_match_matplotlib_on_each_bin():
@@ -178,7 +179,39 @@ def test_summary_table_has_one_row_per_learner_and_says_never():
             LearningSummary("CARLA", None, FinalMedians(2.8e-4, 0.67, 0.44, 0.94))]
     table = summary_table(0.48, rows, n_epochs=2000)
     lines = table.splitlines()
-    assert len(lines) == 4 and "R >= 0.480" in lines[0] and "90 %" in lines[0]
+    assert len(lines) == 4 and "median-run curve reaches 0.480" in lines[0] and "90 %" in lines[0]
     # The mean return, the median return and the engagement rate, then the engaged epochs' medians.
     assert lines[2] == "| PGPE | 120 | 0.520 | 0.534 | 98 % | 0.15 | 0.660 |"
     assert "not within 2000" in lines[3]
+
+
+def test_lead_over_best_names_the_rival_each_statistic_picks():
+    finals = {"steady": FinalMedians(1e-4, 0.7, 0.53, 1.0, 0.52), "peaky": FinalMedians(1e-4, 0.7, 0.55, 0.9, 0.50),
+              "risky": FinalMedians(1e-5, 0.65, 0.63, 0.8, 0.51)}
+    lead, rival = lead_over_best(finals, leader="risky", rivals=["steady", "peaky"], by="mean")
+    assert rival == "steady" and lead == pytest.approx(-0.01)
+    lead, rival = lead_over_best(finals, leader="risky", rivals=["steady", "peaky"], by="median")
+    assert rival == "peaky" and lead == pytest.approx(0.08)
+    with pytest.raises(ValueError, match="rivals"):
+        lead_over_best(finals, leader="risky", rivals=["nobody"])
+
+
+def test_signal_factors_multiply_to_the_return_and_spread_is_relative():
+    s = signal_factors([0.5, 1.0], [0.0, 1e-3], gamma=0.5)
+    assert s.returns == pytest.approx(s.time_factor * s.velocity_factor)
+    assert s.velocity_factor.tolist() == [1.0, 0.5] and s.spread("velocity_factor") == pytest.approx(0.5)
+    assert s.spread("velocity") == pytest.approx(1.0)   # raw: (1e-3 - 0) / 1e-3
+    with pytest.raises(ValueError, match="never reaches"):
+        final_signals([[0.1, 0.0], [0.9, 0.2]], gamma=0.5)   # a short pulse with no hold never engages
+
+
+def test_cross_section_moves_across_the_principal_axis_towards_a_higher_hold():
+    points = np.array([[0.864, 0.192], [0.868, 0.182], [0.872, 0.172], [0.876, 0.162]])   # all engage
+    section = cross_section(points, offsets=[-0.005, 0.0, 0.005], gamma=0.5)
+    axis = points[-1] - points[0]
+    assert abs(section.normal @ axis) < 1e-12 and section.normal[1] > 0
+    assert section.normal @ section.normal == pytest.approx(1.0)
+    assert section.returns[1] == pytest.approx(final_signals(points, gamma=0.5).returns)
+    assert section.median.shape == (3,)
+    with pytest.raises(ValueError, match="offsets"):
+        cross_section(points, offsets=[0.9], gamma=0.5)

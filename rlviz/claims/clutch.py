@@ -51,6 +51,7 @@ __all__ = [
     "check_most_of_the_climb",
     "check_figure7_performance",
     "check_figure7_segment",
+    "check_figure7_ridge",
     "check_speed_order",
     "check_carla_memory_is_causal",
     "check_carla_automata_share_beta",
@@ -821,30 +822,59 @@ def check_most_of_the_climb(returns, final_median: float, *, bin_size: int = 100
               f"final median {final_median:.3f}")
 
 
-def check_figure7_performance(engagement_time, velocity, returns, *, similar: float = 0.1) -> None:
-    """14 c15: the runs end with a similar return, but not with a similar piston velocity.
+def check_figure7_performance(signals, *, similar: float = 0.1) -> None:
+    """14 c15: the runs end with a similar return, time factor and velocity factor.
 
-    The three arrays hold each run's final signal engaged once (one entry per run).
-    "Similar" means a spread (max - min) below ``similar`` times the largest value.
-    The returns must be similar; the velocities must not be (the clutch paper's "similar
-    performance in terms of piston velocity and engagement time" is then reproduced for
-    the return only).  ``engagement_time`` is validated with the others; the lesson prints
-    its spread and the check makes no claim about it.
+    ``signals`` is the runs' final signals engaged once, a
+    :class:`rlviz.reproduction.figure7.FinalSignals` (:func:`rlviz.reproduction.figure7.final_signals`).
+    "Similar" means a spread (max - min) below ``similar`` times the largest value,
+    measured on the scale on which velocity and time enter the return
+    :math:`R = \\gamma^{t_e} c/(v + c)`: the velocity factor :math:`c/(v + c)` and the time
+    factor :math:`\\gamma^{t_e}` (the clutch paper's "similar performance in terms of piston
+    velocity and engagement time"), and the return itself.  A raw spread of the
+    velocities is not judged: velocities far below ``c`` have a large relative spread
+    where :math:`c/(v + c)` hardly changes.
     """
-    t_e, v, R = as_evidence_of_one_shape({"engagement_time": engagement_time, "velocity": velocity,
-                                           "returns": returns}, ndim_max=1)
+    fields = ("engagement_time", "velocity", "returns", "time_factor", "velocity_factor")
+    if not all(hasattr(signals, f) for f in fields + ("spread",)):
+        raise TypeError(f"signals must be an rlviz.reproduction.figure7.FinalSignals, not {type(signals).__name__}")
+    t_e, v, R, f_t, f_v = as_evidence_of_one_shape({f"signals.{f}": getattr(signals, f) for f in fields},
+                                                      ndim_max=1)
     similar = check_probability(similar, "similar", open_high=True)
-    if not (np.isfinite(t_e).all() and (v > 0).all() and (R > 0).all()):
-        raise ValueError("every final signal must engage: finite engagement_time, velocity > 0 and returns > 0")
-    if not np.ptp(R) < similar * R.max():
-        _fail(f"the runs do not end with a similar return: {R.min():.3f} to {R.max():.3f}")
-    if np.ptp(v) < similar * v.max():
-        _fail(f"the runs end with a similar velocity too ({v.min():.3g} to {v.max():.3g}): the paper's claim "
-              f"would hold for it")
+    if not (np.isfinite(t_e).all() and (v >= 0).all() and (R > 0).all() and (f_t > 0).all() and (f_v > 0).all()):
+        raise ValueError("signals must all engage: finite engagement_time, velocity >= 0 and returns > 0")
+    for x, what in ((f_v, "velocity factor c/(v + c)"), (f_t, "time factor gamma^t_e"), (R, "return")):
+        if not np.ptp(x) < similar * x.max():
+            _fail(f"the runs do not end with a similar {what}: {x.min():.3f} to {x.max():.3f} "
+                  f"(spread {np.ptp(x) / x.max():.0%}, not under {similar:.0%})")
+
+
+def check_figure7_ridge(section) -> None:
+    """14 c15: across the segment of final points, the return falls on both sides: a ridge.
+
+    ``section`` is a :class:`rlviz.reproduction.figure7.CrossSection` of the runs' final
+    points (:func:`rlviz.reproduction.figure7.cross_section`), with offset 0 and at least
+    one offset on each side.  Moved by the largest offset on either side, every point
+    must return less than the lowest return on the segment itself (offset 0).  A segment
+    on a slope fails: on its uphill side the return rises.
+    """
+    if not all(hasattr(section, f) for f in ("offsets", "returns")):
+        raise TypeError(f"section must be an rlviz.reproduction.figure7.CrossSection, not {type(section).__name__}")
+    offsets = as_evidence(section.offsets, "section.offsets", ndim_max=1, min_size=3)
+    R = as_evidence(section.returns, "section.returns", ndim_min=2, ndim_max=2)
+    if R.shape[0] != offsets.size:
+        raise ValueError(f"section.returns must have one row per offset ({offsets.size}); got {R.shape[0]}")
+    if not (offsets == 0).any() or not (offsets < 0).any() or not (offsets > 0).any():
+        raise ValueError("section.offsets must hold 0 and at least one offset on each side")
+    on = R[np.flatnonzero(offsets == 0)[0]]
+    for k, side in ((int(np.argmin(offsets)), "lower-hold"), (int(np.argmax(offsets)), "higher-hold")):
+        if not R[k].max() < on.min():
+            _fail(f"the return does not fall on the {side} side of the segment: moved by {offsets[k]:+g}, a point "
+                  f"returns {R[k].max():.3f}, not below the segment's lowest {on.min():.3f}")
 
 
 def check_figure7_segment(points, returns, landscape, *, tolerance: float = 0.05, min_ratio: float = 3.0) -> None:
-    """14 c15: the runs end on a thin segment, shorter than the grid's top strip and below it.
+    """14 c15: the runs end on an elongated cloud, shorter than the grid's top strip and below it.
 
     ``points`` are the runs' final ``(a, d)``, ``returns`` their returns engaged once,
     ``landscape`` the reward landscape they learned on.  The *top strip* is the grid
@@ -852,8 +882,8 @@ def check_figure7_segment(points, returns, landscape, *, tolerance: float = 0.05
     "Best" is the grid's: a signal between grid points can return more (on the clutch,
     CMA-ES's median does), so the strip and the threshold are the grid's, not the landscape's.
     Three things must hold: the points are at least ``min_ratio`` times as long as
-    wide (:func:`rlviz.claims.clutch_model.principal_extents`), the shape of a ridge;
-    they are shorter along their principal axis than the top strip is along its own;
+    wide (:func:`rlviz.claims.clutch_model.principal_extents`; whether the return falls
+    across them is :func:`check_figure7_ridge`'s question); they are shorter along their principal axis than the top strip is along its own;
     and every return is below ``(1 - tolerance)`` times the landscape's best (no run
     ends on the top strip).  Points drawn from the top strip fail the last two, a round
     cluster the first.

@@ -33,6 +33,7 @@ __all__ = [
     "epochs_to_reach",
     "epochs_to_reach_curve",
     "final_medians",
+    "lead_over_best",
     "rank_learners",
     "quartiles_over_runs",
     "running_mean",
@@ -262,13 +263,14 @@ def summary_table(target: float, rows: Sequence[LearningSummary], *, fraction: f
     --------
     >>> row = LearningSummary("pgpe", 120, FinalMedians(9e-4, 1.5, 0.55, 1.0, 0.54))
     >>> print(summary_table(0.5, [row]))  # doctest: +NORMALIZE_WHITESPACE
-    | learner | epochs to the target R >= 0.500 (90 % of the best median-run curve) | final mean R | final median R | engaged (last bin) | final median v (mm/s) | final median t_e (s) |
+    | learner | epochs until the median-run curve reaches 0.500 (90 % of the highest curve's peak) | final mean R | final median R | engaged (last bin) | final median v (mm/s) | final median t_e (s) |
     |---|---:|---:|---:|---:|---:|---:|
     | pgpe | 120 | 0.540 | 0.550 | 100 % | 0.9 | 1.500 |
     """
     never = "never" if n_epochs is None else f"not within {n_epochs}"
     lines = [
-        f"| learner | epochs to the target R >= {target:.3f} ({fraction:.0%} of the best median-run curve) | final mean R "
+        f"| learner | epochs until the median-run curve reaches {target:.3f} ({fraction:.0%} of the highest curve's "
+        "peak) | final mean R "
         "| final median R | engaged (last bin) | final median v (mm/s) | final median t_e (s) |".replace("%", " %", 1),
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
@@ -301,3 +303,38 @@ def rank_learners(finals: Mapping[str, FinalMedians], *, by: str = "mean") -> li
     if by == "mean" and any(np.isnan(v) for v in value.values()):
         raise ValueError("a final mean return is NaN (a summary saved before the mean was kept): recompute it")
     return sorted(value, key=lambda label: -value[label])
+
+
+def lead_over_best(finals: Mapping[str, FinalMedians], *, leader: str, rivals: Sequence[str],
+                   by: str = "mean") -> tuple[float, str]:
+    """How far ``leader``'s final return is above the best of ``rivals``, and which rival that is.
+
+    ``by`` is ``"mean"`` or ``"median"`` (as for :func:`rank_learners`); the best rival
+    is chosen by the same statistic, so the two leads may be against different rivals.
+    Ties go to the rival named first.
+
+    Examples
+    --------
+    >>> finals = {"a": FinalMedians(1e-4, 0.7, 0.55, 1.0, 0.50), "b": FinalMedians(1e-4, 0.7, 0.53, 1.0, 0.52),
+    ...           "x": FinalMedians(1e-5, 0.65, 0.63, 0.8, 0.51)}
+    >>> lead, rival = lead_over_best(finals, leader="x", rivals=["a", "b"], by="mean")
+    >>> round(lead, 3), rival
+    (-0.01, 'b')
+    >>> lead, rival = lead_over_best(finals, leader="x", rivals=["a", "b"], by="median")
+    >>> round(lead, 3), rival
+    (0.08, 'a')
+    """
+    if by not in ("mean", "median"):
+        raise ValueError(f"by must be 'mean' or 'median'; got {by!r}")
+    if not isinstance(finals, Mapping) or not finals:
+        raise TypeError(f"finals must be a non-empty mapping of learner to FinalMedians, not {type(finals).__name__}")
+    if isinstance(rivals, str) or not isinstance(rivals, Sequence) or not rivals:
+        raise TypeError("rivals must be a non-empty sequence of learner names")
+    for name, label in [("leader", leader), *(("rivals", r) for r in rivals)]:
+        if not isinstance(label, str) or label not in finals:
+            raise ValueError(f"{name} must name learners of finals {tuple(finals)}; got {label!r}")
+    value = {label: (final.mean_return if by == "mean" else final.returns) for label, final in finals.items()}
+    if any(np.isnan(value[label]) for label in (leader, *rivals)):
+        raise ValueError("a final mean return is NaN (a summary saved before the mean was kept): recompute it")
+    best = max(rivals, key=lambda label: value[label])
+    return float(value[leader] - value[best]), best

@@ -42,7 +42,11 @@ from rlviz.learners.base import MAX_RUNS
 from rlviz.learners.experiment import MAX_ENGAGEMENTS
 from rlviz.learners.history import TrainingHistory
 
-__all__ = ["import_cma", "run_cmaes"]
+__all__ = ["BOUNDS", "SIGMA0", "X0", "import_cma", "run_cmaes"]
+
+#: The search's start: every parameter at ``X0`` (where the learners start), step size ``SIGMA0``
+#: (the learners' initial spread), kept inside ``BOUNDS`` by ``cma``'s bound transformation.
+X0, SIGMA0, BOUNDS = 0.5, 0.2, (0.0, 1.0)
 
 
 def import_cma():
@@ -65,7 +69,7 @@ def _run_streams(seed: int, n_runs: int) -> list[np.random.Generator]:
 
 
 def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
-              x0: float = 0.5, sigma0: float = 0.2, popsize: int | None = None,
+              x0: float = X0, sigma0: float = SIGMA0, popsize: int | None = None,
               on_epoch: Callable[[int], None] | None = None) -> TrainingHistory:
     """Run ``n_runs`` independent CMA-ES searches for ``n_epochs`` evaluations each.
 
@@ -133,7 +137,7 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
     x0 = check_probability(x0, "x0")
     cma = import_cma()
     options = {
-        "bounds": [0.0, 1.0], "seed": np.nan, "verbose": -9, "verb_log": 0, "verb_disp": 0,
+        "bounds": list(BOUNDS), "seed": np.nan, "verbose": -9, "verb_log": 0, "verb_disp": 0,
         # Spend the whole budget, as the learners do (see the module docstring).
         "tolfun": 0.0, "tolfunhist": 0.0, "tolx": 0.0, "tolflatfitness": 10**9,
         "tolstagnation": 10**9, "tolfunrel": 0.0, "maxiter": 10**9,
