@@ -11,6 +11,8 @@ Computation (imported by this package):
 - :mod:`~rlviz.reproduction.analysis`: learning speed, final medians and means, the comparison table
   (the box statistics are :mod:`rlviz.studies.boxes`);
 - :mod:`~rlviz.reproduction.cmaes`: CMA-ES on the same objective (optional ``cma`` package);
+- :mod:`~rlviz.reproduction.figure7`: Figure 7 measured: the final signals, the factors of their return,
+  and the return across the final points;
 - :mod:`~rlviz.reproduction.gamma_sweep`: the trade-off curve over gamma;
 - :mod:`~rlviz.reproduction.four_params`: continuing from the two-parameter solution in four parameters;
 - :mod:`~rlviz.reproduction.jobs`: independent jobs (learners, CMA-ES, figures) side by side on worker processes;
