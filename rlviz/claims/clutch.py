@@ -17,6 +17,7 @@ from rlviz.clutch import CLUTCH, clamping_hold
 from rlviz.learners import MultimodalPGPE, carla_update, mixture_responsibilities
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.learners.stepwise_pg import step_mean_currents
+from rlviz.reproduction.analysis import lead_over_best
 from rlviz.studies import box_statistics
 from rlviz.studies.held_out import held_out_means
 from rlviz._validation import (
@@ -968,7 +969,9 @@ def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "m
     ``finals`` maps a learner to its :class:`rlviz.reproduction.analysis.FinalMedians`.
     CMA-ES must engage less often than every PGPE learner, and the median must hide its
     failed engagements (R = 0): CMA-ES's lead over the best PGPE learner must be larger by
-    the median than by the mean (the estimate of the paper's J, an expected return).
+    the median than by the mean (the estimate of the paper's J, an expected return), each
+    against the learner that is best by that statistic
+    (:func:`rlviz.reproduction.analysis.lead_over_best`).
     Whether CMA-ES leads by the mean over many runs is :func:`check_cmaes_behind_by_the_mean`'s question.
     """
     pgpe_family = _check_names(pgpe_family, "pgpe_family")
@@ -986,11 +989,12 @@ def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "m
     if not all(rate < finals[label].engaged_fraction for label in pgpe_family):
         _fail(f"CMA-ES engages {rate:.0%} of the time, not less often than the PGPE family "
               f"({[round(finals[k].engaged_fraction, 3) for k in pgpe_family]})")
-    lead_mean = finals[cmaes].mean_return - max(finals[k].mean_return for k in pgpe_family)
-    lead_median = finals[cmaes].returns - max(finals[k].returns for k in pgpe_family)
+    # each lead against the best PGPE learner by that statistic (the two may be different learners)
+    lead_mean, by_mean = lead_over_best(finals, leader=cmaes, rivals=pgpe_family, by="mean")
+    lead_median, by_median = lead_over_best(finals, leader=cmaes, rivals=pgpe_family, by="median")
     if not lead_median > lead_mean:
-        _fail(f"the median does not overstate CMA-ES's lead: {lead_median:.3f} by the median, "
-              f"{lead_mean:.3f} by the mean")
+        _fail(f"the median does not overstate CMA-ES's lead: {lead_median:.3f} by the median (over {by_median}), "
+              f"{lead_mean:.3f} by the mean (over {by_mean})")
 
 
 def check_cmaes_behind_by_the_mean(lead: float, low: float, high: float) -> None:
