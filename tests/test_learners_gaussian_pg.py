@@ -100,3 +100,18 @@ def test_step_with_returns_of_the_wrong_shape_raises():
         gaussian_pg_step(np.zeros((2, 1)), np.ones((2, 1)), np.zeros((2, 1)), [0.1, 0.2, 0.3], [0.0, 0.0])
     with pytest.raises(ValueError, match="mean and action must have the same shape"):
         gaussian_pg_step(np.zeros((2, 1)), np.ones((2, 1)), np.zeros((2, 2)), [0.1, 0.2], [0.0, 0.0])
+
+
+def test_lesson_11s_numbers_tell_the_step_from_a_wrong_sigma_update():
+    """Lesson 11, Experiment 1 asserts that the library's (mu, sigma) equal the update's formula worked by hand
+    on mu = 0.5, sigma = 0.15, x = 0.62, R_0 = 0.6 or 0.1, b = 0.2 (np.isclose): on those numbers the usual
+    wrong sigma updates are not close, so the assert fails on them."""
+    for r0 in (0.6, 0.1):
+        _, sigma = gaussian_pg_step([[0.5]], [[0.15]], [[0.62]], [r0], [0.2])
+        adv, dev = r0 - 0.2, 0.62 - 0.5
+        assert np.isclose(sigma[0, 0], 0.15 + 0.1 * adv * (dev**2 - 0.15**2) / 0.15)
+        for wrong in (0.15,                                                   # sigma left unchanged
+                      0.15 + 0.1 * adv * (dev**2 - 0.15**2),                  # not divided by sigma
+                      0.15 + 0.1 * adv * (dev**2 - 0.15**2) / 0.15**3,        # the raw score, no sigma^2 factor
+                      0.15 + 0.4 * adv * (dev**2 - 0.15**2) / 0.15):          # sigma at the mean's rate
+            assert not np.isclose(sigma[0, 0], wrong)

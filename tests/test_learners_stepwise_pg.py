@@ -68,3 +68,20 @@ def test_matched_sigma_gives_the_same_rms_deviation():
 def test_bad_arguments(call, error):
     with pytest.raises(error):
         call()
+
+
+def test_the_comparison_measures_its_rms_deviations_and_the_difference_of_its_means():
+    c = compare_exploration((0.5, 0.5), n=500, seed=1)
+    nominal = step_mean_currents([0.5, 0.5])
+    # PGPE's currents deviate by sigma_u, the RMS matched on other draws; multi-stage PG's by white noise
+    # of sigma_u, a little less where the pulse's full current is clipped
+    assert c.current_rms["PGPE"] == pytest.approx(c.sigma_u, rel=0.15)
+    assert c.current_rms["multi-stage PG"] == pytest.approx(c.sigma_u, rel=0.15)
+    _, u, _ = pgpe_gradients([0.5, 0.5], sigma=0.05, n=50, rng=np.random.default_rng(0), baseline=0.0)
+    assert c.current_rms["PGPE"] != pytest.approx(float(np.sqrt(((u - nominal) ** 2).mean())), rel=1e-9)
+    g1, g2 = c.gradients["multi-stage PG"], c.gradients["PGPE"]
+    difference, se = c.mean_difference("multi-stage PG", "PGPE")
+    assert np.allclose(difference, g1.mean(axis=0) - g2.mean(axis=0))
+    assert np.allclose(se, np.sqrt(g1.var(axis=0, ddof=1) / len(g1) + g2.var(axis=0, ddof=1) / len(g2)))
+    with pytest.raises(ValueError, match="first must be one of"):
+        c.mean_difference("PG", "PGPE")

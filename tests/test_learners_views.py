@@ -301,7 +301,7 @@ def test_player_slice_has_a_fixed_title_and_the_caption_moves(history, landscape
     title = player.slice.ax.get_title()
     player.update(epoch=5)
     assert player.slice.ax.get_title() == title
-    assert player.caption.value.startswith("epoch 5: a_0 = (")
+    assert player.caption.value.startswith("epoch 5: draw (")
     with pytest.raises(ValueError, match="dpi must be > 0"):
         LearnerPlayer(history, dpi=0)
     with pytest.raises(ValueError, match=r"param must be in \[0, 1\]; got 2"):

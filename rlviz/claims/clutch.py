@@ -64,7 +64,7 @@ __all__ = [
     "check_mean_moves_toward",
     "check_pair_step",
     "check_per_step_noise",
-    "check_weights_move_to_rewarded_mode",
+    "check_weights_follow_pairs_and_concentrate",
     "shuffled_returns_run",
     "shuffled_runs_concentrating",
     "white_noise_roughness",
@@ -325,7 +325,7 @@ def _step_agreement(params, returns, states) -> tuple[int, int]:
     return agree, compared
 
 
-def check_weights_move_to_rewarded_mode(params, returns, states, *, margin: float = 0.2,
+def check_weights_follow_pairs_and_concentrate(params, returns, states, *, margin: float = 0.2,
                                         agreement: float = 0.9) -> None:
     """C14: the mixture weights step where the pairs' returns point, and concentrate.
 
@@ -370,7 +370,7 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
     pairs as usual, but at epoch e it is given ``returns[perm[e]]`` (``perm`` a random
     permutation from ``seed``) instead of the return of its own draw: the returns keep
     their values and lose their link to the draws.  The counterfactual of
-    :func:`check_weights_move_to_rewarded_mode`: what the weights do by drift.
+    :func:`check_weights_follow_pairs_and_concentrate`: what the weights do by drift.
 
     Returns
     -------
@@ -380,7 +380,7 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
         The returns it was given.
     states : list of dict
         Its state before each epoch and after the last (weights, means, sigmas, baseline
-        without the run axis), as :func:`check_weights_move_to_rewarded_mode` takes them.
+        without the run axis), as :func:`check_weights_follow_pairs_and_concentrate` takes them.
     """
     returns = as_evidence(returns, "returns", ndim_max=1, min_size=2)
     n_modes, seed = as_count(n_modes, "n_modes", minimum=2), as_count(seed, "seed", minimum=0)
@@ -400,7 +400,7 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
 def shuffled_runs_concentrating(returns, *, n_modes: int, n_runs: int = 20, margin: float = 0.2) -> int:
     """How many of ``n_runs`` :func:`shuffled_returns_run` s (seeds 0 .. n_runs - 1) end with one
     mode per parameter at least ``margin`` above 1/K: the end condition of
-    :func:`check_weights_move_to_rewarded_mode`, reached by drift."""
+    :func:`check_weights_follow_pairs_and_concentrate`, reached by drift."""
     n_runs, margin = as_count(n_runs, "n_runs"), check_real(margin, "margin")
     count = 0
     for seed in range(n_runs):

@@ -99,13 +99,13 @@ register(Exercise(
 
 # --- 08: one Gaussian policy-gradient step -------------------------------------------
 
-_GPG = dict(mu=np.array([0.6, 0.4]), sig=np.array([0.1, 0.2]), a0=np.array([0.7, 0.3]), R0=0.45, b=0.3,
+_GPG = dict(mu=np.array([0.6, 0.4]), sig=np.array([0.1, 0.2]), x=np.array([0.7, 0.3]), R0=0.45, b=0.3,
             alpha=0.4, alpha_sigma=0.1)
 
 
 def _gpg_step():
     p = _GPG
-    mu, sigma = gaussian_pg_step(p["mu"][None], p["sig"][None], p["a0"][None], [p["R0"]], [p["b"]],
+    mu, sigma = gaussian_pg_step(p["mu"][None], p["sig"][None], p["x"][None], [p["R0"]], [p["b"]],
                                  alpha=p["alpha"], alpha_sigma=p["alpha_sigma"])
     return np.stack([mu[0], sigma[0]])
 
@@ -113,12 +113,12 @@ def _gpg_step():
 def _gpg_mistake(*, baseline=True, sign=1.0, raw_score=False, divide_sigma=True, sigma_step=True, sequential=False):
     p = _GPG
     adv = p["R0"] - (p["b"] if baseline else 0.0)
-    dev = sign * (p["a0"] - p["mu"])
+    dev = sign * (p["x"] - p["mu"])
     scale_mu = 1.0 / p["sig"] ** 2 if raw_score else 1.0
     scale_sigma = 1.0 / p["sig"] ** 3 if raw_score else (1.0 / p["sig"] if divide_sigma else 1.0)
     mu = p["mu"] + p["alpha"] * adv * dev * scale_mu
     if sequential:  # sigma's step taken from the new mean
-        dev = sign * (p["a0"] - mu)
+        dev = sign * (p["x"] - mu)
     sigma = p["sig"] + sigma_step * p["alpha_sigma"] * adv * (dev**2 - p["sig"] ** 2) * scale_sigma
     return np.stack([mu, sigma])
 
@@ -135,24 +135,24 @@ register(Exercise(
     mistakes=(
         Mistake("no_baseline", "used R_0 without subtracting the baseline", lambda: _gpg_mistake(baseline=False),
                 "The step is weighted by R_0 - b: better or worse than usual, not how good in absolute terms."),
-        Mistake("deviation_sign", "used mu - a_0 instead of a_0 - mu", lambda: _gpg_mistake(sign=-1.0),
-                "A return above the baseline moves the mean towards the action: the score is a_0 - mu."),
-        Mistake("raw_score", "used the plain score (a_0 - mu) / sigma^2 without the sigma^2 learning-rate scaling",
+        Mistake("deviation_sign", "used mu - x instead of x - mu", lambda: _gpg_mistake(sign=-1.0),
+                "A return above the baseline moves the mean towards the action: the score is x - mu."),
+        Mistake("raw_score", "used the plain score (x - mu) / sigma^2 without the sigma^2 learning-rate scaling",
                 lambda: _gpg_mistake(raw_score=True),
-                "The lesson's update scales each component by sigma^2 (the natural gradient for mu): "
-                "mu + alpha (R_0 - b)(a_0 - mu)."),
+                "The lesson's update scales each component by sigma^2, so that mu moves a fraction "
+                "alpha (R_0 - b) of the way to x: mu + alpha (R_0 - b)(x - mu)."),
         Mistake("sigma_not_divided", "forgot to divide sigma's step by sigma", lambda: _gpg_mistake(divide_sigma=False),
-                "sigma's step is alpha_sigma (R_0 - b) ((a_0 - mu)^2 - sigma^2) / sigma."),
+                "sigma's step is alpha_sigma (R_0 - b) ((x - mu)^2 - sigma^2) / sigma."),
         Mistake("sigma_unchanged", "left sigma unchanged", lambda: _gpg_mistake(sigma_step=False),
-                "sigma takes a step too: alpha_sigma (R_0 - b) ((a_0 - mu)^2 - sigma^2) / sigma, which is not 0 "
-                "where a_0 is not one sigma from mu."),
+                "sigma takes a step too: alpha_sigma (R_0 - b) ((x - mu)^2 - sigma^2) / sigma, which is not 0 "
+                "where x is not one sigma from mu."),
         Mistake("sequential_update", "took sigma's step from the new mean", lambda: _gpg_mistake(sequential=True),
-                "Both steps use the policy that drew a_0: (a_0 - mu)^2 with the old mu, not the updated one."),
+                "Both steps use the policy that drew x: (x - mu)^2 with the old mu, not the updated one."),
     ),
-    hints=("mu + alpha (R_0 - b)(a_0 - mu) and sigma + alpha_sigma (R_0 - b)((a_0 - mu)^2 - sigma^2) / sigma, "
+    hints=("mu + alpha (R_0 - b)(x - mu) and sigma + alpha_sigma (R_0 - b)((x - mu)^2 - sigma^2) / sigma, "
            "component by component.",
-           "R_0 > b here, so the mean moves towards a_0 in both components.",
-           "Is a_0 more or less than one sigma from mu in each component? That decides whether sigma grows."),
+           "R_0 > b here, so the mean moves towards x in both components.",
+           "Is x more or less than one sigma from mu in each component? That decides whether sigma grows."),
     given=dict(_GPG),
     start=_gpg_start,
 ))

@@ -362,20 +362,20 @@ register_prediction(Prediction(
 # --- 08 -------------------------------------------------------------------------------
 
 def _overshoot_draws():
-    """Lesson 11's 5 000 random situations (Experiment 1): mu, sigma, a_0, R_0, b."""
+    """Lesson 11's 5 000 random situations (Experiment 1): mu, sigma, x, R_0, b."""
     draws = np.random.default_rng(3)
     n = 5000
     mu = draws.uniform(0.05, 0.95, (n, 1))
     sd = draws.uniform(0.01, 0.4, (n, 1))
-    a0 = mu + sd * draws.standard_normal((n, 1))
-    return mu, sd, a0, draws.uniform(0, 1, n), draws.uniform(0, 1, n)
+    x = mu + sd * draws.standard_normal((n, 1))
+    return mu, sd, x, draws.uniform(0, 1, n), draws.uniform(0, 1, n)
 
 
 def _pi_of_draw_rises(alpha):
-    """For the situations with R_0 > b: does pi(a_0) rise after one step at learning rate ``alpha``?"""
-    mu, sd, a0, r0, b = _overshoot_draws()
-    new_mu, new_sd = gaussian_pg_step(mu, sd, a0, r0, b, alpha=alpha)
-    density = lambda m, s: (np.exp(-0.5 * ((a0 - m) / s) ** 2) / s)[:, 0]
+    """For the situations with R_0 > b: does pi(x) rise after one step at learning rate ``alpha``?"""
+    mu, sd, x, r0, b = _overshoot_draws()
+    new_mu, new_sd = gaussian_pg_step(mu, sd, x, r0, b, alpha=alpha)
+    density = lambda m, s: (np.exp(-0.5 * ((x - m) / s) ** 2) / s)[:, 0]
     return (density(new_mu, new_sd) > density(mu, sd))[r0 > b]
 
 
@@ -386,18 +386,18 @@ def _verify_08():
 
 register_prediction(Prediction(
     lesson="11",
-    question="Experiment 1 applies one update, mu <- mu + alpha (R_0 - b)(a_0 - mu) and a step of sigma "
-             "with its own rate alpha_sigma = 0.1, to each of 5 000 random situations (mu, sigma, a_0, R_0, b), "
-             "with alpha = 3, 7.5 times rlviz's 0.4. In the situations with R_0 > b, does pi(a_0) rise?",
+    question="Experiment 1 applies the update above to each of 5 000 random situations (mu, sigma, x, R_0, b), "
+             "with alpha = 3, 7.5 times rlviz's 0.4 (alpha_sigma stays 0.1). In the situations with R_0 > b, "
+             "does pi(x) rise?",
     choices=("Yes, in every one: the sign of R_0 - b decides", "In most, but in some it falls", "In none"),
     correct=1,
     explanations=(
-        "The sign decides only for small steps: a large step of the mean can carry mu past a_0, farther "
-        "from it than it started, and then pi(a_0) can fall.",
-        "Right: the update follows the gradient of log pi(a_0), which promises a rise only for a small enough "
-        "step; a large step of the mean can carry mu past a_0, farther from it than it started, and "
+        "The sign decides only for small steps: a large step of the mean can carry mu past x, farther "
+        "from it than it started, and then pi(x) can fall.",
+        "Right: the update follows the gradient of log pi(x), which promises a rise only for a small enough "
+        "step; a large step of the mean can carry mu past x, farther from it than it started, and "
         "overshoot.",
-        "Each step still points up the gradient of log pi(a_0); only some situations let it overshoot.",
+        "Each step still points up the gradient of log pi(x); only some situations let it overshoot.",
     ),
     figure="the count of falls printed at the end of Experiment 1 (and where mu ended)",
     verify=_verify_08,
@@ -427,14 +427,14 @@ register_prediction(Prediction(
     correct=2,
     explanations=(
         "Counting terms misleads: a term's variance grows with the square of its factor, and a's one factor "
-        "d u_i / d a is far larger than each of d's factors d u_i / d d (both printed).",
-        "The two components are not alike: a's one squared factor (d u_i / d a)^2 outweighs all of d's "
-        "(d u_i / d d)^2 together (both factors printed).",
-        "Right: a's single score term carries the large factor d u_i / d a (the current of the step where the "
+        "∂ū_i/∂a is far larger than each of d's factors ∂ū_i/∂d (both printed).",
+        "The two components are not alike: a's one squared factor (∂ū_i/∂a)^2 outweighs all of d's "
+        "(∂ū_i/∂d)^2 together (both factors printed).",
+        "Right: a's single score term carries the large factor ∂ū_i/∂a (the current of the step where the "
         "pulse ends jumps with a); d's many terms each carry a small one, and a term's variance grows with "
         "its factor squared.",
     ),
-    figure="the printed share of tr Cov g in the a component, and the factors d u_i / d a and d u_i / d d",
+    figure="the printed share of tr Cov g in the a component, and the factors ∂ū_i/∂a and ∂ū_i/∂d",
     verify=_verify_09,
 ))
 

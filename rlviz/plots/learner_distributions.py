@@ -67,12 +67,12 @@ def epoch_caption(history, epoch: int, *, run: int = 0) -> str:
     >>> h = train(make_learner("pg", n_runs=1), lambda p: p.sum(axis=1), n_epochs=3,
     ...           snapshot_epochs=range(4))
     >>> epoch_caption(h, 1)
-    'epoch 1: a_0 = (0.845, 0.461) -> R_0 = 1.306, baseline b = 0.973'
+    'epoch 1: draw (0.845, 0.461) -> R_0 = 1.306, baseline b = 0.973'
     """
     epoch = _check_epoch(history, epoch)
     values = [f"{x:.3f}" for x in history.params[epoch, run]]
     action = values[0] if len(values) == 1 else f"({', '.join(values)})"
-    text = f"epoch {epoch}: a_0 = {action} -> R_0 = {history.returns[epoch, run]:.3f}"
+    text = f"epoch {epoch}: draw {action} -> R_0 = {history.returns[epoch, run]:.3f}"
     baseline = _baseline(history, epoch, run)
     if baseline is not None:
         text += f", baseline b = {baseline:.3f}"
@@ -103,7 +103,7 @@ def draw_distribution_slice(history, epoch: int, *, run: int = 0, param: int = 0
     history : TrainingHistory or ExperimentResult
         With snapshots at ``epoch`` and ``epoch + 1``.
     epoch : int
-        The epoch shown: its draw :math:`a_0`, the density it was drawn from
+        The epoch shown: its draw, the density it was drawn from
         (dashed) and the density after the update (solid).
     run, param : int
         Which run and which parameter.
@@ -126,7 +126,7 @@ def draw_distribution_slice(history, epoch: int, *, run: int = 0, param: int = 0
     grid = history.snapshot_grid
     (before,) = ax.plot(grid, grid * 0, ls="--", color="0.45", lw=1.5, label="π_t (drawn from)")
     (after,) = ax.plot(grid, grid * 0, color="tab:blue", lw=2.2, label="π_t+1 (after the update)")
-    action = ax.axvline(0.5, color="tab:red", lw=1.6, label="a_0 drawn")
+    action = ax.axvline(0.5, color="tab:red", lw=1.6, label="the draw")
     ax.set_xlim(0, 1)
     if ymax is not None:
         ax.set_ylim(0, ymax)

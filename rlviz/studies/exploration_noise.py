@@ -144,6 +144,10 @@ class ExplorationComparison:
         Per method, the gradient estimates w.r.t. (a, d).
     returns : dict of ndarray
         Per method, the engagements' returns.
+    current_rms : dict of float
+        Per method, the root-mean-square deviation of the applied currents from the
+        unperturbed signal, over these engagements and every control step: what
+        :func:`matched_current_sigma` matched on its own draws (empty if not measured).
     """
 
     params: np.ndarray
@@ -153,6 +157,7 @@ class ExplorationComparison:
     roughness: dict
     gradients: dict
     returns: dict
+    current_rms: dict = dataclasses.field(default_factory=dict)
 
     def gradient_mean(self, method: str) -> np.ndarray:
         """:math:`E\\hat g`, estimated."""
@@ -165,6 +170,23 @@ class ExplorationComparison:
     def relative_noise(self, method: str) -> float:
         """:math:`\\sqrt{\\mathrm{tr}\\,\\mathrm{Cov}\\,\\hat g}/\\lVert E\\hat g\\rVert`."""
         return float(np.sqrt(self.gradient_variance(method)) / np.linalg.norm(self.gradient_mean(method)))
+
+    def gradient_standard_error(self, method: str) -> np.ndarray:
+        """The standard error of :math:`E\\hat g`'s estimate, per component (std over the estimates / sqrt n)."""
+        g = self.gradients[method]
+        return g.std(axis=0, ddof=1) / np.sqrt(len(g))
+
+    def mean_difference(self, first: str, second: str) -> tuple[np.ndarray, np.ndarray]:
+        """``first``'s mean gradient minus ``second``'s, per component, and the difference's standard error.
+
+        The methods drew their engagements independently, so the standard errors add in
+        quadrature: :math:`\\sqrt{se_1^2 + se_2^2}`.
+        """
+        for name, method in (("first", first), ("second", second)):
+            if method not in self.gradients:
+                raise ValueError(f"{name} must be one of {list(self.gradients)}; got {method!r}")
+        difference = self.gradient_mean(first) - self.gradient_mean(second)
+        return difference, np.hypot(self.gradient_standard_error(first), self.gradient_standard_error(second))
 
 
 #: The methods :func:`compare_exploration` measures, in order.
@@ -221,8 +243,10 @@ def compare_exploration(params=(0.5, 0.5), *, sigma: float = 0.05, sigma_u: floa
     pair = pgpe_gradients(theta, sigma=sigma, n=n, rng=rng_pair, baseline=baseline, gamma=gamma,
                           control_dt=control_dt, symmetric=True)
     results = dict(zip(METHODS, (step, pgpe, pair)))
+    nominal = step_mean_currents(theta, control_dt=control_dt)
     return ExplorationComparison(
         params=theta.copy(), sigma=sigma, sigma_u=float(sigma_u), baseline=baseline,
         roughness={m: signal_roughness(r[1].T) for m, r in results.items()},
         gradients={m: r[0] for m, r in results.items()},
-        returns={m: r[2] for m, r in results.items()})
+        returns={m: r[2] for m, r in results.items()},
+        current_rms={m: float(np.sqrt(((r[1] - nominal) ** 2).mean())) for m, r in results.items()})
