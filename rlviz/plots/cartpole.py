@@ -71,8 +71,12 @@ def plot_episode_traces(groups: dict, *, advantage_scale: float = 10.0):
                  label="pole angle (degrees / 10)")
         top.axhline(0, color="k", lw=0.5)
         top.set_title(f"{name} training: {t.size} steps", fontsize=9)
-        bottom.plot(t, np.asarray(traces["value"])[first], color="C0", lw=1.4, label="critic V(s_t)")
-        bottom.plot(t, np.asarray(traces["reward_to_go"])[first], color="C1", lw=1.4, label="reward-to-go G_t")
+        # the critic wide and pale underneath, the return thin on top: where a trained critic matches the
+        # return (both near 100 on a 500-step episode), both stay visible
+        bottom.plot(t, np.asarray(traces["value"])[first], color="C0", lw=5, alpha=0.45, zorder=1,
+                    label="critic V(s_t) (wide)")
+        bottom.plot(t, np.asarray(traces["reward_to_go"])[first], color="C1", lw=1.2, zorder=2,
+                    label="reward-to-go G_t")
         bottom.plot(t, advantage_scale * np.asarray(traces["advantage"])[first], color="C3", lw=0.9,
                     label=f"advantage × {advantage_scale:g}")
         bottom.axhline(0, color="k", lw=0.5)
