@@ -151,11 +151,14 @@ register_prediction(Prediction(
     correct=1,
     explanations=(
         "At large gamma the agent lives long enough for the far reward to be worth the walk.",
-        "Right: walking wins from gamma = 0.74, a mean lifetime of 3.8 steps. The lifetime is spread out, and "
-        "the lives that last 5 moves or more collect 10 each time.",
-        "The mean lifetime is not a cut-off: lives longer than the mean still count, and at 0.8 walking "
-        "already wins.",
-        "Lives longer than the mean still collect the far reward; walking wins before the mean reaches 5.",
+        "Right: walking wins from gamma = 0.74, a mean lifetime of 3.8 steps. The lifetime is spread out: the "
+        "lives that last 5 moves collect 10 at the 5th (and again every 5 moves), and with a far reward 10 times "
+        "the near one those lives outweigh the short ones that collect nothing. With a smaller far reward the "
+        "switch would come later.",
+        "The mean lifetime is not a cut-off: lives longer than the mean collect the far reward, and at 0.8 walking "
+        "already wins (with this 10 : 1 ratio of the rewards).",
+        "Lives longer than the mean collect the far reward; with this 10 : 1 ratio of the rewards walking wins "
+        "before the mean reaches 5.",
     ),
     figure="the printed switch point of Experiment 3 and the two value curves against gamma",
     verify=_verify_04,
