@@ -415,13 +415,25 @@ def _row(epochs_ci, final_ci):
             "final_ci": final_ci}
 
 
+def _step_runs(*reach_blocks, n_blocks=30):
+    """Return tables (n_blocks, n_runs) of block means: run i is 0 until block reach_blocks[i], then 1."""
+    return np.stack([(np.arange(n_blocks) >= b).astype(float) for b in reach_blocks], axis=1)
+
+
 def _factorial():
-    # two ingredients, rows in factorial_rows' order: PG, + normalised returns, + symmetric pairs, PGPE
-    summary = {"PG": _row((500.0, 600.0), (0.5, 0.6)), "PG + normalised returns": _row((250.0, 550.0), (0.5, 0.6)),
-               "PG + symmetric pairs": _row((480.0, 620.0), (0.3, 0.4)), "PGPE": _row((200.0, 300.0), (0.5, 0.6))}
+    # two ingredients, rows in factorial_rows' order: PG, + normalised returns, + symmetric pairs, PGPE;
+    # half of the normalised runs learn as PG's, half as PGPE's (not told apart from either, paired)
+    table = {"PG": _step_runs(15, 15, 15, 15), "PG + normalised returns": _step_runs(15, 15, 3, 3),
+             "PG + symmetric pairs": _step_runs(15, 15, 15, 15) * 0.8, "PGPE": _step_runs(3, 3, 3, 3)}
     members = np.array([[False, False], [True, False], [False, True], [True, True]])
-    return dict(summary=summary, members=members, ingredients=("normalised returns", "symmetric pairs"),
-                pairs="symmetric pairs")
+    return dict(table=table, members=members, ingredients=("normalised returns", "symmetric pairs"),
+                target=0.5, block=10, centre="median", n_boot=50, pairs="symmetric pairs")
+
+
+def _deviations():
+    return dict(table={"PGPE": _step_runs(3, 3, 4, 4), "same": _step_runs(3, 4, 3, 4),
+                       "slower": _step_runs(8, 8, 9, 9)},
+                reference="PGPE", same=("same",), slower=("slower",), target=0.5, block=10, n_boot=50)
 
 
 def _held_out_entry():
@@ -940,7 +952,7 @@ SPECS = [
       lambda: dict(summary={"PG": _row((500.0, 600.0), (0.5, 0.6)), "PGPE": _row((200.0, 300.0), (0.5, 0.6))},
                    pg="PG"), claim=True),
     S("check_factorial_attribution", clutch_claims.check_factorial_attribution,
-      {"summary": "mapping", "members": "mask", "pairs": "choice"}, _factorial, claim=True),
+      {"table": "mapping", "members": "mask", "pairs": "choice", "target": "real"}, _factorial, claim=True),
     S("check_larger_steps_show_no_clear_speedup", clutch_claims.check_larger_steps_show_no_clear_speedup,
       {"summary": "mapping", "pg": "choice"},
       lambda: dict(summary={"PG": _row((500.0, 600.0), (0.5, 0.6)), "PG, steps x 10": _row((480.0, 620.0), (0.5, 0.6))},
@@ -949,10 +961,8 @@ SPECS = [
       {"summary": "mapping", "pg": "choice", "label": "choice"},
       lambda: dict(summary={"PG": _row((500.0, 600.0), (0.5, 0.6)), "PG, steps x 10": _row((480.0, 620.0), (0.5, 0.6))},
                    pg="PG", label="PG, steps x 10")),
-    S("check_deviations", clutch_claims.check_deviations, {"summary": "mapping", "reference": "choice"},
-      lambda: dict(summary={"PGPE": _row((200.0, 300.0), (0.5, 0.6)), "same": _row((210.0, 310.0), (0.52, 0.62)),
-                            "slower": _row((400.0, 500.0), (0.5, 0.6))},
-                   reference="PGPE", same=("same",), slower=("slower",)), claim=True),
+    S("check_deviations", clutch_claims.check_deviations,
+      {"table": "mapping", "reference": "choice", "target": "real"}, _deviations, claim=True),
     S("check_held_out", clutch_claims.check_held_out, {"entry": "mapping", "n_se": "pos"},
       lambda: dict(entry=_held_out_entry()), claim=True),
     S("check_landscape_shape", clutch_claims.check_landscape_shape,

@@ -284,9 +284,15 @@ def _factorial_summary(table, target):
     return summarise_rows(table, target=target, n_boot=300, block=BLOCK, centre="median")
 
 
+def _attribution(table, factorial):
+    """check_factorial_attribution as lesson 15 calls it (fewer resamples)."""
+    _, members, ingredients, _, target = factorial
+    claims.check_factorial_attribution(table, members, ingredients, target=target, block=BLOCK, centre="median",
+                                       n_boot=300)
+
+
 def test_factorial_attribution(factorial):
-    table, members, ingredients, _, target = factorial
-    claims.check_factorial_attribution(_factorial_summary(table, target), members, ingredients)
+    _attribution(factorial[0], factorial)
 
 
 def test_factorial_attribution_fails_if_pairs_were_needed(factorial):
@@ -296,7 +302,7 @@ def test_factorial_attribution_fails_if_pairs_were_needed(factorial):
     pg = table[next(iter(table))]
     fake = {label: (r if members[j, k] else pg) for j, (label, r) in enumerate(table.items())}
     with pytest.raises(AssertionError, match="without symmetric pairs"):
-        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+        _attribution(fake, factorial)
 
 
 def test_factorial_attribution_fails_if_one_ingredient_sufficed(factorial):
@@ -306,7 +312,21 @@ def test_factorial_attribution_fails_if_one_ingredient_sufficed(factorial):
     fake = dict(table)
     fake[labels[1 << ingredients.index("normalised returns")]] = table[labels[-1]]
     with pytest.raises(AssertionError, match="alone already"):
-        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+        _attribution(fake, factorial)
+
+
+def test_factorial_attribution_fails_on_a_paired_speedup_the_rows_intervals_hide(factorial):
+    """Counterfactual: the baseline alone makes every one of PG's runs reach the target 20 epochs sooner.
+    The two rows' own intervals overlap (an unpaired comparison sees nothing); the paired one does not."""
+    table, members, ingredients, _, target = factorial
+    labels = list(table)
+    pg = table[labels[0]]
+    sooner = np.vstack([pg[2:], pg[-2:]])            # each run's returns two blocks earlier
+    baseline = labels[1 << ingredients.index("moving-average baseline")]
+    rows = _factorial_summary({"PG": pg, "sooner": sooner}, target)
+    assert rows["sooner"]["epochs_ci"][1] >= rows["PG"]["epochs_ci"][0]     # the rows' intervals overlap
+    with pytest.raises(AssertionError, match="alone already"):
+        _attribution({**table, baseline: sooner}, factorial)
 
 
 def test_factorial_attribution_fails_if_pairs_alone_did_not_hurt(factorial):
@@ -315,7 +335,16 @@ def test_factorial_attribution_fails_if_pairs_alone_did_not_hurt(factorial):
     fake = dict(table)
     fake[labels[1 << ingredients.index("symmetric pairs")]] = table[labels[0]]
     with pytest.raises(AssertionError, match="alone do not lower"):
-        claims.check_factorial_attribution(_factorial_summary(fake, target), members, ingredients)
+        _attribution(fake, factorial)
+
+
+def test_factorial_attribution_fails_if_pgpe_never_reached_the_target(factorial):
+    """A row that never reaches the target (inf) is not sooner: PGPE learning as the pairs alone do fails."""
+    table, members, ingredients, _, target = factorial
+    labels = list(table)
+    fake = {**table, labels[-1]: table[labels[1 << ingredients.index("symmetric pairs")]]}
+    with pytest.raises(AssertionError, match="PGPE does not reach the target clearly sooner"):
+        _attribution(fake, factorial)
 
 
 def test_larger_steps_show_no_clear_speedup(factorial):
@@ -360,36 +389,51 @@ def test_smallest_detected_speedup_is_the_shift_that_separates_the_intervals(fac
 SEHNKE_SIGMA, FIRST_PAIR = DEVIATION_ROWS[1].label, DEVIATION_ROWS[2].label
 
 
+def _deviations(table, target, **kwargs):
+    """check_deviations as lesson 15 calls it (fewer resamples)."""
+    claims.check_deviations(table, reference=DEVIATION_ROWS[0].label, target=target, block=BLOCK,
+                            centre="median", n_boot=300, **kwargs)
+
+
 def test_deviations_claim(ablation, table_target):
-    summary = summarise_rows(ablation[1], target=table_target, n_boot=300, block=BLOCK, centre="median")
-    claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=[FIRST_PAIR],
-                            slower=[SEHNKE_SIGMA])
+    _deviations(ablation[1], table_target, same=[FIRST_PAIR], slower=[SEHNKE_SIGMA])
 
 
-def test_deviations_claim_fails_on_a_deviation_that_costs_return(ablation):
+def test_deviations_claim_fails_on_a_deviation_that_costs_return(ablation, table_target):
     table = dict(ablation[1])
     table["worse"] = table[DEVIATION_ROWS[0].label] - 0.05
-    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
     with pytest.raises(AssertionError, match="changes the final"):
-        claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=["worse"])
+        _deviations(table, table_target, same=["worse"])
 
 
-def test_deviations_claim_fails_if_sehnkes_rule_were_as_fast(ablation):
+def test_deviations_claim_fails_if_sehnkes_rule_were_as_fast(ablation, table_target):
     """Counterfactual: the positive-only sigma rule learning exactly as rlviz's clip does."""
     table = dict(ablation[1])
     table[SEHNKE_SIGMA] = table[DEVIATION_ROWS[0].label]
-    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
     with pytest.raises(AssertionError, match="clearly later"):
-        claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, slower=[SEHNKE_SIGMA])
+        _deviations(table, table_target, slower=[SEHNKE_SIGMA])
 
 
-def test_deviations_claim_fails_if_the_first_pair_mattered(ablation):
+def test_deviations_claim_fails_if_the_first_pair_mattered(ablation, table_target):
     """Counterfactual: skipping the first pair's step as slow as Sehnke's sigma rule."""
     table = dict(ablation[1])
     table[FIRST_PAIR] = table[SEHNKE_SIGMA]
-    _, summary = ablation_summary(table, n_boot=300, block=BLOCK)
     with pytest.raises(AssertionError, match="epochs to the target"):
-        claims.check_deviations(summary, reference=DEVIATION_ROWS[0].label, same=[FIRST_PAIR])
+        _deviations(table, table_target, same=[FIRST_PAIR])
+
+
+def test_deviations_claim_fails_on_a_paired_delay_the_rows_intervals_hide(ablation, table_target):
+    """Counterfactual: skipping the first pair's step delays every run by 20 epochs (its last 200 epochs
+    unchanged).  The rows' own intervals overlap; the paired difference excludes 0."""
+    table = dict(ablation[1])
+    reference = table[DEVIATION_ROWS[0].label]
+    later = np.vstack([reference[:1], reference[:1], reference[:-2]])     # two blocks later
+    later[-200 // BLOCK:] = reference[-200 // BLOCK:]
+    rows = summarise_rows({"ref": reference, "later": later}, target=table_target, n_boot=300, block=BLOCK,
+                          centre="median")
+    assert rows["later"]["epochs_ci"][0] <= rows["ref"]["epochs_ci"][1]     # the rows' intervals overlap
+    with pytest.raises(AssertionError, match="epochs to the target"):
+        _deviations({**table, FIRST_PAIR: later}, table_target, same=[FIRST_PAIR])
 
 
 # -- hyperparameters on held-out seeds ----------------------------------------------------------

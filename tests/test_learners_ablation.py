@@ -9,7 +9,7 @@ from rlviz.learners import PGPE, GaussianPG
 from rlviz.learners.ablation import (ABLATION_ROWS, BLOCK, DEVIATION_ROWS, INGREDIENTS, STEP_ROWS, IngredientPG,
                                      ablation_summary, block_means, clutch_returns, factorial_effects,
                                      factorial_rows, load_ablation, load_factorial, paired_difference,
-                                     summarise_rows)
+                                     paired_differences, summarise_rows)
 from rlviz.studies.held_out import CANDIDATES, final_returns, load_held_out
 
 DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
@@ -140,6 +140,29 @@ def test_paired_difference_of_rows_that_never_reach_is_not_measured():
     assert d["epochs"] == -np.inf and d["epochs_ci"] == (-np.inf, -np.inf)
     d = paired_difference(table, first=labels[4], second=labels[5], target=0.472, block=BLOCK, centre="median")
     assert d["epochs_ci"] == (-np.inf, np.inf)
+
+
+def test_paired_differences_are_each_rows_paired_difference():
+    table, *_ = load_factorial(DATA / "ablation_factorial.npz")
+    rows = {k: table[k] for k in list(table)[:5]}          # PG, one row that never reaches the target, ...
+    kwargs = dict(target=0.472, block=BLOCK, centre="median", n_boot=200)
+    reference = list(rows)[3]
+    together = paired_differences(rows, reference=reference, **kwargs)
+    assert list(together) == [k for k in rows if k != reference]
+    for label, d in together.items():
+        assert d == paired_difference(rows, first=reference, second=label, **kwargs)
+
+
+@pytest.mark.parametrize("kwargs, error, named", [
+    (dict(reference="zz"), ValueError, "reference"), (dict(reference=3), ValueError, "reference"),
+    (dict(table=[1, 2]), TypeError, "table"), (dict(table={"a": np.zeros((4, 3))}), ValueError, "table"),
+    (dict(table={"a": np.zeros((4, 3)), "b": np.zeros((4, 2))}), ValueError, "same shape"),
+    (dict(target=np.nan), ValueError, "target")])
+def test_paired_differences_bad_arguments(kwargs, error, named):
+    kwargs = {"table": {"a": np.zeros((4, 3)), "b": np.ones((4, 3))}, "reference": "a", "target": 0.5, "last": 2,
+              "window": 1, **kwargs}
+    with pytest.raises(error, match=named):
+        paired_differences(**kwargs)
 
 
 @pytest.mark.parametrize("kwargs, error", [

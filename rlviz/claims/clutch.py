@@ -15,6 +15,7 @@ import numpy as np
 from rlviz.claims.clutch_model import near_best_points, principal_extents
 from rlviz.clutch import CLUTCH, clamping_hold
 from rlviz.learners import MultimodalPGPE, carla_update, mixture_responsibilities
+from rlviz.learners.ablation import paired_differences
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.learners.stepwise_pg import step_mean_currents
 from rlviz.studies import box_statistics
@@ -489,24 +490,53 @@ def check_ablation(summary, *, pg: str = "PG", pgpe: str | None = None) -> None:
               f"{summary[pgpe]['epochs_ci']} and {summary[pg]['epochs_ci']}")
 
 
-def check_factorial_attribution(summary, members, ingredients, *, pairs: str = "symmetric pairs") -> None:
+def _check_returns_table(table, name: str = "table") -> dict:
+    """A dict of at least two ``(n_epochs, n_runs)`` return tables of one shape (the same runs)."""
+    table = check_mapping(table, name)
+    if len(table) < 2:
+        raise ValueError(f"{name} must hold at least two rows to compare (a claim needs evidence); got {list(table)}")
+    for label, returns in table.items():
+        as_evidence(returns, f"{name}[{label!r}]", ndim_min=2, ndim_max=2, min_size=2)
+    return table
+
+
+def _paired(table, reference: str, labels, *, target, block, centre, n_boot) -> dict:
+    """:func:`rlviz.learners.ablation.paired_differences` of ``labels`` against ``reference``."""
+    rows = {label: table[label] for label in (reference, *labels)}
+    return paired_differences(rows, reference=reference, target=target, block=block, centre=centre,
+                              n_boot=n_boot)
+
+
+def _show(d: dict, part: str) -> str:
+    centre, (lo, hi) = d[part], d[f"{part}_ci"]
+    return f"{centre:+.4g} ({lo:+.4g} to {hi:+.4g})"
+
+
+def check_factorial_attribution(table, members, ingredients, *, target: float, block: int = 1,
+                                centre: str = "mean", n_boot: int = 2000,
+                                pairs: str = "symmetric pairs") -> None:
     """C-factorial: PGPE's speed is an interaction of its ingredients, and the pairs are not needed for it.
 
-    ``summary`` is :func:`rlviz.learners.ablation.summarise_rows` of the factorial's
-    rows in :func:`rlviz.learners.ablation.factorial_rows` order (row 0 PG, the last
-    PGPE), ``members`` their membership matrix and ``ingredients`` the names.  Four
-    things must hold, each judged by the 95 % intervals of epochs-to-target or of the
-    final mean return:
+    ``table`` holds the factorial's returns per row (:func:`rlviz.learners.ablation.ablation_table`
+    of :func:`rlviz.learners.ablation.factorial_rows`, in that order: row 0 PG, the last
+    PGPE), ``members`` their membership matrix and ``ingredients`` the names.  The i-th
+    run of every row shares its seed, so rows are compared by the *paired* difference
+    (:func:`rlviz.learners.ablation.paired_differences`, ``target``, ``block``,
+    ``centre`` and ``n_boot`` as in :func:`~rlviz.learners.ablation.summarise_rows`):
+    two rows' separate intervals can overlap while their paired difference excludes 0.
+    Four things must hold, each judged by a paired 95 % interval:
 
-    * PGPE reaches the target clearly sooner than PG (interval wholly below);
-    * no single ingredient added to PG does (each one-ingredient row's interval
-      reaches PG's): the gain needs two or more together;
-    * some row without ``pairs`` reaches it no later than PGPE (its interval reaches
-      down to PGPE's or below): the pairs are not necessary for the speed;
-    * ``pairs`` alone lowers PG's final mean return (interval wholly below PG's).
+    * PGPE minus PG, epochs-to-target: wholly below 0 (PGPE clearly sooner);
+    * each one-ingredient row minus PG, epochs-to-target: not wholly below 0 (no
+      single ingredient is detected to speed PG up).  A row that never reaches the
+      target (``inf``) is not sooner, and passes this item as such;
+    * some row without ``pairs`` minus PGPE, epochs-to-target: not wholly above 0 (it
+      is not detected to be later than PGPE: the pairs are not necessary for the
+      speed).  A row that never reaches the target is later;
+    * ``pairs`` alone minus PG, final mean return: wholly below 0.
     """
-    summary = _check_summary(summary)
-    labels = list(summary)
+    table = _check_returns_table(table)
+    labels = list(table)
     if isinstance(ingredients, (str, bytes)) or not isinstance(ingredients, (tuple, list)) or not ingredients \
             or not all(isinstance(x, str) for x in ingredients):
         raise TypeError(f"ingredients must be a non-empty tuple or list of names; got {ingredients!r}")
@@ -524,25 +554,28 @@ def check_factorial_attribution(summary, members, ingredients, *, pairs: str = "
     if not (members.sum(axis=1) == 1).sum() == len(ingredients) or \
             not (members[members.sum(axis=1) == 1].sum(axis=0) == 1).all():
         raise ValueError("members must hold one row per single ingredient (every subset of the factorial)")
-    pg, pgpe = summary[labels[0]], summary[labels[-1]]
-    if not pgpe["epochs_ci"][1] < pg["epochs_ci"][0]:
-        _fail(f"PGPE does not reach the target clearly sooner than PG: intervals "
-              f"{pgpe['epochs_ci']} and {pg['epochs_ci']}")
-    size = members.sum(axis=1)
-    for j in np.flatnonzero(size == 1):
-        if summary[labels[j]]["epochs_ci"][1] < pg["epochs_ci"][0]:
-            _fail(f"{labels[j]!r} alone already reaches the target clearly sooner than PG: "
-                  f"{summary[labels[j]]['epochs_ci']} against {pg['epochs_ci']}")
-    k = list(ingredients).index(pairs)
-    without = [j for j in range(len(labels)) if not members[j, k]]
-    fastest = min(without, key=lambda j: summary[labels[j]]["epochs_ci"][0])
-    if not summary[labels[fastest]]["epochs_ci"][0] <= pgpe["epochs_ci"][1]:
+    kw = dict(target=target, block=block, centre=centre, n_boot=n_boot)
+    pg, pgpe = labels[0], labels[-1]
+    size, k = members.sum(axis=1), list(ingredients).index(pairs)
+    singles = [labels[j] for j in np.flatnonzero(size == 1)]
+    from_pg = _paired(table, pg, [pgpe] + singles, **kw)
+    if not from_pg[pgpe]["epochs_ci"][1] < 0:
+        _fail(f"PGPE does not reach the target clearly sooner than PG: PGPE - PG, paired, "
+              f"{_show(from_pg[pgpe], 'epochs')} epochs")
+    for label in singles:
+        if from_pg[label]["epochs_ci"][1] < 0:
+            _fail(f"{label!r} alone already reaches the target clearly sooner than PG: {label!r} - PG, paired, "
+                  f"{_show(from_pg[label], 'epochs')} epochs")
+    without = [labels[j] for j in range(len(labels)) if not members[j, k]]
+    from_pgpe = _paired(table, pgpe, without, **kw)
+    fastest = min(without, key=lambda label: from_pgpe[label]["epochs_ci"][0])
+    if not from_pgpe[fastest]["epochs_ci"][0] <= 0:
         _fail(f"every learner without {pairs} reaches the target clearly later than PGPE (the fastest, "
-              f"{labels[fastest]!r}: {summary[labels[fastest]]['epochs_ci']} against {pgpe['epochs_ci']})")
-    alone = int(np.flatnonzero((size == 1) & members[:, k])[0])
-    if not summary[labels[alone]]["final_ci"][1] < pg["final_ci"][0]:
-        _fail(f"{pairs} alone do not lower PG's final mean return: {summary[labels[alone]]['final_ci']} "
-              f"against {pg['final_ci']}")
+              f"{fastest!r} - PGPE, paired: {_show(from_pgpe[fastest], 'epochs')} epochs)")
+    alone = labels[int(np.flatnonzero((size == 1) & members[:, k])[0])]
+    if not from_pg[alone]["final_ci"][1] < 0:
+        _fail(f"{pairs} alone do not lower PG's final mean return: {alone!r} - PG, paired, "
+              f"{_show(from_pg[alone], 'final')}")
 
 
 def check_larger_steps_show_no_clear_speedup(summary, *, pg: str, larger: tuple) -> None:
@@ -601,37 +634,52 @@ def smallest_detected_speedup(summary, *, pg: str, label: str) -> float:
     return float(ref["epochs"] - centre_needed)
 
 
-def _overlap(a, b) -> bool:
-    return not (a[1] < b[0] or a[0] > b[1])
+def check_deviations(table, *, reference: str, same=(), slower=(), target: float, block: int = 1,
+                     centre: str = "mean", n_boot: int = 2000) -> None:
+    """pgpe.py's deviations from Sehnke et al.: what each changes, judged by paired differences.
 
+    ``table`` holds the returns per row (:func:`rlviz.learners.ablation.load_ablation`'s
+    ``deviations``); the i-th run of every row shares its seed, so each variant is
+    compared with rlviz's PGPE (``reference``) by the paired difference, variant minus
+    reference (:func:`rlviz.learners.ablation.paired_differences`; ``target``,
+    ``block``, ``centre``, ``n_boot`` as in :func:`~rlviz.learners.ablation.summarise_rows`).
 
-def check_deviations(summary, *, reference: str, same=(), slower=()) -> None:
-    """pgpe.py's deviations from Sehnke et al.: what each changes.
+    * every variant: the paired 95 % interval of the final mean return holds 0 (no
+      difference detected);
+    * ``same``: the paired interval of epochs-to-target holds 0 (no difference
+      detected; a variant that never reaches the target, ``inf``, fails);
+    * ``slower``: it lies wholly above 0 (the variant reaches the target clearly later;
+      one that never reaches it fails: that is another claim).
 
-    Every variant's final mean return interval must overlap rlviz's PGPE's
-    (``reference``).  The variants in ``same`` must also reach the target within
-    the reference's interval of epochs (overlapping intervals); those in ``slower``
-    must reach it clearly later (their interval wholly above the reference's).
+    "No difference detected" is all the first two assert: how large a difference could
+    pass unseen is the interval's width, which the lesson prints.
     """
-    summary = _check_summary(summary, final=True)
-    reference = _check_label(reference, "reference", summary, "summary")
-    same = _check_labels(same, "same", summary, "summary")
-    slower = _check_labels(slower, "slower", summary, "summary")
+    table = _check_returns_table(table)
+    reference = _check_label(reference, "reference", table, "table")
+    same = _check_labels(same, "same", table, "table")
+    slower = _check_labels(slower, "slower", table, "table")
     if not same + slower:
         raise ValueError("same and slower must name at least one variant between them (a claim needs evidence)")
-    ref = summary[reference]
-    for label in tuple(same) + tuple(slower):
-        if not _overlap(summary[label]["final_ci"], ref["final_ci"]):
-            _fail(f"{label!r} changes the final mean return: {summary[label]['final']:.3f} "
-                  f"{summary[label]['final_ci']} against {ref['final']:.3f} {ref['final_ci']}")
+    if reference in same + slower:
+        raise ValueError(f"reference {reference!r} cannot also be a variant (same or slower)")
+    d = _paired(table, reference, list(dict.fromkeys(same + slower)), target=target, block=block, centre=centre,
+                n_boot=n_boot)
+    for label in d:
+        lo, hi = d[label]["final_ci"]
+        if not lo <= 0 <= hi:
+            _fail(f"{label!r} changes the final mean return: {label!r} - reference, paired, {_show(d[label], 'final')}")
     for label in same:
-        if not _overlap(summary[label]["epochs_ci"], ref["epochs_ci"]):
-            _fail(f"{label!r} changes the epochs to the target: {summary[label]['epochs_ci']} "
-                  f"against {ref['epochs_ci']}")
+        lo, hi = d[label]["epochs_ci"]
+        if not lo <= 0 <= hi:
+            _fail(f"{label!r} changes the epochs to the target: {label!r} - reference, paired, "
+                  f"{_show(d[label], 'epochs')}")
     for label in slower:
-        if not summary[label]["epochs_ci"][0] > ref["epochs_ci"][1]:
-            _fail(f"{label!r} does not reach the target clearly later than rlviz's PGPE: "
-                  f"{summary[label]['epochs_ci']} against {ref['epochs_ci']}")
+        if not math.isfinite(d[label]["epochs"]):
+            _fail(f"{label!r} never reaches the target: it is not slower but fails (the claim is that it "
+                  f"reaches it later)")
+        if not d[label]["epochs_ci"][0] > 0:
+            _fail(f"{label!r} does not reach the target clearly later than rlviz's PGPE: {label!r} - reference, "
+                  f"paired, {_show(d[label], 'epochs')}")
 
 
 def check_held_out(entry, *, n_se: float = 2.0) -> None:

@@ -3,20 +3,26 @@
 In rlviz both Gaussian PG (:class:`~rlviz.learners.GaussianPG`) and PGPE
 (:class:`~rlviz.learners.PGPE`) draw one parameter vector per engagement: on the
 single-stage clutch problem neither explores per action (the clutch paper,
-Gagliolo et al., section III, Fig. 3).  What separates them are the refinements
-of Sehnke et al. (2010, *Neural Networks* 23(4), section 2) that PGPE carries:
+Gagliolo et al., section III, Fig. 3).  Both take the same step form,
+:math:`\mu \leftarrow \mu + \alpha A_\mu \delta`: the paper's gradient (7) of a Gaussian
+multiplied by :math:`\sigma^2` (the PGPE form, see :func:`~rlviz.learners.gaussian_pg_step`),
+so "PG" here is eq. (7) rescaled.  What separates them are three refinements of
+Sehnke et al. (2010, *Neural Networks* 23(4), section 2) that PGPE carries, and one
+of rlviz's own:
 
-* a **moving-average baseline** :math:`b \\leftarrow d\\,b + (1 - d)\\bar R`
+* a **moving-average baseline** :math:`b \leftarrow d\,b + (1 - d)\bar R`
   (PG's baseline is the average of every return so far);
-* **normalised returns**: each factor divided by the distance from the
-  baseline to the best return so far :math:`m`,
-  :math:`(R - b)/(m - b)`, so that a step no longer scales with the size of the
-  returns (with raw returns "learning rate 0.4" means a step of about
-  :math:`0.4 (R - b)\\,\\epsilon`, with :math:`R - b` of order 0.01-0.1 here);
-* **symmetric pairs** :math:`\\mu \\pm \\epsilon` (two engagements per update),
+* **normalised returns**: a factor divided by the distance to the best return so
+  far :math:`m`: one draw :math:`(R - b)/(m - b)`, a pair's mean factor
+  :math:`r_T = (r^+ - r^-)/(2m - r^+ - r^-)`, so that a step no longer scales with
+  the size of the returns (with raw returns "learning rate 0.4" means a step of about
+  :math:`0.4 (R - b)\,\epsilon`, with :math:`R - b` of order 0.01-0.1 here);
+* **symmetric pairs** :math:`\mu \pm \epsilon` (two engagements per update),
   which take the baseline out of the mean's step;
-* **the sigma rule**: sigma's factor, the pair's mean return against the baseline
-  :math:`r_S`, clipped to [-1, 1].
+* **the sigma clip** (rlviz's): sigma's factor, the pair's mean return against the
+  baseline :math:`r_S`, clipped to [-1, 1].  Sehnke et al.'s reference
+  implementation moves sigma only when :math:`r_S > 0` instead
+  (:data:`DEVIATION_ROWS` compares the two).
 
 :class:`IngredientPG` is one learner with each ingredient a switch: all off it is
 :class:`~rlviz.learners.GaussianPG` draw for draw, all on it is
@@ -46,7 +52,7 @@ import itertools
 
 import numpy as np
 
-from rlviz._validation import (as_count, as_real_array, check_positive, check_probability,
+from rlviz._validation import (as_count, as_real_array, check_positive, check_probability, check_real,
                                check_sigma_bounds)
 from rlviz.clutch import engagement_return, simulate_engagements
 from rlviz.learners.base import Learner
@@ -55,7 +61,8 @@ from rlviz.learners.gaussian_pg import normal_pdf
 
 __all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "INGREDIENTS", "STEP_ROWS", "AblationRow",
            "IngredientPG", "ablation_summary", "ablation_table", "block_means", "clutch_returns",
-           "factorial_effects", "factorial_rows", "load_ablation", "load_factorial", "paired_difference", "save_ablation",
+           "factorial_effects", "factorial_rows", "load_ablation", "load_factorial", "paired_difference",
+           "paired_differences", "save_ablation",
            "save_factorial", "summarise_rows"]
 
 _SIGMA_RULES = ("advantage", "clip", "positive")
@@ -77,11 +84,13 @@ class IngredientPG(Learner):
         :math:`b \\leftarrow d\\,b + (1 - d)\\bar R` after each update (PGPE's),
         with :math:`d` = ``baseline_decay``.
     normalise : bool
-        Divide the factors by the distance to the best return so far :math:`m`
-        (Sehnke et al. 2010, section 2.4): one draw, :math:`(R - b)/(m - b)`
-        clipped to [-1, 1] (one draw has no partner to bound it as :math:`r_T` is
-        bounded); a pair, :math:`r_T = (r^+ - r^-)/(2m - r^+ - r^-)` for the mean and
-        :math:`r_S = (\\bar r - b)/(m - b)` for sigma.
+        Divide the factors by a distance to the best return so far :math:`m`
+        (Sehnke et al. 2010, section 2.4): one draw, both factors
+        :math:`(R - b)/(m - b)`, the mean's then clipped to [-1, 1] (one draw has no
+        partner to bound it as :math:`r_T` is bounded); a pair, with :math:`r^+` and
+        :math:`r^-` the returns at :math:`\\mu + \\epsilon` and :math:`\\mu - \\epsilon`,
+        :math:`r_T = (r^+ - r^-)/(2m - r^+ - r^-)` for the mean and
+        :math:`r_S = (\\bar r - b)/(m - b)` for sigma (:math:`\\bar r` the pair's mean return).
     symmetric : bool
         Draw pairs :math:`\\mu \\pm \\epsilon` and update after the second, from
         the pair (the mean's factor is the pair's difference, the baseline cancels).
@@ -443,6 +452,48 @@ def _epochs_to(curve: np.ndarray, target: float) -> float:
     return float(reached[0] + 1) if reached.size else np.inf
 
 
+def _bootstrap_row(returns, label: str, *, target: float, last: int, window: int, n_boot: int,
+                   level: float, seed: int, block: int, pool) -> tuple[dict, np.ndarray, np.ndarray]:
+    """One row of :func:`summarise_rows` and its resamples' final means and epochs-to-target."""
+    # every row resamples the same runs (the i-th run of every row shares its seed), so a row's
+    # intervals do not depend on which rows come before it
+    rng = np.random.default_rng(seed)
+    returns = as_real_array(returns, f"table[{label!r}]", ndim_min=2, ndim_max=2)
+    n_rows, n_runs = returns.shape
+    n_epochs = n_rows * block
+    per_run_curve = _trailing_mean(returns, window // block)
+    per_run_final = returns[-(last // block):].mean(axis=0)
+    pick = rng.integers(0, n_runs, size=(n_boot, n_runs))
+    boot_final = per_run_final[pick].mean(axis=1)
+    boot_epochs = block * np.array([_epochs_to(pool(per_run_curve[:, p], axis=1), target) for p in pick])
+    q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
+    curve = pool(per_run_curve, axis=1)
+    # "never" (inf) sorts above every epoch: read the percentiles with it as
+    # n_epochs + 1, and report such a bound as inf again.
+    epochs_ci = np.percentile(np.minimum(boot_epochs, n_epochs + 1), q, method="lower")
+    row = {"epochs": _epochs_to(curve, target) * block,
+           "epochs_ci": tuple(float(x) if x <= n_epochs else np.inf for x in epochs_ci),
+           "final": float(per_run_final.mean()),
+           "final_ci": tuple(float(x) for x in np.percentile(boot_final, q)),
+           "curve": curve}
+    return row, boot_final, boot_epochs
+
+
+def _summary_arguments(target, last, window, n_boot, level, block, centre):
+    """The checked arguments of :func:`summarise_rows` (``pool`` for ``centre``)."""
+    block = as_count(block, "block")
+    if centre not in ("mean", "median"):
+        raise ValueError(f"centre must be 'mean' or 'median'; got {centre!r}")
+    target = check_real(target, "target")
+    for value, name in ((as_count(last, "last"), "last"),
+                        (as_count(window, "window"), "window")):
+        if value % block:
+            raise ValueError(f"{name} must be a multiple of block = {block}; got {value}")
+    return dict(target=target, last=int(last), window=int(window), n_boot=as_count(n_boot, "n_boot"),
+                level=check_probability(level, "level", open_low=True, open_high=True), block=block,
+                pool=np.mean if centre == "mean" else np.median)
+
+
 def summarise_rows(table: dict, *, target: float, last: int = 200, window: int = 50,
                    n_boot: int = 2000, level: float = 0.95, seed: int = 0, block: int = 1,
                    centre: str = "mean") -> dict:
@@ -485,40 +536,41 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
     >>> s["x"]["epochs"], round(s["x"]["final"], 3)
     (51.0, 0.955)
     """
-    block = as_count(block, "block")
-    if centre not in ("mean", "median"):
-        raise ValueError(f"centre must be 'mean' or 'median'; got {centre!r}")
-    pool = np.mean if centre == "mean" else np.median
-    for value, name in ((as_count(last, "last"), "last"),
-                        (as_count(window, "window"), "window")):
-        if value % block:
-            raise ValueError(f"{name} must be a multiple of block = {block}; got {value}")
-    n_boot = as_count(n_boot, "n_boot")
-    level = check_probability(level, "level", open_low=True, open_high=True)
-    out = {}
-    for label, returns in table.items():
-        # every row resamples the same runs (run r of every row shares its seed), so a row's
-        # intervals do not depend on which rows come before it
-        rng = np.random.default_rng(seed)
-        returns = as_real_array(returns, f"table[{label!r}]", ndim_min=2, ndim_max=2)
-        n_rows, n_runs = returns.shape
-        n_epochs = n_rows * block
-        per_run_curve = _trailing_mean(returns, window // block)
-        per_run_final = returns[-(last // block):].mean(axis=0)
-        pick = rng.integers(0, n_runs, size=(n_boot, n_runs))
-        boot_final = per_run_final[pick].mean(axis=1)
-        boot_epochs = block * np.array([_epochs_to(pool(per_run_curve[:, p], axis=1), target) for p in pick])
-        q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
-        curve = pool(per_run_curve, axis=1)
-        # "never" (inf) sorts above every epoch: read the percentiles with it as
-        # n_epochs + 1, and report such a bound as inf again.
-        epochs_ci = np.percentile(np.minimum(boot_epochs, n_epochs + 1), q, method="lower")
-        out[label] = {"epochs": _epochs_to(curve, target) * block,
-                      "epochs_ci": tuple(float(x) if x <= n_epochs else np.inf for x in epochs_ci),
-                      "final": float(per_run_final.mean()),
-                      "final_ci": tuple(float(x) for x in np.percentile(boot_final, q)),
-                      "curve": curve}
-    return out
+    arguments = _summary_arguments(target, last, window, n_boot, level, block, centre)
+    return {label: _bootstrap_row(returns, label, seed=seed, **arguments)[0] for label, returns in table.items()}
+
+
+def _difference(a: dict, b: dict, boot_a, boot_b, *, level: float, cap: float) -> dict:
+    """Row ``b`` minus row ``a`` (:func:`_bootstrap_row`'s rows and resamples, the same runs in each)."""
+    (final_a, epochs_a), (final_b, epochs_b) = boot_a, boot_b
+    q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
+    final_ci = tuple(float(x) for x in np.percentile(final_b - final_a, q))
+    # "never" (inf) sorts above every epoch, as in summarise_rows: read the percentiles with it
+    # as one block past the run, and report a bound read from such a resample as -inf or inf.
+    never_a, never_b = ~np.isfinite(epochs_a), ~np.isfinite(epochs_b)
+    diff = np.minimum(epochs_b, cap) - np.minimum(epochs_a, cap)
+    order = np.argsort(diff, kind="stable")
+    n_boot = diff.size
+    epochs_ci = []
+    for k, side in zip(q, (-1, 1)):
+        i = order[int(np.floor(k / 100 * (n_boot - 1)))]              # numpy's method="lower"
+        if never_a[i] or never_b[i]:
+            epochs_ci.append(np.inf if never_b[i] and not never_a[i] else
+                             -np.inf if never_a[i] and not never_b[i] else side * np.inf)
+        else:
+            epochs_ci.append(float(diff[i]))
+    epochs = (b["epochs"] - a["epochs"] if np.isfinite([a["epochs"], b["epochs"]]).all()
+              else -np.inf if np.isfinite(b["epochs"]) else np.inf)
+    return {"epochs": float(epochs), "epochs_ci": tuple(epochs_ci),
+            "final": b["final"] - a["final"], "final_ci": final_ci}
+
+
+def _same_runs(table: dict, labels) -> tuple[int, int]:
+    """The one ``(n_rows, n_runs)`` shape of ``table``'s rows ``labels`` (paired rows hold the same runs)."""
+    shapes = {as_real_array(table[k], f"table[{k!r}]", ndim_min=2, ndim_max=2).shape for k in labels}
+    if len(shapes) != 1:
+        raise ValueError(f"rows {list(labels)} must have the same shape (the same runs); got {shapes}")
+    return next(iter(shapes))
 
 
 def paired_difference(table: dict, *, first: str, second: str, target: float, last: int = 200,
@@ -526,7 +578,7 @@ def paired_difference(table: dict, *, first: str, second: str, target: float, la
                       block: int = 1, centre: str = "mean") -> dict:
     """Row ``second`` minus row ``first``, with a paired bootstrap interval over runs.
 
-    Run ``r`` of every row starts from the same seed, so the two rows are resampled
+    The i-th run of every row starts from the same seed, so the two rows are resampled
     together (the same runs in each resample, :func:`summarise_rows`' resamples): the
     interval is that of the difference itself, which two rows' separate intervals can
     overlap without showing.  Parameters as in :func:`summarise_rows`.
@@ -551,48 +603,47 @@ def paired_difference(table: dict, *, first: str, second: str, target: float, la
     if not isinstance(table, dict):
         raise TypeError(f"table must be a dict of returns per row, not {type(table).__name__}")
     for value, name in ((first, "first"), (second, "second")):
-        if value not in table:
+        if not isinstance(value, str) or value not in table:
             raise ValueError(f"{name} must be a row of table {list(table)}; got {value!r}")
     if first == second:
         raise ValueError(f"first and second must be two different rows; got {first!r} twice")
-    pair = {name: table[name] for name in (first, second)}
-    shapes = {as_real_array(r, f"table[{k!r}]", ndim_min=2, ndim_max=2).shape for k, r in pair.items()}
-    if len(shapes) != 1:
-        raise ValueError(f"rows {first!r} and {second!r} must have the same shape (the same runs); got {shapes}")
-    summary = summarise_rows(pair, target=target, last=last, window=window, n_boot=n_boot, level=level,
-                             seed=seed, block=block, centre=centre)
-    pool = np.mean if centre == "mean" else np.median
-    n_runs = next(iter(shapes))[1]
-    pick = np.random.default_rng(seed).integers(0, n_runs, size=(n_boot, n_runs))   # summarise_rows' resamples
-    boot_final, boot_epochs = [], []
-    for name in (first, second):
-        returns = np.asarray(pair[name], float)
-        per_run_final = returns[-(last // block):].mean(axis=0)
-        per_run_curve = _trailing_mean(returns, window // block)
-        boot_final.append(per_run_final[pick].mean(axis=1))
-        boot_epochs.append(block * np.array([_epochs_to(pool(per_run_curve[:, p], axis=1), target) for p in pick]))
-    q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]
-    final_ci = tuple(float(x) for x in np.percentile(boot_final[1] - boot_final[0], q))
-    # "never" (inf) sorts above every epoch, as in summarise_rows: read the percentiles with it
-    # as one block past the run, and report a bound read from such a resample as -inf or inf.
-    cap = block * np.asarray(pair[first]).shape[0] + block
-    never_a, never_b = ~np.isfinite(boot_epochs[0]), ~np.isfinite(boot_epochs[1])
-    diff = np.minimum(boot_epochs[1], cap) - np.minimum(boot_epochs[0], cap)
-    order = np.argsort(diff, kind="stable")
-    epochs_ci = []
-    for k, side in zip(q, (-1, 1)):
-        i = order[int(np.floor(k / 100 * (n_boot - 1)))]              # numpy's method="lower"
-        if never_a[i] or never_b[i]:
-            epochs_ci.append(np.inf if never_b[i] and not never_a[i] else
-                             -np.inf if never_a[i] and not never_b[i] else side * np.inf)
-        else:
-            epochs_ci.append(float(diff[i]))
-    epochs_ci = tuple(epochs_ci)
-    a, b = summary[first], summary[second]
-    epochs = (b["epochs"] - a["epochs"] if np.isfinite([a["epochs"], b["epochs"]]).all()
-              else -np.inf if np.isfinite(b["epochs"]) else np.inf)
-    return {"epochs": float(epochs), "epochs_ci": epochs_ci,
-            "final": b["final"] - a["final"], "final_ci": final_ci}
+    n_rows, _ = _same_runs(table, (first, second))
+    arguments = _summary_arguments(target, last, window, n_boot, level, block, centre)
+    a, *boot_a = _bootstrap_row(table[first], first, seed=seed, **arguments)
+    b, *boot_b = _bootstrap_row(table[second], second, seed=seed, **arguments)
+    return _difference(a, b, boot_a, boot_b, level=arguments["level"], cap=arguments["block"] * (n_rows + 1))
+
+
+def paired_differences(table: dict, *, reference: str, target: float, last: int = 200, window: int = 50,
+                       n_boot: int = 2000, level: float = 0.95, seed: int = 0, block: int = 1,
+                       centre: str = "mean") -> dict:
+    """Every other row of ``table`` minus row ``reference``, each with its paired bootstrap interval.
+
+    ``{label: paired_difference(table, first=reference, second=label, ...)}`` for every
+    label of ``table`` but ``reference``, in the table's order, with each row's resamples
+    computed once.  Parameters as in :func:`summarise_rows`.
+
+    Examples
+    --------
+    >>> ramp = np.tile(np.linspace(0, 1, 100)[:, None], (1, 5))
+    >>> d = paired_differences({"a": ramp, "b": ramp + 0.1, "c": ramp - 0.1}, reference="a",
+    ...                        target=0.5, last=10, window=1, n_boot=50)
+    >>> {k: (v["epochs"], v["epochs_ci"]) for k, v in d.items()}
+    {'b': (-10.0, (-10.0, -10.0)), 'c': (10.0, (10.0, 10.0))}
+    """
+    if not isinstance(table, dict):
+        raise TypeError(f"table must be a dict of returns per row, not {type(table).__name__}")
+    if not isinstance(reference, str) or reference not in table:
+        raise ValueError(f"reference must be a row of table {list(table)}; got {reference!r}")
+    if len(table) < 2:
+        raise ValueError(f"table must hold the reference and at least one other row; got {list(table)}")
+    n_rows, _ = _same_runs(table, list(table))
+    arguments = _summary_arguments(target, last, window, n_boot, level, block, centre)
+    boots = {label: _bootstrap_row(returns, label, seed=seed, **arguments) for label, returns in table.items()}
+    ref, *boot_ref = boots[reference]
+    cap = arguments["block"] * (n_rows + 1)
+    return {label: _difference(ref, row, boot_ref, boot_row, level=arguments["level"], cap=cap)
+            for label, (row, *boot_row) in boots.items() if label != reference}
 
 
 def ablation_summary(table: dict, *, fraction: float = 0.9, **kwargs) -> tuple[float, dict]:
