@@ -4,20 +4,20 @@ In rlviz both Gaussian PG (:class:`~rlviz.learners.GaussianPG`) and PGPE
 (:class:`~rlviz.learners.PGPE`) draw one parameter vector per engagement: on the
 single-stage clutch problem neither explores per action (the clutch paper,
 Gagliolo et al., section III, Fig. 3).  Both take the same step form,
-:math:`\mu \leftarrow \mu + \alpha A_\mu \delta`: the paper's gradient (7) of a Gaussian
-multiplied by :math:`\sigma^2` (the PGPE form, see :func:`~rlviz.learners.gaussian_pg_step`),
+:math:`\\mu \\leftarrow \\mu + \\alpha A_\\mu \\delta`: the paper's gradient (7) of a Gaussian
+multiplied by :math:`\\sigma^2` (the PGPE form, see :func:`~rlviz.learners.gaussian_pg_step`),
 so "PG" here is eq. (7) rescaled.  What separates them are three refinements of
 Sehnke et al. (2010, *Neural Networks* 23(4), section 2) that PGPE carries, and one
 of rlviz's own:
 
-* a **moving-average baseline** :math:`b \leftarrow d\,b + (1 - d)\bar R`
+* a **moving-average baseline** :math:`b \\leftarrow d\\,b + (1 - d)\\bar R`
   (PG's baseline is the average of every return so far);
 * **normalised returns**: a factor divided by the distance to the best return so
   far :math:`m`: one draw :math:`(R - b)/(m - b)`, a pair's mean factor
   :math:`r_T = (r^+ - r^-)/(2m - r^+ - r^-)`, so that a step no longer scales with
   the size of the returns (with raw returns "learning rate 0.4" means a step of about
-  :math:`0.4 (R - b)\,\epsilon`, with :math:`R - b` of order 0.01-0.1 here);
-* **symmetric pairs** :math:`\mu \pm \epsilon` (two engagements per update),
+  :math:`0.4 (R - b)\\,\\epsilon`, with :math:`R - b` of order 0.01-0.1 here);
+* **symmetric pairs** :math:`\\mu \\pm \\epsilon` (two engagements per update),
   which take the baseline out of the mean's step;
 * **the sigma clip** (rlviz's): sigma's factor, the pair's mean return against the
   baseline :math:`r_S`, clipped to [-1, 1].  Sehnke et al.'s reference
