@@ -906,7 +906,8 @@ SPECS = [
       lambda: dict(densities=np.stack([np.ones((2, 11)), rlviz.learners.carla_update(
                        np.ones((2, 11)), np.linspace(0.0, 1.0, 11), np.array([0.3, 0.6]), 0.5)]),
                    grid=np.linspace(0.0, 1.0, 11), draws=np.array([[0.3, 0.6]]), betas=np.array([0.5])), claim=True),
-    S("check_sweep_ends_prefer_their_own_solution", clutch_claims.check_sweep_ends_prefer_their_own_solution,
+    S("check_each_end_solution_beats_the_other_at_its_gamma",
+      clutch_claims.check_each_end_solution_beats_the_other_at_its_gamma,
       {"gammas": "prob_array", "scores": "array", "tolerance": "pos"},
       lambda: dict(gammas=np.array([0.1, 0.5, 0.9]),
                    scores=np.array([[0.6, 0.5, 0.4], [0.5, 0.6, 0.5], [0.4, 0.5, 0.6]])), claim=True),

@@ -517,12 +517,12 @@ def _cross_scores(solutions, gammas):
     return np.array([rlviz.engagement_return(t_e, v, gamma=g) for g in gammas])
 
 
-def test_sweep_ends_prefer_their_own_solution(sweep):
+def test_each_end_solution_beats_the_other_at_its_gamma(sweep):
     scores = _cross_scores(sweep.solutions, sweep.gammas)
     np.testing.assert_array_equal(scores, solution_scores(sweep.solutions, sweep.gammas))
     # which solution is the best at a gamma is a near-tie: every lead over the runner-up is within the tolerance
     assert (score_leads(scores).lead < 0.05).all()
-    claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores, tolerance=0.05)
+    claims.check_each_end_solution_beats_the_other_at_its_gamma(sweep.gammas, scores, tolerance=0.05)
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
@@ -530,7 +530,8 @@ def test_sweep_ends_claim_holds_on_other_seeds_of_the_small_sweep(seed):
     """Not one seed's accident: Experiment 1's small sweep (unimodal PGPE, 10 runs x 500 epochs, gamma 0.1 and
     0.9) on other seeds passes the check too (both leads were 0.097 or more on seeds 0-4)."""
     curve = rlviz.gamma_sweep([0.1, 0.9], learner="pgpe", n_runs=10, n_epochs=500, seed=seed)
-    claims.check_sweep_ends_prefer_their_own_solution(curve.gammas, solution_scores(curve.solutions, curve.gammas))
+    claims.check_each_end_solution_beats_the_other_at_its_gamma(curve.gammas,
+                                                                solution_scores(curve.solutions, curve.gammas))
 
 
 def test_sweep_ends_claim_fails_for_one_solution(sweep):
@@ -538,14 +539,14 @@ def test_sweep_ends_claim_fails_for_one_solution(sweep):
     mid = int(np.argmin(np.abs(sweep.gammas - 0.5)))
     scores = _cross_scores(sweep.solutions[[mid] * sweep.gammas.size], sweep.gammas)
     with pytest.raises(AssertionError, match="do not each lead"):
-        claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores)
+        claims.check_each_end_solution_beats_the_other_at_its_gamma(sweep.gammas, scores)
 
 
 def test_sweep_ends_claim_fails_for_solutions_in_the_wrong_order(sweep):
     """Counterfactual: the solutions reversed (gamma = 0.1 credited with 0.9's smooth one, and so on)."""
     scores = _cross_scores(sweep.solutions[::-1], sweep.gammas)
     with pytest.raises(AssertionError, match="do not each lead"):
-        claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores)
+        claims.check_each_end_solution_beats_the_other_at_its_gamma(sweep.gammas, scores)
 
 
 def test_sweep_ends_claim_fails_on_neighbouring_solutions_that_nearly_tie(sweep):
@@ -558,17 +559,17 @@ def test_sweep_ends_claim_fails_on_neighbouring_solutions_that_nearly_tie(sweep)
     log_leads = (np.log(scores[0, 0] / scores[0, -1]), np.log(scores[-1, -1] / scores[-1, 0]))
     assert 0 < min(log_leads) and max(log_leads) < 0.05
     with pytest.raises(AssertionError, match="do not each lead"):
-        claims.check_sweep_ends_prefer_their_own_solution(sweep.gammas, scores, tolerance=0.05)
+        claims.check_each_end_solution_beats_the_other_at_its_gamma(sweep.gammas, scores, tolerance=0.05)
 
 
 def test_sweep_ends_claim_fails_on_a_lead_within_the_tolerance():
     """A lead just within the tolerance (0.0499 against 0.05) is a tie, at either end; just beyond it passes."""
     lead = np.exp(0.0499)
     with pytest.raises(AssertionError, match="do not each lead"):
-        claims.check_sweep_ends_prefer_their_own_solution([0.1, 0.9], [[0.5 * lead, 0.5], [0.5, 0.9]])
+        claims.check_each_end_solution_beats_the_other_at_its_gamma([0.1, 0.9], [[0.5 * lead, 0.5], [0.5, 0.9]])
     with pytest.raises(AssertionError, match="do not each lead"):
-        claims.check_sweep_ends_prefer_their_own_solution([0.1, 0.9], [[0.9, 0.5], [0.5, 0.5 * lead]])
-    claims.check_sweep_ends_prefer_their_own_solution([0.1, 0.9], [[0.5 * np.exp(0.0501), 0.5], [0.5, 0.9]])
+        claims.check_each_end_solution_beats_the_other_at_its_gamma([0.1, 0.9], [[0.9, 0.5], [0.5, 0.5 * lead]])
+    claims.check_each_end_solution_beats_the_other_at_its_gamma([0.1, 0.9], [[0.5 * np.exp(0.0501), 0.5], [0.5, 0.9]])
 
 
 def test_score_leads_of_the_sweep_agree_with_a_sort(sweep):

@@ -643,3 +643,36 @@ def test_the_n_step_target_ends_in_td_and_monte_carlo_and_n_2_is_neither():
         claims.check_n_step_ends(rewards, values, one, shifted, gamma=gamma)
     with pytest.raises(AssertionError, match="Monte Carlo"):            # every reward weighted gamma^(k+1)
         claims.check_n_step_ends(rewards, values, one, gamma * longest, gamma=gamma)
+
+
+def test_the_n_step_ends_check_catches_mishandled_rewards_only_on_rewards_before_the_last():
+    # Lesson 03's walk episode pays 0 at every step but the last. There, targets that keep only the last
+    # reward pass the check; on rewards drawn at every step (the lesson's second sequence) they fail.
+    T = 12
+    values = np.linspace(-0.5, 0.5, T)
+    last_only = np.zeros(T)
+    last_only[-1] = 1.0
+    drawn = np.random.default_rng(3).normal(size=T)
+    next_values = np.append(values[1:], 0.0)
+    for gamma in (1.0, 0.9):
+        def only_the_last_reward(r):                     # "Monte Carlo": gamma^(T-1-t) r_{T-1}, the rest dropped
+            return gamma ** np.arange(T - 1, -1, -1) * r[-1]
+
+        def one_step_without_earlier_rewards(r):         # "1-step": the reward kept at the last step only
+            return np.where(np.arange(T) == T - 1, r, 0.0) + gamma * next_values
+
+        one = rlviz.n_step_returns(last_only, values, gamma=gamma, n=1)
+        longest = rlviz.n_step_returns(last_only, values, gamma=gamma, n=T)
+        claims.check_n_step_ends(last_only, values, one, only_the_last_reward(last_only), gamma=gamma)
+        claims.check_n_step_ends(last_only, values, one_step_without_earlier_rewards(last_only), longest,
+                                 gamma=gamma)
+        one = rlviz.n_step_returns(drawn, values, gamma=gamma, n=1)
+        longest = rlviz.n_step_returns(drawn, values, gamma=gamma, n=T)
+        claims.check_n_step_ends(drawn, values, one, longest, gamma=gamma)
+        with pytest.raises(AssertionError, match="Monte Carlo"):
+            claims.check_n_step_ends(drawn, values, one, only_the_last_reward(drawn), gamma=gamma)
+        with pytest.raises(AssertionError, match="1-step target"):
+            claims.check_n_step_ends(drawn, values, one_step_without_earlier_rewards(drawn), longest, gamma=gamma)
+        shifted = np.append(longest[1:], 0.0)            # the reward window one step late
+        with pytest.raises(AssertionError, match="Monte Carlo"):
+            claims.check_n_step_ends(drawn, values, one, shifted, gamma=gamma)

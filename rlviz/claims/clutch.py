@@ -60,7 +60,7 @@ __all__ = [
     "check_gamma_tradeoff",
     "check_edge_optimum_shared",
     "check_halving_gain_below_ln_four_thirds",
-    "check_sweep_ends_prefer_their_own_solution",
+    "check_each_end_solution_beats_the_other_at_its_gamma",
     "check_held_out",
     "check_learning_improves",
     "check_mean_moves_toward",
@@ -1163,7 +1163,7 @@ def check_edge_optimum_shared(gammas, edge_best, grid_best_returns, *, tolerance
               f"{np.round(grid, 4).tolist()} at gammas {list(gammas)}")
 
 
-def check_sweep_ends_prefer_their_own_solution(gammas, scores, *, tolerance: float = 0.05) -> None:
+def check_each_end_solution_beats_the_other_at_its_gamma(gammas, scores, *, tolerance: float = 0.05) -> None:
     """16 c17: at each end of the sweep, that end's solution beats the other end's by more than ``tolerance``.
 
     ``scores[i, j]`` is the return, at ``gammas[i]``, of the solution learned at
@@ -1173,9 +1173,11 @@ def check_sweep_ends_prefer_their_own_solution(gammas, scores, *, tolerance: flo
     more than ``tolerance`` in ln R, and at the largest gamma the reverse.  A lead of
     ``tolerance`` or less counts as a tie and fails, so one solution serving every
     gamma, or two end solutions that score nearly alike, fail; so do solutions in
-    the wrong order.  It claims nothing about which solution is the best at a gamma
-    between the ends (on the clutch sweep the best leads the runner-up by less
-    than the default ``tolerance`` at every gamma: near-ties).
+    the wrong order.  It tests this one pair only: it claims nothing about other
+    pairs of solutions (on the clutch sweep the best leads the worst by more than
+    the default ``tolerance`` at every gamma), nor which solution is the best at a
+    gamma (there the best leads the runner-up by less than it: near-ties; at the
+    smallest gamma the best is not that gamma's own solution).
     """
     gammas = as_evidence(gammas, "gammas", ndim_max=1, min_size=2)
     for gamma in gammas:

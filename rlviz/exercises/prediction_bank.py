@@ -108,8 +108,8 @@ def _verify_03():
 register_prediction(Prediction(
     lesson="03",
     question="n-step TD on the 19-state random walk moves V-hat(s_t) towards G_{t:t+n} after each step. "
-             "Each n from 1 to 512 at its best step size, judged by the RMS error over the 19 states "
-             "averaged over the first 10 episodes: which n does best?",
+             "Each n of 1, 2, 4, ..., 512 (the powers of two) at its best step size, judged by the RMS error over "
+             "the 19 states averaged over the first 10 episodes: which n does best?",
     choices=("n = 1 (one-step bootstrapping)", "n = 2, 4 or 8", "n = 16, 32 or 64",
              "n = 128 or more (episodes last 100 steps on average: close to Monte Carlo)"),
     correct=1,
