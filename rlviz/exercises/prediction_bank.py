@@ -33,30 +33,30 @@ from rlviz.walk_forward import walk_forward_mdp
 def _verify_01():
     mdp = instrument_mdp(days=30, learn_probability=0.1)
     practise = mdp.action_names.index("practise")
-    a = np.array([advantage_values(mdp, instrument_policy(practise=q), gamma=1.0)[0, practise]
-                  for q in np.linspace(0.0, 1.0, 21)])
-    if np.all(np.diff(a) < 0) and np.isclose(a[-1], 0.0):
-        return 1
-    if np.all(np.diff(a) > 0):
+    a = advantage_values(mdp, instrument_policy(practise=0.5), gamma=1.0)[0, practise]
+    if a > 0.08:
         return 0
-    return 2 if np.allclose(a, a[0]) else -1
+    if 0.04 <= a <= 0.06:
+        return 1
+    return 2 if a < 0.02 else -1
 
 
 register_prediction(Prediction(
     lesson="01",
-    question="The policy practises each day with a probability from 0 (always beach) to 1 (always practise). "
-             "How does the advantage of practising on day 0, A(s_0, practise), change as that probability grows?",
-    choices=("It grows: the more you practise, the more practice is worth",
-             "It shrinks, to 0 under always-practise",
-             "It stays at p = 0.1, the chance that one practice teaches you"),
-    correct=1,
+    question="Under always-beach, A(s_0, practise) = 0.1 (one practice teaches you with probability 0.1); under "
+             "always-practise it is 0 (one practice more is what the policy does anyway). The policy that "
+             "practises each day with probability 0.5: what is A(s_0, practise)?",
+    choices=("About 0.1: one practice still teaches you with probability 0.1",
+             "About 0.05, halfway between the two ends",
+             "About 0.01: far below halfway"),
+    correct=2,
     explanations=(
-        "Q(s_0, practise) does grow, but V(s_0) grows faster: A measures practice against what the policy "
-        "already does.",
-        "Right: A = Q - V compares the action with the policy's own average; the more the policy practises, "
-        "the less one fixed practice adds, and under always-practise it adds nothing.",
-        "0.1 is its value under always-beach only; as the policy practises more, V(s_0) rises towards "
-        "Q(s_0, practise).",
+        "Q(s_0, practise) does gain the 0.1 chance, but V(s_0) gains almost as much: A measures the practice "
+        "against what the policy already does, and this policy already practises on about 15 of the 30 days.",
+        "The advantage does not fall in a straight line: with half the days spent practising, the policy "
+        "already learns in most months, so one practice more on day 0 changes little.",
+        "Right: A = Q - V compares the action with the policy's own average. Practising on half the days, "
+        "the policy learns in most months already; one fixed practice on day 0 adds about 0.011.",
     ),
     figure="Q, V and the advantages printed for five practice probabilities after the Explore section",
     verify=_verify_01,
