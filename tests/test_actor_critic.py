@@ -13,7 +13,7 @@ from rlviz.actor_critic import (
     train_actor_critic,
     train_reinforce,
 )
-from rlviz.apps.actor_critic import BatchActorCritic
+from rlviz.apps.actor_critic import BatchActorCritic, StepRecord, describe_step
 from rlviz.exact_gradient import exact_policy_gradient
 from rlviz.episodes import Episode
 from rlviz.policy_gradient import td_advantage_gradient
@@ -47,6 +47,17 @@ def test_the_five_steps_come_in_order_with_their_quantities(mdp):
     assert records[3].quantities["gradient"].shape == (7, 2)
     np.testing.assert_allclose(records[4].quantities["theta"], 5.0 * records[3].quantities["gradient"])
     assert learner.iteration == 1 and learner.next_step == 1
+
+
+def test_the_printout_names_the_batch_gradient_an_estimate_and_prints_the_estimate(mdp):
+    # One batch's ĝ, not the exact ∂J/∂θ: the line must say so and print the batch's numbers, not the exact ones.
+    gradient = np.zeros((7, 2))
+    gradient[:5, 0] = [0.1, -0.2, 0.3, 0.0, 0.0]
+    text = describe_step(StepRecord(0, 4, "4. estimate the policy gradient", {"gradient": gradient}), mdp)
+    assert "this batch's estimate of ∂J/∂θ" in text and text.count("ĝ") == 1
+    assert text.endswith("0 steps +0.100, 1 step -0.200, 2 steps +0.300, 3 steps +0.000, 4 steps +0.000")
+    exact = exact_policy_gradient(mdp, np.zeros((7, 2)), gamma=1.0)
+    assert f"{exact[4, 0]:+.3f}" not in text
 
 
 def test_stepping_equals_training_with_the_same_seed(mdp):

@@ -38,7 +38,7 @@ STEP_NAMES = (
     "1. sample a batch",
     "2. fit the critic V",
     "3. advantages A = r + γV(s') − V(s)",
-    "4. policy gradient",
+    "4. estimate the policy gradient",
     "5. ascent step",
 )
 
@@ -173,9 +173,10 @@ def describe_step(record: StepRecord, mdp: FiniteMDP) -> str:
                      f"range [{flat.min():+.3f}, {flat.max():+.3f}]")
     if "gradient" in q:
         g = q["gradient"]
+        # ĝ, not ∂J/∂θ: one batch's estimate, which can be 0 where the exact component is not.
         # "of the action": in the walk-forward task the action and the states are named "step(s)"
-        lines.append(f"∂J/∂θ[s, a] of the action a = {mdp.action_names[0]}, by state s: "
-                     + ", ".join(f"{mdp.state_names[s]} {g[s, 0]:+.3f}" for s in live))
+        lines.append(f"ĝ[s, a], this batch's estimate of ∂J/∂θ[s, a], of the action a = {mdp.action_names[0]}, "
+                     "by state s: " + ", ".join(f"{mdp.state_names[s]} {g[s, 0]:+.3f}" for s in live))
     if "objective" in q:
         lines.append(f"J(θ) after the step: {q['objective']:.4f}")
     return "\n".join(lines)

@@ -118,15 +118,15 @@ def draw_actor_critic_steps(mdp: FiniteMDP, theta, *, gamma: float, state_rows=N
     for a in range(mdp.n_actions):
         offset = (a - (mdp.n_actions - 1) / 2) * width
         gradient_bars.append(ax.bar(x + offset, np.zeros(live.size), width, color=f"C{a}", alpha=0.75,
-                                    label=f"estimate, {mdp.action_names[a]}"))
+                                    label=f"estimate ĝ, {mdp.action_names[a]}"))
         (line,) = ax.plot(x + offset, exact[live, a], "k_", ms=10, mew=2,
-                          label="exact gradient" if a == 0 else None)
+                          label="exact ∂J/∂θ" if a == 0 else None)
         exact_gradient.append(line)
     ax.axhline(0.0, color="black", lw=0.6)
     ax.set_xticks(x, names, fontsize=7)
-    ax.set_ylabel("∂J/∂θ[s, a]")
+    ax.set_ylabel("gradient [s, a]")
     ax.legend(fontsize=7, loc="upper right")
-    ax.set_title("4. policy gradient from the advantages", fontsize=9)
+    ax.set_title("4. gradient estimate ĝ from the advantages", fontsize=9)
 
     ax = axes["policy"]
     pi = softmax_probabilities(theta)
@@ -138,7 +138,7 @@ def draw_actor_critic_steps(mdp: FiniteMDP, theta, *, gamma: float, state_rows=N
     ax.set_yticks([0, 0.25, 0.5, 0.75, 1.0])
     ax.set_ylabel("probability")
     ax.legend(fontsize=7, loc="upper center", ncols=2)
-    ax.set_title("5. ascent step θ ← θ + α∇J", fontsize=9)
+    ax.set_title("5. ascent step θ ← θ + αĝ", fontsize=9)
 
     title = fig.suptitle("press Step: 1. sample a batch", fontsize=11)
     return ActorCriticStepArtists(fig, axes, mdp, float(gamma), live, [], critic_bars, exact_values,
