@@ -67,7 +67,8 @@ class WetClutchEnv(gym.Env):
 
     At engagement time ``t_e`` (s) with piston velocity ``v`` (m/s),
 
-    *R = gamma<sup>t_e</sup> c / (v + c)*, with ``c = 1e-3`` m/s,
+    *R = gamma<sup>t_e</sup> c / (v + c)*, with ``c = 1e-3`` m/s (the paper gives
+    no unit for c; the time unit, seconds, is its Fig. 6's),
 
     in [0, 1]: 1 would be an instantaneous engagement at zero velocity; a
     signal that never reaches the plates within 3 s earns 0.

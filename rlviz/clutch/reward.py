@@ -2,9 +2,10 @@
 
 From the clutch paper (Gagliolo et al., "Policy search reinforcement learning
 for automatic wet clutch engagement", Section IV, "Reward"): at engagement the reward is
-``r = c / (v + c)`` with ``v`` the piston velocity and ``c = 1e-3`` (m/s here),
-and the return of the single-stage episode discounts it by the engagement time,
-``R = gamma ** t_e * r``.  A clutch that never engages earns 0.
+``r = c / (v + c)`` with ``v`` the piston velocity and ``c = 1e-3`` (the paper gives no unit; m/s is rlviz's reading),
+and the return of the single-stage episode discounts it by the engagement time ``t_e``
+(in seconds, the unit of the paper's Fig. 6), ``R = gamma ** t_e * r``, with ``gamma``
+in [0, 1) the discount factor.  A clutch that never engages earns 0.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ def engagement_reward(v, *, c: float = 1e-3) -> np.ndarray:
     v : array_like
         Piston velocity at engagement (m/s), >= 0.
     c : float, keyword-only
-        The velocity scale (m/s); the paper uses 1e-3.
+        The velocity scale (m/s, rlviz's reading); the paper gives 1e-3 without a unit.
 
     Returns
     -------
@@ -70,14 +71,14 @@ def engagement_return(t_e, v, *, gamma: float, c: float = 1e-3) -> np.ndarray:
     Parameters
     ----------
     t_e : array_like
-        Engagement time (s), >= 0; ``inf`` marks "never engages".
+        Engagement time (s, as in the paper's Fig. 6), >= 0; ``inf`` marks "never engages".
     v : array_like
         Piston velocity at engagement (m/s), >= 0, same shape as ``t_e``
         (its value is ignored where ``t_e`` is infinite).
     gamma : float, keyword-only
         Discount per second, in [0, 1]; the paper's experiments use 0.5.
     c : float, keyword-only
-        Velocity scale of the reward (m/s), 1e-3 in the paper.
+        Velocity scale of the reward (m/s, rlviz's reading), 1e-3 in the paper (which gives no unit).
 
     Returns
     -------
