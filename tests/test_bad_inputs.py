@@ -371,7 +371,7 @@ def _curves():
 def _errors(bias_squared, variance):
     bias_squared, variance = np.asarray(bias_squared, float), np.asarray(variance, float)
     mse = bias_squared + variance
-    return rlviz.studies.BiasVariance(bias_squared, variance, mse, np.sqrt(mse))
+    return rlviz.studies.BiasVariance(bias_squared, variance, mse, np.sqrt(mse), variance / 100)
 
 
 _VARIANCES = {"total return": 5.0, "reward-to-go": 4.0, "reward-to-go − average return": 3.0,
@@ -871,9 +871,9 @@ SPECS = [
       {"mc": "array", "td": "array", "where": "mask", "z": "pos"},
       lambda: (lambda e: dict(mc=e["first"], td=e["second"], where=e["where"]))(_paired_estimates()), claim=True),
     S("check_bootstrapping_lowers_variance", lecture_claims.check_bootstrapping_lowers_variance,
-      {"mc_error": "errors", "td_error": "errors", "n_datasets": "count"},
-      lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]), td_error=_errors([0.0, 0.001], [1.0, 0.5]),
-                   n_datasets=100), claim=True),
+      {"mc_error": "errors", "td_error": "errors"},
+      lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]), td_error=_errors([0.0, 0.001], [1.0, 0.5])),
+      claim=True),
     S("check_aggregation_trades_bias_for_variance", lecture_claims.check_aggregation_trades_bias_for_variance,
       {"tabular_error": "errors", "aggregated_error": "errors"},
       lambda: dict(tabular_error=_errors([0.01, 0.01], [1.0, 0.01]),
@@ -1005,9 +1005,9 @@ SPECS = [
       {"returns": "array", "n_modes": "count", "n_runs": "count", "margin": "real"},
       lambda: dict(returns=np.linspace(0.0, 0.5, 8), n_modes=2, n_runs=2)),
     S("check_bad_critic_biases_bootstrapping", lecture_claims.check_bad_critic_biases_bootstrapping,
-      {"early_error": "errors", "td_error": "errors", "n_datasets": "count"},
-      lambda: dict(early_error=_errors([1.0, 1.0], [0.1, 0.1]), td_error=_errors([0.0, 0.0], [1.0, 1.0]),
-                   n_datasets=100), claim=True),
+      {"early_error": "errors", "td_error": "errors"},
+      lambda: dict(early_error=_errors([1.0, 1.0], [0.1, 0.1]), td_error=_errors([0.0, 0.0], [1.0, 1.0])),
+      claim=True),
     S("check_small_batch_baseline_adds_variance", lecture_claims.check_small_batch_baseline_adds_variance,
       {"variance_by_n": "mapping", "pairs": "mapping", "z": "pos"},
       lambda: dict(variance_by_n={8: {"reward-to-go": 1.0, "reward-to-go − average return": 0.5}},

@@ -88,11 +88,37 @@ def batch_study():
 
 def test_bootstrapping_has_lower_variance_and_monte_carlo_none_of_its_bias(batch_study):
     study, e = batch_study
-    claims.check_bootstrapping_lowers_variance(e["mc"], e["td"], n_datasets=200)
+    # Chance is each state's variance over the datasets that visited it, divided by their number: with
+    # one episode only C (the start) is visited by all 200 datasets, so the floor is above variance / 200.
+    visits = study.visited.sum(axis=1)                                        # (sizes, states)
+    per_state = study.monte_carlo.var(axis=1, where=study.visited) / visits
+    assert np.allclose(e["mc"].noise_floor, per_state.mean(axis=1))
+    assert visits[0, 2] == 200 and (np.delete(visits[0], 2) < 200).all() and e["mc"].noise_floor[0] > e["mc"].variance[0] / 200
+    claims.check_bootstrapping_lowers_variance(e["mc"], e["td"])
     with pytest.raises(AssertionError):                       # the two swapped: TD where MC is claimed
-        claims.check_bootstrapping_lowers_variance(e["td"], e["mc"], n_datasets=200)
+        claims.check_bootstrapping_lowers_variance(e["td"], e["mc"])
     with pytest.raises(AssertionError, match="bias"):         # a biased estimate in the Monte Carlo role
-        claims.check_bootstrapping_lowers_variance(e["early"], e["td"], n_datasets=200)
+        claims.check_bootstrapping_lowers_variance(e["early"], e["td"])
+
+
+@pytest.mark.slow
+def test_the_unbiased_monte_carlo_passes_on_almost_every_fresh_seed_at_six_times_its_noise_floor():
+    # The size of the check: Monte Carlo's bias² over its noise floor has mean about 1 but a long tail
+    # (five correlated states, seven nested sizes), so four times the floor fails a true claim on some
+    # fresh seeds; six times should fail at most one in twenty.
+    failed, above_four = 0, 0
+    for seed in range(100, 120):
+        study = rlviz.random_walk_batch_study(n_episodes=[1, 2, 3, 5, 10, 20, 50], n_seeds=200,
+                                              rng=np.random.default_rng(seed))
+        mc = rlviz.bias_variance(study.monte_carlo, study.true_values, where=study.visited)
+        td = rlviz.bias_variance(study.td, study.true_values, where=study.visited)
+        above_four += bool((mc.bias_squared >= 4 * mc.noise_floor).any())
+        try:
+            claims.check_bootstrapping_lowers_variance(mc, td)
+        except AssertionError:
+            failed += 1
+    assert failed <= 1
+    assert above_four >= 2            # why not four times: it would have failed these
 
 
 def test_bootstrapping_variance_is_lower_beyond_noise_and_not_for_an_independent_monte_carlo(batch_study):
@@ -117,9 +143,9 @@ def test_bootstrapping_variance_is_lower_beyond_noise_and_not_for_an_independent
 
 def test_bootstrapping_on_an_untrained_critic_is_biased_and_a_converged_one_is_not(batch_study):
     _, e = batch_study
-    claims.check_bad_critic_biases_bootstrapping(e["early"], e["td"], n_datasets=200)
+    claims.check_bad_critic_biases_bootstrapping(e["early"], e["td"])
     with pytest.raises(AssertionError, match="no bias beyond chance"):
-        claims.check_bad_critic_biases_bootstrapping(e["td"], e["td"], n_datasets=200)
+        claims.check_bad_critic_biases_bootstrapping(e["td"], e["td"])
 
 
 def test_shared_features_trade_bias_for_variance_and_not_where_states_share_returns():

@@ -261,6 +261,25 @@ def test_the_plain_batch_average_baseline_would_be_biased_and_leave_one_out_is_n
     assert not gradient_bias_variance(plain, exact).unbiased
 
 
+def test_a_bias_longer_than_the_detection_floor_crosses_the_threshold_and_a_shorter_one_need_not():
+    rng = np.random.default_rng(5)
+    exact = np.zeros(4)
+    noise = rng.normal(size=(2500, 4)) * np.array([1.0, 2.0, 0.5, 1.5])
+    result = gradient_bias_variance(noise, exact)
+    assert result.detection_floor == pytest.approx(result.z_threshold * result.noise_of_mean)
+    se = result.standard_error
+    for direction in rng.normal(size=(200, 4)):          # any direction: some |bias_k| / se_k is past it
+        bias = 1.001 * result.detection_floor * direction / np.linalg.norm(direction)
+        assert np.max(np.abs(bias) / se) > result.z_threshold
+    # Shorter, spread over the components in proportion to their standard errors: every |bias_k| / se_k
+    # stays below the threshold, so the test can pass it.
+    short = 0.9 * result.detection_floor * se / np.linalg.norm(se)
+    assert np.max(np.abs(short) / se) < result.z_threshold
+    hand_made = result._replace(z_threshold=None)
+    with pytest.raises(ValueError, match="no z_threshold"):
+        hand_made.detection_floor
+
+
 def test_bias_and_variance_flags_a_biased_estimator():
     rng = np.random.default_rng(0)
     samples = rng.normal(size=(4000, 3)) + np.array([0.0, 0.0, 0.2])
@@ -371,5 +390,6 @@ def test_the_noise_of_the_mean_is_the_length_of_the_standard_errors_and_what_an_
     assert biased.bias_norm > 5 * biased.noise_of_mean                # a bias: many times it
     table = bias_variance_table({"unbiased": unbiased}, noise=True)
     assert "|mean − exact|" in table and f"{unbiased.noise_of_mean:.4f}" in table
+    assert "no bias detected" in table and "unbiased" not in table.splitlines()[0]
     with pytest.raises(TypeError, match="noise"):
         bias_variance_table({"unbiased": unbiased}, noise="yes")

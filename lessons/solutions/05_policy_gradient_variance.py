@@ -2,13 +2,13 @@
 
 SOLUTIONS = {
     "05.1": '''
-# G_t backwards: G_t = r_t + gamma G_{t+1}, then the weight gamma^t G_t (gamma^t Psi_t with Psi_t = G_t).
+# G_t backwards: G_t = r_t + gamma G_{t+1}, then the weight Psi_t = G_t times gamma^t.
 G = np.zeros(len(rewards))
 running = 0.0
 for t in reversed(range(len(rewards))):
     running = rewards[t] + gamma * running
     G[t] = running
-my_weights = gamma ** np.arange(len(rewards)) * G
+my_factors = gamma ** np.arange(len(rewards)) * G
 ''',
     "05.2": '''
 G = np.zeros(len(rewards))
@@ -17,7 +17,7 @@ for t in reversed(range(len(rewards))):
     running = rewards[t] + gamma * running
     G[t] = running
 # The baseline is subtracted from the return, inside the gamma^t:
-weights = gamma ** np.arange(len(rewards)) * (G - baseline)
-my_gradient = scores.T @ weights          # sum_t weights[t] * scores[t]
+factors = gamma ** np.arange(len(rewards)) * (G - baseline)
+my_gradient = scores.T @ factors          # sum_t factors[t] * scores[t]
 ''',
 }

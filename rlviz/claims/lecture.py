@@ -79,10 +79,10 @@ def _fail(sentence: str):
 def _check_errors(a, a_name: str, b, b_name: str):
     """Two :class:`rlviz.BiasVariance` of finite fields, one entry per dataset size each, the same sizes."""
     for error, name in ((a, a_name), (b, b_name)):
-        if not all(hasattr(error, f) for f in ("bias_squared", "variance", "mse")):
+        if not all(hasattr(error, f) for f in ("bias_squared", "variance", "mse", "noise_floor")):
             raise TypeError(f"{name} must be an rlviz.BiasVariance (from rlviz.bias_variance), "
                             f"not {type(error).__name__}")
-        for f in ("bias_squared", "variance", "mse"):
+        for f in ("bias_squared", "variance", "mse", "noise_floor"):
             as_evidence(getattr(error, f), f"{name}.{f}", ndim_min=0, ndim_max=1)
     if np.shape(a.mse) != np.shape(b.mse):
         raise ValueError(f"{a_name} and {b_name} must cover the same dataset sizes; got shapes "
@@ -204,17 +204,21 @@ def check_td_is_certainty_equivalence(td, certainty_equivalence) -> None:
         _fail("the estimate is not the certainty-equivalence value of the data's Markov model")
 
 
-def check_bootstrapping_lowers_variance(mc_error, td_error, *, n_datasets: int) -> None:
+def check_bootstrapping_lowers_variance(mc_error, td_error) -> None:
     """Lesson 02: batch MC is unbiased (bias² at the level of chance); batch TD has lower variance and MSE.
 
     ``mc_error`` and ``td_error`` are :class:`rlviz.BiasVariance` over dataset sizes whose
-    first size is one episode (where the two agree).
+    first size is one episode (where the two agree).  Chance is ``mc_error.noise_floor``: per state the
+    variance over the :math:`n_s` datasets that visited it, divided by :math:`n_s`, averaged over states;
+    the Monte Carlo bias² must stay below six times it at every size.  Why six: the ratio's mean is about
+    1 for batch MC, but its tail is long (five correlated states); on 140 fresh seeds of lesson 02's study
+    (200 datasets, 1-50 episodes) an unbiased Monte Carlo exceeded four times its floor at some size on 19,
+    six times on 3.  One fit from V̂ = 0 in the Monte Carlo role exceeds it 89 times or more.
     """
     mc_error, td_error = _check_errors(mc_error, "mc_error", td_error, "td_error")
-    n_datasets = as_count(n_datasets, "n_datasets")
-    chance = 4 * np.asarray(mc_error.variance) / n_datasets
+    chance = 6 * np.asarray(mc_error.noise_floor)
     if not (np.asarray(mc_error.bias_squared) < chance).all():
-        _fail("the Monte Carlo estimate shows a bias² above four times what noise alone gives: "
+        _fail("the Monte Carlo estimate shows a bias² above six times what noise alone gives: "
               "it is not the unbiased Monte Carlo estimate")
     if not (np.asarray(td_error.variance)[1:] < np.asarray(mc_error.variance)[1:]).all():
         _fail("bootstrapping does not have the lower variance from two episodes on")
@@ -273,12 +277,11 @@ def check_variance_lower_beyond_noise(mc, td, *, where, z: float = 3.0) -> None:
               f"standard errors: the gap is {gap[k]:+.4f} ± {se[k]:.4f}")
 
 
-def check_bad_critic_biases_bootstrapping(early_error, td_error, *, n_datasets: int) -> None:
-    """Lesson 02: bootstrapping from an untrained critic (one fit from V = 0) is biased, with less variance."""
+def check_bad_critic_biases_bootstrapping(early_error, td_error) -> None:
+    """Lesson 02: bootstrapping from an untrained critic (one fit from V = 0) is biased, with less variance:
+    its bias² above 40 times its noise floor (``early_error.noise_floor``, the bias² noise alone gives)."""
     early_error, td_error = _check_errors(early_error, "early_error", td_error, "td_error")
-    n_datasets = as_count(n_datasets, "n_datasets")
-    chance = 4 * np.asarray(early_error.variance) / n_datasets
-    if not (np.asarray(early_error.bias_squared) > 10 * chance).all():
+    if not (np.asarray(early_error.bias_squared) > 40 * np.asarray(early_error.noise_floor)).all():
         _fail("the bootstrapped estimate on an untrained critic shows no bias beyond chance")
     if not (np.asarray(early_error.variance) < np.asarray(td_error.variance)).all():
         _fail("the estimate on an untrained critic does not vary less than the converged one")

@@ -197,8 +197,8 @@ register_prediction(Prediction(
         "Lower than most: the state's own value is subtracted, but the rest of the trajectory is still sampled.",
         "Right: the TD error replaces the random future after one step by its expectation V(s_{t+1}).",
         "The total return multiplies each score by rewards that came before the action too: pure noise. Highest.",
-        "A state-independent baseline (the other episodes' mean return) removes the average, not what the "
-        "state itself predicts.",
+        "This row's baseline, the other episodes' mean return G_0, is the same in every state: it removes "
+        "the average, not what the state itself predicts.",
         "Dropping the earlier rewards helps, but the whole random future still multiplies each score.",
     ),
     figure="the histograms of the estimates and the bias-variance table",

@@ -307,22 +307,23 @@ def _psi(*, discount_t=True, drop_now=False, total=False):
 
 
 register(Exercise(
-    id="05.1", title="Reward-to-go weights gamma^t Psi_t, Psi_t = G_t",
-    answer="the four weights gamma^t G_t, t = 0..3, of the episode", shape=(4,),
+    id="05.1", title="What multiplies the scores: gamma^t Psi_t with the reward-to-go weight Psi_t = G_t",
+    answer="the four factors gamma^t G_t, t = 0..3, that multiply the episode's scores", shape=(4,),
     entries=tuple(f"gamma^{t} G_{t}" for t in range(4)),
     reference=_psi,
     mistakes=(
         Mistake("forgot_gamma_t", "forgot the gamma^t in front of G_t", lambda: _psi(discount_t=False),
-                "The discounted objective weights step t by gamma^t: the weight is gamma^t G_t."),
+                "The discounted objective multiplies step t's weight G_t by gamma^t: gamma^t G_t."),
         Mistake("total_return", "used the total return G_0 at every step", lambda: _psi(total=True),
                 "The reward-to-go drops the rewards before t: they cannot depend on a_t."),
         Mistake("window_off_by_one", "started the reward-to-go at r_{t+1} (window off by one)",
                 lambda: _psi(drop_now=True),
                 "G_t = r_t + gamma r_{t+1} + ...: the action's own reward r_t follows it and counts."),
     ),
-    hints=("G_t = sum_{t' >= t} gamma^(t'-t) r_t' (compute it backwards: G_t = r_t + gamma G_{t+1}), then the weight gamma^t G_t.",
+    hints=("G_t = sum_{t' >= t} gamma^(t'-t) r_t' (compute it backwards: G_t = r_t + gamma G_{t+1}), then multiply "
+           "the weight G_t by gamma^t.",
            "Start from the end: G_3 = r_3.",
-           "The first weight is G_0 (gamma^0 = 1); check it first."),
+           "The first factor is G_0 (gamma^0 = 1); check it first."),
     given={k: _PG[k] for k in ("gamma", "rewards")},
 ))
 
@@ -348,15 +349,16 @@ register(Exercise(
                 lambda: _gradient(baseline_on_score=True),
                 "The baseline is subtracted from the return: score_t times gamma^t (G_t - b)."),
         Mistake("forgot_gamma_t", "forgot the gamma^t", lambda: _gradient(discount_t=False),
-                "Each step is weighted gamma^t (G_t - b)."),
+                "Each step's score is multiplied by gamma^t (G_t - b)."),
         Mistake("baseline_not_discounted", "subtracted b after discounting (gamma^t G_t - b)",
                 lambda: _gradient(baseline_discounted=False),
                 "The baseline belongs with the return it is compared to: gamma^t (G_t - b)."),
         Mistake("no_baseline", "left out the baseline", lambda: _gradient(baseline=False),
                 "This estimate subtracts the constant baseline b = 0.2 from every return: gamma^t (G_t - b)."),
     ),
-    hints=("First G_t (as in 05.1), then weights gamma^t (G_t - b), then sum_t weights[t] * scores[t].",
-           "The result has one entry per policy parameter: scores.T @ weights.",
+    hints=("First G_t (as in 05.1), then the factors gamma^t (G_t - b) (the weight G_t - b times gamma^t), then "
+           "sum_t factors[t] * scores[t].",
+           "The result has one entry per policy parameter: scores.T @ factors.",
            "The two scores of each step sum to zero, so the two components should be opposite."),
     given=dict(_PG),
 ))

@@ -15,8 +15,9 @@ def bias_variance_table(results: dict, *, digits: int = 4, noise: bool = False) 
     Columns: the largest bias in standard errors (``max |z|``), whether that is
     within the confidence interval, the norm of the bias and the total variance.
 
-    With ``noise=True`` the norm of the bias is labelled ``|mean − exact|`` (what it
-    measures: sampling error included) and the noise of the mean
+    With ``noise=True`` the columns are labelled by what they measure: the verdict
+    ``no bias detected`` (a non-detection, not a proof of none), the norm of the bias
+    ``|mean − exact|`` (sampling error included), and the noise of the mean
     (:attr:`rlviz.GradientBiasVariance.noise_of_mean`) is printed beside it, the size that
     column has with no bias at all.
 
@@ -30,15 +31,15 @@ def bias_variance_table(results: dict, *, digits: int = 4, noise: bool = False) 
     estimator   max |z|  unbiased   |bias|  total variance
     noise          0.93  yes         0.04            2.00
     >>> print(bias_variance_table({"noise": row}, digits=2, noise=True))
-    estimator   max |z|  unbiased  |mean − exact|  noise of mean  total variance
-    noise          0.93  yes                 0.04           0.04            2.00
+    estimator   max |z|  no bias detected  |mean − exact|  noise of mean  total variance
+    noise          0.93  yes                         0.04           0.04            2.00
     """
     digits = as_count(digits, "digits")
     if not isinstance(noise, (bool, np.bool_)):
         raise TypeError(f"noise must be True or False, not {type(noise).__name__}")
     width = max([len("estimator")] + [len(name) for name in results])
     if noise:
-        lines = [f"{'estimator':<{width}}   max |z|  unbiased  |mean − exact|  noise of mean  total variance"]
+        lines = [f"{'estimator':<{width}}   max |z|  no bias detected  |mean − exact|  noise of mean  total variance"]
     else:
         lines = [f"{'estimator':<{width}}   max |z|  unbiased   |bias|  total variance"]
     for name, r in results.items():
@@ -46,6 +47,6 @@ def bias_variance_table(results: dict, *, digits: int = 4, noise: bool = False) 
             distance = f"{r.bias_norm:16.{digits}f}{r.noise_of_mean:15.{digits}f}"
         else:
             distance = f"{r.bias_norm:8.{digits}f}"
-        lines.append(f"{name:<{width}}  {r.max_z:8.2f}  {'yes' if r.unbiased else 'NO':<8}"
-                     f"{distance}  {r.total_variance:14.{digits}f}")
+        verdict = f"{'yes' if r.unbiased else 'NO':<{16 if noise else 8}}"
+        lines.append(f"{name:<{width}}  {r.max_z:8.2f}  {verdict}{distance}  {r.total_variance:14.{digits}f}")
     return "\n".join(lines)

@@ -5,7 +5,8 @@ Two measurements of the same decomposition, for two uses:
 * :func:`bias_variance` -- value estimates of every state from many datasets:
   the squared bias and the (population) variance per state, averaged over the
   states, so that :math:`\mathrm{MSE} = \mathrm{bias}^2 + \mathrm{variance}`
-  holds exactly (the lecture's Monte Carlo against bootstrapping);
+  holds exactly, and the noise floor of the squared bias (the lecture's Monte
+  Carlo against bootstrapping);
 * :func:`gradient_bias_variance` -- gradient estimates from many batches: the
   bias vector against the exact gradient with a confidence test of
   unbiasedness (standard errors from the sample variance), and the total
@@ -40,12 +41,18 @@ class BiasVariance(NamedTuple):
         Mean squared error, ``bias_squared + variance``.
     rmse : ndarray
         Its square root.
+    noise_floor : ndarray
+        Mean over states of :math:`\mathrm{Var}[\hat V(s)] / n_s`, with :math:`n_s` the datasets that
+        estimate state :math:`s` (those ``where`` keeps): the squared error of a mean over
+        :math:`n_s` datasets, so about the ``bias_squared`` that sampling error alone gives an
+        unbiased estimator.
     """
 
     bias_squared: np.ndarray
     variance: np.ndarray
     mse: np.ndarray
     rmse: np.ndarray
+    noise_floor: np.ndarray
 
 
 def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
@@ -73,10 +80,20 @@ def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
 
     .. math:: E\big[(\hat V - v)^2\big] = \big(E[\hat V] - v\big)^2 + \mathrm{Var}[\hat V].
 
+    The mean :math:`E[\hat V(s)]` is taken over the :math:`n_s` datasets kept for state :math:`s`; for
+    an unbiased estimator its squared error, the estimated bias², is on average
+    :math:`\mathrm{Var}[\hat V(s)] / n_s`, whose mean over the states is ``noise_floor``.
+
     Examples
     --------
     >>> bias_variance([[1.0, 0.0], [3.0, 0.0]], [1.0, 0.0])
-    BiasVariance(bias_squared=np.float64(0.5), variance=np.float64(0.5), mse=np.float64(1.0), rmse=np.float64(1.0))
+    BiasVariance(bias_squared=np.float64(0.5), variance=np.float64(0.5), mse=np.float64(1.0), rmse=np.float64(1.0), noise_floor=np.float64(0.25))
+
+    Kept only where visited, a state's floor divides its variance by its own count:
+
+    >>> visited = np.array([[True, True], [True, False], [True, False], [True, True]])
+    >>> round(float(bias_variance(np.arange(8.0).reshape(4, 2), [3.0, 4.0], where=visited).noise_floor), 3)
+    2.875
     """
     estimates = as_real_array(estimates, "estimates", ndim_min=2)
     true_values = as_real_array(true_values, "true_values", ndim_min=1, ndim_max=1)
@@ -108,12 +125,13 @@ def bias_variance(estimates, true_values, *, where=None) -> BiasVariance:
         bias_squared = (mean - true_values) ** 2
         n_usable = np.maximum(usable.sum(axis=-1), 1)
         bias_squared = np.where(usable, bias_squared, 0.0).sum(axis=-1) / n_usable
+        floor = np.where(usable, variance / safe, 0.0).sum(axis=-1) / n_usable
         variance = np.where(usable, variance, 0.0).sum(axis=-1) / n_usable
         mse = bias_squared + variance
     if not np.isfinite(mse).all():
         raise ValueError("estimates and true_values are too large: their squared errors overflow the float "
                          f"range (> {np.finfo(float).max:.3g}); rescale them")
-    return BiasVariance(bias_squared, variance, mse, np.sqrt(mse))
+    return BiasVariance(bias_squared, variance, mse, np.sqrt(mse), floor)
 
 
 class GradientBiasVariance(NamedTuple):
@@ -166,6 +184,24 @@ class GradientBiasVariance(NamedTuple):
         0.424
         """
         return float(np.sqrt(self.total_variance / self.n_batches))
+
+    @property
+    def detection_floor(self) -> float:
+        r"""``z_threshold`` times :attr:`noise_of_mean`: a bias longer than this puts some component's
+        :math:`|\text{bias}_k| / \text{se}_k` above the threshold, since
+        :math:`\max_k |\text{bias}_k| / \text{se}_k \ge \lVert \text{bias} \rVert / \lVert \text{se} \rVert`;
+        a shorter bias can pass the test (``unbiased`` is then a non-detection).
+
+        Examples
+        --------
+        >>> row = GradientBiasVariance(np.zeros(2), np.full(2, 0.3), 0.0, True, 18.0, 0.0, 100, 2.81, 2)
+        >>> round(row.detection_floor, 3)
+        1.192
+        """
+        if self.z_threshold is None:
+            raise ValueError("this result has no z_threshold (it was built by hand, not by "
+                             "rlviz.gradient_bias_variance), so it has no detection floor")
+        return float(self.z_threshold * self.noise_of_mean)
 
 
 def gradient_bias_variance(estimates, exact, *, confidence: float = 0.99) -> GradientBiasVariance:
