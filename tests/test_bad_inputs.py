@@ -996,7 +996,7 @@ SPECS = [
       claim=True),
     S("weight_step_agreement", clutch_claims.weight_step_agreement,
       {"params": "array", "returns": "array", "states": "record"}, _mixture_run),
-    S("check_weights_follow_pairs_and_concentrate", clutch_claims.check_weights_follow_pairs_and_concentrate,
+    S("check_weight_signs_match_raw_update_and_concentrate", clutch_claims.check_weight_signs_match_raw_update_and_concentrate,
       {"params": "array", "returns": "array", "states": "record", "margin": "real", "agreement": "prob"}, _mixture_run,
       claim=True),
     S("shuffled_returns_run", clutch_claims.shuffled_returns_run, {"returns": "array", "n_modes": "count"},

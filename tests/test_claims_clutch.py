@@ -75,7 +75,7 @@ def _one_run_states(run, weights=None):
 
 
 def test_weights_follow_the_pairs_and_concentrate(mixture_run):
-    claims.check_weights_follow_pairs_and_concentrate(mixture_run.params[:, 0], mixture_run.returns[:, 0],
+    claims.check_weight_signs_match_raw_update_and_concentrate(mixture_run.params[:, 0], mixture_run.returns[:, 0],
                                                _one_run_states(mixture_run))
 
 
@@ -85,14 +85,14 @@ def test_weights_claim_fails_on_random_weights(mixture_run, seed):
     rng = np.random.default_rng(seed)
     random_weights = rng.dirichlet(np.ones(2), size=(len(mixture_run.states), 2))
     with pytest.raises(AssertionError):
-        claims.check_weights_follow_pairs_and_concentrate(mixture_run.params[:, 0], mixture_run.returns[:, 0],
+        claims.check_weight_signs_match_raw_update_and_concentrate(mixture_run.params[:, 0], mixture_run.returns[:, 0],
                                                    _one_run_states(mixture_run, random_weights))
 
 
 def test_weights_claim_fails_on_weights_that_stay_put(mixture_run):
     uniform = np.full((len(mixture_run.states), 2, 2), 0.5)
     with pytest.raises(AssertionError, match="never move"):
-        claims.check_weights_follow_pairs_and_concentrate(mixture_run.params[:, 0], mixture_run.returns[:, 0],
+        claims.check_weight_signs_match_raw_update_and_concentrate(mixture_run.params[:, 0], mixture_run.returns[:, 0],
                                                    _one_run_states(mixture_run, uniform))
 
 
@@ -126,7 +126,7 @@ def test_weights_claim_fails_when_reward_follows_weight(favour):
     (1, 1) (d's favoured mode 1 had the larger mean advantage); the step-by-step check fails both."""
     params, returns, states = _scheduled_weights_run(np.array(favour))
     with pytest.raises(AssertionError, match="do not follow the returns"):
-        claims.check_weights_follow_pairs_and_concentrate(params, returns, states)
+        claims.check_weight_signs_match_raw_update_and_concentrate(params, returns, states)
 
 
 @pytest.fixture(scope="module")
@@ -143,20 +143,29 @@ def test_weights_claim_fails_with_shuffled_returns(mixture_run, mixture_run_k3, 
     returns = (mixture_run if n_modes == 2 else mixture_run_k3).returns[:, 0]
     for seed in range(5):
         with pytest.raises(AssertionError, match="no mode ends with a weight"):
-            claims.check_weights_follow_pairs_and_concentrate(*claims.shuffled_returns_run(returns, n_modes=n_modes,
+            claims.check_weight_signs_match_raw_update_and_concentrate(*claims.shuffled_returns_run(returns, n_modes=n_modes,
                                                                                     seed=seed))
     assert claims.shuffled_runs_concentrating(returns, n_modes=n_modes, n_runs=20) <= 2
 
 
 def test_the_k3_lesson_run_passes_the_weights_claim(mixture_run_k3):
-    claims.check_weights_follow_pairs_and_concentrate(mixture_run_k3.params[:, 0], mixture_run_k3.returns[:, 0],
+    claims.check_weight_signs_match_raw_update_and_concentrate(mixture_run_k3.params[:, 0], mixture_run_k3.returns[:, 0],
                                                _one_run_states(mixture_run_k3))
 
 
 def test_weight_step_agreement_of_the_lesson_run(mixture_run):
-    fraction, n_steps = claims.weight_step_agreement(mixture_run.params[:, 0], mixture_run.returns[:, 0],
-                                                     _one_run_states(mixture_run))
+    fraction, n_steps, n_cases = claims.weight_step_agreement(mixture_run.params[:, 0], mixture_run.returns[:, 0],
+                                                              _one_run_states(mixture_run))
     assert fraction > 0.95 and n_steps > 700
+    # K = 2: the two modes' centred steps are negatives, so every (pair, parameter) is compared twice
+    assert n_steps == 2 * n_cases
+
+
+def test_weight_step_agreement_counts_the_k3_cases(mixture_run_k3):
+    _, n_steps, n_cases = claims.weight_step_agreement(mixture_run_k3.params[:, 0], mixture_run_k3.returns[:, 0],
+                                                       _one_run_states(mixture_run_k3))
+    n_pairs = len(mixture_run_k3.returns) // 2
+    assert n_cases <= 2 * n_pairs and n_cases < n_steps <= 3 * n_cases
 
 
 # -- lesson 13: Figure 4's memory ------------------------------------------------------------

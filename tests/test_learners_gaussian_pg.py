@@ -104,14 +104,30 @@ def test_step_with_returns_of_the_wrong_shape_raises():
 
 def test_lesson_11s_numbers_tell_the_step_from_a_wrong_sigma_update():
     """Lesson 11, Experiment 1 asserts that the library's (mu, sigma) equal the update's formula worked by hand
-    on mu = 0.5, sigma = 0.15, x = 0.62, R_0 = 0.6 or 0.1, b = 0.2 (np.isclose): on those numbers the usual
-    wrong sigma updates are not close, so the assert fails on them."""
-    for r0 in (0.6, 0.1):
-        _, sigma = gaussian_pg_step([[0.5]], [[0.15]], [[0.62]], [r0], [0.2])
-        adv, dev = r0 - 0.2, 0.62 - 0.5
+    on mu = 0.5, sigma = 0.15, b = 0.2 and x = 0.62 with R_0 = 0.6 or 0.1 (sigma shrinks, then grows), or x = 0.75
+    with R_0 = 0.6 ((x - mu)^2 > sigma^2: sigma grows) (np.isclose): on those numbers the usual wrong sigma
+    updates are not close, so the assert fails on them."""
+    for x0, r0 in ((0.62, 0.6), (0.62, 0.1), (0.75, 0.6)):
+        _, sigma = gaussian_pg_step([[0.5]], [[0.15]], [[x0]], [r0], [0.2])
+        adv, dev = r0 - 0.2, x0 - 0.5
         assert np.isclose(sigma[0, 0], 0.15 + 0.1 * adv * (dev**2 - 0.15**2) / 0.15)
         for wrong in (0.15,                                                   # sigma left unchanged
                       0.15 + 0.1 * adv * (dev**2 - 0.15**2),                  # not divided by sigma
                       0.15 + 0.1 * adv * (dev**2 - 0.15**2) / 0.15**3,        # the raw score, no sigma^2 factor
                       0.15 + 0.4 * adv * (dev**2 - 0.15**2) / 0.15):          # sigma at the mean's rate
             assert not np.isclose(sigma[0, 0], wrong)
+
+
+def test_the_learner_takes_gaussian_pg_step_with_its_own_rates_and_baseline():
+    """Lesson 11 checks gaussian_pg_step by hand with the rates read from a GaussianPG and then trains GaussianPG
+    objects: their update must be that step, with the learner's rates and its baseline before the epoch."""
+    learner = GaussianPG(2, n_runs=4, seed=1, alpha=0.3, alpha_sigma=0.07, init_sigma=0.15)
+    for epoch in range(3):
+        mean, sigma, baseline = learner.mean.copy(), learner.sigma.copy(), learner.baseline.copy()
+        params = learner.sample()
+        returns = 1 - np.abs(params - 0.7).sum(axis=1)
+        learner.update(returns)
+        step = gaussian_pg_step(mean, sigma, learner._raw, returns, baseline, alpha=0.3, alpha_sigma=0.07)
+        assert np.array_equal(learner.mean, step[0]) and np.array_equal(learner.sigma, step[1])
+        other = gaussian_pg_step(mean, sigma, learner._raw, returns, baseline)        # the default rates differ
+        assert not np.allclose(learner.mean, other[0])

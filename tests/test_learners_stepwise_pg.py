@@ -85,3 +85,20 @@ def test_the_comparison_measures_its_rms_deviations_and_the_difference_of_its_me
     assert np.allclose(se, np.sqrt(g1.var(axis=0, ddof=1) / len(g1) + g2.var(axis=0, ddof=1) / len(g2)))
     with pytest.raises(ValueError, match="first must be one of"):
         c.mean_difference("PG", "PGPE")
+
+
+def test_jacobian_on_a_step_boundary_is_one_sided():
+    """At a = 0.5 the pulse ends at 0.2 s, on the boundary of steps 19 and 20: a longer pulse raises step 20,
+    a shorter one lowers step 19, each at the same slope; the default (side="right") is the first."""
+    params = np.array([[0.5, 0.5]])
+    h = 1e-6
+    step = np.array([[h, 0.0]])
+    right = (step_mean_currents(params + step) - step_mean_currents(params)) / h
+    left = (step_mean_currents(params) - step_mean_currents(params - step)) / h
+    assert np.flatnonzero(np.abs(right[0]) > 1e-9).tolist() == [20]
+    assert np.flatnonzero(np.abs(left[0]) > 1e-9).tolist() == [19]
+    assert np.allclose(step_mean_jacobian(params)[..., 0], right, atol=1e-5)
+    assert np.allclose(step_mean_jacobian(params, side="left")[..., 0], left, atol=1e-5)
+    assert not np.allclose(step_mean_jacobian(params)[..., 0], left, atol=1e-5)
+    with pytest.raises(ValueError, match="side must be 'right' or 'left'"):
+        step_mean_jacobian(params, side="middle")

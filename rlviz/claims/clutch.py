@@ -66,7 +66,7 @@ __all__ = [
     "check_mean_moves_toward",
     "check_pair_step",
     "check_per_step_noise",
-    "check_weights_follow_pairs_and_concentrate",
+    "check_weight_signs_match_raw_update_and_concentrate",
     "shuffled_returns_run",
     "shuffled_runs_concentrating",
     "white_noise_roughness",
@@ -285,8 +285,8 @@ def _check_mixture_run(params, returns, states):
     return params, returns
 
 
-def weight_step_agreement(params, returns, states) -> tuple[float, int]:
-    """How often a mixture's weight step goes where the pair's returns point.
+def weight_step_agreement(params, returns, states) -> tuple[float, int, int]:
+    """How often a mixture's weight step has the sign of the same step with raw returns.
 
     For pair j (epochs 2j and 2j + 1, drawn from ``states[2j]``) and mode k, the
     returns point the weight up when
@@ -296,23 +296,36 @@ def weight_step_agreement(params, returns, states) -> tuple[float, int]:
     weight step is the change of the centred log-weights from ``states[2j]`` to
     ``states[2j + 2]``.  Pairs and modes where either is 0 are left out.
 
+    The two steps share the score :math:`\\eta_k - w_k` and differ only in the
+    positive factors that scale the pair's two score sums (:math:`r_T` against
+    :math:`R^+ - R^-`, :math:`r_S` against :math:`R^+ + R^- - 2b`): a wrong score
+    would agree as well.  So the agreement measures only how rarely the
+    normalisation flips a sign, not whether the update is right.
+
+    The comparisons are not independent: in each (pair, parameter) the K centred
+    steps sum to 0, and so do the K directions.  For K = 2 the two modes' steps
+    are exact negatives, so each comparison is counted twice and ``n_cases`` is
+    the number of independent ones; for K > 2 there is no such count.
+
     Returns
     -------
     fraction : float
         The share of (pair, parameter, mode) steps whose signs agree.
     n_steps : int
         How many steps were compared.
+    n_cases : int
+        How many (pair, parameter) cases they came from.
     """
     params, returns = _check_mixture_run(params, returns, states)
-    agree, compared = _step_agreement(params, returns, states)
+    agree, compared, cases = _step_agreement(params, returns, states)
     if compared == 0:
         raise ValueError("no pair moved the weights and beat or missed the baseline: nothing to compare")
-    return agree / compared, compared
+    return agree / compared, compared, cases
 
 
-def _step_agreement(params, returns, states) -> tuple[int, int]:
+def _step_agreement(params, returns, states) -> tuple[int, int, int]:
     n_pairs = (min(len(states), params.shape[0] + 1) - 1) // 2
-    agree = compared = 0
+    agree = compared = cases = 0
     for j in range(n_pairs):
         s = states[2 * j]
         w = np.asarray(s["weights"], dtype=float)
@@ -324,19 +337,20 @@ def _step_agreement(params, returns, states) -> tuple[int, int]:
         used = (np.abs(point) > 1e-12) & (np.abs(step) > 1e-12)
         agree += int((used & (np.sign(point) == np.sign(step))).sum())
         compared += int(used.sum())
-    return agree, compared
+        cases += int(used.any(axis=-1).sum())
+    return agree, compared, cases
 
 
-def check_weights_follow_pairs_and_concentrate(params, returns, states, *, margin: float = 0.2,
-                                        agreement: float = 0.9) -> None:
-    """C14: the mixture weights step where the pairs' returns point, and concentrate.
+def check_weight_signs_match_raw_update_and_concentrate(params, returns, states, *, margin: float = 0.2,
+                                                        agreement: float = 0.9) -> None:
+    """C14: the mixture's weight steps keep the signs of the raw-return update, and concentrate.
 
-    * *each step*: at least ``agreement`` of the weight steps must go where the
-      pair's returns point (:func:`weight_step_agreement`).  That direction is the
-      update itself with raw returns in place of Sehnke et al.'s normalised ones, so
-      this half is close to built in: it checks the code (a weight schedule that
-      ignores the returns fails it), and for a correct update only the normalisation
-      can flip a sign.  Judging a mode by its draws' returns over the whole run
+    * *each step*: at least ``agreement`` of the weight steps must have the sign of
+      the same update with raw returns in place of Sehnke et al.'s normalised ones
+      (:func:`weight_step_agreement`).  The two share the score, so this half is
+      close to built in: it checks that the normalisation rarely flips a sign, not
+      that the update is right (a wrong score would pass it); a weight schedule
+      that ignores the returns fails it.  Judging a mode by its draws' returns over the whole run
       instead would be circular (a mode that has gained weight is drawn and adapted
       more, so its draws pay more *because* of its weight);
     * *the end*: in every parameter one mode ends with a weight at least ``margin``
@@ -350,7 +364,7 @@ def check_weights_follow_pairs_and_concentrate(params, returns, states, *, margi
     """
     params, returns = _check_mixture_run(params, returns, states)
     margin, agreement = check_real(margin, "margin"), check_probability(agreement, "agreement")
-    agree, n_steps = _step_agreement(params, returns, states)
+    agree, n_steps, _ = _step_agreement(params, returns, states)
     if n_steps == 0:
         _fail("the weights never move (or no pair beat or missed the baseline): they follow nothing")
     fraction = agree / n_steps
@@ -372,7 +386,7 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
     pairs as usual, but at epoch e it is given ``returns[perm[e]]`` (``perm`` a random
     permutation from ``seed``) instead of the return of its own draw: the returns keep
     their values and lose their link to the draws.  The counterfactual of
-    :func:`check_weights_follow_pairs_and_concentrate`: what the weights do by drift.
+    :func:`check_weight_signs_match_raw_update_and_concentrate`: what the weights do by drift.
 
     Returns
     -------
@@ -382,7 +396,7 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
         The returns it was given.
     states : list of dict
         Its state before each epoch and after the last (weights, means, sigmas, baseline
-        without the run axis), as :func:`check_weights_follow_pairs_and_concentrate` takes them.
+        without the run axis), as :func:`check_weight_signs_match_raw_update_and_concentrate` takes them.
     """
     returns = as_evidence(returns, "returns", ndim_max=1, min_size=2)
     n_modes, seed = as_count(n_modes, "n_modes", minimum=2), as_count(seed, "seed", minimum=0)
@@ -402,7 +416,7 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
 def shuffled_runs_concentrating(returns, *, n_modes: int, n_runs: int = 20, margin: float = 0.2) -> int:
     """How many of ``n_runs`` :func:`shuffled_returns_run` s (seeds 0 .. n_runs - 1) end with one
     mode per parameter at least ``margin`` above 1/K: the end condition of
-    :func:`check_weights_follow_pairs_and_concentrate`, reached by drift."""
+    :func:`check_weight_signs_match_raw_update_and_concentrate`, reached by drift."""
     n_runs, margin = as_count(n_runs, "n_runs"), check_real(margin, "margin")
     count = 0
     for seed in range(n_runs):

@@ -398,10 +398,10 @@ register_prediction(Prediction(
     explanations=(
         "The sign decides only for small steps: a large step of the mean can carry mu past x, farther "
         "from it than it started, and then pi(x) can fall.",
-        "Right: the update follows the gradient of log pi(x), which promises a rise only for a small enough "
-        "step; a large step of the mean can carry mu past x, farther from it than it started, and "
-        "overshoot.",
-        "Each step still points up the gradient of log pi(x); only some situations let it overshoot.",
+        "Right: the update follows a rescaled gradient of log pi(x) (each component times sigma^2, positive, so "
+        "still an ascent direction), which promises a rise only for a small enough step; a large step of the "
+        "mean can carry mu past x, farther from it than it started, and overshoot.",
+        "Each step still points in an ascent direction of log pi(x); only some situations let it overshoot.",
     ),
     figure="the count of falls printed at the end of Experiment 1 (and where mu ended)",
     verify=_verify_08,
@@ -424,7 +424,8 @@ def _verify_09():
 register_prediction(Prediction(
     lesson="12",
     question="Multi-stage PG's gradient estimate has two components, one per signal parameter. The pulse "
-             "length a sets the current of about one 10 ms step, the hold level d that of a few hundred, and "
+             "lasts 0.4a s (20 steps of 10 ms at a = 0.5), and a small change in its length a changes the "
+             "current of only one step; a small change in the hold level d changes that of a few hundred, and "
              "each step adds a score term. Where does most of the estimate's variance, tr Cov g, sit?",
     choices=("In the d component: it has far more score terms", "About evenly in a and d",
              "In the a component"),
@@ -434,8 +435,8 @@ register_prediction(Prediction(
         "∂ū_i/∂a is far larger than each of d's factors ∂ū_i/∂d (both printed).",
         "The two components are not alike: a's one squared factor (∂ū_i/∂a)^2 outweighs all of d's "
         "(∂ū_i/∂d)^2 together (both factors printed).",
-        "Right: a's single score term carries the large factor ∂ū_i/∂a (the current of the step where the "
-        "pulse ends jumps with a); d's many terms each carry a small one, and a term's variance grows with "
+        "Right: a's single score term carries the large factor ∂ū_i/∂a (a small change in a changes the "
+        "current of the step where the pulse ends, linearly, at that slope); d's many terms each carry a small one, and a term's variance grows with "
         "its factor squared.",
     ),
     figure="the printed share of tr Cov g in the a component, and the factors ∂ū_i/∂a and ∂ū_i/∂d",

@@ -25,8 +25,12 @@ return, with a constant baseline b added, which eq. (6) does not have) is
     \\hat g = (R - b) \\sum_k \\frac{\\xi_k}{\\sigma_u}\\,
         \\frac{\\partial \\bar u_k}{\\partial \\theta}.
 
-Averaging over the step makes :math:`\\bar u_k` differentiable in the pulse length:
-only the step in which the pulse ends depends on :math:`a`.
+Averaging over the step makes :math:`\\bar u_k` differentiable in the pulse length
+wherever the pulse does not end on a step boundary: a small change of :math:`a`
+changes only the step in which the pulse ends.  On a boundary (``0.4 a`` a whole
+number of steps, as at ``a = 0.5``) the derivative in :math:`a` is one-sided: a
+longer pulse raises the next step, a shorter one lowers the step before
+(:func:`step_mean_jacobian`'s ``side``; the estimator uses the right-hand one).
 
 The engagement under a current held per step is integrated by the model's
 reference scheme (:func:`simulate_currents`, the equations of
@@ -101,8 +105,15 @@ def step_mean_currents(params, *, control_dt: float = CONTROL_DT) -> np.ndarray:
     return hold + (1.0 - hold) * fraction
 
 
-def step_mean_jacobian(params, *, control_dt: float = CONTROL_DT) -> np.ndarray:
+def step_mean_jacobian(params, *, control_dt: float = CONTROL_DT, side: str = "right") -> np.ndarray:
     """:math:`\\partial \\bar u_k / \\partial (a, d)`, shape ``(N, K, 2)``.
+
+    ``side`` picks the one-sided derivative in :math:`a` where the pulse ends on a
+    step boundary: ``"right"`` (a longer pulse: the step after the boundary, the
+    default, which :func:`stepwise_pg_gradients` uses) or ``"left"`` (a shorter
+    pulse: the step before it; at ``a = 0`` there is none and the column is 0).
+    Off the boundaries both give the same.  A ``side`` other than these raises
+    ``ValueError``.
 
     .. math::
 
@@ -115,15 +126,25 @@ def step_mean_jacobian(params, *, control_dt: float = CONTROL_DT) -> np.ndarray:
     >>> J = step_mean_jacobian([0.56, 0.5])    # the pulse ends at 0.224 s, inside step 22
     >>> np.flatnonzero(J[0, :, 0]).tolist(), round(float(J[0, 22, 0]), 3)
     ([22], 28.0)
+    >>> [np.flatnonzero(step_mean_jacobian([0.5, 0.5], side=side)[0, :, 0]).tolist()
+    ...  for side in ("right", "left")]                 # the pulse ends at 0.2 s, a boundary
+    [[20], [19]]
     """
     params = _check_ad(params)
     control_dt = check_positive(control_dt, "control_dt")
+    if not isinstance(side, str) or side not in ("right", "left"):
+        raise ValueError(f"side must be 'right' or 'left'; got {side!r}")
     fraction, pulse = _pulse_fraction(params, control_dt)
     hold = CURRENT_MIN + CURRENT_SPAN * params[:, 1:2]
     # The step in which the pulse ends; a pulse ending on a step boundary gets the
-    # derivative from the right (a longer pulse reaches into the next step).
+    # derivative from the right (a longer pulse reaches into the next step) or,
+    # with side="left", from the left (a shorter pulse shortens the step before).
     starts = control_dt * np.arange(fraction.shape[1])
-    inside = (starts <= pulse[:, None]) & (pulse[:, None] < starts + control_dt)
+    if side == "right":
+        inside = (starts <= pulse[:, None]) & (pulse[:, None] < starts + control_dt)
+    else:
+        ends = control_dt * np.arange(1, fraction.shape[1] + 1)
+        inside = (starts < pulse[:, None]) & (pulse[:, None] <= ends)
     d_a = np.where(inside, (1.0 - hold) * PULSE_MAX_S / control_dt, 0.0)
     d_d = CURRENT_SPAN * (1.0 - fraction)
     return np.stack([d_a, d_d], axis=-1)
