@@ -1119,7 +1119,7 @@ SPECS = [
       {"network_errors": "array", "label_errors": "array", "constant_errors": "array", "z": "pos"},
       lambda: dict(network_errors=np.array([10.0, 12.0, 9.0]), label_errors=np.array([600.0, 500.0, 700.0]),
                    constant_errors=np.array([150.0, 160.0, 170.0])), claim=True),
-    S("check_network_wins_with_enough_data", cartpole_claims.check_network_wins_with_enough_data,
+    S("check_network_lowest_at_every_seed", cartpole_claims.check_network_lowest_at_every_seed,
       {"errors": "array", "n_episodes": "array"},
       lambda: dict(errors=np.array([[[1.0, 2.0]], [[3.0, 4.0]]]), methods=("network", "linear"),
                    n_episodes=np.array([100.0]), from_episodes=30), claim=True),
@@ -1127,7 +1127,7 @@ SPECS = [
       {"squared_biases": "array", "z": "pos"},
       lambda: dict(squared_biases=np.array([[2500.0, 2300.0, 2400.0], [400.0, 440.0, 360.0]])), claim=True),
     S("check_lambda_return_is_a_mixture", cartpole_claims.check_lambda_return_is_a_mixture,
-      {"direct": "real", "mixture": "real", "weights": "array", "rtol": "pos"},
+      {"direct": "array", "mixture": "array", "weights": "array", "rtol": "pos"},
       lambda: dict(direct=1.0, mixture=1.0, weights=np.array([0.5, 0.5])), claim=True),
     # --- lesson 09: rlviz.cartpole.actor_critic and its claims (rlviz.claims.cartpole_actor_critic) ---
     S("cartpole_ac.action_probabilities", cartpole_ac.action_probabilities, {"theta": "array", "states": "array"},

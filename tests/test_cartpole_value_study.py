@@ -77,6 +77,20 @@ def test_advantage_bias_is_the_target_bias_minus_the_critics_error(held_out):
         np.testing.assert_allclose(advantage, bias - critic_error, rtol=1e-12, atol=1e-9)
         # the sentence it replaces, "GAE's bias is the lambda-return's", fails for a critic with an error
         assert np.abs(advantage - bias).min() > 1.0
+        # its RMS over states: at least the mean's size, and above it when the states' biases differ in sign
+        rms = targets.advantage_rms(which)
+        assert (rms >= np.abs(advantage) - 1e-9).all()
+
+
+def test_the_advantage_rms_sees_biases_of_opposite_sign_that_the_mean_cancels():
+    rng = np.random.default_rng(0)
+    per_state = np.array([[5.0, -5.0] * 20])
+    targets = (per_state[:, :, None] + rng.normal(0.0, 3.0, size=(1, 40, 30)))
+    values = np.zeros((2, 40 * 30))
+    t = study.TargetErrors(np.ones(1), np.zeros(1), targets, targets, np.zeros(40), None, values, values, np.zeros(40))
+    mean, se = t.advantage_bias("n_step")
+    assert abs(mean[0]) < 3 * se[0]                  # the signed mean cancels
+    assert abs(t.advantage_rms("n_step")[0] - 5.0) < 0.5
 
 
 def _synthetic_targets(per_state_bias, rng, *, spread=20.0, truth_se=2.5, n_rollouts=30):

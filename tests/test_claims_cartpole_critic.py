@@ -9,6 +9,7 @@ from rlviz.cartpole import rollout
 from rlviz.cartpole.critics import fit_constant_critic, fit_network_critic, init_network_critic, monte_carlo_dataset
 from rlviz.claims import cartpole_critic as claims
 from rlviz.claims import lecture
+from rlviz.returns import n_step_returns
 from rlviz.studies import cartpole_value as study
 
 
@@ -43,17 +44,17 @@ def test_fit_beats_labels_fails_for_the_labels_themselves():
         claims.check_fit_beats_its_labels(labels, labels - rng.normal(0, 1, 100) ** 2, labels * 2)
 
 
-def test_the_network_wins_with_enough_data_and_not_when_another_method_wins_at_one_seed():
+def test_the_network_is_lowest_at_every_seed_and_not_when_another_method_is_lower_at_one_seed():
     methods = ("network", "linear", "table")
     errors = np.array([[[300, 350], [90, 95], [40, 50]],
                        [[900, 200], [120, 130], [70, 60]],
                        [[330, 300], [150, 160], [110, 120]]], float)
-    claims.check_network_wins_with_enough_data(errors, methods, [10, 30, 100], from_episodes=30)
+    claims.check_network_lowest_at_every_seed(errors, methods, [10, 30, 100], from_episodes=30)
     with pytest.raises(AssertionError, match="10 episodes"):
-        claims.check_network_wins_with_enough_data(errors, methods, [10, 30, 100], from_episodes=10)
+        claims.check_network_lowest_at_every_seed(errors, methods, [10, 30, 100], from_episodes=10)
     errors[1, 2, 1] = 45.0          # the linear critic below the network at one seed of 100 episodes
     with pytest.raises(AssertionError, match="100 episodes"):
-        claims.check_network_wins_with_enough_data(errors, methods, [10, 30, 100], from_episodes=30)
+        claims.check_network_lowest_at_every_seed(errors, methods, [10, 30, 100], from_episodes=30)
 
 
 def _squared_biases(biases, rng, se=2.5):
@@ -91,24 +92,35 @@ def test_the_bias_check_fails_when_the_mean_error_shrinks_but_errors_of_opposite
         claims.check_bootstrap_bias_shrinks(_squared_biases(biases, rng))
 
 
-def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_are_not(held_out):
+def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_or_ignored_episode_ends_are_not(held_out):
     critic = init_network_critic(jax.random.key(0), width=8)
-    targets = study.target_errors(critic, held_out, n_states=2, n_rollouts=2, n_steps=60, ns=(1, 60),
-                                  lambdas=(0.5,))
-    direct, mixture, weights = study.lambda_mixture(targets, lambda_=0.8)
+    targets = study.target_errors(critic, held_out, n_states=3, n_rollouts=4, n_steps=60, ns=(1, 60),
+                                  lambdas=(0.5, 0.9, 0.99))
+    direct, mixture, weights, ended = study.lambda_mixture(targets, n_columns=12)
+    assert direct.shape == mixture.shape == (3, 12) and weights.shape == (3, 60)
+    assert ended.sum() >= 3                           # episodes that end inside the 60-step window
+    np.testing.assert_array_equal(direct, targets.lambda_return.reshape(3, -1)[:, :12])   # the table's targets
     claims.check_lambda_return_is_a_mixture(direct, mixture, weights)
-    unnormalised = 0.8 ** np.arange(len(weights))
+    unnormalised = 0.9 ** np.arange(weights.shape[1])
     with pytest.raises(AssertionError, match="mixture"):
-        claims.check_lambda_return_is_a_mixture(direct, mixture, unnormalised)
+        claims.check_lambda_return_is_a_mixture(direct[1], mixture[1], unnormalised)
     with pytest.raises(AssertionError, match="differs"):
         claims.check_lambda_return_is_a_mixture(direct, mixture + 1e-3, weights)
+    # n-step targets that run through a termination into the next episode: a wrong end, which the check sees
+    r = targets.rollouts
+    sl = slice(0, 12)
+    wrong = np.stack([n_step_returns(r.rewards[:, sl], targets.values[:, sl], gamma=study.GAMMA, n=k,
+                                     truncated=r.truncated[:, sl], next_values=targets.next_values[:, sl])[0]
+                      for k in range(1, r.n_steps + 1)])
+    with pytest.raises(AssertionError, match="differs"):
+        claims.check_lambda_return_is_a_mixture(direct, weights @ wrong, weights)
 
 
 @pytest.mark.parametrize("call, name", [
     (lambda: claims.check_fit_beats_its_labels([1.0], [2.0], [3.0]), "network_errors"),
     (lambda: claims.check_fit_beats_its_labels([1.0, np.nan], [2.0, 2.0], [3.0, 3.0]), "network_errors"),
     (lambda: claims.check_bootstrap_bias_shrinks([[1.0, 2.0]]), "squared_biases"),
-    (lambda: claims.check_network_wins_with_enough_data(np.ones((2, 1, 2)), ("a", "b"), [1], from_episodes=1),
+    (lambda: claims.check_network_lowest_at_every_seed(np.ones((2, 1, 2)), ("a", "b"), [1], from_episodes=1),
      "network"),
     (lambda: claims.check_lambda_return_is_a_mixture(1.0, 1.0, [np.inf]), "weights"),
 ])

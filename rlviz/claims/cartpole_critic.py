@@ -10,14 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_evidence, as_evidence_of_one_shape, check_at_most, check_positive
+from rlviz._validation import (as_evidence, as_evidence_of_one_shape, check_at_most, check_positive,
+                               check_same_shape)
 
 #: The largest z (standard errors) a check accepts.
 MAX_Z = 100.0
 
 __all__ = [
     "check_fit_beats_its_labels",
-    "check_network_wins_with_enough_data",
+    "check_network_lowest_at_every_seed",
     "check_bootstrap_bias_shrinks",
     "check_lambda_return_is_a_mixture",
 ]
@@ -56,8 +57,11 @@ def check_fit_beats_its_labels(network_errors, label_errors, constant_errors, *,
               "it has not learned how the value depends on the state")
 
 
-def check_network_wins_with_enough_data(errors, methods, n_episodes, *, from_episodes: int) -> None:
+def check_network_lowest_at_every_seed(errors, methods, n_episodes, *, from_episodes: int) -> None:
     """At every dataset size from ``from_episodes`` episodes on, the network's error is the lowest at every seed.
+
+    An ordering of the seeds, not a test that the network's mean error is lower: with 3 seeds, 3 of 3 is
+    weak evidence (a sign test's one-sided p is 1/8).
 
     ``errors`` is (methods, sizes, seeds), mean squared errors against the truth; ``methods``
     names its rows and must contain ``"network"``.
@@ -111,16 +115,26 @@ def check_bootstrap_bias_shrinks(squared_biases, *, z: float = 3.0) -> None:
 
 
 def check_lambda_return_is_a_mixture(direct, mixture, weights, *, rtol: float = 1e-9) -> None:
-    """The lambda-return equals the mixture of n-step targets whose weights sum to 1.
+    """Each lambda-return equals the mixture of n-step targets whose weights sum to 1.
 
-    ``direct`` is :math:`G^\\lambda` from its recursion, ``mixture`` the weighted sum of the
-    n-step targets with ``weights`` (:func:`rlviz.studies.cartpole_value.lambda_mixture`).
+    ``direct`` holds :math:`G^\\lambda` from its recursion, ``mixture`` the weighted sums of the
+    n-step targets, of one shape (a value, or (lambdas, rollouts)); ``weights`` one row of weights per
+    lambda (:func:`rlviz.studies.cartpole_value.lambda_mixture`).  Every entry must agree.
     """
-    weights = as_evidence(weights, "weights", ndim_max=1)
-    direct = float(as_evidence(direct, "direct", ndim_min=0, ndim_max=0))
-    mixture = float(as_evidence(mixture, "mixture", ndim_min=0, ndim_max=0))
+    direct = as_evidence(direct, "direct", ndim_min=0, ndim_max=2)
+    mixture = as_evidence(mixture, "mixture", ndim_min=0, ndim_max=2)
+    check_same_shape(direct, "direct", mixture, "mixture")
+    weights = as_evidence(weights, "weights", ndim_max=2)
+    weights = weights[None] if weights.ndim == 1 else weights
+    if weights.shape[0] != (direct.shape[0] if direct.ndim == 2 else 1):
+        raise ValueError(f"weights must have one row per row of direct; got {weights.shape[0]} rows for "
+                         f"direct of shape {direct.shape}")
     rtol = check_at_most(check_positive(rtol, "rtol"), "rtol", 1.0)
-    if (weights < 0).any() or not abs(weights.sum() - 1.0) < 1e-9:
-        _fail(f"the weights are not a mixture (they sum to {weights.sum():.6f}, smallest {weights.min():.3g})")
-    if not abs(direct - mixture) <= rtol * max(1.0, abs(direct)):
-        _fail(f"the lambda-return {direct:.10f} differs from the mixture of n-step targets {mixture:.10f}")
+    sums = weights.sum(axis=1)
+    if (weights < 0).any() or not (np.abs(sums - 1.0) < 1e-9).all():
+        _fail(f"the weights are not a mixture (they sum to {sums.round(6)}, smallest {weights.min():.3g})")
+    gap = np.abs(direct - mixture)
+    worst = int(np.argmax(gap - rtol * np.maximum(1.0, np.abs(direct))))
+    if not (gap <= rtol * np.maximum(1.0, np.abs(direct))).all():
+        _fail(f"the lambda-return {direct.flat[worst]:.10f} differs from the mixture of n-step targets "
+              f"{mixture.flat[worst]:.10f}")

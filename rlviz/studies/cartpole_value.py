@@ -295,6 +295,22 @@ class TargetErrors:
         per_state = (getattr(self, which) - v0).mean(axis=2)
         return per_state.mean(axis=1), per_state.std(axis=1, ddof=1) / np.sqrt(per_state.shape[1])
 
+    def advantage_rms(self, which="lambda_return"):
+        r"""Per target: the RMS over states of :meth:`advantage_bias`'s per-state bias, without the rollouts' noise.
+
+        At state :math:`s_j` the action-averaged bias is :math:`\mathbb E \hat A_0 - 0`; its square is estimated
+        as :math:`(\bar y_j - \hat V(s_j))^2 - s_j^2 / R` (:math:`s_j^2` the variance of the :math:`R` rollouts'
+        targets), so biases of opposite sign at different states do not cancel as they do in the mean.  0 where
+        the estimate of the mean square is below 0.
+        """
+        targets = getattr(self, which)
+        n_rollouts = targets.shape[2]
+        if n_rollouts < 2:
+            raise ValueError(f"the RMS needs at least 2 rollouts per state; got {n_rollouts}")
+        v0 = self.values[0].reshape(self.truth.shape[0], -1)[:, :1]
+        squared = (targets.mean(axis=2) - v0[:, 0]) ** 2 - targets.var(axis=2, ddof=1) / n_rollouts
+        return np.sqrt(np.maximum(squared.mean(axis=1), 0.0))
+
 
 def target_errors(critic, held_out: HeldOut, *, n_states: int = 60, n_rollouts: int = 30, n_steps: int = 600,
                   ns=(1, 2, 4, 8, 16, 32, 64, 128, 600), lambdas=(0.0, 0.5, 0.8, 0.9, 0.95, 0.99, 1.0),
@@ -318,20 +334,54 @@ def target_errors(critic, held_out: HeldOut, *, n_states: int = 60, n_rollouts: 
                         held_out.truth.standard_errors[:n_states])
 
 
-def lambda_mixture(errors: TargetErrors, *, lambda_: float, gamma: float = GAMMA, column: int = 0):
-    r"""The lambda-return of one rollout at :math:`t = 0`, computed twice: directly and as a mixture over n.
+def lambda_mixture(errors: TargetErrors, *, lambdas=None, n_columns: int | None = None, gamma: float = GAMMA):
+    r"""The lambda-returns :math:`G^\lambda_0` of the table, recomputed as mixtures of the n-step targets.
 
     .. math:: G^\lambda_0 = (1-\lambda) \sum_{n=1}^{T-1} \lambda^{n-1} G_{0:n} + \lambda^{T-1} G_{0:T}
 
-    (Sutton & Barto eq. 12.3 with the truncated tail of eq. 12.9), :math:`T` the rollout's length.
-    Returns ``(direct, mixture, weights)`` with ``weights[n - 1]`` the weight of :math:`G_{0:n}`.
+    (Sutton & Barto eq. 12.3 with the truncated tail of eq. 12.9), :math:`T` the rollout's length; an n-step
+    target that reaches past its episode's end stops there (:func:`rlviz.n_step_returns`), so after the end
+    every :math:`G_{0:n}` is the episode's return.  ``direct`` is read from ``errors.lambda_return`` (the
+    targets the table scores, from the recursion of :func:`rlviz.lambda_returns`); ``mixture`` is the
+    weighted sum of ``n_step_returns`` for every n from 1 to T, a separate computation.
+
+    Parameters
+    ----------
+    errors : TargetErrors
+    lambdas : sequence of float, optional
+        Each one of ``errors.lambdas``; all of them by default.
+    n_columns : int, optional
+        How many rollouts (the first columns: the first held-out state's rollouts come first); by default
+        those of the first state.
+
+    Returns
+    -------
+    direct, mixture : (len(lambdas), n_columns) ndarray
+    weights : (len(lambdas), T) ndarray
+        ``weights[l, n - 1]`` the weight of :math:`G_{0:n}`.
+    ended : (n_columns,) ndarray of bool
+        Whether an episode of the rollout ended before the window's last step (the first episode's later
+        n-step targets then all stop at that end).
     """
     r = errors.rollouts
-    sl = slice(column, column + 1)
+    n_states, n_rollouts = errors.lambda_return.shape[1:]
+    n_columns = n_rollouts if n_columns is None else check_positive_int(n_columns, "n_columns")
+    if n_columns > n_states * n_rollouts:
+        raise ValueError(f"n_columns must be at most the {n_states * n_rollouts} rollouts; got {n_columns}")
+    lambdas = errors.lambdas if lambdas is None else np.atleast_1d(np.asarray(lambdas, dtype=float))
+    rows = []
+    for lam in lambdas:
+        hit = np.flatnonzero(np.isclose(errors.lambdas, lam))
+        if hit.size == 0:
+            raise ValueError(f"lambdas must be among the table's {errors.lambdas.tolist()}; got {lam!r}")
+        rows.append(int(hit[0]))
+    sl = slice(0, n_columns)
     ends = dict(terminated=r.terminated[:, sl], truncated=r.truncated[:, sl], next_values=errors.next_values[:, sl])
     rewards, values = r.rewards[:, sl], errors.values[:, sl]
     T = r.n_steps
-    direct = float(lambda_returns(rewards, values, gamma=gamma, lambda_=lambda_, **ends)[0, 0])
-    weights = np.array([(1 - lambda_) * lambda_ ** (n - 1) for n in range(1, T)] + [lambda_ ** (T - 1)])
-    targets = np.array([n_step_returns(rewards, values, gamma=gamma, n=n, **ends)[0, 0] for n in range(1, T + 1)])
-    return direct, float(weights @ targets), weights
+    direct = errors.lambda_return[rows].reshape(len(rows), -1)[:, :n_columns]
+    n = np.arange(1, T + 1)
+    weights = np.array([np.r_[(1 - lam) * lam ** (n[:-1] - 1), lam ** (T - 1)] for lam in errors.lambdas[rows]])
+    targets = np.stack([n_step_returns(rewards, values, gamma=gamma, n=k, **ends)[0] for k in n])
+    ended = (r.terminated | r.truncated)[:-1, sl].any(axis=0)
+    return direct, weights @ targets, weights, ended
