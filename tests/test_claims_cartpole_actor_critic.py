@@ -102,13 +102,23 @@ def test_reaching_first_needs_separate_intervals():
 SMALL = 10 ** -2.5
 
 
-def test_the_critics_beat_reinforce_and_not_with_a_step_size_too_small(study, at_best):
-    claims.check_first_learns_more(at_best["actor_critic"], at_best["reinforce"])
-    claims.check_first_learns_more(at_best["online_actor_critic"], at_best["reinforce"])
-    with pytest.raises(AssertionError, match="does not learn more"):
-        claims.check_first_learns_more(at_best["reinforce"], at_best["actor_critic"])
+def test_the_batch_critic_beats_reinforce_in_the_family_of_four_and_the_online_one_only_alone(study, at_best):
+    # the four comparisons with REINFORCE (two critics, REINFORCE at its chosen step size and at its grid's end)
+    # are one family: each interval at Bonferroni's 98.75 %, so that the four hold together at 95 %
+    family = claims.familywise_confidence(4)
+    for reinforce in (at_best["reinforce"], study.curves("reinforce", study.alphas["reinforce"][-1])):
+        claims.check_first_learns_more(at_best["actor_critic"], reinforce, confidence=family)
+        with pytest.raises(AssertionError, match="does not learn more"):
+            claims.check_first_learns_more(reinforce, at_best["actor_critic"], confidence=family)
+        # the online critic's lead holds alone at 95 % but not in the family: the lesson does not claim it
+        claims.check_first_learns_more(at_best["online_actor_critic"], reinforce)
+        with pytest.raises(AssertionError, match="does not learn more"):
+            claims.check_first_learns_more(at_best["online_actor_critic"], reinforce, confidence=family)
+        claims.check_no_detected_difference(at_best["online_actor_critic"], reinforce, confidence=family)
+        with pytest.raises(AssertionError, match="do tell"):
+            claims.check_no_detected_difference(at_best["actor_critic"], reinforce, confidence=family)
     with pytest.raises(AssertionError, match="does not learn more"):   # the critic at alpha = 0.0032
-        claims.check_first_learns_more(study.curves("actor_critic", SMALL), at_best["reinforce"])
+        claims.check_first_learns_more(study.curves("actor_critic", SMALL), at_best["reinforce"], confidence=family)
 
 
 def test_the_seeds_cannot_tell_the_critic_from_the_baseline_but_do_tell_it_from_reinforce(at_best):
@@ -159,14 +169,16 @@ def test_familywise_confidence_is_bonferronis_and_refuses_bad_input():
         claims.familywise_confidence(3, confidence=1.0)
 
 
-def test_both_critics_beat_reinforce_also_at_the_end_of_reinforces_grid_and_not_the_other_way(study, at_best):
+def test_the_end_of_reinforces_grid_is_its_best_held_out_step_size_and_its_means_still_rise(study):
     top = study.alphas["reinforce"][-1]
     held_out = study.report_curves["reinforce"].mean(axis=(1, 2))
     assert top == study.alphas["reinforce"][np.argmax(held_out)]      # the lesson: its best held-out step size
-    for method in ("actor_critic", "online_actor_critic"):
-        claims.check_first_learns_more(at_best[method], study.curves("reinforce", top))
-        with pytest.raises(AssertionError, match="does not learn more"):
-            claims.check_first_learns_more(study.curves("reinforce", top), at_best[method])
+    assert (np.diff(held_out) > 0).all()                               # still rising there: maybe under-tuned
+
+
+def test_the_stored_solver_records_no_batch_size():
+    # the lesson prints what the file records; the batch size is not among it
+    assert not {"n_episodes", "batch_size"} & set(cs.load_solver())
 
 
 def test_the_critic_reaches_195_before_reinforce_and_not_the_other_way(study, at_best):

@@ -131,7 +131,11 @@ def check_no_detected_difference(first, second, *, names=("first", "second"), co
 
 
 def check_solves_cartpole(returns, *, threshold: float = 475.0, n_episodes: int = 100) -> None:
-    """Gymnasium's criterion for CartPole-v1: a mean return of at least 475 over 100 evaluation episodes."""
+    """A mean return of at least ``threshold`` over at least ``n_episodes`` evaluation episodes.
+
+    The default 475 is the ``reward_threshold`` Gymnasium registers for CartPole-v1
+    (``gymnasium.spec("CartPole-v1").reward_threshold``); the 100-episode window is this test's choice.
+    """
     returns = as_evidence(returns, "returns", ndim_min=1, ndim_max=1)
     threshold = check_positive(threshold, "threshold")
     n_episodes = check_positive_int(n_episodes, "n_episodes")

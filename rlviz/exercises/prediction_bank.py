@@ -298,7 +298,9 @@ register_prediction(Prediction(
     correct=0,
     explanations=(
         "Right: each label is one noisy outcome, but the network fits many labels of similar states at once, "
-        "and least squares averages their noise away (the table after Experiment 1).",
+        "and least squares averages much of the noise away, not all of it: the table after Experiment 1 gives "
+        "the network's remaining error beside the labels' at each size, and the split after it the part that is "
+        "variance across seeds.",
         "Not here: a single label's error is the spread of one return (the table), while the network's "
         "prediction is an average over many labels of nearby states.",
         "It does add a fitting error, but that error is far smaller than one label's noise (the table after "

@@ -76,7 +76,7 @@ def plot_episode_traces(groups: dict, *, advantage_scale: float = 10.0):
         bottom.plot(t, np.asarray(traces["value"])[first], color="C0", lw=5, alpha=0.45, zorder=1,
                     label="critic V(s_t) (wide)")
         bottom.plot(t, np.asarray(traces["reward_to_go"])[first], color="C1", lw=1.2, zorder=2,
-                    label="reward-to-go G_t")
+                    label="critic target y_t")
         bottom.plot(t, advantage_scale * np.asarray(traces["advantage"])[first], color="C3", lw=0.9,
                     label=f"advantage × {advantage_scale:g}")
         bottom.axhline(0, color="k", lw=0.5)
