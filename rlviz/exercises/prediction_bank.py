@@ -303,8 +303,8 @@ register_prediction(Prediction(
         "variance across seeds.",
         "Not here: a single label's error is the spread of one return (the table), while the network's "
         "prediction is an average over many labels of nearby states.",
-        "It does add a fitting error, but that error is far smaller than one label's noise (the table after "
-        "Experiment 1).",
+        "It does add a fitting error, but with 30 or more episodes its total error is well below one label's "
+        "(the table after Experiment 1 gives both at each size; with 10 episodes the two are closer).",
     ),
     figure="the table of errors against the ground truth after Experiment 1",
     verify=_verify_08,
