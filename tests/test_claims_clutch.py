@@ -18,6 +18,7 @@ from rlviz.learners import MultimodalPGPE
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.reproduction.figure7 import CrossSection, cross_section, final_signals, signal_factors
 from rlviz.learners.ablation import (BLOCK, DEVIATION_ROWS, ablation_summary, block_means, load_ablation,
+                                     paired_difference, undetected_speedup,
                                      load_factorial, summarise_rows)
 from rlviz.studies.exploration_noise import compare_exploration
 from rlviz.studies.held_out import load_held_out
@@ -353,8 +354,8 @@ def test_larger_steps_show_no_clear_speedup(factorial):
     table, _, _, steps, target = factorial
     summary = _factorial_summary({"PG": table["PG"], **steps}, target)
     claims.check_larger_steps_show_no_clear_speedup(summary, pg="PG", larger=tuple(steps))
-    # the earlier name, still called by lesson 14, is the same check
-    assert claims.check_larger_steps_do_not_speed_pg is claims.check_larger_steps_show_no_clear_speedup
+    # the earlier name claimed more than the check shows ("do not speed"): it is gone
+    assert not hasattr(claims, "check_larger_steps_do_not_speed_pg")
 
 
 def test_larger_steps_claim_fails_on_a_learner_that_is_faster(factorial):
@@ -386,6 +387,71 @@ def test_smallest_detected_speedup_is_the_shift_that_separates_the_intervals(fac
     with pytest.raises(AssertionError, match="clearly sooner"):
         claims.check_larger_steps_show_no_clear_speedup(dict(summary, moved=moved), pg="PG", larger=("moved",))
     assert 0 < shift < summary["PG"]["epochs"]
+
+
+def _no_detected_speedup(table, target, larger):
+    """check_larger_steps_show_no_detected_speedup as lesson 15 calls it (fewer resamples)."""
+    claims.check_larger_steps_show_no_detected_speedup(table, pg="PG", larger=larger, target=target, block=BLOCK,
+                                                      centre="median", n_boot=300)
+
+
+def test_larger_steps_show_no_detected_speedup(factorial):
+    table, _, _, steps, target = factorial
+    _no_detected_speedup({"PG": table["PG"], **steps}, target, tuple(steps))
+
+
+def test_no_detected_speedup_fails_on_a_learner_that_is_faster(factorial):
+    """Counterfactual: a 'larger-step PG' that learns as PGPE does."""
+    table, _, _, _, target = factorial
+    with pytest.raises(AssertionError, match="clearly sooner"):
+        _no_detected_speedup({"PG": table["PG"], "fast": table[list(table)[-1]]}, target, ("fast",))
+
+
+def test_no_detected_speedup_fails_on_a_paired_speedup_the_rows_intervals_hide(factorial):
+    """Counterfactual: every one of PG's runs reaches the target 20 epochs sooner.  The rows' own
+    intervals overlap, so the unpaired check passes; the paired one fails."""
+    table, _, _, _, target = factorial
+    pg = table["PG"]
+    sooner = np.vstack([pg[2:], pg[-2:]])            # each run's returns two blocks earlier
+    rows = _factorial_summary({"PG": pg, "sooner": sooner}, target)
+    claims.check_larger_steps_show_no_clear_speedup(rows, pg="PG", larger=("sooner",))
+    with pytest.raises(AssertionError, match="clearly sooner"):
+        _no_detected_speedup({"PG": pg, "sooner": sooner}, target, ("sooner",))
+
+
+def test_no_detected_speedup_fails_on_a_learner_that_ends_higher(factorial):
+    """Counterfactual: PG's runs 0.02 higher in their last 200 epochs (the final mean return)."""
+    table, _, _, _, target = factorial
+    pg = table["PG"]
+    higher = pg.copy()
+    higher[-200 // BLOCK:] += 0.02
+    with pytest.raises(AssertionError, match="ends clearly above"):
+        _no_detected_speedup({"PG": pg, "higher": higher}, target, ("higher",))
+
+
+def test_no_detected_speedup_fails_on_an_unbounded_row_that_does_not_end_lower(factorial):
+    """Counterfactual: 13 of 25 runs stay below the target (the median run never reaches it, so the
+    paired interval of epochs is unbounded), the other 12 raised so that the row ends as PG does."""
+    table, _, _, _, target = factorial
+    pg = table["PG"]
+    never = pg.copy()
+    never[:, :13] = target - 0.02
+    last = 200 // BLOCK
+    never[:, 13:] += (pg[-last:].mean(axis=0).sum() - never[-last:].mean(axis=0).sum()) / 12
+    assert np.isclose(never[-last:].mean(), pg[-last:].mean())
+    with pytest.raises(AssertionError, match="says nothing about speed"):
+        _no_detected_speedup({"PG": pg, "never": never}, target, ("never",))
+
+
+def test_undetected_speedup_is_the_paired_intervals_lower_bound(factorial):
+    """The bound lesson 15 prints: a speed-up just beyond it is detected by the paired check."""
+    table, _, _, steps, target = factorial
+    label = next(iter(steps))
+    d = paired_difference({"PG": table["PG"], **steps}, first="PG", second=label, target=target, block=BLOCK,
+                          centre="median", n_boot=300)
+    bound = undetected_speedup(d)
+    assert bound == -d["epochs_ci"][0] > 0
+    assert d["epochs_ci"][0] < 0 < d["epochs_ci"][1]      # no speed-up detected, so the bound is what could hide
 
 
 SEHNKE_SIGMA, FIRST_PAIR = DEVIATION_ROWS[1].label, DEVIATION_ROWS[2].label

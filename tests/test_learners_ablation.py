@@ -9,7 +9,7 @@ from rlviz.learners import PGPE, GaussianPG
 from rlviz.learners.ablation import (ABLATION_ROWS, BLOCK, DEVIATION_ROWS, INGREDIENTS, STEP_ROWS, IngredientPG,
                                      ablation_summary, block_means, clutch_returns, factorial_effects,
                                      factorial_rows, load_ablation, load_factorial, paired_difference,
-                                     paired_differences, summarise_rows)
+                                     paired_differences, summarise_rows, undetected_speedup)
 from rlviz.studies.held_out import CANDIDATES, final_returns, load_held_out
 
 DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
@@ -174,6 +174,24 @@ def test_paired_difference_bad_arguments(kwargs, error):
               **kwargs}
     with pytest.raises(error):
         paired_difference(**kwargs)
+
+
+def test_undetected_speedup_is_the_lower_bound_of_a_paired_interval():
+    ramp = np.tile(np.linspace(0, 1, 100)[:, None], (1, 5))
+    d = paired_difference({"a": ramp, "b": ramp + 0.1}, first="a", second="b", target=0.5, last=10, window=1,
+                          n_boot=50)
+    assert undetected_speedup(d) == -d["epochs_ci"][0] == 10.0          # b is 10 epochs sooner, run for run
+    assert undetected_speedup({"epochs_ci": (5.0, np.inf)}) == 0.0       # wholly later: no speed-up hides
+
+
+@pytest.mark.parametrize("difference, error, named", [
+    (None, TypeError, "difference"), ({"epochs": 1.0}, TypeError, "epochs_ci"),
+    ({"epochs_ci": "ab"}, ValueError, "epochs_ci"), ({"epochs_ci": (np.nan, 1.0)}, ValueError, "epochs_ci"),
+    ({"epochs_ci": (-np.inf, 1.0)}, ValueError, "unbounded below"), ({"epochs_ci": (2.0, 1.0)}, ValueError, "low"),
+    ({"epochs_ci": (True, 1.0)}, TypeError, "epochs_ci"), ({"epochs_ci": (0.0, np.nan)}, ValueError, "epochs_ci")])
+def test_undetected_speedup_bad_input(difference, error, named):
+    with pytest.raises(error, match=named):
+        undetected_speedup(difference)
 
 
 @pytest.mark.slow  # a few seconds of training

@@ -39,7 +39,7 @@ __all__ = [
     "check_ablation",
     "check_factorial_attribution",
     "check_larger_steps_show_no_clear_speedup",
-    "check_larger_steps_do_not_speed_pg",
+    "check_larger_steps_show_no_detected_speedup",
     "smallest_detected_speedup",
     "check_cmaes_by_mean",
     "check_cmaes_engages_less",
@@ -581,7 +581,7 @@ def check_factorial_attribution(table, members, ingredients, *, target: float, b
 
 
 def check_larger_steps_show_no_clear_speedup(summary, *, pg: str, larger: tuple) -> None:
-    """Ten times PG's learning rates bring no speed-up that the runs detect (not: no speed-up at all).
+    """Ten times PG's learning rates bring no speed-up that the rows' intervals show (not: no speed-up at all).
 
     ``summary`` is :func:`rlviz.learners.ablation.summarise_rows`' dict holding ``pg`` and
     each label of ``larger``; no row of ``larger`` may reach the target clearly sooner
@@ -610,8 +610,41 @@ def check_larger_steps_show_no_clear_speedup(summary, *, pg: str, larger: tuple)
                   f"speed, and it does not end clearly below PG either: {row['final_ci']} against {ref['final_ci']}")
 
 
-# the earlier name, which claimed more than the check shows ("do not speed"); lesson 14 still calls it
-check_larger_steps_do_not_speed_pg = check_larger_steps_show_no_clear_speedup
+def check_larger_steps_show_no_detected_speedup(table, *, pg: str, larger: tuple, target: float, block: int = 1,
+                                                 centre: str = "mean", n_boot: int = 2000) -> None:
+    """Ten times PG's learning rates bring no speed-up that the paired differences detect.
+
+    Not: no speed-up at all (a speed-up up to the paired interval's lower bound,
+    :func:`rlviz.learners.ablation.undetected_speedup`, could pass unseen); and nothing
+    about PGPE, which the check does not see.  ``table`` holds the returns per row
+    (``pg`` and each label of ``larger``; the i-th run of every row shares its seed),
+    compared by :func:`rlviz.learners.ablation.paired_differences`, row minus PG
+    (``target``, ``block``, ``centre``, ``n_boot`` as in
+    :func:`~rlviz.learners.ablation.summarise_rows`).  For each row of ``larger``, by
+    the paired 95 % interval: epochs-to-target not wholly below 0 (not detected sooner)
+    and final mean return not wholly above 0 (not detected higher).  A row whose
+    interval of epochs is unbounded above (``inf``: it never reaches the target in some
+    resamples) says nothing about speed, so its final interval must lie wholly below 0.
+    Tighter than :func:`check_larger_steps_show_no_clear_speedup`, which compares the
+    rows' own intervals: those overlap for speed-ups the paired interval shows.
+    """
+    table = _check_returns_table(table)
+    pg = _check_label(pg, "pg", table, "table")
+    larger = _check_labels(larger, "larger", table, "table")
+    if not larger:
+        raise ValueError("larger must name at least one row (a claim needs evidence)")
+    if pg in larger:
+        raise ValueError(f"pg {pg!r} cannot also be one of larger")
+    d = _paired(table, pg, list(dict.fromkeys(larger)), target=target, block=block, centre=centre, n_boot=n_boot)
+    for label in d:
+        if d[label]["epochs_ci"][1] < 0:
+            _fail(f"{label!r} reaches the target clearly sooner than PG: {label!r} - PG, paired, "
+                  f"{_show(d[label], 'epochs')} epochs")
+        if d[label]["final_ci"][0] > 0:
+            _fail(f"{label!r} ends clearly above PG: {label!r} - PG, paired, {_show(d[label], 'final')}")
+        if math.isinf(d[label]["epochs_ci"][1]) and not d[label]["final_ci"][1] < 0:
+            _fail(f"{label!r}'s paired interval of epochs is unbounded ({_show(d[label], 'epochs')}), so it says "
+                  f"nothing about speed, and it does not end clearly below PG either: {_show(d[label], 'final')}")
 
 
 def smallest_detected_speedup(summary, *, pg: str, label: str) -> float:
@@ -685,15 +718,18 @@ def check_deviations(table, *, reference: str, same=(), slower=(), target: float
 
 
 def check_held_out(entry, *, n_se: float = 2.0) -> None:
-    """A hyperparameter tuned on one seed is still (within noise) the best on held-out seeds.
+    """On held-out seeds no candidate beats a hyperparameter tuned on one seed by more than noise.
 
     ``entry`` is one value of :func:`rlviz.studies.held_out.load_held_out`: on the
     held-out seeds (all but the first), the chosen value's mean final return
     (pooled over seeds and runs) must be within ``n_se`` standard errors of the
-    best candidate's.  It can show only that no candidate beats the chosen value by
-    more than that; where the chosen value is itself first, it passes without showing
-    that the chosen value is better than the runner-up (print
-    :func:`rlviz.studies.held_out.held_out_means` for that).
+    best candidate's.  The standard errors are
+    :func:`rlviz.studies.held_out.held_out_means`': each candidate's over its held-out
+    finals pooled (seeds x runs, ``ddof=1``, the runs taken as independent draws), and
+    the margin is ``n_se`` times that of the difference, ``hypot(se_best, se_chosen)``.
+    It can show only that no candidate beats the chosen value by more than that, not
+    that the chosen value stays best: where it is itself first, it passes without
+    showing that it is better than the runner-up (print ``held_out_means`` for that).
     """
     entry = check_mapping(entry, "entry", required=("values", "finals", "chosen"))
     values = as_evidence(entry["values"], "entry['values']", ndim_max=1)

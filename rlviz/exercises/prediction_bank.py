@@ -519,12 +519,13 @@ register_prediction(Prediction(
     choices=("It rises towards PGPE's", "It stays at PG's", "It falls below PG's"),
     correct=2,
     explanations=(
-        "The pairs alone lower it; in the factorial they help only a learner that already has the moving "
-        "baseline and normalised returns.",
+        "The pairs alone lower it; in the factorial they help one row only, the moving baseline with normalised "
+        "returns and without the clip.",
         "It changes clearly: the factorial's row for the pairs alone has an interval far from PG's.",
         "Right: with the pairs alone, PG's final mean return falls (0.387 against 0.484 in the factorial, "
-        "25 runs each) and it never reaches the target; the pairs help only with the moving baseline and "
-        "normalised returns together.",
+        "25 runs each) and it never reaches the target. The pairs help one row only, the moving baseline with "
+        "normalised returns and without the clip; added to that row with the clip (PGPE) they make it slower "
+        "(+80 epochs, 60 to 130, printed in the factorial's 'pairs added' list).",
     ),
     figure="the factorial's rows 'PG (none)' and 'pairs', and the main effect of the pairs",
     verify=_verify_15,

@@ -62,7 +62,7 @@ from rlviz.learners.gaussian_pg import normal_pdf
 __all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "INGREDIENTS", "STEP_ROWS", "AblationRow",
            "IngredientPG", "ablation_summary", "ablation_table", "block_means", "clutch_returns",
            "factorial_effects", "factorial_rows", "load_ablation", "load_factorial", "paired_difference",
-           "paired_differences", "save_ablation",
+           "paired_differences", "save_ablation", "undetected_speedup",
            "save_factorial", "summarise_rows"]
 
 _SIGMA_RULES = ("advantage", "clip", "positive")
@@ -644,6 +644,41 @@ def paired_differences(table: dict, *, reference: str, target: float, last: int 
     cap = arguments["block"] * (n_rows + 1)
     return {label: _difference(ref, row, boot_ref, boot_row, level=arguments["level"], cap=cap)
             for label, (row, *boot_row) in boots.items() if label != reference}
+
+
+def undetected_speedup(difference) -> float:
+    """The largest speed-up a paired difference of epochs-to-target does not rule out.
+
+    ``difference`` is one of :func:`paired_difference`'s dicts (row minus reference:
+    sooner is negative).  Every speed-up up to minus the lower bound of its
+    ``epochs_ci`` is consistent with the resamples, so that many epochs sooner could
+    pass unseen; a larger one lies outside the interval.  0 when the interval lies
+    wholly above 0.  Judged by the paired interval, this is tighter than comparing the
+    two rows' own intervals, which overlap for larger differences.
+
+    Examples
+    --------
+    >>> undetected_speedup({"epochs": -80.0, "epochs_ci": (-360.0, 170.0)})
+    360.0
+    >>> undetected_speedup({"epochs": 220.0, "epochs_ci": (100.0, 250.0)})
+    0.0
+    """
+    if not isinstance(difference, dict) or "epochs_ci" not in difference:
+        raise TypeError(f"difference must be a dict from paired_difference (with 'epochs_ci'); "
+                        f"got {type(difference).__name__}")
+    ci = difference["epochs_ci"]
+    if isinstance(ci, (str, bytes)) or not hasattr(ci, "__len__") or len(ci) != 2:
+        raise ValueError(f"difference['epochs_ci'] must be a (low, high) interval; got {ci!r}")
+    if isinstance(ci[0], (int, float, np.number)) and not isinstance(ci[0], bool) and np.isneginf(ci[0]):
+        raise ValueError("difference['epochs_ci'] is unbounded below (the reference never reaches the target "
+                         "in some resamples): no bound on a speed-up")
+    low = check_real(ci[0], "difference['epochs_ci'][0]")      # finite: a bound on the speed-up
+    high = ci[1]
+    if isinstance(high, bool) or not isinstance(high, (int, float, np.integer, np.floating)) or np.isnan(high) \
+            or not low <= high:
+        raise ValueError(f"difference['epochs_ci'] must be an interval of real numbers with low <= high "
+                         f"(high may be inf); got {ci!r}")
+    return float(max(0.0, -low))
 
 
 def ablation_summary(table: dict, *, fraction: float = 0.9, **kwargs) -> tuple[float, dict]:

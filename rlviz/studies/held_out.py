@@ -118,7 +118,9 @@ def held_out_means(entry) -> tuple[np.ndarray, np.ndarray]:
     """Each candidate's mean final return on the held-out seeds, and its standard error.
 
     ``entry`` is one value of :func:`load_held_out`; the held-out seeds are all but the
-    first, pooled with their runs (``finals`` is ``(n_values, n_seeds[, n_runs])``).  Returns ``(means, standard_errors)``, one per value.
+    first, pooled with their runs (``finals`` is ``(n_values, n_seeds[, n_runs])``).  Returns ``(means, standard_errors)``, one per value:
+    the standard error of the mean over those pooled finals (``ddof=1``, divided by the square
+    root of their number), the runs taken as independent draws.
 
     Examples
     --------
