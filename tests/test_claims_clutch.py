@@ -639,7 +639,7 @@ def _cross_scores(solutions, gammas):
 def test_each_end_solution_beats_the_other_at_its_gamma(sweep):
     scores = _cross_scores(sweep.solutions, sweep.gammas)
     np.testing.assert_array_equal(scores, solution_scores(sweep.solutions, sweep.gammas))
-    # which solution is the best at a gamma is a near-tie: every lead over the runner-up is within the tolerance
+    # the best solution at a gamma leads the runner-up only a little: every lead is within the tolerance
     assert (score_leads(scores).lead < 0.05).all()
     claims.check_each_end_solution_beats_the_other_at_its_gamma(sweep.gammas, scores, tolerance=0.05)
 

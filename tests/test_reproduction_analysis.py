@@ -215,3 +215,13 @@ def test_cross_section_moves_across_the_principal_axis_towards_a_higher_hold():
     assert section.median.shape == (3,)
     with pytest.raises(ValueError, match="offsets"):
         cross_section(points, offsets=[0.9], gamma=0.5)
+
+
+def test_summary_table_header_names_the_curves_that_set_the_target_and_refuses_a_bad_name():
+    rows = [LearningSummary("PGPE", 120, FinalMedians(1.5e-4, 0.66, 0.534, 0.98, 0.52))]
+    header = summary_table(0.48, rows, peak_of="the paper's methods' highest curve, CMA-ES excluded").splitlines()[0]
+    assert "(90 % of the peak of the paper's methods' highest curve, CMA-ES excluded)" in header
+    assert "(90 % of the peak of the highest curve)" in summary_table(0.48, rows).splitlines()[0]
+    for bad in (None, 3, "", "a | b", "two\nlines"):
+        with pytest.raises(TypeError, match="peak_of"):
+            summary_table(0.48, rows, peak_of=bad)

@@ -251,26 +251,31 @@ def summarise_learning(histories: Mapping[str, Mapping[str, np.ndarray]], *, fra
 
 
 def summary_table(target: float, rows: Sequence[LearningSummary], *, fraction: float = 0.9,
-                  n_epochs: int | None = None) -> str:
+                  n_epochs: int | None = None, peak_of: str = "the highest curve") -> str:
     """The comparison as a Markdown table (velocity in mm/s, time in s).
 
     For each learner: the learning speed, then over the last bin the mean
     return (the paper's objective is an expected return: failed engagements
     count with R = 0), the median return, the engagement rate, and the median
-    velocity and engagement time of the engagements that happened.
+    velocity and engagement time of the engagements that happened.  The
+    header names the target as ``fraction`` of the peak of ``peak_of`` (say
+    which curves set it, e.g. when a learner is left out).
 
     Examples
     --------
     >>> row = LearningSummary("pgpe", 120, FinalMedians(9e-4, 1.5, 0.55, 1.0, 0.54))
     >>> print(summary_table(0.5, [row]))  # doctest: +NORMALIZE_WHITESPACE
-    | learner | epochs until the median-run curve reaches 0.500 (90 % of the highest curve's peak) | final mean R | final median R | engaged (last bin) | final median v (mm/s) | final median t_e (s) |
+    | learner | epochs until the median-run curve reaches 0.500 (90 % of the peak of the highest curve) | final mean R | final median R | engaged (last bin) | final median v (mm/s) | final median t_e (s) |
     |---|---:|---:|---:|---:|---:|---:|
     | pgpe | 120 | 0.540 | 0.550 | 100 % | 0.9 | 1.500 |
     """
+    if not isinstance(peak_of, str) or not peak_of.strip() or "|" in peak_of or "\n" in peak_of:
+        raise TypeError(f"peak_of must be a non-empty one-line str without '|' (it goes in the table's header); "
+                        f"got {peak_of!r}")
     never = "never" if n_epochs is None else f"not within {n_epochs}"
     lines = [
-        f"| learner | epochs until the median-run curve reaches {target:.3f} ({fraction:.0%} of the highest curve's "
-        "peak) | final mean R "
+        f"| learner | epochs until the median-run curve reaches {target:.3f} ({fraction:.0%} of the peak of {peak_of}"
+        ") | final mean R "
         "| final median R | engaged (last bin) | final median v (mm/s) | final median t_e (s) |".replace("%", " %", 1),
         "|---|---:|---:|---:|---:|---:|---:|",
     ]

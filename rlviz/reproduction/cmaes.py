@@ -42,11 +42,16 @@ from rlviz.learners.base import MAX_RUNS
 from rlviz.learners.experiment import MAX_ENGAGEMENTS
 from rlviz.learners.history import TrainingHistory
 
-__all__ = ["BOUNDS", "SIGMA0", "X0", "import_cma", "run_cmaes"]
+__all__ = ["BOUNDS", "NO_STOPPING", "SIGMA0", "X0", "import_cma", "run_cmaes"]
 
 #: The search's start: every parameter at ``X0`` (where the learners start), step size ``SIGMA0``
 #: (the learners' initial spread), kept inside ``BOUNDS`` by ``cma``'s bound transformation.
 X0, SIGMA0, BOUNDS = 0.5, 0.2, (0.0, 1.0)
+
+#: ``cma``'s termination options, set so that none fires: every run spends the whole budget,
+#: as the learners do (see the module docstring).
+NO_STOPPING = {"tolfun": 0.0, "tolfunhist": 0.0, "tolx": 0.0, "tolflatfitness": 10**9,
+               "tolstagnation": 10**9, "tolfunrel": 0.0, "maxiter": 10**9}
 
 
 def import_cma():
@@ -138,9 +143,7 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
     cma = import_cma()
     options = {
         "bounds": list(BOUNDS), "seed": np.nan, "verbose": -9, "verb_log": 0, "verb_disp": 0,
-        # Spend the whole budget, as the learners do (see the module docstring).
-        "tolfun": 0.0, "tolfunhist": 0.0, "tolx": 0.0, "tolflatfitness": 10**9,
-        "tolstagnation": 10**9, "tolfunrel": 0.0, "maxiter": 10**9,
+        **NO_STOPPING,  # spend the whole budget, as the learners do
     }
     if popsize is not None:
         options["popsize"] = as_count(popsize, "popsize", minimum=2)
