@@ -277,15 +277,18 @@ def test_the_survival_curve_is_checked_up_to_the_step_the_lesson_prints_and_not_
     n = 20_000
     for gamma in (0.5, 0.7, 0.9, 0.95):                     # lesson 04's gammas and lives
         k = claims.survival_checked_to(n, gamma=gamma)
-        assert n * gamma ** k >= 10 and n * (1 - gamma ** k) >= 10 and n * gamma ** (k + 1) < 10
+        # at k an observed count of 0 survivors would lie more than 4 binomial se (+ 1/2) from the
+        # expected count, at k + 1 not: about 17 expected survivors
+        assert n * gamma ** k >= 16 and n * gamma ** (k + 1) < 18
+        lifetimes = np.random.default_rng(0).geometric(1 - gamma, n).astype(float)
+        claims.check_lifetime_is_geometric(lifetimes, gamma=gamma)
+        # No life longer than k steps: 0 survivors at the last step judged, and it fails, at every gamma.
+        with pytest.raises(AssertionError, match="not geometric"):
+            claims.check_lifetime_is_geometric(np.minimum(lifetimes, k), gamma=gamma)
     lifetimes = np.random.default_rng(0).geometric(0.5, n).astype(float)
     k = claims.survival_checked_to(n, gamma=0.5)
-    claims.check_lifetime_is_geometric(lifetimes, gamma=0.5)
     # No life longer than k + 1 steps: the curve is wrong only beyond the last step judged, and passes.
     claims.check_lifetime_is_geometric(np.minimum(lifetimes, k + 1), gamma=0.5)
-    # No life longer than k steps: wrong at the last step judged, and fails.
-    with pytest.raises(AssertionError, match="not geometric"):
-        claims.check_lifetime_is_geometric(np.minimum(lifetimes, k), gamma=0.5)
 
 
 def test_the_sampled_check_detects_an_error_of_the_size_it_states():

@@ -395,11 +395,13 @@ def check_discount_is_death(discounted, undiscounted_with_death, *, atol: float 
         _fail(f"the death-state MDP's values differ from the discounted ones by up to {gap:.4g}")
 
 
-def survival_checked_to(n_lives: int, *, gamma: float) -> int:
+def survival_checked_to(n_lives: int, *, gamma: float, z: float = 4.0) -> int:
     r"""The last step :math:`k` at which :func:`check_lifetime_is_geometric` judges the survival curve of
-    ``n_lives`` lifetimes: it judges :math:`k = 1, 2, \dots` while both the expected survivors
-    :math:`n \gamma^k` and the expected deaths :math:`n (1 - \gamma^k)` are at least 10 (and at most
-    :math:`k = 10\,000`); the tail beyond is not tested.  0 if not even :math:`k = 1` is judged.
+    ``n_lives`` lifetimes: it judges :math:`k = 1, 2, \dots` while the check could fail in either direction,
+    i.e. while an observed count of 0 survivors and an observed count of 0 deaths would each lie more than
+    ``z`` binomial standard errors (plus the continuity correction 1/2) from the expected count (with
+    ``z = 4``: about 17 or more expected survivors and deaths; at most :math:`k = 10\,000`); the tail
+    beyond is not tested.  0 if not even :math:`k = 1` is judged.
 
     Examples
     --------
@@ -408,16 +410,23 @@ def survival_checked_to(n_lives: int, *, gamma: float) -> int:
     """
     n = as_count(n_lives, "n_lives")
     gamma = check_probability(gamma, "gamma", open_high=True)
+    z = check_positive(z, "z")
+
+    def detectable(k):                 # as fractions of n, the check's own scale
+        survive = gamma ** k
+        margin = z * np.sqrt(survive * (1 - survive) / n) + 0.5 / n
+        return survive > margin and 1 - survive > margin
+
     k = 1
-    while gamma ** k * n >= 10 and (1 - gamma ** k) * n >= 10 and k <= 10_000:
+    while k <= 10_000 and detectable(k):
         k += 1
     return k - 1
 
 
 def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> None:
     r"""Lesson 04: the steps lived have mean :math:`1/(1-\gamma)` and the geometric survival curve
-    :math:`P(T > k) = \gamma^k` at every :math:`k \ge 1` whose expected counts of survivors and of deaths
-    are at least 10 (up to :func:`survival_checked_to`; the thinner tail is not tested).
+    :math:`P(T > k) = \gamma^k` at every :math:`k \ge 1` at which 0 observed survivors, or 0 observed
+    deaths, would fail (up to :func:`survival_checked_to`; the thinner tail is not tested).
 
     Each point of the curve is judged within ``z`` binomial standard errors
     :math:`\sqrt{\gamma^k (1 - \gamma^k) / n}`; the mean within ``z`` standard errors of the sample.
@@ -431,7 +440,7 @@ def check_lifetime_is_geometric(lifetimes, *, gamma: float, z: float = 4.0) -> N
     horizon = 1.0 / (1.0 - gamma)
     if abs(lifetimes.mean() - horizon) >= z * se:
         _fail(f"the mean lifetime {lifetimes.mean():.3f} is not the effective horizon 1/(1-gamma) = {horizon:.3f}")
-    for k in range(1, survival_checked_to(n, gamma=gamma) + 1):
+    for k in range(1, survival_checked_to(n, gamma=gamma, z=z) + 1):
         survive = gamma ** k
         observed = np.mean(lifetimes > k)
         if abs(observed - survive) >= z * np.sqrt(survive * (1 - survive) / n) + 0.5 / n:

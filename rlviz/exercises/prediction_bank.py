@@ -52,13 +52,13 @@ register_prediction(Prediction(
     correct=2,
     explanations=(
         "Q(s_0, practise) does gain the 0.1 chance, but V(s_0) gains almost as much: A measures the practice "
-        "against what the policy already does, and this policy already practises on about 15 of the 30 days.",
+        "against what the policy already does, and this policy already practises each day with probability 0.5.",
         "The advantage does not fall in a straight line: with half the days spent practising, the policy "
         "already learns in most months, so one practice more on day 0 changes little.",
         "Right: A = Q - V compares the action with the policy's own average. Practising on half the days, "
         "the policy learns in most months already; one fixed practice on day 0 adds about 0.011.",
     ),
-    figure="Q, V and the advantages printed for five practice probabilities after the Explore section",
+    figure="Q(s_0, practise), V(s_0) and A(s_0, practise) of this policy, printed after Exercise 01.1",
     verify=_verify_01,
 ))
 
@@ -143,7 +143,8 @@ def _verify_04():
 register_prediction(Prediction(
     lesson="04",
     question="Always-take earns 1 per step; always-walk earns 10 on its 5th move, then starts again. "
-             "As gamma grows from 0.3 to 0.99, from which gamma on is always-walk worth more from home?",
+             "As gamma grows from 0.3 to 0.99, is always-walk ever worth more from home, and if so from which "
+             "gamma on?",
     choices=("Never: taking is always worth more",
              "Below gamma = 0.8, where the mean lifetime 1/(1-gamma) is still under the 5 moves the far reward needs",
              "At gamma = 0.8, where the mean lifetime reaches 5 moves",
@@ -155,10 +156,10 @@ register_prediction(Prediction(
         "lives that last 5 moves collect 10 at the 5th (and again every 5 moves), and with a far reward 10 times "
         "the near one those lives outweigh the short ones that collect nothing. With a smaller far reward the "
         "switch would come later.",
-        "The mean lifetime is not a cut-off: lives longer than the mean collect the far reward, and at 0.8 walking "
-        "already wins (with this 10 : 1 ratio of the rewards).",
-        "Lives longer than the mean collect the far reward; with this 10 : 1 ratio of the rewards walking wins "
-        "before the mean reaches 5.",
+        "The mean lifetime is not a cut-off: the lives of 5 moves or more collect the far reward, and at 0.8 "
+        "walking already wins (with this 10 : 1 ratio of the rewards).",
+        "The lives of 5 moves or more collect the far reward, whatever the mean; with this 10 : 1 ratio of the "
+        "rewards walking wins before the mean reaches 5.",
     ),
     figure="the printed switch point of Experiment 3 and the two value curves against gamma",
     verify=_verify_04,
