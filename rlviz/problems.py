@@ -335,7 +335,8 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
 
 
 def with_death_row(policy: np.ndarray) -> np.ndarray:
-    """A policy of :func:`death_state_mdp`'s MDP: ``policy`` plus a (never used) uniform row for death."""
+    """A policy of :func:`death_state_mdp`'s MDP: ``policy`` plus a uniform row for death (any distribution
+    gives the same values: every action stays in death)."""
     policy = np.asarray(policy, dtype=float)
     return np.vstack([policy, np.full((1, policy.shape[1]), 1.0 / policy.shape[1])])
 
