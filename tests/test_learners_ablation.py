@@ -217,3 +217,19 @@ def test_stored_held_out_check_matches_a_fresh_subsample():
     i = list(values).index(chosen)
     # the stored finals are over 25 runs; run i of 25 is run i of 2 (per-run streams)
     assert np.allclose(fresh[0, 0], entry["finals"][i, 1, :2], atol=1e-12)
+
+
+def test_accounting_counts_one_engagement_per_epoch_and_tells_pg_from_pgpe_by_when_the_mean_moves():
+    from rlviz.learners.ablation import clutch_accounting, factorial_rows
+    rows, members = factorial_rows()
+    (full,) = np.flatnonzero(members.all(axis=1))
+    pg = clutch_accounting(IngredientPG(2, n_runs=3, seed=0, **rows[0].switches), n_epochs=6)
+    pgpe = clutch_accounting(IngredientPG(2, n_runs=3, seed=0, **rows[full].switches), n_epochs=6)
+    # the same loop as the table's
+    np.testing.assert_array_equal(pgpe["returns"], clutch_returns(
+        IngredientPG(2, n_runs=3, seed=0, **rows[full].switches), n_epochs=6))
+    assert pg["engagements"].tolist() == pgpe["engagements"].tolist() == [1.0] * 6
+    assert pg["center_moved"].all()
+    # PGPE's mean stays put on the first of a pair: the counter is not blind to a change
+    assert not pgpe["center_moved"][0::2].any() and pgpe["center_moved"][1::2].all()
+    assert (pg["center_moved"] != pgpe["center_moved"]).any()

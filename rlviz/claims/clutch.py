@@ -663,8 +663,8 @@ def check_larger_steps_show_no_detected_speedup(table, *, pg: str, larger: tuple
 
 def smallest_detected_speedup(summary, *, pg: str, label: str) -> float:
     """How many epochs sooner than PG's centre row ``label`` would have to reach the target before
-    :func:`check_larger_steps_show_no_clear_speedup` saw it: the row's interval, moved down whole,
-    must end below PG's lower bound.
+    :func:`check_larger_steps_show_no_clear_speedup` saw it: the boundary, at which the row's
+    interval, moved down whole, ends exactly at PG's lower bound (the check needs it wholly below).
 
     >>> s = {"PG": {"epochs": 1630.0, "epochs_ci": (1430.0, 1810.0), "final_ci": (0.4, 0.5)},
     ...      "x": {"epochs": 1550.0, "epochs_ci": (1270.0, 1780.0), "final_ci": (0.4, 0.5)}}

@@ -61,7 +61,7 @@ from rlviz.learners.gaussian_pg import normal_pdf
 
 __all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "INGREDIENTS", "STEP_ROWS", "AblationRow",
            "IngredientPG", "ablation_summary", "ablation_table", "block_means", "clutch_returns",
-           "factorial_effects", "factorial_rows", "load_ablation", "load_factorial", "paired_difference",
+           "clutch_accounting", "factorial_effects", "factorial_rows", "load_ablation", "load_factorial", "paired_difference",
            "paired_differences", "save_ablation", "undetected_speedup",
            "save_factorial", "summarise_rows"]
 
@@ -409,23 +409,48 @@ def clutch_returns(learner: Learner, *, n_epochs: int, gamma: float = 0.5) -> np
 
     Each epoch: ``learner.sample()``, one engagement per run with
     :func:`rlviz.clutch.simulate_engagements`, :math:`R = \\gamma^{t_e} c/(v + c)`
-    (:func:`rlviz.clutch.engagement_return`), ``learner.update(R)``.
+    (:func:`rlviz.clutch.engagement_return`), ``learner.update(R)``.  The returns of
+    :func:`clutch_accounting`, which runs this loop and counts what happens in it.
 
     Examples
     --------
     >>> clutch_returns(IngredientPG(2, n_runs=3, seed=0), n_epochs=4).shape
     (4, 3)
     """
+    return clutch_accounting(learner, n_epochs=n_epochs, gamma=gamma)["returns"]
+
+
+def clutch_accounting(learner: Learner, *, n_epochs: int, gamma: float = 0.5) -> dict:
+    """:func:`clutch_returns`' loop, counted: what each epoch costs and what it changes.
+
+    Returns a dict with ``"returns"`` ``(n_epochs, n_runs)``, ``"engagements"``
+    ``(n_epochs,)`` (the engagements simulated in each epoch, per run: every signal
+    ``learner.sample()`` hands to :func:`rlviz.clutch.simulate_engagements`, divided
+    by ``n_runs``) and ``"center_moved"`` ``(n_epochs, n_runs)`` bool (whether the
+    epoch's update changed the run's ``learner.center``, the search mean).
+
+    Examples
+    --------
+    >>> counts = clutch_accounting(IngredientPG(2, n_runs=2, seed=0, symmetric=True), n_epochs=4)
+    >>> counts["engagements"].tolist(), counts["center_moved"][:, 0].tolist()
+    ([1.0, 1.0, 1.0, 1.0], [False, True, False, True])
+    """
     if not isinstance(learner, Learner):
         raise TypeError(f"learner must be a rlviz.learners Learner, not {type(learner).__name__}")
     n_epochs = as_count(n_epochs, "n_epochs")
     gamma = check_probability(gamma, "gamma")
     returns = np.empty((n_epochs, learner.n_runs))
+    engagements = np.zeros(n_epochs)
+    moved = np.zeros((n_epochs, learner.n_runs), dtype=bool)
     for epoch in range(n_epochs):
-        t_e, v = simulate_engagements(learner.sample())
+        signals = learner.sample()
+        t_e, v = simulate_engagements(signals)
+        engagements[epoch] = np.asarray(t_e).size / learner.n_runs
         returns[epoch] = engagement_return(t_e, v, gamma=gamma)
+        before = np.asarray(learner.center).reshape(learner.n_runs, -1)
         learner.update(returns[epoch])
-    return returns
+        moved[epoch] = (np.asarray(learner.center).reshape(learner.n_runs, -1) != before).any(axis=1)
+    return {"returns": returns, "engagements": engagements, "center_moved": moved}
 
 
 def ablation_table(rows=ABLATION_ROWS, *, n_runs: int = 25, n_epochs: int = 2000, seed: int = 0,
