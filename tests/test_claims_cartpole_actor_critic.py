@@ -110,11 +110,13 @@ def test_the_batch_critic_beats_reinforce_in_the_family_of_four_and_the_online_o
         claims.check_first_learns_more(at_best["actor_critic"], reinforce, confidence=family)
         with pytest.raises(AssertionError, match="does not learn more"):
             claims.check_first_learns_more(reinforce, at_best["actor_critic"], confidence=family)
-        # the online critic's lead holds alone at 95 % but not in the family: the lesson does not claim it
+        # the online critic's lead holds alone at 95 % but not in the family: the lesson reports it as such, and
+        # does not assert "no difference" (at 95 % alone the seeds do tell the online critic from REINFORCE)
         claims.check_first_learns_more(at_best["online_actor_critic"], reinforce)
         with pytest.raises(AssertionError, match="does not learn more"):
             claims.check_first_learns_more(at_best["online_actor_critic"], reinforce, confidence=family)
-        claims.check_no_detected_difference(at_best["online_actor_critic"], reinforce, confidence=family)
+        with pytest.raises(AssertionError, match="do tell"):
+            claims.check_no_detected_difference(at_best["online_actor_critic"], reinforce)
         with pytest.raises(AssertionError, match="do tell"):
             claims.check_no_detected_difference(at_best["actor_critic"], reinforce, confidence=family)
     with pytest.raises(AssertionError, match="does not learn more"):   # the critic at alpha = 0.0032

@@ -332,8 +332,9 @@ register_prediction(Prediction(
     explanations=(
         "Its mean is higher (the table), but the 95 % interval of the difference reaches below 0: with 8 seeds "
         "and runs that sometimes collapse, that lead is not established. Against plain REINFORCE it is.",
-        "Right: the actor-critic's mean is higher, but the interval of the difference holds 0. The critic's "
-        "lead over plain REINFORCE is clear; over the baseline it is not, at these step sizes.",
+        "Right: the actor-critic's mean is higher, but the interval of the difference holds 0. Over plain "
+        "REINFORCE its lead is established, with the four comparisons judged together; over the baseline it "
+        "is not, at these step sizes.",
         "Not at each method's chosen step size: there the actor-critic's mean is the higher. Of the three step "
         "sizes both grids hold, the actor-critic learns more at two; at 0.0032 the baseline's mean is higher, "
         "but not beyond the seeds' noise once the three comparisons are judged together.",
