@@ -51,8 +51,9 @@ register_prediction(Prediction(
              "About 0.01: far below halfway"),
     correct=2,
     explanations=(
-        "Q(s_0, practise) does gain the 0.1 chance, but V(s_0) gains almost as much: A measures the practice "
-        "against what the policy already does, and this policy already practises each day with probability 0.5.",
+        "Practising on day 0 teaches you with probability 0.1, but without it you would most likely learn later "
+        "in the month anyway (this policy practises each day with probability 0.5), so it gains little over the "
+        "beach; and V(s_0) is the 50/50 average of the two, so A = Q - V is half that small gain.",
         "The advantage does not fall in a straight line: with half the days spent practising, the policy "
         "already learns in most months, so one practice more on day 0 changes little.",
         "Right: A = Q - V compares the action with the policy's own average. Practising on half the days, "
