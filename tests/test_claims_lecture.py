@@ -101,6 +101,18 @@ def test_bootstrapping_has_lower_variance_and_monte_carlo_none_of_its_bias(batch
         claims.check_bootstrapping_lowers_variance(e["early"], e["td"])
 
 
+def test_the_printed_monte_carlo_bias_bound_is_where_the_check_fails(batch_study):
+    # The bound lesson 02 prints is the check's own: a Monte Carlo bias² just below it at every size
+    # passes, the bound itself at one size fails.
+    _, e = batch_study
+    bound = claims.monte_carlo_bias_bound(e["mc"])
+    assert np.allclose(bound, 6 * e["mc"].noise_floor) and (e["mc"].bias_squared < bound).all()
+    claims.check_bootstrapping_lowers_variance(e["mc"]._replace(bias_squared=0.999 * bound), e["td"])
+    at_bound = np.where(np.arange(bound.size) == 0, bound, 0.999 * bound)
+    with pytest.raises(AssertionError, match="bias"):
+        claims.check_bootstrapping_lowers_variance(e["mc"]._replace(bias_squared=at_bound), e["td"])
+
+
 @pytest.mark.slow
 def test_the_unbiased_monte_carlo_passes_on_almost_every_fresh_seed_at_six_times_its_noise_floor():
     # The size of the check: Monte Carlo's bias² over its noise floor has mean about 1 but a long tail

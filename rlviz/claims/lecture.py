@@ -38,6 +38,7 @@ __all__ = [
     "check_two_trajectory_estimates",
     "check_td_is_certainty_equivalence",
     "check_bootstrapping_lowers_variance",
+    "monte_carlo_bias_bound",
     "variance_gap",
     "check_variance_lower_beyond_noise",
     "check_bad_critic_biases_bootstrapping",
@@ -204,8 +205,27 @@ def check_td_is_certainty_equivalence(td, certainty_equivalence) -> None:
         _fail("the estimate is not the certainty-equivalence value of the data's Markov model")
 
 
+_NOISE_FLOORS_ALLOWED = 6   # why six: check_bootstrapping_lowers_variance's docstring
+
+
+def monte_carlo_bias_bound(mc_error) -> np.ndarray:
+    """The Monte Carlo bias² at or above which :func:`check_bootstrapping_lowers_variance` fails, per
+    dataset size: six times ``mc_error.noise_floor``.
+
+    The check rules out only a bias² this large; a pass does not show the bias is smaller (the evidence
+    for that is bias² / noise floor itself).  ``mc_error`` is a :class:`rlviz.BiasVariance`.
+    """
+    mc_error, _ = _check_errors(mc_error, "mc_error", mc_error, "mc_error")
+    return _monte_carlo_bias_bound(mc_error)
+
+
+def _monte_carlo_bias_bound(mc_error) -> np.ndarray:
+    return _NOISE_FLOORS_ALLOWED * np.asarray(mc_error.noise_floor, float)
+
+
 def check_bootstrapping_lowers_variance(mc_error, td_error) -> None:
-    """Lesson 02: batch MC is unbiased (bias² at the level of chance); batch TD has lower variance and MSE.
+    """Lesson 02: batch MC's bias² is below six noise floors (:func:`monte_carlo_bias_bound`), and from two
+    episodes on batch TD's variance and mean squared error are below MC's (point estimates).
 
     ``mc_error`` and ``td_error`` are :class:`rlviz.BiasVariance` over dataset sizes whose
     first size is one episode (where the two agree).  Chance is ``mc_error.noise_floor``: per state the
@@ -216,8 +236,7 @@ def check_bootstrapping_lowers_variance(mc_error, td_error) -> None:
     six times on 3.  One fit from V̂ = 0 in the Monte Carlo role exceeds it 89 times or more.
     """
     mc_error, td_error = _check_errors(mc_error, "mc_error", td_error, "td_error")
-    chance = 6 * np.asarray(mc_error.noise_floor)
-    if not (np.asarray(mc_error.bias_squared) < chance).all():
+    if not (np.asarray(mc_error.bias_squared) < _monte_carlo_bias_bound(mc_error)).all():
         _fail("the Monte Carlo estimate shows a bias² above six times what noise alone gives: "
               "it is not the unbiased Monte Carlo estimate")
     if not (np.asarray(td_error.variance)[1:] < np.asarray(mc_error.variance)[1:]).all():
