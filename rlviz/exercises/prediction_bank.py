@@ -107,7 +107,10 @@ def _verify_03():
 
 register_prediction(Prediction(
     lesson="03",
-    question="n-step TD on the 19-state random walk moves V-hat(s_t) towards G_{t:t+n} after each step. "
+    question="n-step TD on the 19-state random walk moves V-hat(s_t) a fraction alpha (the step size) of the way "
+             "towards G_{t:t+n}, the n-step target (the next n rewards, then V-hat of the state after them), once "
+             "that target is known: n steps later, or at the episode's end if that comes first (for every t when n "
+             "is at least the episode's length). "
              "Each n of 1, 2, 4, ..., 512 (the powers of two) at its best step size, judged by the RMS error over "
              "the 19 states averaged over the first 10 episodes: which n does best?",
     choices=("n = 1 (one-step bootstrapping)", "n = 2, 4 or 8", "n = 16, 32 or 64",
