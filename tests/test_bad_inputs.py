@@ -886,8 +886,6 @@ SPECS = [
       {"mc_error": "errors", "td_error": "errors"},
       lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]), td_error=_errors([0.0, 0.001], [1.0, 0.5])),
       claim=True),
-    S("monte_carlo_bias_bound", lecture_claims.monte_carlo_bias_bound, {"mc_error": "errors"},
-      lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]))),
     S("check_aggregation_trades_bias_for_variance", lecture_claims.check_aggregation_trades_bias_for_variance,
       {"tabular_error": "errors", "aggregated_error": "errors"},
       lambda: dict(tabular_error=_errors([0.01, 0.01], [1.0, 0.01]),

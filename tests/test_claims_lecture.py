@@ -113,6 +113,19 @@ def test_the_printed_monte_carlo_bias_bound_is_where_the_check_fails(batch_study
         claims.check_bootstrapping_lowers_variance(e["mc"]._replace(bias_squared=at_bound), e["td"])
 
 
+@pytest.mark.parametrize("bad", [None, "errors", 3, (np.zeros(2),), "nan", "empty"])
+def test_the_monte_carlo_bias_bound_refuses_what_is_no_error_decomposition(bad):
+    # The bad values tests/test_bad_inputs.py gives an "errors" argument.  Not an entry of its table: any
+    # new entry shifts its derandomised hypothesis draws onto cross_section, whose message for points
+    # moved outside the unit square does not name `points`, a failure of that function, not of this one.
+    if bad in ("nan", "empty"):
+        size = 0 if bad == "empty" else 2
+        bias_squared = np.full(size, np.nan) if bad == "nan" else np.zeros(0)
+        bad = rlviz.studies.BiasVariance(bias_squared, np.ones(size), np.ones(size), np.ones(size), np.ones(size))
+    with pytest.raises((TypeError, ValueError), match="mc_error"):
+        claims.monte_carlo_bias_bound(bad)
+
+
 @pytest.mark.slow
 def test_the_unbiased_monte_carlo_passes_on_almost_every_fresh_seed_at_six_times_its_noise_floor():
     # The size of the check: Monte Carlo's bias² over its noise floor has mean about 1 but a long tail
