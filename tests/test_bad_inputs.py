@@ -882,6 +882,8 @@ SPECS = [
     S("check_variance_lower_beyond_noise", lecture_claims.check_variance_lower_beyond_noise,
       {"mc": "array", "td": "array", "where": "mask", "z": "pos"},
       lambda: (lambda e: dict(mc=e["first"], td=e["second"], where=e["where"]))(_paired_estimates()), claim=True),
+    S("monte_carlo_bias_bound", lecture_claims.monte_carlo_bias_bound, {"mc_error": "errors"},
+      lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]))),
     S("check_bootstrapping_lowers_variance", lecture_claims.check_bootstrapping_lowers_variance,
       {"mc_error": "errors", "td_error": "errors"},
       lambda: dict(mc_error=_errors([0.0, 0.001], [1.0, 1.0]), td_error=_errors([0.0, 0.001], [1.0, 0.5])),

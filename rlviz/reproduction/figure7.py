@@ -198,7 +198,8 @@ def cross_section(points, *, offsets, gamma: float, c: float = 1e-3) -> CrossSec
         normal = -normal
     moved = pts[None, :, :] + offsets[:, None, None] * normal
     if (moved < 0).any() or (moved > 1).any():
-        raise ValueError("offsets must keep every moved point inside [0, 1]^2")
+        raise ValueError("offsets and points: every one of the points moved by each offset across their principal "
+                         "axis must stay inside [0, 1]^2")
     t_e, v = simulate_engagements(moved.reshape(-1, 2))
     returns = engagement_return(t_e, v, gamma=gamma, c=c).reshape(offsets.size, -1)
     return CrossSection(offsets=offsets, normal=normal, returns=returns)
