@@ -468,7 +468,8 @@ def _comparison():
     gradients = {step: np.array([[2.0, 2.0], [0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]),
                  pgpe: np.array([[1.1, 1.1], [0.9, 0.9], [1.1, 0.9], [0.9, 1.1]])}
     return ExplorationComparison(params=params, sigma=0.05, sigma_u=sigma_u, baseline=0.3, roughness=roughness,
-                                 gradients=gradients, returns={step: np.zeros(4), pgpe: np.zeros(4)})
+                                 gradients=gradients, returns={step: np.zeros(4), pgpe: np.zeros(4)},
+                                 current_rms={step: clutch_claims.white_noise_rms(nominal, sigma_u)})
 
 
 def _mixture_run():

@@ -16,6 +16,7 @@ from rlviz.claims import clutch as claims
 from rlviz.claims.clutch_model import near_best_points
 from rlviz.learners import MultimodalPGPE
 from rlviz.learners.carla_memory import carla_betas
+from rlviz.learners.stepwise_pg import step_mean_currents
 from rlviz.reproduction.figure7 import CrossSection, cross_section, final_signals, signal_factors
 from rlviz.learners.ablation import (BLOCK, DEVIATION_ROWS, ablation_summary, block_means, load_ablation,
                                      paired_difference, undetected_speedup,
@@ -47,6 +48,32 @@ def test_per_step_noise_claim_fails_if_pgpe_added_jitter():
     rough["PGPE"] = 0.5 * comparison.roughness["multi-stage PG"]
     with pytest.raises(AssertionError, match="PGPE's signals are not as rough as predicted"):
         claims.check_per_step_noise(dataclasses.replace(comparison, roughness=rough))
+
+
+def test_per_step_noise_claim_fails_against_the_unclipped_white_noise():
+    """Counterfactual: multi-stage PG's signals as rough, and as far from the unperturbed signal, as
+    unclipped white noise of its sigma_u (3 % and 1.7 % more than the clipped current at the pulse)."""
+    comparison = compare_exploration((0.5, 0.5), n=1500, seed=0)
+    nominal = step_mean_currents([0.5, 0.5])[0]
+    unclipped = claims.white_noise_roughness(nominal, comparison.sigma_u, clip=None)
+    assert unclipped > 1.025 * claims.white_noise_roughness(nominal, comparison.sigma_u)
+    rough = dict(comparison.roughness, **{"multi-stage PG": np.full(1500, unclipped)})
+    with pytest.raises(AssertionError, match="multi-stage PG's signals are not as rough as predicted"):
+        claims.check_per_step_noise(dataclasses.replace(comparison, roughness=rough))
+    rms = dict(comparison.current_rms, **{"multi-stage PG": comparison.sigma_u})
+    with pytest.raises(AssertionError, match="multi-stage PG's currents do not deviate as predicted"):
+        claims.check_per_step_noise(dataclasses.replace(comparison, current_rms=rms))
+
+
+def test_clipped_white_noise_predictions_match_a_simulation():
+    rng = np.random.default_rng(3)
+    nominal = np.r_[np.ones(20), np.full(40, 0.3), np.full(20, 0.02)]      # at the top bound, inside, near 0
+    u = np.clip(nominal + 0.05 * rng.standard_normal((20000, nominal.size)), 0.0, 1.0)
+    measured = np.abs(np.diff(u, axis=1)).mean()
+    assert claims.white_noise_roughness(nominal, 0.05) == pytest.approx(measured, rel=3e-3)
+    assert claims.white_noise_rms(nominal, 0.05) == pytest.approx(np.sqrt(((u - nominal) ** 2).mean()), rel=3e-3)
+    assert claims.white_noise_roughness(nominal, 0.05, clip=None) != pytest.approx(measured, rel=0.02)
+    assert claims.white_noise_rms(nominal, 0.05, clip=None) == 0.05
 
 
 def test_per_step_noise_claim_fails_when_only_the_gradient_part_is_false():

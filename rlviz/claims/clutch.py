@@ -70,6 +70,7 @@ __all__ = [
     "check_weight_signs_match_raw_update_and_concentrate",
     "shuffled_returns_run",
     "shuffled_runs_concentrating",
+    "white_noise_rms",
     "white_noise_roughness",
     "weight_step_agreement",
     "relative_noise_ratio_interval",
@@ -133,27 +134,93 @@ def _check_summary(summary, name: str = "summary", *, final: bool = False) -> di
 
 # -- lesson 12: the paper's argument for PGPE ---------------------------------------------
 
-def white_noise_roughness(nominal, sigma_u: float) -> float:
-    """The expected mean :math:`|u_{k+1} - u_k|` of ``nominal`` plus white noise of std ``sigma_u``.
+#: The valve's range, to which the multi-stage policy's current is clipped.
+VALVE_RANGE = (0.0, 1.0)
 
-    Each change is :math:`\\Delta\\bar u_k + \\sigma_u(\\xi_{k+1} - \\xi_k)`, normal with mean
-    :math:`\\Delta\\bar u_k` and std :math:`s = \\sqrt 2\\,\\sigma_u`; the mean of its absolute
-    value is the folded normal's, :math:`s\\sqrt{2/\\pi}\\,e^{-\\mu^2/2s^2} + \\mu\\,\\mathrm{erf}(\\mu/s\\sqrt 2)`
-    (for a flat signal :math:`2\\sigma_u/\\sqrt\\pi`).  The applied current's clipping to
-    [0, 1] is left out, so a clipped signal is slightly smoother than this.
+
+def _noisy_inputs(nominal, sigma_u, clip):
+    nominal = as_evidence(nominal, "nominal", ndim_max=1)
+    sigma_u = check_positive(sigma_u, "sigma_u")
+    if clip is not None:
+        if isinstance(clip, (str, bytes)) or np.ndim(clip) != 1 or np.size(clip) != 2:
+            raise TypeError(f"clip must be None or a (low, high) pair; got {clip!r}")
+        clip = (check_real(clip[0], "clip[0]"), check_real(clip[1], "clip[1]"))
+        if not clip[0] < clip[1] or ((nominal < clip[0]) | (nominal > clip[1])).any():
+            raise ValueError(f"clip must be (low, high) with low < high and nominal within it; got {clip!r}")
+    return np.asarray(nominal, dtype=float), sigma_u, clip
+
+
+def _clipped_cdf(t, mean, sigma_u):
+    # P(clip(mean + sigma_u xi) <= t) for t inside the clip range: the normal's, left-continuous at the ends
+    return 0.5 * (1.0 + np.vectorize(math.erf)((t - mean) / (sigma_u * math.sqrt(2.0))))
+
+
+def white_noise_roughness(nominal, sigma_u: float, *, clip=VALVE_RANGE) -> float:
+    """The expected mean :math:`|u_{k+1} - u_k|` of ``nominal`` plus white noise of std ``sigma_u``, clipped.
+
+    With ``clip=None`` each change is :math:`\\Delta\\bar u_k + \\sigma_u(\\xi_{k+1} - \\xi_k)`,
+    normal with mean :math:`\\mu = \\Delta\\bar u_k` and std :math:`s = \\sqrt 2\\,\\sigma_u`; the
+    mean of its absolute value is the folded normal's,
+    :math:`s\\sqrt{2/\\pi}\\,e^{-\\mu^2/2s^2} + \\mu\\,\\mathrm{erf}(\\mu/s\\sqrt 2)` (for a flat
+    signal :math:`2\\sigma_u/\\sqrt\\pi`).  With ``clip = (lo, hi)`` (the valve's [0, 1], as
+    :func:`rlviz.learners.stepwise_pg.stepwise_pg_gradients` applies it) each current is
+    :math:`u_k = \\min(hi, \\max(lo, \\bar u_k + \\sigma_u\\xi_k))`, and for two independent
+    currents :math:`E|u_{k+1} - u_k| = \\int_{lo}^{hi} [F_k + F_{k+1} - 2F_kF_{k+1}]\\,dt` with
+    :math:`F_k(t) = \\Phi((t - \\bar u_k)/\\sigma_u)` their distribution functions, integrated
+    numerically (20 001 points).  A step at a bound (the pulse's full current) loses
+    the half of its noise that points out of range.
 
     Examples
     --------
-    >>> round(white_noise_roughness(np.zeros(1001), 0.05) / (2 * 0.05 / math.sqrt(math.pi)), 6)
+    >>> round(white_noise_roughness(np.zeros(1001), 0.05, clip=None) / (2 * 0.05 / math.sqrt(math.pi)), 6)
     1.0
+    >>> u = np.r_[np.ones(20), np.full(280, 0.3)]        # lesson 12's signal: 20 steps at full current
+    >>> white_noise_roughness(u, 0.05) < white_noise_roughness(u, 0.05, clip=None)
+    True
     """
-    mu = np.diff(np.asarray(nominal, dtype=float))
-    s = math.sqrt(2.0) * float(sigma_u)
-    folded = s * math.sqrt(2.0 / math.pi) * np.exp(-mu**2 / (2 * s * s)) + mu * np.vectorize(math.erf)(mu / (s * math.sqrt(2.0)))
-    return float(folded.mean())
+    nominal, sigma_u, clip = _noisy_inputs(nominal, sigma_u, clip)
+    if nominal.size < 2:
+        raise ValueError(f"nominal must hold at least 2 steps; got {nominal.size}")
+    if clip is None:
+        mu = np.diff(nominal)
+        s = math.sqrt(2.0) * sigma_u
+        folded = s * math.sqrt(2.0 / math.pi) * np.exp(-mu**2 / (2 * s * s)) + mu * np.vectorize(math.erf)(mu / (s * math.sqrt(2.0)))
+        return float(folded.mean())
+    pairs, counts = np.unique(np.stack([nominal[:-1], nominal[1:]], axis=1), axis=0, return_counts=True)
+    t = np.linspace(clip[0], clip[1], 20001)
+    f1, f2 = _clipped_cdf(t, pairs[:, :1], sigma_u), _clipped_cdf(t, pairs[:, 1:], sigma_u)
+    integrand = f1 + f2 - 2.0 * f1 * f2
+    per_pair = (0.5 * (integrand[:, 1:] + integrand[:, :-1]) * np.diff(t)).sum(axis=1)
+    return float((per_pair * counts).sum() / counts.sum())
 
 
-def check_per_step_noise(comparison, *, tolerance: float = 0.05, noise_ratio: float = 2.0) -> None:
+def white_noise_rms(nominal, sigma_u: float, *, clip=VALVE_RANGE) -> float:
+    """The expected RMS deviation from ``nominal`` of ``nominal`` plus white noise of std ``sigma_u``, clipped.
+
+    :math:`\\sigma_u` with ``clip=None``.  Clipped to ``(lo, hi)``, a step's mean squared
+    deviation is :math:`\\sigma_u^2\\,[\\Phi(\\beta) - \\Phi(\\alpha) - \\beta\\phi(\\beta) +
+    \\alpha\\phi(\\alpha)] + (\\bar u - lo)^2\\Phi(\\alpha) + (hi - \\bar u)^2(1 - \\Phi(\\beta))`, with
+    :math:`\\alpha = (lo - \\bar u)/\\sigma_u`, :math:`\\beta = (hi - \\bar u)/\\sigma_u`; a step at a
+    bound keeps half of :math:`\\sigma_u^2`.  The root of the mean over the steps.
+
+    Examples
+    --------
+    >>> u = np.r_[np.ones(20), np.full(280, 0.3)]        # 20 of 300 steps at full current
+    >>> round(white_noise_rms(u, 0.05) / 0.05, 4), round(math.sqrt(290 / 300), 4)
+    (0.9832, 0.9832)
+    """
+    nominal, sigma_u, clip = _noisy_inputs(nominal, sigma_u, clip)
+    if clip is None:
+        return sigma_u
+    alpha, beta = (clip[0] - nominal) / sigma_u, (clip[1] - nominal) / sigma_u
+    cdf = lambda z: 0.5 * (1.0 + np.vectorize(math.erf)(z / math.sqrt(2.0)))
+    pdf = lambda z: np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)
+    inside = cdf(beta) - cdf(alpha) - beta * pdf(beta) + alpha * pdf(alpha)
+    square = sigma_u**2 * inside + (nominal - clip[0]) ** 2 * cdf(alpha) + (clip[1] - nominal) ** 2 * (1.0 - cdf(beta))
+    return float(math.sqrt(square.mean()))
+
+
+def check_per_step_noise(comparison, *, tolerance: float = 0.01, noise_ratio: float = 2.0) -> None:
     """C13: a random current at every control step gives rough signals and noisier gradients.
 
     The clutch paper (section III-B): "drawing a random action at every timestep may
@@ -161,12 +228,15 @@ def check_per_step_noise(comparison, *, tolerance: float = 0.05, noise_ratio: fl
     :class:`rlviz.studies.exploration_noise.ExplorationComparison` (same point,
     same parametrisation, exploration matched in RMS current):
 
-    * *roughness*: multi-stage PG's mean :math:`|u_{k+1} - u_k|` must be within
-      ``tolerance`` (relative) of what white noise of its :math:`\\sigma_u` predicts
-      (:func:`white_noise_roughness`), and PGPE's within ``tolerance`` of the
-      unperturbed parametric signal's own.  That "rougher" follows is built in; this
-      half says by how much, and fails if the applied noise were filtered, held or
-      clipped away, or if PGPE's draws added jitter;
+    * *roughness*: multi-stage PG's mean :math:`|u_{k+1} - u_k|` and its RMS deviation from
+      the unperturbed signal (``comparison.current_rms``) must be within ``tolerance``
+      (relative) of what white noise of its :math:`\\sigma_u`, clipped to the valve's [0, 1],
+      predicts (:func:`white_noise_roughness`, :func:`white_noise_rms`), and PGPE's
+      roughness within ``tolerance`` of the unperturbed parametric signal's own.  That
+      "rougher" follows is built in; this half says by how much, and fails if the
+      applied noise were filtered, held or not clipped (the unclipped prediction is
+      3 % higher in roughness and 1.7 % in RMS at lesson 12's point), or if PGPE's
+      draws added jitter;
     * *gradients*: the relative noise of multi-stage PG's estimate must be at least
       ``noise_ratio`` times PGPE's (the plain estimator with the same baseline), and so
       must the lower end of the ratio's 95 % bootstrap interval
@@ -181,6 +251,8 @@ def check_per_step_noise(comparison, *, tolerance: float = 0.05, noise_ratio: fl
         raise ValueError(f"comparison.params must be the point (a, d) in [0, 1]^2; got {comparison.params!r}")
     check_positive(comparison.sigma_u, "comparison.sigma_u")
     roughness = check_mapping(comparison.roughness, "comparison.roughness", required=(step, pgpe))
+    current_rms = check_mapping(getattr(comparison, "current_rms", None), "comparison.current_rms", required=(step,))
+    check_positive(current_rms[step], f"comparison.current_rms[{step!r}]")
     gradients = check_mapping(comparison.gradients, "comparison.gradients", required=(step, pgpe))
     for method in (step, pgpe):
         as_evidence(roughness[method], f"comparison.roughness[{method!r}]", ndim_max=1)
@@ -197,7 +269,11 @@ def check_per_step_noise(comparison, *, tolerance: float = 0.05, noise_ratio: fl
         got = float(comparison.roughness[method].mean())
         if not abs(got - want) <= tolerance * want:
             _fail(f"{method}'s signals are not as rough as predicted: mean |u_(k+1) - u_k| {got:.4g} "
-                  f"against {want:.4g} ({'white noise of sigma_u' if method == step else 'the unperturbed signal'})")
+                  f"against {want:.4g} ({'white noise of sigma_u, clipped to [0, 1]' if method == step else 'the unperturbed signal'})")
+    got, want = float(current_rms[step]), white_noise_rms(nominal, comparison.sigma_u)
+    if not abs(got - want) <= tolerance * want:
+        _fail(f"{step}'s currents do not deviate as predicted: RMS deviation {got:.4g} against {want:.4g} "
+              "(white noise of sigma_u, clipped to [0, 1])")
     noise_step, noise_pgpe = comparison.relative_noise(step), comparison.relative_noise(pgpe)
     if not noise_step > noise_ratio * noise_pgpe:
         _fail(f"per-step noise does not give noisier gradient estimates: relative noise {noise_step:.3g} "
@@ -306,7 +382,9 @@ def weight_step_agreement(params, returns, states) -> tuple[float, int, int]:
     The comparisons are not independent: in each (pair, parameter) the K centred
     steps sum to 0, and so do the K directions.  For K = 2 the two modes' steps
     are exact negatives, so each comparison is counted twice and ``n_cases`` is
-    the number of independent ones; for K > 2 there is no such count.
+    the number of distinct ones; for K > 2 there is no such count.  Distinct is not
+    independent: a pair's (a, d) cases share its returns, and successive pairs the
+    learner's state.
 
     Returns
     -------

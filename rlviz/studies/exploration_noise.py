@@ -17,7 +17,9 @@ and use the same constant baseline (the return of the unperturbed signal), and b
 estimate the gradient with respect to the same two parameters.  So that neither
 explores more than the other, :math:`\\sigma_u` is matched to PGPE's
 :math:`\\sigma`: the two give the same root-mean-square deviation of the current
-from the unperturbed signal (:func:`matched_current_sigma`).
+from the unperturbed signal (:func:`matched_current_sigma`), before the multi-stage
+current is clipped to the valve's [0, 1] (which, at the pulse's full current, removes
+half of a step's noise).
 
 Two numbers compare them: the **roughness** of the applied signal (the mean
 absolute change of the current from one control step to the next,
@@ -109,8 +111,9 @@ def matched_current_sigma(params, *, sigma: float, n: int = 2000, rng: np.random
         \\sigma_u = \\sqrt{E_z\\left[\\tfrac1K \\textstyle\\sum_k
             (\\bar u_k(\\theta + \\sigma z) - \\bar u_k(\\theta))^2\\right]}
 
-    (the expectation by ``n`` draws), the RMS deviation that white noise of
-    standard deviation :math:`\\sigma_u` gives too.
+    (the expectation by ``n`` draws), the RMS deviation that unclipped white noise of
+    standard deviation :math:`\\sigma_u` gives too (the multi-stage policy's clip to
+    [0, 1] lowers it where the signal sits at a bound).
 
     Examples
     --------
@@ -148,6 +151,12 @@ class ExplorationComparison:
         Per method, the root-mean-square deviation of the applied currents from the
         unperturbed signal, over these engagements and every control step: what
         :func:`matched_current_sigma` matched on its own draws (empty if not measured).
+        Multi-stage PG's is below :math:`\\sigma_u` where the current is clipped to [0, 1]
+        (:func:`rlviz.claims.clutch.white_noise_rms`).
+    current_rms_se : dict of float
+        Per method, the standard error of ``current_rms`` over the engagements (delta
+        method: the standard error of the per-engagement mean square over
+        :math:`2\\,\\mathrm{RMS}`; empty if not measured).
     """
 
     params: np.ndarray
@@ -158,6 +167,7 @@ class ExplorationComparison:
     gradients: dict
     returns: dict
     current_rms: dict = dataclasses.field(default_factory=dict)
+    current_rms_se: dict = dataclasses.field(default_factory=dict)
 
     def gradient_mean(self, method: str) -> np.ndarray:
         """:math:`E\\hat g`, estimated."""
@@ -244,9 +254,12 @@ def compare_exploration(params=(0.5, 0.5), *, sigma: float = 0.05, sigma_u: floa
                           control_dt=control_dt, symmetric=True)
     results = dict(zip(METHODS, (step, pgpe, pair)))
     nominal = step_mean_currents(theta, control_dt=control_dt)
+    square = {m: ((r[1] - nominal) ** 2).mean(axis=1) for m, r in results.items()}    # per engagement
     return ExplorationComparison(
         params=theta.copy(), sigma=sigma, sigma_u=float(sigma_u), baseline=baseline,
         roughness={m: signal_roughness(r[1].T) for m, r in results.items()},
         gradients={m: r[0] for m, r in results.items()},
         returns={m: r[2] for m, r in results.items()},
-        current_rms={m: float(np.sqrt(((r[1] - nominal) ** 2).mean())) for m, r in results.items()})
+        current_rms={m: float(np.sqrt(square[m].mean())) for m in METHODS},
+        current_rms_se={m: float(square[m].std(ddof=1) / np.sqrt(len(square[m])) / (2 * np.sqrt(square[m].mean())))
+                        for m in METHODS})
