@@ -99,7 +99,8 @@ def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_or_ignored_ep
     direct, mixture, weights, ended = study.lambda_mixture(targets, n_columns=12)
     assert direct.shape == mixture.shape == (3, 12) and weights.shape == (3, 60)
     assert ended.sum() >= 3                           # episodes that end inside the 60-step window
-    np.testing.assert_array_equal(direct, targets.lambda_return.reshape(3, -1)[:, :12])   # the table's targets
+    assert not ended.all()                            # and a window that closes on a running episode
+    np.testing.assert_array_equal(direct, targets.lambda_return.reshape(3, -1)[:, :12])   # the lesson's targets
     claims.check_lambda_return_is_a_mixture(direct, mixture, weights)
     unnormalised = 0.9 ** np.arange(weights.shape[1])
     with pytest.raises(AssertionError, match="mixture"):

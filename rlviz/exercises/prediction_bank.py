@@ -299,15 +299,16 @@ register_prediction(Prediction(
     correct=0,
     explanations=(
         "Right: each label is one noisy outcome, but the network fits many labels of similar states at once, "
-        "and least squares averages much of the noise away, not all of it: the table after Experiment 1 gives "
+        "and least squares averages much of the noise away, not all of it: the error table after Experiment 1 gives "
         "the network's remaining error beside the labels' at each size, and the split after it the part that is "
         "variance across seeds.",
-        "Not here: a single label's error is the spread of one return (the table), while the network's "
-        "prediction is an average over many labels of nearby states.",
+        "Not here: a single label's error is the spread of one return (its standard deviation is printed with "
+        "the ground truth, before Experiment 1), while the network's prediction is an average over many labels "
+        "of nearby states.",
         "It does add a fitting error, but with 30 or more episodes its total error is well below one label's "
-        "(the table after Experiment 1 gives both at each size; with 10 episodes the two are closer).",
+        "(the error table after Experiment 1 gives both at each size; with 10 episodes the two are closer).",
     ),
-    figure="the table of errors against the ground truth after Experiment 1",
+    figure="the error table after Experiment 1 (errors against the ground truth)",
     verify=_verify_08,
 ))
 

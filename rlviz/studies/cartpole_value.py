@@ -54,7 +54,7 @@ __all__ = [
 GAMMA = 0.99
 #: The network's settings in the lesson (chosen once on a separate dataset; see the lesson).
 NETWORK = dict(width=64, epochs=30, learning_rate=1e-3)
-METHODS = ("network", "linear", "table", "mean label")
+METHODS = ("network", "linear", "binned table", "mean label")
 
 
 def fixed_policy(states, rng):
@@ -121,7 +121,7 @@ def _fit_all(data, key, network=NETWORK, bins=3):
                              key=jax.random.fold_in(key, 1), epochs=network["epochs"],
                              learning_rate=network["learning_rate"])
     return {"network": net, "linear": fit_linear_critic(data.states, data.targets),
-            "table": fit_binned_table(data.states, data.targets, bins=bins),
+            "binned table": fit_binned_table(data.states, data.targets, bins=bins),
             "mean label": fit_constant_critic(data.targets)}
 
 
@@ -335,14 +335,14 @@ def target_errors(critic, held_out: HeldOut, *, n_states: int = 60, n_rollouts: 
 
 
 def lambda_mixture(errors: TargetErrors, *, lambdas=None, n_columns: int | None = None, gamma: float = GAMMA):
-    r"""The lambda-returns :math:`G^\lambda_0` of the table, recomputed as mixtures of the n-step targets.
+    r"""The lambda-returns :math:`G^\lambda_0` of ``errors``, recomputed as mixtures of the n-step targets.
 
     .. math:: G^\lambda_0 = (1-\lambda) \sum_{n=1}^{T-1} \lambda^{n-1} G_{0:n} + \lambda^{T-1} G_{0:T}
 
     (Sutton & Barto eq. 12.3 with the truncated tail of eq. 12.9), :math:`T` the rollout's length; an n-step
     target that reaches past its episode's end stops there (:func:`rlviz.n_step_returns`), so after the end
     every :math:`G_{0:n}` is the episode's return.  ``direct`` is read from ``errors.lambda_return`` (the
-    targets the table scores, from the recursion of :func:`rlviz.lambda_returns`); ``mixture`` is the
+    targets lesson 08 scores, from the recursion of :func:`rlviz.lambda_returns`); ``mixture`` is the
     weighted sum of ``n_step_returns`` for every n from 1 to T, a separate computation.
 
     Parameters
@@ -360,8 +360,9 @@ def lambda_mixture(errors: TargetErrors, *, lambdas=None, n_columns: int | None 
     weights : (len(lambdas), T) ndarray
         ``weights[l, n - 1]`` the weight of :math:`G_{0:n}`.
     ended : (n_columns,) ndarray of bool
-        Whether an episode of the rollout ended before the window's last step (the first episode's later
-        n-step targets then all stop at that end).
+        Whether an episode of the rollout ended before the window's last step (the window: the rollout's T
+        steps; the first episode's later n-step targets then all stop at that end).  Where none did, the
+        lambda-return bootstraps on the critic at the window's end.
     """
     r = errors.rollouts
     n_states, n_rollouts = errors.lambda_return.shape[1:]
@@ -373,7 +374,7 @@ def lambda_mixture(errors: TargetErrors, *, lambdas=None, n_columns: int | None 
     for lam in lambdas:
         hit = np.flatnonzero(np.isclose(errors.lambdas, lam))
         if hit.size == 0:
-            raise ValueError(f"lambdas must be among the table's {errors.lambdas.tolist()}; got {lam!r}")
+            raise ValueError(f"lambdas must be among errors.lambdas {errors.lambdas.tolist()}; got {lam!r}")
         rows.append(int(hit[0]))
     sl = slice(0, n_columns)
     ends = dict(terminated=r.terminated[:, sl], truncated=r.truncated[:, sl], next_values=errors.next_values[:, sl])
