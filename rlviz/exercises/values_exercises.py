@@ -232,7 +232,7 @@ register(Exercise(
                 lambda: _advantages() + _EPISODE["v_hat"],
                 "The advantage is the lambda-return minus V-hat(s_t)."),
     ),
-    hints=("First the TD errors delta_t = r_t + gamma V(s_{t+1}) - V(s_t) (V(s_5) = 0), then "
+    hints=("First the TD errors delta_t = r_t + gamma V-hat(s_{t+1}) - V-hat(s_t) (V-hat(s_5) = 0), then "
            "A_t = delta_t + gamma lambda A_{t+1}, from the end.",
            "Start at t = 4: A_4 = delta_4. Then go backwards.",
            "Check delta_4 = r_4 - V(s_4): the episode has ended."),
