@@ -1004,7 +1004,7 @@ SPECS = [
       lambda: dict(finals={"cmaes": _final(0.7, 0.8, 0.5), "pgpe": _final(0.6, 0.97, 0.58),
                            "mmpgpe2": _final(0.6, 0.96, 0.57), "mmpgpe3": _final(0.59, 0.96, 0.56)}, cmaes="cmaes"),
       claim=True),
-    S("check_edge_optimum_shared", clutch_claims.check_edge_optimum_shared,
+    S("check_edge_search_beats_the_signals", clutch_claims.check_edge_search_beats_the_signals,
       {"gammas": "prob_array", "edge_best": "array", "grid_best_returns": "array", "tolerance": "pos"},
       lambda: dict(gammas=np.array([0.2, 0.5, 0.9]), edge_best=np.tile([0.9, 0.1, 0.62], (3, 1)),
                    grid_best_returns=np.array([0.6, 0.58, 0.55])), claim=True),

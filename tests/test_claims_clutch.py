@@ -605,10 +605,14 @@ def _edge_and_grid(gammas):
     return edge, grid, grid_points
 
 
-def test_edge_optimum_shared():
+def test_edge_search_beats_the_signals():
     gammas = (0.2, 0.5, 0.9)
     edge, grid, _ = _edge_and_grid(gammas)
-    claims.check_edge_optimum_shared(gammas, edge, grid)
+    claims.check_edge_search_beats_the_signals(gammas, edge, grid)
+
+
+def test_edge_search_check_keeps_its_earlier_name_for_lesson_10():
+    assert claims.check_edge_optimum_shared is claims.check_edge_search_beats_the_signals
 
 
 def test_edge_optimum_claim_fails_for_a_grid_that_holds_the_edge_signal():
@@ -616,7 +620,7 @@ def test_edge_optimum_claim_fails_for_a_grid_that_holds_the_edge_signal():
     gammas = (0.2, 0.5, 0.9)
     edge, grid, _ = _edge_and_grid(gammas)
     with pytest.raises(AssertionError, match="do not beat"):
-        claims.check_edge_optimum_shared(gammas, edge, np.maximum(grid, [e[2] for e in edge]))
+        claims.check_edge_search_beats_the_signals(gammas, edge, np.maximum(grid, [e[2] for e in edge]))
 
 
 def test_edge_optimum_claim_fails_on_the_grids_optima():
@@ -624,10 +628,10 @@ def test_edge_optimum_claim_fails_on_the_grids_optima():
     gammas = (0.2, 0.5, 0.9)
     _, grid, grid_points = _edge_and_grid(gammas)
     with pytest.raises(AssertionError, match="differ with gamma"):
-        claims.check_edge_optimum_shared(gammas, grid_points, np.array(grid) - 0.01)
+        claims.check_edge_search_beats_the_signals(gammas, grid_points, np.array(grid) - 0.01)
     edge, _, _ = _edge_and_grid(gammas)
     with pytest.raises(AssertionError, match="do not beat"):
-        claims.check_edge_optimum_shared(gammas, edge, [e[2] + 0.01 for e in edge])
+        claims.check_edge_search_beats_the_signals(gammas, edge, [e[2] + 0.01 for e in edge])
 
 
 def _cross_scores(solutions, gammas):
@@ -721,7 +725,7 @@ def _edge_best_and_signals(sweep, solutions=None):
 
 def test_edge_beats_the_signals_of_the_sweep_and_the_grid(sweep):
     edge, signals = _edge_best_and_signals(sweep)
-    claims.check_edge_optimum_shared(sweep.gammas, edge, signals)
+    claims.check_edge_search_beats_the_signals(sweep.gammas, edge, signals)
 
 
 def test_edge_beats_the_signals_claim_fails_for_a_solution_on_the_edge(sweep):
@@ -731,14 +735,14 @@ def test_edge_beats_the_signals_claim_fails_for_a_solution_on_the_edge(sweep):
     solutions[0] = edge[0, :2] + (0.0, 1e-9)             # just above the edge, as cliff_edge simulates it
     _, signals = _edge_best_and_signals(sweep, solutions)
     with pytest.raises(AssertionError, match="do not beat"):
-        claims.check_edge_optimum_shared(sweep.gammas, edge, signals)
+        claims.check_edge_search_beats_the_signals(sweep.gammas, edge, signals)
 
 
 def test_edge_beats_the_signals_claim_fails_for_a_curve_on_the_edge(sweep):
     """Counterfactual: signals that earned the edge's own returns."""
     edge, _ = _edge_best_and_signals(sweep)
     with pytest.raises(AssertionError, match="do not beat"):
-        claims.check_edge_optimum_shared(sweep.gammas, edge, edge[:, 2])
+        claims.check_edge_search_beats_the_signals(sweep.gammas, edge, edge[:, 2])
 
 
 def test_the_solutions_run_as_signals_break_the_medians_trade_off(sweep):

@@ -59,6 +59,7 @@ __all__ = [
     "check_carla_automata_share_beta",
     "check_deviations",
     "check_gamma_tradeoff",
+    "check_edge_search_beats_the_signals",
     "check_edge_optimum_shared",
     "check_halving_gain_below_ln_four_thirds",
     "check_each_end_solution_beats_the_other_at_its_gamma",
@@ -1225,8 +1226,13 @@ def check_gamma_tradeoff(gammas, engagement_time, velocity) -> None:
         _fail(f"the engagement time does not rise at every step up in gamma: {np.round(t_e, 3).tolist()} s")
 
 
-def check_edge_optimum_shared(gammas, edge_best, grid_best_returns, *, tolerance: float = 0.005) -> None:
-    """10 c20-c21, 16 c20: at the cliff edge every gamma has the same best signal, and it beats the signals compared.
+def check_edge_search_beats_the_signals(gammas, edge_best, grid_best_returns, *,
+                                        tolerance: float = 0.005) -> None:
+    """10 c20-c21, 16 c20: the best found by a search of the cliff's edge is one signal for every gamma, and it
+    beats the signals compared with it at each gamma.
+
+    A search, not an optimum: it shows what the edge's grid of points found, not
+    that no signal does better.
 
     ``edge_best`` is, per gamma, the ``(a, d, R)`` of the best signal just above the
     edge of the no-engagement region (:func:`rlviz.claims.clutch_model.cliff_edge`);
@@ -1259,6 +1265,10 @@ def check_edge_optimum_shared(gammas, edge_best, grid_best_returns, *, tolerance
     if not (points[:, 2] > grid).all():
         _fail(f"the edge's best returns {np.round(points[:, 2], 4).tolist()} do not beat the grid's "
               f"{np.round(grid, 4).tolist()} at gammas {list(gammas)}")
+
+
+#: The earlier name of :func:`check_edge_search_beats_the_signals` (lesson 10 still calls it).
+check_edge_optimum_shared = check_edge_search_beats_the_signals
 
 
 def check_each_end_solution_beats_the_other_at_its_gamma(gammas, scores, *, tolerance: float = 0.05) -> None:

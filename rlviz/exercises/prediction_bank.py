@@ -551,7 +551,7 @@ def _verify_16():
 
 register_prediction(Prediction(
     lesson="16",
-    question="Unimodal PGPE learns with gamma = 0.8 instead of 0.2. How does the engagement time it converges to "
+    question="Unimodal PGPE learns with gamma = 0.8 instead of 0.2. How does its converged engagement time "
              "change (the median over 10 runs of 500 epochs)?",
     choices=("It does not come later", "Later by less than 0.1 s", "Later by 0.1 to 0.3 s",
              "Later by more than 0.3 s"),
@@ -562,8 +562,7 @@ register_prediction(Prediction(
         "More than that (the printout): the velocity it buys is a fraction of a mm/s, and the time it pays for it "
         "is more than 0.1 s.",
         "Right (the small sweep's printout): each second costs |ln gamma|, 1.61 at 0.2 and 0.22 at 0.8, so the "
-        "learner waits longer for a smoother engagement. (A separate search, the lesson's cliff-edge cell, finds "
-        "the same best signal just above the signals that never engage at both gammas.)",
+        "learner waits longer for a smoother engagement.",
         "Less than that: in the small sweep's printout the engagement comes about 0.2 s later at 0.8 than at 0.2.",
     ),
     figure="the small sweep's printout",
