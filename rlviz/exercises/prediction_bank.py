@@ -231,20 +231,22 @@ def _verify_06_fitted_critics():
 register_prediction(Prediction(
     lesson="06",
     question="One Monte Carlo critic, fitted either on the batch whose TD errors it then gives, or on an "
-             "independent batch of the same size (16 episodes): what does the gradient estimate do?",
-    choices=("Neither shows a bias; they differ only in variance",
-             "The same-batch one is biased, and it varies less",
-             "The same-batch one is biased, and it varies more",
-             "Both show a bias"),
+             "independent batch of the same size (16 episodes): what do 4 000 batches show of the gradient "
+             "estimate?",
+    choices=("A bias in neither; they differ only in variance",
+             "A bias in the same-batch one, and it varies less",
+             "A bias in the same-batch one, and it varies more",
+             "A bias in both"),
     correct=1,
     explanations=(
-        "4 000 batches find a bias in the same-batch estimate (the table's max |z|).",
-        "Right (the table): fitted on its own batch, the critic's errors depend on that batch's actions, so "
-        "they no longer average out; the lesson measures that the estimate is also quieter, not why.",
-        "It is biased, but quieter than the independent one (the table's total variance).",
-        "4 000 batches detect no bias in the independent one (the table's max |z|). That is not proof of "
-        "none: its critic is not unbiased itself (0 for a state the batch never visited), so a bias too "
-        "small for 4 000 batches is not ruled out.",
+        "4 000 batches detect a bias in the same-batch estimate (the table's max |z|).",
+        "What the table shows: a bias detected in the same-batch estimate, none detected in the independent "
+        "one, and the same-batch estimate's total variance the smaller; the lesson measures that it is "
+        "quieter, not why.",
+        "A bias is detected, but the same-batch estimate is the quieter one (the table's total variance).",
+        "Not what 4 000 batches show: they detect no bias in the independent one (the table's max |z|). Its "
+        "critic is not unbiased itself (0 for a state the batch never visited), so its gradient may be "
+        "biased too, below what this test detects.",
     ),
     figure="the table of the fitted critics",
     verify=_verify_06_fitted_critics,
