@@ -638,10 +638,6 @@ def test_edge_search_beats_the_signals():
     claims.check_edge_search_beats_the_signals(gammas, edge, grid)
 
 
-def test_edge_search_check_keeps_its_earlier_name_for_lesson_10():
-    assert claims.check_edge_optimum_shared is claims.check_edge_search_beats_the_signals
-
-
 def test_edge_optimum_claim_fails_for_a_grid_that_holds_the_edge_signal():
     """Counterfactual: a grid fine enough to hold the edge's best signal itself (its return in the grid's role)."""
     gammas = (0.2, 0.5, 0.9)

@@ -60,7 +60,6 @@ __all__ = [
     "check_deviations",
     "check_gamma_tradeoff",
     "check_edge_search_beats_the_signals",
-    "check_edge_optimum_shared",
     "check_halving_gain_below_ln_four_thirds",
     "check_each_end_solution_beats_the_other_at_its_gamma",
     "check_held_out",
@@ -936,7 +935,9 @@ def check_engagement_rules(touch, clamp) -> None:
     plates, ``F_0 + k s``: the piston arrives on the pulse's decaying pressure, and the hold
     alone would push it back.  Under the clamp rule the best hold keeps the plates closed and
     lies within one grid step of the lowest hold on the grid that does (the rule's own edge);
-    its return is lower and more of the square earns 0.
+    its return is lower and more of the square earns 0.  The last two hold by construction
+    once the first holds (the clamp landscape is the touch one with every cell of a hold that
+    cannot clamp set to 0, the touch best among them); the informative clauses are the first two.
     """
     _check_landscape(touch, "touch")
     _check_landscape(clamp, "clamp")
@@ -1320,10 +1321,11 @@ def check_edge_search_beats_the_signals(gammas, edge_best, grid_best_returns, *,
     Do not pass a return evaluated at medians of engagements: no signal earned it.
 
     Two assertions.  The edge's best points must agree within ``tolerance`` in
-    :math:`a` and :math:`d`.  This one follows from the edge itself (there :math:`v \\to 0`,
-    so :math:`R \\to \\gamma^{t_e}` and the earliest touch wins whatever gamma is): it
-    checks the search, it is no evidence about gamma.  And each edge return must beat
-    the signals' best at its gamma, which fails for a signal set that reaches the edge.
+    :math:`a` and :math:`d`.  Where the edge is a cliff (:math:`d > 0`) this follows
+    by arithmetic (there :math:`v \\to 0`, so :math:`R \\to \\gamma^{t_e}` and the earliest touch
+    wins whatever gamma is); where even :math:`d = 0` engages (lesson 10: :math:`a \\ge 0.910`) the
+    velocity is not near 0 and the search settles a trade-off of time against velocity.  And
+    each edge return must beat the signals' best at its gamma, which fails for a signal set that reaches the edge.
     """
     gammas = as_evidence(gammas, "gammas", ndim_max=1, min_size=2)
     for gamma in gammas:
@@ -1343,10 +1345,6 @@ def check_edge_search_beats_the_signals(gammas, edge_best, grid_best_returns, *,
     if not (points[:, 2] > grid).all():
         _fail(f"the edge's best returns {np.round(points[:, 2], 4).tolist()} do not beat the grid's "
               f"{np.round(grid, 4).tolist()} at gammas {list(gammas)}")
-
-
-#: The earlier name of :func:`check_edge_search_beats_the_signals` (lesson 10 still calls it).
-check_edge_optimum_shared = check_edge_search_beats_the_signals
 
 
 def check_each_end_solution_beats_the_other_at_its_gamma(gammas, scores, *, tolerance: float = 0.05) -> None:
