@@ -305,14 +305,15 @@ register_prediction(Prediction(
     correct=0,
     explanations=(
         "Right: each label is one noisy outcome, but the network fits many labels of similar states at once, "
-        "and least squares averages much of the noise away, not all of it: the error table after Experiment 1 gives "
-        "the network's remaining error beside the labels' at each size, and the split after it the part that is "
-        "variance across seeds.",
+        "and least squares averages much of the noise away, not all of it: after Experiment 1 the line above the "
+        "error table gives the labels' error and the table the network's at each size, and the split after it the "
+        "part that is variance across seeds.",
         "Not here: a single label's error is the spread of one return (its standard deviation is printed with "
         "the ground truth, before Experiment 1), while the network's prediction is an average over many labels "
         "of nearby states.",
         "It does add a fitting error, but with 30 or more episodes its total error is well below one label's "
-        "(the error table after Experiment 1 gives both at each size; with 10 episodes the two are closer).",
+        "(after Experiment 1: the labels' error above the error table, the network's in it at each size; with "
+        "10 episodes the two are closer).",
     ),
     figure="the error table after Experiment 1 (errors against the ground truth)",
     verify=_verify_08,
