@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from rlviz._validation import as_count, as_evidence, check_positive, check_positive_int, check_probability
+from rlviz.studies.step_size import mean_curve_interval
 
 __all__ = [
     "mean_interval",
@@ -54,12 +55,9 @@ def mean_interval(curves, *, confidence: float = 0.95):
     >>> mean, round(half, 2)
     (3.0, 12.71)
     """
-    from scipy.stats import t  # here: scipy.stats takes over a second to import
-
     a = _per_seed_scores(curves, "curves")
-    confidence = check_probability(confidence, "confidence", open_low=True, open_high=True)
-    half = float(t.ppf(0.5 + confidence / 2, a.size - 1) * a.std(ddof=1) / np.sqrt(a.size))
-    return float(a.mean()), half
+    mean, _, high = mean_curve_interval(a[:, None], confidence=confidence, quantile="t")
+    return float(mean[0]), float(high[0] - mean[0])
 
 
 def difference_interval(first, second, *, confidence: float = 0.95):

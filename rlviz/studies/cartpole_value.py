@@ -17,7 +17,7 @@ import dataclasses
 import jax
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability
+from rlviz._validation import as_finite_array, check_positive_int
 from rlviz.cartpole.critics import (
     bootstrapped_targets,
     first_episode_steps,
@@ -32,6 +32,7 @@ from rlviz.cartpole.env import episode_returns, rollout
 from rlviz.cartpole.ground_truth import GROUND_TRUTH_HORIZON, GroundTruth, ground_truth_values
 from rlviz.cartpole.policy import fixed_policy_theta, sample_linear_softmax_actions
 from rlviz.returns import lambda_returns, n_step_returns
+from rlviz.studies.step_size import mean_curve_interval
 
 __all__ = [
     "GAMMA",
@@ -106,14 +107,13 @@ def mean_interval(x, axis=-1, *, confidence: float = 0.95) -> tuple[np.ndarray, 
     >>> float(mean), round(float(half), 3)
     (2.5, 2.054)
     """
-    from scipy.stats import t  # here: scipy.stats takes over a second to import
-
     x = as_finite_array(x, "x", ndim_min=1)
     n = x.shape[axis]
     if n < 2:
         raise ValueError(f"x needs at least 2 values along axis {axis} for an interval; got {n}")
-    confidence = check_probability(confidence, "confidence", open_low=True, open_high=True)
-    return x.mean(axis=axis), t.ppf(0.5 + confidence / 2, n - 1) * x.std(axis=axis, ddof=1) / np.sqrt(n)
+    moved = np.moveaxis(x, axis, 0)                      # the values along axis as rows, everything else as columns
+    mean, _, high = mean_curve_interval(moved.reshape(n, -1), confidence=confidence, quantile="t")
+    return mean.reshape(moved.shape[1:]), (high - mean).reshape(moved.shape[1:])
 
 
 def _fit_all(data, key, network=NETWORK, bins=3):
