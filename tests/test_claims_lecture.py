@@ -32,12 +32,19 @@ def test_advantages_have_mean_zero_and_q_values_do_not():
         claims.check_advantage_mean_zero(policy, rlviz.action_values(mdp, policy, gamma=1.0))
 
 
+def _instrument_returns(days, rng, *, n_episodes=100_000):
+    """Returns of the policy that practises with probability 0.5, sampled as lesson 01 samples them."""
+    mdp = rlviz.instrument_mdp(days=days, learn_probability=0.1)
+    half = rlviz.instrument_policy(practise=0.5, days=days)
+    return np.array([m.rewards.sum() for m in rlviz.sample_episodes(mdp, half, n_episodes=n_episodes, rng=rng)])
+
+
 def test_sampled_returns_estimate_the_value_of_their_own_policy_only():
     mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
     half = rlviz.instrument_policy(practise=0.5)
     v_half = rlviz.state_values(mdp, half, gamma=1.0)[0]
     rng = np.random.default_rng(0)
-    returns = np.array([m.rewards.sum() for m in rlviz.sample_episodes(mdp, half, n_episodes=4000, rng=rng)])
+    returns = _instrument_returns(30, rng)          # the lesson's 100 000 months, seed 0
     claims.check_sample_mean_matches_value(returns, v_half)
     other = rlviz.instrument_policy(practise=0.25)
     wrong = np.array([m.rewards.sum() for m in rlviz.sample_episodes(mdp, other, n_episodes=4000, rng=rng)])
@@ -48,6 +55,24 @@ def test_sampled_returns_estimate_the_value_of_their_own_policy_only():
     for claimed in (v_half + error, v_half - error):
         with pytest.raises(AssertionError, match="standard errors"):
             claims.check_sample_mean_matches_value(returns, claimed)
+
+
+def test_the_sampled_check_fails_on_a_month_one_day_short():
+    """Lesson 01 says a sampler that stopped a day early would fail: its 29-day V is off by more than
+    the error the check detects.  On the lesson's seed and three fresh ones, the 30-day months pass and the
+    29-day months fail."""
+    v_half = rlviz.state_values(rlviz.instrument_mdp(days=30, learn_probability=0.1),
+                                rlviz.instrument_policy(practise=0.5), gamma=1.0)[0]
+    v_short = rlviz.state_values(rlviz.instrument_mdp(days=29, learn_probability=0.1),
+                                 rlviz.instrument_policy(practise=0.5, days=29), gamma=1.0)[0]
+    lesson = _instrument_returns(30, np.random.default_rng(0))
+    assert v_half - v_short > claims.smallest_detected_error(lesson)
+    for seed in range(4):
+        if seed:
+            claims.check_sample_mean_matches_value(_instrument_returns(30, np.random.default_rng(seed)), v_half)
+        short = _instrument_returns(29, np.random.default_rng(seed))
+        with pytest.raises(AssertionError, match="standard errors"):
+            claims.check_sample_mean_matches_value(short, v_half)
 
 
 # --------------------------------------------------------------------------- lesson 02
