@@ -82,6 +82,19 @@ def test_advantage_bias_is_the_target_bias_minus_the_critics_error(held_out):
         assert (rms >= np.abs(advantage) - 1e-9).all()
 
 
+def test_ended_marks_the_rollouts_whose_lambda_return_does_not_bootstrap_at_the_window_end(held_out):
+    # two constant critics: the lambda = 1 target depends on the critic only where it bootstraps at the
+    # window's end, which is where lambda_mixture says no episode ended (a termination at the last step included)
+    pair = [study.target_errors(_constant_critic(c), held_out, n_states=30, n_rollouts=10, n_steps=60, ns=(1, 60),
+                                lambdas=(1.0,)) for c in (10.0, 20.0)]
+    ended = study.lambda_mixture(pair[0], n_columns=300)[3]
+    np.testing.assert_array_equal(ended, study.lambda_mixture(pair[1], n_columns=300)[3])
+    depends = np.abs(pair[1].lambda_return[0] - pair[0].lambda_return[0]).reshape(-1) > 1e-6   # by 10 gamma^60 or 0
+    assert 0 < ended.sum() < ended.size               # both kinds of window occur
+    assert pair[0].rollouts.terminated[-1].any()      # and a termination at the last step, which does not bootstrap
+    np.testing.assert_array_equal(depends, ~ended)
+
+
 def test_the_advantage_rms_sees_biases_of_opposite_sign_that_the_mean_cancels():
     rng = np.random.default_rng(0)
     per_state = np.array([[5.0, -5.0] * 20])

@@ -88,7 +88,7 @@ def check_bootstrap_bias_shrinks(squared_biases, *, z: float = 3.0) -> None:
     """Bootstrapping from an untrained network is biased at first, and the bias shrinks round after round.
 
     ``squared_biases`` is (rounds + 1, states): each held-out state's squared error
-    :math:`(\\hat V_k(s_j) - V^\\pi(s_j))^2`, estimated without the truth's noise
+    :math:`(\\hat V^{(k)}(s_j) - V^\\pi(s_j))^2`, estimated without the truth's noise
     (:func:`rlviz.studies.cartpole_value.squared_errors`, ``BootstrapRounds.squared``), round 0 the
     untrained network.  The claim, on its mean over states (the mean squared bias, in which errors
     of opposite sign at different states cannot cancel): round 0's is more than ``z`` standard

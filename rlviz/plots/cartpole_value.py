@@ -108,6 +108,6 @@ def draw_bootstrap_bias(biases, ns, *, ax=None):
                     label="$r_t + \\gamma \\hat V(s_{t+1})$" if n == 1 else f"{n}-step target")
     ax.axhline(0.0, color="k", linewidth=0.8)
     ax.set_xlabel("round of refitting (0: the untrained network)")
-    ax.set_ylabel("mean of $\\hat V_k(s) - V^\\pi(s)$")
+    ax.set_ylabel("mean of $\\hat V^{(k)}(s) - V^\\pi(s)$")
     ax.legend(fontsize=9, loc="upper left")
     return ax

@@ -187,14 +187,14 @@ class BootstrapRounds:
     """Networks refitted on bootstrapped targets of their predecessor, round after round."""
 
     ns: tuple                 # the n of each target (1: r + gamma V(s'))
-    biases: np.ndarray        # (len(ns), rounds + 1, held-out): V_k(s_j) - V(s_j), round 0 the untrained network
-    squared: np.ndarray       # (len(ns), rounds + 1, held-out): squared_errors of V_k
+    biases: np.ndarray        # (len(ns), rounds + 1, held-out): V^(k)(s_j) - V(s_j), round 0 the untrained network
+    squared: np.ndarray       # (len(ns), rounds + 1, held-out): squared_errors of V^(k)
     critics: dict             # (n, round) -> NetworkCritic
 
     def rms_bias(self) -> np.ndarray:
         r"""(len(ns), rounds + 1): the root of the mean over held-out states of ``squared`` (0 where that mean is below 0).
 
-        Each state's :math:`(\hat V_k(s_j) - V^\pi(s_j))^2`, estimated without the truth's noise, counts on its
+        Each state's :math:`(\hat V^{(k)}(s_j) - V^\pi(s_j))^2`, estimated without the truth's noise, counts on its
         own: errors of opposite sign at different states cannot cancel as they do in the mean of ``biases``.
         """
         return np.sqrt(np.maximum(self.squared.mean(axis=2), 0.0))
@@ -202,7 +202,7 @@ class BootstrapRounds:
 
 def bootstrap_rounds(held_out: HeldOut, *, n_episodes: int = 100, rounds: int = 8, ns=(1, 10), seed: int = 0,
                      gamma: float = GAMMA, network=NETWORK) -> BootstrapRounds:
-    """Round k fits :math:`\\hat V_k` to the n-step targets of :math:`\\hat V_{k-1}`, starting from an untrained network.
+    """Round k fits :math:`\\hat V^{(k)}` to the n-step targets of :math:`\\hat V^{(k-1)}`, starting from an untrained network.
 
     One dataset of ``n_episodes`` episodes (every step of each column's first episode); the
     targets bootstrap at truncations and never through a termination
@@ -360,9 +360,10 @@ def lambda_mixture(errors: TargetErrors, *, lambdas=None, n_columns: int | None 
     weights : (len(lambdas), T) ndarray
         ``weights[l, n - 1]`` the weight of :math:`G_{0:n}`.
     ended : (n_columns,) ndarray of bool
-        Whether an episode of the rollout ended before the window's last step (the window: the rollout's T
-        steps; the first episode's later n-step targets then all stop at that end).  Where none did, the
-        lambda-return bootstraps on the critic at the window's end.
+        Whether an episode of the rollout ended inside the window (the window: the rollout's T steps; the
+        first episode's later n-step targets then all stop at that end), by a termination at any step or a
+        truncation before the last.  Where none did, the lambda-return bootstraps on the critic at the
+        window's end.
     """
     r = errors.rollouts
     n_states, n_rollouts = errors.lambda_return.shape[1:]
@@ -384,5 +385,5 @@ def lambda_mixture(errors: TargetErrors, *, lambdas=None, n_columns: int | None 
     n = np.arange(1, T + 1)
     weights = np.array([np.r_[(1 - lam) * lam ** (n[:-1] - 1), lam ** (T - 1)] for lam in errors.lambdas[rows]])
     targets = np.stack([n_step_returns(rewards, values, gamma=gamma, n=k, **ends)[0] for k in n])
-    ended = (r.terminated | r.truncated)[:-1, sl].any(axis=0)
+    ended = (r.terminated | r.truncated)[:-1, sl].any(axis=0) | r.terminated[-1, sl]
     return direct, weights @ targets, weights, ended
