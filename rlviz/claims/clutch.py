@@ -1321,10 +1321,13 @@ def check_edge_search_beats_the_signals(gammas, edge_best, grid_best_returns, *,
     Do not pass a return evaluated at medians of engagements: no signal earned it.
 
     Two assertions.  The edge's best points must agree within ``tolerance`` in
-    :math:`a` and :math:`d`.  Where the edge is a cliff (:math:`d > 0`) this follows
-    by arithmetic (there :math:`v \\to 0`, so :math:`R \\to \\gamma^{t_e}` and the earliest touch
-    wins whatever gamma is); where even :math:`d = 0` engages (lesson 10: :math:`a \\ge 0.910`) the
-    velocity is not near 0 and the search settles a trade-off of time against velocity.  And
+    :math:`a` and :math:`d`.  Where the edge lies below the clamping hold (lesson 10:
+    :math:`0.866 \\le a \\le 0.909`, :math:`0 < d < 0.175`) the piston grazes the plates, :math:`v \\to 0`,
+    so :math:`R \\to \\gamma^{t_e}` and the earliest touch wins whatever gamma is; where the edge is set by
+    the horizon (:math:`a \\le 0.865`, :math:`d \\ge 0.175`) the piston arrives at :math:`t_e` = 3 s with
+    :math:`v > 0`, so :math:`R \\le \\gamma^3`, less than the earliest graze earns; where even :math:`d = 0`
+    engages (:math:`a \\ge 0.910`) the velocity is not near 0 and the search settles a trade-off of time
+    against velocity.  And
     each edge return must beat the signals' best at its gamma, which fails for a signal set that reaches the edge.
     """
     gammas = as_evidence(gammas, "gammas", ndim_max=1, min_size=2)
