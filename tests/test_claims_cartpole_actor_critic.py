@@ -117,8 +117,8 @@ def test_the_batch_critic_beats_reinforce_in_the_family_of_four_and_the_online_o
             claims.check_first_learns_more(at_best["online_actor_critic"], reinforce, confidence=family)
         with pytest.raises(AssertionError, match="do tell"):
             claims.check_no_detected_difference(at_best["online_actor_critic"], reinforce)
-        with pytest.raises(AssertionError, match="do tell"):
-            claims.check_no_detected_difference(at_best["actor_critic"], reinforce, confidence=family)
+        with pytest.raises(AssertionError, match="do tell"):     # (family-wise too: the first check above)
+            claims.check_no_detected_difference(at_best["actor_critic"], reinforce)
     with pytest.raises(AssertionError, match="does not learn more"):   # the critic at alpha = 0.0032
         claims.check_first_learns_more(study.curves("actor_critic", SMALL), at_best["reinforce"], confidence=family)
 
@@ -133,27 +133,34 @@ def test_the_seeds_cannot_tell_the_critic_from_the_baseline_but_do_tell_it_from_
 SHARED = (10 ** -2.5, 0.01, 10 ** -1.5)      # every step size on both the baseline's and the critic's grid
 
 
-def test_of_the_shared_step_sizes_the_critic_learns_more_at_the_two_larger_and_the_smallest_is_unresolved(study):
-    # three comparisons, so each interval at Bonferroni's 98.3 %: together they hold with 95 %
+def test_at_the_shared_step_sizes_the_lead_depends_on_alpha_the_baseline_leading_at_the_smallest_at_95_alone(study):
+    # three comparisons, so each lead is claimed in the family (Bonferroni's 98.3 %: together they hold with 95 %)
+    # or marked "95 % alone"; the lesson reads them as what one alpha does to each method, not as the critic's effect
     assert np.allclose(SHARED, np.intersect1d(np.round(study.alphas["actor_critic"], 12),
                                               np.round(study.alphas["reinforce_baseline"], 12)))
     family = claims.familywise_confidence(len(SHARED))
     bl, critic = "reinforce_baseline", "actor_critic"
-    claims.check_no_detected_difference(study.curves(critic, SHARED[0]), study.curves(bl, SHARED[0]),
-                                        confidence=family)
-    # the claim it replaces: at 95 % for this one comparison alone the baseline learns more; the family's
-    # interval does not say so
-    claims.check_first_learns_more(study.curves(bl, SHARED[0]), study.curves(critic, SHARED[0]))
+    small = study.curves(bl, SHARED[0]), study.curves(critic, SHARED[0])
+    # at 0.0032 the baseline learns more at 95 % alone, not in the family
+    claims.check_first_learns_more(*small)
     with pytest.raises(AssertionError, match="does not learn more"):
-        claims.check_first_learns_more(study.curves(bl, SHARED[0]), study.curves(critic, SHARED[0]),
-                                       confidence=family)
+        claims.check_first_learns_more(*small, confidence=family)
+    with pytest.raises(AssertionError, match="does not learn more"):
+        claims.check_first_learns_more(*small[::-1])
+    # the claim this replaces, "no detected difference" at 0.0032, held only on the family's wider interval:
+    # judged at 95 % alone, the only level the check allows, it fails
+    _, low, high = claims.difference_interval(*small[::-1], confidence=family)
+    assert low <= 0 <= high
+    with pytest.raises(AssertionError, match="do tell"):
+        claims.check_no_detected_difference(*small[::-1])
+    with pytest.raises(TypeError, match="confidence"):
+        claims.check_no_detected_difference(*small[::-1], confidence=family)
     for alpha in SHARED[1:]:
         claims.check_first_learns_more(study.curves(critic, alpha), study.curves(bl, alpha), confidence=family)
         with pytest.raises(AssertionError, match="does not learn more"):
             claims.check_first_learns_more(study.curves(bl, alpha), study.curves(critic, alpha), confidence=family)
         with pytest.raises(AssertionError, match="do tell"):
-            claims.check_no_detected_difference(study.curves(critic, alpha), study.curves(bl, alpha),
-                                                confidence=family)
+            claims.check_no_detected_difference(study.curves(critic, alpha), study.curves(bl, alpha))
 
 
 def test_familywise_confidence_is_bonferronis_and_refuses_bad_input():

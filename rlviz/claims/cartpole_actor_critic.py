@@ -120,12 +120,16 @@ def check_first_learns_more(first, second, *, names=("first", "second"), confide
               f"{confidence:.0%} interval [{low:.1f}, {high:.1f}], which does not lie above 0")
 
 
-def check_no_detected_difference(first, second, *, names=("first", "second"), confidence: float = 0.95) -> None:
-    """The seeds cannot tell the two methods apart: the interval of the difference holds 0."""
-    d, low, high = difference_interval(first, second, confidence=confidence)
+def check_no_detected_difference(first, second, *, names=("first", "second")) -> None:
+    """The seeds cannot tell the two methods apart: the 95 % interval of the difference, judged alone, holds 0.
+
+    No ``confidence`` to choose: a family-wise (wider) interval guards a claimed difference, and would make this
+    claim of no difference easier to pass, so it is always judged on the single comparison's 95 % interval.
+    """
+    d, low, high = difference_interval(first, second)
     if not low <= 0 <= high:
         _fail(f"the seeds do tell {names[0]} from {names[1]}: the difference of mean returns is {d:.1f}, "
-              f"{confidence:.0%} interval [{low:.1f}, {high:.1f}], which excludes 0")
+              f"95 % interval (alone) [{low:.1f}, {high:.1f}], which excludes 0")
 
 
 def check_solves_cartpole(returns, *, threshold: float = 475.0, n_episodes: int = 100) -> None:

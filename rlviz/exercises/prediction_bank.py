@@ -334,19 +334,18 @@ def _verify_09():
 
 register_prediction(Prediction(
     lesson="09",
-    question="Each method at its own step size, judged on 8 held-out seeds over 300 episodes: does the batch "
-             "actor-critic learn more than REINFORCE minus the average return?",
-    choices=("Yes, beyond the seeds' noise", "The seeds cannot tell them apart", "No: the baseline learns more"),
+    question="Each method at its own step size; its score is its mean return over 300 episodes, averaged over 8 "
+             "held-out seeds. Does the batch actor-critic score higher than REINFORCE minus the average return?",
+    choices=("Yes, beyond the seeds' noise", "The seeds cannot tell them apart", "No: the baseline scores higher"),
     correct=1,
     explanations=(
         "Its mean is higher (the table), but the 95 % interval of the difference reaches below 0: with 8 seeds "
         "and runs that sometimes collapse, that lead is not established. Against plain REINFORCE it is.",
-        "Right: the actor-critic's mean is higher, but the interval of the difference holds 0. Over plain "
-        "REINFORCE its lead is established, with the four comparisons judged together; over the baseline it "
-        "is not, at these step sizes.",
-        "Not at each method's chosen step size: there the actor-critic's mean is the higher. Of the three step "
-        "sizes both grids hold, the actor-critic learns more at two; at 0.0032 the baseline's mean is higher, "
-        "but not beyond the seeds' noise once the three comparisons are judged together.",
+        "Right: the actor-critic's mean is higher, but even the 95 % interval of the difference, judged alone, "
+        "holds 0. Over plain REINFORCE its lead is established, with the four comparisons judged together; over "
+        "the baseline it is not, at these step sizes.",
+        "Not at each method's chosen step size: there the actor-critic's mean is the higher (the table), though "
+        "not beyond the seeds' noise.",
     ),
     figure="the learning curves at each method's chosen step size and the table below them",
     verify=_verify_09,
