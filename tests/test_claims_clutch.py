@@ -1282,3 +1282,88 @@ def test_the_stored_seeds_study_is_what_the_library_computes(seeds_study):
     np.testing.assert_array_equal(again.pgpe_mean[0], seeds_study.pgpe_mean[0])
     se = seeds_study.cmaes_mean[0].std(ddof=1) / np.sqrt(seeds_study.n_runs)     # seed 0's own runs
     assert abs(again.cmaes_mean[0].mean() - seeds_study.cmaes_mean[0].mean()) < 4 * se
+
+
+# -- lesson 11, Experiment 4: the stored factorial's rows are the learners they name -----------------
+
+def _stored_factorial():
+    from rlviz.learners.ablation import factorial_settings
+    factorial, _, _, steps = load_factorial(DATA / "ablation_factorial.npz")
+    return {**factorial, **steps}, factorial_settings(DATA / "ablation_factorial.npz")
+
+
+def test_stored_factorial_rows_are_their_learners_rerun_with_the_studys_seed():
+    from rlviz.learners.ablation import STEP_ROWS, factorial_rows
+    stored, settings = _stored_factorial()
+    rows, _ = factorial_rows()
+    claims.check_stored_rows_reproduce(stored, (rows[0], rows[-1]) + STEP_ROWS, seed=settings["seed"],
+                                       gamma=settings["gamma"], block=settings["block"])
+
+
+def test_stored_rows_check_fails_with_another_seed():
+    """Counterfactual: the same learners with another seed did not make the stored returns."""
+    from rlviz.learners.ablation import factorial_rows
+    stored, settings = _stored_factorial()
+    rows, _ = factorial_rows()
+    with pytest.raises(AssertionError, match="are not those of its learner"):
+        claims.check_stored_rows_reproduce(stored, (rows[0],), seed=settings["seed"] + 1, block=settings["block"])
+
+
+@pytest.mark.parametrize("rates", [{"alpha": 4.0}, {"alpha_sigma": 1.0}, {"init_mean": 0.4}])
+def test_stored_rows_check_fails_with_other_rates_or_start(rates):
+    """Counterfactual: a stored 'PG' row made by a learner with other rates or another initial mean."""
+    from rlviz.learners.ablation import AblationRow
+    stored, settings = _stored_factorial()
+    with pytest.raises(AssertionError, match="are not those of its learner"):
+        claims.check_stored_rows_reproduce(stored, (AblationRow("PG", rates),), seed=settings["seed"],
+                                           block=settings["block"])
+
+
+def test_factorial_pg_and_pgpe_rows_are_make_learners_pg_and_pgpe():
+    from rlviz.learners.ablation import factorial_rows
+    rows, _ = factorial_rows()
+    claims.check_row_is_learner(rows[0], "pg")
+    claims.check_row_is_learner(rows[-1], "pgpe")
+
+
+def test_row_is_learner_fails_with_one_switch_missing_or_for_the_other_learner():
+    """Counterfactual: every three of the four switches is not PGPE, and PG is not PGPE (nor PGPE PG)."""
+    from rlviz.learners.ablation import factorial_rows
+    rows, members = factorial_rows()
+    for j in np.flatnonzero(members.sum(axis=1) == 3):
+        with pytest.raises(AssertionError, match="is not make_learner"):
+            claims.check_row_is_learner(rows[j], "pgpe")
+    with pytest.raises(AssertionError, match="is not make_learner"):
+        claims.check_row_is_learner(rows[0], "pgpe")
+    with pytest.raises(AssertionError, match="is not make_learner"):
+        claims.check_row_is_learner(rows[-1], "pg")
+
+
+# -- lesson 11, Experiment 3: the run's own rates ------------------------------------------------------
+
+def _plane_run():
+    return rlviz.run_experiment("pg", n_runs=1, seed=1, n_epochs=2, snapshot_epochs=range(3))
+
+
+def test_first_step_rates_are_read_from_the_run():
+    claims.check_first_step_rates(_plane_run(), alpha=0.4, alpha_sigma=0.1)
+
+
+@pytest.mark.parametrize("rates", [dict(alpha=4.0, alpha_sigma=0.1), dict(alpha=0.4, alpha_sigma=1.0)])
+def test_first_step_rates_fail_for_other_rates(rates):
+    """Counterfactual: the run did not step with ten times either rate."""
+    with pytest.raises(AssertionError, match="is not gaussian_pg_step"):
+        claims.check_first_step_rates(_plane_run(), **rates)
+
+
+def test_first_step_rates_fail_for_a_run_with_other_rates():
+    """Counterfactual: a run built with alpha = 4 is caught by the lesson's rates."""
+    run = rlviz.run_experiment("pg", n_runs=1, seed=1, n_epochs=2, snapshot_epochs=range(3), alpha=4.0)
+    with pytest.raises(AssertionError, match="is not gaussian_pg_step"):
+        claims.check_first_step_rates(run, alpha=0.4, alpha_sigma=0.1)
+
+
+def test_first_step_rates_need_the_first_two_snapshots():
+    run = rlviz.run_experiment("pg", n_runs=1, seed=1, n_epochs=2, snapshot_epochs=[2])
+    with pytest.raises(ValueError, match="epochs 0 and 1"):
+        claims.check_first_step_rates(run, alpha=0.4, alpha_sigma=0.1)

@@ -14,8 +14,8 @@ import numpy as np
 
 from rlviz.claims.clutch_model import near_best_points, principal_extents
 from rlviz.clutch import CLUTCH, clamping_hold
-from rlviz.learners import MultimodalPGPE, carla_update, mixture_responsibilities
-from rlviz.learners.ablation import paired_differences
+from rlviz.learners import MultimodalPGPE, carla_update, gaussian_pg_step, make_learner, mixture_responsibilities
+from rlviz.learners.ablation import AblationRow, IngredientPG, block_means, clutch_returns, paired_differences
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.learners.stepwise_pg import step_mean_currents
 from rlviz.reproduction.analysis import lead_over_best
@@ -38,6 +38,9 @@ from rlviz._validation import (
 __all__ = [
     "check_ablation",
     "check_factorial_attribution",
+    "check_first_step_rates",
+    "check_row_is_learner",
+    "check_stored_rows_reproduce",
     "check_larger_steps_show_no_clear_speedup",
     "check_larger_steps_show_no_detected_speedup",
     "smallest_detected_speedup",
@@ -670,6 +673,64 @@ def check_factorial_attribution(table, members, ingredients, *, target: float, b
     if not from_pg[alone]["final_ci"][1] < 0:
         _fail(f"{pairs} alone do not lower PG's final mean return: {alone!r} - PG, paired, "
               f"{_show(from_pg[alone], 'final')}")
+
+
+def _check_rows(rows, name: str = "rows") -> tuple:
+    rows = (rows,) if isinstance(rows, AblationRow) else tuple(rows)
+    if not rows or not all(isinstance(r, AblationRow) for r in rows):
+        raise TypeError(f"{name} must be one or more rlviz.learners.ablation.AblationRow; got {rows!r}")
+    return rows
+
+
+def check_stored_rows_reproduce(stored, rows, *, seed: int, gamma: float = 0.5, block: int = 10,
+                                n_blocks: int = 2) -> None:
+    """The stored rows' first epochs are those of the learners the rows name, rebuilt with the study's seed.
+
+    For each :class:`~rlviz.learners.ablation.AblationRow` of ``rows``, its learner
+    ``IngredientPG(2, n_runs=n_runs, seed=seed, **row.switches)`` (switches, learning rates and
+    seed exactly as :func:`~rlviz.learners.ablation.save_factorial` builds them) is run on the
+    clutch for ``n_blocks * block`` epochs; the means of its blocks of ``block`` epochs must
+    equal ``stored[row.label][:n_blocks]`` (to 1e-12: the clutch simulator is bit-identical
+    across CPUs).  A stored row made with other rates, initial values or seed differs within
+    its first block.  Only the first ``n_blocks`` blocks are rerun (the later ones follow from
+    the same deterministic loop).
+    """
+    stored = _check_returns_table(stored, "stored")
+    rows = _check_rows(rows)
+    block, n_blocks = as_count(block, "block"), as_count(n_blocks, "n_blocks")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be an integer (the study's seed), not {seed!r}")
+    for row in rows:
+        label = _check_label(row.label, "rows' label", stored, "stored")
+        table = np.asarray(stored[label], float)
+        if table.shape[0] < n_blocks:
+            raise ValueError(f"stored[{label!r}] holds {table.shape[0]} blocks; n_blocks is {n_blocks}")
+        learner = IngredientPG(2, n_runs=table.shape[1], seed=int(seed), **row.switches)
+        rebuilt = block_means(clutch_returns(learner, n_epochs=n_blocks * block, gamma=gamma), block)
+        gap = float(np.abs(rebuilt - table[:n_blocks]).max())
+        if not gap <= 1e-12:
+            _fail(f"{label!r}: the stored first {n_blocks * block} epochs are not those of its learner "
+                  f"{row.switches or 'with no switch'} with seed {seed} (largest difference of a block mean {gap:.3g})")
+
+
+def check_row_is_learner(row, learner: str, *, n_runs: int = 25, seed: int = 0, n_epochs: int = 20,
+                         gamma: float = 0.5) -> None:
+    """The ablation row's learner is ``make_learner(learner)``: the same returns, draw for draw.
+
+    ``IngredientPG(2, n_runs=n_runs, seed=seed, **row.switches)`` and
+    ``make_learner(learner, n_runs=n_runs, seed=seed)`` run ``n_epochs`` epochs on the clutch;
+    their returns must be identical (same seed, same machine).  So a row with no switch that
+    passes against ``"pg"`` is this PG, and a row with the four switches that passes against
+    ``"pgpe"`` is rlviz's PGPE: the two differ in those switches and in nothing else.
+    """
+    (row,) = _check_rows(row, "row")
+    n_epochs = as_count(n_epochs, "n_epochs")
+    ours = clutch_returns(IngredientPG(2, n_runs=n_runs, seed=seed, **row.switches), n_epochs=n_epochs, gamma=gamma)
+    theirs = clutch_returns(make_learner(learner, n_runs=n_runs, seed=seed), n_epochs=n_epochs, gamma=gamma)
+    if not np.array_equal(ours, theirs):
+        first = int(np.flatnonzero((ours != theirs).any(axis=1))[0])
+        _fail(f"{row.label!r} ({row.switches or 'no switch'}) is not make_learner({learner!r}): their returns "
+              f"differ from epoch {first + 1} of {n_epochs}")
 
 
 def check_larger_steps_show_no_clear_speedup(summary, *, pg: str, larger: tuple) -> None:
@@ -1417,6 +1478,37 @@ def check_mean_moves_toward(start, end, best) -> None:
     if not np.linalg.norm(end - best) < np.linalg.norm(start - best):
         _fail(f"the mean moved away from the best {best.round(3).tolist()}: "
               f"{start.round(3).tolist()} -> {end.round(3).tolist()}")
+
+
+def check_first_step_rates(history, *, alpha: float, alpha_sigma: float) -> None:
+    """A Gaussian PG run's first update is :func:`~rlviz.learners.gaussian_pg_step` with these rates.
+
+    ``history`` is a :class:`~rlviz.learners.TrainingHistory` of a Gaussian PG run with
+    snapshots at epochs 0 and 1.  For every run whose first draw lies inside (0, 1) (so the
+    applied draw is the raw one the gradient uses) and whose first return differs from the
+    baseline (else no rate moves anything), the step from the epoch-0 policy, draw, return and
+    baseline, taken with ``alpha`` and ``alpha_sigma``, must give the recorded epoch-1 mean and
+    sigma: the rates the run's own learner used, read from the run itself.
+    """
+    alpha, alpha_sigma = check_positive(alpha, "alpha"), check_positive(alpha_sigma, "alpha_sigma")
+    epochs = list(np.asarray(getattr(history, "snapshot_epochs", ()), dtype=int))
+    if 0 not in epochs or 1 not in epochs:
+        raise ValueError(f"history must hold snapshots at epochs 0 and 1; got {epochs[:5]}...")
+    before, after = history.states[epochs.index(0)], history.states[epochs.index(1)]
+    if not {"mean", "sigma", "baseline"} <= set(before):
+        raise TypeError("history must be a Gaussian PG run (its states hold mean, sigma and baseline)")
+    x, r, b = np.asarray(history.params[0], float), np.asarray(history.returns[0], float), before["baseline"]
+    use = ((x > 0) & (x < 1)).all(axis=1) & (r != b)
+    if not use.any():
+        raise ValueError("no run's first step tells the rates (every first draw was clipped or returned the baseline)")
+    mean, sigma = gaussian_pg_step(before["mean"][use], before["sigma"][use], x[use], r[use], b[use],
+                                   alpha=alpha, alpha_sigma=alpha_sigma)
+    if not (np.allclose(mean, after["mean"][use], rtol=1e-12, atol=1e-15)
+            and np.allclose(sigma, after["sigma"][use], rtol=1e-12, atol=1e-15)):
+        _fail(f"the run's first step is not gaussian_pg_step with alpha = {alpha:g}, alpha_sigma = {alpha_sigma:g}: "
+              f"recorded mean {after['mean'][use][0].round(6).tolist()}, "
+              f"sigma {after['sigma'][use][0].round(6).tolist()}; "
+              f"with these rates {mean[0].round(6).tolist()}, {sigma[0].round(6).tolist()}")
 
 
 def check_pair_step(plus, minus, mean_before, mean_after, epsilon, r_plus, r_minus) -> None:

@@ -61,7 +61,8 @@ from rlviz.learners.gaussian_pg import normal_pdf
 
 __all__ = ["ABLATION_ROWS", "BLOCK", "DEVIATION_ROWS", "INGREDIENTS", "STEP_ROWS", "AblationRow",
            "IngredientPG", "ablation_summary", "ablation_table", "block_means", "clutch_returns",
-           "clutch_accounting", "factorial_effects", "factorial_rows", "load_ablation", "load_factorial", "paired_difference",
+           "clutch_accounting", "factorial_effects", "factorial_rows", "factorial_settings", "load_ablation",
+           "load_factorial", "paired_difference",
            "paired_differences", "save_ablation", "undetected_speedup",
            "save_factorial", "summarise_rows"]
 
@@ -402,6 +403,17 @@ def load_factorial(path) -> tuple[dict, np.ndarray, tuple[str, ...], dict]:
     factorial = {label: returns[i] for i, label in enumerate(labels[:n])}
     steps = {label: returns[n + i] for i, label in enumerate(labels[n:])}
     return factorial, members, ingredients, steps
+
+
+def factorial_settings(path) -> dict:
+    """The settings :func:`save_factorial` stored with its returns: ``{"seed", "gamma", "block", "n_runs"}``.
+
+    What a check needs to rebuild the stored rows' learners exactly as the study did
+    (``IngredientPG(2, n_runs=n_runs, seed=seed, **row.switches)`` on the clutch with ``gamma``).
+    """
+    with np.load(path) as data:
+        return {"seed": int(data["seed"]), "gamma": float(data["gamma"]), "block": int(data["block"]),
+                "n_runs": int(data["returns"].shape[2])}
 
 
 def clutch_returns(learner: Learner, *, n_epochs: int, gamma: float = 0.5) -> np.ndarray:
