@@ -410,8 +410,8 @@ register_prediction(Prediction(
     explanations=(
         "The sign decides only for small steps: a large step of the mean can carry mu past x, farther "
         "from it than it started, and then pi(x) can fall.",
-        "Right: the update follows a rescaled gradient of log pi(x) (each component times sigma^2, positive, so "
-        "still an ascent direction), which promises a rise only for a small enough step; a large step of the "
+        "Right: with R_0 > b the update is R_0 - b > 0 times the score, each component times sigma^2 > 0, so an "
+        "ascent direction of log pi(x), which promises a rise only for a small enough step; a large step of the "
         "mean can carry mu past x, farther from it than it started, and overshoot.",
         "Each step still points in an ascent direction of log pi(x); only some situations let it overshoot.",
     ),
