@@ -676,9 +676,10 @@ def check_factorial_attribution(table, members, ingredients, *, target: float, b
 
 
 def _check_rows(rows, name: str = "rows") -> tuple:
-    rows = (rows,) if isinstance(rows, AblationRow) else tuple(rows)
+    given = rows
+    rows = (rows,) if isinstance(rows, AblationRow) else tuple(rows) if isinstance(rows, (tuple, list)) else ()
     if not rows or not all(isinstance(r, AblationRow) for r in rows):
-        raise TypeError(f"{name} must be one or more rlviz.learners.ablation.AblationRow; got {rows!r}")
+        raise TypeError(f"{name} must be one or more rlviz.learners.ablation.AblationRow; got {given!r}")
     return rows
 
 
@@ -695,14 +696,14 @@ def check_stored_rows_reproduce(stored, rows, *, seed: int, gamma: float = 0.5, 
     its first block.  Only the first ``n_blocks`` blocks are rerun (the later ones follow from
     the same deterministic loop).
     """
-    stored = _check_returns_table(stored, "stored")
+    stored = check_mapping(stored, "stored")
     rows = _check_rows(rows)
     block, n_blocks = as_count(block, "block"), as_count(n_blocks, "n_blocks")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer (the study's seed), not {seed!r}")
     for row in rows:
         label = _check_label(row.label, "rows' label", stored, "stored")
-        table = np.asarray(stored[label], float)
+        table = np.asarray(as_evidence(stored[label], f"stored[{label!r}]", ndim_min=2, ndim_max=2), float)
         if table.shape[0] < n_blocks:
             raise ValueError(f"stored[{label!r}] holds {table.shape[0]} blocks; n_blocks is {n_blocks}")
         learner = IngredientPG(2, n_runs=table.shape[1], seed=int(seed), **row.switches)
