@@ -132,6 +132,21 @@ def test_cmaes_counts_every_candidate_as_an_epoch():
     assert runs.returns.shape == (20, 2) and runs.params.shape == (20, 2, 2)
 
 
+def test_cmaes_records_which_runs_a_rule_without_an_option_stopped():
+    # On a noise-free bump the step size collapses until a step no longer moves the mean: a rule that
+    # NO_STOPPING cannot switch off stops the run, which then evaluates its final mean until the end.
+    runs = run_cmaes(_bump, n_runs=2, n_epochs=3000, seed=0)
+    stops = runs.hyperparameters["stops"]
+    assert len(stops) == 2 and all(stop is not None for stop in stops)
+    for j, (epoch, criteria) in enumerate(stops):
+        assert criteria and set(criteria) <= {"noeffectaxis", "noeffectcoord", "tolconditioncov", "tolfacupx",
+                                              "tolupsigma", "tolxstagnation"}
+        after = runs.params[epoch - 1:, j]
+        assert (after == after[0]).all()                      # the final mean, from the recorded epoch on
+        assert not (runs.params[epoch - 7:epoch - 1, j] == after[0]).all()   # but not the generation before
+    assert run_cmaes(_bump, n_runs=2, n_epochs=60, seed=0).hyperparameters["stops"] == (None, None)
+
+
 def test_cmaes_stays_in_the_unit_square():
     def far_corner(params):
         return (params ** 2).sum(axis=1)  # best outside [0, 1]^2, beyond (1, 1)

@@ -504,11 +504,12 @@ register_prediction(Prediction(
              "hundred epochs", "It falls: exploration costs return at first"),
     correct=1,
     explanations=(
-        "Not on this reconstruction: by epoch 400 both mixtures have done more than half of the climb to the "
-        "full runs' final median (the printed shares), though 3 modes are still rising.",
+        "Not on this reconstruction: the median return per bin rises from about 0.2 to 0.4-0.5 by the fourth "
+        "bin (the printed medians), and below, in The full reproduction, that is more than half of the climb "
+        "to the full 2000-epoch runs' final median (the shares printed there), though 3 modes are still rising.",
         "Right: the median return per bin of 100 epochs rises in every bin, from about 0.2 in the first to about "
-        "0.4-0.5 in the fourth (the printed medians), more than half of the way to the full 2000-epoch runs' "
-        "final median near 0.53 (the printed shares).",
+        "0.4-0.5 in the fourth (the printed medians). Below, in The full reproduction, the full 2000-epoch runs' "
+        "final median is printed: that climb is more than half of the way to it (the shares printed there).",
         "It does not fall: the median rises in every printed bin (what exploration costs is not measured here).",
     ),
     figure="the printed medians per bin and the box plots of Figures 8 and 9",

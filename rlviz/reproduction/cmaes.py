@@ -25,9 +25,13 @@ the seed exactly as the learners spawn theirs, so run ``i`` of CMA-ES and run
 
 The clutch's simulator is deterministic, so CMA-ES sees a noise-free
 objective; its default termination rules would stop a run once the step size
-has collapsed onto the optimum.  They are switched off so that every run spends
-the same number of epochs as the learners; should ``cma`` still stop (a
-numerical limit), the remaining epochs evaluate its final mean.
+has collapsed onto the optimum.  Seven of them (``NO_STOPPING``) are switched
+off so that every run spends the same number of epochs as the learners; the
+others keep ``cma``'s defaults.  Those and the rules without an option
+(``noeffectaxis``, ``noeffectcoord``: a step of the search no longer changes its
+mean in floating point) can still stop a run; its remaining epochs then evaluate
+its final mean, and the history's ``hyperparameters["stops"]`` records where and
+why.
 """
 
 from __future__ import annotations
@@ -48,8 +52,10 @@ __all__ = ["BOUNDS", "NO_STOPPING", "SIGMA0", "X0", "import_cma", "run_cmaes"]
 #: (the learners' initial spread), kept inside ``BOUNDS`` by ``cma``'s bound transformation.
 X0, SIGMA0, BOUNDS = 0.5, 0.2, (0.0, 1.0)
 
-#: ``cma``'s termination options, set so that none fires: every run spends the whole budget,
-#: as the learners do (see the module docstring).
+#: Seven of ``cma``'s termination options, set so that none fires: every run spends the whole
+#: budget, as the learners do.  Rules without an option can still stop a run (see the module
+#: docstring), and ``tolfacupx``, ``tolupsigma``, ``tolconditioncov`` and ``tolxstagnation``
+#: keep ``cma``'s finite defaults (``ftarget``, ``maxfevals`` and ``timeout`` are off by default).
 NO_STOPPING = {"tolfun": 0.0, "tolfunhist": 0.0, "tolx": 0.0, "tolflatfitness": 10**9,
                "tolstagnation": 10**9, "tolfunrel": 0.0, "maxiter": 10**9}
 
@@ -103,7 +109,10 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
         With the outcomes of ``objective`` and ``mean`` ``(n_epochs, n_runs, n_params)``
         (the search mean, mapped into [0, 1], when that candidate was asked) and
         ``sigma`` ``(n_epochs, n_runs)`` (the step size then); ``final_center`` is
-        the last mean; ``hyperparameters`` holds ``popsize``, ``x0`` and ``sigma0``.
+        the last mean; ``hyperparameters`` holds ``popsize``, ``x0``, ``sigma0`` and
+        ``stops``, one entry per run: ``None`` if ``cma`` never stopped it, else
+        ``(epoch, criteria)``, the first epoch (1-based) that evaluates the final
+        mean and the names of the termination criteria that fired.
 
     Notes
     -----
@@ -148,6 +157,7 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
     if popsize is not None:
         options["popsize"] = as_count(popsize, "popsize", minimum=2)
     strategies = []
+    stops: list = [None] * n_runs
     for rng in _run_streams(seed, n_runs):
         run_options = dict(options, randn=lambda *shape, rng=rng: rng.standard_normal(shape))
         with warnings.catch_warnings():
@@ -173,6 +183,8 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
                 means[start:stop, j] = es.gp.pheno(es.mean, into_bounds=es.boundary_handler.repair)
                 sigmas[start:stop, j] = es.sigma
                 if es.stop():
+                    if stops[j] is None:
+                        stops[j] = (start + 1, tuple(sorted(es.stop())))
                     asked[:, j] = np.clip(es.result.xfavorite, 0.0, 1.0)
                 else:
                     asked[:, j] = np.clip(np.asarray(es.ask()), 0.0, 1.0)
@@ -191,7 +203,8 @@ def run_cmaes(objective: Callable, *, n_params: int = 2, n_runs: int = 25, n_epo
             on_epoch(stop)
     outcomes.update(mean=means, sigma=sigmas)
     return TrainingHistory(params, returns, outcomes, means[-1].copy(), learner="cmaes", title="CMA-ES",
-                           hyperparameters={"popsize": int(lam), "x0": float(x0), "sigma0": float(sigma0)},
+                           hyperparameters={"popsize": int(lam), "x0": float(x0), "sigma0": float(sigma0),
+                                            "stops": tuple(stops)},
                            seed=seed)
 
 
