@@ -384,6 +384,8 @@ def lambda_mixture(errors: TargetErrors, *, lambdas=None, n_columns: int | None 
     direct = errors.lambda_return[rows].reshape(len(rows), -1)[:, :n_columns]
     n = np.arange(1, T + 1)
     weights = np.array([np.r_[(1 - lam) * lam ** (n[:-1] - 1), lam ** (T - 1)] for lam in errors.lambdas[rows]])
-    targets = np.stack([n_step_returns(rewards, values, gamma=gamma, n=k, **ends)[0] for k in n])
+    targets = np.empty((T, rewards.shape[1]))
+    for k in n:     # row 0 only: a list of row views would keep all T (T, n_columns) arrays alive
+        targets[k - 1] = n_step_returns(rewards, values, gamma=gamma, n=k, **ends)[0]
     ended = (r.terminated | r.truncated)[:-1, sl].any(axis=0) | r.terminated[-1, sl]
     return direct, weights @ targets, weights, ended
