@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from rlviz.cartpole import rollout
+from rlviz.cartpole.critics import first_episode_steps
 from rlviz.studies import cartpole_value as study
 
 
@@ -131,3 +133,12 @@ def test_squared_bias_removes_the_noise_and_sees_errors_of_opposite_sign():
     assert opposite.rms_bias("n_step")[0] == pytest.approx(10.0, abs=1.5)
     with pytest.raises(ValueError, match="2 rollouts"):
         _synthetic_targets(np.zeros((1, 5)), rng, n_rollouts=1).squared_bias("n_step")
+
+
+def test_bootstrap_rounds_count_how_the_datasets_episodes_end(held_out):
+    rounds = study.bootstrap_rounds(held_out, n_episodes=6, rounds=1, ns=(1,), seed=3,
+                                    network=dict(width=4, epochs=1, learning_rate=1e-3))
+    assert rounds.falls + rounds.time_limits == 6
+    r = rollout(study.fixed_policy, n_envs=6, n_steps=500, rng=np.random.default_rng([3, 6, 7]))
+    last = first_episode_steps(r) & (r.terminated | r.time_limit)
+    assert (rounds.falls, rounds.time_limits) == (int(r.terminated[last].sum()), int(r.time_limit[last].sum()))

@@ -2,7 +2,8 @@
 
 The data is a short CartPole rollout of one column: the first episode terminates (the pole
 fell) after step 2; the rollout stops after step 5 with the second episode still running, and
-marks that step truncated (``rlviz.cartpole.rollout`` does the same).  ``v`` holds the
+marks that step truncated, the episode cut with the pole still up (``rlviz.cartpole.rollout``
+does the same; the 500-step limit is the other cut).  ``v`` holds the
 critic's :math:`\\hat V(s_t)`, ``v_next`` its :math:`\\hat V(s_{t+1})` (the state each step led to,
 also where that state is terminal or where the episode was cut).  The references are
 ``rlviz.td_errors`` and ``rlviz.n_step_returns`` with ``terminated`` and ``truncated``; each
@@ -111,7 +112,8 @@ def _two_step_by_hand(*, power=_N, through_termination=False, cut_at_truncation=
 
 register(Exercise(
     id="08.2", title="The 2-step target with its masks",
-    answer="the six 2-step targets y_t = r_t + gamma r_{t+1} + gamma^2 V(s_{t+2}), stopped at each episode's end",
+    answer="the six 2-step targets y_t = r_t + gamma r_{t+1} + gamma^2 V(s_{t+2}), stopped at a termination "
+           "(no bootstrap) or a truncation (a bootstrap on v_next there)",
     shape=(6,), entries=tuple(f"y_{t}" for t in range(6)),
     reference=_two_step,
     mistakes=(
@@ -127,8 +129,8 @@ register(Exercise(
                 "y_4 and y_5 reach the cut after step 5: they end with gamma^k V(s_6) = gamma^k v_next[5], "
                 "k the number of rewards they hold."),
     ),
-    hints=("y_t = r_t + gamma r_{t+1} + gamma^2 v_next[t + 1] when step t ends no episode and step t + 1 "
-           "is not a termination.",
+    hints=("y_t = r_t + gamma r_{t+1} + gamma^2 v_next[t + 1] when step t is neither terminated nor truncated "
+           "and step t + 1 is not terminated (a truncated step t + 1 gives the same form).",
            "y_0 uses V(s_2) = v_next[1]; y_1 stops at the termination: r_1 + gamma r_2.",
            "y_5 has one reward left before the cut: r_5 + gamma v_next[5]."),
     given={k: v for k, v in _ROLLOUT.items()},

@@ -190,6 +190,8 @@ class BootstrapRounds:
     biases: np.ndarray        # (len(ns), rounds + 1, held-out): V^(k)(s_j) - V(s_j), round 0 the untrained network
     squared: np.ndarray       # (len(ns), rounds + 1, held-out): squared_errors of V^(k)
     critics: dict             # (n, round) -> NetworkCritic
+    falls: int                # the dataset's episodes that terminate (the pole fell or the cart left the track)
+    time_limits: int          # the dataset's episodes cut at the 500-step limit (where the targets bootstrap)
 
     def rms_bias(self) -> np.ndarray:
         r"""(len(ns), rounds + 1): the root of the mean over held-out states of ``squared`` (0 where that mean is below 0).
@@ -207,6 +209,7 @@ def bootstrap_rounds(held_out: HeldOut, *, n_episodes: int = 100, rounds: int = 
     One dataset of ``n_episodes`` episodes (every step of each column's first episode); the
     targets bootstrap at truncations and never through a termination
     (:func:`rlviz.n_step_returns` with the rollout's ``terminated`` and ``truncated``).
+    ``falls`` and ``time_limits`` count how the dataset's episodes end.
     """
     rounds = check_positive_int(rounds, "rounds")
     rng = np.random.default_rng([seed, n_episodes, 7])
@@ -232,7 +235,8 @@ def bootstrap_rounds(held_out: HeldOut, *, n_episodes: int = 100, rounds: int = 
                                          truncated=r.truncated, next_values=critic(r.next_states))
             critic = fit_network_critic(critic, r.states[keep], targets[keep], key=jax.random.fold_in(key, k + 1),
                                         epochs=network["epochs"], learning_rate=network["learning_rate"])
-    return BootstrapRounds(tuple(ns), biases, squared, critics)
+    return BootstrapRounds(tuple(ns), biases, squared, critics, falls=int((r.terminated & keep).sum()),
+                           time_limits=int((r.time_limit & keep).sum()))
 
 
 @dataclasses.dataclass(frozen=True)
