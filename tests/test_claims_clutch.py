@@ -1346,7 +1346,26 @@ def _plane_run():
 
 
 def test_first_step_rates_are_read_from_the_run():
-    claims.check_first_step_rates(_plane_run(), alpha=0.4, alpha_sigma=0.1)
+    assert claims.check_first_step_rates(_plane_run(), alpha=0.4, alpha_sigma=0.1) == 1
+
+
+def test_first_step_rates_count_only_the_runs_whose_first_step_moved():
+    """Seed 0's run 15 of 25 first returns 0 against the baseline 0: 24 runs are tested, and 25 are too many."""
+    run = rlviz.run_experiment("pg", n_runs=25, seed=0, n_epochs=1, snapshot_epochs=range(2))
+    assert claims.check_first_step_rates(run, alpha=0.4, alpha_sigma=0.1) == 24
+    with pytest.raises(ValueError, match="only 24 of the 25 runs"):
+        claims.check_first_step_rates(run, alpha=0.4, alpha_sigma=0.1, min_runs=25)
+
+
+@pytest.mark.parametrize("rates", [dict(alpha=0.4, alpha_sigma=0.1), dict(alpha=4.0, alpha_sigma=1.0)])
+def test_first_step_rates_fail_when_no_first_step_moved(rates):
+    """Counterfactual: runs started in the grey region first return 0 = the baseline; their unmoved
+    epoch-1 policy fits any rates, so the check must refuse them, not pass."""
+    run = rlviz.run_experiment("pg", n_runs=3, seed=1, n_epochs=1, snapshot_epochs=range(2),
+                               init_mean=(0.1, 0.1), init_sigma=0.01)
+    assert (run.returns[0] == 0).all() and np.array_equal(run.states[1]["mean"], run.states[0]["mean"])
+    with pytest.raises(ValueError, match="moved only 0 of the 3 runs"):
+        claims.check_first_step_rates(run, **rates)
 
 
 @pytest.mark.parametrize("rates", [dict(alpha=4.0, alpha_sigma=0.1), dict(alpha=0.4, alpha_sigma=1.0)])

@@ -39,6 +39,25 @@ def test_sigma_rules_differ_only_when_the_factor_leaves_their_range():
     assert not np.allclose(clip.sigma, positive.sigma)          # clip shrinks sigma, positive leaves it
 
 
+@pytest.mark.parametrize("switches", [{}, {"moving_baseline": True}, {"symmetric": True},
+                                      {"moving_baseline": True, "symmetric": True}])
+def test_sigma_clip_cannot_act_on_raw_returns(switches):
+    """Returns lie in [0, 1] and so does every baseline (an average of them): a raw factor R - b
+    (a pair's mean return - b) is already in [-1, 1], and the clip leaves the run bit for bit."""
+    clipped = clutch_returns(IngredientPG(2, n_runs=3, seed=5, sigma_rule="clip", **switches), n_epochs=120)
+    raw = clutch_returns(IngredientPG(2, n_runs=3, seed=5, **switches), n_epochs=120)
+    assert np.array_equal(clipped, raw)
+
+
+@pytest.mark.parametrize("switches", [{"normalise": True}, {"normalise": True, "moving_baseline": True,
+                                                           "symmetric": True}])
+def test_sigma_clip_acts_on_normalised_returns(switches):
+    """Counterfactual: a normalised factor (R - b)/(m - b) can fall below -1, and there the clip changes the run."""
+    clipped = clutch_returns(IngredientPG(2, n_runs=3, seed=5, sigma_rule="clip", **switches), n_epochs=120)
+    raw = clutch_returns(IngredientPG(2, n_runs=3, seed=5, **switches), n_epochs=120)
+    assert not np.array_equal(clipped, raw)
+
+
 def test_first_pair_update_switch():
     on = IngredientPG(2, n_runs=1, seed=0, **ABLATION_ROWS[-1].switches)
     off = IngredientPG(2, n_runs=1, seed=0, **DEVIATION_ROWS[2].switches)

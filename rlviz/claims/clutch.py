@@ -1484,17 +1484,23 @@ def check_mean_moves_toward(start, end, best) -> None:
               f"{start.round(3).tolist()} -> {end.round(3).tolist()}")
 
 
-def check_first_step_rates(history, *, alpha: float, alpha_sigma: float) -> None:
+def check_first_step_rates(history, *, alpha: float, alpha_sigma: float, min_runs: int = 1) -> int:
     """A Gaussian PG run's first update is :func:`~rlviz.learners.gaussian_pg_step` with these rates.
 
     ``history`` is a :class:`~rlviz.learners.TrainingHistory` of a Gaussian PG run with
-    snapshots at epochs 0 and 1.  For every run whose first draw lies inside (0, 1) (so the
-    applied draw is the raw one the gradient uses) and whose first return differs from the
-    baseline (else no rate moves anything), the step from the epoch-0 policy, draw, return and
-    baseline, taken with ``alpha`` and ``alpha_sigma``, must give the recorded epoch-1 mean and
-    sigma: the rates the run's own learner used, read from the run itself.
+    snapshots at epochs 0 and 1.  Only a run whose first step moved can tell the rates: its
+    first draw lies inside (0, 1) (so the applied draw is the raw one the gradient uses) and
+    its first return differs from the baseline (with :math:`R_0 = b` every rate leaves the
+    policy where it was, e.g. a first return of 0 against rlviz's baseline of 0 before the
+    first return).  At least ``min_runs`` of the runs must be such runs, else the check cannot
+    tell the rates and raises ``ValueError``.  For each of them the step from the epoch-0
+    policy, draw, return and baseline, taken with ``alpha`` and ``alpha_sigma``, must give the
+    recorded epoch-1 mean and sigma: the rates the run's own learner used, read from the run.
+
+    Returns the number of runs tested (those whose first step moved).
     """
     alpha, alpha_sigma = check_positive(alpha, "alpha"), check_positive(alpha_sigma, "alpha_sigma")
+    min_runs = as_count(min_runs, "min_runs")
     epochs = list(np.asarray(getattr(history, "snapshot_epochs", ()), dtype=int))
     if 0 not in epochs or 1 not in epochs:
         raise ValueError(f"history must hold snapshots at epochs 0 and 1; got {epochs[:5]}...")
@@ -1503,8 +1509,10 @@ def check_first_step_rates(history, *, alpha: float, alpha_sigma: float) -> None
         raise TypeError("history must be a Gaussian PG run (its states hold mean, sigma and baseline)")
     x, r, b = np.asarray(history.params[0], float), np.asarray(history.returns[0], float), before["baseline"]
     use = ((x > 0) & (x < 1)).all(axis=1) & (r != b)
-    if not use.any():
-        raise ValueError("no run's first step tells the rates (every first draw was clipped or returned the baseline)")
+    if use.sum() < min_runs:
+        raise ValueError(f"the first step moved only {int(use.sum())} of the {use.size} runs (first draw inside (0, 1) "
+                         f"and first return != baseline), fewer than min_runs = {min_runs}: a step that moves "
+                         f"nothing cannot tell the rates")
     mean, sigma = gaussian_pg_step(before["mean"][use], before["sigma"][use], x[use], r[use], b[use],
                                    alpha=alpha, alpha_sigma=alpha_sigma)
     if not (np.allclose(mean, after["mean"][use], rtol=1e-12, atol=1e-15)
@@ -1513,6 +1521,7 @@ def check_first_step_rates(history, *, alpha: float, alpha_sigma: float) -> None
               f"recorded mean {after['mean'][use][0].round(6).tolist()}, "
               f"sigma {after['sigma'][use][0].round(6).tolist()}; "
               f"with these rates {mean[0].round(6).tolist()}, {sigma[0].round(6).tolist()}")
+    return int(use.sum())
 
 
 def check_pair_step(plus, minus, mean_before, mean_after, epsilon, r_plus, r_minus) -> None:
