@@ -176,6 +176,37 @@ def test_weights_claim_fails_with_shuffled_returns(mixture_run, mixture_run_k3, 
     assert claims.shuffled_runs_concentrating(returns, n_modes=n_modes, n_runs=20) <= 2
 
 
+@pytest.fixture(scope="module", params=[2, 3], ids=["K2", "K3"])
+def twenty_mixture_runs(request):
+    """20 runs with their own returns (seed 1: the first is the lesson's run)."""
+    return rlviz.run_experiment("mmpgpe", n_modes=request.param, n_runs=20, n_epochs=400, seed=1,
+                                snapshot_epochs=[400])
+
+
+def test_block_shuffle_keeps_each_pair_in_the_runs_order():
+    returns = np.arange(12.0)
+    fed = claims.shuffled_returns_run(returns, n_modes=2, seed=3, block=2)[1]
+    assert np.array_equal(np.sort(fed.reshape(6, 2), axis=1), returns.reshape(6, 2))
+    assert not np.array_equal(fed, returns)          # some pair's two returns swapped
+
+
+def test_concentration_needs_own_returns(twenty_mixture_runs):
+    run = twenty_mixture_runs
+    own, control = claims.check_concentration_needs_own_returns(run.states[-1]["weights"], run.returns[:, 0])
+    assert own == claims.runs_concentrating(run.states[-1]["weights"]) and control < own
+
+
+def test_concentration_claim_fails_when_the_trend_alone_drives_the_weights(twenty_mixture_runs):
+    """Counterfactual: the "own-return" runs are learners fed the lesson run's returns in order (each pair's
+    two in random order), so only the returns' rise over the run can concentrate their weights."""
+    run = twenty_mixture_runs
+    k = run.states[-1]["weights"].shape[-1]
+    trend_only = np.array([claims.shuffled_returns_run(run.returns[:, 0], n_modes=k, seed=seed, block=2)[2][-1]["weights"]
+                           for seed in range(20, 40)])
+    with pytest.raises(AssertionError, match="not more often"):
+        claims.check_concentration_needs_own_returns(trend_only, run.returns[:, 0])
+
+
 def test_the_k3_lesson_run_passes_the_weights_claim(mixture_run_k3):
     claims.check_weight_signs_match_raw_update_and_concentrate(mixture_run_k3.params[:, 0], mixture_run_k3.returns[:, 0],
                                                _one_run_states(mixture_run_k3))

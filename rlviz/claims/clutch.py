@@ -68,6 +68,8 @@ __all__ = [
     "check_pair_step",
     "check_per_step_noise",
     "check_weight_signs_match_raw_update_and_concentrate",
+    "check_concentration_needs_own_returns",
+    "runs_concentrating",
     "shuffled_returns_run",
     "shuffled_runs_concentrating",
     "white_noise_rms",
@@ -437,7 +439,10 @@ def check_weight_signs_match_raw_update_and_concentrate(params, returns, states,
       fed the same returns in shuffled order (:func:`shuffled_returns_run`), so that
       a return no longer belongs to its draw, the learner's weights end below it in
       most runs (:func:`shuffled_runs_concentrating`; ``tests/test_claims_clutch.py``).
-      So the concentration needs returns that belong to the draws.  The check does not
+      Shuffling also removes the returns' rise over the run, which alone can
+      concentrate weight (a lagging baseline makes :math:`r_S` mostly positive, and
+      the heavier mode is drawn more often); :func:`check_concentration_needs_own_returns`
+      keeps that order and breaks only the link to the draws.  The check does not
       compare the modes' own returns: it does not show that the heavy mode is the
       landscape's better one.
     """
@@ -458,7 +463,15 @@ def check_weight_signs_match_raw_update_and_concentrate(params, returns, states,
                   f"{1.0 / n_modes:.3f} (largest {w.max():.3f})")
 
 
-def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
+def _block_permutation(n: int, block, rng) -> np.ndarray:
+    # a random permutation of range(n): of the whole range (block None), or within each
+    # run of ``block`` consecutive indices (0..block-1, block..2 block-1, ...)
+    if block is None:
+        return rng.permutation(n)
+    return np.concatenate([start + rng.permutation(min(block, n - start)) for start in range(0, n, block)])
+
+
+def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0, block: int | None = None):
     """A one-run multimodal PGPE learner fed ``returns`` in a shuffled order.
 
     The learner (``MultimodalPGPE(n_params=2, n_modes=n_modes, seed=seed)``) draws its
@@ -466,6 +479,12 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
     permutation from ``seed``) instead of the return of its own draw: the returns keep
     their values and lose their link to the draws.  The counterfactual of
     :func:`check_weight_signs_match_raw_update_and_concentrate`: what the weights do by drift.
+
+    ``block=None`` permutes the whole run, which also removes the returns' order (their
+    rise over the run); ``block=b`` (at least 2) permutes only within each run of b
+    consecutive epochs, so the order is kept above that scale.  ``block=2`` keeps every
+    pair's two returns, in the run's order of pairs, and gives each pair's two to its
+    two draws in random order (the learner's draws are its own, not the run's).
 
     Returns
     -------
@@ -479,7 +498,8 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
     """
     returns = as_evidence(returns, "returns", ndim_max=1, min_size=2)
     n_modes, seed = as_count(n_modes, "n_modes", minimum=2), as_count(seed, "seed", minimum=0)
-    fed = np.asarray(returns, dtype=float)[np.random.default_rng(seed).permutation(len(returns))]
+    block = None if block is None else as_count(block, "block", minimum=2)
+    fed = np.asarray(returns, dtype=float)[_block_permutation(len(returns), block, np.random.default_rng(seed))]
     learner = MultimodalPGPE(2, n_modes=n_modes, n_runs=1, seed=seed)
     params, states = [], []
     for e in range(len(fed) + 1):
@@ -492,16 +512,75 @@ def shuffled_returns_run(returns, *, n_modes: int, seed: int = 0):
     return np.array(params), fed, states
 
 
-def shuffled_runs_concentrating(returns, *, n_modes: int, n_runs: int = 20, margin: float = 0.2) -> int:
-    """How many of ``n_runs`` :func:`shuffled_returns_run` s (seeds 0 .. n_runs - 1) end with one
-    mode per parameter at least ``margin`` above 1/K: the end condition of
-    :func:`check_weight_signs_match_raw_update_and_concentrate`, reached by drift."""
+def shuffled_runs_concentrating(returns, *, n_modes: int, n_runs: int = 20, margin: float = 0.2,
+                                block: int | None = None) -> int:
+    """How many of ``n_runs`` :func:`shuffled_returns_run` s (seeds 0 .. n_runs - 1, each
+    shuffled over the whole run or within ``block`` s) end with one mode per parameter at
+    least ``margin`` above 1/K: the end condition of
+    :func:`check_weight_signs_match_raw_update_and_concentrate`, reached without the returns
+    belonging to the draws."""
     n_runs, margin = as_count(n_runs, "n_runs"), check_real(margin, "margin")
-    count = 0
-    for seed in range(n_runs):
-        final = shuffled_returns_run(returns, n_modes=n_modes, seed=seed)[2][-1]["weights"]
-        count += bool((final.max(axis=-1) >= 1.0 / final.shape[-1] + margin).all())
-    return count
+    finals = [shuffled_returns_run(returns, n_modes=n_modes, seed=seed, block=block)[2][-1]["weights"]
+              for seed in range(n_runs)]
+    return _count_concentrated(np.array(finals), margin)
+
+
+def _count_concentrated(final_weights: np.ndarray, margin: float) -> int:
+    n_modes = final_weights.shape[-1]
+    return int((final_weights.max(axis=-1) >= 1.0 / n_modes + margin).all(axis=-1).sum())
+
+
+def runs_concentrating(final_weights, *, margin: float = 0.2) -> int:
+    """How many runs end with one mode per parameter at least ``margin`` above 1/K.
+
+    ``final_weights`` is ``(n_runs, n_params, K)``, the mixtures' weights at the end
+    (``run.states[-1]["weights"]`` of :func:`rlviz.run_experiment`).
+    """
+    final_weights = as_evidence(final_weights, "final_weights", ndim_min=3, ndim_max=3)
+    if final_weights.shape[-1] < 2 or ((final_weights < 0) | (final_weights > 1)).any():
+        raise ValueError(f"final_weights must be (n_runs, n_params, K >= 2) weights in [0, 1]; "
+                         f"got shape {final_weights.shape}")
+    return _count_concentrated(np.asarray(final_weights, dtype=float), check_real(margin, "margin"))
+
+
+def _fisher_one_sided(hits_a: int, n_a: int, hits_b: int, n_b: int) -> float:
+    # P(at least hits_a of group a's n_a are hits) when the hits_a + hits_b hits fall at
+    # random among the n_a + n_b runs (Fisher's exact test, one-sided)
+    hits, total = hits_a + hits_b, n_a + n_b
+    return sum(math.comb(hits, x) * math.comb(total - hits, n_a - x)
+               for x in range(hits_a, min(n_a, hits) + 1)) / math.comb(total, n_a)
+
+
+def check_concentration_needs_own_returns(final_weights, returns, *, margin: float = 0.2,
+                                          n_control: int = 20, level: float = 0.01) -> tuple[int, int]:
+    """C14, the order-kept control: the weights concentrate more often with the runs' own returns.
+
+    ``final_weights`` ``(n_runs, n_params, K)`` are the end weights of runs fed their own
+    returns; ``returns`` is one such run's returns, fed in the run's order to
+    ``n_control`` fresh learners, each pair's two returns to its two draws in random order
+    (:func:`shuffled_returns_run` with ``block=2``).  These keep the returns' rise over the
+    run (and every pair's mean, so :math:`r_S` and the baseline) but not the link of a
+    return to its draw.  More of the own-return runs must end concentrated
+    (:func:`runs_concentrating`) than of the controls: Fisher's exact test, one-sided,
+    at ``level``.  If the rise of the returns alone concentrated the weights, the two
+    counts would be alike and the check fails.
+
+    Returns
+    -------
+    own, control : int
+        How many own-return runs and how many controls end concentrated.
+    """
+    own = runs_concentrating(final_weights, margin=margin)
+    n_own = np.shape(final_weights)[0]
+    n_control, level = as_count(n_control, "n_control"), check_probability(level, "level")
+    control = shuffled_runs_concentrating(returns, n_modes=np.shape(final_weights)[-1], n_runs=n_control,
+                                          margin=margin, block=2)
+    p = _fisher_one_sided(own, n_own, control, n_control)
+    if not p < level:
+        _fail(f"{own} of {n_own} runs with their own returns and {control} of {n_control} fed the run's returns "
+              f"in order, not their own, end concentrated: not more often (one-sided Fisher p = {p:.3g}, "
+              f"claimed below {level:g})")
+    return own, control
 
 
 # -- lesson 13: CARLA's Figure 4 -----------------------------------------------------------
