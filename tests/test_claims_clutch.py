@@ -255,6 +255,16 @@ def test_carla_memory_of_the_lessons_real_run(carla_run):
     claims.check_carla_memory_is_causal(carla_run.returns[:, 0], betas)
 
 
+def test_carla_memory_claim_fails_if_the_shared_memory_code_is_one_reward_short(carla_run, monkeypatch):
+    """Counterfactual: carla_betas with a window of 99 rewards, learner and check agreeing on it."""
+    import rlviz.claims.clutch as clutch_claims
+    short = lambda rewards, memory=100: carla_betas(rewards, memory=memory - 1)
+    monkeypatch.setattr(clutch_claims, "carla_betas", short)
+    rewards = carla_run.returns[:, 0]
+    with pytest.raises(AssertionError, match="window or median"):
+        claims.check_carla_memory_is_causal(rewards, short(rewards))
+
+
 def test_carla_memory_claim_fails_on_a_real_run_shifted_by_one_epoch(carla_run):
     """Counterfactual: the betas shifted by one epoch (each bell given the next epoch's amplitude)."""
     betas = np.array([state["beta"][0] for state in carla_run.states[1:]])

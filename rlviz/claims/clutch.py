@@ -592,12 +592,23 @@ def check_carla_memory_is_causal(rewards, betas, *, memory: int = 100) -> None:
     """Fig. 4: every bell's amplitude comes from the rewards a run has seen by then.
 
     ``betas[t]`` must be :func:`rlviz.learners.carla_memory.carla_betas` of ``rewards``
-    (the memory of epoch t holds rewards 0..t only), so the first is 0.
+    (the memory of epoch t holds rewards 0..t only), so the first is 0.  That function is
+    itself checked here against the rule written out epoch by epoch (the last ``memory``
+    rewards up to t, ``np.median`` and ``max`` of them, the clip to [0, 1], 0 where the
+    largest equals the median), so a wrong window or median in the shared code fails too.
     """
     rewards = as_evidence(rewards, "rewards", ndim_max=1)
     as_evidence(betas, "betas", ndim_max=1, min_size=0)
     memory = as_count(memory, "memory")
     causal = carla_betas(rewards, memory=memory)
+    by_hand = np.empty(rewards.size)
+    for t in range(rewards.size):
+        window = np.asarray(rewards[max(0, t - memory + 1):t + 1], float)
+        median, best = np.median(window), window.max()
+        by_hand[t] = 0.0 if best == median else min(max((rewards[t] - median) / (best - median), 0.0), 1.0)
+    if not np.allclose(causal, by_hand):
+        _fail(f"carla_betas gives {np.round(causal, 3).tolist()}, the memory rule written out gives "
+              f"{np.round(by_hand, 3).tolist()}: the shared code's window or median is wrong")
     betas = np.asarray(betas, float)
     if betas.shape != causal.shape or not np.allclose(betas, causal):
         _fail(f"the bells' amplitudes {np.round(betas, 3).tolist()} are not those a run's memory gives "
