@@ -1119,7 +1119,7 @@ def check_figure7_ridge(section) -> None:
 
 
 def check_figure7_segment(points, returns, landscape, *, tolerance: float = 0.05, min_ratio: float = 3.0) -> None:
-    """14 c15: the runs end on an elongated cloud, shorter than the grid's top strip and below it.
+    """14 c15: the runs end on an elongated segment of final points, shorter than the grid's top strip and below it.
 
     ``points`` are the runs' final ``(a, d)``, ``returns`` their returns engaged once,
     ``landscape`` the reward landscape they learned on.  The *top strip* is the grid
@@ -1131,7 +1131,9 @@ def check_figure7_segment(points, returns, landscape, *, tolerance: float = 0.05
     across them is :func:`check_figure7_ridge`'s question); they are shorter along their principal axis than the top strip is along its own;
     and every return is below ``(1 - tolerance)`` times the landscape's best (no run
     ends on the top strip).  Points drawn from the top strip fail the last two, a round
-    cluster the first.
+    cluster the first.  The length comparison measures the grid as much as the ridge (a
+    strip narrower than the grid's spacing is caught by few grid points); the last test
+    also bounds the returns by 95 % of the landscape's top, which is at least the grid's best.
     """
     pts = as_evidence(points, "points", ndim_min=2, ndim_max=2, min_size=4)
     if pts.shape[1] != 2:

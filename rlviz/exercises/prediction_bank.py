@@ -498,7 +498,7 @@ def _verify_11():
 
 register_prediction(Prediction(
     lesson="14",
-    question="After only 400 of the paper's 2000 epochs, how far has the median return of multimodal PGPE climbed?",
+    question="After 400 of the paper's 2000 epochs, how far has the median return of multimodal PGPE climbed?",
     choices=("Barely: most of the learning comes later", "Clearly: most of the climb happens in the first few "
              "hundred epochs", "It falls: exploration costs return at first"),
     correct=1,
@@ -508,7 +508,9 @@ register_prediction(Prediction(
         "to the full 2000-epoch runs' final median (the shares printed there), though 3 modes are still rising.",
         "Right: the median return per bin of 100 epochs rises in every bin, from about 0.2 in the first to about "
         "0.4-0.5 in the fourth (the printed medians). Below, in The full reproduction, the full 2000-epoch runs' "
-        "final median is printed: that climb is more than half of the way to it (the shares printed there).",
+        "final median is printed: that climb is more than half of the way to it (the shares printed there). "
+        "The clutch paper says so too: PGPE \"manages to obtain a smooth engagement in a few hundred epochs\" "
+        "(section VI).",
         "It does not fall: the median rises in every printed bin (what exploration costs is not measured here).",
     ),
     figure="the printed medians per bin and the box plots of Figures 8 and 9",

@@ -143,7 +143,8 @@ class CrossSection:
     normal : (2,) ndarray
         The unit vector across the points' principal axis, oriented towards a larger
         hold level ``d`` (a negative offset lowers the hold, towards the region that
-        never engages).
+        never engages).  Its ``a`` component can be the larger one: on the clutch's
+        Figure 7 runs, a negative offset mostly shortens the pulse.
     returns : (K, N) ndarray
         ``returns[k, i]``: the return of point ``i`` moved by ``offsets[k]`` (0 if it
         never engages).
