@@ -8,7 +8,7 @@ from rlviz.cartpole import actor_critic as ac
 rr = pytest.importorskip("rerun")
 
 from rlviz.streams._recording import read_recording  # noqa: E402
-from rlviz.streams.cartpole import cartpole_blueprint, save_cartpole_recording  # noqa: E402
+from rlviz.streams.cartpole import cartpole_blueprint, recorded_steps, save_cartpole_recording  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -40,3 +40,24 @@ def test_the_recording_holds_the_cart_the_pole_and_the_series(groups, tmp_path):
     assert cartpole_blueprint(list(groups)) is not None
     with pytest.raises(ValueError, match="groups"):
         save_cartpole_recording(tmp_path / "x.rrd", {"before": {"x": 1}})
+
+
+def test_recorded_steps_reads_every_step_of_each_group_back(groups, tmp_path):
+    logged = recorded_steps(save_cartpole_recording(tmp_path / "cartpole.rrd", groups))
+    assert set(logged) == set(groups)
+    for name, traces in groups.items():
+        expected = list(range(int(traces["lengths"][0])))
+        assert set(logged[name]) == {"cart", "pole", "series/value", "series/reward_to_go", "series/advantage"}
+        assert all(steps == expected for steps in logged[name].values()), name
+
+
+def test_recorded_steps_shows_a_recording_that_lost_a_group_or_steps(groups, tmp_path):
+    """Counterfactual: a recording of the 'after' group only, and one of the 'before' episode cut short."""
+    only_after = recorded_steps(save_cartpole_recording(tmp_path / "after.rrd", {"after": groups["after"]}))
+    assert "before" not in only_after
+    before = groups["before"]
+    keep = ~((before["episode"] == 0) & (before["step"] == before["lengths"][0] - 1))
+    cut = {key: (np.asarray(value)[keep] if np.ndim(value) and len(value) == len(keep) else value)
+           for key, value in before.items()}
+    logged = recorded_steps(save_cartpole_recording(tmp_path / "cut.rrd", {"before": cut}))
+    assert logged["before"]["cart"] != list(range(int(before["lengths"][0])))

@@ -340,7 +340,7 @@ register_prediction(Prediction(
     correct=1,
     explanations=(
         "Its mean is higher (the table), but the 95 % interval of the difference reaches below 0: with 8 seeds "
-        "and runs that sometimes collapse, that lead is not established. Against plain REINFORCE it is.",
+        "and runs that sometimes collapse, that lead is not established. Against plain REINFORCE, on its grid of step sizes, it is.",
         "Right: the actor-critic's mean is higher, but even the 95 % interval of the difference, judged alone, "
         "holds 0. Over plain REINFORCE its lead is established, with the four comparisons judged together; over "
         "the baseline it is not, at these step sizes.",

@@ -18,11 +18,11 @@ from typing import Mapping
 
 import numpy as np
 
-from rlviz.streams._recording import save_recording, show_recording
+from rlviz.streams._recording import read_recording, save_recording, show_recording
 from rlviz.streams.layout import series_view
 
 __all__ = ["APPLICATION_ID", "ADVANTAGE_SCALE", "log_cartpole_episodes", "cartpole_blueprint",
-           "save_cartpole_recording", "show_cartpole_recording"]
+           "save_cartpole_recording", "show_cartpole_recording", "recorded_steps"]
 
 APPLICATION_ID = "rlviz_cartpole"
 #: The advantage is drawn times this, beside values and returns of tens.
@@ -92,6 +92,25 @@ def save_cartpole_recording(path, groups: Mapping[str, dict]) -> Path:
     groups = _check_groups(groups)
     return save_recording(lambda rec: log_cartpole_episodes(rec, groups), path, application_id=APPLICATION_ID,
                           blueprint=cartpole_blueprint(list(groups)))
+
+
+def recorded_steps(path) -> dict[str, dict[str, list[int]]]:
+    """What a CartPole ``.rrd`` file holds: for each group, the steps logged for each drawn or plotted entity.
+
+    Read back from the file itself (not from the traces it was made from), so a recording that
+    lost a group, an entity or a step shows it: ``{"before": {"cart": [0, 1, ...], "pole": [...],
+    "series/value": [...], ...}, ...}``.  The time series also hold one static row (their
+    label), which is left out.
+    """
+    steps: dict[str, dict[str, list[int]]] = {}
+    for entity, batches in read_recording(path).items():
+        parts = entity.strip("/").split("/")
+        if len(parts) < 3 or parts[0] != "cartpole" or parts[2] == "track":
+            continue
+        logged = [int(t) for batch in batches if "step" in batch.schema.names
+                  for t in batch.column("step").to_pylist() if t is not None]
+        steps.setdefault(parts[1], {})["/".join(parts[2:])] = sorted(logged)
+    return steps
 
 
 def show_cartpole_recording(groups: Mapping[str, dict], *, height: int | None = None):
