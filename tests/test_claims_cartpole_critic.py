@@ -57,27 +57,27 @@ def test_the_network_is_lowest_at_every_seed_and_not_when_another_method_is_lowe
         claims.check_network_lowest_at_every_seed(errors, methods, [10, 30, 100], from_episodes=30)
 
 
-def _squared_biases(biases, rng, se=2.5):
+def _squared_errors(biases, rng, se=2.5):
     """What the lesson measures: (bias + the truth's noise)^2 - se^2 at each state (the same truth every round)."""
     noise = rng.normal(0, se, size=biases.shape[1])
     return (biases + noise) ** 2 - se ** 2
 
 
-def test_the_bias_shrinks_from_an_untrained_network_and_not_from_a_converged_one():
+def test_the_error_shrinks_from_an_untrained_network_and_not_from_a_converged_one():
     rng = np.random.default_rng(0)
     spread = rng.normal(0, 5, size=(7, 80))
     shrinking = -49.0 * 0.8 ** np.arange(7)[:, None] + spread
-    claims.check_bootstrap_bias_shrinks(_squared_biases(shrinking, rng))
-    with pytest.raises(AssertionError, match="no bias"):
-        claims.check_bootstrap_bias_shrinks(_squared_biases(np.zeros((7, 80)), rng))   # converged: nothing to shrink
+    claims.check_bootstrap_error_shrinks(_squared_errors(shrinking, rng))
+    with pytest.raises(AssertionError, match="no measurable error"):
+        claims.check_bootstrap_error_shrinks(_squared_errors(np.zeros((7, 80)), rng))   # converged: nothing to shrink
     with pytest.raises(AssertionError):
-        claims.check_bootstrap_bias_shrinks(_squared_biases(-49.0 + spread, rng))      # biased, and it stays
+        claims.check_bootstrap_error_shrinks(_squared_errors(-49.0 + spread, rng))      # biased, and it stays
     growing = -49.0 * 1.1 ** np.arange(7)[:, None] + spread
     with pytest.raises(AssertionError, match="every round"):
-        claims.check_bootstrap_bias_shrinks(_squared_biases(growing, rng))
+        claims.check_bootstrap_error_shrinks(_squared_errors(growing, rng))
 
 
-def test_the_bias_check_fails_when_the_mean_error_shrinks_but_errors_of_opposite_sign_grow():
+def test_the_error_check_fails_when_the_mean_error_shrinks_but_errors_of_opposite_sign_grow():
     # the alternative a signed mean over states cannot see: the mean error moves to 0 at every round while
     # the states' errors, half positive and half negative, grow from round 2 on
     rng = np.random.default_rng(1)
@@ -89,7 +89,7 @@ def test_the_bias_check_fails_when_the_mean_error_shrinks_but_errors_of_opposite
     assert (np.diff(signed) < 0).all()                          # the mean error shrinks at every round
     assert (np.abs(biases[0]) - np.abs(biases[-1])).mean() > 0  # and the states' errors are smaller at the end
     with pytest.raises(AssertionError, match="every round"):
-        claims.check_bootstrap_bias_shrinks(_squared_biases(biases, rng))
+        claims.check_bootstrap_error_shrinks(_squared_errors(biases, rng))
 
 
 def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_or_ignored_episode_ends_are_not(held_out):
@@ -120,7 +120,7 @@ def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_or_ignored_ep
 @pytest.mark.parametrize("call, name", [
     (lambda: claims.check_fit_beats_its_labels([1.0], [2.0], [3.0]), "network_errors"),
     (lambda: claims.check_fit_beats_its_labels([1.0, np.nan], [2.0, 2.0], [3.0, 3.0]), "network_errors"),
-    (lambda: claims.check_bootstrap_bias_shrinks([[1.0, 2.0]]), "squared_biases"),
+    (lambda: claims.check_bootstrap_error_shrinks([[1.0, 2.0]]), "squared_errors"),
     (lambda: claims.check_network_lowest_at_every_seed(np.ones((2, 1, 2)), ("a", "b"), [1], from_episodes=1),
      "network"),
     (lambda: claims.check_lambda_return_is_a_mixture(1.0, 1.0, [np.inf]), "weights"),

@@ -1,7 +1,7 @@
 """The claims of lesson 08 (fitting V with a network on CartPole), as checks.
 
 Each check takes numbers the lesson computed (errors against the ground truth at held-out
-states, biases over refitting rounds, targets) and raises ``AssertionError`` with a sentence
+states, errors over refitting rounds, targets) and raises ``AssertionError`` with a sentence
 when the claim does not hold.  ``tests/test_claims_cartpole_critic.py`` runs each on the
 alternative the claim rules out and watches it fail.  Plain numpy: no JAX here.
 """
@@ -19,7 +19,7 @@ MAX_Z = 100.0
 __all__ = [
     "check_fit_beats_its_labels",
     "check_network_lowest_at_every_seed",
-    "check_bootstrap_bias_shrinks",
+    "check_bootstrap_error_shrinks",
     "check_lambda_return_is_a_mixture",
 ]
 
@@ -84,33 +84,35 @@ def check_network_lowest_at_every_seed(errors, methods, n_episodes, *, from_epis
                   f"{errors[net, i, :].round(1)} against the best other {others.min(axis=0).round(1)}")
 
 
-def check_bootstrap_bias_shrinks(squared_biases, *, z: float = 3.0) -> None:
-    """Bootstrapping from an untrained network is biased at first, and the bias shrinks round after round.
+def check_bootstrap_error_shrinks(squared_errors, *, z: float = 3.0) -> None:
+    """Bootstrapping from an untrained network is wrong at first, and its error shrinks round after round.
 
-    ``squared_biases`` is (rounds + 1, states): each held-out state's squared error
+    ``squared_errors`` is (rounds + 1, states): each held-out state's squared error
     :math:`(\\hat V^{(k)}(s_j) - V^\\pi(s_j))^2`, estimated without the truth's noise
     (:func:`rlviz.studies.cartpole_value.squared_errors`, ``BootstrapRounds.squared``), round 0 the
-    untrained network.  The claim, on its mean over states (the mean squared bias, in which errors
-    of opposite sign at different states cannot cancel): round 0's is more than ``z`` standard
-    errors (over states) above 0; it falls at every round; and the last round's is below the
-    first's by more than ``z`` standard errors of the paired difference.  A critic that is already
-    converged (no measurable bias at round 0) fails, and so does one whose mean error shrinks while
-    its errors of opposite sign at different states grow.
+    untrained network.  From one fitted network per round (one seed), each entry mixes the critic's
+    bias with the network's fitting variance: the check is on the error, not on the bias alone.
+    The claim, on its mean over states (the mean squared error, in which errors of opposite sign
+    at different states cannot cancel): round 0's is more than ``z`` standard errors (over states)
+    above 0; it falls at every round; and the last round's is below the first's by more than ``z``
+    standard errors of the paired difference.  A critic that is already converged (no measurable
+    error at round 0) fails, and so does one whose mean error shrinks while its errors of opposite
+    sign at different states grow.
     """
-    squared = as_evidence(squared_biases, "squared_biases", ndim_min=2, ndim_max=2)
+    squared = as_evidence(squared_errors, "squared_errors", ndim_min=2, ndim_max=2)
     if squared.shape[0] < 2 or squared.shape[1] < 2:
-        raise ValueError(f"squared_biases must be (rounds + 1, states) with at least 2 of each; got {squared.shape}")
+        raise ValueError(f"squared_errors must be (rounds + 1, states) with at least 2 of each; got {squared.shape}")
     z = check_at_most(check_positive(z, "z"), "z", MAX_Z)
     mean = squared.mean(axis=1)
     se = squared.std(axis=1, ddof=1) / np.sqrt(squared.shape[1])
     if not mean[0] > z * se[0]:
-        _fail(f"the starting critic shows no bias (mean squared bias {mean[0]:+.2f} ± {se[0]:.2f}): there is none "
-              "to shrink")
+        _fail(f"the starting critic shows no measurable error (mean squared error {mean[0]:+.2f} ± {se[0]:.2f}): "
+              "there is none to shrink")
     if not (np.diff(mean) < 0).all():
-        _fail(f"the mean squared bias does not fall at every round: {mean.round(2)}")
+        _fail(f"the mean squared error does not fall at every round: {mean.round(2)}")
     gain = squared[0] - squared[-1]
     if not gain.mean() > z * gain.std(ddof=1) / np.sqrt(gain.size):
-        _fail(f"the bias after the last round is not measurably below the first (mean squared bias "
+        _fail(f"the error after the last round is not measurably below the first (mean squared error "
               f"{mean[0]:.2f} -> {mean[-1]:.2f})")
 
 

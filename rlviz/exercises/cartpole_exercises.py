@@ -46,7 +46,7 @@ def _one_step_mistake(*, through_termination=False, cut_at_truncation=False, sam
 
 register(Exercise(
     id="08.1", title="The bootstrapped target with its masks",
-    answer="the six bootstrapped targets y_0, ..., y_5 = r_t + gamma V(s_{t+1}) where the episode goes on",
+    answer="the six bootstrapped targets y_0, ..., y_5 = r_t + gamma V̂(s_{t+1}) where the episode goes on",
     shape=(6,), entries=tuple(f"y_{t}" for t in range(6)),
     reference=_one_step,
     mistakes=(
@@ -57,16 +57,17 @@ register(Exercise(
         Mistake("no_bootstrap_at_truncation", "did not bootstrap at the truncation at t = 5",
                 _one_step_mistake(cut_at_truncation=True),
                 "The end of the rollout stopped the recording, not the cart: the pole was still up, so y_5 = r_5 + "
-                "gamma V(s_6), with V(s_6) = v_next[5]."),
-        Mistake("same_state_value", "bootstrapped from V(s_t) instead of V(s_{t+1})",
+                "gamma V̂(s_6), with V̂(s_6) = v_next[5]."),
+        Mistake("same_state_value", "bootstrapped from V̂(s_t) instead of V̂(s_{t+1})",
                 _one_step_mistake(same_state=True),
-                "The bootstrap is the value of the state the step led to: v_next[t] = V(s_{t+1}), not v[t]."),
+                "The bootstrap is the value of the state the step led to: v_next[t] = V̂(s_{t+1}), not v[t]."),
         Mistake("both_ends_wrong", "bootstrapped through the termination and not at the truncation",
                 _one_step_mistake(through_termination=True, cut_at_truncation=True),
                 "The two ends are handled the other way round: no bootstrap after a termination, a bootstrap "
                 "after a truncation."),
     ),
-    hints=("y_t = r_t + gamma * V(s_{t+1}) inside an episode; after a termination there is no V(s_{t+1}).",
+    hints=("y_t = r_t + gamma * v_next[t], the critic's V̂(s_{t+1}), inside an episode; after a termination "
+           "there is no bootstrap.",
            "Which steps end an episode? terminated[2] and truncated[5]: treat them differently.",
            "y_2 = r_2 = 1; y_5 = 1 + 0.9 * 28."),
     given={k: v for k, v in _ROLLOUT.items()},
@@ -82,7 +83,7 @@ def _two_step():
 
 
 def _two_step_by_hand(*, power=_N, through_termination=False, cut_at_truncation=False):
-    # y_t = r_t + gamma r_{t+1} + gamma^2 V(s_{t+2}), the window stopped at the episode's end
+    # y_t = r_t + gamma r_{t+1} + gamma^2 V̂(s_{t+2}), the window stopped at the episode's end
     e = _ROLLOUT
     ends = e["terminated"] | e["truncated"]
 
@@ -112,26 +113,26 @@ def _two_step_by_hand(*, power=_N, through_termination=False, cut_at_truncation=
 
 register(Exercise(
     id="08.2", title="The 2-step target with its masks",
-    answer="the six 2-step targets y_t = r_t + gamma r_{t+1} + gamma^2 V(s_{t+2}), stopped at a termination "
+    answer="the six 2-step targets y_t = r_t + gamma r_{t+1} + gamma^2 V̂(s_{t+2}), stopped at a termination "
            "(no bootstrap) or a truncation (a bootstrap on v_next there)",
     shape=(6,), entries=tuple(f"y_{t}" for t in range(6)),
     reference=_two_step,
     mistakes=(
         Mistake("wrong_discount_power", "discounted the bootstrap by gamma instead of gamma^2",
                 _two_step_by_hand(power=1),
-                "V(s_{t+2}) comes two steps after s_t: it is discounted by gamma^2, one power more than the last "
+                "V̂(s_{t+2}) comes two steps after s_t: it is discounted by gamma^2, one power more than the last "
                 "reward r_{t+1}."),
         Mistake("bootstrapped_through_termination", "bootstrapped through the termination",
                 _two_step_by_hand(through_termination=True),
                 "y_1 and y_2 reach the termination after step 2: their windows stop there, with no bootstrap."),
         Mistake("no_bootstrap_at_truncation", "did not bootstrap at the truncation",
                 _two_step_by_hand(cut_at_truncation=True),
-                "y_4 and y_5 reach the cut after step 5: they end with gamma^k V(s_6) = gamma^k v_next[5], "
+                "y_4 and y_5 reach the cut after step 5: they end with gamma^k V̂(s_6) = gamma^k v_next[5], "
                 "k the number of rewards they hold."),
     ),
     hints=("y_t = r_t + gamma r_{t+1} + gamma^2 v_next[t + 1] when step t is neither terminated nor truncated "
            "and step t + 1 is not terminated (a truncated step t + 1 gives the same form).",
-           "y_0 uses V(s_2) = v_next[1]; y_1 stops at the termination: r_1 + gamma r_2.",
+           "y_0 uses V̂(s_2) = v_next[1]; y_1 stops at the termination: r_1 + gamma r_2.",
            "y_5 has one reward left before the cut: r_5 + gamma v_next[5]."),
     given={k: v for k, v in _ROLLOUT.items()},
 ))
