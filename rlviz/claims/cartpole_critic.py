@@ -97,7 +97,9 @@ def check_bootstrap_error_shrinks(squared_errors, *, z: float = 3.0) -> None:
     above 0; it falls at every round; and the last round's is below the first's by more than ``z``
     standard errors of the paired difference.  A critic that is already converged (no measurable
     error at round 0) fails, and so does one whose mean error shrinks while its errors of opposite
-    sign at different states grow.
+    sign at different states grow.  It does not test the targets' end rules: from a critic that starts
+    below the truth with every reward positive (CartPole's), a target that bootstraps through a
+    termination climbs too.
     """
     squared = as_evidence(squared_errors, "squared_errors", ndim_min=2, ndim_max=2)
     if squared.shape[0] < 2 or squared.shape[1] < 2:
