@@ -1423,6 +1423,48 @@ def test_first_step_rates_fail_for_a_run_with_other_rates():
         claims.check_first_step_rates(run, alpha=0.4, alpha_sigma=0.1)
 
 
+def _slice_run(**rates):
+    """Lesson 11's Experiment 2: a 1-D PG on the slice d = 0.3 (its first return is 0 = the baseline)."""
+    from rlviz.learners import GaussianPG, train
+
+    def objective(a):
+        return rlviz.engagement_return(*rlviz.simulate_engagements(np.column_stack([a[:, 0], np.full(len(a), 0.3)])),
+                                       gamma=0.5)
+    return train(GaussianPG(1, n_runs=1, seed=3, init_mean=0.3, **rates), objective, n_epochs=30,
+                 snapshot_epochs=range(31))
+
+
+def test_every_step_rates_are_read_from_the_run_past_an_unmoved_first_step():
+    run = _slice_run()
+    assert run.returns[0, 0] == 0                     # the first step cannot tell the rates
+    assert claims.check_every_step_rates(run, alpha=0.4, alpha_sigma=0.1) >= 10
+
+
+@pytest.mark.parametrize("rates", [dict(alpha=4.0, alpha_sigma=0.1), dict(alpha=0.4, alpha_sigma=1.0)])
+def test_every_step_rates_fail_for_other_rates(rates):
+    """Counterfactual: the run did not step with ten times either rate."""
+    with pytest.raises(AssertionError, match="is not gaussian_pg_step"):
+        claims.check_every_step_rates(_slice_run(), **rates)
+
+
+def test_every_step_rates_fail_for_a_run_with_other_rates():
+    """Counterfactual: a run built with alpha_sigma = 1 is caught by the lesson's rates."""
+    with pytest.raises(AssertionError, match="is not gaussian_pg_step"):
+        claims.check_every_step_rates(_slice_run(alpha_sigma=1.0), alpha=0.4, alpha_sigma=0.1)
+
+
+def test_every_step_rates_fail_when_no_step_moved():
+    """Counterfactual: runs in the grey region return 0 = the baseline at every step: refused, not passed."""
+    run = rlviz.run_experiment("pg", n_runs=3, seed=1, n_epochs=3, snapshot_epochs=range(4),
+                               init_mean=(0.1, 0.1), init_sigma=0.01)
+    assert (run.returns == 0).all()
+    with pytest.raises(ValueError, match="only 0 recorded steps moved"):
+        claims.check_every_step_rates(run, alpha=4.0, alpha_sigma=1.0)
+    with pytest.raises(ValueError, match="two consecutive epochs"):
+        claims.check_every_step_rates(rlviz.run_experiment("pg", n_runs=1, n_epochs=2, snapshot_epochs=[0, 2]),
+                                      alpha=0.4, alpha_sigma=0.1)
+
+
 def test_first_step_rates_need_the_first_two_snapshots():
     run = rlviz.run_experiment("pg", n_runs=1, seed=1, n_epochs=2, snapshot_epochs=[2])
     with pytest.raises(ValueError, match="epochs 0 and 1"):

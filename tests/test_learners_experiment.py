@@ -43,6 +43,21 @@ def test_snapshot_at_epoch_e_is_the_distribution_epoch_e_draws_from():
     assert result.snapshot(5) == 1
 
 
+def test_run_experiment_pg_trains_make_learners_pg():
+    """run_experiment("pg", **kw) is train(make_learner("pg", **kw), the clutch): returns, means and sigmas
+    bit for bit (lesson 11 relies on it); counterfactual: make_learner("pg") with alpha = 4 differs."""
+    from rlviz.learners.experiment import clutch_objective
+    ran = rlviz.run_experiment("pg", n_runs=2, seed=1, n_epochs=6, snapshot_epochs=range(7))
+    built = train(make_learner("pg", n_runs=2, seed=1), clutch_objective(gamma=0.5), n_epochs=6,
+                  snapshot_epochs=range(7))
+    other = train(make_learner("pg", n_runs=2, seed=1, alpha=4.0), clutch_objective(gamma=0.5), n_epochs=6,
+                  snapshot_epochs=range(7))
+    assert np.array_equal(ran.returns, built.returns)
+    for mine, theirs in zip(ran.states, built.states):
+        assert np.array_equal(mine["mean"], theirs["mean"]) and np.array_equal(mine["sigma"], theirs["sigma"])
+    assert not np.array_equal(ran.states[-1]["mean"], other.states[-1]["mean"])
+
+
 def test_default_snapshots_cover_start_and_end():
     result = rlviz.run_experiment("pg", n_runs=2, n_epochs=50)
     assert result.snapshot_epochs[0] == 0 and result.snapshot_epochs[-1] == 50

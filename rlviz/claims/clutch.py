@@ -39,6 +39,7 @@ __all__ = [
     "check_ablation",
     "check_factorial_attribution",
     "check_first_step_rates",
+    "check_every_step_rates",
     "check_row_is_learner",
     "check_stored_rows_reproduce",
     "check_larger_steps_show_no_clear_speedup",
@@ -1614,6 +1615,47 @@ def check_first_step_rates(history, *, alpha: float, alpha_sigma: float, min_run
               f"sigma {after['sigma'][use][0].round(6).tolist()}; "
               f"with these rates {mean[0].round(6).tolist()}, {sigma[0].round(6).tolist()}")
     return int(use.sum())
+
+
+def check_every_step_rates(history, *, alpha: float, alpha_sigma: float, min_steps: int = 1) -> int:
+    """Every recorded update of a Gaussian PG run is :func:`~rlviz.learners.gaussian_pg_step` with these rates.
+
+    Like :func:`check_first_step_rates`, for each epoch ``e`` whose snapshots ``e`` and ``e + 1``
+    are both recorded: the step from epoch ``e``'s policy, draw, return and baseline, taken with
+    ``alpha`` and ``alpha_sigma``, must give the recorded epoch-``e + 1`` mean and sigma.  Only a
+    step that moved can tell the rates (draw inside (0, 1), return != baseline); at least
+    ``min_steps`` (epoch, run) steps must be such, else ``ValueError``.
+
+    Returns the number of (epoch, run) steps tested.
+    """
+    alpha, alpha_sigma = check_positive(alpha, "alpha"), check_positive(alpha_sigma, "alpha_sigma")
+    min_steps = as_count(min_steps, "min_steps")
+    epochs = [int(e) for e in np.asarray(getattr(history, "snapshot_epochs", ()), dtype=int)]
+    pairs = [(i, epochs.index(e + 1)) for i, e in enumerate(epochs) if e + 1 in epochs and e < len(history.params)]
+    if not pairs:
+        raise ValueError(f"history must hold snapshots at two consecutive epochs; got {epochs[:5]}...")
+    if not {"mean", "sigma", "baseline"} <= set(history.states[pairs[0][0]]):
+        raise TypeError("history must be a Gaussian PG run (its states hold mean, sigma and baseline)")
+    tested = 0
+    for i, j in pairs:
+        before, after, e = history.states[i], history.states[j], epochs[i]
+        x, r, b = np.asarray(history.params[e], float), np.asarray(history.returns[e], float), before["baseline"]
+        use = ((x > 0) & (x < 1)).all(axis=1) & (r != b)
+        if not use.any():
+            continue
+        mean, sigma = gaussian_pg_step(before["mean"][use], before["sigma"][use], x[use], r[use], b[use],
+                                       alpha=alpha, alpha_sigma=alpha_sigma)
+        if not (np.allclose(mean, after["mean"][use], rtol=1e-12, atol=1e-15)
+                and np.allclose(sigma, after["sigma"][use], rtol=1e-12, atol=1e-15)):
+            _fail(f"the run's step at epoch {e} is not gaussian_pg_step with alpha = {alpha:g}, "
+                  f"alpha_sigma = {alpha_sigma:g}: recorded mean {after['mean'][use][0].round(6).tolist()}, "
+                  f"sigma {after['sigma'][use][0].round(6).tolist()}; "
+                  f"with these rates {mean[0].round(6).tolist()}, {sigma[0].round(6).tolist()}")
+        tested += int(use.sum())
+    if tested < min_steps:
+        raise ValueError(f"only {tested} recorded steps moved (draw inside (0, 1) and return != baseline), fewer "
+                         f"than min_steps = {min_steps}: a step that moves nothing cannot tell the rates")
+    return tested
 
 
 def check_pair_step(plus, minus, mean_before, mean_after, epsilon, r_plus, r_minus) -> None:
