@@ -947,7 +947,7 @@ SPECS = [
       {"signals": "record", "similar": "prob"},
       lambda: dict(signals=signal_factors(np.array([0.6, 0.62, 0.64]), np.array([1e-4, 1.2e-4, 1.5e-4]),
                                           gamma=0.5)), claim=True),
-    S("check_figure7_ridge", clutch_claims.check_figure7_ridge, {"section": "record"},
+    S("check_figure7_ridge", clutch_claims.check_figure7_ridge, {"section": "record", "min_engaged": "prob"},
       lambda: dict(section=CrossSection(offsets=np.array([-0.01, 0.0, 0.01]), normal=np.array([0.9, 0.4]),
                                         returns=np.array([[0.40, 0.41], [0.55, 0.56], [0.45, 0.46]]))),
       claim=True),

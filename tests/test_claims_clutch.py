@@ -1123,6 +1123,24 @@ def test_figure7_ridge_fails_for_a_plane():
         claims.check_figure7_ridge(CrossSection(offsets=offsets, normal=np.array([0.9, 0.4]), returns=plane))
 
 
+@pytest.mark.parametrize("label", ["mmpgpe2", "mmpgpe3"])
+def test_figure7_ridge_fails_at_the_cliff_three_times_further_out(reproduction, label):
+    """Counterfactual: moved 0.03 either way, R still falls below the segment's lowest on both sides, but on
+    the lower-hold side (almost) every point has crossed into the region that never engages (R = 0): a cliff."""
+    section = cross_section(reproduction.final_center[label], offsets=[-0.03, 0.0, 0.03], gamma=0.5)
+    assert section.returns[0].max() < section.returns[1].min() and section.returns[2].max() < section.returns[1].min()
+    with pytest.raises(AssertionError, match="a cliff, not a ridge, on the lower-hold side"):
+        claims.check_figure7_ridge(section)
+
+
+def test_figure7_ridge_fails_for_a_cliff():
+    """Counterfactual: the return falls on both sides, but on one side by failing to engage at all."""
+    returns = np.array([np.zeros(25), np.full(25, 0.55), np.full(25, 0.48)])
+    with pytest.raises(AssertionError, match="a cliff, not a ridge, on the lower-hold side"):
+        claims.check_figure7_ridge(CrossSection(offsets=np.array(ACROSS), normal=np.array([0.9, 0.4]),
+                                                returns=returns))
+
+
 def test_figure7_segment_fails_for_points_on_the_top_strip(landscape):
     """Counterfactual: the runs ended on the landscape's top strip (its own grid points and returns)."""
     near = near_best_points(landscape, tolerance=0.05)
@@ -1175,6 +1193,13 @@ def test_speed_order_claim_fails_when_two_learners_swap(reproduction, family_upp
         claims.check_speed_order(epochs, upper=family_upper_ends)
 
 
+def test_speed_order_claim_fails_if_carla_reached_the_target_at_epoch_1900(reproduction, family_upper_ends):
+    """Counterfactual: CARLA after every other learner, but within the 2000 epochs."""
+    epochs = dict(_table_epochs(reproduction), carla=1900)
+    with pytest.raises(AssertionError, match="CARLA reaches the target"):
+        claims.check_speed_order(epochs, upper=family_upper_ends)
+
+
 def test_speed_order_claim_fails_when_a_pgpe_learner_takes_650_epochs(reproduction, family_upper_ends):
     epochs = _table_epochs(reproduction)
     epochs["mmpgpe3"] = 650
@@ -1205,6 +1230,29 @@ def test_cmaes_claim_fails_if_it_engaged_as_often_as_pgpe(reproduction):
     final = dict(reproduction.final)
     final["cmaes"] = dataclasses.replace(final["cmaes"], engaged_fraction=final["pgpe"].engaged_fraction)
     with pytest.raises(AssertionError, match="engages"):
+        claims.check_cmaes_by_mean(final)
+
+
+def test_cmaes_claim_fails_if_it_led_by_the_mean(reproduction):
+    """Counterfactual: CMA-ES's mean 0.01 above unimodal PGPE's (its lead by the median, 0.100, still larger)."""
+    final = dict(reproduction.final)
+    final["cmaes"] = dataclasses.replace(final["cmaes"], mean_return=final["pgpe"].mean_return + 0.01)
+    with pytest.raises(AssertionError, match="behind by the other"):
+        claims.check_cmaes_by_mean(final)
+
+
+def test_cmaes_claim_fails_if_it_trailed_by_the_median(reproduction):
+    """Counterfactual: CMA-ES's median 0.005 below 2 modes' (still less behind than by the mean, -0.009)."""
+    final = dict(reproduction.final)
+    final["cmaes"] = dataclasses.replace(final["cmaes"], returns=final["mmpgpe2"].returns - 0.005)
+    with pytest.raises(AssertionError, match="behind by the other"):
+        claims.check_cmaes_by_mean(final)
+
+
+def test_cmaes_claim_fails_if_carla_engaged_less_often(reproduction):
+    final = dict(reproduction.final)
+    final["carla"] = dataclasses.replace(final["carla"], engaged_fraction=final["cmaes"].engaged_fraction - 0.01)
+    with pytest.raises(AssertionError, match="every other learner"):
         claims.check_cmaes_by_mean(final)
 
 

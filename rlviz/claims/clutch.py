@@ -1184,14 +1184,17 @@ def check_figure7_performance(signals, *, similar: float = 0.1) -> None:
                   f"(spread {np.ptp(x) / x.max():.0%}, not under {similar:.0%})")
 
 
-def check_figure7_ridge(section) -> None:
+def check_figure7_ridge(section, *, min_engaged: float = 0.5) -> None:
     """14 c15: across the segment of final points, the return falls on both sides: a ridge.
 
     ``section`` is a :class:`rlviz.reproduction.figure7.CrossSection` of the runs' final
     points (:func:`rlviz.reproduction.figure7.cross_section`), with offset 0 and at least
     one offset on each side.  Moved by the largest offset on either side, every point
-    must return less than the lowest return on the segment itself (offset 0).  A segment
-    on a slope fails: on its uphill side the return rises.
+    must return less than the lowest return on the segment itself (offset 0), and more
+    than ``min_engaged`` of the moved points must still engage (return above 0): the
+    return falls but stays positive on both sides.  A segment on a slope fails the first
+    test (on its uphill side the return rises); a segment at a cliff into the region
+    that never engages (R = 0 there) fails the second.
     """
     if not all(hasattr(section, f) for f in ("offsets", "returns")):
         raise TypeError(f"section must be an rlviz.reproduction.figure7.CrossSection, not {type(section).__name__}")
@@ -1201,11 +1204,16 @@ def check_figure7_ridge(section) -> None:
         raise ValueError(f"section.returns must have one row per offset ({offsets.size}); got {R.shape[0]}")
     if not (offsets == 0).any() or not (offsets < 0).any() or not (offsets > 0).any():
         raise ValueError("section.offsets must hold 0 and at least one offset on each side")
+    min_engaged = check_probability(min_engaged, "min_engaged", open_high=True)
     on = R[np.flatnonzero(offsets == 0)[0]]
     for k, side in ((int(np.argmin(offsets)), "lower-hold"), (int(np.argmax(offsets)), "higher-hold")):
         if not R[k].max() < on.min():
             _fail(f"the return does not fall on the {side} side of the segment: moved by {offsets[k]:+g}, a point "
                   f"returns {R[k].max():.3f}, not below the segment's lowest {on.min():.3f}")
+        engaged = float(np.mean(R[k] > 0))
+        if not engaged > min_engaged:
+            _fail(f"a cliff, not a ridge, on the {side} side of the segment: moved by {offsets[k]:+g}, "
+                  f"{engaged:.0%} of the points engage, not more than {min_engaged:.0%}")
 
 
 def check_figure7_segment(points, returns, landscape, *, tolerance: float = 0.05, min_ratio: float = 3.0) -> None:
@@ -1221,8 +1229,9 @@ def check_figure7_segment(points, returns, landscape, *, tolerance: float = 0.05
     across them is :func:`check_figure7_ridge`'s question); they are shorter along their principal axis than the top strip is along its own;
     and every return is below ``(1 - tolerance)`` times the landscape's best (no run
     ends on the top strip).  Points drawn from the top strip fail the last two, a round
-    cluster the first.  The length comparison measures the grid as much as the ridge (a
-    strip narrower than the grid's spacing is caught by few grid points); the last test
+    cluster the first.  The length comparison is against a yardstick set by the grid: the
+    strip's threshold is ``(1 - tolerance)`` times the grid's best, not the landscape's top
+    (which can be higher), and a higher threshold gives a shorter strip; the last test
     also bounds the returns by 95 % of the landscape's top, which is at least the grid's best.
     """
     pts = as_evidence(points, "points", ndim_min=2, ndim_max=2, min_size=4)
@@ -1258,9 +1267,9 @@ def check_speed_order(epochs, *, pgpe_family=("pgpe", "mmpgpe2", "mmpgpe3"), pg:
                       carla: str = "carla", cmaes: str = "cmaes", within: int = 600, upper) -> None:
     """14 c26: who reaches the target first, in the table's one draw.
 
-    ``epochs`` maps a learner to its epochs to the target (None: never).  Every PGPE
-    learner must get there within ``within`` epochs and before PG; CARLA after all of
-    them (or never); CMA-ES before all of them.  ``upper`` maps each PGPE
+    ``epochs`` maps a learner to its epochs to the target (None: never within the runs'
+    epochs).  Every PGPE learner must get there within ``within`` epochs and before PG;
+    CARLA never (None); CMA-ES before all of them.  ``upper`` maps each PGPE
     learner to the upper end of its 95 % bootstrap interval of epochs-to-target over
     runs (:func:`rlviz.learners.ablation.summarise_rows`): each must be at most
     ``within`` too, so the bound holds at the resolution the runs give and not only
@@ -1293,8 +1302,8 @@ def check_speed_order(epochs, *, pgpe_family=("pgpe", "mmpgpe2", "mmpgpe3"), pg:
     if not all(at[label] < at[pg] for label in pgpe_family):
         _fail(f"PG ({epochs[pg]}) reaches the target no later than the PGPE family "
               f"({[epochs[k] for k in pgpe_family]})")
-    if not at[carla] > max(at[label] for label in pgpe_family):
-        _fail(f"CARLA ({epochs[carla]}) is not slower than the PGPE family")
+    if epochs[carla] is not None:
+        _fail(f"CARLA reaches the target, at epoch {epochs[carla]}: it does not miss it")
     if not at[cmaes] < min(at[label] for label in pgpe_family):
         _fail(f"CMA-ES ({epochs[cmaes]}) does not reach the target before the PGPE family")
 
@@ -1303,10 +1312,10 @@ def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "m
     """14 c26: CMA-ES fails to engage more often, and the median overstates its lead.
 
     ``finals`` maps a learner to its :class:`rlviz.reproduction.analysis.FinalMedians`.
-    CMA-ES must engage less often than every PGPE learner, and the median must hide its
-    failed engagements (R = 0): CMA-ES's lead over the best PGPE learner must be larger by
-    the median than by the mean (the estimate of the paper's J, an expected return), each
-    against the learner that is best by that statistic
+    CMA-ES must engage less often than every other learner in ``finals``, and the median
+    must hide its failed engagements (R = 0): CMA-ES must lead the best PGPE learner by the
+    median and trail it by the mean (the estimate of the paper's J, an expected return),
+    each against the learner that is best by that statistic
     (:func:`rlviz.reproduction.analysis.lead_over_best`).
     Whether CMA-ES leads by the mean over many runs is :func:`check_cmaes_behind_by_the_mean`'s question.
     """
@@ -1322,15 +1331,23 @@ def check_cmaes_by_mean(finals, *, cmaes: str = "cmaes", pgpe_family=("pgpe", "m
         check_real(final.mean_return, f"finals[{label!r}].mean_return")
         check_real(final.returns, f"finals[{label!r}].returns")
     rate = finals[cmaes].engaged_fraction
-    if not all(rate < finals[label].engaged_fraction for label in pgpe_family):
-        _fail(f"CMA-ES engages {rate:.0%} of the time, not less often than the PGPE family "
-              f"({[round(finals[k].engaged_fraction, 3) for k in pgpe_family]})")
+    others = [label for label in finals if label != cmaes]
+    for label in others:
+        if label not in pgpe_family:
+            final = finals[label]
+            if not hasattr(final, "engaged_fraction"):
+                raise TypeError(f"finals[{label!r}] must be an rlviz.reproduction.analysis.FinalMedians, "
+                                f"not {type(final).__name__}")
+            check_probability(final.engaged_fraction, f"finals[{label!r}].engaged_fraction")
+    if not all(rate < finals[label].engaged_fraction for label in others):
+        _fail(f"CMA-ES engages {rate:.0%} of the time, not less often than every other learner "
+              f"({ {k: round(finals[k].engaged_fraction, 3) for k in others} })")
     # each lead against the best PGPE learner by that statistic (the two may be different learners)
     lead_mean, by_mean = lead_over_best(finals, leader=cmaes, rivals=pgpe_family, by="mean")
     lead_median, by_median = lead_over_best(finals, leader=cmaes, rivals=pgpe_family, by="median")
-    if not lead_median > lead_mean:
-        _fail(f"the median does not overstate CMA-ES's lead: {lead_median:.3f} by the median (over {by_median}), "
-              f"{lead_mean:.3f} by the mean (over {by_mean})")
+    if not (lead_median > 0 > lead_mean):
+        _fail(f"the median does not overstate CMA-ES's lead: {lead_median:+.3f} by the median (over {by_median}), "
+              f"{lead_mean:+.3f} by the mean (over {by_mean}), not ahead by the one and behind by the other")
 
 
 def check_cmaes_behind_by_the_mean(lead: float, low: float, high: float) -> None:

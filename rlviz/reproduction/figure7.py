@@ -159,6 +159,11 @@ class CrossSection:
         """The median return over the points at each offset, ``(K,)``."""
         return np.median(self.returns, axis=1)
 
+    @property
+    def engaged(self) -> np.ndarray:
+        """The share of the points that still engage (return above 0) at each offset, ``(K,)``."""
+        return np.mean(self.returns > 0, axis=1)
+
 
 def cross_section(points, *, offsets, gamma: float, c: float = 1e-3) -> CrossSection:
     """The return of every point moved by each offset across the points' principal axis.
