@@ -509,8 +509,8 @@ register_prediction(Prediction(
         "Right: the median return per bin of 100 epochs rises in every bin, from about 0.2 in the first to about "
         "0.4-0.5 in the fourth (the printed medians). Below, in The full reproduction, the full 2000-epoch runs' "
         "final median is printed: that climb is more than half of the way to it (the shares printed there). "
-        "The clutch paper says so too: PGPE \"manages to obtain a smooth engagement in a few hundred epochs\" "
-        "(section VI).",
+        "Related, but not the same claim: the clutch paper reports that PGPE \"manages to obtain a smooth "
+        "engagement in a few hundred epochs\" (section VI), which is about the piston's velocity, not the return.",
         "It does not fall: the median rises in every printed bin (what exploration costs is not measured here).",
     ),
     figure="the printed medians per bin and the box plots of Figures 8 and 9",
