@@ -1604,7 +1604,10 @@ def corruption(draw):
         value = [(states, r)] + list(base[1:])
     elif kind == "index_array":
         a = np.asarray(base).copy()
-        a[draw(st.integers(0, a.size - 1))] = draw(st.integers(-10**6, 10**6))
+        # negative, small, or far out of range: a count in between (thousands of episodes) is valid
+        # input that may run for seconds, which says nothing about bad input
+        a[draw(st.integers(0, a.size - 1))] = draw(st.one_of(st.integers(-10**6, -1), st.integers(0, SMALL_COUNT_BOUND),
+                                                             st.integers(10**6, 10**7)))
         value = a
     else:
         a = np.asarray(base, dtype=float)

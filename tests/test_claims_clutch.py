@@ -1471,7 +1471,7 @@ def test_first_step_rates_fail_for_a_run_with_other_rates():
         claims.check_first_step_rates(run, alpha=0.4, alpha_sigma=0.1)
 
 
-def _slice_run(**rates):
+def _slice_run_rates(**rates):
     """Lesson 11's Experiment 2: a 1-D PG on the slice d = 0.3 (its first return is 0 = the baseline)."""
     from rlviz.learners import GaussianPG, train
 
@@ -1483,7 +1483,7 @@ def _slice_run(**rates):
 
 
 def test_every_step_rates_are_read_from_the_run_past_an_unmoved_first_step():
-    run = _slice_run()
+    run = _slice_run_rates()
     assert run.returns[0, 0] == 0                     # the first step cannot tell the rates
     assert claims.check_every_step_rates(run, alpha=0.4, alpha_sigma=0.1) >= 10
 
@@ -1492,13 +1492,13 @@ def test_every_step_rates_are_read_from_the_run_past_an_unmoved_first_step():
 def test_every_step_rates_fail_for_other_rates(rates):
     """Counterfactual: the run did not step with ten times either rate."""
     with pytest.raises(AssertionError, match="is not gaussian_pg_step"):
-        claims.check_every_step_rates(_slice_run(), **rates)
+        claims.check_every_step_rates(_slice_run_rates(), **rates)
 
 
 def test_every_step_rates_fail_for_a_run_with_other_rates():
     """Counterfactual: a run built with alpha_sigma = 1 is caught by the lesson's rates."""
     with pytest.raises(AssertionError, match="is not gaussian_pg_step"):
-        claims.check_every_step_rates(_slice_run(alpha_sigma=1.0), alpha=0.4, alpha_sigma=0.1)
+        claims.check_every_step_rates(_slice_run_rates(alpha_sigma=1.0), alpha=0.4, alpha_sigma=0.1)
 
 
 def test_every_step_rates_fail_when_no_step_moved():
