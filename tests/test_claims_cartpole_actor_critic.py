@@ -130,6 +130,20 @@ def test_the_seeds_cannot_tell_the_critic_from_the_baseline_but_do_tell_it_from_
         claims.check_no_detected_difference(at_best["actor_critic"], at_best["reinforce"])
 
 
+def test_the_held_out_seeds_cannot_tell_their_best_alpha_from_the_chosen_one(study, at_best):
+    # the selection and held-out seeds rank the step sizes differently, within the held-out seeds' noise
+    retuned = {}
+    for m in study.methods:
+        a = study.alphas[m][np.argmax(study.report_curves[m].mean(axis=(1, 2)))]
+        if not np.isclose(a, cs.best_alpha(study, m)):
+            retuned[m] = a
+            claims.check_no_detected_difference(study.curves(m, a), at_best[m])
+    assert set(retuned) == {"reinforce", "actor_critic", "online_actor_critic"}
+    # counterfactual: two step sizes the held-out seeds do tell apart (the batch critic at 0.01 and at 0.0032)
+    with pytest.raises(AssertionError, match="do tell"):
+        claims.check_no_detected_difference(study.curves("actor_critic", 0.01), study.curves("actor_critic", 10 ** -2.5))
+
+
 SHARED = (10 ** -2.5, 0.01, 10 ** -1.5)      # every step size on both the baseline's and the critic's grid
 
 
@@ -182,7 +196,7 @@ def test_the_end_of_reinforces_grid_is_its_best_held_out_step_size_and_its_means
     top = study.alphas["reinforce"][-1]
     held_out = study.report_curves["reinforce"].mean(axis=(1, 2))
     assert top == study.alphas["reinforce"][np.argmax(held_out)]      # the lesson: its best held-out step size
-    assert (np.diff(held_out) > 0).all()                               # still rising there: maybe under-tuned
+    assert (np.diff(held_out) > 0).all()      # rising along the grid (the last rise is within the noise: not claimed)
 
 
 def test_the_stored_solver_records_no_batch_size():

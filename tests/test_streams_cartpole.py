@@ -23,19 +23,37 @@ def test_the_traces_follow_the_definitions(groups):
     first = traces["episode"] == 0
     n = traces["lengths"][0]
     assert first.sum() == n and traces["step"][first].tolist() == list(range(n))
-    # the reward-to-go of a terminated episode of n steps at gamma: (1 - gamma^(n - t)) / (1 - gamma)
+    # a terminated episode of n steps: the target is the reward-to-go G_t = (1 - gamma^(n - t)) / (1 - gamma)
     expected = (1 - 0.99 ** (n - np.arange(n))) / (1 - 0.99)
-    np.testing.assert_allclose(traces["reward_to_go"][first], expected)
+    np.testing.assert_allclose(traces["target"][first], expected)
     values = traces["value"][first]
     np.testing.assert_allclose(traces["advantage"][first][:-1], 1 + 0.99 * values[1:] - values[:-1], rtol=1e-6)
     assert traces["advantage"][first][-1] == pytest.approx(1 - values[-1])     # terminated: no bootstrap
+
+
+def test_after_a_truncation_the_target_is_the_reward_to_go_plus_the_bootstrap():
+    """The stored trained actor lasts the 500 steps: its target y_t is G_t + gamma^(T - t) V(s_T), not G_t alone."""
+    from rlviz.studies.cartpole_step_size import load_solver  # here: it loads JAX and the stored run
+
+    solver = load_solver()
+    traces = ac.episode_traces(solver["theta"], solver["critic"], gamma=0.99, n_episodes=1, seed=1)
+    n = int(traces["lengths"][0])
+    assert n == 500                                                    # truncated, not terminated
+    values = traces["value"]
+    # the last step's advantage r + gamma V(s_T) - V(s_{T-1}) gives the critic's value past the limit
+    v_end = (traces["advantage"][-1] + values[-1] - 1) / 0.99
+    assert v_end > 50                                                  # a trained critic: the bootstrap matters
+    reward_to_go = (1 - 0.99 ** (n - np.arange(n))) / (1 - 0.99)
+    np.testing.assert_allclose(traces["target"], reward_to_go + 0.99 ** (n - np.arange(n)) * v_end, rtol=1e-5)
+    # counterfactual: the reward-to-go alone is not the target (at t = 499, G = 1 against about 100)
+    assert abs(traces["target"][-1] - reward_to_go[-1]) > 50
 
 
 def test_the_recording_holds_the_cart_the_pole_and_the_series(groups, tmp_path):
     path = save_cartpole_recording(tmp_path / "cartpole.rrd", groups)
     entities = set(read_recording(path))
     for name in groups:
-        for part in ("cart", "pole", "track", "series/value", "series/reward_to_go", "series/advantage"):
+        for part in ("cart", "pole", "track", "series/value", "series/target", "series/advantage"):
             assert f"/cartpole/{name}/{part}" in entities, (name, part)
     assert cartpole_blueprint(list(groups)) is not None
     with pytest.raises(ValueError, match="groups"):
@@ -47,7 +65,7 @@ def test_recorded_steps_reads_every_step_of_each_group_back(groups, tmp_path):
     assert set(logged) == set(groups)
     for name, traces in groups.items():
         expected = list(range(int(traces["lengths"][0])))
-        assert set(logged[name]) == {"cart", "pole", "series/value", "series/reward_to_go", "series/advantage"}
+        assert set(logged[name]) == {"cart", "pole", "series/value", "series/target", "series/advantage"}
         assert all(steps == expected for steps in logged[name].values()), name
 
 

@@ -596,7 +596,8 @@ def episode_traces(theta, critic, *, gamma: float, n_episodes: int, seed: int) -
     -------
     dict of ndarray, one entry per step, episode after episode
         ``episode``, ``step`` (t within its episode), ``x`` (cart position), ``angle`` (pole, rad),
-        ``value`` :math:`\hat V(s_t)`, ``reward_to_go`` :math:`G_t` (bootstrapped at a truncation) and
+        ``value`` :math:`\hat V(s_t)`, ``target`` :math:`y_t`, the critic's target of step 2 (the reward-to-go
+        :math:`G_t`, plus :math:`\gamma^{T-t}\hat V(s_T)` after a truncation at step :math:`T`), and
         ``advantage`` :math:`r_t + \gamma \hat V(s_{t+1}) - \hat V(s_t)`, and ``lengths`` (per episode).
     """
     theta = check_theta(theta)
@@ -608,7 +609,7 @@ def episode_traces(theta, critic, *, gamma: float, n_episodes: int, seed: int) -
     starts = np.r_[0, np.cumsum(batch.lengths)[:-1]]
     return dict(episode=batch.episode, step=np.arange(batch.rewards.size) - starts[batch.episode],
                 x=batch.states[:, 0], angle=batch.states[:, 2], value=values,
-                reward_to_go=_reward_to_go(batch, gamma, next_values=next_values),
+                target=_reward_to_go(batch, gamma, next_values=next_values),
                 advantage=td_errors(batch.rewards, values, gamma=gamma, terminated=batch.terminated,
                                     truncated=batch.truncated, next_values=next_values),
                 lengths=batch.lengths)

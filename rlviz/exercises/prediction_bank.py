@@ -334,8 +334,8 @@ def _verify_09():
 
 register_prediction(Prediction(
     lesson="09",
-    question="Each method at its own step size; its score is its mean return over 300 episodes, averaged over 8 "
-             "held-out seeds. Does the batch actor-critic score higher than REINFORCE minus the average return?",
+    question="Each method at its chosen step size; its score is its mean return over its 300 episodes, averaged over "
+             "the 8 held-out seeds. Does the batch actor-critic score higher than REINFORCE minus the average return?",
     choices=("Yes, beyond the seeds' noise", "The seeds cannot tell them apart", "No: the baseline scores higher"),
     correct=1,
     explanations=(

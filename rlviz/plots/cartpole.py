@@ -59,7 +59,7 @@ def draw_cartpole_curves(study: CartPoleStudy, alphas: dict, *, ax=None, confide
 
 def plot_episode_traces(groups: dict, *, advantage_scale: float = 10.0):
     """The static figure of the Rerun recording: for each group's first episode, the cart and pole over the
-    steps (top) and the critic's V(s_t), the reward-to-go and the scaled advantage (bottom)."""
+    steps (top) and the critic's V(s_t), its target y_t and the scaled advantage (bottom)."""
     fig, axes = plt.subplots(2, len(groups), figsize=(4.2 * len(groups), 5.2), sharex="col", squeeze=False,
                              layout="constrained")
     for j, (name, traces) in enumerate(groups.items()):
@@ -71,12 +71,12 @@ def plot_episode_traces(groups: dict, *, advantage_scale: float = 10.0):
                  label="pole angle (degrees / 10)")
         top.axhline(0, color="k", lw=0.5)
         top.set_title(f"{name} training: {t.size} steps", fontsize=9)
-        # the critic wide and pale underneath, the return thin on top: where a trained critic matches the
-        # return (both near 100 on a 500-step episode), both stay visible
+        # the critic wide and pale underneath, its target thin on top: where a trained critic matches the
+        # target (both near 100 on a 500-step episode), both stay visible
         bottom.plot(t, np.asarray(traces["value"])[first], color="C0", lw=5, alpha=0.45, zorder=1,
                     label="critic V(s_t) (wide)")
-        bottom.plot(t, np.asarray(traces["reward_to_go"])[first], color="C1", lw=1.2, zorder=2,
-                    label="critic target y_t")
+        bottom.plot(t, np.asarray(traces["target"])[first], color="C1", lw=1.2, zorder=2,
+                    label="critic's target y_t")
         bottom.plot(t, advantage_scale * np.asarray(traces["advantage"])[first], color="C3", lw=0.9,
                     label=f"advantage × {advantage_scale:g}")
         bottom.axhline(0, color="k", lw=0.5)

@@ -3,7 +3,8 @@ r"""A Rerun recording of CartPole episodes before and after training: the cart a
 For each group (``"before"``, ``"after"``) one episode is logged on the timeline ``"step"``
 (the step :math:`t` of the episode): the cart (a box on the track) and the pole (a line from the
 cart at the logged angle) in a 2-D view, and, in a time-series view below it, the critic's
-:math:`\hat V(s_t)`, the reward-to-go :math:`G_t` and the advantage of step 3,
+:math:`\hat V(s_t)`, the critic's target :math:`y_t` of step 2 (the reward-to-go :math:`G_t`, plus the
+bootstrap :math:`\gamma^{T-t}\hat V(s_T)` after a truncation) and the advantage of step 3,
 :math:`r_t + \gamma \hat V(s_{t+1}) - \hat V(s_t)` (scaled by 10 so that it shows beside values of
 tens). The numbers come from :func:`rlviz.cartpole.actor_critic.episode_traces`, which needs no
 Rerun. The layout follows :mod:`rlviz.streams.layout`: panels fill the viewer, titles name the
@@ -28,7 +29,7 @@ APPLICATION_ID = "rlviz_cartpole"
 #: The advantage is drawn times this, beside values and returns of tens.
 ADVANTAGE_SCALE = 10.0
 _POLE_LENGTH = 1.0     # drawn length; CartPole-v1's pole is 1 m long (its half-length is 0.5)
-_COLORS = {"value": [31, 119, 180], "reward_to_go": [255, 127, 14], "advantage": [214, 39, 40]}
+_COLORS = {"value": [31, 119, 180], "target": [255, 127, 14], "advantage": [214, 39, 40]}
 
 
 def _check_groups(groups):
@@ -37,7 +38,7 @@ def _check_groups(groups):
     for name, traces in groups.items():
         if not isinstance(name, str) or not name.isidentifier():
             raise ValueError(f"group names must be identifiers such as 'before'; got {name!r}")
-        missing = {"episode", "step", "x", "angle", "value", "reward_to_go", "advantage"} - set(traces)
+        missing = {"episode", "step", "x", "angle", "value", "target", "advantage"} - set(traces)
         if missing:
             raise ValueError(f"groups[{name!r}] lacks {sorted(missing)}: pass the dict episode_traces returns")
     return groups
@@ -62,7 +63,7 @@ def log_cartpole_episodes(rec, groups: Mapping[str, dict]) -> None:
             rec.log(f"cartpole/{name}/pole", rr.LineStrips2D([[[xt, 0.0], tip]], colors=[[214, 140, 40]],
                                                              radii=[0.04]))
         index = rr.TimeColumn("step", sequence=steps)
-        for field, label in (("value", "critic V(s_t)"), ("reward_to_go", "reward-to-go G_t"),
+        for field, label in (("value", "critic V(s_t)"), ("target", "critic's target y_t"),
                              ("advantage", f"advantage × {ADVANTAGE_SCALE:g}")):
             values = np.asarray(traces[field], float)[first] * (ADVANTAGE_SCALE if field == "advantage" else 1.0)
             path = f"cartpole/{name}/series/{field}"
@@ -71,7 +72,7 @@ def log_cartpole_episodes(rec, groups: Mapping[str, dict]) -> None:
 
 
 def cartpole_blueprint(groups, *, active_tab: int = 0):
-    """One tab per group: the cart and pole above, V-hat, G and the advantage below, filling the viewer."""
+    """One tab per group: the cart and pole above, V-hat, the target y and the advantage below, filling the viewer."""
     import rerun.blueprint as rrb  # here: Rerun takes about 0.5 s to import
 
     tabs = []
@@ -80,7 +81,7 @@ def cartpole_blueprint(groups, *, active_tab: int = 0):
                                   contents=[f"/cartpole/{name}/track", f"/cartpole/{name}/cart",
                                             f"/cartpole/{name}/pole"],
                                   visual_bounds=rrb.VisualBounds2D(x_range=[-2.6, 2.6], y_range=[-1.2, 0.4]))
-        series = series_view(f"{name}: critic V(s_t) (blue), reward-to-go G_t (orange), "
+        series = series_view(f"{name}: critic V(s_t) (blue), critic's target y_t (orange), "
                              f"advantage × {ADVANTAGE_SCALE:g} (red)", [f"/cartpole/{name}/series/**"])
         tabs.append(rrb.Vertical(scene, series, name=f"{name} training", row_shares=[1, 1]))
     return rrb.Blueprint(rrb.Tabs(*tabs, active_tab=active_tab), rrb.TimePanel(timeline="step"),
