@@ -54,7 +54,7 @@ register(Exercise(
         Mistake("bias_not_moved", "left b where it was", lambda: _step(move_bias=False),
                 "b is a parameter too: dL/db = sum_k (V(s_k) - y_k), since dV/db = 1."),
     ),
-    hints=("First the critic's values V_k = hidden[k] @ w + b, then the residuals V_k - y_k; "
+    hints=("First the critic's values V-hat_k = hidden[k] @ w + b, then the residuals V-hat_k - y_k; "
            "dL/dw = hidden.T @ residuals, dL/db = residuals.sum().",
            "Here the predictions sum to less than the labels, so the step must raise b.",
            "Gradient descent: new = old - eta * gradient."),
