@@ -57,6 +57,7 @@ def test_sampled_returns_estimate_the_value_of_their_own_policy_only():
             claims.check_sample_mean_matches_value(returns, claimed)
 
 
+@pytest.mark.slow     # seconds of sampling: make test and CI run it, make test-fast does not
 def test_the_sampled_check_fails_on_a_month_one_day_short():
     """Lesson 01 says a sampler that stopped a day early would fail: its 29-day V is off by more than
     the error the check detects.  On the lesson's seed and three fresh ones, the 30-day months pass and the
@@ -434,6 +435,7 @@ def _pairs(lab, seed, n_episodes):
     return {k: e[k] for k in ("reward-to-go", "reward-to-go − average return")}, pool
 
 
+@pytest.mark.slow     # seconds of sampling: make test and CI run it, make test-fast does not
 def test_a_baseline_from_one_other_episode_adds_variance_and_the_exact_constant_does_not(variance_lab):
     lab = variance_lab
     pool, exact = lab["pool"], lab["exact"]
@@ -483,6 +485,7 @@ def test_a_same_batch_critic_is_biased_and_quieter_than_an_independent_one(varia
         claims.check_same_batch_critic_trade(results[True], results[False], exact_v)
 
 
+@pytest.mark.slow     # seconds of sampling: make test and CI run it, make test-fast does not
 def test_each_same_batch_critic_is_biased_at_positions_1_and_2_and_an_independent_one_is_not(variance_lab):
     # Lesson 06: at position 3 the Monte Carlo and bootstrapped critics coincide; the bias must also show
     # at positions 1 and 2. Counterfactuals: the critics fitted on independent batches,
@@ -617,6 +620,7 @@ def test_no_critics_best_alpha_is_smaller_and_not_for_reinforce_or_the_baseline_
             resampled_best_alphas(study._replace(selection_curves=curves), rng=np.random.default_rng(0)))
 
 
+@pytest.mark.slow     # seconds of sampling: make test and CI run it, make test-fast does not
 def test_the_same_batch_critic_shrinks_the_gradient_and_a_fresh_batch_critic_the_exact_v_or_a_scaled_baseline_do_not():
     walk = rlviz.walk_forward_mdp(5)
     theta0 = np.zeros((walk.n_states, walk.n_actions))
