@@ -342,7 +342,7 @@ register_prediction(Prediction(
         "Its mean is higher (the table), but the 95 % interval of the difference reaches below 0: with 8 seeds "
         "and runs that sometimes collapse, that lead is not established. Against plain REINFORCE, on its grid of step sizes, it is.",
         "Right: the actor-critic's mean is higher, but even the 95 % interval of the difference, judged alone, "
-        "holds 0. Over plain REINFORCE its lead is established, with the four comparisons judged together; over "
+        "holds 0. Over plain REINFORCE, on its grid of step sizes, its lead is established, with the four comparisons judged together; over "
         "the baseline it is not, at these step sizes.",
         "Not at each method's chosen step size: there the actor-critic's mean is the higher (the table), though "
         "not beyond the seeds' noise.",
@@ -366,7 +366,8 @@ register_prediction(Prediction(
     explanations=(
         "A short pulse followed by a low hold does not engage: the hold is weaker than the spring at the plates, "
         "or the piston is too slow to arrive within the 3 s horizon.",
-        "Right: low holds without a long enough pulse never engage within the 3 s horizon: a minority of the "
+        "Right: low holds without a long enough pulse never engage (most are weaker than the spring at the plates, "
+        "the rest too slow for the 3 s horizon): a minority of the "
         "square (the cell after the map prints its share).",
         "Most signals do engage; only low holds without a long enough pulse do not.",
     ),
