@@ -1594,6 +1594,23 @@ def check_mean_moves_toward(start, end, best) -> None:
               f"{start.round(3).tolist()} -> {end.round(3).tolist()}")
 
 
+def _movable(x, r, b):
+    """The runs whose step can tell the rates: the draw inside (0, 1) (applied raw) and the return != baseline."""
+    return ((x > 0) & (x < 1)).all(axis=1) & (r != b)
+
+
+def _redo_step(before, after, x, r, b, use, *, alpha, alpha_sigma, where: str) -> None:
+    """The step of the runs ``use`` from ``before`` must be gaussian_pg_step's, giving ``after`` (to rounding)."""
+    mean, sigma = gaussian_pg_step(before["mean"][use], before["sigma"][use], x[use], r[use], b[use],
+                                   alpha=alpha, alpha_sigma=alpha_sigma)
+    if not (np.allclose(mean, after["mean"][use], rtol=1e-12, atol=1e-15)
+            and np.allclose(sigma, after["sigma"][use], rtol=1e-12, atol=1e-15)):
+        _fail(f"the run's {where} is not gaussian_pg_step with alpha = {alpha:g}, alpha_sigma = {alpha_sigma:g}: "
+              f"recorded mean {after['mean'][use][0].round(6).tolist()}, "
+              f"sigma {after['sigma'][use][0].round(6).tolist()}; "
+              f"with these rates {mean[0].round(6).tolist()}, {sigma[0].round(6).tolist()}")
+
+
 def check_first_step_rates(history, *, alpha: float, alpha_sigma: float, min_runs: int = 1) -> int:
     """A Gaussian PG run's first update is :func:`~rlviz.learners.gaussian_pg_step` with these rates.
 
@@ -1618,19 +1635,12 @@ def check_first_step_rates(history, *, alpha: float, alpha_sigma: float, min_run
     if not {"mean", "sigma", "baseline"} <= set(before):
         raise TypeError("history must be a Gaussian PG run (its states hold mean, sigma and baseline)")
     x, r, b = np.asarray(history.params[0], float), np.asarray(history.returns[0], float), before["baseline"]
-    use = ((x > 0) & (x < 1)).all(axis=1) & (r != b)
+    use = _movable(x, r, b)
     if use.sum() < min_runs:
         raise ValueError(f"the first step moved only {int(use.sum())} of the {use.size} runs (first draw inside (0, 1) "
                          f"and first return != baseline), fewer than min_runs = {min_runs}: a step that moves "
                          f"nothing cannot tell the rates")
-    mean, sigma = gaussian_pg_step(before["mean"][use], before["sigma"][use], x[use], r[use], b[use],
-                                   alpha=alpha, alpha_sigma=alpha_sigma)
-    if not (np.allclose(mean, after["mean"][use], rtol=1e-12, atol=1e-15)
-            and np.allclose(sigma, after["sigma"][use], rtol=1e-12, atol=1e-15)):
-        _fail(f"the run's first step is not gaussian_pg_step with alpha = {alpha:g}, alpha_sigma = {alpha_sigma:g}: "
-              f"recorded mean {after['mean'][use][0].round(6).tolist()}, "
-              f"sigma {after['sigma'][use][0].round(6).tolist()}; "
-              f"with these rates {mean[0].round(6).tolist()}, {sigma[0].round(6).tolist()}")
+    _redo_step(before, after, x, r, b, use, alpha=alpha, alpha_sigma=alpha_sigma, where="first step")
     return int(use.sum())
 
 
@@ -1657,17 +1667,10 @@ def check_every_step_rates(history, *, alpha: float, alpha_sigma: float, min_ste
     for i, j in pairs:
         before, after, e = history.states[i], history.states[j], epochs[i]
         x, r, b = np.asarray(history.params[e], float), np.asarray(history.returns[e], float), before["baseline"]
-        use = ((x > 0) & (x < 1)).all(axis=1) & (r != b)
+        use = _movable(x, r, b)
         if not use.any():
             continue
-        mean, sigma = gaussian_pg_step(before["mean"][use], before["sigma"][use], x[use], r[use], b[use],
-                                       alpha=alpha, alpha_sigma=alpha_sigma)
-        if not (np.allclose(mean, after["mean"][use], rtol=1e-12, atol=1e-15)
-                and np.allclose(sigma, after["sigma"][use], rtol=1e-12, atol=1e-15)):
-            _fail(f"the run's step at epoch {e} is not gaussian_pg_step with alpha = {alpha:g}, "
-                  f"alpha_sigma = {alpha_sigma:g}: recorded mean {after['mean'][use][0].round(6).tolist()}, "
-                  f"sigma {after['sigma'][use][0].round(6).tolist()}; "
-                  f"with these rates {mean[0].round(6).tolist()}, {sigma[0].round(6).tolist()}")
+        _redo_step(before, after, x, r, b, use, alpha=alpha, alpha_sigma=alpha_sigma, where=f"step at epoch {e}")
         tested += int(use.sum())
     if tested < min_steps:
         raise ValueError(f"only {tested} recorded steps moved (draw inside (0, 1) and return != baseline), fewer "
