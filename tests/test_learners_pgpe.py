@@ -14,7 +14,8 @@ finite = st.floats(-10, 10, allow_nan=False, allow_subnormal=False)
 def test_normalised_returns_are_bounded(r_plus, r_minus, baseline, extra):
     best = max(r_plus, r_minus) + extra
     r_t, r_s = pgpe_normalised_returns([r_plus], [r_minus], [baseline], [best])
-    assert -1 <= r_t[0] <= 1 and -1 <= r_s[0] <= 1
+    ulp = np.spacing(1.0)     # |r_T| <= 1 exactly; the rounded denominator can exceed it by an ulp (documented)
+    assert abs(r_t[0]) <= 1 + 2 * ulp and -1 <= r_s[0] <= 1
     assert np.sign(r_t[0]) in (0, np.sign(r_plus - r_minus))
 
 
@@ -86,3 +87,9 @@ def test_learns_a_smooth_objective():
 def test_step_with_normalised_returns_of_the_wrong_shape_raises():
     with pytest.raises(ValueError, match=r"r_s must have shape \(n_runs,\) = \(1,\)"):
         pgpe_symmetric_step([[0.5]], [[0.2]], [[0.1]], [0.5], [0.2, 0.1])
+
+
+def test_normalised_returns_exceed_one_by_at_most_an_ulp_where_the_best_is_the_minus_return():
+    """The case the property sweep found: r_T = -1 in exact arithmetic, one ulp beyond it in floating point."""
+    r_t, _ = pgpe_normalised_returns([0.8], [5.0], [0.0], [5.0])
+    assert abs(r_t[0] + 1.0) <= 2 * np.spacing(1.0)

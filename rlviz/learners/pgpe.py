@@ -58,7 +58,9 @@ def pgpe_normalised_returns(r_plus, r_minus, baseline, best):
         r_S = \\frac{(r^+ + r^-)/2 - b}{m - b}
 
     (Sehnke et al. 2010, section 2.4).  :math:`|r_T| \\le 1` because
-    :math:`m \\ge r^\\pm`; a zero denominator (both returns equal to the best)
+    :math:`m \\ge r^\\pm`, up to the rounding of the denominator (by an ulp: ``r_plus=0.8,
+    r_minus=5.0, best=5.0`` gives -1.0000000000000002; not clipped, so that the stored runs stay
+    bit for bit); a zero denominator (both returns equal to the best)
     gives :math:`r_T = 0`, and :math:`m \\le b` gives :math:`r_S = 0`.
     :math:`r_S \\le 1` by construction but is unbounded below (a pair of failed
     engagements after a good baseline); it is clipped at -1 here, a
