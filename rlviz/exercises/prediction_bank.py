@@ -499,7 +499,8 @@ def _verify_11():
 
 register_prediction(Prediction(
     lesson="14",
-    question="After 400 of the paper's 2000 epochs, how far has the median return of multimodal PGPE climbed?",
+    question="After 400 of the paper's 2000 epochs, how far has multimodal PGPE's median return (over all runs, per "
+             "bin of 100 epochs) climbed from the first bin?",
     choices=("Barely: most of the learning comes later", "Clearly: most of the climb happens in the first few "
              "hundred epochs", "It falls: exploration costs return at first"),
     correct=1,
