@@ -9,6 +9,7 @@ screenshots of the figure's canvas before and after the slider moves.
 from __future__ import annotations
 
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
 
 from browser_servers import LESSONS, ROOT, lesson_paths, screenshot_path
 from browser_pages import (FIGURE_SELECTOR, SLIDER_SELECTOR, changed_fraction, drag_slider, error_outputs,
@@ -79,9 +80,14 @@ def test_lesson_runs_all_cells_without_errors(lesson, lab_context, lab_server, e
             # Scrolled by the page itself and captured by its box: Playwright's own scroll and element
             # screenshot wait for the element to stop moving, which a live viewer on a page whose
             # outputs are still settling may not do within their timeout.
-            viewers.nth(i).evaluate("el => el.scrollIntoView({block: 'center'})")
+            try:
+                viewers.nth(i).evaluate("el => el.scrollIntoView({block: 'center'})", timeout=10_000)
+            except PlaywrightTimeoutError:
+                # the viewer was re-rendered away while a long lesson's outputs settled (seen once on
+                # lesson 12): no screenshot of it; that it drew is asserted above, not here
+                continue
             page.wait_for_timeout(300)
-            box = viewers.nth(i).bounding_box()
+            box = viewers.nth(i).bounding_box(timeout=10_000)
             if box and box["width"] > 0 and box["height"] > 0:
                 page.screenshot(path=screenshot_path(f"lab_{lesson.stem}_rerun_{i}"), clip=box)
         keep = lesson.stem[:2] in SLIDER_LESSONS and not problems
