@@ -548,11 +548,10 @@ def runs_concentrating(final_weights, *, margin: float = 0.2) -> int:
 
 
 def _fisher_one_sided(hits_a: int, n_a: int, hits_b: int, n_b: int) -> float:
-    # P(at least hits_a of group a's n_a are hits) when the hits_a + hits_b hits fall at
-    # random among the n_a + n_b runs (Fisher's exact test, one-sided)
-    hits, total = hits_a + hits_b, n_a + n_b
-    return sum(math.comb(hits, x) * math.comb(total - hits, n_a - x)
-               for x in range(hits_a, min(n_a, hits) + 1)) / math.comb(total, n_a)
+    """Fisher's exact test, one-sided: is group a's share of hits larger than group b's?"""
+    from scipy.stats import fisher_exact  # here: scipy.stats takes over a second to import
+
+    return float(fisher_exact([[hits_a, n_a - hits_a], [hits_b, n_b - hits_b]], alternative="greater").pvalue)
 
 
 def check_concentration_needs_own_returns(final_weights, returns, *, margin: float = 0.2,
