@@ -291,6 +291,7 @@ def test_every_module_has_a_layer():
     assert unplaced_modules(PACKAGE) == []
 
 
+@pytest.mark.slow
 def test_computation_never_imports_drawing(rlviz_imports):
     assert computation_importing_drawing(rlviz_imports) == []
 
@@ -475,6 +476,7 @@ def invalid_escapes(paths) -> list[str]:
     return bad
 
 
+@pytest.mark.slow
 def test_no_source_file_holds_an_invalid_escape():
     paths = sorted((ROOT / "rlviz").rglob("*.py")) + sorted((ROOT / "tests").rglob("*.py")) \
         + sorted((ROOT / "benchmarks").rglob("*.py"))

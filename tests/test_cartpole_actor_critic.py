@@ -47,6 +47,7 @@ def test_the_probabilities_are_a_softmax_of_the_scaled_features():
     np.testing.assert_allclose(ac.action_probabilities(theta, s), expected)
 
 
+@pytest.mark.slow
 def test_the_policy_gradient_is_the_gradient_of_the_weighted_log_likelihood():
     batch = _batch(n=3)
     rng = np.random.default_rng(1)
@@ -75,6 +76,7 @@ def _hand_batch(terminated_last: bool):
                             np.array([False, not terminated_last]), next_states, np.zeros(2, int), np.array([2]))
 
 
+@pytest.mark.slow
 def test_the_actor_critics_advantage_bootstraps_at_a_truncation_and_not_through_a_termination():
     critic = init_mlp(jax.random.key(0), sizes=ac.CRITIC_SIZES)
     v = lambda s: float(apply_mlp(critic, jnp.asarray(s, jnp.float32))[0])  # noqa: E731
@@ -99,6 +101,7 @@ def test_reinforce_weights_are_the_reward_to_go_and_the_baseline_is_the_other_ep
     np.testing.assert_allclose(b, g - others[batch.episode])
 
 
+@pytest.mark.slow
 def test_the_online_update_uses_the_gradient_jax_computes_and_optaxs_adam():
     critic = init_mlp(jax.random.key(3), sizes=ac.CRITIC_SIZES)
     s = np.array([0.05, -0.3, 0.02, 0.4])

@@ -135,6 +135,7 @@ def test_squared_bias_removes_the_noise_and_sees_errors_of_opposite_sign():
         _synthetic_targets(np.zeros((1, 5)), rng, n_rollouts=1).squared_bias("n_step")
 
 
+@pytest.mark.slow
 def test_bootstrap_rounds_count_how_the_datasets_episodes_end(held_out):
     rounds = study.bootstrap_rounds(held_out, n_episodes=6, rounds=1, ns=(1,), seed=3,
                                     network=dict(width=4, epochs=1, learning_rate=1e-3))

@@ -92,6 +92,7 @@ def test_the_error_check_fails_when_the_mean_error_shrinks_but_errors_of_opposit
         claims.check_bootstrap_error_shrinks(_squared_errors(biases, rng))
 
 
+@pytest.mark.slow
 def test_the_lambda_return_is_the_mixture_and_unnormalised_weights_or_ignored_episode_ends_are_not(held_out):
     critic = init_network_critic(jax.random.key(0), width=8)
     targets = study.target_errors(critic, held_out, n_states=3, n_rollouts=4, n_steps=60, ns=(1, 60),

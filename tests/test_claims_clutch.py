@@ -102,6 +102,7 @@ def _one_run_states(run, weights=None):
     return states
 
 
+@pytest.mark.slow
 def test_weights_follow_the_pairs_and_concentrate(mixture_run):
     claims.check_weight_signs_match_raw_update_and_concentrate(mixture_run.params[:, 0], mixture_run.returns[:, 0],
                                                _one_run_states(mixture_run))
@@ -147,6 +148,7 @@ def _scheduled_weights_run(favour, n_epochs=400):
     return np.array(params), np.array(returns), states
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("favour", [(1, 1), (0, 1)])
 def test_weights_claim_fails_when_reward_follows_weight(favour):
     """Counterfactual: weights driven toward fixed modes by a schedule; the favoured modes are then
@@ -163,6 +165,7 @@ def mixture_run_k3():
                                 snapshot_epochs=range(401))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_modes", [2, 3])
 def test_weights_claim_fails_with_shuffled_returns(mixture_run, mixture_run_k3, n_modes):
     """Counterfactual: the lesson run's returns fed to a fresh learner in shuffled order, so a return no
@@ -190,12 +193,14 @@ def test_block_shuffle_keeps_each_pair_in_the_runs_order():
     assert not np.array_equal(fed, returns)          # some pair's two returns swapped
 
 
+@pytest.mark.slow
 def test_concentration_needs_own_returns(twenty_mixture_runs):
     run = twenty_mixture_runs
     own, control = claims.check_concentration_needs_own_returns(run.states[-1]["weights"], run.returns[:, 0])
     assert own == claims.runs_concentrating(run.states[-1]["weights"]) and control < own
 
 
+@pytest.mark.slow
 def test_concentration_claim_fails_when_the_trend_alone_drives_the_weights(twenty_mixture_runs):
     """Counterfactual: the "own-return" runs are learners fed the lesson run's returns in order (each pair's
     two in random order), so only the returns' rise over the run can concentrate their weights."""
@@ -249,12 +254,14 @@ def carla_run():
     return rlviz.run_experiment("carla", n_runs=1, n_epochs=500, seed=1, snapshot_epochs=range(501))
 
 
+@pytest.mark.slow
 def test_carla_memory_of_the_lessons_real_run(carla_run):
     betas = np.array([state["beta"][0] for state in carla_run.states[1:]])
     assert (betas > 0).sum() > 100                     # the run grows bells: the check has something to test
     claims.check_carla_memory_is_causal(carla_run.returns[:, 0], betas)
 
 
+@pytest.mark.slow
 def test_carla_memory_claim_fails_if_the_shared_memory_code_is_one_reward_short(carla_run, monkeypatch):
     """Counterfactual: carla_betas with a window of 99 rewards, learner and check agreeing on it."""
     import rlviz.claims.clutch as clutch_claims
@@ -265,6 +272,7 @@ def test_carla_memory_claim_fails_if_the_shared_memory_code_is_one_reward_short(
         claims.check_carla_memory_is_causal(rewards, short(rewards))
 
 
+@pytest.mark.slow
 def test_carla_memory_claim_fails_on_a_real_run_shifted_by_one_epoch(carla_run):
     """Counterfactual: the betas shifted by one epoch (each bell given the next epoch's amplitude)."""
     betas = np.array([state["beta"][0] for state in carla_run.states[1:]])
@@ -279,11 +287,13 @@ def _carla_record(run):
     return densities, run.states[0]["grid"], run.params[:, 0, :], betas
 
 
+@pytest.mark.slow
 def test_carla_automata_share_beta_in_the_lessons_real_run(carla_run):
     densities, grid, draws, betas = _carla_record(carla_run)
     claims.check_carla_automata_share_beta(densities, grid, draws, betas)
 
 
+@pytest.mark.slow
 def test_carla_share_claim_fails_if_the_d_automaton_used_the_next_epochs_beta(carla_run):
     """Counterfactual: the hold level's automaton reinforced with beta shifted by one epoch (a memory of its own)."""
     from rlviz.learners import carla_update
@@ -298,6 +308,7 @@ def test_carla_share_claim_fails_if_the_d_automaton_used_the_next_epochs_beta(ca
         claims.check_carla_automata_share_beta(other, grid, draws, betas)
 
 
+@pytest.mark.slow
 def test_carla_share_claim_fails_if_the_d_automaton_never_learned(carla_run):
     """Counterfactual: the hold level's automaton left uniform (it got no share of the return)."""
     densities, grid, draws, betas = _carla_record(carla_run)
@@ -307,6 +318,7 @@ def test_carla_share_claim_fails_if_the_d_automaton_never_learned(carla_run):
         claims.check_carla_automata_share_beta(other, grid, draws, betas)
 
 
+@pytest.mark.slow
 def test_every_one_of_ten_carla_runs_improves_and_no_frozen_one_does():
     """13 c12: lesson 13's ten runs each improve; counterfactual: the same ten runs with no learning."""
     runs = rlviz.run_experiment("carla", n_runs=10, n_epochs=500, seed=1, snapshot_epochs=[0])
@@ -673,12 +685,14 @@ def _edge_and_grid(gammas):
     return edge, grid, grid_points
 
 
+@pytest.mark.slow
 def test_edge_search_beats_the_signals():
     gammas = (0.2, 0.5, 0.9)
     edge, grid, _ = _edge_and_grid(gammas)
     claims.check_edge_search_beats_the_signals(gammas, edge, grid)
 
 
+@pytest.mark.slow
 def test_edge_optimum_claim_fails_for_a_grid_that_holds_the_edge_signal():
     """Counterfactual: a grid fine enough to hold the edge's best signal itself (its return in the grid's role)."""
     gammas = (0.2, 0.5, 0.9)
@@ -687,6 +701,7 @@ def test_edge_optimum_claim_fails_for_a_grid_that_holds_the_edge_signal():
         claims.check_edge_search_beats_the_signals(gammas, edge, np.maximum(grid, [e[2] for e in edge]))
 
 
+@pytest.mark.slow
 def test_edge_optimum_claim_fails_on_the_grids_optima():
     """Counterfactual: the grid's optima, which move with gamma, in place of the edge's."""
     gammas = (0.2, 0.5, 0.9)
@@ -712,6 +727,7 @@ def test_each_end_solution_beats_the_other_at_its_gamma(sweep):
     claims.check_each_end_solution_beats_the_other_at_its_gamma(sweep.gammas, scores, tolerance=0.05)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_sweep_ends_claim_holds_on_other_seeds_of_the_small_sweep(seed):
     """Not one seed's accident: Experiment 1's small sweep (unimodal PGPE, 10 runs x 500 epochs, gamma 0.1 and
@@ -787,11 +803,13 @@ def _edge_best_and_signals(sweep, solutions=None):
     return np.array(edge), np.maximum(scores.max(axis=1), R_grid)
 
 
+@pytest.mark.slow
 def test_edge_beats_the_signals_of_the_sweep_and_the_grid(sweep):
     edge, signals = _edge_best_and_signals(sweep)
     claims.check_edge_search_beats_the_signals(sweep.gammas, edge, signals)
 
 
+@pytest.mark.slow
 def test_edge_beats_the_signals_claim_fails_for_a_solution_on_the_edge(sweep):
     """Counterfactual: one gamma's learner converged onto the edge's best signal (run as a signal, like the rest)."""
     edge, _ = _edge_best_and_signals(sweep)
@@ -802,6 +820,7 @@ def test_edge_beats_the_signals_claim_fails_for_a_solution_on_the_edge(sweep):
         claims.check_edge_search_beats_the_signals(sweep.gammas, edge, signals)
 
 
+@pytest.mark.slow
 def test_edge_beats_the_signals_claim_fails_for_a_curve_on_the_edge(sweep):
     """Counterfactual: signals that earned the edge's own returns."""
     edge, _ = _edge_best_and_signals(sweep)
@@ -835,6 +854,7 @@ FROZEN = {"pg": {"alpha": 1e-12, "alpha_sigma": 1e-12}, "pgpe": {"alpha": 1e-12,
           "carla": {"alpha": 1e-12}}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("learner", ["pg", "pgpe", "mmpgpe", "carla"])
 def test_learning_improves_and_fails_for_a_frozen_learner(learner):
     """08 c15, 09 c15, 10 c10: the lessons' runs; counterfactual: the same runs with no learning."""
@@ -861,6 +881,7 @@ def _slice_run(sign):
     return run, grid[np.argmax(objective(grid[:, None]) * sign)]
 
 
+@pytest.mark.slow
 def test_mean_moves_toward_the_best_a():
     run, best = _slice_run(+1)
     claims.check_mean_moves_toward(run.states[0]["mean"][0], run.states[-1]["mean"][0], [best])
@@ -990,10 +1011,12 @@ def short_run():
     return rlviz.run_experiment("mmpgpe", n_modes=2, n_runs=25, n_epochs=400, seed=0, snapshot_epochs=[0])
 
 
+@pytest.mark.slow
 def test_the_short_reproductions_median_climbs(short_run):
     claims.check_median_climbs(short_run.returns)
 
 
+@pytest.mark.slow
 def test_median_climbs_claim_fails_for_a_frozen_learner():
     frozen = rlviz.run_experiment("mmpgpe", n_runs=25, n_epochs=400, seed=0, snapshot_epochs=[0],
                                   **FROZEN["mmpgpe"])
@@ -1061,6 +1084,7 @@ def test_most_of_the_climb_fails_when_only_200_epochs_are_seen(short_run, reprod
         claims.check_most_of_the_climb(short_run.returns[:200], reproduction.final["mmpgpe2"].returns)
 
 
+@pytest.mark.slow
 def test_most_of_the_climb_fails_for_a_frozen_learner(reproduction):
     frozen = rlviz.run_experiment("mmpgpe", n_runs=25, n_epochs=400, seed=0, snapshot_epochs=[0],
                                   **FROZEN["mmpgpe"])
@@ -1169,11 +1193,13 @@ def pg_interval_start(ablation, reproduction):
     return int(rows["PG"]["epochs_ci"][0])
 
 
+@pytest.mark.slow
 def test_speed_order_with_the_pgpe_family_clearly_before_pg(reproduction, family_upper_ends, pg_interval_start):
     """Lesson 14's call: every PGPE interval ends before PG's begins."""
     claims.check_speed_order(_table_epochs(reproduction), within=pg_interval_start, upper=family_upper_ends)
 
 
+@pytest.mark.slow
 def test_speed_order_fails_when_a_pgpe_interval_reaches_into_pgs(reproduction, family_upper_ends, pg_interval_start):
     """Counterfactual: 3 modes' interval ends inside PG's (25 runs that cannot tell them apart)."""
     upper = dict(family_upper_ends, mmpgpe3=float(pg_interval_start + 10))
@@ -1181,10 +1207,12 @@ def test_speed_order_fails_when_a_pgpe_interval_reaches_into_pgs(reproduction, f
         claims.check_speed_order(_table_epochs(reproduction), within=pg_interval_start, upper=upper)
 
 
+@pytest.mark.slow
 def test_speed_order_of_the_table(reproduction, family_upper_ends):
     claims.check_speed_order(_table_epochs(reproduction), upper=family_upper_ends)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("swap", [("pg", "pgpe"), ("carla", "mmpgpe3"), ("cmaes", "pg")])
 def test_speed_order_claim_fails_when_two_learners_swap(reproduction, family_upper_ends, swap):
     epochs = _table_epochs(reproduction)
@@ -1193,6 +1221,7 @@ def test_speed_order_claim_fails_when_two_learners_swap(reproduction, family_upp
         claims.check_speed_order(epochs, upper=family_upper_ends)
 
 
+@pytest.mark.slow
 def test_speed_order_claim_fails_if_carla_reached_the_target_at_epoch_1900(reproduction, family_upper_ends):
     """Counterfactual: CARLA after every other learner, but within the 2000 epochs."""
     epochs = dict(_table_epochs(reproduction), carla=1900)
@@ -1200,6 +1229,7 @@ def test_speed_order_claim_fails_if_carla_reached_the_target_at_epoch_1900(repro
         claims.check_speed_order(epochs, upper=family_upper_ends)
 
 
+@pytest.mark.slow
 def test_speed_order_claim_fails_when_a_pgpe_learner_takes_650_epochs(reproduction, family_upper_ends):
     epochs = _table_epochs(reproduction)
     epochs["mmpgpe3"] = 650
@@ -1207,6 +1237,7 @@ def test_speed_order_claim_fails_when_a_pgpe_learner_takes_650_epochs(reproducti
         claims.check_speed_order(epochs, upper=family_upper_ends)
 
 
+@pytest.mark.slow
 def test_speed_order_claim_fails_when_an_interval_reaches_650_epochs(reproduction, family_upper_ends):
     """Counterfactual: the point values as measured, but 25 runs that resolve the slowest only to 650."""
     upper = dict(family_upper_ends, mmpgpe3=650.0)

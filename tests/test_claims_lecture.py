@@ -39,6 +39,7 @@ def _instrument_returns(days, rng, *, n_episodes=100_000):
     return np.array([m.rewards.sum() for m in rlviz.sample_episodes(mdp, half, n_episodes=n_episodes, rng=rng)])
 
 
+@pytest.mark.slow
 def test_sampled_returns_estimate_the_value_of_their_own_policy_only():
     mdp = rlviz.instrument_mdp(days=30, learn_probability=0.1)
     half = rlviz.instrument_policy(practise=0.5)
@@ -199,6 +200,7 @@ def test_bootstrapping_on_an_untrained_critic_is_biased_and_a_converged_one_is_n
         claims.check_bad_critic_biases_bootstrapping(e["td"], e["td"])
 
 
+@pytest.mark.slow
 def test_shared_features_trade_bias_for_variance_and_not_where_states_share_returns():
     kwargs = dict(n_episodes=[2, 5, 20], n_seeds=200, rng=np.random.default_rng(3))
     lesson = feature_critic_study(gamma=0.9, **kwargs)
@@ -232,6 +234,7 @@ def _n_step_target_errors(critic_kind, *, seed=0):
     return e.bias, e.bias_se, e.spread
 
 
+@pytest.mark.slow
 def test_longer_targets_trade_bias_for_variance_only_with_a_wrong_critic():
     claims.check_n_step_bias_variance(*_n_step_target_errors("half-trained"))
     with pytest.raises(AssertionError, match="no bias to remove"):     # the exact critic
@@ -266,6 +269,7 @@ def test_the_n_step_trade_off_fails_when_the_bias_rises_or_returns():
         claims.check_n_step_bias_variance(returning, se, spread)
 
 
+@pytest.mark.slow
 def test_an_intermediate_n_learns_best():
     ns = 2 ** np.arange(10)
     alphas = np.linspace(0.0, 1.0, 26)
@@ -393,6 +397,7 @@ def _variances(estimates, exact):
     return {name: rlviz.gradient_bias_variance(e, exact).total_variance for name, e in estimates.items()}
 
 
+@pytest.mark.slow
 def test_no_lab_estimator_shows_a_bias_and_a_same_batch_critic_does(variance_lab):
     lab = variance_lab
     claims.check_no_bias_detected({n: rlviz.gradient_bias_variance(e, lab["exact"])
@@ -470,6 +475,7 @@ def test_the_paired_variance_gap_is_the_difference_of_total_variances():
         claims.paired_variance_gap(x[:1], y[:1])
 
 
+@pytest.mark.slow
 def test_a_same_batch_critic_is_biased_and_quieter_than_an_independent_one(variance_lab):
     lab = variance_lab
     results = {}
@@ -507,6 +513,7 @@ def test_each_same_batch_critic_is_biased_at_positions_1_and_2_and_an_independen
         claims.check_bias_detected_at(same, components=[(9, 0)])
 
 
+@pytest.mark.slow
 def test_the_advantage_credits_every_good_step_of_a_failed_episode_and_reinforce_none():
     walk = rlviz.walk_forward_mdp(5)
     theta0 = np.zeros((walk.n_states, walk.n_actions))

@@ -261,6 +261,7 @@ def test_a_name_too_long_exits_2(tmp_path):
                      "too long")
 
 
+@pytest.mark.slow
 def test_a_name_that_is_not_utf8_exits_2_before_any_work(tmp_path):
     out = os.fsencode(tmp_path) + b"/results\xff"
     env = dict(os.environ, MPLBACKEND="Agg")
@@ -311,6 +312,7 @@ def test_a_full_disk_gives_one_line_and_exit_2_and_a_rerun_resumes(tmp_path, mon
 
 # -- a second run into the same folder ----------------------------------------
 
+@pytest.mark.slow
 def test_a_second_run_into_a_folder_in_use_exits_2_naming_the_holder_and_keeps_its_files(tmp_path):
     from rlviz.reproduction.io import folder_lock
 

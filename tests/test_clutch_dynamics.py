@@ -166,6 +166,7 @@ def test_batching_does_not_change_results_and_inputs_are_not_mutated(random_vect
         assert t_one[0] == t_all[i] and v_one[0] == v_all[i]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_params", [2, 4])
 def test_each_row_is_bit_identical_alone_and_in_a_batch(n_params):
     # A run's history must not depend on which other runs share the call: the

@@ -119,6 +119,7 @@ def test_import_rlviz_does_not_import_gymnasium():
     assert out.strip() == "[]"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("order", ["import rlviz, gymnasium", "import gymnasium, rlviz"])
 def test_registered_whichever_package_is_imported_first(order):
     out = _run_python(f"{order}; import sys; env = gymnasium.make('rlviz/WetClutch-v0');"
@@ -126,6 +127,7 @@ def test_registered_whichever_package_is_imported_first(order):
     assert out.split() == ["WetClutchEnv", "True"]
 
 
+@pytest.mark.slow
 def test_the_registration_alone_imports_no_environment_class():
     out = _run_python("import rlviz, gymnasium, sys; print('rlviz.clutch.env' in sys.modules,"
                       " 'rlviz/WetClutch-v0' in gymnasium.registry)")

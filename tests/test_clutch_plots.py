@@ -111,6 +111,7 @@ def test_explorer_sliders_drive_the_engagement():
     assert "engaged" in app.readout.value
 
 
+@pytest.mark.slow
 def test_explorer_two_parameter_mode_and_gamma():
     app = EngagementExplorer()
     out = app.update(two_parameters=True, a=0.9, d=0.1)
@@ -225,6 +226,7 @@ def test_explorer_after_a_slider_move_at_the_lessons_resolution_is_a_full_draw()
     np.testing.assert_array_equal(blitted, np.asarray(app.fig.canvas.get_renderer().buffer_rgba()))
     app.close()
 
+@pytest.mark.slow
 def test_landscape_explorer_follows_the_optimum():
     app = LandscapeExplorer(gamma=0.5, n_grid=41)
     early, late = app.update(gamma=0.2), app.update(gamma=0.95)

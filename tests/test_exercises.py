@@ -34,6 +34,7 @@ def test_every_lesson_has_exercises_and_every_exercise_a_lesson():
     assert sorted(checked) == sorted(EXERCISES)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.name[:2] for p in NOTEBOOKS])
 def test_committed_lesson_is_blank_and_its_solutions_pass(path):
     # As committed: "not attempted" for each exercise (no solution in the lesson), nothing raised,
@@ -143,6 +144,7 @@ def test_every_exercise_has_a_solution_in_lessons_solutions():
         assert "my_" in solution_source(eid)
 
 
+@pytest.mark.slow
 def test_grading_a_students_notebook(tmp_path):
     # A student solved 03.1 and made the GAE mistake of swapping lambda and gamma in 03.2.
     path = next(p for p in NOTEBOOKS if p.name.startswith("03"))

@@ -56,6 +56,7 @@ def _column(app, name):
     return next(column for column in app._columns if column[0] == name)
 
 
+@pytest.mark.slow
 def test_one_column_per_learner_and_a_shared_return_panel(app):
     assert [name for name, _, _ in app._columns] == ["pgpe", "carla"]
     assert len(app.figure.axes) >= 2 * 2 + 1
@@ -140,6 +141,7 @@ def test_set_epoch_rounds_down_to_a_recorded_epoch(app):
     assert app.epoch == 30 and app.epoch_slider.value == 30 and app.play.value == 30
 
 
+@pytest.mark.slow
 def test_set_gamma_redraws_the_landscape_and_the_runs(fresh_app):
     app = fresh_app
     top = _column(app, "pgpe")[1].ax
@@ -184,6 +186,7 @@ def test_widgets_call_the_methods(fresh_app):
     assert [name for name, _, _ in app._columns] == ["pg", "pgpe", "carla"]
 
 
+@pytest.mark.slow
 def test_switching_off_the_last_learner_keeps_it(fresh_app):
     app = fresh_app
     app.learner_buttons["pgpe"].value = False

@@ -72,6 +72,7 @@ def test_an_infinite_loop_times_out_and_the_rest_is_graded(tmp_path):
     assert f"a cell ran over {LOOPING.cell_seconds:g} s" in rows[0].message
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("code,status,words", [
     ("raise SystemExit(0)", "error", "SystemExit"),
     ("import os; os._exit(0)", "exited", "exited (status 0)"),
@@ -93,6 +94,7 @@ def test_a_forged_verdict_is_not_a_verdict(tmp_path):
     assert statuses(grade(path, limits=QUICK))[0] == ("03.1", "not attempted")
 
 
+@pytest.mark.slow
 def test_student_code_runs_elsewhere_without_the_graders_environment(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     leak = tmp_path / "leaked.txt"
@@ -104,6 +106,7 @@ def test_student_code_runs_elsewhere_without_the_graders_environment(tmp_path, m
     assert not (tmp_path / "planted.txt").exists() and not leak.exists()
 
 
+@pytest.mark.slow
 def test_huge_prints_and_huge_answers_are_bounded(tmp_path):
     path = student(tmp_path, "big", edits=[("03.1", "my_targets = ...", "print('x' * 20_000_000)\n" + SOLVED_03_1),
                                            ("03.2", "my_advantages = ...", "my_advantages = list(range(200_000))")])
@@ -146,6 +149,7 @@ def test_an_edited_check_cell_is_reported_and_an_answer_alone_is_not(tmp_path):
     assert (first.check_cell, first.status) == ("ok", "correct")
 
 
+@pytest.mark.slow
 def test_a_moved_check_cell_is_reported_and_a_note_between_cells_is_not_a_move(tmp_path):
     def move(nb):
         cell = next(c for c in nb.cells if 'check("03.1"' in c.source)
@@ -311,6 +315,7 @@ def test_a_notebook_of_no_lesson_is_unreadable(tmp_path):
     assert (row.exercise, row.status) == ("", "unreadable") and "not a copy of a lesson" in row.message
 
 
+@pytest.mark.slow
 def test_lines_a_student_writes_on_the_report_pipe_cannot_break_the_grader(tmp_path):
     path = student(tmp_path, "scribbler", edits=[("03.1", "my_targets = ...",
                    "import os\n"

@@ -39,6 +39,7 @@ def test_sigma_rules_differ_only_when_the_factor_leaves_their_range():
     assert not np.allclose(clip.sigma, positive.sigma)          # clip shrinks sigma, positive leaves it
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("switches", [{}, {"moving_baseline": True}, {"symmetric": True},
                                       {"moving_baseline": True, "symmetric": True}])
 def test_sigma_clip_cannot_act_on_raw_returns(switches):
@@ -49,6 +50,7 @@ def test_sigma_clip_cannot_act_on_raw_returns(switches):
     assert np.array_equal(clipped, raw)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("switches", [{"normalise": True}, {"normalise": True, "moving_baseline": True,
                                                            "symmetric": True}])
 def test_sigma_clip_acts_on_normalised_returns(switches):
@@ -136,6 +138,7 @@ def test_paired_difference_of_a_row_with_itself_is_zero():
     assert d["epochs"] == 0 and d["epochs_ci"] == (0.0, 0.0) and d["final"] == 0 and d["final_ci"] == (0.0, 0.0)
 
 
+@pytest.mark.slow
 def test_paired_difference_resolves_what_the_separate_intervals_do_not():
     """Adding the pairs to baseline + normalised: the rows' own intervals overlap, the paired one excludes 0."""
     table, *_ = load_factorial(DATA / "ablation_factorial.npz")
@@ -150,6 +153,7 @@ def test_paired_difference_resolves_what_the_separate_intervals_do_not():
     assert d["epochs"] == rows[second]["epochs"] - rows[first]["epochs"]
 
 
+@pytest.mark.slow
 def test_paired_difference_of_rows_that_never_reach_is_not_measured():
     table, *_ = load_factorial(DATA / "ablation_factorial.npz")
     labels = list(table)

@@ -120,6 +120,7 @@ def test_weights_move_towards_the_rewarded_mode():
     assert (learner.weights[:, 0, 1] > 0.8).mean() >= 0.9
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n_modes", [2, 3])
 def test_learns_a_smooth_objective(n_modes):
     learner = MultimodalPGPE(2, n_modes=n_modes, n_runs=10, seed=0)

@@ -87,6 +87,7 @@ def test_player_update_and_step_move_the_artists(history, landscape):
     plt.close("all")
 
 
+@pytest.mark.slow
 def test_play_ticks_advance_wrap_or_stop(history, landscape):
     player = LearnerPlayer(history, landscape)
     assert player.play.step == 0  # the browser's Play never moves the epoch itself
@@ -240,6 +241,7 @@ def test_exploration_signals_plot():
     plt.close("all")
 
 
+@pytest.mark.slow
 def test_player_frames_are_blitted_and_change_the_pixels(history, landscape):
     player = LearnerPlayer(history, landscape, pairs=True)
     player.fig.canvas.draw()

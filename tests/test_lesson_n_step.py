@@ -123,6 +123,7 @@ def test_slider_stops_run_from_one_to_infinity(app, trajectory):
     assert app.t_slider.max == len(trajectory["rewards"]) - 1
 
 
+@pytest.mark.slow
 def test_n_beyond_the_episode_shows_the_last_stop(app, trajectory):
     app.update(n=len(trajectory["rewards"]) + 5, t=0)
     assert app.n_slider.value == INFINITY

@@ -123,6 +123,7 @@ def stepper():
     return ActorCriticStepper(walk_forward_mdp(5), critic="bootstrapped", alpha=5.0, n_episodes=8, seed=0)
 
 
+@pytest.mark.slow
 def test_each_step_press_fills_its_panel(stepper):
     axes = stepper.artists.axes
     assert len(axes["batch"].collections) == 0
@@ -146,6 +147,7 @@ def test_each_step_press_fills_its_panel(stepper):
     assert stepper.artists.title.get_text().startswith("iteration 0: 5.")
 
 
+@pytest.mark.slow
 def test_finish_iteration_and_reset_with_another_critic(stepper):
     stepper.step()
     done = stepper.finish_iteration()

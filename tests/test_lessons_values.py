@@ -61,6 +61,7 @@ def study():
                                          td_refits=(1,))
 
 
+@pytest.mark.slow
 def test_estimation_slider_moves_markers_and_histograms(study):
     app = BiasVarianceApp(study)
     before = [bar.get_height() for bar in app.plot.td_hist]
@@ -111,6 +112,7 @@ def test_discount_slider_redraws_samples_and_lifetimes(discount_app):
     assert "1/(1-γ) = 5.0" in discount_app.figure.life_text.get_text()
 
 
+@pytest.mark.slow
 def test_discount_readout_names_the_best_behaviour(discount_app):
     assert discount_app.update(gamma=0.4)["best"] == "take"
     assert "always take" in discount_app.readout.value
@@ -118,6 +120,7 @@ def test_discount_readout_names_the_best_behaviour(discount_app):
     assert "always walk" in discount_app.readout.value
 
 
+@pytest.mark.slow
 def test_discount_update_is_deterministic(discount_app):
     a = discount_app.update(gamma=0.7)
     b = discount_app.update(gamma=0.7)

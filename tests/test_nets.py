@@ -14,6 +14,7 @@ def _data(n=200, seed=0):
     return states, np.sin(states[:, 0]) + 0.5 * states[:, 2]
 
 
+@pytest.mark.slow
 def test_init_shapes_and_determinism():
     a = init_mlp(jax.random.key(0), sizes=(4, 16, 8, 1))
     b = init_mlp(jax.random.key(0), sizes=(4, 16, 8, 1))
@@ -23,6 +24,7 @@ def test_init_shapes_and_determinism():
     assert not np.array_equal(a[0][0], c[0][0])
 
 
+@pytest.mark.slow
 def test_apply_is_tanh_hidden_then_linear():
     params = init_mlp(jax.random.key(0), sizes=(3, 5, 2))
     x = np.random.default_rng(0).normal(size=(7, 3))
@@ -32,6 +34,7 @@ def test_apply_is_tanh_hidden_then_linear():
     assert apply_mlp(params, x[None]).shape == (1, 7, 2)
 
 
+@pytest.mark.slow
 def test_value_loss_is_half_the_sum_of_squares():
     params = init_mlp(jax.random.key(0), sizes=(4, 8, 1))
     states, targets = _data(50)
@@ -45,6 +48,7 @@ def test_value_loss_grad_matches_finite_differences():
                   for w, b in init_mlp(jax.random.key(3), sizes=(4, 6, 1))]
         states, targets = _data(30)
         grads = value_loss_grad(params, states, targets)
+        loss = jax.jit(value_loss)  # one compilation for the 40 shifted evaluations below
         h = 1e-6
         for layer in range(2):
             for which in range(2):
@@ -55,7 +59,7 @@ def test_value_loss_grad_matches_finite_differences():
                         arr = flat.copy()
                         arr[i] += delta
                         p[layer][which] = jnp.asarray(arr.reshape(params[layer][which].shape))
-                        return float(value_loss([tuple(pair) for pair in p], states, targets))
+                        return float(loss([tuple(pair) for pair in p], states, targets))
                     numeric = (shifted(h) - shifted(-h)) / (2 * h)
                     analytic = float(np.asarray(grads[layer][which]).ravel()[i])
                     assert analytic == pytest.approx(numeric, rel=1e-5, abs=1e-6)
@@ -76,6 +80,7 @@ def predict_values_traced(params, states):
     return apply_mlp(params, states)[..., 0]
 
 
+@pytest.mark.slow
 def test_fit_reduces_the_loss_and_is_deterministic_for_a_key():
     states, targets = _data(256)
     params = init_mlp(jax.random.key(0), sizes=(4, 32, 1))
@@ -129,6 +134,7 @@ def test_bad_sizes_and_inputs_are_named():
         apply_mlp("weights", np.zeros((3, 4)))
 
 
+@pytest.mark.slow
 def test_import_rlviz_leaves_jax_unloaded_until_a_neural_name_is_used():
     import subprocess
     import sys
@@ -160,6 +166,7 @@ def test_early_stopping_returns_the_epoch_best_on_the_validation_set():
         fit_value(params, states, noisy, validation=held_states, **settings)
 
 
+@pytest.mark.slow
 def test_predict_values_in_chunks_is_one_call_row_by_row(monkeypatch):
     import rlviz.nets.value_fit as value_fit
 

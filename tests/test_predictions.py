@@ -21,6 +21,7 @@ def test_one_prediction_per_lesson():
     assert sorted(PREDICTIONS) == sorted(path.name[:2] for path in LESSONS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lesson", sorted(PREDICTIONS))
 def test_the_claimed_answer_is_what_rlviz_computes(lesson):
     prediction = PREDICTIONS[lesson]

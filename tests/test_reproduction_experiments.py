@@ -28,6 +28,7 @@ def test_one_experiment_in_lockstep_is_run_experiment(learner, extra):
     np.testing.assert_array_equal(runs.final_center, reference.final_params)
 
 
+@pytest.mark.slow
 def test_experiments_in_one_group_match_their_separate_runs():
     # The simulator treats every row alone (its root finder freezes each row at its
     # own convergence), so sharing a call changes no bit of any experiment.
@@ -222,6 +223,7 @@ def test_the_tradeoff_takes_the_median_runs_solution():
     assert curve.returns.tolist() == [0.3, 0.3]
 
 
+@pytest.mark.slow
 def test_a_larger_gamma_gives_a_smoother_later_engagement():
     # Gagliolo et al., "Policy search reinforcement learning for automatic wet clutch engagement"
     # (the clutch paper, section IV): a low gamma favours early engagements, a high one smooth ones.

@@ -133,6 +133,7 @@ def _alive(pid: int) -> bool:
         return False
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.path.isdir("/proc"), reason="reads the process table in /proc")
 @pytest.mark.parametrize("start_method", ["fork", "spawn"])
 def test_workers_die_when_their_parent_is_killed(start_method, tmp_path):

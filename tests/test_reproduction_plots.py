@@ -121,6 +121,7 @@ def test_four_params_draws_both_continuations_and_their_signals():
     assert len(fig.axes[1].get_lines()) == 2
 
 
+@pytest.mark.slow
 def test_the_box_plot_explorer_switches_learner():
     from rlviz.apps.reproduction import BoxPlotExplorer
 

@@ -64,6 +64,7 @@ def test_the_curve_interval_covers_the_true_mean_about_as_often_as_it_says():
     assert 0.93 < np.mean(covered) < 0.97
 
 
+@pytest.mark.slow
 def test_the_t_curve_interval_covers_95_percent_on_4_seeds_where_the_normal_one_does_not():
     def coverage(quantile):
         rng = np.random.default_rng(0)
