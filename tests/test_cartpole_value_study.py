@@ -70,7 +70,7 @@ def _constant_critic(c):
 def test_advantage_bias_is_the_target_bias_minus_the_critics_error(held_out):
     targets = study.target_errors(_constant_critic(10.0), held_out, n_states=6, n_rollouts=5, n_steps=60,
                                   ns=(1, 2, 60), lambdas=(0.0, 0.9, 1.0))
-    critic_error, critic_se = targets.critic_bias()
+    critic_error, critic_se = targets.critic_error()
     assert critic_error == pytest.approx(10.0 - held_out.truth.values[:6].mean())
     assert critic_se == pytest.approx(held_out.truth.values[:6].std(ddof=1) / np.sqrt(6))
     for which in ("n_step", "lambda_return"):

@@ -13,7 +13,7 @@ from rlviz._validation import as_finite_array
 from rlviz.studies.cartpole_value import mean_interval
 
 __all__ = ["SLICE", "slice_states", "draw_value_maps", "update_value_maps", "draw_errors_by_size",
-           "draw_bootstrap_bias"]
+           "draw_bootstrap_errors"]
 
 #: The slice the value maps show: pole angle (rad) against angular velocity (rad/s), the cart at rest at 0.
 SLICE = dict(theta=(-0.2, 0.2), theta_dot=(-1.5, 1.5))
@@ -96,14 +96,14 @@ def draw_errors_by_size(n_episodes, errors, methods, label_error, *, ax=None):
     return ax
 
 
-def draw_bootstrap_bias(biases, ns, *, ax=None):
-    """Mean bias (with 95 % interval over states) of the refitted network, round by round, one line per n."""
-    biases = as_finite_array(biases, "biases", ndim_min=3, ndim_max=3)
+def draw_bootstrap_errors(errors, ns, *, ax=None):
+    """Mean error (with 95 % interval over states) of the refitted network, round by round, one line per n."""
+    errors = as_finite_array(errors, "errors", ndim_min=3, ndim_max=3)
     if ax is None:
         _, ax = plt.subplots(figsize=(6.5, 4))
-    rounds = np.arange(biases.shape[1])
+    rounds = np.arange(errors.shape[1])
     for a, n in enumerate(ns):
-        mean, half = mean_interval(biases[a], axis=1)
+        mean, half = mean_interval(errors[a], axis=1)
         ax.errorbar(rounds, mean, yerr=half, marker="o", capsize=3,
                     label="$r_t + \\gamma \\hat V(s_{t+1})$" if n == 1 else f"{n}-step target")
     ax.axhline(0.0, color="k", linewidth=0.8)

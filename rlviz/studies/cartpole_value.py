@@ -187,17 +187,17 @@ class BootstrapRounds:
     """Networks refitted on bootstrapped targets of their predecessor, round after round."""
 
     ns: tuple                 # the n of each target (1: r + gamma V(s'))
-    biases: np.ndarray        # (len(ns), rounds + 1, held-out): V^(k)(s_j) - V(s_j), round 0 the untrained network
+    errors: np.ndarray        # (len(ns), rounds + 1, held-out): V^(k)(s_j) - V(s_j), round 0 the untrained network
     squared: np.ndarray       # (len(ns), rounds + 1, held-out): squared_errors of V^(k)
     critics: dict             # (n, round) -> NetworkCritic
     falls: int                # the dataset's episodes that terminate (the pole fell or the cart left the track)
     time_limits: int          # the dataset's episodes cut at the 500-step limit (where the targets bootstrap)
 
-    def rms_bias(self) -> np.ndarray:
+    def rms_error(self) -> np.ndarray:
         r"""(len(ns), rounds + 1): the root of the mean over held-out states of ``squared`` (0 where that mean is below 0).
 
         Each state's :math:`(\hat V^{(k)}(s_j) - V^\pi(s_j))^2`, estimated without the truth's noise, counts on its
-        own: errors of opposite sign at different states cannot cancel as they do in the mean of ``biases``.
+        own: errors of opposite sign at different states cannot cancel as they do in the mean of ``errors``.
         """
         return np.sqrt(np.maximum(self.squared.mean(axis=2), 0.0))
 
@@ -215,15 +215,15 @@ def bootstrap_rounds(held_out: HeldOut, *, n_episodes: int = 100, rounds: int = 
     rng = np.random.default_rng([seed, n_episodes, 7])
     r = rollout(fixed_policy, n_envs=n_episodes, n_steps=500, rng=rng)
     keep = first_episode_steps(r)
-    biases = np.zeros((len(ns), rounds + 1, len(held_out.states)))
-    squared = np.zeros_like(biases)
+    errors = np.zeros((len(ns), rounds + 1, len(held_out.states)))
+    squared = np.zeros_like(errors)
     critics = {}
     for a, n in enumerate(ns):
         key = jax.random.key(seed)
         critic = init_network_critic(key, width=network["width"])
         for k in range(rounds + 1):
             values_k = critic(held_out.states)
-            biases[a, k] = values_k - held_out.truth.values
+            errors[a, k] = values_k - held_out.truth.values
             squared[a, k] = squared_errors(values_k, held_out)
             critics[n, k] = critic
             if k == rounds:
@@ -235,7 +235,7 @@ def bootstrap_rounds(held_out: HeldOut, *, n_episodes: int = 100, rounds: int = 
                                          truncated=r.truncated, next_values=critic(r.next_states))
             critic = fit_network_critic(critic, r.states[keep], targets[keep], key=jax.random.fold_in(key, k + 1),
                                         epochs=network["epochs"], learning_rate=network["learning_rate"])
-    return BootstrapRounds(tuple(ns), biases, squared, critics, falls=int((r.terminated & keep).sum()),
+    return BootstrapRounds(tuple(ns), errors, squared, critics, falls=int((r.terminated & keep).sum()),
                            time_limits=int((r.time_limit & keep).sum()))
 
 
@@ -283,7 +283,7 @@ class TargetErrors:
         """Per target: mean over states of the variance of the target across rollouts from the state."""
         return getattr(self, which).var(axis=2, ddof=1).mean(axis=1)
 
-    def critic_bias(self):
+    def critic_error(self):
         """The critic's own error at the start states: mean over states of V-hat(s) - V(s), and its standard error."""
         per_state = self.values[0].reshape(self.truth.shape[0], -1)[:, 0] - self.truth
         return float(per_state.mean()), float(per_state.std(ddof=1) / np.sqrt(per_state.size))
