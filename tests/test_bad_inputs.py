@@ -408,7 +408,7 @@ def _cmaes_comparison():
     """A small CMA-ES against PGPE study (two seeds, four runs), built directly."""
     grid = np.linspace(0.3, 0.6, 8).reshape(2, 4)
     return cmaes_seeds.CMAESComparison((0, 1), 0.5, 10, 5, grid, grid[::-1], np.full((2, 4), 0.7),
-                                       np.full((2, 4), 0.97), grid, grid)
+                                       np.full((2, 4), 0.97), grid, grid, np.zeros((2, 4), int), np.full((2, 4), ""))
 
 
 def _row(epochs_ci, final_ci):

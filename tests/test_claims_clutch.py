@@ -1390,11 +1390,46 @@ def test_cmaes_lead_claim_fails_for_a_cmaes_that_never_failed(seeds_study):
                                                                                cmaes_mean=never_failed))[:3])
 
 
+def _stops_agree_with_the_runs(study):
+    """Runs stopped before the last ``last`` epochs evaluate only their final centre there: their mean
+    return is that centre's return, and their clutch engages in all of those epochs or in none."""
+    early = (study.cmaes_stop_epoch > 0) & (study.cmaes_stop_epoch <= study.n_epochs - study.last + 1)
+    return bool(early.any() and np.allclose(study.cmaes_mean[early], study.cmaes_final_signal[early], rtol=0, atol=1e-12)
+                and np.isin(study.cmaes_engaged[early], (0.0, 1.0)).all())
+
+
+def test_the_stored_stops_are_those_of_the_stored_runs(seeds_study):
+    assert _stops_agree_with_the_runs(seeds_study)
+
+
+def test_the_stops_check_fails_for_stops_moved_to_runs_that_searched_to_the_end(seeds_study):
+    """Counterfactual: the stored stops given to the runs that were never stopped and whose centre engages."""
+    searched = np.flatnonzero((seeds_study.cmaes_stop_epoch.ravel() == 0) & (seeds_study.cmaes_final_signal.ravel() > 0))
+    epoch, rules = seeds_study.cmaes_stop_epoch.ravel().copy(), seeds_study.cmaes_stop_rules.ravel().copy()
+    stopped = np.flatnonzero(epoch > 0)[:searched.size]
+    epoch[searched[:stopped.size]], rules[searched[:stopped.size]] = epoch[stopped], rules[stopped]
+    epoch[stopped], rules[stopped] = 0, ""
+    moved = dataclasses.replace(seeds_study, cmaes_stop_epoch=epoch.reshape(seeds_study.cmaes_mean.shape),
+                                cmaes_stop_rules=rules.reshape(seeds_study.cmaes_mean.shape))
+    assert not _stops_agree_with_the_runs(moved)
+
+
+def _same_machine_as(record) -> bool:
+    from rlviz.provenance import machine_record
+
+    here = machine_record()
+    return record is not None and all(record.get(key) == here.get(key) for key in
+                                      ("numpy", "cma", "blas", "numpy_simd", "cpu", "OPENBLAS_CORETYPE"))
+
+
 @pytest.mark.slow      # re-runs CMA-ES and PGPE on one seed, 25 runs x 2000 epochs each (about 15 s)
 def test_the_stored_seeds_study_is_what_the_library_computes(seeds_study):
     """Seed 0 re-run: PGPE bit for bit (its runs do not depend on the CPU); CMA-ES's 25-run mean
     within 4 of its standard errors of the stored one (another CPU's BLAS is another draw of CMA-ES's runs;
-    the four kernels measured moved it by at most 0.11)."""
+    the four kernels measured moved it by at most 0.11), and the number of runs ``cma`` stopped within 4
+    binomial standard errors of the stored seed's; on the machine that wrote the file, CMA-ES's runs and
+    their stops bit for bit."""
+    from rlviz.provenance import read_provenance
     from rlviz.reproduction.cmaes_seeds import cmaes_comparison
 
     again = cmaes_comparison(seeds=seeds_study.seeds[:1], n_runs=seeds_study.n_runs, n_epochs=seeds_study.n_epochs,
@@ -1402,6 +1437,12 @@ def test_the_stored_seeds_study_is_what_the_library_computes(seeds_study):
     np.testing.assert_array_equal(again.pgpe_mean[0], seeds_study.pgpe_mean[0])
     se = seeds_study.cmaes_mean[0].std(ddof=1) / np.sqrt(seeds_study.n_runs)     # seed 0's own runs
     assert abs(again.cmaes_mean[0].mean() - seeds_study.cmaes_mean[0].mean()) < 4 * se
+    share = (seeds_study.cmaes_stop_epoch > 0).mean()                            # over every stored run
+    n_stopped = [int((study.cmaes_stop_epoch[0] > 0).sum()) for study in (again, seeds_study)]
+    assert abs(n_stopped[0] - n_stopped[1]) < 4 * np.sqrt(seeds_study.n_runs * share * (1 - share))
+    if _same_machine_as(read_provenance(DATA / "cmaes_seeds.npz")):
+        for name in ("cmaes_mean", "cmaes_final_signal", "cmaes_stop_epoch", "cmaes_stop_rules"):
+            np.testing.assert_array_equal(getattr(again, name)[0], getattr(seeds_study, name)[0])
 
 
 # -- lesson 11, Experiment 4: the stored factorial's rows are the learners they name -----------------

@@ -148,6 +148,73 @@ def test_cmaes_records_which_runs_a_rule_without_an_option_stopped():
     assert run_cmaes(_bump, n_runs=2, n_epochs=60, seed=0).hyperparameters["stops"] == (None, None)
 
 
+def _comparison_with_cmaes_on_the_bump(monkeypatch, n_epochs):
+    """cmaes_comparison with CMA-ES searching the noise-free bump (which stops its runs), PGPE on the clutch."""
+    from rlviz.reproduction import cmaes_seeds
+
+    def bump_engaging(params):
+        return {"returns": _bump(params), "engagement_time": np.ones(len(params))}
+
+    monkeypatch.setattr(cmaes_seeds, "run_cmaes", lambda objective, **options: run_cmaes(bump_engaging, **options))
+    return cmaes_seeds.cmaes_comparison(seeds=(0,), n_runs=2, n_epochs=n_epochs, last=10)
+
+
+def test_cmaes_comparison_records_the_epoch_and_the_rules_of_every_stopped_run(monkeypatch):
+    from rlviz.reproduction.cmaes_seeds import NEVER_STOPPED, cmaes_stops
+
+    stopped = _comparison_with_cmaes_on_the_bump(monkeypatch, 3000)
+    stops = run_cmaes(_bump, n_runs=2, n_epochs=3000, seed=0).hyperparameters["stops"]
+    assert all(stop is not None for stop in stops)
+    assert stopped.cmaes_stop_epoch.tolist() == [[epoch for epoch, _ in stops]]
+    assert stopped.cmaes_stop_rules.tolist() == [[",".join(rules) for _, rules in stops]]
+    assert cmaes_stops(stopped).n_stopped == 2
+    searched = _comparison_with_cmaes_on_the_bump(monkeypatch, 60)      # too short for any rule to fire
+    assert (searched.cmaes_stop_epoch == NEVER_STOPPED).all() and (searched.cmaes_stop_rules == "").all()
+    assert cmaes_stops(searched).n_stopped == 0 and cmaes_stops(searched).by_rule == {}
+
+
+def test_the_seeds_study_file_round_trips_its_stops_and_an_older_file_says_to_regenerate(monkeypatch, tmp_path):
+    from rlviz.reproduction.cmaes_seeds import load_comparison, save_comparison
+
+    study = _comparison_with_cmaes_on_the_bump(monkeypatch, 3000)
+    save_comparison(tmp_path / "study.npz", study)
+    again = load_comparison(tmp_path / "study.npz")
+    for name, value in study.as_arrays().items():
+        np.testing.assert_array_equal(again.as_arrays()[name], value)
+    older = {k: v for k, v in study.as_arrays().items() if k not in ("cmaes_stop_epoch", "cmaes_stop_rules")}
+    np.savez(tmp_path / "older.npz", **older)
+    with pytest.raises(ValueError, match="cmaes_stop_epoch, cmaes_stop_rules.*regenerate"):
+        load_comparison(tmp_path / "older.npz")
+
+
+def _stops_study(epochs, rules, final_signal):
+    from rlviz.reproduction.cmaes_seeds import CMAESComparison
+
+    grid = np.full((1, len(epochs)), 0.5)
+    return CMAESComparison((0,), 0.5, 2000, 100, grid, grid, grid, grid, np.array([final_signal]), grid,
+                           np.array([epochs]), np.array([rules]))
+
+
+def test_cmaes_stops_counts_by_rule_and_among_the_lost_runs_and_a_dropped_stop_changes_them():
+    from rlviz.reproduction.cmaes_seeds import cmaes_stops
+
+    epochs, rules = [0, 1500, 1900, 0], ["", "noeffectaxis", "noeffectaxis,tolupsigma", ""]
+    stops = cmaes_stops(_stops_study(epochs, rules, [0.0, 0.0, 0.6, 0.6]))
+    assert (stops.n_runs, stops.n_stopped, stops.n_lost, stops.n_lost_stopped) == (4, 2, 2, 1)
+    assert stops.by_rule == {"noeffectaxis": 2, "tolupsigma": 1} and stops.epochs.tolist() == [1500, 1900]
+    # Counterfactual: the lost run's stop dropped, it no longer counts among the lost runs that were stopped.
+    dropped = cmaes_stops(_stops_study([0, 0, 1900, 0], ["", "", "noeffectaxis,tolupsigma", ""],
+                                       [0.0, 0.0, 0.6, 0.6]))
+    assert (dropped.n_stopped, dropped.n_lost_stopped, dropped.by_rule) == (1, 0, {"noeffectaxis": 1, "tolupsigma": 1})
+    # Half a dropped stop (the epoch gone, its rules kept) is an error, not a count.
+    with pytest.raises(ValueError, match="disagree"):
+        cmaes_stops(_stops_study([0, 0, 1900, 0], rules, [0.0, 0.0, 0.6, 0.6]))
+    with pytest.raises(ValueError, match="n_epochs"):
+        cmaes_stops(_stops_study([0, 2001, 1900, 0], rules, [0.0, 0.0, 0.6, 0.6]))
+    with pytest.raises(TypeError, match="CMAESComparison"):
+        cmaes_stops({"cmaes_stop_epoch": epochs})
+
+
 def test_cmaes_stays_in_the_unit_square():
     def far_corner(params):
         return (params ** 2).sum(axis=1)  # best outside [0, 1]^2, beyond (1, 1)

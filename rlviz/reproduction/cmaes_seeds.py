@@ -16,7 +16,9 @@ clutch paper's objective).
 gives CMA-ES's lead (mean over runs of each run's mean return over its last epochs,
 CMA-ES minus PGPE) with a bootstrap interval over runs, and
 :func:`smallest_detectable_lead` the lead such a comparison detects with 80 %
-power.  The stored study is ``lessons/data/cmaes_seeds.npz``, regenerated with::
+power; :func:`cmaes_stops` counts the CMA-ES runs that a termination rule of ``cma`` stopped
+before the last epoch (:func:`rlviz.reproduction.cmaes.run_cmaes` switches off the rules it can).
+The stored study is ``lessons/data/cmaes_seeds.npz``, regenerated with::
 
     python -m rlviz.reproduction.cmaes_seeds lessons/data/cmaes_seeds.npz
 
@@ -37,13 +39,18 @@ from rlviz.learners import clutch_objective, run_experiment
 from rlviz.provenance import with_provenance
 from rlviz.reproduction.cmaes import run_cmaes
 
-__all__ = ["MAX_BOOTSTRAP_VALUES", "SEEDS", "CMAESComparison", "cmaes_comparison", "detectable_lead_per_seed", "detection_power", "lead_interval",
-           "load_comparison", "save_comparison", "smallest_detectable_lead"]
+__all__ = ["MAX_BOOTSTRAP_VALUES", "NEVER_STOPPED", "SEEDS", "CMAESComparison", "CMAESStops", "cmaes_comparison",
+           "cmaes_stops", "detectable_lead_per_seed", "detection_power", "lead_interval", "load_comparison",
+           "save_comparison", "smallest_detectable_lead"]
 
 #: Largest ``n_boot`` times the study's runs that :func:`lead_interval` resamples (about 0.8 GB).
 MAX_BOOTSTRAP_VALUES = 10**8
 
-_PER_RUN = ("cmaes_mean", "pgpe_mean", "cmaes_engaged", "pgpe_engaged", "cmaes_final_signal", "pgpe_final_signal")
+_PER_RUN = ("cmaes_mean", "pgpe_mean", "cmaes_engaged", "pgpe_engaged", "cmaes_final_signal", "pgpe_final_signal",
+            "cmaes_stop_epoch", "cmaes_stop_rules")
+
+#: :attr:`CMAESComparison.cmaes_stop_epoch` of a run that ``cma`` never stopped.
+NEVER_STOPPED = 0
 
 #: The root seeds of the stored study: the table's seed 0 and fifteen more (400 runs of each learner).
 SEEDS = tuple(range(16))
@@ -68,6 +75,14 @@ class CMAESComparison:
     cmaes_final_signal, pgpe_final_signal : ndarray
         The return of each run's final search centre (CMA-ES's mean, PGPE's mu) engaged as a
         signal, without exploration (0: it never engages).
+    cmaes_stop_epoch : ndarray of int
+        For each CMA-ES run, the first epoch (1-based) at which a termination rule of ``cma``
+        had stopped it, so that this and every later epoch evaluates its final mean
+        (``hyperparameters["stops"]`` of :func:`rlviz.reproduction.cmaes.run_cmaes`);
+        ``NEVER_STOPPED`` (0) for a run that searched to the end.
+    cmaes_stop_rules : ndarray of str
+        The names of the rules that stopped it, sorted and joined by ``","`` (e.g.
+        ``"noeffectaxis"``); ``""`` for a run never stopped.
     """
 
     seeds: tuple
@@ -80,6 +95,8 @@ class CMAESComparison:
     pgpe_engaged: np.ndarray
     cmaes_final_signal: np.ndarray
     pgpe_final_signal: np.ndarray
+    cmaes_stop_epoch: np.ndarray
+    cmaes_stop_rules: np.ndarray
 
     @property
     def n_runs(self) -> int:
@@ -138,8 +155,78 @@ def cmaes_comparison(*, seeds=SEEDS, n_runs: int = 25, n_epochs: int = 2000, gam
         for name, history in (("cmaes", cmaes), ("pgpe", pgpe)):
             t_e, v = simulate_engagements(history.final_center)
             rows[f"{name}_final_signal"].append(engagement_return(t_e, v, gamma=gamma))
+        stops = cmaes.hyperparameters["stops"]
+        rows["cmaes_stop_epoch"].append(np.array([NEVER_STOPPED if stop is None else stop[0] for stop in stops]))
+        rows["cmaes_stop_rules"].append(np.array(["" if stop is None else ",".join(stop[1]) for stop in stops], dtype=str))
     return CMAESComparison(seeds=seeds, gamma=gamma, n_epochs=n_epochs, last=last,
                            **{name: np.stack(values) for name, values in rows.items()})
+
+
+@dataclasses.dataclass(frozen=True)
+class CMAESStops:
+    """Which CMA-ES runs of a :class:`CMAESComparison` a rule of ``cma`` stopped before the last epoch.
+
+    Attributes
+    ----------
+    n_runs : int
+        Every CMA-ES run of the study.
+    epochs : ndarray of int
+        The stop epoch (1-based: the first that evaluates the final mean) of each stopped run.
+    by_rule : dict of str to int
+        For each rule that stopped a run, how many runs it stopped (a run stopped by two rules
+        at once counts for both).
+    n_lost, n_lost_stopped : int
+        The runs whose final search centre never engages, and how many of them were stopped.
+    """
+
+    n_runs: int
+    epochs: np.ndarray
+    by_rule: dict
+    n_lost: int
+    n_lost_stopped: int
+
+    @property
+    def n_stopped(self) -> int:
+        return int(self.epochs.size)
+
+
+def cmaes_stops(comparison: CMAESComparison) -> CMAESStops:
+    """Count the CMA-ES runs that ``cma`` stopped, by rule, and those among the runs it lost.
+
+    A run is *lost* when its final search centre never engages (``cmaes_final_signal <= 0``).
+
+    Examples
+    --------
+    >>> grid = np.full((1, 4), 0.5)
+    >>> study = CMAESComparison((0,), 0.5, 10, 5, grid, grid, grid, grid, np.array([[0.6, 0.0, 0.0, 0.6]]), grid,
+    ...                         np.array([[0, 7, 0, 0]]), np.array([["", "noeffectaxis", "", ""]]))
+    >>> stops = cmaes_stops(study)
+    >>> stops.n_stopped, stops.by_rule, stops.n_lost, stops.n_lost_stopped
+    (1, {'noeffectaxis': 1}, 2, 1)
+    """
+    if not isinstance(comparison, CMAESComparison):
+        raise TypeError(f"comparison must be a CMAESComparison, not {type(comparison).__name__}")
+    epoch = np.asarray(comparison.cmaes_stop_epoch)
+    rules = np.asarray(comparison.cmaes_stop_rules)
+    if epoch.shape != comparison.cmaes_mean.shape or rules.shape != epoch.shape:
+        raise ValueError(f"cmaes_stop_epoch and cmaes_stop_rules must have the runs' shape {comparison.cmaes_mean.shape}; "
+                         f"got {epoch.shape} and {rules.shape}")
+    if not np.issubdtype(epoch.dtype, np.integer) or rules.dtype.kind != "U":
+        raise TypeError(f"cmaes_stop_epoch must hold integers and cmaes_stop_rules strings; got {epoch.dtype} "
+                        f"and {rules.dtype}")
+    if ((epoch < 0) | (epoch > comparison.n_epochs)).any():
+        raise ValueError(f"cmaes_stop_epoch must lie in [0, n_epochs = {comparison.n_epochs}] (0: never stopped)")
+    stopped = epoch != NEVER_STOPPED
+    if not np.array_equal(stopped, rules != ""):
+        raise ValueError("cmaes_stop_epoch and cmaes_stop_rules disagree: a run with a stop epoch must name its "
+                         "rules, and a run never stopped (epoch 0) none")
+    by_rule: dict = {}
+    for names in rules[stopped]:
+        for rule in names.split(","):
+            by_rule[rule] = by_rule.get(rule, 0) + 1
+    lost = np.asarray(comparison.cmaes_final_signal) <= 0
+    return CMAESStops(n_runs=int(epoch.size), epochs=epoch[stopped], by_rule=dict(sorted(by_rule.items())),
+                      n_lost=int(lost.sum()), n_lost_stopped=int((lost & stopped).sum()))
 
 
 def lead_interval(comparison: CMAESComparison, *, level: float = 0.95, n_boot: int = 4000,
@@ -158,7 +245,8 @@ def lead_interval(comparison: CMAESComparison, *, level: float = 0.95, n_boot: i
 
     Examples
     --------
-    >>> same = CMAESComparison((0,), 0.5, 10, 5, *(np.full((1, 4), 0.5),) * 2, *(np.ones((1, 4)),) * 4)
+    >>> same = CMAESComparison((0,), 0.5, 10, 5, *(np.full((1, 4), 0.5),) * 2, *(np.ones((1, 4)),) * 4,
+    ...                        np.zeros((1, 4), int), np.full((1, 4), ""))
     >>> lead_interval(same, n_boot=10)
     (0.0, 0.0, 0.0, 0.0)
     """
@@ -235,8 +323,16 @@ def save_comparison(path, comparison: CMAESComparison) -> None:
 
 
 def load_comparison(path) -> CMAESComparison:
-    """Read :func:`save_comparison`'s file."""
+    """Read :func:`save_comparison`'s file.
+
+    A file written before the study recorded ``cma``'s stops raises a ``ValueError`` saying how
+    to regenerate it.
+    """
     with np.load(path, allow_pickle=False) as data:
+        missing = [name for name in _PER_RUN if name not in data.files]
+        if missing:
+            raise ValueError(f"{path} lacks {', '.join(missing)} (written by an older rlviz): regenerate it with "
+                             f"python -m rlviz.reproduction.cmaes_seeds {path}")
         return CMAESComparison(
             seeds=tuple(int(s) for s in data["seeds"]), gamma=float(data["gamma"]), n_epochs=int(data["n_epochs"]),
             last=int(data["last"]), **{name: data[name] for name in _PER_RUN})
