@@ -532,7 +532,7 @@ def _verify_15():
 register_prediction(Prediction(
     lesson="15",
     question="Give Gaussian PG one of PGPE's ingredients and nothing else: the symmetric pairs mu +- epsilon. "
-             "What happens to its final mean return?",
+             "What happens to its final mean return (its mean return over the last 200 of 2000 epochs)?",
     choices=("It rises towards PGPE's", "It stays at PG's", "It falls below PG's"),
     correct=2,
     explanations=(
