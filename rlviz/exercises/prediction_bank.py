@@ -544,7 +544,7 @@ register_prediction(Prediction(
         "normalised returns and without the clip; added to that row with the clip (PGPE) they make it slower "
         "(+80 epochs, 60 to 130, printed in the factorial's 'pairs added' list).",
     ),
-    figure="the factorial's rows 'PG (none)' and 'pairs', and the main effect of the pairs",
+    figure="the factorial's rows 'PG (none)' and 'pairs', paired",
     verify=_verify_15,
 ))
 
