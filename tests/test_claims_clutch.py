@@ -1487,6 +1487,18 @@ def test_factorial_pg_and_pgpe_rows_are_make_learners_pg_and_pgpe():
     claims.check_row_is_learner(rows[-1], "pgpe")
 
 
+@pytest.mark.slow
+def test_the_ablations_pg_and_pgpe_rows_are_make_learner_and_the_stored_runs_over_all_2000_epochs(ablation):
+    """Lesson 15 checks the first 200 epochs of these rows; this checks all 2000 (about 25 s)."""
+    from rlviz.learners.ablation import ABLATION_ROWS, factorial_settings
+    table, _ = ablation
+    seed = factorial_settings(DATA / "ablation.npz")["seed"]
+    pg_row, pgpe_row = ABLATION_ROWS[0], ABLATION_ROWS[-1]
+    claims.check_row_is_learner(pg_row, "pg", seed=seed, n_epochs=2000)
+    claims.check_row_is_learner(pgpe_row, "pgpe", seed=seed, n_epochs=2000)
+    claims.check_stored_rows_reproduce(table, [pg_row, pgpe_row], seed=seed, n_blocks=2000 // BLOCK)
+
+
 def test_row_is_learner_fails_with_one_switch_missing_or_for_the_other_learner():
     """Counterfactual: every three of the four switches is not PGPE, and PG is not PGPE (nor PGPE PG)."""
     from rlviz.learners.ablation import factorial_rows
