@@ -69,14 +69,17 @@ import rlviz.cartpole.env as cartpole_env
 import rlviz.cartpole.ground_truth as cartpole_truth
 import rlviz.cartpole.actor_critic as cartpole_ac
 import rlviz.claims.cartpole_actor_critic as cartpole_ac_claims
+import rlviz.claims.clutch_model as clutch_model_claims
 import rlviz.reproduction.cmaes_seeds as cmaes_seeds
 import rlviz.reproduction.figure7 as figure7
+import rlviz.streams.cartpole as cartpole_streams
 import rlviz.clutch
 import rlviz.learners
 import rlviz.studies
 from rlviz import lean_notebooks
 from rlviz import site as static_site
 from rlviz.clutch.env import WetClutchVectorEnv
+from rlviz.learners.ablation import AblationRow, IngredientPG, block_means, clutch_returns
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.learners.stepwise_pg import step_mean_currents
 from rlviz.reproduction.analysis import FinalMedians
@@ -250,6 +253,8 @@ def _is_evidence(value, baseline_value) -> bool:
     """
     if isinstance(baseline_value, dict):
         return isinstance(value, dict) and len(value) > 0
+    if _ablation_rows(baseline_value):
+        return _ablation_rows(value)
     if value is None or isinstance(value, (str, bytes, dict)):
         return False
     if isinstance(value, int) and not isinstance(value, bool):
@@ -271,6 +276,12 @@ def _is_evidence(value, baseline_value) -> bool:
             arr.ndim == base.ndim or arr.shape[-1:] == (1,) and arr.ndim == base.ndim + 1):
         return False
     return bool(np.isfinite(arr.astype(float)).all())
+
+
+def _ablation_rows(value) -> bool:
+    """Whether ``value`` is one AblationRow or a non-empty tuple or list of them (what lesson 11 passes)."""
+    return isinstance(value, AblationRow) or (isinstance(value, (tuple, list)) and len(value) > 0
+                                              and all(isinstance(row, AblationRow) for row in value))
 
 
 def accepted(spec, arg, value):
@@ -459,14 +470,18 @@ def _landscape():
                                  velocity=np.where(engaged, 1e-3, 0.0), gamma=0.5)
 
 
-def _comparison():
+def _comparison(positive=False):
+    """Lesson 12's comparison, small; ``positive``: multi-stage PG's estimates all positive (so that no
+    resample of them has a zero mean)."""
     params, sigma_u = np.array([0.5, 0.5]), 0.05
     nominal = step_mean_currents(params.reshape(1, 2))[0]
     step, pgpe = "multi-stage PG", "PGPE"
     roughness = {step: np.full(4, clutch_claims.white_noise_roughness(nominal, sigma_u)),
                  pgpe: np.full(4, float(np.abs(np.diff(nominal)).mean()))}
-    gradients = {step: np.array([[2.0, 2.0], [0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]),
+    gradients = {step: np.array([[2.0, 2.0], [0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]) + (0.5 if positive else 0.0),
                  pgpe: np.array([[1.1, 1.1], [0.9, 0.9], [1.1, 0.9], [0.9, 1.1]])}
+    if positive:  # and eight estimates each, so that no resample repeats one estimate only
+        gradients = {m: np.tile(g, (2, 1)) for m, g in gradients.items()}
     return ExplorationComparison(params=params, sigma=0.05, sigma_u=sigma_u, baseline=0.3, roughness=roughness,
                                  gradients=gradients, returns={step: np.zeros(4), pgpe: np.zeros(4)},
                                  current_rms={step: clutch_claims.white_noise_rms(nominal, sigma_u)})
@@ -531,6 +546,45 @@ def _lessons_dir():
     folder = _file("lessons", folder=True)
     _file("lessons/01_figure.ipynb", notebook=_figure_notebook())
     return folder
+
+
+
+def _ablation_table(block=2, n_blocks=1, n_runs=2, seed=0):
+    """What lesson 11's stored factorial holds for its "PG" row, rebuilt small: block means of IngredientPG's returns."""
+    return block_means(clutch_returns(IngredientPG(2, n_runs=n_runs, seed=seed), n_epochs=block * n_blocks), block)
+
+
+def _stepped_pg_run():
+    """A Gaussian PG run whose first step moved (lesson 11's plane run, one run, three snapshots)."""
+    return rlviz.run_experiment("pg", n_runs=1, seed=1, n_epochs=2, snapshot_epochs=range(3))
+
+
+def _cartpole_recording():
+    """A CartPole recording of one three-step episode (hand-made traces; no training)."""
+    path = FILES / "cartpole.rrd"
+    if not path.exists():
+        traces = {"episode": np.zeros(3, int), "step": np.arange(3), "x": np.zeros(3), "angle": np.array([0.0, 0.01, 0.02]),
+                  "value": np.ones(3), "target": np.ones(3), "advantage": np.zeros(3)}
+        cartpole_streams.save_cartpole_recording(path, {"before": traces})
+    return path
+
+
+
+def _rule_landscapes():
+    """Lesson 10's Experiment 5: one grid and gamma under the touch and the clamp rule."""
+    return dict(touch=rlviz.reward_landscape(n_grid=11, engagement="touch"),
+                clamp=rlviz.reward_landscape(n_grid=11, engagement="clamp"))
+
+
+def _detected_bias():
+    """Two same-batch critics' results whose bias is detected at components (0, 0) and (1, 0)."""
+    result = rlviz.GradientBiasVariance(bias=np.array([[1.0, 0.0], [0.5, 0.0]]), standard_error=np.full((2, 2), 0.1),
+                                        max_z=10.0, unbiased=False, total_variance=1.0, bias_norm=1.1, n_batches=100,
+                                        z_threshold=3.0)
+    return dict(results={"TD": result, "n-step": result}, components=np.array([[0, 0], [1, 0]]))
+
+
+_RIDGE = lambda: np.array([[0.0, 0.0], [0.3, 0.3], [0.6, 0.6], [0.3, 0.32]])  # noqa: E731
 
 
 @dataclass
@@ -1177,6 +1231,59 @@ SPECS = [
     S("check_solves_cartpole", cartpole_ac_claims.check_solves_cartpole,
       {"returns": "array", "threshold": "pos", "n_episodes": "count"},
       lambda: dict(returns=np.full(100, 500.0)), claim=True, huge=("n_episodes",)),
+    # --- lesson 11's checks that rerun the learners (rlviz.claims.clutch) ---
+    S("check_stored_rows_reproduce", clutch_claims.check_stored_rows_reproduce,
+      {"stored": "mapping", "rows": "rows", "seed": "seed", "gamma": "prob", "block": "count", "n_blocks": "count"},
+      lambda: dict(stored={"PG": _ablation_table()}, rows=(AblationRow("PG", {}),), seed=0, block=2, n_blocks=1),
+      claim=True),
+    S("check_row_is_learner", clutch_claims.check_row_is_learner,
+      {"row": "rows", "learner": "choice", "n_runs": "count", "seed": "seed", "n_epochs": "count", "gamma": "prob"},
+      lambda: dict(row=AblationRow("PG", {}), learner="pg", n_runs=2, seed=0, n_epochs=2), claim=True,
+      huge=("n_runs",)),
+    S("check_first_step_rates", clutch_claims.check_first_step_rates,
+      {"history": "record", "alpha": "pos", "alpha_sigma": "pos", "min_runs": "count"},
+      lambda: dict(history=_stepped_pg_run(), alpha=0.4, alpha_sigma=0.1), claim=True),
+    S("check_every_step_rates", clutch_claims.check_every_step_rates,
+      {"history": "record", "alpha": "pos", "alpha_sigma": "pos", "min_steps": "count"},
+      lambda: dict(history=_stepped_pg_run(), alpha=0.4, alpha_sigma=0.1), claim=True),
+    # --- the CartPole recording read back (rlviz.streams.cartpole) ---
+    S("recorded_steps", cartpole_streams.recorded_steps, {"path": "path"}, lambda: dict(path=_cartpole_recording())),
+    # --- the claims' other checks and helpers (rlviz.claims) ---
+    S("check_reaches_target_first", cartpole_ac_claims.check_reaches_target_first,
+      {"first": "interval", "second": "interval", "names": "text"},
+      lambda: dict(first=(100.0, 80.0, 120.0), second=(300.0, 250.0, 350.0), names=("first", "second")),
+      claim=True, aliases={"names": ("names", "first", "second")}),
+    S("check_engagement_rules", clutch_claims.check_engagement_rules, {"touch": "record", "clamp": "record"},
+      _rule_landscapes, claim=True, inf_ok=ET),
+    S("white_noise_roughness", clutch_claims.white_noise_roughness,
+      {"nominal": "unit_array", "sigma_u": "pos", "clip": "array"},
+      lambda: dict(nominal=np.r_[np.ones(3), np.full(7, 0.3)], sigma_u=0.05, clip=(0.0, 1.0))),
+    S("white_noise_rms", clutch_claims.white_noise_rms, {"nominal": "unit_array", "sigma_u": "pos", "clip": "array"},
+      lambda: dict(nominal=np.r_[np.ones(3), np.full(7, 0.3)], sigma_u=0.05, clip=(0.0, 1.0))),
+    S("relative_noise_ratio_interval", clutch_claims.relative_noise_ratio_interval,
+      {"comparison": "record", "level": "prob", "n_boot": "count", "seed": "seed"},
+      lambda: dict(comparison=_comparison(positive=True), n_boot=50)),
+    S("cliff_edge", clutch_model_claims.cliff_edge, {"a": "unit_array", "n_bisect": "count", "above": "pos"},
+      lambda: dict(a=np.array([0.9]), n_bisect=8)),
+    S("principal_extents", clutch_model_claims.principal_extents, {"points": "array"}, lambda: dict(points=_RIDGE())),
+    S("near_best_points", clutch_model_claims.near_best_points, {"landscape": "record", "tolerance": "prob"},
+      lambda: dict(landscape=_landscape(), tolerance=0.2), inf_ok=ET),
+    S("ridge_holds", clutch_model_claims.ridge_holds, {"points": "array", "min_along": "pos", "min_ratio": "pos"},
+      lambda: dict(points=_RIDGE(), min_along=0.2)),
+    S("check_ridge", clutch_model_claims.check_ridge,
+      {"points": "array", "min_along": "pos", "min_ratio": "pos", "what": "text"},
+      lambda: dict(points=_RIDGE(), min_along=0.2, what="the runs"), claim=True),
+    S("check_similar_returns", clutch_model_claims.check_similar_returns,
+      {"returns": "array", "rel_tol": "prob", "what": "text"},
+      lambda: dict(returns=np.array([0.52, 0.53, 0.54]), what="the runs' returns"), claim=True),
+    S("smallest_detected_error", lecture_claims.smallest_detected_error,
+      {"returns": "array", "z": "pos", "margin": "pos"}, lambda: dict(returns=np.array([0.0, 1.0, 0.0, 1.0]))),
+    S("survival_checked_to", lecture_claims.survival_checked_to, {"n_lives": "count", "gamma": "prob", "z": "pos"},
+      lambda: dict(n_lives=20_000, gamma=0.5), huge=("n_lives",)),
+    S("paired_variance_gap", lecture_claims.paired_variance_gap, {"first": "array", "second": "array"},
+      lambda: {k: v for k, v in _paired_estimates().items() if k != "where"}),
+    S("check_bias_detected_at", lecture_claims.check_bias_detected_at,
+      {"results": "mapping", "components": "index_array"}, _detected_bias, claim=True),
 ]
 SPEC = {s.name: s for s in SPECS}
 
@@ -1200,6 +1307,13 @@ BAD = {
     "callable": [None, 3, "f"],
     "mapping": [{}, None, [], "results", 3],
     "text": [None, 3, b"bytes", ["a"]],
+    # (estimate, low, high) intervals of episodes to a target (+inf: never reached)
+    "interval": [None, 3, "interval", (), (1.0, 2.0), (NAN, 80.0, 120.0), (100.0, NAN, 120.0), (100.0, 80.0, NAN),
+                 (100.0, 120.0, 80.0), (100.0, -INF, 120.0), (1 + 1j, 80.0, 120.0), ("100", "80", "120"),
+                 (True, 80.0, 120.0), (100.0, 80.0, 120.0, 130.0)],
+    # lesson 11's ablation rows (rlviz.learners.ablation.AblationRow): not rows, or rows naming no learner
+    "rows": [None, 3, "rows", [], {}, ("PG",), (AblationRow("no such row", {}),),
+             (AblationRow("PG", {"no_such_switch": True}),), (AblationRow("PG", {"alpha": float("nan")}),)],
     "errors": [None, "errors", 3, (np.zeros(2),), _errors([NAN, 0.0], [1.0, 1.0]), _errors([0.0], [1.0]),
                _errors([], [])],
 }
@@ -1230,6 +1344,7 @@ RECORD_FIELDS = {
     "GradientBiasVariance": ("unbiased", "total_variance"),
     "FinalSignals": ("engagement_time", "velocity", "returns", "time_factor", "velocity_factor"),
     "CrossSection": ("offsets", "returns"),
+    "TrainingHistory": ("params", "returns", "snapshot_epochs", "states"),
 }
 
 
@@ -1240,6 +1355,8 @@ def _nan_first(value):
         return {**value, key: _nan_first(value[key])}
     if isinstance(value, (bool, np.bool_)):
         return "yes"
+    if isinstance(value, (list, tuple)) and value and isinstance(value[0], dict):  # a run's snapshot states
+        return type(value)([_nan_first(value[0])] + list(value[1:]))
     a = np.array(value, dtype=float)
     a.flat[0] = NAN
     return a if a.ndim else NAN
@@ -1523,6 +1640,9 @@ LISTED = [
     ("WetClutchVectorEnv.step", "actions", [[10**400, 0, 0, 0]] * 4, {}, "error"),
     ("WetClutchEnv.step", "action", ["0.5"] * 4, {}, "error"),
     ("WetClutchEnv.step", "action", [10**400, 0, 0, 0], {}, "error"),
+    # claim checks first swept here: values of the right form that are still no evidence
+    ("check_reaches_target_first", "first", (100.0, 120.0, 80.0), {}, "error"),
+    ("check_bias_detected_at", "components", np.array([[0.5, 0.0], [1.0, 0.0]]), {}, "error"),
 ]
 # Fail on the code this test was written against (issue 14 lists them); strict, so
 # that each fix turns its entry into an XPASS failure: then delete the entry here.
@@ -1593,7 +1713,7 @@ def corruption(draw):
     elif kind in ("real", "pos", "nonneg", "prob"):
         value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),
                                st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers()))
-    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text", "record"):
+    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text", "record", "rows", "interval"):
         value = draw(st.sampled_from(bad_values(spec, arg)))
     elif kind in ("flag", "choice", "rng", "callable"):
         value = draw(st.one_of(st.none(), st.integers(-3, 3), st.floats(), st.text(max_size=4)))
@@ -1675,6 +1795,50 @@ def test_vector_env_agrees_with_single_env_on_bad_actions():
         if not agree:
             disagree.append(f"{_label(value)}: single {one}, vector {many}")
     assert not disagree, "\n".join(disagree)
+
+
+# --------------------------------------------------------------------------------------
+# every public claim check is swept
+# --------------------------------------------------------------------------------------
+
+# Public ``check_*`` functions of rlviz.claims that have no entry in SPECS, as
+# ("module.check_name", "the reason, in one line").  Empty: every check is swept.
+CLAIM_CHECKS_EXEMPT: tuple = ()
+
+
+def public_claim_checks() -> dict:
+    """Every public ``check_*`` function of the public modules of rlviz.claims, by "module.name"."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import rlviz.claims
+
+    checks = {}
+    for info in pkgutil.iter_modules(rlviz.claims.__path__, "rlviz.claims."):
+        if info.name.rsplit(".", 1)[-1].startswith("_"):
+            continue
+        module = importlib.import_module(info.name)
+        names = set(getattr(module, "__all__", ())) | {n for n in vars(module) if not n.startswith("_")}
+        for name in sorted(names):
+            fn = getattr(module, name, None)
+            if name.startswith("check_") and inspect.isfunction(fn) and fn.__module__ == module.__name__:
+                checks[f"{module.__name__}.{name}"] = fn
+    return checks
+
+
+def test_every_public_claim_check_is_swept_or_exempt():
+    checks = public_claim_checks()
+    swept = {id(spec.fn) for spec in SPECS}
+    exempt = dict(CLAIM_CHECKS_EXEMPT)
+    assert len(exempt) == len(CLAIM_CHECKS_EXEMPT), "a check is exempted twice"
+    missing = sorted(name for name, fn in checks.items() if id(fn) not in swept and name not in exempt)
+    assert not missing, ("public claim checks with neither a Spec in SPECS nor an entry in CLAIM_CHECKS_EXEMPT: "
+                         + ", ".join(missing))
+    for name, reason in exempt.items():
+        assert name in checks, f"CLAIM_CHECKS_EXEMPT names {name}, which is no public claim check"
+        assert id(checks[name]) not in swept, f"{name} is swept: delete its exemption"
+        assert isinstance(reason, str) and reason.strip() and "\n" not in reason, f"{name}: give a one-line reason"
 
 
 def _module(spec) -> str:

@@ -154,9 +154,19 @@ def check_reaches_target_first(first, second, *, names=("first", "second")) -> N
     ``first`` and ``second`` are ``(estimate, low, high)`` from
     :func:`rlviz.studies.step_size.episodes_to_target_interval` (``inf`` where never reached).
     """
-    for value, name in ((first, names[0]), (second, names[1])):
+    if isinstance(names, (str, bytes)) or not isinstance(names, (tuple, list)) or len(names) != 2 \
+            or not all(isinstance(n, str) for n in names):
+        raise TypeError(f"names must be two labels (first's and second's); got {names!r}")
+    for value, name, arg in ((first, names[0], "first"), (second, names[1], "second")):
         if not (isinstance(value, tuple) and len(value) == 3):
-            raise TypeError(f"{name}'s interval must be (estimate, low, high); got {value!r}")
+            raise TypeError(f"{arg} ({name}) must be an interval (estimate, low, high); got {value!r}")
+        if any(isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, float, np.integer, np.floating))
+               for x in value):
+            raise TypeError(f"{arg} ({name}) must be an interval of real numbers (estimate, low, high); got {value!r}")
+        # episodes to the target: a number, or +inf where never reached
+        if any(np.isnan(x) or x == -np.inf for x in value) or not value[1] <= value[2]:
+            raise ValueError(f"{arg} ({name}) must be (estimate, low, high) with low <= high, no NaN and no -inf; "
+                             f"got {value!r}")
     if not first[2] < second[1]:
         _fail(f"{names[0]} does not reach the target before {names[1]} beyond the seeds' noise: its interval "
               f"[{first[1]:g}, {first[2]:g}] episodes against [{second[1]:g}, {second[2]:g}]")

@@ -22,11 +22,16 @@ from rlviz.reproduction.analysis import lead_over_best
 from rlviz.studies import box_statistics
 from rlviz.studies.held_out import held_out_means
 from rlviz._validation import (
+    MAX_PARAMETER,
+    MIN_SIGMA,
+    as_bounded_array,
     as_count,
     as_epochs_by_runs,
     as_evidence,
     as_evidence_of_one_shape,
+    as_finite_array,
     as_numeric_array,
+    check_at_most,
     check_mapping,
     check_positive,
     check_probability,
@@ -146,11 +151,14 @@ VALVE_RANGE = (0.0, 1.0)
 
 def _noisy_inputs(nominal, sigma_u, clip):
     nominal = as_evidence(nominal, "nominal", ndim_max=1)
-    sigma_u = check_positive(sigma_u, "sigma_u")
+    # (bounded so that no standardised distance (bound - current) / sigma_u overflows)
+    sigma_u = check_at_most(check_positive(sigma_u, "sigma_u"), "sigma_u", MAX_PARAMETER)
+    if sigma_u < MIN_SIGMA:
+        raise ValueError(f"sigma_u must be at least {MIN_SIGMA:g}; got {sigma_u:g}")
     if clip is not None:
         if isinstance(clip, (str, bytes)) or np.ndim(clip) != 1 or np.size(clip) != 2:
             raise TypeError(f"clip must be None or a (low, high) pair; got {clip!r}")
-        clip = (check_real(clip[0], "clip[0]"), check_real(clip[1], "clip[1]"))
+        clip = tuple(float(x) for x in as_bounded_array(clip, "clip", MAX_PARAMETER, ndim_min=1, ndim_max=1))
         if not clip[0] < clip[1] or ((nominal < clip[0]) | (nominal > clip[1])).any():
             raise ValueError(f"clip must be (low, high) with low < high and nominal within it; got {clip!r}")
     return np.asarray(nominal, dtype=float), sigma_u, clip
@@ -334,8 +342,8 @@ def relative_noise_ratio_interval(comparison, *, level: float = 0.95, n_boot: in
     # ratio would lie above them); more than 5 % of them left out would make the interval meaningless
     finite = np.isfinite(boot)
     if finite.mean() < 0.95:
-        raise ValueError(f"too few engagements to resample: {np.sum(~finite)} of {n_boot} resamples have a "
-                         "zero mean estimate")
+        raise ValueError(f"comparison.gradients holds too few engagements to resample: {np.sum(~finite)} of "
+                         f"{n_boot} resamples have a zero mean estimate")
     low, high = np.percentile(boot[finite], [(1 - level) / 2 * 100, (1 + level) / 2 * 100])
     return ratio, float(low), float(high)
 
@@ -770,6 +778,16 @@ def _check_rows(rows, name: str = "rows") -> tuple:
     rows = (rows,) if isinstance(rows, AblationRow) else tuple(rows) if isinstance(rows, (tuple, list)) else ()
     if not rows or not all(isinstance(r, AblationRow) for r in rows):
         raise TypeError(f"{name} must be one or more rlviz.learners.ablation.AblationRow; got {given!r}")
+    for row in rows:
+        # the switches must make a learner (the rerun below builds it with the study's own runs and seed)
+        if not isinstance(row.switches, dict):
+            raise TypeError(f"{name}: the row {row.label!r}'s switches must be a dict of IngredientPG's keyword "
+                            f"arguments, not {type(row.switches).__name__}")
+        try:
+            IngredientPG(2, **row.switches)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"{name}: the row {row.label!r}'s switches {row.switches!r} make no IngredientPG "
+                            f"({exc})") from None
     return rows
 
 
@@ -1610,6 +1628,28 @@ def _redo_step(before, after, x, r, b, use, *, alpha, alpha_sigma, where: str) -
               f"with these rates {mean[0].round(6).tolist()}, {sigma[0].round(6).tolist()}")
 
 
+def _gaussian_pg_history(history, name: str = "history") -> list[int]:
+    """The snapshot epochs of a Gaussian PG run's history, its draws, returns and snapshot states checked finite."""
+    raw = getattr(history, "snapshot_epochs", ())
+    refuse_bool_or_complex(raw, f"{name}'s snapshot_epochs")
+    epochs = as_numeric_array(raw, f"{name}'s snapshot_epochs")
+    if epochs.ndim != 1 or not np.isfinite(epochs).all() or (epochs != np.round(epochs)).any() or (epochs < 0).any():
+        raise ValueError(f"{name}'s snapshot_epochs must be a 1-d array of whole epochs (>= 0); "
+                         f"got {np.asarray(raw).ravel()[:5]}")
+    if epochs.size:
+        as_finite_array(getattr(history, "params", None), f"{name}'s params", ndim_min=3, ndim_max=3)
+        as_finite_array(getattr(history, "returns", None), f"{name}'s returns", ndim_min=2, ndim_max=2)
+        states = getattr(history, "states", None)
+        if not isinstance(states, (tuple, list)) or len(states) != epochs.size \
+                or not all(isinstance(state, dict) for state in states):
+            raise TypeError(f"{name}'s states must be one dict per snapshot epoch ({epochs.size})")
+        for i, state in enumerate(states):
+            for key in ("mean", "sigma", "baseline"):
+                if key in state:
+                    as_finite_array(state[key], f"{name}'s states[{i}][{key!r}]")
+    return [int(e) for e in epochs]
+
+
 def check_first_step_rates(history, *, alpha: float, alpha_sigma: float, min_runs: int = 1) -> int:
     """A Gaussian PG run's first update is :func:`~rlviz.learners.gaussian_pg_step` with these rates.
 
@@ -1627,7 +1667,7 @@ def check_first_step_rates(history, *, alpha: float, alpha_sigma: float, min_run
     """
     alpha, alpha_sigma = check_positive(alpha, "alpha"), check_positive(alpha_sigma, "alpha_sigma")
     min_runs = as_count(min_runs, "min_runs")
-    epochs = list(np.asarray(getattr(history, "snapshot_epochs", ()), dtype=int))
+    epochs = _gaussian_pg_history(history)
     if 0 not in epochs or 1 not in epochs:
         raise ValueError(f"history must hold snapshots at epochs 0 and 1; got {epochs[:5]}...")
     before, after = history.states[epochs.index(0)], history.states[epochs.index(1)]
@@ -1656,7 +1696,7 @@ def check_every_step_rates(history, *, alpha: float, alpha_sigma: float, min_ste
     """
     alpha, alpha_sigma = check_positive(alpha, "alpha"), check_positive(alpha_sigma, "alpha_sigma")
     min_steps = as_count(min_steps, "min_steps")
-    epochs = [int(e) for e in np.asarray(getattr(history, "snapshot_epochs", ()), dtype=int)]
+    epochs = _gaussian_pg_history(history)
     pairs = [(i, epochs.index(e + 1)) for i, e in enumerate(epochs) if e + 1 in epochs and e < len(history.params)]
     if not pairs:
         raise ValueError(f"history must hold snapshots at two consecutive epochs; got {epochs[:5]}...")

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_count, as_finite_array, check_positive, check_probability
+from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, as_bounded_array, as_count, as_evidence, as_finite_array,
+                               check_positive, check_probability)
 from rlviz.clutch import simulate_engagements
 
 __all__ = ["cliff_edge", "principal_extents", "near_best_points", "ridge_holds", "check_ridge",
@@ -54,7 +55,9 @@ def cliff_edge(a, *, n_bisect: int = 50, above: float = 1e-9):
     >>> round(float(d_edge[0]), 3), bool(v[0] < 1e-6)
     (0.053, True)
     """
-    a = as_finite_array(a, "a", ndim_min=1, ndim_max=1)
+    a = as_bounded_array(a, "a", 1.0, ndim_min=1, ndim_max=1)
+    if ((a < 0) | (a > 1)).any():
+        raise ValueError(f"a must hold pulse lengths in [0, 1]; found {int(((a < 0) | (a > 1)).sum())} outside")
     n_bisect = as_count(n_bisect, "n_bisect")
     above = check_positive(above, "above")
     engages = lambda d: np.isfinite(simulate_engagements(np.stack([a, d], axis=1))[0])  # noqa: E731
@@ -97,7 +100,8 @@ def principal_extents(points) -> tuple[float, float]:
     >>> principal_extents([[0.0, 0.0], [0.3, 0.3], [0.6, 0.6], [0.3, 0.32]])   # doctest: +ELLIPSIS
     (0.848..., 0.0143...)
     """
-    pts = as_finite_array(points, "points", ndim_min=2, ndim_max=2)
+    # (bounded: the scatter matrix squares the points)
+    pts = as_bounded_array(points, "points", MAX_PARAMETER, ndim_min=2, ndim_max=2)
     if pts.shape[1] != 2 or pts.shape[0] < 1:
         raise ValueError(f"points must have shape (N, 2) with N >= 1; got {pts.shape}")
     if pts.shape[0] == 1:
@@ -132,9 +136,15 @@ def near_best_points(landscape, *, tolerance: float = 0.05) -> np.ndarray:
     (1, 2)
     """
     tolerance = check_probability(tolerance, "tolerance", open_high=True)
-    returns = np.asarray(landscape.returns)
+    if not all(hasattr(landscape, f) for f in ("a", "d", "returns")):
+        raise TypeError(f"landscape must be an rlviz.RewardLandscape, not {type(landscape).__name__}")
+    a = as_finite_array(landscape.a, "landscape.a", ndim_min=1, ndim_max=1)
+    d = as_finite_array(landscape.d, "landscape.d", ndim_min=1, ndim_max=1)
+    returns = as_finite_array(landscape.returns, "landscape.returns", ndim_min=2, ndim_max=2)
+    if returns.shape != (d.size, a.size) or not returns.size:
+        raise ValueError(f"landscape.returns must be (len(d), len(a)) = ({d.size}, {a.size}); got {returns.shape}")
     rows, cols = np.nonzero(returns >= (1.0 - tolerance) * returns.max())
-    return np.stack([np.asarray(landscape.a)[cols], np.asarray(landscape.d)[rows]], axis=1)
+    return np.stack([a[cols], d[rows]], axis=1)
 
 
 def ridge_holds(points, *, min_along: float, min_ratio: float = 3.0) -> bool:
@@ -182,6 +192,8 @@ def check_ridge(points, *, min_along: float, min_ratio: float = 3.0, what: str =
         ...
     AssertionError: the runs are no ridge: they extend 0.0141 along their principal axis and 0.00707 across it (...)
     """
+    if not isinstance(what, str):
+        raise TypeError(f"what must be a str (what the points are), not {type(what).__name__}")
     if not ridge_holds(points, min_along=min_along, min_ratio=min_ratio):
         along, across = principal_extents(points)
         raise AssertionError(
@@ -207,8 +219,10 @@ def check_similar_returns(returns, *, rel_tol: float = 0.05, what: str = "the ru
         ...
     AssertionError: the runs' returns are not similar: from 0.4 to 0.54, a spread of 26% of the largest (allowed 5%)
     """
-    values = as_finite_array(returns, "returns", ndim_min=1, ndim_max=1)
+    values = as_evidence(returns, "returns", ndim_min=1, ndim_max=1, bound=MAX_RETURN)
     rel_tol = check_probability(rel_tol, "rel_tol")
+    if not isinstance(what, str):
+        raise TypeError(f"what must be a str (what the returns are), not {type(what).__name__}")
     top = values.max()
     if top <= 0:
         raise AssertionError(f"{what} are not similar good returns: the largest is {top:g}")

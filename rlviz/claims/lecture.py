@@ -133,8 +133,12 @@ def smallest_detected_error(returns, *, z: float = 4.0, margin: float = 2.0) -> 
     the mean itself falls more than ``margin`` standard errors short, which a normal mean does with
     probability :math:`\Phi(-2) = 2.3\,\%`.
     """
-    returns = np.asarray(returns, float)
-    return float((z + margin) * returns.std(ddof=1) / np.sqrt(returns.size))
+    returns = as_evidence(returns, "returns", ndim_max=1, min_size=2)
+    z, margin = check_positive(z, "z"), check_nonnegative(margin, "margin")
+    error = float((z + margin) * returns.std(ddof=1) / np.sqrt(returns.size))
+    if not np.isfinite(error):
+        raise ValueError(f"z + margin ({z:g} + {margin:g}) standard errors overflow a float")
+    return error
 
 
 def check_practice_pays_under_the_beach_policy(values, advantages, *, tv: int, practise: int) -> None:
@@ -628,7 +632,12 @@ def check_bias_detected_at(results: dict, *, components) -> None:
     results = check_mapping(results, "results")
     if not results:
         raise ValueError("results must hold at least one critic's rlviz.GradientBiasVariance")
-    components = [tuple(int(i) for i in np.atleast_1d(c)) for c in components]
+    if isinstance(components, (str, bytes)) or not isinstance(components, (list, tuple, np.ndarray)):
+        raise TypeError(f"components must be a sequence of index tuples, e.g. [(1, 0), (2, 0)]; got {components!r}")
+    given = [np.atleast_1d(np.asarray(c)) for c in components]
+    if any(c.dtype.kind not in "iu" or c.ndim != 1 for c in given):
+        raise TypeError(f"components must be index tuples of integers, e.g. [(1, 0), (2, 0)]; got {components!r}")
+    components = [tuple(int(i) for i in c) for c in given]
     if not components:
         raise ValueError("components must name at least one component, e.g. [(1, 0), (2, 0)]")
     for name, result in results.items():

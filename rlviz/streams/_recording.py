@@ -305,10 +305,16 @@ def read_recording(path) -> dict[str, list]:
     """
     from rerun.chunk import RrdReader  # here: Rerun takes about 0.5 s to import
 
+    if not isinstance(path, (str, os.PathLike)) or isinstance(path, bytes):
+        raise TypeError(f"path must be a path (str or os.PathLike) to an .rrd file, not {type(path).__name__}")
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"path {str(path)!r} is not a file")
     batches: dict[str, list] = defaultdict(list)
-    for chunk in RrdReader(path).stream().to_chunks():
-        batches[str(chunk.entity_path)].append(chunk.to_record_batch())
+    try:
+        for chunk in RrdReader(path).stream().to_chunks():
+            batches[str(chunk.entity_path)].append(chunk.to_record_batch())
+    except RuntimeError:
+        # (Rerun's own message quotes the file's first bytes: an error message may end up in a log)
+        raise ValueError(f"path {str(path)!r} is not a Rerun recording (.rrd) that can be read") from None
     return dict(batches)
