@@ -8,6 +8,9 @@ comes back as a bare traceback or a silent NaN.
 from __future__ import annotations
 
 import numbers
+import os
+import zipfile
+from pathlib import Path
 
 import numpy as np
 
@@ -638,3 +641,41 @@ def check_mapping(x, name: str, *, required=(), min_size: int = 1) -> dict:
     if missing:
         raise ValueError(f"{name} must have the key(s) {list(required)}; missing {missing}")
     return x
+
+
+# ----------------------------------------------------------------------------
+# Stored results (.npz files) read back: a path that is no such file is named,
+# and no error quotes the file's bytes (an error message may end up in a log).
+# ----------------------------------------------------------------------------
+
+def open_npz(path, name: str = "path", *, required=()):
+    """``np.load(path, allow_pickle=False)`` of an ``.npz`` archive holding every key of ``required``.
+
+    Use it as ``np.load``: ``with open_npz(path, required=("returns",)) as data: ...``.  A value
+    that is no path raises ``TypeError``; a path that is no file, a file numpy cannot read as an
+    archive (text, a pickle, a lone ``.npy`` array) or an archive without the keys raises
+    ``ValueError``; each names ``name`` and none quotes the file's content.
+
+    Examples
+    --------
+    >>> open_npz(3, "path")
+    Traceback (most recent call last):
+        ...
+    TypeError: path must be a path (str or os.PathLike) to an .npz file, not int
+    """
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"{name} must be a path (str or os.PathLike) to an .npz file, not {type(path).__name__}")
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{name} {str(path)!r} is not a file")
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+        raise ValueError(f"{name} {str(path)!r} is not an .npz archive that numpy can read") from None
+    if not isinstance(archive, np.lib.npyio.NpzFile):
+        raise ValueError(f"{name} {str(path)!r} holds one array (.npy), not an .npz archive")
+    missing = [key for key in required if key not in archive.files]
+    if missing:
+        archive.close()
+        raise ValueError(f"{name} {str(path)!r} lacks the array(s) {missing}: it is not the file this function reads")
+    return archive

@@ -424,7 +424,8 @@ def as_step_weights(batch: EpisodeBatch, weights, name: str) -> np.ndarray:
         if grid.shape != batch.states.shape:
             raise ValueError(f"{name} must have shape (T_max, N) = {batch.states.shape}; got {grid.shape}")
         return grid  # padding steps are masked out by the estimators
-    if isinstance(weights, (str, bytes)) or not hasattr(weights, "__len__"):
+    if isinstance(weights, (str, bytes)) or not hasattr(weights, "__len__") \
+            or (isinstance(weights, np.ndarray) and weights.ndim == 0):
         raise TypeError(f"{name} must be a sequence of arrays, one per episode, not {type(weights).__name__}")
     if len(weights) != batch.n_episodes:
         raise ValueError(f"{name} must hold one array per episode ({batch.n_episodes}); got {len(weights)}")

@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import check_positive_int, check_probability, check_rng
+from rlviz._validation import as_count, check_positive_int, check_probability, check_rng
 from rlviz.mdp import state_values
 from rlviz.sampling import sample_episodes
 from rlviz.problems import random_walk_mdp
@@ -56,8 +56,8 @@ def state_aggregation_features(n_states: int, *, group_size: int) -> np.ndarray:
            [0, 0, 1],
            [0, 0, 0]])
     """
-    n_states = check_positive_int(n_states, "n_states")
-    group_size = check_positive_int(group_size, "group_size")
+    n_states = as_count(n_states, "n_states")
+    group_size = as_count(group_size, "group_size")
     groups = np.arange(n_states) // group_size
     features = np.zeros((n_states + 2, int(groups.max()) + 1))
     features[1 + np.arange(n_states), groups] = 1.0

@@ -340,7 +340,7 @@ def linear_gaussian_score(weights, features, actions, *, sigma: float) -> np.nda
     """
     residuals, features, sigma = _gaussian_residuals(weights, features, actions, sigma)
     with np.errstate(over="ignore", invalid="ignore"):      # overflow: refused just below
-        score = (residuals / sigma**2)[..., None] * features
+        score = (residuals / np.square(sigma))[..., None] * features
     return _refuse_gaussian_overflow(score, "score")
 
 

@@ -337,7 +337,9 @@ def death_state_mdp(mdp: FiniteMDP, *, gamma: float) -> FiniteMDP:
 def with_death_row(policy: np.ndarray) -> np.ndarray:
     """A policy of :func:`death_state_mdp`'s MDP: ``policy`` plus a uniform row for death (any distribution
     gives the same values: every action stays in death)."""
-    policy = np.asarray(policy, dtype=float)
+    policy = as_real_array(policy, "policy", ndim_min=2, ndim_max=2)
+    if not policy.size:
+        raise ValueError(f"policy must be (n_states, n_actions) with at least one of each; got shape {policy.shape}")
     return np.vstack([policy, np.full((1, policy.shape[1]), 1.0 / policy.shape[1])])
 
 

@@ -21,6 +21,8 @@ import numpy as np
 import threadpoolctl
 from numpy._core import _multiarray_umath as _umath  # numpy's record of its SIMD dispatch; no public name holds it
 
+from rlviz._validation import open_npz
+
 __all__ = ["PROVENANCE_KEY", "describe", "machine_record", "read_provenance", "with_provenance"]
 
 #: The key under which a stored ``.npz`` holds its :func:`machine_record` (a JSON string).
@@ -95,7 +97,7 @@ def with_provenance(arrays: dict) -> dict:
 
 def read_provenance(path) -> dict[str, str] | None:
     """The :func:`machine_record` a stored ``.npz`` holds, or None for a file written without one."""
-    with np.load(path, allow_pickle=False) as archive:
+    with open_npz(path) as archive:
         if PROVENANCE_KEY not in archive.files:
             return None
         return json.loads(str(archive[PROVENANCE_KEY]))

@@ -25,7 +25,7 @@ from typing import Sequence
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability
+from rlviz._validation import as_count, as_real_array, check_probability
 from rlviz.policies import softmax_probabilities
 from rlviz.policy_gradient import per_episode_gradients, stack_episodes
 
@@ -33,8 +33,8 @@ __all__ = ["q_value_episode_gradients", "q_value_gradient", "q_value_batch_estim
 
 
 def _prepared(episodes, theta, q, gamma):
-    theta = as_finite_array(theta, "theta", ndim_min=2, ndim_max=2)
-    q = as_finite_array(q, "q", ndim_min=2, ndim_max=2)
+    theta = as_real_array(theta, "theta", ndim_min=2, ndim_max=2)
+    q = as_real_array(q, "q", ndim_min=2, ndim_max=2)
     if q.shape != theta.shape:
         raise ValueError(f"q must have the shape of theta, (n_states, n_actions) = {theta.shape}; got {q.shape}")
     gamma = check_probability(gamma, "gamma")
@@ -107,7 +107,7 @@ def q_value_batch_estimates(episodes: Sequence, theta, q, *, gamma: float, batch
     (len(episodes) // batch_size, S, A) ndarray
         Batch ``b`` is episodes ``b * batch_size`` to ``(b + 1) * batch_size - 1``.
     """
-    batch_size = check_positive_int(batch_size, "batch_size")
+    batch_size = as_count(batch_size, "batch_size")
     per_episode = q_value_episode_gradients(episodes, theta, q, gamma=gamma)
     n_batches = per_episode.shape[0] // batch_size
     if n_batches < 1:

@@ -72,6 +72,19 @@ import rlviz.claims.cartpole_actor_critic as cartpole_ac_claims
 import rlviz.claims.clutch_model as clutch_model_claims
 import rlviz.reproduction.cmaes_seeds as cmaes_seeds
 import rlviz.reproduction.figure7 as figure7
+import rlviz.feature_critics as feature_critics
+import rlviz.cartpole.critics as cartpole_critics
+import rlviz.clutch.exploration as clutch_exploration
+import rlviz.learners.stepwise_pg as stepwise_pg
+import rlviz.q_value_gradient as q_value_gradient
+import rlviz.walk_forward as walk_forward
+import rlviz.learners.ablation as ablation
+import rlviz.provenance as provenance
+import rlviz.reproduction.summary as reproduction_summary
+import rlviz.studies.cartpole_step_size as cartpole_step_size
+import rlviz.studies.held_out as held_out
+import rlviz.studies.step_size as step_size
+from rlviz.reproduction.gamma_sweep import load_tradeoff
 import rlviz.streams.cartpole as cartpole_streams
 import rlviz.clutch
 import rlviz.learners
@@ -587,6 +600,23 @@ def _detected_bias():
 _RIDGE = lambda: np.array([[0.0, 0.0], [0.3, 0.3], [0.6, 0.6], [0.3, 0.32]])  # noqa: E731
 
 
+
+def _walk_step_grid(fill=1.0):
+    """One weight per step of _walk_episodes()' batch, as its (T_max, N) grid."""
+    batch = rlviz.stack_episodes(_walk_episodes(), 4, 2)
+    return np.where(batch.mask, fill, 0.0)
+
+
+def _random_walk_episodes(n_episodes=20):
+    mdp = rlviz.random_walk_mdp(5)
+    return rlviz.sample_episodes(mdp, [[1.0]] * mdp.n_states, n_episodes=n_episodes, rng=rng())
+
+
+
+#: The lessons' stored results (read by the loaders' baselines, never written).
+LESSON_DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
+
+
 @dataclass
 class Spec:
     """A public function, a valid baseline call and the kinds of its corruptible arguments."""
@@ -1099,7 +1129,8 @@ SPECS = [
       {"same": "record", "independent": "record", "exact_v": "record"},
       lambda: dict(same=_gradient_result(False, 1.0), independent=_gradient_result(True, 2.0),
                    exact_v=_gradient_result(True, 0.5)), claim=True),
-    S("lead_interval", cmaes_seeds.lead_interval, {"n_boot": "count", "seed": "seed", "level": "prob"},
+    S("lead_interval", cmaes_seeds.lead_interval,
+      {"comparison": "record", "n_boot": "count", "seed": "seed", "level": "prob"},
       lambda: dict(comparison=_cmaes_comparison(), n_boot=10), huge=("n_boot",)),
     # --- the studies (rlviz.studies) ---
     S("bias_variance(where)", rlviz.studies.bias_variance, {"estimates": "array", "where": "mask"},
@@ -1284,6 +1315,142 @@ SPECS = [
       lambda: {k: v for k, v in _paired_estimates().items() if k != "where"}),
     S("check_bias_detected_at", lecture_claims.check_bias_detected_at,
       {"results": "mapping", "components": "index_array"}, _detected_bias, claim=True),
+    # --- more of rlviz's top-level API: policies, gradients, MDPs, critics, value estimation ---
+    S("softmax_score", rlviz.softmax_score, {"theta": "array", "states": "index_array", "actions": "index_array"},
+      lambda: dict(theta=np.zeros((3, 2)), states=np.array([0, 2]), actions=np.array([1, 0]))),
+    S("sample_softmax_actions", rlviz.sample_softmax_actions,
+      {"theta": "array", "states": "index_array", "rng": "rng"},
+      lambda: dict(theta=np.zeros((3, 2)), states=np.array([0, 2]), rng=rng())),
+    S("linear_gaussian_mean", rlviz.linear_gaussian_mean, {"weights": "array", "features": "array"},
+      lambda: dict(weights=np.array([0.5, -0.2]), features=np.array([[1.0, 0.0], [0.0, 1.0]]))),
+    S("linear_gaussian_score", rlviz.linear_gaussian_score,
+      {"weights": "array", "features": "array", "actions": "array", "sigma": "pos"},
+      lambda: dict(weights=np.array([0.5, -0.2]), features=np.array([[1.0, 0.0], [0.0, 1.0]]),
+                   actions=np.array([0.1, 0.2]), sigma=0.5)),
+    S("score_weighted_gradient", rlviz.score_weighted_gradient, {"theta": "array", "weights": "array"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), weights=_walk_step_grid())),
+    S("total_return_gradient", rlviz.total_return_gradient, {"theta": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), gamma=0.9)),
+    S("constant_baseline_gradient", rlviz.constant_baseline_gradient,
+      {"theta": "array", "gamma": "prob", "baseline": "real"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), gamma=0.9, baseline=0.5)),
+    S("value_baseline_gradient", rlviz.value_baseline_gradient, {"theta": "array", "values": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), values=np.zeros(4), gamma=0.9)),
+    S("n_step_advantage_gradient", rlviz.n_step_advantage_gradient,
+      {"theta": "array", "values": "array", "gamma": "prob", "n": "count"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), values=np.zeros(4), gamma=0.9, n=2),
+      huge=("n",)),
+    S("action_values", rlviz.action_values, {"policy": "prob_array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.9)),
+    S("advantage_values", rlviz.advantage_values, {"policy": "prob_array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.9)),
+    S("fit_critic", rlviz.fit_critic,
+      {"episodes": "episodes", "n_states": "count", "critic": "choice", "gamma": "prob", "n": "count"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, critic="n_step", gamma=1.0, n=2), huge=("n",),
+      aliases={"episodes": EP}),
+    S("critic_advantages", rlviz.critic_advantages, {"values": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), values=np.zeros(4), gamma=0.9)),
+    S("actor_gradient", rlviz.actor_gradient, {"theta": "array", "advantages": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), advantages=_walk_step_grid(0.5), gamma=0.9)),
+    S("instrument_policy", rlviz.instrument_policy, {"practise": "prob", "tv": "prob", "days": "count"},
+      lambda: dict(practise=0.5, tv=0.1, days=5)),
+    S("death_state_mdp", rlviz.death_state_mdp, {"gamma": "prob"}, lambda: dict(mdp=_walk(), gamma=0.9)),
+    S("sample_death_state_returns", rlviz.sample_death_state_returns,
+      {"policy": "prob_array", "gamma": "prob", "n_episodes": "count", "rng": "rng", "max_steps": "count"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.5, n_episodes=5, rng=rng(), max_steps=50)),
+    S("batch_monte_carlo_weights", rlviz.batch_monte_carlo_weights,
+      {"episodes": "episodes", "features": "array", "gamma": "prob"},
+      lambda: dict(episodes=_tabular_episodes(), features=np.eye(3), gamma=1.0), aliases={"episodes": EP}),
+    S("batch_n_step_weights", rlviz.batch_n_step_weights,
+      {"episodes": "episodes", "features": "array", "gamma": "prob", "n": "count", "method": "choice", "tol": "pos",
+       "max_iterations": "count"},
+      lambda: dict(episodes=_tabular_episodes(), features=np.eye(3), gamma=1.0, n=2), huge=("n",),
+      aliases={"episodes": EP}),
+    S("td_prediction_runs", rlviz.td_prediction_runs,
+      {"n_states": "count", "gamma": "prob", "alpha": "prob_array", "n": "count", "initial_values": "array",
+       "return_history": "flag"},
+      lambda: dict(runs=[[([0, 1], [0.0, 1.0])], [([1], [-1.0])]], n_states=2, gamma=1.0, alpha=np.array([0.5, 0.1]),
+                   initial_values=np.zeros(2)), huge=("n",)),
+    S("n_step_target_errors", rlviz.n_step_target_errors,
+      {"values": "array", "state": "count", "true_value": "real", "ns": "index_array", "gamma": "prob"},
+      lambda: dict(episodes=_random_walk_episodes(), values=np.linspace(0.0, 1.0, 7), state=3, true_value=0.5,
+                   ns=np.array([1, 1000]), gamma=1.0)),
+    S("carla_betas", carla_betas, {"rewards": "array", "memory": "count"},
+      lambda: dict(rewards=np.array([0.1, 0.5, 0.2]), memory=2)),
+    S("block_means", block_means, {"returns": "array", "block": "count"},
+      lambda: dict(returns=np.linspace(0.0, 1.0, 12).reshape(6, 2), block=3)),
+    S("step_mean_currents", step_mean_currents, {"params": "unit_array", "control_dt": "pos"},
+      lambda: dict(params=np.array([[0.5, 0.5]]), control_dt=0.01), huge=("control_dt",)),
+    S("smallest_detectable_lead", cmaes_seeds.smallest_detectable_lead,
+      {"standard_error": "pos", "level": "prob", "power": "prob"}, lambda: dict(standard_error=0.01)),
+    S("detection_power", cmaes_seeds.detection_power, {"lead": "real", "standard_error": "pos", "level": "prob"},
+      lambda: dict(lead=0.05, standard_error=0.01)),
+    S("detectable_lead_per_seed", cmaes_seeds.detectable_lead_per_seed,
+      {"comparison": "record", "level": "prob", "power": "prob"}, lambda: dict(comparison=_cmaes_comparison())),
+    S("clamping_hold", rlviz.clutch.landscape.clamping_hold, {"d": "unit_array"}, lambda: dict(d=np.linspace(0.0, 1.0, 5))),
+    S("clutch_objective", rlviz.learners.clutch_objective, {"gamma": "prob"}, lambda: dict(gamma=0.5)),
+    S("state_aggregation_features", feature_critics.state_aggregation_features,
+      {"n_states": "count", "group_size": "count"}, lambda: dict(n_states=6, group_size=2)),
+    # --- the loaders of stored results (.npz files; the lessons' own as baselines) ---
+    S("load_ablation", ablation.load_ablation, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "ablation.npz")),
+    S("load_factorial", ablation.load_factorial, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "ablation_factorial.npz")),
+    S("factorial_settings", ablation.factorial_settings, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "ablation_factorial.npz")),
+    S("load_held_out", held_out.load_held_out, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "held_out.npz")),
+    S("cartpole_step_size.load_study", cartpole_step_size.load_study, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "cartpole_step_size.npz")),
+    S("load_solver", cartpole_step_size.load_solver, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "cartpole_actor_critic.npz")),
+    S("step_size.load_study", step_size.load_study, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "step_size_study.npz")),
+    S("read_provenance", provenance.read_provenance, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "cmaes_seeds.npz")),
+    S("load_comparison", cmaes_seeds.load_comparison, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "cmaes_seeds.npz")),
+    S("load_tradeoff", load_tradeoff, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "gamma_sweep.npz")),
+    S("read_summary", reproduction_summary.read_summary, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "reproduction_summary.npz")),
+    # --- more of the computation layer: walk forward, Q gradients, CartPole critics, the clutch's signals ---
+    S("walk_forward_state_names", walk_forward.walk_forward_state_names, {"n_positions": "count"},
+      lambda: dict(n_positions=3)),
+    S("walk_forward_rows", walk_forward.walk_forward_rows, {"n_positions": "count"}, lambda: dict(n_positions=3)),
+    S("q_value_gradient", q_value_gradient.q_value_gradient, {"theta": "array", "q": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), q=np.ones((4, 2)), gamma=0.9)),
+    S("q_value_batch_estimates", q_value_gradient.q_value_batch_estimates,
+      {"theta": "array", "q": "array", "gamma": "prob", "batch_size": "count"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), q=np.ones((4, 2)), gamma=0.9, batch_size=1)),
+    S("scaled_states", cartpole_critics.scaled_states, {"states": "array"},
+      lambda: dict(states=np.linspace(-0.1, 0.1, 12).reshape(3, 4))),
+    S("fit_linear_critic", cartpole_critics.fit_linear_critic, {"states": "array", "targets": "array"},
+      lambda: dict(states=np.linspace(-0.1, 0.1, 24).reshape(6, 4), targets=np.arange(6.0))),
+    S("fit_binned_table", cartpole_critics.fit_binned_table, {"states": "array", "targets": "array", "bins": "count"},
+      lambda: dict(states=np.linspace(-0.1, 0.1, 24).reshape(6, 4), targets=np.arange(6.0), bins=2)),
+    S("fit_constant_critic", cartpole_critics.fit_constant_critic, {"targets": "array"},
+      lambda: dict(targets=np.arange(6.0))),
+    S("cartpole_features", cartpole_policy.cartpole_features, {"states": "array"},
+      lambda: dict(states=np.zeros((3, 4)))),
+    S("fixed_policy_theta", cartpole_policy.fixed_policy_theta, {"beta": "real"}, lambda: dict(beta=1.5)),
+    S("action_noise_signals", clutch_exploration.action_noise_signals,
+      {"params": "unit_array", "t": "array", "sigma": "pos", "rng": "rng", "n_draws": "count", "current_min": "prob"},
+      lambda: dict(params=np.array([0.5, 0.5]), t=np.linspace(0.0, 1.0, 5), sigma=0.05, rng=rng(), n_draws=2)),
+    S("parameter_noise_signals", clutch_exploration.parameter_noise_signals,
+      {"params": "unit_array", "t": "array", "sigma": "pos", "rng": "rng", "n_draws": "count"},
+      lambda: dict(params=np.array([0.5, 0.5]), t=np.linspace(0.0, 1.0, 5), sigma=0.05, rng=rng(), n_draws=2)),
+    S("signal_shape", rlviz.clutch.signal.signal_shape, {"params": "unit_array"},
+      lambda: dict(params=np.array([0.5, 0.5]))),
+    S("step_mean_jacobian", stepwise_pg.step_mean_jacobian, {"params": "unit_array", "control_dt": "pos", "side": "choice"},
+      lambda: dict(params=np.array([[0.56, 0.5]]), control_dt=0.01, side="right"), huge=("control_dt",)),
+    S("simulate_currents", stepwise_pg.simulate_currents, {"currents": "unit_array", "control_dt": "pos"},
+      lambda: dict(currents=np.full((1, 300), 0.3), control_dt=0.01, dt=1e-3), inf_ok=("result[0]",)),
+    S("mean_curve_interval", step_size.mean_curve_interval, {"curves": "array", "confidence": "prob", "quantile": "choice"},
+      lambda: dict(curves=np.array([[0.0, 0.5, 1.0], [0.0, 0.7, 1.0], [0.0, 0.6, 1.0]]))),
+    S("episodes_to_target_interval", step_size.episodes_to_target_interval,
+      {"curves": "array", "episodes": "array", "target": "real", "rng": "rng", "n_resamples": "count",
+       "confidence": "prob"},
+      lambda: dict(curves=np.array([[0.0, 0.5, 1.0], [0.0, 0.7, 1.0], [0.0, 0.6, 1.0]]), episodes=np.array([0.0, 10.0, 20.0]),
+                   target=0.55, rng=rng(), n_resamples=20), inf_ok=("result",)),
+    S("held_out_means", held_out.held_out_means, {"entry": "mapping"}, lambda: dict(entry=_held_out_entry())),
+    S("with_death_row", rlviz.problems.with_death_row, {"policy": "prob_array"},
+      lambda: dict(policy=np.full((4, 2), 0.5))),
 ]
 SPEC = {s.name: s for s in SPECS}
 
@@ -1331,6 +1498,15 @@ def _path_bad():
             _file("05_folder.ipynb", folder=True), _binary_file("06_binary.ipynb"), secret]
 
 
+def _npz_bad():
+    """The bad paths, an .npz archive of other arrays and a lone .npy array."""
+    other, lone = FILES / "07_other.npz", FILES / "08_array.npy"
+    if not other.exists():
+        np.savez(other, x=np.zeros(2))
+        np.save(lone, np.zeros(2))
+    return _path_bad() + [other, lone]
+
+
 def _binary_file(name):
     path = FILES / name
     path.write_bytes(b"\xff\xfe SECRET-BYTES")
@@ -1344,6 +1520,7 @@ RECORD_FIELDS = {
     "GradientBiasVariance": ("unbiased", "total_variance"),
     "FinalSignals": ("engagement_time", "velocity", "returns", "time_factor", "velocity_factor"),
     "CrossSection": ("offsets", "returns"),
+    "CMAESComparison": ("cmaes_mean", "pgpe_mean"),
     "TrainingHistory": ("params", "returns", "snapshot_epochs", "states"),
 }
 
@@ -1440,6 +1617,8 @@ def bad_values(spec, arg):
         return _notebook_bad()
     if kind == "path":
         return _path_bad()
+    if kind == "npz":
+        return _npz_bad()
     return _array_bad(base) + _extra_bad(kind, base)
 
 
@@ -1713,7 +1892,7 @@ def corruption(draw):
     elif kind in ("real", "pos", "nonneg", "prob"):
         value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),
                                st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers()))
-    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text", "record", "rows", "interval"):
+    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text", "record", "rows", "interval", "npz"):
         value = draw(st.sampled_from(bad_values(spec, arg)))
     elif kind in ("flag", "choice", "rng", "callable"):
         value = draw(st.one_of(st.none(), st.integers(-3, 3), st.floats(), st.text(max_size=4)))

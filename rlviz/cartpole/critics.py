@@ -20,8 +20,9 @@ import dataclasses
 import jax
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability
-from rlviz.cartpole.env import CartPoleRollout
+from rlviz._validation import (MAX_RETURN, as_bounded_array, as_count, as_finite_array, check_positive_int,
+                               check_probability)
+from rlviz.cartpole.env import MAX_STATE, CartPoleRollout
 from rlviz.nets.mlp import init_mlp
 from rlviz.nets.value_fit import fit_value, predict_values
 from rlviz.returns import discounted_returns, td_errors
@@ -50,7 +51,7 @@ STATE_SCALE = np.array([2.4, 2.0, 0.2095, 2.0])
 
 
 def _check_states(states, name="states"):
-    states = as_finite_array(states, name, ndim_min=1)
+    states = as_bounded_array(states, name, MAX_STATE, ndim_min=1)
     if states.shape[-1] != 4:
         raise ValueError(f"{name} must have shape (..., 4): (x, x_dot, theta, theta_dot); got {states.shape}")
     return states
@@ -229,6 +230,13 @@ class LinearCritic:
         return _linear_features(states) @ self.weights
 
 
+def _check_targets(targets, name="targets"):
+    targets = as_bounded_array(targets, name, MAX_RETURN, ndim_min=1, ndim_max=1)
+    if not targets.size:
+        raise ValueError(f"{name} must hold at least one target; got none")
+    return targets
+
+
 def fit_linear_critic(states, targets) -> LinearCritic:
     """Least squares of :math:`w^\\top \\psi(s)` on the targets (:func:`rlviz.fit_linear_weights`)."""
     return LinearCritic(fit_linear_weights(_linear_features(states), targets))
@@ -259,8 +267,8 @@ def fit_binned_table(states, targets, *, bins: int) -> BinnedTable:
     A cell no training state fell in gets the mean of all targets.
     """
     states = _check_states(states)
-    targets = as_finite_array(targets, "targets", ndim_min=1, ndim_max=1)
-    bins = check_positive_int(bins, "bins")
+    targets = _check_targets(targets)
+    bins = as_count(bins, "bins")
     inner = np.linspace(0, 1, bins + 1)[1:-1]
     edges = tuple(np.quantile(states[:, d], inner) for d in range(4))
     table = BinnedTable(edges, np.zeros(bins ** 4))
@@ -282,7 +290,7 @@ class ConstantCritic:
 
 def fit_constant_critic(targets) -> ConstantCritic:
     """The mean of the targets, at every state."""
-    return ConstantCritic(float(as_finite_array(targets, "targets", ndim_min=1, ndim_max=1).mean()))
+    return ConstantCritic(float(_check_targets(targets).mean()))
 
 
 def critic_values(critic, states) -> np.ndarray:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_bounded_array, check_positive, check_rng
+from rlviz._validation import as_bounded_array, check_at_most, check_positive, check_rng
 
 __all__ = [
     "N_FEATURES",
@@ -167,6 +167,6 @@ def fixed_policy_theta(*, beta=1.5) -> np.ndarray:
     -------
     (5, 2) ndarray
     """
-    beta = check_positive(beta, "beta")
+    beta = check_at_most(check_positive(beta, "beta"), "beta", MAX_ENTRY / 2)   # (theta's largest entry is 2 beta)
     w = beta * np.array([0.0, 0.5, 4.0, 1.0, 0.0]) / 2
     return np.stack([-w, w], axis=1)

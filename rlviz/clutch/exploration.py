@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, as_real_array, check_positive, check_positive_int, check_rng
+from rlviz._validation import (MAX_PARAMETER, as_count, as_finite_array, as_real_array, check_at_most, check_positive,
+                               check_positive_int, check_probability, check_rng)
 from rlviz.clutch.signal import clutch_signal
 
 __all__ = ["action_noise_signals", "parameter_noise_signals", "signal_roughness"]
@@ -57,10 +58,11 @@ def action_noise_signals(params, t, *, sigma: float, rng: np.random.Generator, n
     >>> u.shape
     (5, 2)
     """
-    t = as_finite_array(t, "t", ndim_min=1, ndim_max=1)
-    check_positive(sigma, "sigma")
+    t = as_real_array(t, "t", ndim_min=1, ndim_max=1)
+    check_at_most(check_positive(sigma, "sigma"), "sigma", MAX_PARAMETER)
     check_rng(rng)
-    n_draws = check_positive_int(n_draws, "n_draws")
+    n_draws = as_count(n_draws, "n_draws")
+    current_min = check_probability(current_min, "current_min")
     base = clutch_signal(params, t)
     noisy = base[:, None] + sigma * rng.standard_normal((t.size, n_draws))
     return np.clip(noisy, current_min, 1.0)
@@ -98,11 +100,11 @@ def parameter_noise_signals(params, t, *, sigma: float, rng: np.random.Generator
     >>> u.shape
     (5, 2)
     """
-    t = as_finite_array(t, "t", ndim_min=1, ndim_max=1)
-    mean = as_finite_array(params, "params", ndim_min=1, ndim_max=1)
-    check_positive(sigma, "sigma")
+    t = as_real_array(t, "t", ndim_min=1, ndim_max=1)
+    mean = as_real_array(params, "params", ndim_min=1, ndim_max=1)
+    check_at_most(check_positive(sigma, "sigma"), "sigma", MAX_PARAMETER)
     check_rng(rng)
-    n_draws = check_positive_int(n_draws, "n_draws")
+    n_draws = as_count(n_draws, "n_draws")
     theta = _clip01(mean + sigma * rng.standard_normal((n_draws, mean.size)))
     return clutch_signal(theta, t)
 

@@ -22,7 +22,7 @@ import functools
 
 import numpy as np
 
-from rlviz._validation import as_count, as_finite_array, check_probability
+from rlviz._validation import as_count, as_finite_array, as_real_array, check_probability
 from rlviz.clutch.engagement import simulate_engagements
 from rlviz.clutch.model import CLUTCH
 from rlviz.clutch.reward import engagement_return
@@ -143,7 +143,7 @@ def clamping_hold(d) -> np.ndarray:
     >>> clamping_hold([0.08, 0.17, 0.175, 0.5])
     array([False, False,  True,  True])
     """
-    d_arr = as_finite_array(d, "d")
+    d_arr = as_real_array(d, "d")
     if ((d_arr < 0) | (d_arr > 1)).any():
         raise ValueError(f"d must lie in [0, 1] (the hold-level parameter); got min {d_arr.min():g}, "
                          f"max {d_arr.max():g}")

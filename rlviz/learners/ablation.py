@@ -52,7 +52,7 @@ import itertools
 
 import numpy as np
 
-from rlviz._validation import (as_count, as_real_array, check_positive, check_probability, check_real,
+from rlviz._validation import (MAX_RETURN, as_bounded_array, as_count, as_real_array, open_npz, check_positive, check_probability, check_real,
                                check_sigma_bounds)
 from rlviz.clutch import engagement_return, simulate_engagements
 from rlviz.learners.base import Learner
@@ -394,7 +394,7 @@ def load_factorial(path) -> tuple[dict, np.ndarray, tuple[str, ...], dict]:
     ``factorial`` and ``steps`` map labels to :func:`block_means` tables
     (``factorial`` in :func:`factorial_rows`' order, ``members`` its membership matrix).
     """
-    with np.load(path) as data:
+    with open_npz(path, required=("labels", "returns", "members", "ingredients")) as data:
         labels = [str(x) for x in data["labels"]]
         returns = data["returns"]
         members = data["members"].astype(bool)
@@ -411,7 +411,7 @@ def factorial_settings(path) -> dict:
     What a check needs to rebuild the stored rows' learners exactly as the study did
     (``IngredientPG(2, n_runs=n_runs, seed=seed, **row.switches)`` on the clutch with ``gamma``).
     """
-    with np.load(path) as data:
+    with open_npz(path, required=("seed", "gamma", "block", "returns")) as data:
         return {"seed": int(data["seed"]), "gamma": float(data["gamma"]), "block": int(data["block"]),
                 "n_runs": int(data["returns"].shape[2])}
 
@@ -753,7 +753,7 @@ def block_means(returns, block: int = BLOCK) -> np.ndarray:
     >>> block_means(np.arange(20.0)[:, None]).ravel().tolist()
     [4.5, 14.5]
     """
-    returns = as_real_array(returns, "returns", ndim_min=2, ndim_max=2)
+    returns = as_bounded_array(returns, "returns", MAX_RETURN, ndim_min=2, ndim_max=2)
     block = as_count(block, "block")
     n = returns.shape[0] // block
     return returns[:n * block].reshape(n, block, returns.shape[1]).mean(axis=1)
@@ -765,7 +765,7 @@ def load_ablation(path) -> tuple[dict, dict]:
     Each value is a :func:`block_means` table, ``(n_epochs // BLOCK, n_runs)``: summarise
     it with ``block=BLOCK``.  ``deviations`` starts with rlviz's PGPE (the ablation's last row).
     """
-    with np.load(path) as data:
+    with open_npz(path, required=("labels", "returns", "n_ablation")) as data:
         labels = [str(x) for x in data["labels"]]
         returns = data["returns"]
         n = int(data["n_ablation"])

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlviz._validation import as_real_array, as_count
+from rlviz._validation import MAX_RETURN, as_bounded_array, as_count
 from rlviz.learners.carla import carla_reinforcement
 
 __all__ = ["carla_betas"]
@@ -41,7 +41,7 @@ def carla_betas(rewards, *, memory: int = 100) -> np.ndarray:
     >>> carla_betas([0.2, 0.0, 0.05, 0.15, 0.4]).round(6).tolist()
     [0.0, 0.0, 0.0, 0.5, 1.0]
     """
-    rewards = as_real_array(rewards, "rewards", ndim_min=1, ndim_max=1)
+    rewards = as_bounded_array(rewards, "rewards", MAX_RETURN, ndim_min=1, ndim_max=1)
     memory = as_count(memory, "memory")
     return np.array([carla_reinforcement(rewards[t:t + 1], rewards[max(0, t - memory + 1):t + 1][None])[0]
                      for t in range(rewards.size)])

@@ -47,11 +47,14 @@ from rlviz._validation import as_real_array, check_positive, as_count, check_rng
 from rlviz.clutch import CLUTCH, engagement_return
 from rlviz.clutch.signal import CURRENT_MIN, CURRENT_SPAN, PULSE_MAX_S
 
-__all__ = ["CONTROL_DT", "simulate_currents", "step_mean_currents", "step_mean_jacobian",
+__all__ = ["CONTROL_DT", "MAX_CONTROL_STEPS", "simulate_currents", "step_mean_currents", "step_mean_jacobian",
            "stepwise_pg_gradients"]
 
 #: The control step of the multi-stage policy (s).
 CONTROL_DT = 0.01
+#: Most control steps over the model's horizon (a ``control_dt`` this fine asks for (N, K) arrays of
+#: this many columns; 10 ms gives 300).
+MAX_CONTROL_STEPS = 100_000
 
 
 def _check_ad(params) -> np.ndarray:
@@ -66,6 +69,15 @@ def _check_ad(params) -> np.ndarray:
 
 def _n_steps(control_dt: float) -> int:
     return int(math.ceil(CLUTCH.horizon / control_dt - 1e-9))
+
+
+def _check_control_dt(control_dt) -> float:
+    control_dt = check_positive(control_dt, "control_dt")
+    if CLUTCH.horizon / control_dt > MAX_CONTROL_STEPS:
+        raise ValueError(f"control_dt must be at least {CLUTCH.horizon / MAX_CONTROL_STEPS:g} s (at most "
+                         f"MAX_CONTROL_STEPS = {MAX_CONTROL_STEPS} steps over the {CLUTCH.horizon:g} s horizon); "
+                         f"got {control_dt:g}")
+    return control_dt
 
 
 def _pulse_fraction(params, control_dt):
@@ -99,7 +111,7 @@ def step_mean_currents(params, *, control_dt: float = CONTROL_DT) -> np.ndarray:
     (True, 0.3)
     """
     params = _check_ad(params)
-    control_dt = check_positive(control_dt, "control_dt")
+    control_dt = _check_control_dt(control_dt)
     fraction, _ = _pulse_fraction(params, control_dt)
     hold = CURRENT_MIN + CURRENT_SPAN * params[:, 1:2]
     return hold + (1.0 - hold) * fraction
@@ -131,7 +143,7 @@ def step_mean_jacobian(params, *, control_dt: float = CONTROL_DT, side: str = "r
     [[20], [19]]
     """
     params = _check_ad(params)
-    control_dt = check_positive(control_dt, "control_dt")
+    control_dt = _check_control_dt(control_dt)
     if not isinstance(side, str) or side not in ("right", "left"):
         raise ValueError(f"side must be 'right' or 'left'; got {side!r}")
     fraction, pulse = _pulse_fraction(params, control_dt)
@@ -191,9 +203,11 @@ def simulate_currents(currents, *, control_dt: float = CONTROL_DT, dt: float = 1
     currents = as_real_array(currents, "currents", ndim_min=2, ndim_max=2)
     if ((currents < 0) | (currents > 1)).any():
         raise ValueError("currents must lie in [0, 1] (a fraction of the maximum valve current)")
+    if not currents.shape[1]:
+        raise ValueError("currents must hold at least one control step per engagement; got none")
     control_dt, dt = check_positive(control_dt, "control_dt"), check_positive(dt, "dt")
     per_step = control_dt / dt
-    if abs(per_step - round(per_step)) > 1e-9:
+    if not math.isfinite(per_step) or abs(per_step - round(per_step)) > 1e-9:
         raise ValueError(f"control_dt must be a whole number of dt = {dt}; got {control_dt}")
     per_step = int(round(per_step))
     k = CLUTCH

@@ -31,7 +31,8 @@ from statistics import NormalDist
 
 import numpy as np
 
-from rlviz._validation import as_count, check_probability
+from rlviz._validation import (MAX_RETURN, as_count, as_real_array, check_at_most, check_nonnegative, check_positive,
+                               check_probability, check_real, open_npz)
 from rlviz.clutch import engagement_return, simulate_engagements
 from rlviz.learners import clutch_objective, run_experiment
 from rlviz.provenance import with_provenance
@@ -142,6 +143,18 @@ def cmaes_comparison(*, seeds=SEEDS, n_runs: int = 25, n_epochs: int = 2000, gam
                            **{name: np.stack(values) for name, values in rows.items()})
 
 
+def _check_comparison(comparison, name: str = "comparison") -> CMAESComparison:
+    """A :class:`CMAESComparison` whose per-run means are finite ``(n_seeds, n_runs)`` tables of one shape."""
+    if not isinstance(comparison, CMAESComparison):
+        raise TypeError(f"{name} must be a CMAESComparison (from cmaes_comparison), not {type(comparison).__name__}")
+    cmaes = as_real_array(comparison.cmaes_mean, f"{name}.cmaes_mean", ndim_min=2, ndim_max=2)
+    pgpe = as_real_array(comparison.pgpe_mean, f"{name}.pgpe_mean", ndim_min=2, ndim_max=2)
+    if cmaes.shape != pgpe.shape or cmaes.shape[0] != len(comparison.seeds) or not cmaes.size:
+        raise ValueError(f"{name}.cmaes_mean and .pgpe_mean must be (n_seeds, n_runs) = ({len(comparison.seeds)}, "
+                         f"n_runs >= 1); got {cmaes.shape} and {pgpe.shape}")
+    return comparison
+
+
 def lead_interval(comparison: CMAESComparison, *, level: float = 0.95, n_boot: int = 4000,
                   seed: int = 0) -> tuple[float, float, float, float]:
     """CMA-ES's lead over PGPE by the mean return, with a bootstrap interval over runs.
@@ -162,6 +175,7 @@ def lead_interval(comparison: CMAESComparison, *, level: float = 0.95, n_boot: i
     >>> lead_interval(same, n_boot=10)
     (0.0, 0.0, 0.0, 0.0)
     """
+    comparison = _check_comparison(comparison)
     level = check_probability(level, "level")
     n_boot = as_count(n_boot, "n_boot", minimum=10)
     if n_boot * comparison.cmaes_mean.size > MAX_BOOTSTRAP_VALUES:
@@ -193,9 +207,10 @@ def smallest_detectable_lead(standard_error: float, *, level: float = 0.95, powe
     >>> round(smallest_detectable_lead(0.01), 4)
     0.028
     """
+    standard_error = check_at_most(check_nonnegative(standard_error, "standard_error"), "standard_error", MAX_RETURN)
     z = NormalDist()
-    return float((z.inv_cdf(0.5 + 0.5 * check_probability(level, "level"))
-                  + z.inv_cdf(check_probability(power, "power"))) * float(standard_error))
+    return float((z.inv_cdf(0.5 + 0.5 * check_probability(level, "level", open_high=True))
+                  + z.inv_cdf(check_probability(power, "power", open_low=True, open_high=True))) * standard_error)
 
 
 def detectable_lead_per_seed(comparison: CMAESComparison, *, level: float = 0.95,
@@ -205,6 +220,7 @@ def detectable_lead_per_seed(comparison: CMAESComparison, *, level: float = 0.95
     :func:`smallest_detectable_lead` of :func:`lead_interval`'s standard error of that seed's
     runs alone, ``(n_seeds,)``: how far one seed's comparison can see, seed by seed.
     """
+    comparison = _check_comparison(comparison)
     return np.array([smallest_detectable_lead(lead_interval(comparison.one_seed(i))[3], level=level, power=power)
                      for i in range(len(comparison.seeds))])
 
@@ -220,12 +236,10 @@ def detection_power(lead: float, standard_error: float, *, level: float = 0.95) 
     >>> round(detection_power(0.028, 0.01), 2), round(detection_power(0.0, 0.01), 2)
     (0.8, 0.05)
     """
-    se = float(standard_error)
-    if not se > 0:
-        raise ValueError(f"standard_error must be > 0; got {standard_error}")
+    se = check_positive(standard_error, "standard_error")
     dist = NormalDist()
-    z = dist.inv_cdf(0.5 + 0.5 * check_probability(level, "level"))
-    shift = abs(float(lead)) / se
+    z = dist.inv_cdf(0.5 + 0.5 * check_probability(level, "level", open_high=True))
+    shift = abs(check_real(lead, "lead")) / se
     return float(dist.cdf(shift - z) + dist.cdf(-shift - z))
 
 
@@ -236,7 +250,7 @@ def save_comparison(path, comparison: CMAESComparison) -> None:
 
 def load_comparison(path) -> CMAESComparison:
     """Read :func:`save_comparison`'s file."""
-    with np.load(path, allow_pickle=False) as data:
+    with open_npz(path, required=("seeds", "gamma", "n_epochs", "last", *_PER_RUN)) as data:
         return CMAESComparison(
             seeds=tuple(int(s) for s in data["seeds"]), gamma=float(data["gamma"]), n_epochs=int(data["n_epochs"]),
             last=int(data["last"]), **{name: data[name] for name in _PER_RUN})

@@ -26,7 +26,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from rlviz._validation import (as_count, as_epochs_by_runs, as_evidence, as_real_array, check_positive,
-                               check_probability)
+                               check_probability, open_npz)
 from rlviz.clutch import engagement_return, simulate_engagements
 from rlviz.learners.experiment import ExperimentSpec, run_lockstep
 
@@ -198,7 +198,8 @@ def load_tradeoff(path) -> tuple[GammaTradeoff, dict]:
     about : dict
         ``learner``, ``n_runs``, ``n_epochs`` and ``seed`` of the sweep.
     """
-    with np.load(path, allow_pickle=False) as archive:
+    names = [field.name for field in dataclasses.fields(GammaTradeoff)]
+    with open_npz(path, required=(*names, "learner", "n_runs", "n_epochs", "seed")) as archive:
         fields = {field.name: archive[field.name] for field in dataclasses.fields(GammaTradeoff)}
         about = {"learner": str(archive["learner"]), "n_runs": int(archive["n_runs"]),
                  "n_epochs": int(archive["n_epochs"]), "seed": int(archive["seed"])}

@@ -13,6 +13,7 @@ import dataclasses
 
 import numpy as np
 
+from rlviz._validation import open_npz
 from rlviz.reproduction.analysis import BoxStatistics, FinalMedians, quartiles_over_runs, running_mean
 from rlviz.studies.boxes import box_statistics
 
@@ -94,7 +95,7 @@ class ReproductionSummary:
 
 def read_summary(path) -> ReproductionSummary:
     """Read the ``summary.npz`` written by :func:`rlviz.reproduction.outputs.write_comparison`."""
-    with np.load(path, allow_pickle=False) as archive:
+    with open_npz(path, required=("labels", "target", "gamma", "n_runs", "n_epochs", "seed", "window")) as archive:
         labels = [str(label) for label in archive["labels"]]
         get = {name: archive[name] for name in archive.files}
     boxes, final, epochs = {}, {}, {}

@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rlviz._validation import check_positive_int
+from rlviz._validation import check_positive_int, open_npz
 from rlviz.cartpole.actor_critic import CRITIC_SIZES, METHODS, evaluate_policy, train
 from rlviz.provenance import with_provenance
 
@@ -185,8 +185,8 @@ def save_study(study: CartPoleStudy, path) -> Path:
 
 def load_study(path=None) -> CartPoleStudy:
     """Read a file written by :func:`save_study` (by default the lesson's stored sweep)."""
-    path = data_path(DATA_FILE) if path is None else Path(path)
-    with np.load(path) as f:
+    path = data_path(DATA_FILE) if path is None else path
+    with open_npz(path, required=("methods", "selection_seeds", "report_seeds", "episodes", "settings")) as f:
         methods = tuple(str(m) for m in f["methods"])
         return CartPoleStudy(methods, {m: f[f"alphas_{m}"] for m in methods},
                              {m: f[f"selection_{m}"].astype(float) for m in methods},
@@ -224,8 +224,8 @@ def save_solver(result: dict, path) -> Path:
 
 def load_solver(path=None) -> dict:
     """Read :func:`save_solver`'s file: a dict with ``theta``, ``critic`` (list of (W, b)) and the rest."""
-    path = data_path(SOLVER_FILE) if path is None else Path(path)
-    with np.load(path) as f:
+    path = data_path(SOLVER_FILE) if path is None else path
+    with open_npz(path, required=("critic_sizes",)) as f:
         result = {k: f[k] for k in f.files if k != "provenance"}
     n_layers = len(result["critic_sizes"]) - 1
     result["critic"] = [(result.pop(f"W{i}"), result.pop(f"b{i}")) for i in range(n_layers)]

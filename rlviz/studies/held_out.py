@@ -19,10 +19,11 @@ with::
 from __future__ import annotations
 
 import argparse
+from collections.abc import Mapping
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive_int, check_probability
+from rlviz._validation import MAX_RETURN, as_bounded_array, as_finite_array, check_positive_int, check_probability, open_npz
 from rlviz.learners.ablation import clutch_returns
 from rlviz.learners.carla import CARLA
 from rlviz.learners.pgpe import PGPE
@@ -106,7 +107,8 @@ def load_held_out(path) -> dict:
         seed ``seeds[0]`` is the tuning seed.
     """
     out = {}
-    with np.load(path) as data:
+    keys = [key.replace(" ", "__") + part for key in CANDIDATES for part in ("__values", "__chosen", "__finals")]
+    with open_npz(path, required=("seeds", *keys)) as data:
         for key in CANDIDATES:
             name = key.replace(" ", "__")
             out[key] = {"values": data[name + "__values"], "chosen": float(data[name + "__chosen"]),
@@ -129,7 +131,11 @@ def held_out_means(entry) -> tuple[np.ndarray, np.ndarray]:
     >>> means.round(3).tolist(), se.round(3).tolist()
     ([0.55], [0.065])
     """
-    finals = as_finite_array(entry["finals"], "entry['finals']", ndim_min=2, ndim_max=3)
+    if not isinstance(entry, Mapping):
+        raise TypeError(f"entry must be one value of load_held_out (a dict with 'finals'), not {type(entry).__name__}")
+    if "finals" not in entry:
+        raise ValueError(f"entry must have the key 'finals' (as load_held_out's values do); got keys {list(entry)}")
+    finals = as_bounded_array(entry["finals"], "entry['finals']", MAX_RETURN, ndim_min=2, ndim_max=3)
     held = finals[:, 1:].reshape(finals.shape[0], -1)      # (n_values, held-out seeds x runs)
     if held.shape[1] < 2:
         raise ValueError(f"entry['finals'] must hold at least two held-out finals per value; got shape {finals.shape}")

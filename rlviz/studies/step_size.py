@@ -27,7 +27,8 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_probability, check_rng
+from rlviz._validation import (MAX_RETURN, as_bounded_array, as_count, as_finite_array, check_positive, check_positive_int,
+                               check_probability, check_rng, open_npz)
 from rlviz.mdp import FiniteMDP
 from rlviz.studies.actor_critic import METHODS, episodes_to_reach, learning_curves
 from rlviz.walk_forward import walk_forward_mdp
@@ -235,7 +236,8 @@ def mean_curve_interval(curves, *, confidence: float = 0.95, quantile: str = "no
     # Imported here: scipy.stats takes over a second to import, and only this interval needs it.
     from scipy.stats import norm, t
 
-    curves = as_finite_array(curves, "curves", ndim_min=2, ndim_max=2)
+    # (bounded: their spread squares them)
+    curves = as_bounded_array(curves, "curves", MAX_RETURN, ndim_min=2, ndim_max=2)
     if curves.shape[0] < 2:
         raise ValueError(f"curves must hold at least 2 seeds (rows); got {curves.shape[0]}")
     confidence = check_probability(confidence, "confidence", open_low=True, open_high=True)
@@ -273,9 +275,11 @@ def episodes_to_target_interval(curves, episodes, *, target: float, rng: np.rand
     >>> episodes_to_target_interval(curves, [0, 10, 20], target=0.55, rng=np.random.default_rng(0))
     (10.0, 10.0, 20.0)
     """
-    curves = as_finite_array(curves, "curves", ndim_min=2, ndim_max=2)
+    curves = as_bounded_array(curves, "curves", MAX_RETURN, ndim_min=2, ndim_max=2)
+    if not curves.size:
+        raise ValueError(f"curves must hold at least one seed's curve of at least one point; got shape {curves.shape}")
     rng = check_rng(rng)
-    n_resamples = check_positive_int(n_resamples, "n_resamples")
+    n_resamples = as_count(n_resamples, "n_resamples")
     confidence = check_probability(confidence, "confidence", open_low=True, open_high=True)
     estimate = episodes_to_reach(curves.mean(axis=0), episodes, target=target)
     picks = rng.integers(0, curves.shape[0], size=(n_resamples, curves.shape[0]))
@@ -315,7 +319,8 @@ def save_study(study: StepSizeStudy, path) -> Path:
 
 def load_study(path) -> StepSizeStudy:
     """Read a file written by :func:`save_study`."""
-    with np.load(Path(path)) as f:
+    with open_npz(path, required=("methods", "alphas", "selection_seeds", "report_seeds", "selection_curves",
+                                  "report_curves", "episodes")) as f:
         return StepSizeStudy(tuple(str(m) for m in f["methods"]), f["alphas"], f["selection_seeds"],
                              f["report_seeds"], f["selection_curves"].astype(float),
                              f["report_curves"].astype(float), f["episodes"])
