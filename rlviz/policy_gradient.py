@@ -121,6 +121,7 @@ def _prepare(episodes, theta, gamma):
 def as_state_values(values, n_states: int) -> np.ndarray:
     """A critic ``values[s]`` checked against the number of states."""
     values = as_real_array(values, "values", ndim_min=1, ndim_max=1)
+    n_states = as_count(n_states, "n_states")
     if values.shape != (n_states,):
         raise ValueError(f"values must have shape (n_states,) = ({n_states},); got {values.shape}")
     return values

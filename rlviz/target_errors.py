@@ -87,11 +87,14 @@ def n_step_target_errors(episodes, values, *, state: int, true_value: float, ns:
     ns = [check_positive_int(n, "ns") for n in ns]
     if not ns:
         raise ValueError("ns must hold at least one n")
-    state = check_index(state, "state", values.size)
     episodes = list(episodes)
     if not episodes:
         raise ValueError("episodes must hold at least one episode")
     states = np.concatenate([np.asarray(e.states) for e in episodes])
+    if states.size and states.max() >= values.size:
+        raise ValueError(f"values must hold one value per state of the episodes (they visit state {states.max()}); "
+                         f"got {values.size} values")
+    state = check_index(state, "state", values.size)
     rewards = np.concatenate([np.asarray(e.rewards, float) for e in episodes])
     lengths = np.array([len(e.rewards) for e in episodes])
     terminated = np.zeros(rewards.size, dtype=bool)

@@ -78,6 +78,10 @@ import rlviz.clutch.exploration as clutch_exploration
 import rlviz.learners.stepwise_pg as stepwise_pg
 import rlviz.q_value_gradient as q_value_gradient
 import rlviz.walk_forward as walk_forward
+from rlviz.studies.exploration_noise import matched_current_sigma, pgpe_gradients
+from rlviz.studies.gradient_pool import batch_estimates, gradient_pool
+from rlviz.reproduction.four_params import extra_parameter_gain, four_param_start
+from rlviz.clutch.stepwise import simulate_engagement_reference, simulate_engagements_stepwise
 import rlviz.learners.ablation as ablation
 import rlviz.provenance as provenance
 import rlviz.reproduction.summary as reproduction_summary
@@ -1451,6 +1455,52 @@ SPECS = [
     S("held_out_means", held_out.held_out_means, {"entry": "mapping"}, lambda: dict(entry=_held_out_entry())),
     S("with_death_row", rlviz.problems.with_death_row, {"policy": "prob_array"},
       lambda: dict(policy=np.full((4, 2), 0.5))),
+    # --- more: the reference clutch integrators, sampling, the ablation's statistics, studies ---
+    S("simulate_engagement_reference", simulate_engagement_reference,
+      {"params": "unit_array", "dt": "pos", "return_traces": "flag"},
+      lambda: dict(params=np.array([0.5, 0.5]), dt=1e-2), inf_ok=("result[0]",), huge=("dt",)),
+    S("simulate_engagements_stepwise", simulate_engagements_stepwise,
+      {"params": "unit_array", "dt": "pos", "chunk_elements": "count"},
+      lambda: dict(params=np.array([[0.5, 0.5]]), dt=1e-3), inf_ok=("result[0]",), huge=("dt",)),
+    S("sample_episode_batch", rlviz.sampling.sample_episode_batch,
+      {"policy": "prob_array", "n_episodes": "count", "rng": "rng", "max_steps": "count"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), n_episodes=2, rng=rng(), max_steps=50)),
+    S("factorial_effects", ablation.factorial_effects,
+      {"values": "array", "members": "mask", "n_boot": "count", "level": "prob", "seed": "seed"},
+      lambda: dict(values=np.array([[0.1, 0.2, 0.15], [0.3, 0.35, 0.3]]), members=np.array([[False], [True]]),
+                   n_boot=20)),
+    S("paired_difference", ablation.paired_difference,
+      # (not target: one no row reaches gives the documented (-inf, inf), which the sweep reads as non-finite)
+      {"table": "mapping", "first": "choice", "second": "choice"},
+      lambda: dict(table={"PG": _step_runs(15, 15, 14, 16), "PGPE": _step_runs(3, 3, 4, 4)}, first="PG", second="PGPE",
+                   target=0.5, last=5, window=2, n_boot=20)),
+    S("undetected_speedup", ablation.undetected_speedup, {"difference": "mapping"},
+      lambda: dict(difference=ablation.paired_difference({"PG": _step_runs(15, 15, 14, 16), "PGPE": _step_runs(3, 3, 4, 4)},
+                                                         first="PG", second="PGPE", target=0.5, last=5, window=2,
+                                                         n_boot=20))),
+    S("four_param_start", four_param_start, {"final_ad": "unit_array"},
+      lambda: dict(final_ad=np.full((2, 2), 0.5))),
+    S("extra_parameter_gain", extra_parameter_gain, {"two": "mapping", "four": "mapping", "last": "count"},
+      lambda: dict(two=_history(), four=dict(_history(), returns=np.full((6, 3), 0.5)), last=2)),
+    S("rank_learners", rlviz.reproduction.analysis.rank_learners, {"finals": "mapping", "by": "choice"},
+      lambda: dict(finals={"cmaes": _final(0.7, 0.8, 0.5), "pgpe": _final(0.6, 0.97, 0.58)}, by="mean")),
+    S("matched_current_sigma", matched_current_sigma,
+      {"params": "unit_array", "sigma": "pos", "n": "count", "rng": "rng", "control_dt": "pos"},
+      lambda: dict(params=np.array([0.5, 0.5]), sigma=0.05, n=20, rng=rng())),
+    S("pgpe_gradients", pgpe_gradients,
+      {"params": "unit_array", "sigma": "pos", "n": "count", "rng": "rng", "baseline": "real", "gamma": "prob",
+       "control_dt": "pos", "symmetric": "flag"},
+      lambda: dict(params=np.array([0.5, 0.5]), sigma=0.05, n=4, rng=rng(), baseline=0.3)),
+    S("gradient_pool", gradient_pool,
+      {"theta": "array", "values": "array", "gamma": "prob", "n": "count", "lambda_": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), values=np.zeros(4), gamma=0.9), huge=("n",)),
+    S("batch_estimates", batch_estimates, {"batch_size": "count", "max_batches": "count"},
+      lambda: dict(pool=gradient_pool(_walk_episodes(), np.zeros((4, 2)), np.zeros(4), gamma=0.9),
+                   batch_size=1, max_batches=2)),
+    S("as_state_values", rlviz.policy_gradient.as_state_values, {"values": "array", "n_states": "count"},
+      lambda: dict(values=np.zeros(4), n_states=4)),
+    S("rollout_columns", rlviz.episodes.rollout_columns, {"values": "array", "gamma": "prob", "lambda_": "prob"},
+      lambda: dict(episodes=_walk_episodes(), values=np.zeros(4), gamma=0.9)),
 ]
 SPEC = {s.name: s for s in SPECS}
 

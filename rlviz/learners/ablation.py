@@ -356,14 +356,14 @@ def factorial_effects(values, members, *, n_boot: int = 2000, level: float = 0.9
     members = np.asarray(members, dtype=bool)
     if members.ndim != 2 or members.shape[0] != 2 ** members.shape[1]:
         raise ValueError(f"members must be a (2**k, k) membership matrix; got shape {members.shape}")
-    values = as_real_array(values, "values", ndim_min=2, ndim_max=2)
+    values = as_bounded_array(values, "values", MAX_RETURN, ndim_min=2, ndim_max=2)
     if values.shape[0] != members.shape[0]:
         raise ValueError(f"values must have one row per subset ({members.shape[0]}); got {values.shape[0]}")
     n_boot = as_count(n_boot, "n_boot")
     level = check_probability(level, "level", open_low=True, open_high=True)
     k, n_runs = members.shape[1], values.shape[1]
     signs = np.where(members, 1.0, -1.0)
-    pick = np.random.default_rng(seed).integers(0, n_runs, size=(n_boot, n_runs))
+    pick = np.random.default_rng(as_count(seed, "seed", minimum=0)).integers(0, n_runs, size=(n_boot, n_runs))
     boot_means = values[:, pick].mean(axis=2)                # (2**k, n_boot)
     means = values.mean(axis=1)
     q = [(1 - level) / 2 * 100, (1 + level) / 2 * 100]

@@ -73,6 +73,8 @@ def _n_steps(control_dt: float) -> int:
 
 def _check_control_dt(control_dt) -> float:
     control_dt = check_positive(control_dt, "control_dt")
+    if control_dt > CLUTCH.horizon:
+        raise ValueError(f"control_dt must be at most the model's horizon, {CLUTCH.horizon:g} s; got {control_dt:g}")
     if CLUTCH.horizon / control_dt > MAX_CONTROL_STEPS:
         raise ValueError(f"control_dt must be at least {CLUTCH.horizon / MAX_CONTROL_STEPS:g} s (at most "
                          f"MAX_CONTROL_STEPS = {MAX_CONTROL_STEPS} steps over the {CLUTCH.horizon:g} s horizon); "

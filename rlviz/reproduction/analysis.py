@@ -302,6 +302,8 @@ def rank_learners(finals: Mapping[str, FinalMedians], *, by: str = "mean") -> li
     >>> rank_learners(finals, by="mean"), rank_learners(finals, by="median")
     (['steady', 'risky'], ['risky', 'steady'])
     """
+    if not isinstance(finals, Mapping) or not finals:
+        raise TypeError(f"finals must be a non-empty dict of FinalMedians by learner; got {finals!r}")
     if by not in ("mean", "median"):
         raise ValueError(f"by must be 'mean' or 'median'; got {by!r}")
     value = {label: (final.mean_return if by == "mean" else final.returns) for label, final in finals.items()}

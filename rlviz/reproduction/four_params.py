@@ -19,6 +19,7 @@ The difference of their final returns is the gain of the extra parameters.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -86,6 +87,12 @@ def extra_parameter_gain(two, four, *, last: int = 100) -> FourParamGain:
     >>> round(g.gain, 3), g.runs_improved
     (0.0, 0.5)
     """
+    for name, run in (("two", two), ("four", four)):
+        if not isinstance(run, Mapping):
+            raise TypeError(f"{name} must be a mapping of engagement_time, velocity and returns, not {type(run).__name__}")
+        missing = [key for key in ("engagement_time", "velocity", "returns") if key not in run]
+        if missing:
+            raise ValueError(f"{name} must have the keys engagement_time, velocity and returns; missing {missing}")
     f2 = final_medians(two["engagement_time"], two["velocity"], two["returns"], last=last)
     f4 = final_medians(four["engagement_time"], four["velocity"], four["returns"], last=last)
     returns_2, returns_4 = np.asarray(two["returns"], dtype=float), np.asarray(four["returns"], dtype=float)

@@ -36,7 +36,9 @@ import dataclasses
 
 import numpy as np
 
-from rlviz._validation import as_finite_array, check_positive, check_positive_int, check_probability
+from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, MIN_SIGMA, as_count, as_finite_array, as_real_array,
+                               check_at_most, check_flag, check_positive, check_positive_int, check_probability,
+                               check_real, check_rng)
 from rlviz.clutch import engagement_return
 from rlviz.clutch.exploration import signal_roughness
 from rlviz.learners.stepwise_pg import (CONTROL_DT, simulate_currents, step_mean_currents,
@@ -53,6 +55,14 @@ def _returns(currents, gamma, control_dt):
 
 def _perturbed(theta, sigma, z):
     return np.clip(theta + sigma * z, 0.0, 1.0)
+
+
+def _check_sigma(sigma) -> float:
+    # (bounded: a draw sigma * z must not overflow, nor a factor (R - b) / sigma)
+    sigma = check_at_most(check_positive(sigma, "sigma"), "sigma", MAX_PARAMETER)
+    if sigma < MIN_SIGMA:
+        raise ValueError(f"sigma must be at least {MIN_SIGMA:g}; got {sigma:g}")
+    return sigma
 
 
 def pgpe_gradients(params, *, sigma: float, n: int, rng: np.random.Generator, baseline: float,
@@ -88,9 +98,14 @@ def pgpe_gradients(params, *, sigma: float, n: int, rng: np.random.Generator, ba
     >>> g.shape, u.shape
     ((4, 2), (8, 300))
     """
-    theta = as_finite_array(params, "params", ndim_min=1, ndim_max=1)
-    sigma = check_positive(sigma, "sigma")
-    n = check_positive_int(n, "n")
+    theta = as_real_array(params, "params", ndim_min=1, ndim_max=1)
+    sigma = _check_sigma(sigma)
+    n = as_count(n, "n")
+    rng = check_rng(rng)
+    baseline = check_real(baseline, "baseline")
+    if abs(baseline) > MAX_RETURN:
+        raise ValueError(f"baseline must lie within [-{MAX_RETURN:g}, {MAX_RETURN:g}]; got {baseline:g}")
+    symmetric = check_flag(symmetric, "symmetric")
     z = rng.standard_normal((n, theta.size))
     if symmetric:
         currents = step_mean_currents(np.vstack([_perturbed(theta, sigma, z), _perturbed(theta, sigma, -z)]),
@@ -121,9 +136,9 @@ def matched_current_sigma(params, *, sigma: float, n: int = 2000, rng: np.random
     >>> 0 < s < 0.1
     True
     """
-    theta = as_finite_array(params, "params", ndim_min=1, ndim_max=1)
-    sigma = check_positive(sigma, "sigma")
-    z = rng.standard_normal((check_positive_int(n, "n"), theta.size))
+    theta = as_real_array(params, "params", ndim_min=1, ndim_max=1)
+    sigma = _check_sigma(sigma)
+    z = check_rng(rng).standard_normal((as_count(n, "n"), theta.size))
     nominal = step_mean_currents(theta, control_dt=control_dt)
     perturbed = step_mean_currents(_perturbed(theta, sigma, z), control_dt=control_dt)
     return float(np.sqrt(((perturbed - nominal) ** 2).mean()))
