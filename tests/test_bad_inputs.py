@@ -1501,6 +1501,33 @@ SPECS = [
       lambda: dict(values=np.zeros(4), n_states=4)),
     S("rollout_columns", rlviz.episodes.rollout_columns, {"values": "array", "gamma": "prob", "lambda_": "prob"},
       lambda: dict(episodes=_walk_episodes(), values=np.zeros(4), gamma=0.9)),
+    # --- more: the multi-stage PG, the ablation's tables, the lecture's studies ---
+    S("stepwise_pg_gradients", stepwise_pg.stepwise_pg_gradients,
+      {"params": "unit_array", "sigma_u": "pos", "n": "count", "rng": "rng", "baseline": "real", "gamma": "prob",
+       "control_dt": "pos", "held": "flag"},
+      lambda: dict(params=np.array([0.5, 0.5]), sigma_u=0.05, n=2, rng=rng(), baseline=0.3)),
+    S("summarise_rows", ablation.summarise_rows, {"table": "mapping", "target": "real", "block": "count"},
+      lambda: dict(table={"PG": _step_runs(15, 15, 14, 16), "PGPE": _step_runs(3, 3, 4, 4)}, target=0.5, last=5,
+                   window=2, n_boot=20), inf_ok=("epochs",)),
+    S("paired_differences", ablation.paired_differences, {"table": "mapping", "reference": "choice"},
+      lambda: dict(table={"PG": _step_runs(15, 15, 14, 16), "PGPE": _step_runs(3, 3, 4, 4)}, reference="PG",
+                   target=0.5, last=5, window=2, n_boot=20)),
+    S("best_alphas", step_size.best_alphas, {"study": "record"},
+      lambda: dict(study=step_size.load_study(LESSON_DATA / "step_size_study.npz"))),
+    S("resampled_best_alphas", step_size.resampled_best_alphas, {"study": "record", "rng": "rng", "n_resamples": "count"},
+      lambda: dict(study=step_size.load_study(LESSON_DATA / "step_size_study.npz"), rng=rng(), n_resamples=5)),
+    S("check_policy", rlviz.check_policy, {"policy": "prob_array"}, lambda: dict(policy=np.full((4, 2), 0.5), mdp=_walk())),
+    S("credit_assignment", walk_forward.credit_assignment,
+      {"theta": "array", "gamma": "prob", "alpha": "pos", "baseline": "real", "values": "array"},
+      lambda: dict(mdp=_walk(), episode=_walk_episodes()[0], theta=np.zeros((4, 2)), gamma=0.9, alpha=0.1,
+                   baseline=0.0, values=np.zeros(4))),
+    S("learning_curves", rlviz.studies.actor_critic.learning_curves,
+      {"seeds": "index_array", "gamma": "prob", "alpha": "pos", "n_episodes": "count", "n_iterations": "count",
+       "n": "count"},
+      lambda: dict(mdp=_walk(), seeds=np.array([0, 1]), gamma=0.9, alpha=0.1, n_episodes=2, n_iterations=2,
+                   methods=("REINFORCE",))),
+    S("good_step_credit", rlviz.studies.actor_critic.good_step_credit, {"theta": "array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), episodes=_walk_episodes(), theta=np.zeros((4, 2)), gamma=0.9)),
 ]
 SPEC = {s.name: s for s in SPECS}
 
@@ -1572,6 +1599,7 @@ RECORD_FIELDS = {
     "CrossSection": ("offsets", "returns"),
     "CMAESComparison": ("cmaes_mean", "pgpe_mean"),
     "TrainingHistory": ("params", "returns", "snapshot_epochs", "states"),
+    "StepSizeStudy": ("alphas", "selection_curves", "report_curves", "episodes"),
 }
 
 

@@ -573,6 +573,8 @@ def summarise_rows(table: dict, *, target: float, last: int = 200, window: int =
     >>> s["x"]["epochs"], round(s["x"]["final"], 3)
     (51.0, 0.955)
     """
+    if not isinstance(table, dict):
+        raise TypeError(f"table must be a dict of returns per row, not {type(table).__name__}")
     arguments = _summary_arguments(target, last, window, n_boot, level, block, centre)
     return {label: _bootstrap_row(returns, label, seed=seed, **arguments)[0] for label, returns in table.items()}
 

@@ -79,6 +79,8 @@ def learning_curves(mdp: FiniteMDP, *, seeds, gamma: float, alpha: float, n_epis
     for name in methods:
         if name not in METHODS:
             raise ValueError(f"methods must be among {list(METHODS)}; got {name!r}")
+    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+        raise TypeError(f"seeds must be a sequence of seeds (int >= 0), not {type(seeds).__name__}")
     seeds = [as_count(s, "seeds", minimum=0) for s in seeds]
     if not seeds:
         raise ValueError("seeds must hold at least one seed")

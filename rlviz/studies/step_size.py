@@ -27,8 +27,8 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from rlviz._validation import (MAX_RETURN, as_bounded_array, as_count, as_finite_array, check_positive, check_positive_int,
-                               check_probability, check_rng, open_npz)
+from rlviz._validation import (MAX_RETURN, as_bounded_array, as_count, as_finite_array, as_real_array, check_positive,
+                               check_positive_int, check_probability, check_rng, open_npz)
 from rlviz.mdp import FiniteMDP
 from rlviz.studies.actor_critic import METHODS, episodes_to_reach, learning_curves
 from rlviz.walk_forward import walk_forward_mdp
@@ -168,6 +168,18 @@ def step_size_sweep(mdp: FiniteMDP, *, alphas: Sequence[float], selection_seeds:
     return StepSizeStudy(methods, alphas, selection_seeds, report_seeds, selection, report, episodes)
 
 
+def _check_study(study, name: str = "study") -> StepSizeStudy:
+    """A StepSizeStudy whose step sizes and selection curves are finite, one curve per method and step size."""
+    if not isinstance(study, StepSizeStudy):
+        raise TypeError(f"{name} must be a StepSizeStudy (from step_size_sweep or load_study), not {type(study).__name__}")
+    alphas = as_real_array(study.alphas, f"{name}.alphas", ndim_min=1, ndim_max=1)
+    curves = as_bounded_array(study.selection_curves, f"{name}.selection_curves", MAX_RETURN, ndim_min=4, ndim_max=4)
+    if curves.shape[:2] != (len(study.methods), alphas.size) or not curves.size:
+        raise ValueError(f"{name}.selection_curves must be (methods, alphas, seeds, iterations + 1) = "
+                         f"({len(study.methods)}, {alphas.size}, ...); got {curves.shape}")
+    return study
+
+
 def best_alphas(study: StepSizeStudy) -> dict:
     r"""Each method's step size, chosen on the selection seeds by the area under its mean curve.
 
@@ -178,6 +190,7 @@ def best_alphas(study: StepSizeStudy) -> dict:
     -------
     dict[str, float]
     """
+    study = _check_study(study)
     scores = study.selection_curves.mean(axis=(2, 3))          # (M, K)
     return {name: float(study.alphas[int(np.argmax(scores[m]))]) for m, name in enumerate(study.methods)}
 
@@ -203,8 +216,9 @@ def resampled_best_alphas(study: StepSizeStudy, *, rng: np.random.Generator, n_r
     >>> resampled_best_alphas(study, rng=np.random.default_rng(0), n_resamples=4)["m"].tolist()
     [2.0, 2.0, 2.0, 2.0]
     """
+    study = _check_study(study)
     rng = check_rng(rng)
-    n_resamples = check_positive_int(n_resamples, "n_resamples")
+    n_resamples = as_count(n_resamples, "n_resamples")
     per_seed = study.selection_curves.mean(axis=3)                   # (M, K, n_seeds)
     picks = rng.integers(0, per_seed.shape[2], size=(n_resamples, per_seed.shape[2]))
     best = np.stack([np.argmax(per_seed[:, :, p].mean(axis=2), axis=1) for p in picks])   # (n_resamples, M)
