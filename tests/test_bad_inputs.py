@@ -621,6 +621,13 @@ def _random_walk_episodes(n_episodes=20):
 LESSON_DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
 
 
+
+def _cartpole_rollout():
+    """Two CartPole environments, five steps of lesson 08's fixed policy."""
+    return cartpole_env.rollout(_cartpole_policy, n_envs=2, n_steps=5, rng=np.random.default_rng(0),
+                                start_states=np.zeros((2, 4)))
+
+
 @dataclass
 class Spec:
     """A public function, a valid baseline call and the kinds of its corruptible arguments."""
@@ -1528,6 +1535,16 @@ SPECS = [
                    methods=("REINFORCE",))),
     S("good_step_credit", rlviz.studies.actor_critic.good_step_credit, {"theta": "array", "gamma": "prob"},
       lambda: dict(mdp=_walk(), episodes=_walk_episodes(), theta=np.zeros((4, 2)), gamma=0.9)),
+    # --- more: small checks and CartPole rollouts' targets ---
+    S("check_theta", rlviz.policies.check_theta, {"theta": "array"}, lambda: dict(theta=np.zeros((3, 2)))),
+    S("as_step_sizes", rlviz.online_td.as_step_sizes, {"alpha": "prob_array"}, lambda: dict(alpha=np.array([0.1, 0.5]))),
+    S("first_episode_steps", cartpole_critics.first_episode_steps, {"rollout": "record"},
+      lambda: dict(rollout=_cartpole_rollout())),
+    S("bootstrapped_targets", cartpole_critics.bootstrapped_targets, {"next_values": "array", "gamma": "prob"},
+      lambda: dict(rollout=_cartpole_rollout(), next_values=np.ones((5, 2)), gamma=0.9)),
+    S("cartpole_critics.critic_values", cartpole_critics.critic_values, {"states": "array"},
+      lambda: dict(critic=cartpole_critics.fit_linear_critic(np.linspace(-0.1, 0.1, 24).reshape(6, 4), np.arange(6.0)),
+                   states=np.zeros((3, 4)))),
 ]
 SPEC = {s.name: s for s in SPECS}
 
@@ -1600,6 +1617,7 @@ RECORD_FIELDS = {
     "CMAESComparison": ("cmaes_mean", "pgpe_mean"),
     "TrainingHistory": ("params", "returns", "snapshot_epochs", "states"),
     "StepSizeStudy": ("alphas", "selection_curves", "report_curves", "episodes"),
+    "CartPoleRollout": ("states", "rewards"),
 }
 
 

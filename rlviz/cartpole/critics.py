@@ -20,8 +20,8 @@ import dataclasses
 import jax
 import numpy as np
 
-from rlviz._validation import (MAX_RETURN, as_bounded_array, as_count, as_finite_array, check_positive_int,
-                               check_probability)
+from rlviz._validation import (MAX_RETURN, as_bounded_array, as_count, as_finite_array, as_real_array,
+                               check_positive_int, check_probability)
 from rlviz.cartpole.env import MAX_STATE, CartPoleRollout
 from rlviz.nets.mlp import init_mlp
 from rlviz.nets.value_fit import fit_value, predict_values
@@ -133,7 +133,7 @@ def bootstrapped_targets(rollout: CartPoleRollout, next_values, *, gamma: float)
     rollout's end).
     """
     r = _check_rollout(rollout)
-    next_values = as_finite_array(next_values, "next_values")
+    next_values = as_real_array(next_values, "next_values")
     if next_values.shape != r.rewards.shape:
         raise ValueError(f"next_values must have the rollout's shape {r.rewards.shape}; got {next_values.shape}")
     return td_errors(r.rewards, np.zeros_like(r.rewards), gamma=gamma, terminated=r.terminated,
