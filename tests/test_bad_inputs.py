@@ -1290,7 +1290,7 @@ SPECS = [
       lambda: dict(history=_stepped_pg_run(), alpha=0.4, alpha_sigma=0.1), claim=True),
     # --- the CartPole recording read back (rlviz.streams.cartpole) ---
     S("recorded_steps", cartpole_streams.recorded_steps, {"path": "path"}, lambda: dict(path=_cartpole_recording())),
-    # --- the claims' other checks and helpers (rlviz.claims) ---
+    # --- the claims' other checks and the functions they use (rlviz.claims) ---
     S("check_reaches_target_first", cartpole_ac_claims.check_reaches_target_first,
       {"first": "interval", "second": "interval", "names": "text"},
       lambda: dict(first=(100.0, 80.0, 120.0), second=(300.0, 250.0, 350.0), names=("first", "second")),
