@@ -69,14 +69,34 @@ import rlviz.cartpole.env as cartpole_env
 import rlviz.cartpole.ground_truth as cartpole_truth
 import rlviz.cartpole.actor_critic as cartpole_ac
 import rlviz.claims.cartpole_actor_critic as cartpole_ac_claims
+import rlviz.claims.clutch_model as clutch_model_claims
 import rlviz.reproduction.cmaes_seeds as cmaes_seeds
 import rlviz.reproduction.figure7 as figure7
+import rlviz.feature_critics as feature_critics
+import rlviz.cartpole.critics as cartpole_critics
+import rlviz.clutch.exploration as clutch_exploration
+import rlviz.learners.stepwise_pg as stepwise_pg
+import rlviz.q_value_gradient as q_value_gradient
+import rlviz.walk_forward as walk_forward
+from rlviz.studies.exploration_noise import matched_current_sigma, pgpe_gradients
+from rlviz.studies.gradient_pool import batch_estimates, gradient_pool
+from rlviz.reproduction.four_params import extra_parameter_gain, four_param_start
+from rlviz.clutch.stepwise import simulate_engagement_reference, simulate_engagements_stepwise
+import rlviz.learners.ablation as ablation
+import rlviz.provenance as provenance
+import rlviz.reproduction.summary as reproduction_summary
+import rlviz.studies.cartpole_step_size as cartpole_step_size
+import rlviz.studies.held_out as held_out
+import rlviz.studies.step_size as step_size
+from rlviz.reproduction.gamma_sweep import load_tradeoff
+import rlviz.streams.cartpole as cartpole_streams
 import rlviz.clutch
 import rlviz.learners
 import rlviz.studies
 from rlviz import lean_notebooks
 from rlviz import site as static_site
 from rlviz.clutch.env import WetClutchVectorEnv
+from rlviz.learners.ablation import AblationRow, IngredientPG, block_means, clutch_returns
 from rlviz.learners.carla_memory import carla_betas
 from rlviz.learners.stepwise_pg import step_mean_currents
 from rlviz.reproduction.analysis import FinalMedians
@@ -250,6 +270,8 @@ def _is_evidence(value, baseline_value) -> bool:
     """
     if isinstance(baseline_value, dict):
         return isinstance(value, dict) and len(value) > 0
+    if _ablation_rows(baseline_value):
+        return _ablation_rows(value)
     if value is None or isinstance(value, (str, bytes, dict)):
         return False
     if isinstance(value, int) and not isinstance(value, bool):
@@ -271,6 +293,12 @@ def _is_evidence(value, baseline_value) -> bool:
             arr.ndim == base.ndim or arr.shape[-1:] == (1,) and arr.ndim == base.ndim + 1):
         return False
     return bool(np.isfinite(arr.astype(float)).all())
+
+
+def _ablation_rows(value) -> bool:
+    """Whether ``value`` is one AblationRow or a non-empty tuple or list of them (what lesson 11 passes)."""
+    return isinstance(value, AblationRow) or (isinstance(value, (tuple, list)) and len(value) > 0
+                                              and all(isinstance(row, AblationRow) for row in value))
 
 
 def accepted(spec, arg, value):
@@ -459,14 +487,18 @@ def _landscape():
                                  velocity=np.where(engaged, 1e-3, 0.0), gamma=0.5)
 
 
-def _comparison():
+def _comparison(positive=False):
+    """Lesson 12's comparison, small; ``positive``: multi-stage PG's estimates all positive (so that no
+    resample of them has a zero mean)."""
     params, sigma_u = np.array([0.5, 0.5]), 0.05
     nominal = step_mean_currents(params.reshape(1, 2))[0]
     step, pgpe = "multi-stage PG", "PGPE"
     roughness = {step: np.full(4, clutch_claims.white_noise_roughness(nominal, sigma_u)),
                  pgpe: np.full(4, float(np.abs(np.diff(nominal)).mean()))}
-    gradients = {step: np.array([[2.0, 2.0], [0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]),
+    gradients = {step: np.array([[2.0, 2.0], [0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]) + (0.5 if positive else 0.0),
                  pgpe: np.array([[1.1, 1.1], [0.9, 0.9], [1.1, 0.9], [0.9, 1.1]])}
+    if positive:  # and eight estimates each, so that no resample repeats one estimate only
+        gradients = {m: np.tile(g, (2, 1)) for m, g in gradients.items()}
     return ExplorationComparison(params=params, sigma=0.05, sigma_u=sigma_u, baseline=0.3, roughness=roughness,
                                  gradients=gradients, returns={step: np.zeros(4), pgpe: np.zeros(4)},
                                  current_rms={step: clutch_claims.white_noise_rms(nominal, sigma_u)})
@@ -531,6 +563,69 @@ def _lessons_dir():
     folder = _file("lessons", folder=True)
     _file("lessons/01_figure.ipynb", notebook=_figure_notebook())
     return folder
+
+
+
+def _ablation_table(block=2, n_blocks=1, n_runs=2, seed=0):
+    """What lesson 11's stored factorial holds for its "PG" row, rebuilt small: block means of IngredientPG's returns."""
+    return block_means(clutch_returns(IngredientPG(2, n_runs=n_runs, seed=seed), n_epochs=block * n_blocks), block)
+
+
+def _stepped_pg_run():
+    """A Gaussian PG run whose first step moved (lesson 11's plane run, one run, three snapshots)."""
+    return rlviz.run_experiment("pg", n_runs=1, seed=1, n_epochs=2, snapshot_epochs=range(3))
+
+
+def _cartpole_recording():
+    """A CartPole recording of one three-step episode (hand-made traces; no training)."""
+    path = FILES / "cartpole.rrd"
+    if not path.exists():
+        traces = {"episode": np.zeros(3, int), "step": np.arange(3), "x": np.zeros(3), "angle": np.array([0.0, 0.01, 0.02]),
+                  "value": np.ones(3), "target": np.ones(3), "advantage": np.zeros(3)}
+        cartpole_streams.save_cartpole_recording(path, {"before": traces})
+    return path
+
+
+
+def _rule_landscapes():
+    """Lesson 10's Experiment 5: one grid and gamma under the touch and the clamp rule."""
+    return dict(touch=rlviz.reward_landscape(n_grid=11, engagement="touch"),
+                clamp=rlviz.reward_landscape(n_grid=11, engagement="clamp"))
+
+
+def _detected_bias():
+    """Two same-batch critics' results whose bias is detected at components (0, 0) and (1, 0)."""
+    result = rlviz.GradientBiasVariance(bias=np.array([[1.0, 0.0], [0.5, 0.0]]), standard_error=np.full((2, 2), 0.1),
+                                        max_z=10.0, unbiased=False, total_variance=1.0, bias_norm=1.1, n_batches=100,
+                                        z_threshold=3.0)
+    return dict(results={"TD": result, "n-step": result}, components=np.array([[0, 0], [1, 0]]))
+
+
+_RIDGE = lambda: np.array([[0.0, 0.0], [0.3, 0.3], [0.6, 0.6], [0.3, 0.32]])  # noqa: E731
+
+
+
+def _walk_step_grid(fill=1.0):
+    """One weight per step of _walk_episodes()' batch, as its (T_max, N) grid."""
+    batch = rlviz.stack_episodes(_walk_episodes(), 4, 2)
+    return np.where(batch.mask, fill, 0.0)
+
+
+def _random_walk_episodes(n_episodes=20):
+    mdp = rlviz.random_walk_mdp(5)
+    return rlviz.sample_episodes(mdp, [[1.0]] * mdp.n_states, n_episodes=n_episodes, rng=rng())
+
+
+
+#: The lessons' stored results (read by the loaders' baselines, never written).
+LESSON_DATA = Path(__file__).resolve().parents[1] / "lessons" / "data"
+
+
+
+def _cartpole_rollout():
+    """Two CartPole environments, five steps of lesson 08's fixed policy."""
+    return cartpole_env.rollout(_cartpole_policy, n_envs=2, n_steps=5, rng=np.random.default_rng(0),
+                                start_states=np.zeros((2, 4)))
 
 
 @dataclass
@@ -1045,7 +1140,8 @@ SPECS = [
       {"same": "record", "independent": "record", "exact_v": "record"},
       lambda: dict(same=_gradient_result(False, 1.0), independent=_gradient_result(True, 2.0),
                    exact_v=_gradient_result(True, 0.5)), claim=True),
-    S("lead_interval", cmaes_seeds.lead_interval, {"n_boot": "count", "seed": "seed", "level": "prob"},
+    S("lead_interval", cmaes_seeds.lead_interval,
+      {"comparison": "record", "n_boot": "count", "seed": "seed", "level": "prob"},
       lambda: dict(comparison=_cmaes_comparison(), n_boot=10), huge=("n_boot",)),
     # --- the studies (rlviz.studies) ---
     S("bias_variance(where)", rlviz.studies.bias_variance, {"estimates": "array", "where": "mask"},
@@ -1177,6 +1273,278 @@ SPECS = [
     S("check_solves_cartpole", cartpole_ac_claims.check_solves_cartpole,
       {"returns": "array", "threshold": "pos", "n_episodes": "count"},
       lambda: dict(returns=np.full(100, 500.0)), claim=True, huge=("n_episodes",)),
+    # --- lesson 11's checks that rerun the learners (rlviz.claims.clutch) ---
+    S("check_stored_rows_reproduce", clutch_claims.check_stored_rows_reproduce,
+      {"stored": "mapping", "rows": "rows", "seed": "seed", "gamma": "prob", "block": "count", "n_blocks": "count"},
+      lambda: dict(stored={"PG": _ablation_table()}, rows=(AblationRow("PG", {}),), seed=0, block=2, n_blocks=1),
+      claim=True),
+    S("check_row_is_learner", clutch_claims.check_row_is_learner,
+      {"row": "rows", "learner": "choice", "n_runs": "count", "seed": "seed", "n_epochs": "count", "gamma": "prob"},
+      lambda: dict(row=AblationRow("PG", {}), learner="pg", n_runs=2, seed=0, n_epochs=2), claim=True,
+      huge=("n_runs",)),
+    S("check_first_step_rates", clutch_claims.check_first_step_rates,
+      {"history": "record", "alpha": "pos", "alpha_sigma": "pos", "min_runs": "count"},
+      lambda: dict(history=_stepped_pg_run(), alpha=0.4, alpha_sigma=0.1), claim=True),
+    S("check_every_step_rates", clutch_claims.check_every_step_rates,
+      {"history": "record", "alpha": "pos", "alpha_sigma": "pos", "min_steps": "count"},
+      lambda: dict(history=_stepped_pg_run(), alpha=0.4, alpha_sigma=0.1), claim=True),
+    # --- the CartPole recording read back (rlviz.streams.cartpole) ---
+    S("recorded_steps", cartpole_streams.recorded_steps, {"path": "path"}, lambda: dict(path=_cartpole_recording())),
+    # --- the claims' other checks and the functions they use (rlviz.claims) ---
+    S("check_reaches_target_first", cartpole_ac_claims.check_reaches_target_first,
+      {"first": "interval", "second": "interval", "names": "text"},
+      lambda: dict(first=(100.0, 80.0, 120.0), second=(300.0, 250.0, 350.0), names=("first", "second")),
+      claim=True, aliases={"names": ("names", "first", "second")}),
+    S("check_engagement_rules", clutch_claims.check_engagement_rules, {"touch": "record", "clamp": "record"},
+      _rule_landscapes, claim=True, inf_ok=ET),
+    S("white_noise_roughness", clutch_claims.white_noise_roughness,
+      {"nominal": "unit_array", "sigma_u": "pos", "clip": "array"},
+      lambda: dict(nominal=np.r_[np.ones(3), np.full(7, 0.3)], sigma_u=0.05, clip=(0.0, 1.0))),
+    S("white_noise_rms", clutch_claims.white_noise_rms, {"nominal": "unit_array", "sigma_u": "pos", "clip": "array"},
+      lambda: dict(nominal=np.r_[np.ones(3), np.full(7, 0.3)], sigma_u=0.05, clip=(0.0, 1.0))),
+    S("relative_noise_ratio_interval", clutch_claims.relative_noise_ratio_interval,
+      {"comparison": "record", "level": "prob", "n_boot": "count", "seed": "seed"},
+      lambda: dict(comparison=_comparison(positive=True), n_boot=50)),
+    S("cliff_edge", clutch_model_claims.cliff_edge, {"a": "unit_array", "n_bisect": "count", "above": "pos"},
+      lambda: dict(a=np.array([0.9]), n_bisect=8)),
+    S("principal_extents", clutch_model_claims.principal_extents, {"points": "array"}, lambda: dict(points=_RIDGE())),
+    S("near_best_points", clutch_model_claims.near_best_points, {"landscape": "record", "tolerance": "prob"},
+      lambda: dict(landscape=_landscape(), tolerance=0.2), inf_ok=ET),
+    S("ridge_holds", clutch_model_claims.ridge_holds, {"points": "array", "min_along": "pos", "min_ratio": "pos"},
+      lambda: dict(points=_RIDGE(), min_along=0.2)),
+    S("check_ridge", clutch_model_claims.check_ridge,
+      {"points": "array", "min_along": "pos", "min_ratio": "pos", "what": "text"},
+      lambda: dict(points=_RIDGE(), min_along=0.2, what="the runs"), claim=True),
+    S("check_similar_returns", clutch_model_claims.check_similar_returns,
+      {"returns": "array", "rel_tol": "prob", "what": "text"},
+      lambda: dict(returns=np.array([0.52, 0.53, 0.54]), what="the runs' returns"), claim=True),
+    S("smallest_detected_error", lecture_claims.smallest_detected_error,
+      {"returns": "array", "z": "pos", "margin": "pos"}, lambda: dict(returns=np.array([0.0, 1.0, 0.0, 1.0]))),
+    S("survival_checked_to", lecture_claims.survival_checked_to, {"n_lives": "count", "gamma": "prob", "z": "pos"},
+      lambda: dict(n_lives=20_000, gamma=0.5), huge=("n_lives",)),
+    S("paired_variance_gap", lecture_claims.paired_variance_gap, {"first": "array", "second": "array"},
+      lambda: {k: v for k, v in _paired_estimates().items() if k != "where"}),
+    S("check_bias_detected_at", lecture_claims.check_bias_detected_at,
+      {"results": "mapping", "components": "index_array"}, _detected_bias, claim=True),
+    # --- more of rlviz's top-level API: policies, gradients, MDPs, critics, value estimation ---
+    S("softmax_score", rlviz.softmax_score, {"theta": "array", "states": "index_array", "actions": "index_array"},
+      lambda: dict(theta=np.zeros((3, 2)), states=np.array([0, 2]), actions=np.array([1, 0]))),
+    S("sample_softmax_actions", rlviz.sample_softmax_actions,
+      {"theta": "array", "states": "index_array", "rng": "rng"},
+      lambda: dict(theta=np.zeros((3, 2)), states=np.array([0, 2]), rng=rng())),
+    S("linear_gaussian_mean", rlviz.linear_gaussian_mean, {"weights": "array", "features": "array"},
+      lambda: dict(weights=np.array([0.5, -0.2]), features=np.array([[1.0, 0.0], [0.0, 1.0]]))),
+    S("linear_gaussian_score", rlviz.linear_gaussian_score,
+      {"weights": "array", "features": "array", "actions": "array", "sigma": "pos"},
+      lambda: dict(weights=np.array([0.5, -0.2]), features=np.array([[1.0, 0.0], [0.0, 1.0]]),
+                   actions=np.array([0.1, 0.2]), sigma=0.5)),
+    S("score_weighted_gradient", rlviz.score_weighted_gradient, {"theta": "array", "weights": "array"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), weights=_walk_step_grid())),
+    S("total_return_gradient", rlviz.total_return_gradient, {"theta": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), gamma=0.9)),
+    S("constant_baseline_gradient", rlviz.constant_baseline_gradient,
+      {"theta": "array", "gamma": "prob", "baseline": "real"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), gamma=0.9, baseline=0.5)),
+    S("value_baseline_gradient", rlviz.value_baseline_gradient, {"theta": "array", "values": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), values=np.zeros(4), gamma=0.9)),
+    S("n_step_advantage_gradient", rlviz.n_step_advantage_gradient,
+      {"theta": "array", "values": "array", "gamma": "prob", "n": "count"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), values=np.zeros(4), gamma=0.9, n=2),
+      huge=("n",)),
+    S("action_values", rlviz.action_values, {"policy": "prob_array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.9)),
+    S("advantage_values", rlviz.advantage_values, {"policy": "prob_array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.9)),
+    S("fit_critic", rlviz.fit_critic,
+      {"episodes": "episodes", "n_states": "count", "critic": "choice", "gamma": "prob", "n": "count"},
+      lambda: dict(episodes=_tabular_episodes(), n_states=3, critic="n_step", gamma=1.0, n=2), huge=("n",),
+      aliases={"episodes": EP}),
+    S("critic_advantages", rlviz.critic_advantages, {"values": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), values=np.zeros(4), gamma=0.9)),
+    S("actor_gradient", rlviz.actor_gradient, {"theta": "array", "advantages": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), advantages=_walk_step_grid(0.5), gamma=0.9)),
+    S("instrument_policy", rlviz.instrument_policy, {"practise": "prob", "tv": "prob", "days": "count"},
+      lambda: dict(practise=0.5, tv=0.1, days=5)),
+    S("death_state_mdp", rlviz.death_state_mdp, {"gamma": "prob"}, lambda: dict(mdp=_walk(), gamma=0.9)),
+    S("sample_death_state_returns", rlviz.sample_death_state_returns,
+      {"policy": "prob_array", "gamma": "prob", "n_episodes": "count", "rng": "rng", "max_steps": "count"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), gamma=0.5, n_episodes=5, rng=rng(), max_steps=50)),
+    S("batch_monte_carlo_weights", rlviz.batch_monte_carlo_weights,
+      {"episodes": "episodes", "features": "array", "gamma": "prob"},
+      lambda: dict(episodes=_tabular_episodes(), features=np.eye(3), gamma=1.0), aliases={"episodes": EP}),
+    S("batch_n_step_weights", rlviz.batch_n_step_weights,
+      {"episodes": "episodes", "features": "array", "gamma": "prob", "n": "count", "method": "choice", "tol": "pos",
+       "max_iterations": "count"},
+      lambda: dict(episodes=_tabular_episodes(), features=np.eye(3), gamma=1.0, n=2), huge=("n",),
+      aliases={"episodes": EP}),
+    S("td_prediction_runs", rlviz.td_prediction_runs,
+      {"n_states": "count", "gamma": "prob", "alpha": "prob_array", "n": "count", "initial_values": "array",
+       "return_history": "flag"},
+      lambda: dict(runs=[[([0, 1], [0.0, 1.0])], [([1], [-1.0])]], n_states=2, gamma=1.0, alpha=np.array([0.5, 0.1]),
+                   initial_values=np.zeros(2)), huge=("n",)),
+    S("n_step_target_errors", rlviz.n_step_target_errors,
+      {"values": "array", "state": "count", "true_value": "real", "ns": "index_array", "gamma": "prob"},
+      lambda: dict(episodes=_random_walk_episodes(), values=np.linspace(0.0, 1.0, 7), state=3, true_value=0.5,
+                   ns=np.array([1, 1000]), gamma=1.0)),
+    S("carla_betas", carla_betas, {"rewards": "array", "memory": "count"},
+      lambda: dict(rewards=np.array([0.1, 0.5, 0.2]), memory=2)),
+    S("block_means", block_means, {"returns": "array", "block": "count"},
+      lambda: dict(returns=np.linspace(0.0, 1.0, 12).reshape(6, 2), block=3)),
+    S("step_mean_currents", step_mean_currents, {"params": "unit_array", "control_dt": "pos"},
+      lambda: dict(params=np.array([[0.5, 0.5]]), control_dt=0.01), huge=("control_dt",)),
+    S("smallest_detectable_lead", cmaes_seeds.smallest_detectable_lead,
+      {"standard_error": "pos", "level": "prob", "power": "prob"}, lambda: dict(standard_error=0.01)),
+    S("detection_power", cmaes_seeds.detection_power, {"lead": "real", "standard_error": "pos", "level": "prob"},
+      lambda: dict(lead=0.05, standard_error=0.01)),
+    S("detectable_lead_per_seed", cmaes_seeds.detectable_lead_per_seed,
+      {"comparison": "record", "level": "prob", "power": "prob"}, lambda: dict(comparison=_cmaes_comparison())),
+    S("clamping_hold", rlviz.clutch.landscape.clamping_hold, {"d": "unit_array"}, lambda: dict(d=np.linspace(0.0, 1.0, 5))),
+    S("clutch_objective", rlviz.learners.clutch_objective, {"gamma": "prob"}, lambda: dict(gamma=0.5)),
+    S("state_aggregation_features", feature_critics.state_aggregation_features,
+      {"n_states": "count", "group_size": "count"}, lambda: dict(n_states=6, group_size=2)),
+    # --- the loaders of stored results (.npz files; the lessons' own as baselines) ---
+    S("load_ablation", ablation.load_ablation, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "ablation.npz")),
+    S("load_factorial", ablation.load_factorial, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "ablation_factorial.npz")),
+    S("factorial_settings", ablation.factorial_settings, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "ablation_factorial.npz")),
+    S("load_held_out", held_out.load_held_out, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "held_out.npz")),
+    S("cartpole_step_size.load_study", cartpole_step_size.load_study, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "cartpole_step_size.npz")),
+    S("load_solver", cartpole_step_size.load_solver, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "cartpole_actor_critic.npz")),
+    S("step_size.load_study", step_size.load_study, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "step_size_study.npz")),
+    S("read_provenance", provenance.read_provenance, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "cmaes_seeds.npz")),
+    S("load_comparison", cmaes_seeds.load_comparison, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "cmaes_seeds.npz")),
+    S("load_tradeoff", load_tradeoff, {"path": "npz"}, lambda: dict(path=LESSON_DATA / "gamma_sweep.npz")),
+    S("read_summary", reproduction_summary.read_summary, {"path": "npz"},
+      lambda: dict(path=LESSON_DATA / "reproduction_summary.npz")),
+    # --- more of the computation layer: walk forward, Q gradients, CartPole critics, the clutch's signals ---
+    S("walk_forward_state_names", walk_forward.walk_forward_state_names, {"n_positions": "count"},
+      lambda: dict(n_positions=3)),
+    S("walk_forward_rows", walk_forward.walk_forward_rows, {"n_positions": "count"}, lambda: dict(n_positions=3)),
+    S("q_value_gradient", q_value_gradient.q_value_gradient, {"theta": "array", "q": "array", "gamma": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), q=np.ones((4, 2)), gamma=0.9)),
+    S("q_value_batch_estimates", q_value_gradient.q_value_batch_estimates,
+      {"theta": "array", "q": "array", "gamma": "prob", "batch_size": "count"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), q=np.ones((4, 2)), gamma=0.9, batch_size=1)),
+    S("scaled_states", cartpole_critics.scaled_states, {"states": "array"},
+      lambda: dict(states=np.linspace(-0.1, 0.1, 12).reshape(3, 4))),
+    S("fit_linear_critic", cartpole_critics.fit_linear_critic, {"states": "array", "targets": "array"},
+      lambda: dict(states=np.linspace(-0.1, 0.1, 24).reshape(6, 4), targets=np.arange(6.0))),
+    S("fit_binned_table", cartpole_critics.fit_binned_table, {"states": "array", "targets": "array", "bins": "count"},
+      lambda: dict(states=np.linspace(-0.1, 0.1, 24).reshape(6, 4), targets=np.arange(6.0), bins=2)),
+    S("fit_constant_critic", cartpole_critics.fit_constant_critic, {"targets": "array"},
+      lambda: dict(targets=np.arange(6.0))),
+    S("cartpole_features", cartpole_policy.cartpole_features, {"states": "array"},
+      lambda: dict(states=np.zeros((3, 4)))),
+    S("fixed_policy_theta", cartpole_policy.fixed_policy_theta, {"beta": "real"}, lambda: dict(beta=1.5)),
+    S("action_noise_signals", clutch_exploration.action_noise_signals,
+      {"params": "unit_array", "t": "array", "sigma": "pos", "rng": "rng", "n_draws": "count", "current_min": "prob"},
+      lambda: dict(params=np.array([0.5, 0.5]), t=np.linspace(0.0, 1.0, 5), sigma=0.05, rng=rng(), n_draws=2)),
+    S("parameter_noise_signals", clutch_exploration.parameter_noise_signals,
+      {"params": "unit_array", "t": "array", "sigma": "pos", "rng": "rng", "n_draws": "count"},
+      lambda: dict(params=np.array([0.5, 0.5]), t=np.linspace(0.0, 1.0, 5), sigma=0.05, rng=rng(), n_draws=2)),
+    S("signal_shape", rlviz.clutch.signal.signal_shape, {"params": "unit_array"},
+      lambda: dict(params=np.array([0.5, 0.5]))),
+    S("step_mean_jacobian", stepwise_pg.step_mean_jacobian, {"params": "unit_array", "control_dt": "pos", "side": "choice"},
+      lambda: dict(params=np.array([[0.56, 0.5]]), control_dt=0.01, side="right"), huge=("control_dt",)),
+    S("simulate_currents", stepwise_pg.simulate_currents, {"currents": "unit_array", "control_dt": "pos"},
+      lambda: dict(currents=np.full((1, 300), 0.3), control_dt=0.01, dt=1e-3), inf_ok=("result[0]",)),
+    S("mean_curve_interval", step_size.mean_curve_interval, {"curves": "array", "confidence": "prob", "quantile": "choice"},
+      lambda: dict(curves=np.array([[0.0, 0.5, 1.0], [0.0, 0.7, 1.0], [0.0, 0.6, 1.0]]))),
+    S("episodes_to_target_interval", step_size.episodes_to_target_interval,
+      {"curves": "array", "episodes": "array", "target": "real", "rng": "rng", "n_resamples": "count",
+       "confidence": "prob"},
+      lambda: dict(curves=np.array([[0.0, 0.5, 1.0], [0.0, 0.7, 1.0], [0.0, 0.6, 1.0]]), episodes=np.array([0.0, 10.0, 20.0]),
+                   target=0.55, rng=rng(), n_resamples=20), inf_ok=("result",)),
+    S("held_out_means", held_out.held_out_means, {"entry": "mapping"}, lambda: dict(entry=_held_out_entry())),
+    S("with_death_row", rlviz.problems.with_death_row, {"policy": "prob_array"},
+      lambda: dict(policy=np.full((4, 2), 0.5))),
+    # --- more: the reference clutch integrators, sampling, the ablation's statistics, studies ---
+    S("simulate_engagement_reference", simulate_engagement_reference,
+      {"params": "unit_array", "dt": "pos", "return_traces": "flag"},
+      lambda: dict(params=np.array([0.5, 0.5]), dt=1e-2), inf_ok=("result[0]",), huge=("dt",)),
+    S("simulate_engagements_stepwise", simulate_engagements_stepwise,
+      {"params": "unit_array", "dt": "pos", "chunk_elements": "count"},
+      lambda: dict(params=np.array([[0.5, 0.5]]), dt=1e-3), inf_ok=("result[0]",), huge=("dt",)),
+    S("sample_episode_batch", rlviz.sampling.sample_episode_batch,
+      {"policy": "prob_array", "n_episodes": "count", "rng": "rng", "max_steps": "count"},
+      lambda: dict(mdp=_walk(), policy=np.full((4, 2), 0.5), n_episodes=2, rng=rng(), max_steps=50)),
+    S("factorial_effects", ablation.factorial_effects,
+      {"values": "array", "members": "mask", "n_boot": "count", "level": "prob", "seed": "seed"},
+      lambda: dict(values=np.array([[0.1, 0.2, 0.15], [0.3, 0.35, 0.3]]), members=np.array([[False], [True]]),
+                   n_boot=20)),
+    S("paired_difference", ablation.paired_difference,
+      # (not target: one no row reaches gives the documented (-inf, inf), which the sweep reads as non-finite)
+      {"table": "mapping", "first": "choice", "second": "choice"},
+      lambda: dict(table={"PG": _step_runs(15, 15, 14, 16), "PGPE": _step_runs(3, 3, 4, 4)}, first="PG", second="PGPE",
+                   target=0.5, last=5, window=2, n_boot=20)),
+    S("undetected_speedup", ablation.undetected_speedup, {"difference": "mapping"},
+      lambda: dict(difference=ablation.paired_difference({"PG": _step_runs(15, 15, 14, 16), "PGPE": _step_runs(3, 3, 4, 4)},
+                                                         first="PG", second="PGPE", target=0.5, last=5, window=2,
+                                                         n_boot=20))),
+    S("four_param_start", four_param_start, {"final_ad": "unit_array"},
+      lambda: dict(final_ad=np.full((2, 2), 0.5))),
+    S("extra_parameter_gain", extra_parameter_gain, {"two": "mapping", "four": "mapping", "last": "count"},
+      lambda: dict(two=_history(), four=dict(_history(), returns=np.full((6, 3), 0.5)), last=2)),
+    S("rank_learners", rlviz.reproduction.analysis.rank_learners, {"finals": "mapping", "by": "choice"},
+      lambda: dict(finals={"cmaes": _final(0.7, 0.8, 0.5), "pgpe": _final(0.6, 0.97, 0.58)}, by="mean")),
+    S("matched_current_sigma", matched_current_sigma,
+      {"params": "unit_array", "sigma": "pos", "n": "count", "rng": "rng", "control_dt": "pos"},
+      lambda: dict(params=np.array([0.5, 0.5]), sigma=0.05, n=20, rng=rng())),
+    S("pgpe_gradients", pgpe_gradients,
+      {"params": "unit_array", "sigma": "pos", "n": "count", "rng": "rng", "baseline": "real", "gamma": "prob",
+       "control_dt": "pos", "symmetric": "flag"},
+      lambda: dict(params=np.array([0.5, 0.5]), sigma=0.05, n=4, rng=rng(), baseline=0.3)),
+    S("gradient_pool", gradient_pool,
+      {"theta": "array", "values": "array", "gamma": "prob", "n": "count", "lambda_": "prob"},
+      lambda: dict(episodes=_walk_episodes(), theta=np.zeros((4, 2)), values=np.zeros(4), gamma=0.9), huge=("n",)),
+    S("batch_estimates", batch_estimates, {"batch_size": "count", "max_batches": "count"},
+      lambda: dict(pool=gradient_pool(_walk_episodes(), np.zeros((4, 2)), np.zeros(4), gamma=0.9),
+                   batch_size=1, max_batches=2)),
+    S("as_state_values", rlviz.policy_gradient.as_state_values, {"values": "array", "n_states": "count"},
+      lambda: dict(values=np.zeros(4), n_states=4)),
+    S("rollout_columns", rlviz.episodes.rollout_columns, {"values": "array", "gamma": "prob", "lambda_": "prob"},
+      lambda: dict(episodes=_walk_episodes(), values=np.zeros(4), gamma=0.9)),
+    # --- more: the multi-stage PG, the ablation's tables, the lecture's studies ---
+    S("stepwise_pg_gradients", stepwise_pg.stepwise_pg_gradients,
+      {"params": "unit_array", "sigma_u": "pos", "n": "count", "rng": "rng", "baseline": "real", "gamma": "prob",
+       "control_dt": "pos", "held": "flag"},
+      lambda: dict(params=np.array([0.5, 0.5]), sigma_u=0.05, n=2, rng=rng(), baseline=0.3)),
+    S("summarise_rows", ablation.summarise_rows, {"table": "mapping", "target": "real", "block": "count"},
+      lambda: dict(table={"PG": _step_runs(15, 15, 14, 16), "PGPE": _step_runs(3, 3, 4, 4)}, target=0.5, last=5,
+                   window=2, n_boot=20), inf_ok=("epochs",)),
+    S("paired_differences", ablation.paired_differences, {"table": "mapping", "reference": "choice"},
+      lambda: dict(table={"PG": _step_runs(15, 15, 14, 16), "PGPE": _step_runs(3, 3, 4, 4)}, reference="PG",
+                   target=0.5, last=5, window=2, n_boot=20)),
+    S("best_alphas", step_size.best_alphas, {"study": "record"},
+      lambda: dict(study=step_size.load_study(LESSON_DATA / "step_size_study.npz"))),
+    S("resampled_best_alphas", step_size.resampled_best_alphas, {"study": "record", "rng": "rng", "n_resamples": "count"},
+      lambda: dict(study=step_size.load_study(LESSON_DATA / "step_size_study.npz"), rng=rng(), n_resamples=5)),
+    S("check_policy", rlviz.check_policy, {"policy": "prob_array"}, lambda: dict(policy=np.full((4, 2), 0.5), mdp=_walk())),
+    S("credit_assignment", walk_forward.credit_assignment,
+      {"theta": "array", "gamma": "prob", "alpha": "pos", "baseline": "real", "values": "array"},
+      lambda: dict(mdp=_walk(), episode=_walk_episodes()[0], theta=np.zeros((4, 2)), gamma=0.9, alpha=0.1,
+                   baseline=0.0, values=np.zeros(4))),
+    S("learning_curves", rlviz.studies.actor_critic.learning_curves,
+      {"seeds": "index_array", "gamma": "prob", "alpha": "pos", "n_episodes": "count", "n_iterations": "count",
+       "n": "count"},
+      lambda: dict(mdp=_walk(), seeds=np.array([0, 1]), gamma=0.9, alpha=0.1, n_episodes=2, n_iterations=2,
+                   methods=("REINFORCE",))),
+    S("good_step_credit", rlviz.studies.actor_critic.good_step_credit, {"theta": "array", "gamma": "prob"},
+      lambda: dict(mdp=_walk(), episodes=_walk_episodes(), theta=np.zeros((4, 2)), gamma=0.9)),
+    # --- more: small checks and CartPole rollouts' targets ---
+    S("check_theta", rlviz.policies.check_theta, {"theta": "array"}, lambda: dict(theta=np.zeros((3, 2)))),
+    S("as_step_sizes", rlviz.online_td.as_step_sizes, {"alpha": "prob_array"}, lambda: dict(alpha=np.array([0.1, 0.5]))),
+    S("first_episode_steps", cartpole_critics.first_episode_steps, {"rollout": "record"},
+      lambda: dict(rollout=_cartpole_rollout())),
+    S("bootstrapped_targets", cartpole_critics.bootstrapped_targets, {"next_values": "array", "gamma": "prob"},
+      lambda: dict(rollout=_cartpole_rollout(), next_values=np.ones((5, 2)), gamma=0.9)),
+    S("cartpole_critics.critic_values", cartpole_critics.critic_values, {"states": "array"},
+      lambda: dict(critic=cartpole_critics.fit_linear_critic(np.linspace(-0.1, 0.1, 24).reshape(6, 4), np.arange(6.0)),
+                   states=np.zeros((3, 4)))),
 ]
 SPEC = {s.name: s for s in SPECS}
 
@@ -1200,6 +1568,13 @@ BAD = {
     "callable": [None, 3, "f"],
     "mapping": [{}, None, [], "results", 3],
     "text": [None, 3, b"bytes", ["a"]],
+    # (estimate, low, high) intervals of episodes to a target (+inf: never reached)
+    "interval": [None, 3, "interval", (), (1.0, 2.0), (NAN, 80.0, 120.0), (100.0, NAN, 120.0), (100.0, 80.0, NAN),
+                 (100.0, 120.0, 80.0), (100.0, -INF, 120.0), (1 + 1j, 80.0, 120.0), ("100", "80", "120"),
+                 (True, 80.0, 120.0), (100.0, 80.0, 120.0, 130.0)],
+    # lesson 11's ablation rows (rlviz.learners.ablation.AblationRow): not rows, or rows naming no learner
+    "rows": [None, 3, "rows", [], {}, ("PG",), (AblationRow("no such row", {}),),
+             (AblationRow("PG", {"no_such_switch": True}),), (AblationRow("PG", {"alpha": float("nan")}),)],
     "errors": [None, "errors", 3, (np.zeros(2),), _errors([NAN, 0.0], [1.0, 1.0]), _errors([0.0], [1.0]),
                _errors([], [])],
 }
@@ -1217,6 +1592,15 @@ def _path_bad():
             _file("05_folder.ipynb", folder=True), _binary_file("06_binary.ipynb"), secret]
 
 
+def _npz_bad():
+    """The bad paths, an .npz archive of other arrays and a lone .npy array."""
+    other, lone = FILES / "07_other.npz", FILES / "08_array.npy"
+    if not other.exists():
+        np.savez(other, x=np.zeros(2))
+        np.save(lone, np.zeros(2))
+    return _path_bad() + [other, lone]
+
+
 def _binary_file(name):
     path = FILES / name
     path.write_bytes(b"\xff\xfe SECRET-BYTES")
@@ -1230,6 +1614,10 @@ RECORD_FIELDS = {
     "GradientBiasVariance": ("unbiased", "total_variance"),
     "FinalSignals": ("engagement_time", "velocity", "returns", "time_factor", "velocity_factor"),
     "CrossSection": ("offsets", "returns"),
+    "CMAESComparison": ("cmaes_mean", "pgpe_mean"),
+    "TrainingHistory": ("params", "returns", "snapshot_epochs", "states"),
+    "StepSizeStudy": ("alphas", "selection_curves", "report_curves", "episodes"),
+    "CartPoleRollout": ("states", "rewards"),
 }
 
 
@@ -1240,6 +1628,8 @@ def _nan_first(value):
         return {**value, key: _nan_first(value[key])}
     if isinstance(value, (bool, np.bool_)):
         return "yes"
+    if isinstance(value, (list, tuple)) and value and isinstance(value[0], dict):  # a run's snapshot states
+        return type(value)([_nan_first(value[0])] + list(value[1:]))
     a = np.array(value, dtype=float)
     a.flat[0] = NAN
     return a if a.ndim else NAN
@@ -1323,6 +1713,8 @@ def bad_values(spec, arg):
         return _notebook_bad()
     if kind == "path":
         return _path_bad()
+    if kind == "npz":
+        return _npz_bad()
     return _array_bad(base) + _extra_bad(kind, base)
 
 
@@ -1523,6 +1915,9 @@ LISTED = [
     ("WetClutchVectorEnv.step", "actions", [[10**400, 0, 0, 0]] * 4, {}, "error"),
     ("WetClutchEnv.step", "action", ["0.5"] * 4, {}, "error"),
     ("WetClutchEnv.step", "action", [10**400, 0, 0, 0], {}, "error"),
+    # claim checks first swept here: values of the right form that are still no evidence
+    ("check_reaches_target_first", "first", (100.0, 120.0, 80.0), {}, "error"),
+    ("check_bias_detected_at", "components", np.array([[0.5, 0.0], [1.0, 0.0]]), {}, "error"),
 ]
 # Fail on the code this test was written against (issue 14 lists them); strict, so
 # that each fix turns its entry into an XPASS failure: then delete the entry here.
@@ -1593,7 +1988,7 @@ def corruption(draw):
     elif kind in ("real", "pos", "nonneg", "prob"):
         value = draw(st.one_of(st.floats(), st.sampled_from(SPECIALS), st.integers(-10**30, 10**30),
                                st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers()))
-    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text", "record"):
+    elif kind in ("mapping", "mask", "errors", "notebook", "path", "text", "record", "rows", "interval", "npz"):
         value = draw(st.sampled_from(bad_values(spec, arg)))
     elif kind in ("flag", "choice", "rng", "callable"):
         value = draw(st.one_of(st.none(), st.integers(-3, 3), st.floats(), st.text(max_size=4)))
@@ -1675,6 +2070,50 @@ def test_vector_env_agrees_with_single_env_on_bad_actions():
         if not agree:
             disagree.append(f"{_label(value)}: single {one}, vector {many}")
     assert not disagree, "\n".join(disagree)
+
+
+# --------------------------------------------------------------------------------------
+# every public claim check is swept
+# --------------------------------------------------------------------------------------
+
+# Public ``check_*`` functions of rlviz.claims that have no entry in SPECS, as
+# ("module.check_name", "the reason, in one line").  Empty: every check is swept.
+CLAIM_CHECKS_EXEMPT: tuple = ()
+
+
+def public_claim_checks() -> dict:
+    """Every public ``check_*`` function of the public modules of rlviz.claims, by "module.name"."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    import rlviz.claims
+
+    checks = {}
+    for info in pkgutil.iter_modules(rlviz.claims.__path__, "rlviz.claims."):
+        if info.name.rsplit(".", 1)[-1].startswith("_"):
+            continue
+        module = importlib.import_module(info.name)
+        names = set(getattr(module, "__all__", ())) | {n for n in vars(module) if not n.startswith("_")}
+        for name in sorted(names):
+            fn = getattr(module, name, None)
+            if name.startswith("check_") and inspect.isfunction(fn) and fn.__module__ == module.__name__:
+                checks[f"{module.__name__}.{name}"] = fn
+    return checks
+
+
+def test_every_public_claim_check_is_swept_or_exempt():
+    checks = public_claim_checks()
+    swept = {id(spec.fn) for spec in SPECS}
+    exempt = dict(CLAIM_CHECKS_EXEMPT)
+    assert len(exempt) == len(CLAIM_CHECKS_EXEMPT), "a check is exempted twice"
+    missing = sorted(name for name, fn in checks.items() if id(fn) not in swept and name not in exempt)
+    assert not missing, ("public claim checks with neither a Spec in SPECS nor an entry in CLAIM_CHECKS_EXEMPT: "
+                         + ", ".join(missing))
+    for name, reason in exempt.items():
+        assert name in checks, f"CLAIM_CHECKS_EXEMPT names {name}, which is no public claim check"
+        assert id(checks[name]) not in swept, f"{name} is swept: delete its exemption"
+        assert isinstance(reason, str) and reason.strip() and "\n" not in reason, f"{name}: give a one-line reason"
 
 
 def _module(spec) -> str:
