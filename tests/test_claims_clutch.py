@@ -1499,6 +1499,19 @@ def test_the_ablations_pg_and_pgpe_rows_are_make_learner_and_the_stored_runs_ove
     claims.check_stored_rows_reproduce(table, [pg_row, pgpe_row], seed=seed, n_blocks=2000 // BLOCK)
 
 
+@pytest.mark.slow
+def test_every_stored_ablation_row_is_its_labelled_learner_over_200_epochs(ablation):
+    """Lesson 15 rebuilds the first 20 epochs of every stored row; this rebuilds 200 (about 8 s)."""
+    from rlviz.learners.ablation import ABLATION_ROWS, STEP_ROWS, factorial_rows, factorial_settings
+    table, deviations = ablation
+    factorial, _, _, steps = load_factorial(DATA / "ablation_factorial.npz")
+    for name in ("ablation.npz", "ablation_factorial.npz"):
+        assert factorial_settings(DATA / name)["seed"] == 0
+    claims.check_stored_rows_reproduce(table, ABLATION_ROWS, seed=0, n_blocks=20)
+    claims.check_stored_rows_reproduce(deviations, DEVIATION_ROWS, seed=0, n_blocks=20)
+    claims.check_stored_rows_reproduce({**factorial, **steps}, factorial_rows()[0] + STEP_ROWS, seed=0, n_blocks=20)
+
+
 def test_row_is_learner_fails_with_one_switch_missing_or_for_the_other_learner():
     """Counterfactual: every three of the four switches is not PGPE, and PG is not PGPE (nor PGPE PG)."""
     from rlviz.learners.ablation import factorial_rows
