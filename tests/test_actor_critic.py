@@ -124,6 +124,7 @@ def test_actor_critic_reaches_the_target_in_fewer_episodes_than_reinforce(compar
         assert comparison[name] < comparison["REINFORCE − average return"], comparison
 
 
+@pytest.mark.slow
 def test_a_critic_fitted_on_its_own_batch_is_biased_and_an_independent_one_is_not():
     mdp = walk_forward_mdp(4, progress=0.25)
     theta = np.zeros((6, 2))

@@ -108,6 +108,7 @@ def test_weights_follow_the_pairs_and_concentrate(mixture_run):
                                                _one_run_states(mixture_run))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(5))
 def test_weights_claim_fails_on_random_weights(mixture_run, seed):
     """Counterfactual: weights drawn at random at every epoch (they follow nothing)."""
@@ -118,6 +119,7 @@ def test_weights_claim_fails_on_random_weights(mixture_run, seed):
                                                    _one_run_states(mixture_run, random_weights))
 
 
+@pytest.mark.slow
 def test_weights_claim_fails_on_weights_that_stay_put(mixture_run):
     uniform = np.full((len(mixture_run.states), 2, 2), 0.5)
     with pytest.raises(AssertionError, match="never move"):
@@ -212,11 +214,13 @@ def test_concentration_claim_fails_when_the_trend_alone_drives_the_weights(twent
         claims.check_concentration_needs_own_returns(trend_only, run.returns[:, 0])
 
 
+@pytest.mark.slow
 def test_the_k3_lesson_run_passes_the_weights_claim(mixture_run_k3):
     claims.check_weight_signs_match_raw_update_and_concentrate(mixture_run_k3.params[:, 0], mixture_run_k3.returns[:, 0],
                                                _one_run_states(mixture_run_k3))
 
 
+@pytest.mark.slow
 def test_weight_step_agreement_of_the_lesson_run(mixture_run):
     fraction, n_steps, n_cases = claims.weight_step_agreement(mixture_run.params[:, 0], mixture_run.returns[:, 0],
                                                               _one_run_states(mixture_run))
@@ -225,6 +229,7 @@ def test_weight_step_agreement_of_the_lesson_run(mixture_run):
     assert n_steps == 2 * n_cases
 
 
+@pytest.mark.slow
 def test_weight_step_agreement_counts_the_k3_cases(mixture_run_k3):
     _, n_steps, n_cases = claims.weight_step_agreement(mixture_run_k3.params[:, 0], mixture_run_k3.returns[:, 0],
                                                        _one_run_states(mixture_run_k3))
@@ -383,10 +388,12 @@ def _attribution(table, factorial):
                                        n_boot=300)
 
 
+@pytest.mark.slow
 def test_factorial_attribution(factorial):
     _attribution(factorial[0], factorial)
 
 
+@pytest.mark.slow
 def test_factorial_attribution_fails_if_pairs_were_needed(factorial):
     """Counterfactual: every learner without pairs learns as PG does (the gain needs the pairs)."""
     table, members, ingredients, _, target = factorial
@@ -421,6 +428,7 @@ def test_factorial_attribution_fails_on_a_paired_speedup_the_rows_intervals_hide
         _attribution({**table, baseline: sooner}, factorial)
 
 
+@pytest.mark.slow
 def test_factorial_attribution_fails_if_pairs_alone_did_not_hurt(factorial):
     table, members, ingredients, _, target = factorial
     labels = list(table)
@@ -1024,6 +1032,7 @@ def test_median_climbs_claim_fails_for_a_frozen_learner():
         claims.check_median_climbs(frozen.returns)
 
 
+@pytest.mark.slow
 def test_median_climbs_claim_fails_when_the_epochs_are_shuffled(short_run):
     """Counterfactual: the same returns in a random order of epochs (no learning curve)."""
     shuffled = np.random.default_rng(0).permutation(short_run.returns, axis=0)
@@ -1074,10 +1083,12 @@ def test_the_table_and_the_ablation_read_epochs_to_target_alike(reproduction, ab
     assert [row["epochs"] for row in rows.values()] == [epochs["pg"], epochs["pgpe"]]
 
 
+@pytest.mark.slow
 def test_most_of_the_climb_by_epoch_400(short_run, reproduction):
     claims.check_most_of_the_climb(short_run.returns, reproduction.final["mmpgpe2"].returns)
 
 
+@pytest.mark.slow
 def test_most_of_the_climb_fails_when_only_200_epochs_are_seen(short_run, reproduction):
     """Counterfactual: the same runs stopped at epoch 200, a third of the way to the final median."""
     with pytest.raises(AssertionError, match="most of the climb"):
@@ -1512,6 +1523,7 @@ def test_every_stored_ablation_row_is_its_labelled_learner_over_200_epochs(ablat
     claims.check_stored_rows_reproduce({**factorial, **steps}, factorial_rows()[0] + STEP_ROWS, seed=0, n_blocks=20)
 
 
+@pytest.mark.slow
 def test_row_is_learner_fails_with_one_switch_missing_or_for_the_other_learner():
     """Counterfactual: every three of the four switches is not PGPE, and PG is not PGPE (nor PGPE PG)."""
     from rlviz.learners.ablation import factorial_rows

@@ -256,6 +256,7 @@ def test_the_n_step_trade_off_holds_for_almost_every_sample_and_never_for_the_ex
     assert half >= 19 and exact == 0, (half, exact)
 
 
+@pytest.mark.slow
 def test_the_n_step_trade_off_fails_when_the_bias_rises_or_returns():
     bias, se, spread = _n_step_target_errors("half-trained")
     rising = bias.copy()
@@ -408,6 +409,7 @@ def test_no_lab_estimator_shows_a_bias_and_a_same_batch_critic_does(variance_lab
         claims.check_no_bias_detected({"same-batch critic": rlviz.gradient_bias_variance(same, lab["exact"])})
 
 
+@pytest.mark.slow
 def test_the_variance_order_is_resolved_at_n_8_and_breaks_at_n_2_and_is_unresolved_on_few_batches(variance_lab):
     lab = variance_lab
     claims.check_variance_order(lab["estimates"])

@@ -193,6 +193,7 @@ def test_app_canvas_survives_dropped_frames():
     np.testing.assert_array_equal(browser.picture, _kernel_picture(canvas))
 
 
+@pytest.mark.slow
 def test_explorer_update_sends_one_finished_frame():
     # Capturing the blit background must not send the empty background as a frame
     # of its own: a browser that drops it must still end with the finished picture.

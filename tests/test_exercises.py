@@ -58,6 +58,7 @@ def test_a_lesson_holding_its_solution_is_caught(path, tmp_path):
     assert any("not 'not attempted'" in p for p in problems), problems
 
 
+@pytest.mark.slow
 def test_a_cell_whose_data_drifted_from_the_checker_is_caught(tmp_path):
     path = next(p for p in NOTEBOOKS if p.name.startswith("03"))
     text = path.read_text().replace("v_hat = np.array([1.0, 0.8, 1.5, 2.2, 0.9])", "v_hat = np.array([1.0, 0.8, 1.5, 2.2, 0.7])")

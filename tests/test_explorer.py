@@ -64,6 +64,7 @@ def test_one_column_per_learner_and_a_shared_return_panel(app):
     assert labels == [LEARNER_CHOICES["pgpe"][0], LEARNER_CHOICES["carla"][0]]
 
 
+@pytest.mark.slow
 def test_histories_are_run_experiment_with_the_paper_settings(app):
     result = app.experiment("pgpe")
     reference = run_experiment("pgpe", n_runs=3, n_epochs=60, gamma=0.5, seed=0)

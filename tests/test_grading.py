@@ -49,6 +49,7 @@ def statuses(rows):
 
 # --- isolation -------------------------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_monkeypatching_notebook_graded_before_a_blank_one_leaves_it_at_0(tmp_path):
     cheat = student(tmp_path, "a_cheat", edits=[("03.1", "my_targets = ...",
                     "import rlviz.exercises.checker as checker\n"

@@ -63,6 +63,7 @@ def test_default_snapshots_cover_start_and_end():
     assert result.snapshot_epochs[0] == 0 and result.snapshot_epochs[-1] == 50
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("learner, kwargs", SPECS)
 def test_same_seed_gives_bit_identical_experiments(learner, kwargs):
     first = rlviz.run_experiment(learner, n_runs=3, n_epochs=40, seed=7, **kwargs)

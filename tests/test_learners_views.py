@@ -106,6 +106,7 @@ def test_play_ticks_advance_wrap_or_stop(history, landscape):
     plt.close("all")
 
 
+@pytest.mark.slow
 def test_play_runs_on_the_kernels_event_loop(history, landscape):
     import asyncio
 

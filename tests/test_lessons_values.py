@@ -24,6 +24,7 @@ def values_app():
     app.close()
 
 
+@pytest.mark.slow
 def test_values_app_starts_at_the_lecture_policy(values_app):
     heights = [bar.get_height() for bar in values_app.bars.q_bars]
     assert heights == pytest.approx([0.0, 0.0, 0.1])

@@ -245,6 +245,7 @@ def test_pool_estimates_equal_the_estimator_functions_on_the_same_batches():
             np.testing.assert_allclose(estimates[name][b], value, atol=1e-12, err_msg=name)
 
 
+@pytest.mark.slow
 def test_the_plain_batch_average_baseline_would_be_biased_and_leave_one_out_is_not():
     # With two-episode batches the plain average b = (G_1 + G_2)/2 shares half of each
     # episode's own return; the leave-one-out average does not.

@@ -154,6 +154,7 @@ def test_death_state_lifetime_is_geometric_with_mean_effective_horizon():
     assert np.mean(lifetimes == 1) == pytest.approx(1 - gamma, abs=0.015)
 
 
+@pytest.mark.slow
 def test_death_state_sampled_undiscounted_returns_match_discounted_values():
     mdp = random_walk_mdp(5)
     gamma = 0.7

@@ -16,6 +16,7 @@ from rlviz.learners.experiment import ExperimentSpec, learner_for, run_lockstep
 
 # -- lockstep -----------------------------------------------------------------
 
+@pytest.mark.slow
 @pytest.mark.parametrize("learner, extra", [("pg", ()), ("pgpe", ()), ("mmpgpe", (("n_modes", 3),)),
                                             ("carla", ())])
 def test_one_experiment_in_lockstep_is_run_experiment(learner, extra):
@@ -63,6 +64,7 @@ def test_runs_started_from_their_own_means_sample_around_them():
     assert np.abs(learners.sample() - start).max() < 0.15
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("learner, extra", [("pgpe", ()), ("mmpgpe", (("n_modes", 2),))])
 def test_runs_started_from_their_own_means_do_not_depend_on_the_other_runs(learner, extra):
     # One vectorised learner holds every continued run: run i's history must be
@@ -159,6 +161,7 @@ def _comparison_with_cmaes_on_the_bump(monkeypatch, n_epochs):
     return cmaes_seeds.cmaes_comparison(seeds=(0,), n_runs=2, n_epochs=n_epochs, last=10)
 
 
+@pytest.mark.slow
 def test_cmaes_comparison_records_the_epoch_and_the_rules_of_every_stopped_run(monkeypatch):
     from rlviz.reproduction.cmaes_seeds import NEVER_STOPPED, cmaes_stops
 
@@ -173,6 +176,7 @@ def test_cmaes_comparison_records_the_epoch_and_the_rules_of_every_stopped_run(m
     assert cmaes_stops(searched).n_stopped == 0 and cmaes_stops(searched).by_rule == {}
 
 
+@pytest.mark.slow
 def test_the_seeds_study_file_round_trips_its_stops_and_an_older_file_says_to_regenerate(monkeypatch, tmp_path):
     from rlviz.reproduction.cmaes_seeds import load_comparison, save_comparison
 

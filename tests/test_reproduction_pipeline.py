@@ -158,6 +158,7 @@ def _wrong_shape(path):
     rio.save_piece(path, arrays, settings)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("damage", [_flip_a_byte, _nan_returns, _wrong_shape])
 def test_a_damaged_piece_is_recomputed_not_a_traceback(tmp_path, counted, damage):
     settings = ReproductionSettings(**SMALL)

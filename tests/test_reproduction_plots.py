@@ -158,6 +158,7 @@ def test_the_factorial_explorer_draws_the_ticked_row():
         FactorialExplorer(rows, members[:8], ingredients, target=0.5)
 
 
+@pytest.mark.slow
 def test_the_gamma_app_moves_the_point_and_the_engagement():
     from rlviz.apps.reproduction import GammaTradeoffApp
 

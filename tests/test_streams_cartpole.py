@@ -18,6 +18,7 @@ def groups():
             "after": ac.episode_traces(np.zeros((2, 5)), critic, gamma=0.99, n_episodes=1, seed=2)}
 
 
+@pytest.mark.slow
 def test_the_traces_follow_the_definitions(groups):
     traces = groups["before"]
     first = traces["episode"] == 0

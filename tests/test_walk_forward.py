@@ -90,6 +90,7 @@ def failed_episodes_with_good_steps(mdp, theta, n=4000, seed=1):
     return [e for e in episodes if e.final_state == mdp.n_states - 1 and (e.actions == STEP).sum() >= 2]
 
 
+@pytest.mark.slow
 def test_in_a_failed_episode_reinforce_pushes_down_the_good_steps_and_the_advantage_credits_them():
     mdp = walk_forward_mdp(5)
     theta = np.zeros((7, 2))
@@ -161,6 +162,7 @@ def test_credit_assignment_refuses_logits_of_the_wrong_shape():
         credit_assignment(mdp, e, np.zeros((4, 2)), gamma=1.0, alpha=1.0)
 
 
+@pytest.mark.slow
 def test_a_fitted_critic_in_the_advantage_credits_only_some_good_steps_and_the_exact_v_every_one():
     # With the exact V every good step of a failed episode is credited (algebra); a critic fitted on
     # batches of 10 (the lesson's alternative) credits fewer and debits some.
