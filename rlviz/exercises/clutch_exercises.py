@@ -323,7 +323,7 @@ register(Exercise(
 
 # --- 15: a two-ingredient factorial -------------------------------------------------
 
-#: Final mean returns of PG, PG + A, PG + B and PG + A + B (row j holds ingredient i when bit i of j is set,
+#: Mean returns over all epochs of PG, PG + A, PG + B and PG + A + B (row j holds ingredient i when bit i of j is set,
 #: the order of rlviz.learners.ablation.factorial_rows).
 _FACTORIAL = dict(y=np.array([0.48, 0.45, 0.46, 0.52]))
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from rlviz._validation import as_real_array, check_same_shape
 from rlviz.learners.experiment import ExperimentSpec, run_lockstep
+from rlviz.learners.history import TrainingHistory
 from rlviz.reproduction.analysis import final_medians
 
 __all__ = ["FourParamGain", "extra_parameter_gain", "four_param_start", "continue_in_four_params"]
@@ -76,7 +77,7 @@ class FourParamGain:
 
 
 def extra_parameter_gain(two, four, *, last: int = 100) -> FourParamGain:
-    """Compare the two continuations (mappings of ``engagement_time``, ``velocity``, ``returns``).
+    """Compare the two continuations (:class:`~rlviz.learners.TrainingHistory` runs, or mappings of ``engagement_time``, ``velocity``, ``returns``).
 
     Examples
     --------
@@ -88,8 +89,9 @@ def extra_parameter_gain(two, four, *, last: int = 100) -> FourParamGain:
     (0.0, 0.5)
     """
     for name, run in (("two", two), ("four", four)):
-        if not isinstance(run, Mapping):
-            raise TypeError(f"{name} must be a mapping of engagement_time, velocity and returns, not {type(run).__name__}")
+        if not isinstance(run, (Mapping, TrainingHistory)):
+            raise TypeError(f"{name} must be a TrainingHistory or a mapping of engagement_time, velocity and returns, "
+                            f"not {type(run).__name__}")
         missing = [key for key in ("engagement_time", "velocity", "returns") if key not in run]
         if missing:
             raise ValueError(f"{name} must have the keys engagement_time, velocity and returns; missing {missing}")
