@@ -6,7 +6,7 @@ dataset" by minimising
 
 .. math:: \mathcal L(\phi) = \tfrac12 \sum_i \bigl\lVert \hat V_\phi(s_i) - y_i \bigr\rVert^2 .
 
-:func:`value_loss` is that line, :data:`value_loss_grad` its ``jax.grad``, and
+:func:`value_loss` is that line, :func:`value_loss_grad` its ``jax.grad``, and
 :func:`fit_value` descends it with minibatches and optax's Adam.
 """
 
@@ -56,7 +56,10 @@ def value_loss(params, states, targets):
     -----
     CS224R Lecture 4 ("Monte Carlo Estimation"): fit :math:`\hat V_\phi` to
     :math:`\{(s_i, y_i)\}` by :math:`\min_\phi \frac12 \sum_i \lVert \hat V_\phi(s_i) - y_i\rVert^2`.
-    Traceable: ``jax.grad(value_loss)`` is :data:`value_loss_grad`.
+    Traceable: ``jax.grad(value_loss)`` is :func:`value_loss_grad`.  Concrete ``states`` and
+    ``targets`` are checked (finite, one label per state, the network's input width), with a
+    ``ValueError``/``TypeError`` naming ``params``, ``states`` or ``targets``; traced ones
+    (inside ``jax.jit``) are left to the caller, as :func:`fit_value` checks them first.
 
     Examples
     --------
@@ -65,11 +68,30 @@ def value_loss(params, states, targets):
     >>> float(value_loss(params, jnp.zeros((3, 2)), jnp.array([1.0, 2.0, 3.0])))
     2.5
     """
+    if not isinstance(states, jax.core.Tracer) and not isinstance(targets, jax.core.Tracer):
+        states, targets = _check_dataset(params, states, targets)   # traced (inside jit), the caller checked them
     return 0.5 * jnp.sum((_values(params, states) - targets) ** 2)
 
 
-#: ``jax.grad(value_loss)``: :math:`\nabla_\phi \mathcal L = \sum_i (\hat V_\phi(s_i) - y_i)\, \nabla_\phi \hat V_\phi(s_i)`.
-value_loss_grad = jax.grad(value_loss)
+_value_loss_grad = jax.grad(value_loss)
+
+
+def value_loss_grad(params, states, targets):
+    r"""``jax.grad(value_loss)``: :math:`\nabla_\phi \mathcal L = \sum_i (\hat V_\phi(s_i) - y_i)\, \nabla_\phi \hat V_\phi(s_i)`.
+
+    The gradient with respect to ``params``, in its structure (a list of ``(dW, db)``).  A plain
+    function around ``jax.grad`` so that it also takes its arguments by keyword; concrete
+    ``states`` and ``targets`` are checked as :func:`value_loss` checks them.
+
+    Examples
+    --------
+    >>> import jax.numpy as jnp
+    >>> params = [(jnp.zeros((2, 1)), jnp.array([1.0]))]      # V(s) = 1 everywhere
+    >>> (dw, db), = value_loss_grad(params=params, states=jnp.zeros((3, 2)), targets=jnp.array([1.0, 2.0, 3.0]))
+    >>> float(db[0])                                           # sum of V - y = 0 - 1 - 2
+    -3.0
+    """
+    return _value_loss_grad(params, states, targets)
 
 
 def _check_dataset(params, states, targets):
