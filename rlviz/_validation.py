@@ -511,6 +511,38 @@ def as_sigma_array(x, name: str, **kwargs) -> np.ndarray:
     return arr
 
 
+def check_sigma(x, name: str) -> float:
+    """A standard deviation or width: finite, within ``[MIN_SIGMA, MAX_PARAMETER]`` (one :func:`as_sigma_array` value).
+
+    Examples
+    --------
+    >>> check_sigma(1e-300, "sigma")
+    Traceback (most recent call last):
+        ...
+    ValueError: sigma must be at least 1e-50 (rlviz._validation.MIN_SIGMA); got 1e-300
+    """
+    value = check_at_most(check_positive(x, name), name, MAX_PARAMETER)
+    if value < MIN_SIGMA:
+        raise ValueError(f"{name} must be at least {MIN_SIGMA:g} (rlviz._validation.MIN_SIGMA); got {value:g}")
+    return value
+
+
+def check_bounded(x, name: str, bound: float) -> float:
+    """A finite real number within ``[-bound, bound]`` (one :func:`as_bounded_array` value).
+
+    Examples
+    --------
+    >>> check_bounded(-1e200, "baseline", MAX_RETURN)
+    Traceback (most recent call last):
+        ...
+    ValueError: baseline must lie within [-1e+100, 1e+100]; got -1e+200
+    """
+    value = check_real(x, name)
+    if abs(value) > bound:
+        raise ValueError(f"{name} must lie within [-{bound:g}, {bound:g}]; got {value:g}")
+    return value
+
+
 def check_rate(x, name: str) -> float:
     """A learning rate: finite, > 0 and at most :data:`MAX_RATE`.
 

@@ -21,7 +21,7 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from rlviz._validation import MAX_RETURN, as_bounded_array, check_index, check_positive_int, check_real
+from rlviz._validation import MAX_RETURN, as_bounded_array, check_bounded, check_index, check_positive_int
 from rlviz.returns import n_step_returns
 
 __all__ = ["NStepTargetErrors", "n_step_target_errors"]
@@ -79,9 +79,7 @@ def n_step_target_errors(episodes, values, *, state: int, true_value: float, ns:
     values = as_bounded_array(values, "values", MAX_RETURN, ndim_min=1, ndim_max=1)
     if not values.size:
         raise ValueError("values must hold one value per state; got none")
-    true_value = check_real(true_value, "true_value")
-    if abs(true_value) > MAX_RETURN:
-        raise ValueError(f"true_value must lie within [-{MAX_RETURN:g}, {MAX_RETURN:g}]; got {true_value:g}")
+    true_value = check_bounded(true_value, "true_value", MAX_RETURN)
     if isinstance(ns, (str, bytes)) or not hasattr(ns, "__iter__"):
         raise TypeError(f"ns must be a sequence of n (int >= 1), not {type(ns).__name__}")
     ns = [check_positive_int(n, "ns") for n in ns]

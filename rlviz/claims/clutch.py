@@ -23,7 +23,6 @@ from rlviz.studies import box_statistics
 from rlviz.studies.held_out import held_out_means
 from rlviz._validation import (
     MAX_PARAMETER,
-    MIN_SIGMA,
     as_bounded_array,
     as_count,
     as_epochs_by_runs,
@@ -31,7 +30,7 @@ from rlviz._validation import (
     as_evidence_of_one_shape,
     as_finite_array,
     as_numeric_array,
-    check_at_most,
+    check_sigma,
     check_mapping,
     check_positive,
     check_probability,
@@ -152,9 +151,7 @@ VALVE_RANGE = (0.0, 1.0)
 def _noisy_inputs(nominal, sigma_u, clip):
     nominal = as_evidence(nominal, "nominal", ndim_max=1)
     # (bounded so that no standardised distance (bound - current) / sigma_u overflows)
-    sigma_u = check_at_most(check_positive(sigma_u, "sigma_u"), "sigma_u", MAX_PARAMETER)
-    if sigma_u < MIN_SIGMA:
-        raise ValueError(f"sigma_u must be at least {MIN_SIGMA:g}; got {sigma_u:g}")
+    sigma_u = check_sigma(sigma_u, "sigma_u")
     if clip is not None:
         if isinstance(clip, (str, bytes)) or np.ndim(clip) != 1 or np.size(clip) != 2:
             raise TypeError(f"clip must be None or a (low, high) pair; got {clip!r}")

@@ -33,7 +33,7 @@ import numpy as np
 from rlviz import portable_math as pm  # exp and log with the same bits on every CPU
 
 from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, MIN_SIGMA, as_bounded_array, as_count, as_real_array,
-                               check_at_most, check_positive)
+                               check_at_most, check_positive, check_sigma)
 from rlviz.learners.base import Learner
 
 __all__ = ["CARLA", "MAX_ALPHA", "MAX_GRID", "MAX_MEMORY", "carla_reinforcement", "carla_update", "carla_sample"]
@@ -180,10 +180,7 @@ def carla_update(density, grid, action, beta, *, alpha=0.4, lambda_=0.02):
 
 
 def _check_lambda(lambda_):
-    lambda_ = check_at_most(check_positive(lambda_, "lambda_"), "lambda_", MAX_PARAMETER)
-    if lambda_ < MIN_SIGMA:
-        raise ValueError(f"lambda_ must be at least {MIN_SIGMA:g} (rlviz._validation.MIN_SIGMA); got {lambda_:g}")
-    return lambda_
+    return check_sigma(lambda_, "lambda_")
 
 
 def _check_density(density, grid):

@@ -43,8 +43,8 @@ import math
 
 import numpy as np
 
-from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, MIN_SIGMA, as_count, as_real_array, check_at_most,
-                               check_positive, check_real, check_rng)
+from rlviz._validation import (MAX_RETURN, as_count, as_real_array, check_bounded, check_positive, check_rng,
+                               check_sigma)
 from rlviz.clutch import CLUTCH, engagement_return
 from rlviz.clutch.signal import CURRENT_MIN, CURRENT_SPAN, PULSE_MAX_S
 
@@ -285,12 +285,8 @@ def stepwise_pg_gradients(params, *, sigma_u: float, n: int, rng: np.random.Gene
     if theta.shape[0] != 1:
         raise ValueError(f"params must be one (a, d) vector; got shape {np.shape(params)}")
     # (bounded: sigma_u times a draw must not overflow, nor (R - b) / sigma_u)
-    sigma_u = check_at_most(check_positive(sigma_u, "sigma_u"), "sigma_u", MAX_PARAMETER)
-    if sigma_u < MIN_SIGMA:
-        raise ValueError(f"sigma_u must be at least {MIN_SIGMA:g}; got {sigma_u:g}")
-    baseline = check_real(baseline, "baseline")
-    if abs(baseline) > MAX_RETURN:
-        raise ValueError(f"baseline must lie within [-{MAX_RETURN:g}, {MAX_RETURN:g}]; got {baseline:g}")
+    sigma_u = check_sigma(sigma_u, "sigma_u")
+    baseline = check_bounded(baseline, "baseline", MAX_RETURN)
     n = as_count(n, "n")
     check_rng(rng)
     mean = step_mean_currents(theta, control_dt=control_dt)

@@ -36,9 +36,8 @@ import dataclasses
 
 import numpy as np
 
-from rlviz._validation import (MAX_PARAMETER, MAX_RETURN, MIN_SIGMA, as_count, as_finite_array, as_real_array,
-                               check_at_most, check_flag, check_positive, check_positive_int, check_probability,
-                               check_real, check_rng)
+from rlviz._validation import (MAX_RETURN, as_count, as_finite_array, as_real_array, check_bounded, check_flag,
+                               check_positive, check_positive_int, check_probability, check_rng, check_sigma)
 from rlviz.clutch import engagement_return
 from rlviz.clutch.exploration import signal_roughness
 from rlviz.learners.stepwise_pg import (CONTROL_DT, simulate_currents, step_mean_currents,
@@ -55,14 +54,6 @@ def _returns(currents, gamma, control_dt):
 
 def _perturbed(theta, sigma, z):
     return np.clip(theta + sigma * z, 0.0, 1.0)
-
-
-def _check_sigma(sigma) -> float:
-    # (bounded: a draw sigma * z must not overflow, nor a factor (R - b) / sigma)
-    sigma = check_at_most(check_positive(sigma, "sigma"), "sigma", MAX_PARAMETER)
-    if sigma < MIN_SIGMA:
-        raise ValueError(f"sigma must be at least {MIN_SIGMA:g}; got {sigma:g}")
-    return sigma
 
 
 def pgpe_gradients(params, *, sigma: float, n: int, rng: np.random.Generator, baseline: float,
@@ -99,12 +90,10 @@ def pgpe_gradients(params, *, sigma: float, n: int, rng: np.random.Generator, ba
     ((4, 2), (8, 300))
     """
     theta = as_real_array(params, "params", ndim_min=1, ndim_max=1)
-    sigma = _check_sigma(sigma)
+    sigma = check_sigma(sigma, "sigma")   # (bounded: a draw sigma * z must not overflow, nor (R - b) / sigma)
     n = as_count(n, "n")
     rng = check_rng(rng)
-    baseline = check_real(baseline, "baseline")
-    if abs(baseline) > MAX_RETURN:
-        raise ValueError(f"baseline must lie within [-{MAX_RETURN:g}, {MAX_RETURN:g}]; got {baseline:g}")
+    baseline = check_bounded(baseline, "baseline", MAX_RETURN)
     symmetric = check_flag(symmetric, "symmetric")
     z = rng.standard_normal((n, theta.size))
     if symmetric:
@@ -137,7 +126,7 @@ def matched_current_sigma(params, *, sigma: float, n: int = 2000, rng: np.random
     True
     """
     theta = as_real_array(params, "params", ndim_min=1, ndim_max=1)
-    sigma = _check_sigma(sigma)
+    sigma = check_sigma(sigma, "sigma")
     z = check_rng(rng).standard_normal((as_count(n, "n"), theta.size))
     nominal = step_mean_currents(theta, control_dt=control_dt)
     perturbed = step_mean_currents(_perturbed(theta, sigma, z), control_dt=control_dt)
