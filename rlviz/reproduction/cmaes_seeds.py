@@ -217,8 +217,7 @@ def cmaes_stops(comparison: CMAESComparison) -> CMAESStops:
     >>> stops.n_stopped, stops.by_rule, stops.n_lost, stops.n_lost_stopped
     (1, {'noeffectaxis': 1}, 2, 1)
     """
-    if not isinstance(comparison, CMAESComparison):
-        raise TypeError(f"comparison must be a CMAESComparison, not {type(comparison).__name__}")
+    comparison = _check_comparison(comparison)
     epoch = np.asarray(comparison.cmaes_stop_epoch)
     rules = np.asarray(comparison.cmaes_stop_rules)
     if epoch.shape != comparison.cmaes_mean.shape or rules.shape != epoch.shape:
